@@ -1,0 +1,322 @@
+"""The generic colony engine: assembles a variant's plugins and runs the phases.
+
+The engine knows problems only through :class:`acokit.problem.Problem` and strategies only
+through hooks; it imports no strategy.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+import attrs
+import numpy as np
+import pluggy
+
+from acokit import hookspecs
+from acokit.catalogue import Registry, catalogue
+from acokit.errors import AcokitError, ConfigError, PluginError
+from acokit.kernels import TransitionFactors, TransitionRule, combine_factors, deposit
+from acokit.plugin import ROLES, Plugin
+from acokit.problem import Problem
+from acokit.variant import Variant
+
+
+def _arrays_equal(a: Any, b: Any) -> bool:
+    return bool(np.array_equal(a, b))
+
+
+@attrs.frozen(eq=False)
+class Solution:
+    """A finished walk: its node sequence, length and number of turns."""
+
+    route: np.ndarray
+    length: float
+    turns: int
+
+    def better_than(self, other: Solution | None) -> bool:
+        """Shorter wins; equal length (to 1e-9) is broken by fewer turns."""
+        if other is None:
+            return True
+        if abs(self.length - other.length) > 1e-9:
+            return self.length < other.length
+        return self.turns < other.turns
+
+
+@attrs.define(eq=False)
+class Walks:
+    """All walks of one iteration.
+
+    Attributes:
+        routes: ``(M, L)`` int32 node ids; row k holds ``sizes[k]`` nodes, the rest is -1.
+        sizes: ``(M,)`` int32 number of nodes of each route.
+        success: ``(M,)`` bool, the walk reached its goal.
+        lengths: ``(M,)`` float64 route length (inf for failed walks), set by ``measure``.
+        turns: ``(M,)`` int64 turns of each route, set by ``measure``.
+        steps: total ant-steps the kernel made (moves plus backtracks), for throughput.
+    """
+
+    routes: np.ndarray
+    sizes: np.ndarray
+    success: np.ndarray
+    lengths: np.ndarray = attrs.field(factory=lambda: np.empty(0))
+    turns: np.ndarray = attrs.field(factory=lambda: np.empty(0, dtype=np.int64))
+    steps: int = 0
+
+    def solution(self, k: int) -> Solution:
+        return Solution(
+            self.routes[k, : self.sizes[k]].copy(), float(self.lengths[k]), int(self.turns[k])
+        )
+
+    def ranked(self) -> np.ndarray:
+        """Indices of successful walks, best first (length, then turns)."""
+        ok = np.flatnonzero(self.success)
+        order = np.lexsort((self.turns[ok], np.round(self.lengths[ok], 9)))
+        return ok[order]
+
+
+class PhaseHooks:
+    """The one typed wrapper through which the engine calls phase hooks."""
+
+    def __init__(self, plugins: list[Plugin]) -> None:
+        self._plugins = plugins
+        self._pm = pluggy.PluginManager("acokit")
+        self._pm.add_hookspecs(hookspecs)
+        for plugin in reversed(plugins):  # pluggy calls last-registered first
+            self._pm.register(plugin, name=plugin.name)
+        try:
+            self._pm.check_pending()
+        except pluggy.PluginValidationError as exc:
+            raise PluginError(f"plugin '{exc.plugin_name}': {exc}") from None
+        self._hooks = self._pm.hook
+
+    def _call(self, name: str, **kwargs: Any) -> Any:
+        try:
+            return getattr(self._hooks, name)(**kwargs)
+        except AcokitError:
+            raise
+        except Exception as exc:
+            raise PluginError(
+                f"plugin '{self._culprit(exc)}' raised in {name}: {type(exc).__name__}: {exc}"
+            ) from exc
+
+    def _culprit(self, exc: BaseException) -> str:
+        for frame, _ in traceback.walk_tb(exc.__traceback__):
+            owner = frame.f_locals.get("self")
+            if any(owner is p for p in self._plugins):
+                return owner.name
+        return "?"
+
+    def initial_pheromone(self, colony: Colony) -> np.ndarray:
+        return self._call("acokit_initial_pheromone", colony=colony)
+
+    def heuristic(self, colony: Colony) -> np.ndarray:
+        return self._call("acokit_heuristic", colony=colony)
+
+    def initialize(self, colony: Colony) -> None:
+        self._call("acokit_initialize", colony=colony)
+
+    def transition_rule(self, colony: Colony) -> TransitionRule:
+        return self._call("acokit_transition_rule", colony=colony)
+
+    def transition_factors(self, colony: Colony) -> list[TransitionFactors]:
+        return [f for f in self._call("acokit_transition_factors", colony=colony) if f is not None]
+
+    def post_walk(self, colony: Colony, walks: Walks) -> None:
+        self._call("acokit_post_walk", colony=colony, walks=walks)
+
+    def evaporate(self, colony: Colony) -> None:
+        self._call("acokit_evaporate", colony=colony)
+
+    def deposit_selection(self, colony: Colony, walks: Walks) -> list[tuple[Solution, float]]:
+        return self._call("acokit_deposit_selection", colony=colony, walks=walks) or []
+
+    def deposit_amount(self, colony: Colony, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
+        return self._call("acokit_deposit_amount", colony=colony, lengths=lengths, turns=turns)
+
+    def after_deposit(self, colony: Colony, walks: Walks) -> None:
+        self._call("acokit_after_deposit", colony=colony, walks=walks)
+
+
+def assemble(variant: Variant, problem: Problem, registry: Registry | None = None) -> list[Plugin]:
+    """Fresh plugin instances for one colony, after checking the composition.
+
+    Raises:
+        ConfigError: duplicate plugin, two plugins claiming one role, a missing role, or a
+            plugin that does not support the problem.
+    """
+    registry = registry or catalogue()
+    plugins = [registry.plugin_class(s.name).from_params(s.kwargs) for s in variant.plugins]
+    seen: dict[str, str] = {}
+    for plugin in plugins:
+        if plugin.problems is not None and problem.kind not in plugin.problems:
+            raise ConfigError(
+                f"plugin '{plugin.name}' works on {', '.join(sorted(plugin.problems))} problems, "
+                f"not on a {problem.kind} problem"
+            )
+        if plugin.name in seen.values():
+            raise ConfigError(f"variant '{variant.name}' lists plugin '{plugin.name}' twice")
+        for role in plugin.claims:
+            if role in seen:
+                raise ConfigError(
+                    f"plugins '{seen[role]}' and '{plugin.name}' both claim role '{role}' "
+                    f"in variant '{variant.name}'; keep one"
+                )
+            seen[role] = plugin.name
+    missing = [r for r in ROLES if r not in seen]
+    if missing:
+        offers = {
+            r: sorted(n for n, i in registry.plugins.items() if r in i.cls.claims) for r in missing
+        }
+        text = "; ".join(f"'{r}' (e.g. {', '.join(offers[r]) or 'none installed'})" for r in missing)
+        raise ConfigError(f"variant '{variant.name}' has no plugin for role {text}")
+    return plugins
+
+
+@attrs.define(eq=False)
+class Colony:
+    """One run of one variant on one problem. Hooks read and write its public fields.
+
+    Attributes:
+        problem: the problem being solved.
+        n_ants, n_iterations: the budget (``M-K``).
+        rng: the run's only random generator.
+        tau: ``(n_nodes, n_slots)`` float64 pheromone.
+        eta: ``(n_nodes, n_slots)`` float64 heuristic.
+        iteration: 0-based index of the current iteration.
+        best: best solution so far (None until one succeeds).
+        iteration_best: best solution of the current iteration (None if none succeeded).
+        plugins: the variant's plugin instances by name.
+    """
+
+    problem: Problem
+    variant: Variant
+    n_ants: int
+    n_iterations: int
+    rng: np.random.Generator
+    plugins: dict[str, Plugin]
+    hooks: PhaseHooks
+    tau: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0)))
+    eta: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0)))
+    iteration: int = 0
+    best: Solution | None = None
+    iteration_best: Solution | None = None
+    best_iteration: int = -1
+    steps: int = 0
+
+    @classmethod
+    def build(
+        cls, problem: Problem, variant: Variant, ants: int, iterations: int, seed: Any
+    ) -> Colony:
+        for name, value in (("ants", ants), ("iterations", iterations)):
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+                raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
+        plugins = assemble(variant, problem)
+        return cls(
+            problem=problem,
+            variant=variant,
+            n_ants=int(ants),
+            n_iterations=int(iterations),
+            rng=np.random.default_rng(seed),
+            plugins={p.name: p for p in plugins},
+            hooks=PhaseHooks(plugins),
+        )
+
+    def initialize(self) -> None:
+        shape = (self.problem.n_nodes, self.problem.n_slots)
+        self.tau = _checked("initial pheromone", self.hooks.initial_pheromone(self), shape)
+        self.eta = _checked("heuristic", self.hooks.heuristic(self), shape)
+        self.hooks.initialize(self)
+
+    def step(self) -> Walks:
+        """One iteration: transition tables, walks, post-walk, measure, deposit."""
+        rule = self.hooks.transition_rule(self)
+        factors = self.hooks.transition_factors(self)
+        edge, turn = combine_factors(factors, self.problem.n_nodes, self.problem.n_slots)
+        walks = self.problem.construct(self, rule, edge, turn)
+        self.steps += walks.steps
+        self.hooks.post_walk(self, walks)
+        self.problem.measure(walks)
+        self._record(walks)
+        self.hooks.evaporate(self)
+        self._deposit(walks)
+        self.hooks.after_deposit(self, walks)
+        return walks
+
+    def _record(self, walks: Walks) -> None:
+        ranked = walks.ranked()
+        self.iteration_best = walks.solution(ranked[0]) if ranked.size else None
+        if self.iteration_best is not None and self.iteration_best.better_than(self.best):
+            self.best = self.iteration_best
+            self.best_iteration = self.iteration
+
+    def _deposit(self, walks: Walks) -> None:
+        selection = self.hooks.deposit_selection(self, walks)
+        if not selection:
+            return
+        lengths = np.array([s.length for s, _ in selection])
+        turns = np.array([s.turns for s, _ in selection], dtype=np.int64)
+        weights = np.array([w for _, w in selection])
+        amounts = np.asarray(self.hooks.deposit_amount(self, lengths, turns)) * weights
+        edges = [self.problem.edges_of(s.route) for s, _ in selection]
+        per_edge = np.repeat(amounts, [e.size for e in edges])
+        deposit(self.tau, np.concatenate(edges), per_edge)
+
+    def run(
+        self,
+        time_limit: float | None = None,
+        on_iteration: Callable[[Colony, Walks], None] | None = None,
+    ) -> RunTrace:
+        """Initialize and iterate; stops early only when ``time_limit`` seconds pass."""
+        start = time.perf_counter()
+        trace = RunTrace(self.n_iterations)
+        self.initialize()
+        for self.iteration in range(self.n_iterations):
+            walks = self.step()
+            trace.record(self.iteration, walks, self.best)
+            if on_iteration is not None:
+                on_iteration(self, walks)
+            if time_limit is not None and time.perf_counter() - start > time_limit:
+                trace.timed_out = True
+                break
+        trace.time_s = time.perf_counter() - start
+        return trace
+
+
+@attrs.define(eq=False)
+class RunTrace:
+    """Per-iteration history of a run."""
+
+    n_iterations: int
+    best: np.ndarray = attrs.field(init=False)
+    mean: np.ndarray = attrs.field(init=False)
+    success_rate: np.ndarray = attrs.field(init=False)
+    iterations_run: int = 0
+    timed_out: bool = False
+    time_s: float = 0.0
+
+    def __attrs_post_init__(self) -> None:
+        self.best = np.full(self.n_iterations, np.nan)
+        self.mean = np.full(self.n_iterations, np.nan)
+        self.success_rate = np.zeros(self.n_iterations)
+
+    def record(self, iteration: int, walks: Walks, best: Solution | None) -> None:
+        ok = walks.success
+        self.success_rate[iteration] = ok.mean()
+        if ok.any():
+            self.mean[iteration] = walks.lengths[ok].mean()
+        if best is not None:
+            self.best[iteration] = best.length
+        self.iterations_run = iteration + 1
+
+
+def _checked(what: str, array: Any, shape: tuple[int, int]) -> np.ndarray:
+    if not isinstance(array, np.ndarray) or array.shape != shape:
+        got = getattr(array, "shape", type(array).__name__)
+        raise PluginError(f"{what} must be an array of shape {shape}: got {got}")
+    array = np.ascontiguousarray(array, dtype=np.float64)
+    if not np.isfinite(array).all() or (array < 0).any():
+        raise PluginError(f"{what} must be finite and >= 0 everywhere")
+    return array.copy()

@@ -1,0 +1,147 @@
+"""Grid path planning on an 8-connected map: the problem the ants of PFACO solve."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from acokit.errors import ConfigError
+from acokit.grid.maps import Grid
+from acokit.grid.walk import BACKTRACK, DIRS, KILL, SLOT_COSTS, SLOT_OF, measure_routes, walk_colony
+
+if TYPE_CHECKING:
+    from acokit.colony import Colony, Walks
+    from acokit.kernels import TransitionRule
+
+#: Diagonal rules: "strict" needs both orthogonal side cells free (Moving AI), "one-side"
+#: at least one, "any" none.
+CORNER_POLICIES = ("strict", "one-side", "any")
+
+
+class GridProblem:
+    """Move from ``start`` to ``goal`` on ``grid`` with 8 moves (cost 1 or sqrt(2)).
+
+    Nodes are cells, numbered ``y * width + x`` (blocked cells included, never entered);
+    slot k is the move ``DIRS[k]``.
+    """
+
+    kind = "grid"
+    n_slots = 8
+
+    def __init__(
+        self,
+        grid: Grid,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        corner: str = "strict",
+    ) -> None:
+        if corner not in CORNER_POLICIES:
+            raise ConfigError(f"'corner' must be one of {', '.join(CORNER_POLICIES)}: {corner!r}")
+        start, goal = _point("start", start), _point("goal", goal)
+        grid.check_point("start", start)
+        grid.check_point("goal", goal)
+        self.grid, self.corner = grid, corner
+        self.start_xy, self.goal_xy = start, goal
+        self.width, self.height = grid.width, grid.height
+        self.n_nodes = grid.width * grid.height
+        self.start = self.node(start)
+        self.goal = self.node(goal)
+        self.n_free = int(grid.free.sum())
+        self.neighbors = _neighbors(grid.free, corner)
+        self.costs = np.where(self.neighbors >= 0, SLOT_COSTS[None, :], np.inf)
+
+    def node(self, point: tuple[int, int]) -> int:
+        return point[1] * self.width + point[0]
+
+    def xy(self, nodes: np.ndarray) -> np.ndarray:
+        """(n, 2) int array of (x, y) of node ids."""
+        nodes = np.asarray(nodes)
+        return np.stack([nodes % self.width, nodes // self.width], axis=-1)
+
+    def construct(
+        self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
+    ) -> Walks:
+        from acokit.colony import Walks
+
+        eta_beta = colony.eta if rule.beta == 1 else colony.eta**rule.beta
+        if edge is not None:
+            eta_beta = eta_beta * edge
+        max_steps = rule.max_steps or 2 * self.n_free + 2
+        routes, sizes, success, steps = walk_colony(
+            self.neighbors, colony.tau, np.ascontiguousarray(eta_beta), turn,
+            float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
+            self.start, self.goal, colony.n_ants, max_steps,
+            KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng,
+        )  # fmt: skip
+        return Walks(routes, sizes, success, steps=int(steps))
+
+    def measure(self, walks: Walks) -> None:
+        walks.lengths, walks.turns = measure_routes(
+            walks.routes, walks.sizes, walks.success, self.width, SLOT_OF, SLOT_COSTS
+        )
+
+    def slots_of(self, route: np.ndarray) -> np.ndarray:
+        """Slot of each move of a route (size - 1 entries)."""
+        xy = self.xy(route)
+        d = np.diff(xy, axis=0)
+        return SLOT_OF[d[:, 1] + 1, d[:, 0] + 1]
+
+    def edges_of(self, route: np.ndarray) -> np.ndarray:
+        route = np.asarray(route, dtype=np.int64)
+        return route[:-1] * self.n_slots + self.slots_of(route)
+
+    def describe(self, route: np.ndarray) -> list[list[int]]:
+        return self.xy(route).tolist()
+
+    def is_legal(self, route: np.ndarray) -> bool:
+        """True when the route starts at start, ends at goal and every move is legal."""
+        route = np.asarray(route)
+        if route.size == 0 or route[0] != self.start or route[-1] != self.goal:
+            return False
+        for a, b in zip(route[:-1], route[1:], strict=True):
+            if b not in self.neighbors[a]:
+                return False
+        return True
+
+    def route_length(self, route: np.ndarray) -> float:
+        return float(SLOT_COSTS[self.slots_of(route)].sum()) if len(route) > 1 else 0.0
+
+    def route_turns(self, route: np.ndarray) -> int:
+        s = self.slots_of(route)
+        return int((s[1:] != s[:-1]).sum())
+
+    def euclid_to(self, point: tuple[int, int]) -> np.ndarray:
+        """(N,) Euclidean distance of every cell centre to ``point``."""
+        xy = self.xy(np.arange(self.n_nodes))
+        return np.hypot(xy[:, 0] - point[0], xy[:, 1] - point[1])
+
+
+def _point(what: str, value: object) -> tuple[int, int]:
+    try:
+        x, y = value  # type: ignore[misc]
+        if int(x) != x or int(y) != y:
+            raise ValueError
+        return int(x), int(y)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{what} must be two whole numbers (x, y): {value!r}") from None
+
+
+def _neighbors(free: np.ndarray, corner: str) -> np.ndarray:
+    """(H*W, 8) int32 target node of each legal move, -1 where the move is illegal."""
+    h, w = free.shape
+    padded = np.zeros((h + 2, w + 2), dtype=bool)
+    padded[1:-1, 1:-1] = free
+    ys, xs = np.mgrid[0:h, 0:w]
+    out = np.full((h, w, 8), -1, dtype=np.int32)
+    for k, (dx, dy) in enumerate(DIRS):
+        ok = free & padded[1 + dy : h + 1 + dy, 1 + dx : w + 1 + dx]
+        if dx and dy:
+            side_x = padded[1 : h + 1, 1 + dx : w + 1 + dx]
+            side_y = padded[1 + dy : h + 1 + dy, 1 : w + 1]
+            if corner == "strict":
+                ok &= side_x & side_y
+            elif corner == "one-side":
+                ok &= side_x | side_y
+        out[..., k] = np.where(ok, (ys + dy) * w + (xs + dx), -1)
+    return out.reshape(h * w, 8)

@@ -1,0 +1,46 @@
+"""What the engine needs from a problem (grid path planning, TSP, ...)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from acokit.colony import Colony, Walks
+    from acokit.kernels import TransitionRule
+
+
+class Problem(Protocol):
+    """A problem on which ants walk over numbered candidate moves (slots).
+
+    Attributes:
+        kind: ``"grid"``, ``"tsp"``, ...; plugins declare which kinds they support.
+        n_nodes, n_slots: shape of every per-edge array.
+        neighbors: ``(n_nodes, n_slots)`` int32 target node of each move, -1 where none.
+        costs: ``(n_nodes, n_slots)`` float64 cost of each move (inf where none).
+    """
+
+    kind: str
+    n_nodes: int
+    n_slots: int
+    neighbors: np.ndarray
+    costs: np.ndarray
+
+    def construct(
+        self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
+    ) -> Walks:
+        """Build all ``colony.n_ants`` walks of one iteration with the problem's kernel."""
+        ...
+
+    def measure(self, walks: Walks) -> None:
+        """Set ``walks.lengths`` and ``walks.turns`` from the routes."""
+        ...
+
+    def edges_of(self, route: np.ndarray) -> np.ndarray:
+        """Flat indices into ``tau`` of the edges a route deposits on."""
+        ...
+
+    def describe(self, route: np.ndarray) -> Any:
+        """The route in the user's terms (list of ``[x, y]`` points, city tour, ...)."""
+        ...

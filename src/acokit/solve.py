@@ -1,0 +1,193 @@
+"""The Python API: run a variant on a problem and get a result."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from acokit.catalogue import catalogue
+from acokit.colony import Colony, Walks
+from acokit.errors import ConfigError
+from acokit.grid import Grid, GridProblem, astar, read_map
+from acokit.problem import Problem
+from acokit.variant import Variant
+
+
+@attrs.frozen(eq=False)
+class Result:
+    """The outcome of one run.
+
+    Attributes:
+        success: a walk reached the goal (within the time limit).
+        route: best route as node ids (empty when no success); path: the same in the
+            problem's terms (``[x, y]`` points on a grid).
+        length, turns: of the best route (inf / 0 when no success).
+        history_best, history_mean: ``(K,)`` best-so-far and mean successful length per
+            iteration (NaN where none); success_rate: ``(K,)`` fraction of ants that succeeded.
+        convergence_iteration: last iteration at which the best-so-far improved (-1 if none).
+        optimum, gap: exact optimum and relative gap ``length / optimum - 1`` when known.
+        pheromone: final ``(n_nodes, n_slots)`` pheromone; steps: ant-steps taken.
+    """
+
+    variant: str
+    success: bool
+    route: np.ndarray
+    path: Any
+    length: float
+    turns: int
+    time_s: float
+    iterations_run: int
+    history_best: np.ndarray
+    history_mean: np.ndarray
+    success_rate: np.ndarray
+    convergence_iteration: int
+    pheromone: np.ndarray
+    steps: int
+    seed: Any = None
+    optimum: float | None = None
+    gap: float | None = None
+    reason: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (no pheromone array)."""
+
+        def clean(x: float) -> float | None:
+            return None if x is None or not math.isfinite(x) else float(x)
+
+        return {
+            "variant": self.variant,
+            "success": self.success,
+            "path": self.path,
+            "length": clean(self.length),
+            "turns": self.turns,
+            "time_s": self.time_s,
+            "optimum": None if self.optimum is None else clean(self.optimum),
+            "gap": None if self.gap is None else clean(self.gap),
+            "iterations_run": self.iterations_run,
+            "convergence_iteration": self.convergence_iteration,
+            "history_best": [clean(v) for v in self.history_best],
+            "history_mean": [clean(v) for v in self.history_mean],
+            "steps": self.steps,
+            "seed": self.seed if isinstance(self.seed, int | None) else str(self.seed),
+            "reason": self.reason,
+        }
+
+
+def resolve_variant(variant: Any, params: Mapping[str, Any] | None = None) -> Variant:
+    """A :class:`Variant` from a name, a TOML path, a list of plugins, or a Variant."""
+    if isinstance(variant, Variant):
+        resolved = variant
+    elif isinstance(variant, str) and variant.endswith(".toml"):
+        resolved = Variant.from_toml(variant)
+    elif isinstance(variant, str):
+        resolved = catalogue().get_variant(variant)
+    elif isinstance(variant, list | tuple):
+        resolved = Variant.compose(variant)
+    else:
+        raise ConfigError(f"variant must be a name, a TOML file or a list of plugins: {variant!r}")
+    return resolved.with_params(params) if params else resolved
+
+
+def run(
+    problem: Problem,
+    variant: Any = "pfaco",
+    ants: int = 30,
+    iterations: int = 20,
+    seed: Any = 0,
+    params: Mapping[str, Any] | None = None,
+    time_limit: float | None = None,
+    optimum: float | None = None,
+    on_iteration: Callable[[Colony, Walks], None] | None = None,
+) -> Result:
+    """Run a variant on any problem; same seed, same result."""
+    if time_limit is not None and not (time_limit > 0):
+        raise ConfigError(f"'time_limit' must be > 0 seconds: {time_limit!r}")
+    v = resolve_variant(variant, params)
+    colony = Colony.build(problem, v, ants, iterations, seed)
+    trace = colony.run(time_limit=time_limit, on_iteration=on_iteration)
+    best = colony.best
+    reason = ""
+    if best is None:
+        reason = "time limit reached before any ant" if trace.timed_out else "no ant"
+        reason += " reached the goal"
+    gap = None
+    if best is not None and optimum is not None and optimum > 0 and math.isfinite(optimum):
+        gap = best.length / optimum - 1.0
+    return Result(
+        variant=v.name,
+        success=best is not None,
+        route=best.route if best is not None else np.empty(0, dtype=np.int32),
+        path=problem.describe(best.route) if best is not None else [],
+        length=best.length if best is not None else math.inf,
+        turns=best.turns if best is not None else 0,
+        time_s=trace.time_s,
+        iterations_run=trace.iterations_run,
+        history_best=trace.best,
+        history_mean=trace.mean,
+        success_rate=trace.success_rate,
+        convergence_iteration=colony.best_iteration,
+        pheromone=colony.tau,
+        steps=colony.steps,
+        seed=seed,
+        optimum=optimum,
+        gap=gap,
+        reason=reason,
+    )
+
+
+def load_grid(grid: Grid | str | Path | np.ndarray) -> Grid:
+    """A Grid from a Grid, a map file path, or an array whose truthy cells are obstacles."""
+    if isinstance(grid, Grid):
+        return grid
+    if isinstance(grid, str | Path):
+        return read_map(grid)
+    if isinstance(grid, np.ndarray):
+        return Grid.from_array(grid)
+    raise ConfigError(f"grid must be a Grid, a map file path or a numpy array: {type(grid)}")
+
+
+def solve(
+    grid: Grid | str | Path | np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    variant: Any = "pfaco",
+    ants: int = 30,
+    iterations: int = 20,
+    seed: Any = 0,
+    params: Mapping[str, Any] | None = None,
+    corner: str = "strict",
+    time_limit: float | None = None,
+    reference: bool = True,
+    on_iteration: Callable[[Colony, Walks], None] | None = None,
+) -> Result:
+    """Plan a path on a grid from ``start`` to ``goal`` (points are ``(x, y)``).
+
+    With ``reference`` the exact optimum (A*) is computed first, for the gap; an unreachable
+    goal then returns at once with ``success=False`` and the reason.
+
+    Example:
+        >>> r = acokit.solve("map.map", (0, 0), (9, 9), variant="pfaco", ants=30, seed=0)
+    """
+    problem = GridProblem(load_grid(grid), start, goal, corner=corner)
+    optimum = None
+    if reference:
+        t0 = time.perf_counter()
+        optimum, _ = astar(problem)
+        if not math.isfinite(optimum):
+            v = resolve_variant(variant, params)
+            shape = (problem.n_nodes, problem.n_slots)
+            return Result(
+                variant=v.name, success=False, route=np.empty(0, dtype=np.int32), path=[],
+                length=math.inf, turns=0, time_s=time.perf_counter() - t0, iterations_run=0,
+                history_best=np.full(iterations, np.nan), history_mean=np.full(iterations, np.nan),
+                success_rate=np.zeros(iterations), convergence_iteration=-1,
+                pheromone=np.zeros(shape), steps=0, seed=seed, optimum=math.inf,
+                reason=f"goal {tuple(goal)} is unreachable from start {tuple(start)}",
+            )  # fmt: skip
+    return run(problem, variant, ants, iterations, seed, params, time_limit, optimum, on_iteration)
