@@ -1,0 +1,70 @@
+"""The ``acokit`` command line. Each module of this package contributes ``COMMANDS``.
+
+A user's mistake (any :class:`acokit.AcokitError`) prints one line on stderr and exits 2;
+never a traceback.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import sys
+import tomllib
+
+import click
+
+from acokit.errors import AcokitError
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="acokit")
+def cli() -> None:
+    """Build, run and compare Ant Colony Optimization variants."""
+
+
+for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+    for _command in importlib.import_module(f"{__name__}.{_info.name}").COMMANDS:
+        cli.add_command(_command)
+
+
+def parse_point(ctx: click.Context, param: click.Parameter, value: str | None):
+    """Click callback: ``"X,Y"`` -> ``(x, y)``."""
+    if value is None:
+        return None
+    try:
+        x, y = (int(v) for v in value.split(","))
+    except ValueError:
+        raise click.BadParameter(f"must be X,Y with whole numbers: {value!r}") from None
+    return x, y
+
+
+def parse_params(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) -> dict:
+    """Click callback: ``("rho=0.3", "ltos.depth=1")`` -> ``{"rho": 0.3, "ltos.depth": 1}``."""
+    out = {}
+    for item in values:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise click.BadParameter(f"must be KEY=VALUE: {item!r}")
+        try:
+            out[key] = tomllib.loads(f"v = {raw}")["v"]
+        except tomllib.TOMLDecodeError:
+            out[key] = raw
+    return out
+
+
+def main() -> None:
+    """Entry point: run the CLI, turning acokit errors into one line on stderr."""
+    try:
+        cli.main(standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("acokit: interrupted", err=True)
+        sys.exit(130)
+    except click.ClickException as exc:
+        click.echo(f"acokit: error: {exc.format_message()}", err=True)
+        sys.exit(exc.exit_code)
+    except AcokitError as exc:
+        click.echo(f"acokit: error: {exc}", err=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        click.echo("acokit: interrupted", err=True)
+        sys.exit(130)

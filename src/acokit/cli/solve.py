@@ -1,0 +1,92 @@
+"""``acokit solve``, ``acokit variants``, ``acokit plugins``."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+import acokit
+from acokit.catalogue import catalogue
+
+
+def _point(ctx, param, value):
+    from acokit.cli import parse_point
+
+    return parse_point(ctx, param, value)
+
+
+def _params(ctx, param, value):
+    from acokit.cli import parse_params
+
+    return parse_params(ctx, param, value)
+
+
+@click.command()
+@click.argument("map_file", metavar="MAP", type=click.Path(dir_okay=False))
+@click.option("--start", callback=_point, required=True, help="Start point X,Y (column,row).")
+@click.option("--goal", callback=_point, required=True, help="Goal point X,Y (column,row).")
+@click.option("--variant", default="pfaco", show_default=True, help="Variant name or TOML file.")
+@click.option("--ants", default=30, show_default=True, type=int, help="Ants per iteration (M).")
+@click.option("--iterations", default=20, show_default=True, type=int, help="Iterations (K).")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
+@click.option("--param", "params", multiple=True, callback=_params, metavar="KEY=VALUE",
+              help="Override a parameter: 'rho=0.3' (every plugin that has it), 'ltos.depth=1'.")
+@click.option("--corner", default="strict", show_default=True,
+              type=click.Choice(acokit.grid.CORNER_POLICIES), help="Diagonal move rule.")
+@click.option("--time-limit", type=float, default=None, help="Seconds before the run stops.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def solve(map_file, start, goal, variant, ants, iterations, seed, params, corner, time_limit,
+          as_json):  # fmt: skip
+    """Plan a path on MAP (Moving AI .map or ASCII rows) from --start to --goal."""
+    result = acokit.solve(
+        map_file, start, goal, variant=variant, ants=ants, iterations=iterations, seed=seed,
+        params=params, corner=corner, time_limit=time_limit,
+    )  # fmt: skip
+    if as_json:
+        click.echo(json.dumps(result.to_dict()))
+        return
+    click.echo(_summary(result, start, goal))
+
+
+def _summary(r: acokit.Result, start, goal) -> str:
+    head = f"{r.variant}: {start} -> {goal}"
+    if not r.success:
+        return f"{head}: no path ({r.reason}); {r.time_s:.3f} s"
+    gap = f", optimum {r.optimum:.3f} (gap {100 * r.gap:+.2f}%)" if r.gap is not None else ""
+    return (
+        f"{head}: length {r.length:.3f}{gap}, {r.turns} turns, {len(r.path)} cells, "
+        f"{r.time_s:.3f} s, best found in iteration {r.convergence_iteration + 1}"
+    )
+
+
+@click.command()
+@click.option("--verbose", "-v", is_flag=True, help="Show each variant's plugins and parameters.")
+def variants(verbose):
+    """List the named variants."""
+    reg = catalogue()
+    for name in sorted(reg.variants):
+        v = reg.variants[name]
+        mark = " [approximation]" if v.approximation else ""
+        click.echo(f"{name:<18} {v.description}{mark}")
+        if verbose:
+            for spec in v.plugins:
+                cls = reg.plugin_class(spec.name)
+                values = {**cls.defaults(), **spec.kwargs}
+                shown = ", ".join(f"{k}={values[k]!r}" for k in cls.parameter_names())
+                click.echo(f"    {spec.name}({shown})")
+            if v.source:
+                click.echo(f"    source: {v.source}")
+
+
+@click.command()
+def plugins():
+    """List installed strategy plugins, their roles and where each came from."""
+    reg = catalogue()
+    for name in sorted(reg.plugins):
+        info = reg.plugins[name]
+        roles = ", ".join(sorted(info.cls.claims)) or "-"
+        click.echo(f"{name:<22} {roles:<34} {info.origin:<16} {info.cls.summary}")
+
+
+COMMANDS = [solve, variants, plugins]

@@ -1,0 +1,103 @@
+"""Test helpers for plugin authors (also a pytest plugin, registered as ``acokit``).
+
+Subclass :class:`PluginConformance` in your tests and set ``plugin_class``::
+
+    from acokit.testing import PluginConformance
+
+    class TestMyInit(PluginConformance):
+        plugin_class = MyInit
+        base_variant = "pfaco"      # the plugin replaces whatever claims the same roles
+
+Every built-in plugin's tests subclass it too.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+import pytest
+
+import acokit
+from acokit.grid import Grid, GridProblem, astar
+
+#: A 12x10 map with a C-trap, walls and a gap: small, but dead ends and detours happen.
+TRAP_MAP = """\
+............
+.....@@@@...
+.........@..
+..@......@..
+..@..@@@.@..
+..@..@...@..
+..@..@@@@@..
+..@.........
+..@@@@@@....
+............"""
+
+
+class PluginConformance:
+    """Checks every strategy plugin must pass. Set ``plugin_class`` in the subclass.
+
+    Attributes:
+        plugin_class: the plugin under test.
+        base_variant: the variant it is inserted into (roles it claims are replaced).
+        params: parameters for the plugin in the run tests.
+        ants, iterations: budget of the run tests.
+    """
+
+    plugin_class: ClassVar[type[acokit.Plugin]]
+    base_variant: ClassVar[str] = "pfaco"
+    params: ClassVar[dict[str, Any]] = {}
+    ants: ClassVar[int] = 8
+    iterations: ClassVar[int] = 4
+
+    def make_problem(self, seed: int = 0) -> Any:
+        """The problem the run tests solve; override for non-grid plugins."""
+        return GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+
+    def reference_length(self, problem: Any) -> float:
+        """A lower bound on any solution's length (the exact optimum for grids)."""
+        return astar(problem)[0]
+
+    def is_legal(self, problem: Any, route: np.ndarray) -> bool:
+        return problem.is_legal(route)
+
+    def variant(self) -> acokit.Variant:
+        base = acokit.catalogue().get_variant(self.base_variant)
+        return base.with_plugin((self.plugin_class.name, self.params))
+
+    def run(self, seed: int = 0) -> acokit.Result:
+        problem = self.make_problem()
+        return acokit.run(problem, self.variant(), self.ants, self.iterations, seed)
+
+    def test_declares_itself(self) -> None:
+        cls = self.plugin_class
+        assert isinstance(cls.name, str) and cls.name
+        assert cls.summary, f"plugin '{cls.name}' needs a one-line summary"
+        cls.check()
+
+    def test_is_installed_under_its_name(self) -> None:
+        assert acokit.catalogue().plugin_class(self.plugin_class.name) is self.plugin_class
+
+    def test_defaults_build(self) -> None:
+        plugin = self.plugin_class.from_params({})
+        assert plugin.params() == self.plugin_class.defaults()
+
+    def test_unknown_parameter_is_refused(self) -> None:
+        with pytest.raises(acokit.ConfigError, match="no parameter"):
+            self.plugin_class.from_params({"no_such_parameter": 1})
+
+    def test_runs_and_returns_legal_solutions(self) -> None:
+        problem = self.make_problem()
+        result = acokit.run(problem, self.variant(), self.ants, self.iterations, seed=1)
+        if result.success:
+            assert self.is_legal(problem, result.route)
+            assert result.length >= self.reference_length(problem) - 1e-9
+        assert np.isfinite(result.pheromone).all()
+        assert (result.pheromone >= 0).all()
+
+    def test_same_seed_same_result(self) -> None:
+        a, b = self.run(seed=3), self.run(seed=3)
+        assert np.array_equal(a.route, b.route)
+        assert np.array_equal(a.pheromone, b.pheromone)
+        assert np.array_equal(a.history_best, b.history_best, equal_nan=True)
