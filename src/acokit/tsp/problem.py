@@ -1,0 +1,124 @@
+"""The symmetric travelling salesman problem on the generic colony engine.
+
+Nodes are cities (0-based; TSPLIB city ``i + 1`` is node ``i``). Slot ``s`` of city ``i`` is
+its ``s``-th nearest other city (a candidate list of ``k`` cities, 20 by default), so
+pheromone, heuristic and every per-edge array of a plugin have shape ``(n, k)`` and
+construction costs ``O(k)`` per step, not ``O(n)``.
+
+Edges outside the candidate lists carry no pheromone: an ant whose candidates are all
+visited moves to the nearest unvisited city (ACOTSP's fallback, which here ignores
+pheromone), and a deposit on such an edge is dropped. A route is a permutation of the
+``n`` cities; the closing edge back to the first city is implied.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from acokit.errors import ConfigError
+from acokit.tsp.kernels import (
+    build_tours,
+    candidate_lists,
+    nearest_neighbour_tour,
+    reverse_slots,
+    tour_edges,
+    tour_lengths,
+)
+from acokit.tsp.tsplib import Instance, distance_matrix, read_tsp, tour_length
+
+if TYPE_CHECKING:
+    from acokit.colony import Colony, Walks
+    from acokit.kernels import TransitionRule
+
+DEFAULT_CANDIDATES = 20
+
+
+class TSPProblem:
+    """Visit every city once and return to the first, at least total distance.
+
+    Attributes:
+        instance: the TSPLIB instance; dist: ``(n, n)`` float64 distances.
+        neighbors: ``(n, k)`` int32 candidate cities, nearest first; costs: ``(n, k)``
+            float64 their distances; reverse: ``(n, k)`` int32 slot of ``i`` in the list
+            of ``neighbors[i, s]`` (-1 if absent), for symmetric pheromone updates.
+    """
+
+    kind = "tsp"
+
+    def __init__(self, instance: Instance | str | Path, candidates: int = DEFAULT_CANDIDATES):
+        if isinstance(instance, str | Path):
+            instance = read_tsp(instance)
+        if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
+            raise ConfigError(f"'candidates' must be a whole number >= 1: {candidates!r}")
+        self.instance = instance
+        self.name = instance.name
+        self.n_nodes = instance.n
+        self.n_slots = min(candidates, self.n_nodes - 1)
+        self.dist = np.ascontiguousarray(instance.distances())
+        self.neighbors = candidate_lists(self.dist, self.n_slots)
+        self.costs = np.take_along_axis(self.dist, self.neighbors.astype(np.int64), axis=1)
+        self.reverse = reverse_slots(self.neighbors)
+
+    @classmethod
+    def from_coords(
+        cls, coords: np.ndarray, edge_weight_type: str = "EUC_2D", **kwargs
+    ) -> TSPProblem:
+        """A problem from ``(n, 2)`` coordinates under a TSPLIB distance rule."""
+        coords = np.asarray(coords, dtype=np.float64)
+        if coords.ndim != 2 or coords.shape[1] != 2 or coords.shape[0] < 3:
+            raise ConfigError(f"coords must have shape (n, 2) with n >= 3: {coords.shape}")
+        distance_matrix(coords[:1], edge_weight_type)  # checks the rule's name
+        return cls(Instance("coords", edge_weight_type, coords), **kwargs)
+
+    def construct(
+        self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
+    ) -> Walks:
+        """All ``colony.n_ants`` tours of one iteration; ``turn`` factors do not apply."""
+        from acokit.colony import Walks
+
+        eta_beta = colony.eta if rule.beta == 1 else colony.eta**rule.beta
+        if edge is not None:
+            eta_beta = eta_beta * edge
+        routes = build_tours(
+            self.neighbors, self.reverse, self.dist, colony.tau, np.ascontiguousarray(eta_beta),
+            float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
+            colony.n_ants, colony.rng,
+        )  # fmt: skip
+        m = colony.n_ants
+        sizes = np.full(m, self.n_nodes, dtype=np.int32)
+        return Walks(routes, sizes, np.ones(m, dtype=bool), steps=m * (self.n_nodes - 1))
+
+    def measure(self, walks: Walks) -> None:
+        """Closed-tour lengths; a tour has no turns (0)."""
+        walks.lengths = tour_lengths(walks.routes, self.dist)
+        walks.turns = np.zeros(walks.routes.shape[0], dtype=np.int64)
+
+    def edges_of(self, route: np.ndarray) -> np.ndarray:
+        """Flat indices of both directions of each tour edge that is a candidate edge."""
+        return tour_edges(np.ascontiguousarray(route, dtype=np.int32), self.neighbors)
+
+    def describe(self, route: np.ndarray) -> list[int]:
+        """The tour as TSPLIB city ids (1-based), rotated to start at city 1."""
+        route = np.asarray(route, dtype=np.int64)
+        if route.size == 0:
+            return []
+        first = int(np.flatnonzero(route == 0)[0]) if (route == 0).any() else 0
+        return (np.roll(route, -first) + 1).tolist()
+
+    def is_legal(self, route: np.ndarray) -> bool:
+        """True when the route visits every city exactly once."""
+        route = np.asarray(route)
+        return route.size == self.n_nodes and np.array_equal(
+            np.sort(route), np.arange(self.n_nodes)
+        )
+
+    def route_length(self, route: np.ndarray) -> float:
+        """Closed-tour length of a route (0-based city ids)."""
+        return tour_length(route, self.dist)
+
+    def nearest_neighbour_length(self, start: int = 0) -> float:
+        """Length of the greedy nearest-neighbour tour from ``start`` (ACO's ``L_nn``)."""
+        return self.route_length(nearest_neighbour_tour(self.dist, start))
