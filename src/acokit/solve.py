@@ -117,8 +117,11 @@ def run(
         reason = "time limit reached before any ant" if trace.timed_out else "no ant"
         reason += " reached the goal"
     gap = None
-    if best is not None and optimum is not None and optimum > 0 and math.isfinite(optimum):
-        gap = best.length / optimum - 1.0
+    if best is not None and optimum is not None and math.isfinite(optimum):
+        if optimum > 0:
+            gap = best.length / optimum - 1.0
+        else:  # start == goal
+            gap = 0.0 if best.length == 0 else math.inf
     return Result(
         variant=v.name,
         success=best is not None,

@@ -41,7 +41,7 @@ def astar(problem: GridProblem) -> tuple[float, np.ndarray | None]:
         if node in closed:
             continue
         if node == goal:
-            return -neg_g, _route(parent, goal)
+            return g[goal], _route(parent, goal)
         closed.add(node)
         base = -neg_g
         for slot, nxt in enumerate(neighbors[node]):

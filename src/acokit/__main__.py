@@ -1,0 +1,3 @@
+from acokit.cli import main
+
+main()

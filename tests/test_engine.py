@@ -1,0 +1,206 @@
+"""The engine: assembly rules, phase order and counts, error naming, variant composition,
+and the PFACO rules (ADPI, LTOS, PSPRS) checked against the paper's formulas."""
+
+import math
+import re
+from pathlib import Path
+
+import attrs
+import numpy as np
+import pytest
+
+import acokit
+from acokit.colony import Colony, assemble
+from acokit.grid import Grid, GridProblem
+from acokit.testing import TRAP_MAP
+
+SRC = Path(acokit.__file__).parent
+
+
+def trap_problem():
+    return GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+
+
+@attrs.define(kw_only=True)
+class PhaseSpy(acokit.Plugin):
+    """Records every phase hook call (a real plugin, registered through acokit_register)."""
+
+    name = "test-phase-spy"
+    summary = "records phase calls"
+    calls: list = attrs.field(init=False, factory=list)
+
+    @acokit.hookimpl
+    def acokit_initialize(self, colony):
+        self.calls.append("initialize")
+
+    @acokit.hookimpl
+    def acokit_transition_factors(self, colony):
+        self.calls.append("transition")
+
+    @acokit.hookimpl
+    def acokit_post_walk(self, colony, walks):
+        assert walks.routes.shape[0] == colony.n_ants  # whole-colony arrays
+        self.calls.append("post_walk")
+
+    @acokit.hookimpl
+    def acokit_after_deposit(self, colony, walks):
+        self.calls.append("after_deposit")
+
+
+@attrs.define(kw_only=True)
+class Broken(acokit.Plugin):
+    name = "test-broken"
+    summary = "raises in post-walk"
+
+    @acokit.hookimpl
+    def acokit_post_walk(self, colony, walks):
+        raise ZeroDivisionError("boom")
+
+
+class _Registration:
+    @acokit.hookimpl
+    def acokit_register(self, registry):
+        registry.plugin(PhaseSpy)
+        registry.plugin(Broken)
+
+
+acokit.catalogue().load(_Registration())
+
+
+def test_hooks_are_called_once_per_phase_per_iteration():
+    variant = acokit.catalogue().get_variant("pfaco").with_plugin("test-phase-spy")
+    colony = Colony.build(trap_problem(), variant, ants=6, iterations=4, seed=0)
+    colony.run()
+    calls = colony.plugins["test-phase-spy"].calls
+    assert calls == ["initialize"] + ["transition", "post_walk", "after_deposit"] * 4
+
+
+def test_a_colony_holds_exactly_its_variants_plugins():
+    variant = acokit.catalogue().get_variant("as")
+    colony = Colony.build(trap_problem(), variant, ants=3, iterations=1, seed=0)
+    assert list(colony.plugins) == variant.names()
+    assert [n for n, _ in colony.hooks._pm.list_name_plugin()] == variant.names()[::-1]
+
+
+def test_engine_imports_no_builtin_plugin_module():
+    pattern = re.compile(r"^\s*(from|import)\s+acokit_plugins", re.M)
+    offenders = [p for p in SRC.rglob("*.py") if pattern.search(p.read_text())]
+    assert offenders == []
+
+
+def test_builtins_come_through_the_entry_point_group():
+    import importlib.metadata
+
+    eps = importlib.metadata.entry_points(group="acokit")
+    assert "acokit_plugins" in {ep.value for ep in eps}
+    assert acokit.catalogue().plugins["adpi"].origin.startswith("acokit ")
+
+
+def test_two_plugins_claiming_one_role_are_refused_with_both_names():
+    variant = acokit.Variant.compose(["adpi", "uniform-init", "edge-heuristic"])
+    with pytest.raises(acokit.ConfigError, match="'adpi' and 'uniform-init' both claim"):
+        assemble(variant, trap_problem())
+
+
+def test_a_missing_role_is_named_with_the_plugins_that_fill_it():
+    variant = acokit.catalogue().get_variant("pfaco").without("psprs")
+    with pytest.raises(acokit.ConfigError, match=r"'deposit_selection' \(e.g. all-ants"):
+        assemble(variant, trap_problem())
+
+
+def test_a_plugin_that_raises_is_named():
+    variant = acokit.catalogue().get_variant("as").with_plugin("test-broken")
+    with pytest.raises(acokit.PluginError, match="plugin 'test-broken' raised in acokit_post_walk"):
+        acokit.run(trap_problem(), variant, ants=3, iterations=1)
+
+
+def test_with_plugin_swaps_the_plugin_of_the_same_role():
+    as_adpi = acokit.catalogue().get_variant("as").with_plugin("adpi")
+    assert as_adpi.names()[0] == "adpi" and "uniform-init" not in as_adpi.names()
+    assert acokit.solve(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9), as_adpi, 5, 2).success
+
+
+def test_parameters_route_to_every_plugin_that_has_them():
+    v = acokit.resolve_variant("pfaco", {"Q": 3.0, "ltos.depth": 1})
+    params = {p.name: p.kwargs for p in v.plugins}
+    assert params["ltos"] == {"Q": 3.0, "depth": 1}
+
+
+def test_toml_variant_with_base_add_remove_and_params(tmp_path):
+    spec = tmp_path / "mine.toml"
+    spec.write_text(
+        'base = "pfaco"\nremove = ["ltos"]\nadd = ["inverse-length"]\n'
+        '[params]\nrho = 0.3\n"adpi.gain" = 3.0\n'
+    )
+    v = acokit.Variant.from_toml(spec)
+    assert v.name == "mine" and "ltos" not in v.names() and "inverse-length" in v.names()
+    params = {p.name: p.kwargs for p in v.plugins}
+    assert params["evaporation"] == {"rho": 0.3} and params["adpi"] == {"gain": 3.0}
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('base = "pfaco"\nbogus = 1\n', "unknown key 'bogus'"),
+        ("plugins = [1]\n", "a plugin entry must be"),
+        ("name = 'x'\n", "needs 'plugins"),
+        ("plugins = [", "not valid TOML"),
+    ],
+)
+def test_bad_variant_files(tmp_path, text, message):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(text)
+    with pytest.raises(acokit.ConfigError, match=message):
+        acokit.Variant.from_toml(spec)
+
+
+def test_adpi_matches_equation_5_and_6():
+    problem = trap_problem()
+    colony = Colony.build(problem, acokit.catalogue().get_variant("pfaco"), 2, 1, 0)
+    colony.initialize()
+    s, t = np.array(problem.start_xy), np.array(problem.goal_xy)
+    euc = lambda a, b: float(np.hypot(*(np.asarray(a) - np.asarray(b))))  # noqa: E731
+    for node in (0, 13, 40, 100):
+        for slot, target in enumerate(problem.neighbors[node]):
+            if target < 0:
+                assert colony.tau[node, slot] == 0
+                continue
+            i, j = problem.xy(node), problem.xy(target)
+            a = 2.0 if euc(i, t) > euc(j, t) else 1.0
+            expected = a * euc(s, t) / (euc(s, j) + euc(j, t))
+            assert colony.tau[node, slot] == pytest.approx(expected)
+
+
+def test_ltos_reparenting_shortens_detours_and_keeps_routes_legal():
+    from acokit_plugins.ltos import reparent_routes
+
+    problem = GridProblem(Grid.from_ascii("\n".join(["....."] * 3)), (0, 0), (4, 0))
+    detour = [(0, 0), (0, 1), (1, 1), (1, 0), (2, 0), (3, 0), (4, 0)]
+    routes = np.array([[problem.node(p) for p in detour]], dtype=np.int32)
+    sizes = np.array([len(detour)], dtype=np.int32)
+    reparent_routes(routes, sizes, np.array([True]), problem.neighbors, 2)
+    route = routes[0, : sizes[0]]
+    assert problem.is_legal(route)
+    assert problem.describe(route) == [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]
+    assert (routes[0, sizes[0] :] == -1).all()
+
+
+def test_psprs_deposit_set_is_top_half_plus_five_copies_of_each_elite():
+    problem = trap_problem()
+    colony = Colony.build(problem, acokit.catalogue().get_variant("pfaco"), 30, 1, 0)
+    colony.initialize()
+    walks = problem.construct(colony, colony.hooks.transition_rule(colony), None, np.ones((9, 8)))
+    problem.measure(walks)
+    colony._record(walks)
+    selection = colony.hooks.deposit_selection(colony, walks)
+    top = [s for s, w in selection if w == 1.0]
+    elites = [s for s, w in selection if w == 5.0]
+    assert len(top) == 15 and len(elites) == 3
+    assert elites[0].length == colony.best.length
+    assert all(e.length <= top[-1].length for e in elites)
+
+
+def test_time_limit_stops_between_iterations():
+    grid = Grid.from_ascii("\n".join(["." * 40] * 40))
+    result = acokit.solve(grid, (0, 0), (39, 39), "as", ants=30, iterations=10_000, time_limit=0.2)
+    assert result.iterations_run < 10_000 and result.time_s < 5

@@ -1,0 +1,117 @@
+"""Map and scenario parsing, the grid's move rules, and the exact reference planner."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import acokit
+from acokit.grid import Grid, GridProblem, astar, octile, read_map, read_scenarios
+from acokit.grid.walk import DIRS, SQRT2
+
+
+def write(tmp_path: Path, text: str, name: str = "m.map") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_movingai_map_is_read_with_x_column_y_row(tmp_path):
+    grid = read_map(write(tmp_path, "type octile\nheight 2\nwidth 3\nmap\n..@\nT..\n"))
+    assert (grid.width, grid.height) == (3, 2)
+    assert not grid.is_free((2, 0)) and not grid.is_free((0, 1))
+    assert grid.is_free((1, 0)) and grid.is_free((2, 1))
+
+
+def test_ascii_and_numpy_maps_agree():
+    text = "..@\n#.."
+    from_text = Grid.from_ascii(text)
+    from_array = Grid.from_array(np.array([[0, 0, 1], [1, 0, 0]]))
+    assert from_text == from_array
+    assert Grid.from_ascii(from_text.to_ascii()) == from_text
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("type octile\nheight x\nwidth 3\nmap\n...\n", "whole numbers"),
+        ("type octile\nwidth 3\nheight 1\nmap\n...\n", "header must be"),
+        ("type octile\nheight 2\nwidth 3\nmap\n...\n..\n", "line 6 has 2 cells, expected 3"),
+        ("type octile\nheight 1\nwidth 3\nmap\n.x.\n", "unknown character 'x'"),
+        ("type octile\nheight 0\nwidth 0\nmap\n", "size must be"),
+        ("type octile\nheight 100000\nwidth 100000\nmap\n", "size must be"),
+        ("type octile\nheight 3\nwidth 3\nmap\n...\n", "has 1 rows, header says height 3"),
+        ("", "no rows"),
+        ("...\n..\n", "line 2 has 2 cells, expected 3"),
+    ],
+)
+def test_malformed_maps_are_refused_with_the_reason(tmp_path, text, message):
+    with pytest.raises(acokit.MapError, match=message):
+        read_map(write(tmp_path, text))
+
+
+def test_missing_map_file_is_named(tmp_path):
+    with pytest.raises(acokit.MapError, match="map file not found"):
+        read_map(tmp_path / "nope.map")
+
+
+def test_map_array_with_nan_is_refused():
+    with pytest.raises(acokit.MapError, match="NaN"):
+        Grid.from_array(np.array([[0.0, np.nan]]))
+
+
+def test_points_outside_or_on_obstacles_are_refused():
+    grid = Grid.from_ascii("..\n.@")
+    with pytest.raises(acokit.MapError, match=r"start \(2, 0\) is outside"):
+        GridProblem(grid, (2, 0), (0, 0))
+    with pytest.raises(acokit.MapError, match=r"goal \(1, 1\) is on an obstacle"):
+        GridProblem(grid, (0, 0), (1, 1))
+
+
+def test_moves_follow_the_corner_rules():
+    grid = Grid.from_ascii(".@\n..")
+    diagonal = 1  # slot of (+1, +1)
+    assert tuple(DIRS[diagonal]) == (1, 1)
+    strict = GridProblem(grid, (0, 0), (1, 1), corner="strict")
+    assert strict.neighbors[strict.node((0, 0)), diagonal] == -1
+    for corner in ("one-side", "any"):
+        p = GridProblem(grid, (0, 0), (1, 1), corner=corner)
+        assert p.neighbors[p.node((0, 0)), diagonal] == p.node((1, 1))
+    blocked_both = Grid.from_ascii(".@\n@.")
+    assert GridProblem(blocked_both, (0, 0), (1, 1), "one-side").neighbors[0, diagonal] == -1
+    assert GridProblem(blocked_both, (0, 0), (1, 1), "any").neighbors[0, diagonal] == 3
+
+
+def test_octile_is_the_empty_grid_optimum():
+    p = GridProblem(Grid.from_ascii("\n".join(["......"] * 4)), (0, 0), (5, 3))
+    assert astar(p)[0] == pytest.approx(octile(5, 3)) == pytest.approx(2 + 3 * SQRT2)
+
+
+def test_astar_reports_unreachable_goals():
+    p = GridProblem(Grid.from_ascii(".@.\n.@.\n.@."), (0, 0), (2, 2))
+    length, route = astar(p)
+    assert length == float("inf") and route is None
+
+
+def _scenario_files(shared_data: Path):
+    return sorted(shared_data.glob("*/scen/*.scen")) + [shared_data / "bench" / "bench.scen"]
+
+
+def test_every_bundled_scenario_optimum_is_reproduced_by_astar(shared_data):
+    checked = 0
+    for scen in _scenario_files(shared_data):
+        maps = scen.parent.parent / "maps" if scen.parent.name == "scen" else scen.parent
+        grids: dict[str, Grid] = {}
+        for s in read_scenarios(scen):
+            grid = grids.setdefault(s.map_name, read_map(maps / s.map_name))
+            assert (grid.width, grid.height) == (s.width, s.height)
+            length, route = astar(GridProblem(grid, s.start, s.goal))
+            assert length == pytest.approx(s.optimal_length, abs=1e-6), (scen.name, s)
+            checked += 1
+    assert checked > 2000
+
+
+def test_bad_scenario_lines_are_named(tmp_path):
+    path = write(tmp_path, "version 1\n0\tm.map\t3\t3\t0\t0\n", "x.scen")
+    with pytest.raises(acokit.MapError, match="line 2 has 6 fields"):
+        read_scenarios(path)
