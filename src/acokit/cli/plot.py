@@ -1,0 +1,199 @@
+"""``acokit plot ...``: the figures of :mod:`acokit.plotting` from the command line.
+
+Every subcommand writes one file, PNG, SVG or PDF by the suffix of ``--output``. Commands that
+solve print one progress line per finished run on stderr; ``--quiet`` silences them.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any
+
+import click
+
+import acokit
+from acokit.catalogue import catalogue
+
+
+def _point(ctx, param, value):
+    from acokit.cli import parse_point
+
+    return parse_point(ctx, param, value)
+
+
+def _instance(func: Callable) -> Callable:
+    """MAP, --start, --goal, --corner."""
+    for deco in reversed([
+        click.argument("map_file", metavar="MAP", type=click.Path(dir_okay=False)),
+        click.option("--start", callback=_point, required=True, help="Start point X,Y."),
+        click.option("--goal", callback=_point, required=True, help="Goal point X,Y."),
+        click.option("--corner", default="strict", show_default=True,
+                     type=click.Choice(acokit.grid.CORNER_POLICIES), help="Diagonal move rule."),
+    ]):  # fmt: skip
+        func = deco(func)
+    return func
+
+
+def _budget(func: Callable) -> Callable:
+    """--ants, --iterations, --seed."""
+    for deco in reversed([
+        click.option("--ants", default=30, show_default=True, type=int, help="Ants (M)."),
+        click.option("--iterations", default=20, show_default=True, type=int,
+                     help="Iterations (K)."),
+        click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
+                     help="Seed (repetition r uses seed + r)."),
+    ]):  # fmt: skip
+        func = deco(func)
+    return func
+
+
+def _figure_file(ctx, param, value: str) -> str:
+    """Click callback: refuse an unknown figure format before any solve starts."""
+    from acokit.plotting import FORMATS
+
+    if value.rpartition(".")[2].lower() not in FORMATS or "." not in value:
+        raise click.BadParameter(
+            f"must end in {', '.join('.' + f for f in FORMATS)}: {value!r}"
+        )
+    return value
+
+
+def _output(func: Callable) -> Callable:
+    """--output, --quiet."""
+    func = click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr.")(func)
+    return click.option("--output", "-o", required=True, type=click.Path(dir_okay=False),
+                        callback=_figure_file, help="Figure file: .png, .svg or .pdf.")(func)  # fmt: skip
+
+
+def _progress(quiet: bool) -> Callable[[str], None] | None:
+    return None if quiet else functools.partial(click.echo, err=True)
+
+
+def _write(fig: Any, output: str, quiet: bool) -> None:
+    from acokit import plotting
+
+    path = plotting.save(fig, output)
+    if not quiet:
+        click.echo(f"wrote {path}", err=True)
+
+
+def _variants(names: tuple[str, ...]) -> list[str]:
+    """The names given (comma lists allowed), or the paper's Fig. 2 variants installed."""
+    from acokit.plotting import PAPER_VARIANTS
+
+    out = [n for item in names for n in item.split(",") if n]
+    if out:
+        return out
+    known = catalogue().variants
+    return [v for v in PAPER_VARIANTS if v in known]
+
+
+@click.group()
+def plot() -> None:
+    """Draw figures: paths, pheromone maps, convergence, initial pheromone, ablations."""
+
+
+@plot.command()
+@_instance
+@_budget
+@click.option("--variant", default="pfaco", show_default=True, help="Variant name or TOML file.")
+@click.option("--walks", "walks_of", type=click.IntRange(min=1), default=None, metavar="K",
+              help="Also draw every ant's walk of iteration K (1 = first).")
+@_output
+def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, output, quiet):
+    """The map with the best path of one run, start and goal marked."""
+    from acokit import plotting
+
+    if walks_of is not None and walks_of > iterations:
+        raise click.BadParameter(f"iteration {walks_of} > --iterations {iterations}",
+                                 param_hint="--walks")  # fmt: skip
+    recorder = plotting.WalkRecorder(walks_of - 1) if walks_of else None
+    grid = acokit.read_map(map_file)
+    result = acokit.solve(grid, start, goal, variant, ants, iterations, seed, corner=corner,
+                          on_iteration=recorder)  # fmt: skip
+    progress = _progress(quiet)
+    if progress:
+        progress(f"{result.variant} seed {seed}: "
+                 f"{f'{result.length:.3f}' if result.success else 'no path'}")  # fmt: skip
+    _write(plotting.path_figure(grid, result, start, goal, walks=recorder), output, quiet)
+
+
+@plot.command()
+@_instance
+@_budget
+@click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
+              help="Variants side by side (default: the paper's six that are installed).")
+@click.option("--reduce", default="max", show_default=True,
+              type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
+@click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
+              help="Reduce over moves into the cell or out of it.")
+@click.option("--normalise", is_flag=True, help="Divide each panel by its maximum.")
+@_output
+def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_names, reduce,
+              direction, normalise, output, quiet):  # fmt: skip
+    """Paths (top) and final pheromone heat maps (bottom) of several variants (Fig. 2)."""
+    from acokit import plotting
+
+    grid = acokit.read_map(map_file)
+    runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
+                                 seed, 1, corner, _progress(quiet))  # fmt: skip
+    results = {name: rs[0] for name, rs in runs.items()}
+    fig = plotting.pheromone_figure(grid, start, goal, results, corner=corner, reduce=reduce,
+                                    direction=direction, normalise=normalise)  # fmt: skip
+    _write(fig, output, quiet)
+
+
+@plot.command()
+@_instance
+@_budget
+@click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
+              help="Variants to compare (default: the paper's six that are installed).")
+@click.option("--repetitions", "-r", default=10, show_default=True, type=click.IntRange(min=1),
+              help="Runs per variant, seeds seed..seed+r-1.")
+@click.option("--spread", default="minmax", show_default=True,
+              type=click.Choice(["minmax", "std"]), help="Band over repetitions.")
+@_output
+def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_names,
+                repetitions, spread, output, quiet):  # fmt: skip
+    """Best-so-far and mean path length per iteration, mean and spread over runs (Fig. 3)."""
+    from acokit import plotting
+
+    grid = acokit.read_map(map_file)
+    runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
+                                 seed, repetitions, corner, _progress(quiet))  # fmt: skip
+    _write(plotting.convergence_figure(runs, spread=spread), output, quiet)
+
+
+@plot.command(name="init")
+@_instance
+@click.option("--strategy", "strategies", multiple=True, metavar="NAME[,NAME...]",
+              help="Initial-pheromone plugins or variants (default: every installed plugin "
+                   "claiming initial_pheromone).")  # fmt: skip
+@click.option("--reduce", default="max", show_default=True,
+              type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
+@click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]))
+@_output
+def init_(map_file, start, goal, corner, strategies, reduce, direction, output, quiet):
+    """Initial pheromone of each strategy side by side, normalised to [0, 1] (Fig. 4)."""
+    from acokit import plotting
+
+    names = [n for item in strategies for n in item.split(",") if n] or None
+    fig = plotting.initial_pheromone_figure(acokit.read_map(map_file), start, goal, names,
+                                            corner=corner, reduce=reduce,
+                                            direction=direction)  # fmt: skip
+    _write(fig, output, quiet)
+
+
+@plot.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+@click.option("--title", default=None, help="Figure title.")
+@_output
+def ablation(results, title, output, quiet):
+    """PFACO components on/off vs gap and time, from RESULTS (CSV or an experiment store)."""
+    from acokit import plotting
+
+    _write(plotting.ablation_figure(results, title=title), output, quiet)
+
+
+COMMANDS = [plot]
