@@ -24,9 +24,10 @@ def _params(ctx, param, value):
 
 @click.command()
 @click.argument("map_file", metavar="MAP", type=click.Path(dir_okay=False))
-@click.option("--start", callback=_point, required=True, help="Start point X,Y (column,row).")
-@click.option("--goal", callback=_point, required=True, help="Goal point X,Y (column,row).")
-@click.option("--variant", default="pfaco", show_default=True, help="Variant name or TOML file.")
+@click.option("--start", callback=_point, help="Start point X,Y (column,row); grid maps only.")
+@click.option("--goal", callback=_point, help="Goal point X,Y (column,row); grid maps only.")
+@click.option("--variant", default=None,
+              help="Variant name or TOML file [default: pfaco; mmas-2opt for a .tsp file].")
 @click.option("--ants", default=30, show_default=True, type=int, help="Ants per iteration (M).")
 @click.option("--iterations", default=20, show_default=True, type=int, help="Iterations (K).")
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
@@ -35,10 +36,28 @@ def _params(ctx, param, value):
 @click.option("--corner", default="strict", show_default=True,
               type=click.Choice(acokit.grid.CORNER_POLICIES), help="Diagonal move rule.")
 @click.option("--time-limit", type=float, default=None, help="Seconds before the run stops.")
+@click.option("--optimum", type=float, default=None,
+              help="Known optimal tour length of a .tsp file (default: FILE.opt.tour beside it).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def solve(map_file, start, goal, variant, ants, iterations, seed, params, corner, time_limit,
-          as_json):  # fmt: skip
-    """Plan a path on MAP (Moving AI .map or ASCII rows) from --start to --goal."""
+          optimum, as_json):  # fmt: skip
+    """Plan a path on MAP (Moving AI .map or ASCII rows) from --start to --goal,
+    or find a short tour of a TSPLIB .tsp file."""
+    if map_file.lower().endswith(".tsp"):
+        if start is not None or goal is not None:
+            raise click.UsageError("--start/--goal apply to grid maps, not to a .tsp file")
+        from acokit.tsp.cli import solve_tsp_command
+
+        click.echo(solve_tsp_command(
+            map_file, variant=variant, ants=ants, iterations=iterations, seed=seed,
+            params=params, time_limit=time_limit, optimum=optimum, as_json=as_json,
+        ))  # fmt: skip
+        return
+    if start is None or goal is None:
+        raise click.UsageError(f"a grid map needs --start X,Y and --goal X,Y: {map_file}")
+    if optimum is not None:
+        raise click.UsageError("--optimum applies to .tsp files; a grid's optimum comes from A*")
+    variant = variant or "pfaco"
     result = acokit.solve(
         map_file, start, goal, variant=variant, ants=ants, iterations=iterations, seed=seed,
         params=params, corner=corner, time_limit=time_limit,

@@ -1,0 +1,32 @@
+"""What ``acokit solve FILE.tsp`` prints (the command itself lives in :mod:`acokit.cli.solve`)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
+
+from acokit.tsp.problem import TSPProblem
+from acokit.tsp.solve import DEFAULT_VARIANT, result_dict, solve_tsp, summary
+
+
+def solve_tsp_command(
+    path: str,
+    variant: str | None,
+    ants: int,
+    iterations: int,
+    seed: int,
+    params: Mapping[str, Any],
+    time_limit: float | None,
+    optimum: float | None,
+    as_json: bool,
+) -> str:
+    """Solve the instance at ``path``; one JSON object or one summary line."""
+    problem = TSPProblem(path)
+    result = solve_tsp(
+        problem, variant=variant or DEFAULT_VARIANT, ants=ants, iterations=iterations,
+        seed=seed, params=params, optimum=optimum, time_limit=time_limit,
+    )  # fmt: skip
+    if as_json:
+        return json.dumps(result_dict(result, problem))
+    return summary(result, problem)
