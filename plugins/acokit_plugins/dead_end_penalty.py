@@ -1,0 +1,59 @@
+"""Dead-end policy ``penalise``: lower the pheromone on moves that led ants into dead ends.
+
+The other two policies, ``backtrack`` and ``kill``, are the ``dead_end`` option of every
+transition rule (the walk kernel applies them).
+"""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+
+import acokit
+from acokit.plugin import in_range
+
+
+def dead_end_moves(problem, walks) -> np.ndarray:
+    """Flat edge indices of the last move of each walk that ended in a dead end.
+
+    A walk ended in a dead end when it failed and its last node has no move to a node off
+    its route. With ``dead_end = "kill"`` that is exactly the walks the kernel killed; with
+    ``"backtrack"`` the kernel pops dead cells and does not report them, so only walks that
+    backed out all the way (or hit the step limit at a dead end) are seen.
+    """
+    moves = []
+    for k in np.flatnonzero(~walks.success & (walks.sizes >= 2)):
+        route = walks.routes[k, : walks.sizes[k]]
+        targets = problem.neighbors[route[-1]]
+        if np.isin(targets[targets >= 0], route).all():
+            moves.append(problem.edges_of(route[-2:]))
+    return np.concatenate(moves) if moves else np.empty(0, dtype=np.int64)
+
+
+@attrs.define(kw_only=True)
+class DeadEndPenalty(acokit.Plugin):
+    """After the deposit, ``tau <- (1 - penalty) tau`` on each move into a cell where an ant
+    of this iteration dead-ended (once per ant, so a trap that catches many ants fades faster).
+
+    Pair it with ``dead_end = "kill"`` on the transition rule: under ``"backtrack"`` the
+    walk kernel does not report the dead ends it backs out of (see :func:`dead_end_moves`).
+    The policy is attributed to NCAACO's "dynamic punishment" [RECOLL]; its form here is
+    ours. Generic: uses ``problem.neighbors`` and ``problem.edges_of``.
+    """
+
+    name = "dead-end-penalty"
+    summary = "penalise: multiply tau by (1 - penalty) on moves into dead ends (use with kill)"
+    source = "dead-end punishment attributed to NCAACO (Luo et al. 2020) [recollection]; form ours"
+
+    penalty: float = attrs.field(default=0.5, validator=in_range(0, 1, high_open=False))
+
+    @acokit.hookimpl
+    def acokit_after_deposit(self, colony, walks):
+        moves = dead_end_moves(colony.problem, walks)
+        if moves.size:
+            factors = np.ones(colony.tau.size)
+            np.multiply.at(factors, moves, 1.0 - self.penalty)
+            colony.tau.reshape(-1)[:] *= factors
+
+
+PLUGINS = [DeadEndPenalty]

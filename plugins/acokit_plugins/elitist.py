@@ -1,0 +1,44 @@
+"""Elitist Ant System's deposit selection: every ant, plus e copies of the best so far."""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+
+import acokit
+from acokit.plugin import non_negative
+
+
+def _optional_weight(instance, attribute, value):
+    if value is not None:
+        non_negative(instance, attribute, value)
+
+
+@attrs.define(kw_only=True)
+class Elitist(acokit.Plugin):
+    """Each successful walk deposits with weight 1 and the best-so-far solution with weight
+    ``e`` (``e`` "elitist ants" retracing it), so the weights sum to ``successes + e``.
+
+    ``e`` unset = the number of ants M: ACOTSP's default is e = n (cities), which has no
+    grid meaning; M is our grid adaptation (a guess, see ACO_VARIANTS.md 2.2).
+    """
+
+    name = "elitist"
+    claims = frozenset({"deposit_selection"})
+    summary = "EAS: every ant deposits, plus e x the best-so-far (e = M by default)"
+    source = "Dorigo et al. 1996; ACOTSP eas_update"
+
+    e: float | None = attrs.field(default=None, validator=_optional_weight)
+
+    def weight(self, colony) -> float:
+        return float(colony.n_ants if self.e is None else self.e)
+
+    @acokit.hookimpl
+    def acokit_deposit_selection(self, colony, walks):
+        chosen = [(walks.solution(k), 1.0) for k in np.flatnonzero(walks.success)]
+        if colony.best is not None and self.weight(colony) > 0:
+            chosen.append((colony.best, self.weight(colony)))
+        return chosen
+
+
+PLUGINS = [Elitist]

@@ -1,0 +1,214 @@
+"""IHMACO (Liu, Wu, Xiao, Li, Xu, Guo, Li; Knowledge-Based Systems 271, 2023, 110540).
+
+CODE-DERIVED: the paper's formulas could not be read. Every rule below comes from the public
+re-implementation ``aGVsbG93b3JsZA/robot-path-simulation`` ``rps/aco/ihmaco.py`` (whose
+docstring mis-cites MsAACO; its four mechanisms and 11 parameters match IHMACO's abstract).
+Fidelity to the paper is unverified. The four mechanisms, each its own plugin:
+
+1. adaptive pheromone concentration setting: ``ihmaco-init`` (in ``init_strategies``);
+2. heuristic with directional judgement: ``goal-heuristic`` (eta = 1/d(j, E)) times
+   ``ihmaco-direction`` (omega) and ``ihmaco-turn`` (T);
+3. improved pseudo-random transfer: ``ihmaco-transition`` (q0 schedule);
+4. dynamic evaporation rate: ``ihmaco-evaporation``;
+plus the deposit ``ihmaco-fitness`` (Q / (w1 L + w2 Turns)) laid by every ant (``all-ants``).
+
+The 11 parameters and where they live: m = 50 ants and NC = 30 iterations (the budget:
+``--ants 50 --iterations 30``), T0 = 1 (ihmaco-turn), Q = 2.5 (ihmaco-fitness), alpha = 1,
+beta = 7 (ihmaco-transition), rho = 0.2 (ihmaco-evaporation), tau0 = 1 (ihmaco-init),
+w1 = 0.5, w2 = 1 (ihmaco-fitness), epsilon_q = 0.1 (ihmaco-transition). RPS counts
+iterations from 1; so do these plugins (``t = colony.iteration + 1``).
+"""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+
+import acokit
+from acokit.grid.walk import DIRS, SLOT_OF
+from acokit.plugin import in_range, non_negative, positive
+from acokit_plugins.pseudo_random import WalkRule
+
+
+def ihmaco_q0(t: int, n_iterations: int, base: float, gain: float, center: float) -> float:
+    """``base + gain (t - center NC)^2 / NC^2``: high at both ends of the run, low near
+    ``center``; t counts from 1."""
+    return base + gain * (t - center * n_iterations) ** 2 / n_iterations**2
+
+
+def mean_shrink(success: np.ndarray, lengths: np.ndarray, turns: np.ndarray, eps: float) -> float:
+    """Mean over ants of the factor RPS applies to q0 before each ant of an iteration.
+
+    RPS counts, in ant order, walks that failed or did not improve the iteration-best so
+    far; once the count exceeds half the colony, q0 is multiplied by ``eps`` before each
+    further ant (compounding). Args: ``(M,)`` success, lengths and turns of the walks.
+    """
+    m = success.size
+    count, factor, factors = 0, 1.0, []
+    best = (np.inf, 0)
+    for k in range(m):
+        if count > 0.5 * m:
+            factor *= eps
+        factors.append(factor)
+        candidate = (round(float(lengths[k]), 9), int(turns[k]))
+        if success[k] and candidate < best:
+            best = candidate
+        else:
+            count += 1
+    return float(np.mean(factors)) if factors else 1.0
+
+
+@attrs.define(kw_only=True)
+class IhmacoTransition(WalkRule):
+    """IHMACO's improved pseudo-random transfer: exploit (argmax) with probability
+    ``q0(t) = q0_base + q0_gain (t - q0_center NC)^2 / NC^2``, else the AS rule.
+
+    RPS also multiplies q0 by ``epsilon_q`` before each later ant of an iteration once more
+    than half of the ants so far failed or did not improve the iteration-best. The walk
+    kernel samples all ants of an iteration with one q0, so this plugin APPROXIMATES that
+    rule: the iteration's q0 is ``q0(t)`` times the mean of the per-ant factors that rule
+    gives when replayed on the previous iteration's walks (1 in the first iteration).
+    Defaults: alpha = 1, beta = 3 (paper's common setting; IHMACO's own beta is 7).
+    """
+
+    name = "ihmaco-transition"
+    claims = frozenset({"transition_rule"})
+    problems = frozenset({"grid"})
+    summary = "IHMACO pseudo-random rule, U-shaped q0(t) with epsilon_q shrink (code-derived)"
+    source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py [code-derived]"
+
+    q0_base: float = attrs.field(default=0.1, validator=non_negative)
+    q0_gain: float = attrs.field(default=2.0, validator=non_negative)
+    q0_center: float = attrs.field(default=0.45, validator=non_negative)
+    epsilon_q: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False))
+    _shrink: float = attrs.field(init=False, default=1.0)
+
+    def q0(self, colony) -> float:
+        """This iteration's exploitation probability (before clipping to [0, 1])."""
+        t = colony.iteration + 1
+        return self._shrink * ihmaco_q0(
+            t, colony.n_iterations, self.q0_base, self.q0_gain, self.q0_center
+        )
+
+    @acokit.hookimpl
+    def acokit_transition_rule(self, colony):
+        return self.rule(self.q0(colony))
+
+    @acokit.hookimpl
+    def acokit_after_deposit(self, colony, walks):
+        self._shrink = mean_shrink(walks.success, walks.lengths, walks.turns, self.epsilon_q)
+
+
+def direction_steps(slot_headings: np.ndarray, heading: int) -> np.ndarray:
+    """Number of 45-degree steps (0..4) between each slot and the ``heading`` slot."""
+    diff = np.abs(slot_headings - heading) % 8
+    return np.minimum(diff, 8 - diff)
+
+
+def start_goal_heading(p) -> int | None:
+    """Slot of the sign-quantised start -> goal direction; None when start == goal."""
+    dx = int(np.sign(p.goal_xy[0] - p.start_xy[0]))
+    dy = int(np.sign(p.goal_xy[1] - p.start_xy[1]))
+    return None if dx == dy == 0 else int(SLOT_OF[dy + 1, dx + 1])
+
+
+@attrs.define(kw_only=True)
+class IhmacoDirection(acokit.Plugin):
+    """Directional judgement ``omega_ij = (5 - Delta_ij) / 15``: Delta = 45-degree steps
+    between the move and the sign-quantised start -> goal heading (the same for every
+    cell, as in RPS). An edge factor of the transition weight; none when start == goal."""
+
+    name = "ihmaco-direction"
+    problems = frozenset({"grid"})
+    summary = "IHMACO direction factor (5 - Delta)/15 towards the start->goal heading"
+    source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py omega [code-derived]"
+
+    _factors: acokit.TransitionFactors | None = attrs.field(init=False, default=None)
+
+    @acokit.hookimpl
+    def acokit_initialize(self, colony):
+        p = colony.problem
+        heading = start_goal_heading(p)
+        if heading is None:
+            self._factors = None
+            return
+        omega = (5.0 - direction_steps(np.arange(len(DIRS)), heading)) / 15.0
+        self._factors = acokit.TransitionFactors(edge=np.tile(omega, (p.n_nodes, 1)))
+
+    @acokit.hookimpl
+    def acokit_transition_factors(self, colony):
+        return self._factors
+
+
+def keep_heading_table(n_slots: int, same: float, other: float) -> np.ndarray:
+    """``(n_slots + 1, n_slots)`` turn table: ``same`` where the move keeps the previous
+    slot and on the first move (last row), ``other`` elsewhere."""
+    table = np.full((n_slots + 1, n_slots), other)
+    table[np.arange(n_slots), np.arange(n_slots)] = same
+    table[n_slots] = same
+    return table
+
+
+@attrs.define(kw_only=True)
+class IhmacoTurn(acokit.Plugin):
+    """Turn factor ``T_ij = 2 T0`` when the move keeps the current heading (or is the
+    first move), else ``T0``; a turn-table factor of the transition weight."""
+
+    name = "ihmaco-turn"
+    problems = frozenset({"grid"})
+    summary = "IHMACO turn factor: 2*T0 to keep the heading, T0 to turn"
+    source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py T [code-derived]"
+
+    T0: float = attrs.field(default=1.0, validator=positive)
+
+    @acokit.hookimpl
+    def acokit_transition_factors(self, colony):
+        n = colony.problem.n_slots
+        return acokit.TransitionFactors(turn=keep_heading_table(n, 2.0 * self.T0, self.T0))
+
+
+@attrs.define(kw_only=True)
+class IhmacoFitness(acokit.Plugin):
+    """Deposit ``Q / F_k`` per edge with fitness ``F_k = w1 L_k + w2 Turns_k``.
+
+    Defaults Q = 2 (paper's common setting; IHMACO's own is 2.5), w1 = 0.5, w2 = 1 (RPS).
+    """
+
+    name = "ihmaco-fitness"
+    claims = frozenset({"deposit_amount"})
+    summary = "IHMACO deposit Q / (w1 L + w2 Turns)"
+    source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py fitness [code-derived]"
+
+    Q: float = attrs.field(default=2.0, validator=positive)
+    w1: float = attrs.field(default=0.5, validator=positive)
+    w2: float = attrs.field(default=1.0, validator=non_negative)
+
+    @acokit.hookimpl
+    def acokit_deposit_amount(self, colony, lengths, turns):
+        return self.Q / np.maximum(self.w1 * lengths + self.w2 * turns, 1e-12)
+
+
+@attrs.define(kw_only=True)
+class IhmacoEvaporation(acokit.Plugin):
+    """Dynamic evaporation ``rho(t) = rho (1 + growth t / NC)`` (t from 1; capped at 1),
+    applied to every move before the deposit. growth = 0.2 in RPS."""
+
+    name = "ihmaco-evaporation"
+    claims = frozenset({"evaporation"})
+    summary = "IHMACO evaporation rho(t) = rho (1 + 0.2 t / NC), growing over the run"
+    source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py global_update [code-derived]"
+
+    rho: float = attrs.field(default=0.2, validator=in_range(0, 1))
+    growth: float = attrs.field(default=0.2, validator=non_negative)
+
+    def rate(self, colony) -> float:
+        t = colony.iteration + 1
+        return min(1.0, self.rho * (1.0 + self.growth * t / colony.n_iterations))
+
+    @acokit.hookimpl
+    def acokit_evaporate(self, colony):
+        colony.tau *= 1.0 - self.rate(colony)
+        return True
+
+
+PLUGINS = [IhmacoTransition, IhmacoDirection, IhmacoTurn, IhmacoFitness, IhmacoEvaporation]
