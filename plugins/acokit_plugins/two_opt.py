@@ -136,3 +136,38 @@ class TwoOpt(acokit.Plugin):
 
 
 PLUGINS = [TwoOpt]
+
+_TSP_SOURCE = "Stuetzle & Hoos 2000; Dorigo & Gambardella 1997; ACOTSP (with local search)"
+#: ACOTSP's settings with local search where they differ from the plugins' defaults:
+#: beta = 2; MMAS u_gb schedule 25-5-3-2-1; ACS q0 = 0.98, rho = 0.1.
+VARIANTS = [
+    dict(
+        name="mmas-2opt",
+        plugins=[
+            "length-estimate-init", "edge-heuristic", ("random-proportional", {"beta": 2.0}),
+            "evaporation", ("mmas-deposit", {"schedule": "ls"}), "inverse-length",
+            "mmas-bounds", "two-opt",
+        ],  # fmt: skip
+        description="TSP: MAX-MIN Ant System with 2-opt on every tour (ACOTSP-style)",
+        source=_TSP_SOURCE,
+    ),
+    dict(
+        name="acs-2opt",
+        plugins=[
+            ("length-estimate-init", {"form": "n"}), "edge-heuristic",
+            ("pseudo-random-proportional", {"q0": 0.98, "beta": 2.0}),
+            ("acs-global-update", {"rho": 0.1}), "inverse-length", "two-opt",
+        ],  # fmt: skip
+        description="TSP: Ant Colony System with 2-opt on every tour (ACOTSP-style)",
+        source=_TSP_SOURCE,
+    ),
+    dict(
+        name="as-2opt",
+        plugins=[
+            "length-estimate-init", "edge-heuristic", ("random-proportional", {"beta": 2.0}),
+            "evaporation", "all-ants", "inverse-length", "two-opt",
+        ],  # fmt: skip
+        description="TSP: Ant System (tau0 = Q/(rho L_nn)) with 2-opt on every tour",
+        source=_TSP_SOURCE,
+    ),
+]

@@ -122,3 +122,8 @@ class TSPProblem:
     def nearest_neighbour_length(self, start: int = 0) -> float:
         """Length of the greedy nearest-neighbour tour from ``start`` (ACO's ``L_nn``)."""
         return self.route_length(nearest_neighbour_tour(self.dist, start))
+
+    def length_estimate(self) -> tuple[float, int]:
+        """``(L_nn, n)``: the nearest-neighbour tour from city 1 and its number of moves,
+        what ACOTSP scales tau0 and MMAS's first tau_max by."""
+        return self.nearest_neighbour_length(0), self.n_nodes
