@@ -178,11 +178,14 @@ def _checked_tour(path: Path, ids: np.ndarray, n: int | None) -> np.ndarray:
 
 def _lines(path: Path) -> list[str]:
     try:
-        return path.read_text(encoding="utf-8", errors="replace").splitlines()
+        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     except FileNotFoundError:
         raise MapError(f"TSPLIB file not found: {path}") from None
     except IsADirectoryError:
         raise MapError(f"TSPLIB path is a directory, not a file: {path}") from None
+    if not any(line.strip() for line in lines):
+        raise MapError(f"{path}: file is empty")
+    return lines
 
 
 def _header(
