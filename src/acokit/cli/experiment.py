@@ -1,0 +1,191 @@
+"""``acokit experiment run|table|runs|datasets``, ``acokit reproduce table1|table2``,
+``acokit ablate``."""
+
+from __future__ import annotations
+
+import functools
+import time
+from pathlib import Path
+
+import click
+
+FORMATS = ("markdown", "latex", "csv")
+
+
+def _execution_options(func):
+    """--store, --workers, --scheduler / --local-dask, --quiet, --format."""
+
+    @click.option("--store", type=click.Path(dir_okay=False), default=None,
+                  help="SQLite results file; finished runs in it are skipped "
+                       "[default: NAME.sqlite in the current directory].")
+    @click.option("--workers", type=click.IntRange(min=1), default=None,
+                  help="Local worker processes [default: all cores].")
+    @click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                  help="Run on this Dask distributed scheduler.")
+    @click.option("--local-dask", type=click.IntRange(min=1), default=None, metavar="N",
+                  help="Run on a local Dask cluster of N worker processes.")
+    @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+    @click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
+                  show_default=True, help="Format of the table printed at the end.")
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        return func(*args, **kwargs)
+
+    return wrapper
+
+
+def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt) -> None:
+    from acokit.experiments import render, run_experiment, summarize, summarize_repetitions
+
+    if scheduler is not None and local_dask is not None:
+        raise click.UsageError("give --scheduler or --local-dask, not both")
+    store = store or f"{spec.name}.sqlite"
+    t0 = time.perf_counter()
+    new = []
+    runs = run_experiment(spec, store=store, workers=workers, scheduler=scheduler,
+                          local_dask=local_dask, progress=not quiet,
+                          on_result=new.append)  # fmt: skip
+    wall = time.perf_counter() - t0
+    table = (summarize_repetitions(runs) if spec.layout == "repetitions" else summarize(runs))
+    click.echo(render(table, fmt), nl=False)
+    if not quiet:
+        click.echo(f"acokit: {len(runs)} runs in {store} ({len(new)} new, "
+                   f"{len(runs) - len(new)} already done); {wall:.1f} s", err=True)  # fmt: skip
+
+
+@click.group()
+def experiment():
+    """Run experiment specs and render their tables."""
+
+
+@experiment.command("run")
+@click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
+@_execution_options
+def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
+    """Run (or resume) the experiment of SPEC (a TOML file) and print its table.
+
+    Each finished run is committed to the store at once; run the same command again after an
+    interruption and only the missing runs are done.
+    """
+    from acokit.experiments import ExperimentSpec
+
+    spec = ExperimentSpec.from_toml(spec_file)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+
+
+@experiment.command("table")
+@click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
+              show_default=True)
+@click.option("--layout", type=click.Choice(("metrics", "repetitions")), default=None,
+              help="Table I metrics or Table II repetitions [default: the spec's].")
+@click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
+              help="Write to this file instead of stdout.")
+def table_cmd(results, fmt, layout, output):
+    """Render the table of a results store (Markdown, LaTeX or CSV)."""
+    from acokit.experiments import results_table
+
+    text = results_table(results, fmt, layout)
+    if output:
+        Path(output).write_text(text)
+    else:
+        click.echo(text, nl=False)
+
+
+@experiment.command("runs")
+@click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
+@click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
+              help="Write the CSV to this file instead of stdout.")
+def runs_cmd(results, output):
+    """Export every run of a results store as CSV (one row per run)."""
+    from acokit.experiments import load_results
+
+    df = load_results(results)
+    text = df.to_csv(index=False)
+    if output:
+        Path(output).write_text(text)
+    else:
+        click.echo(text, nl=False)
+
+
+@experiment.command("datasets")
+def datasets_cmd():
+    """List the built-in datasets."""
+    from acokit.experiments import builtin_datasets, load_dataset
+
+    for name, path in builtin_datasets().items():
+        ds = load_dataset(name)
+        maps = len({i.map_name for i in ds.instances})
+        click.echo(f"{name:<10} {maps:>3} maps {len(ds):>4} instances  {path}")
+
+
+@click.group()
+def reproduce():
+    """Reproduce the PFACO paper's tables."""
+
+
+def _limit_option(func):
+    return click.option("--limit", type=click.IntRange(min=1), default=None,
+                        help="Only the first N instances of each dataset.")(func)
+
+
+def _time_limit_option(func):
+    return click.option("--time-limit", type=float, default=120.0, show_default=True,
+                        help="Seconds per run; a run with no path by then fails.")(func)
+
+
+@reproduce.command("table1")
+@_execution_options
+@_limit_option
+@_time_limit_option
+def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit):
+    """Table I: 3 datasets x 100 instances x {AS, EAS, MMAS, NCAACO, IHMACO, PFACO} x
+    {15-10, 30-20}, with the A* row."""
+    from acokit.experiments import table1
+
+    extra = {"limit": limit, "name": f"table1-limit{limit}"} if limit else {}
+    spec = table1(time_limit=time_limit, **extra)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+
+
+@reproduce.command("table2")
+@_execution_options
+@_time_limit_option
+@click.option("--repetitions", type=click.IntRange(min=1), default=10, show_default=True)
+def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, repetitions):
+    """Table II: Instance 1, 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*."""
+    from acokit.experiments import table2
+
+    extra = {"name": f"table2-r{repetitions}"} if repetitions != 10 else {}
+    spec = table2(time_limit=time_limit, repetitions=repetitions, **extra)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+
+
+@click.command()
+@_execution_options
+@_limit_option
+@_time_limit_option
+@click.option("--dataset", "datasets", multiple=True, default=("10x10", "15x15", "20x20"),
+              show_default=True, help="Dataset name or path (repeatable).")
+@click.option("--budget", "budgets", multiple=True, default=("15-10", "30-20"),
+              show_default=True, help="ANTS-ITERATIONS (repeatable).")
+@click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True)
+def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit, datasets,
+           budgets, repetitions):  # fmt: skip
+    """PFACO with each of ADPI, PSPRS and LTOS on/off: 8 variants (off = uniform-init,
+    all-ants, inverse-length without re-parenting)."""
+    from acokit.experiments import ablation
+
+    spec = ablation(time_limit=time_limit, datasets=list(datasets), budgets=list(budgets),
+                    repetitions=repetitions, limit=limit)  # fmt: skip
+    if limit or tuple(datasets) != ("10x10", "15x15", "20x20") or repetitions != 1 \
+            or tuple(budgets) != ("15-10", "30-20"):  # fmt: skip
+        import attrs
+
+        from acokit.experiments.runner import load_datasets, spec_hash
+
+        spec = attrs.evolve(spec, name=f"ablation-{spec_hash(spec, load_datasets(spec))[:8]}")
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+
+
+COMMANDS = [experiment, reproduce, ablate]

@@ -1,0 +1,323 @@
+"""Run an experiment: expand the spec into runs, skip those in the store, execute the rest on a
+local process pool (default), in this process, or on Dask distributed, and store each result as
+it arrives.
+
+Results do not depend on the executor or the worker count: a run's seed comes from
+(master seed, variant, instance, repetition) only (:func:`acokit.experiments.spec.run_seed`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import importlib.metadata
+import json
+import math
+import multiprocessing
+import os
+import signal
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+import pandas as pd
+
+from acokit.errors import ConfigError
+from acokit.experiments.datasets import Dataset, Instance
+from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
+from acokit.experiments.store import Store, frame_from_rows
+from acokit.grid import Grid, GridProblem, astar
+from acokit.variant import Variant
+
+
+@attrs.frozen(eq=False)
+class RunTask:
+    """One run: everything a worker needs, nothing it must look up (so remote workers need
+    only acokit and the plugins installed, not the data files)."""
+
+    task: int
+    variant: str
+    definition: Variant
+    dataset: str
+    instance: str
+    map_name: str
+    grid: Grid
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    budget: Budget
+    repetition: int
+    seed: int
+    time_limit: float | None
+    corner: str
+
+    @property
+    def key(self) -> tuple[str, str, int, str]:
+        return (self.variant, self.instance, self.seed, self.budget.label)
+
+
+def acokit_version() -> str:
+    try:
+        return importlib.metadata.version("acokit")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover
+        from acokit import __version__
+
+        return __version__
+
+
+def load_datasets(spec: ExperimentSpec) -> list[Dataset]:
+    return [d.load() for d in spec.datasets]
+
+
+def expand(spec: ExperimentSpec, datasets: list[Dataset] | None = None) -> list[RunTask]:
+    """Every run of the spec, in a fixed order: dataset, budget, variant, instance, repetition."""
+    datasets = load_datasets(spec) if datasets is None else datasets
+    tasks: list[RunTask] = []
+    for ds in datasets:
+        for budget in spec.budgets:
+            for v in spec.variants:
+                for inst in ds.instances:
+                    for rep in range(spec.repetitions):
+                        tasks.append(_task(len(tasks), spec, v, inst, budget, rep))
+    return tasks
+
+
+def _task(index: int, spec: ExperimentSpec, v: VariantRef, inst: Instance, budget: Budget,
+          rep: int) -> RunTask:  # fmt: skip
+    return RunTask(
+        task=index, variant=v.label, definition=v.variant, dataset=inst.dataset,
+        instance=inst.id, map_name=inst.map_name, grid=inst.grid, start=inst.start,
+        goal=inst.goal, budget=budget, repetition=rep,
+        seed=run_seed(spec.seed, v.label, inst.id, rep), time_limit=spec.time_limit,
+        corner=spec.corner,
+    )  # fmt: skip
+
+
+def spec_hash(spec: ExperimentSpec, datasets: list[Dataset]) -> str:
+    """Hash of the spec's result-deciding content and of every instance (map cells included)."""
+    h = hashlib.sha256(json.dumps(spec.canonical(), sort_keys=True).encode())
+    for ds in datasets:
+        for inst in ds.instances:
+            h.update(f"{inst.id}|{inst.start}|{inst.goal}|".encode())
+            h.update(inst.grid.free.tobytes())
+            h.update(str(inst.grid.free.shape).encode())
+    return h.hexdigest()
+
+
+_WARM: set[str] = set()
+
+
+def warm_up(definition: Variant, corner: str = "strict") -> None:
+    """Run a variant once on a tiny map so that compiling (numba) is not timed in a run."""
+    from acokit.solve import solve
+
+    key = f"{definition.describe()}|{corner}"
+    if key not in _WARM:
+        solve(np.ones((3, 3), dtype=bool) == 0, (0, 0), (2, 2), variant=definition, ants=2,
+              iterations=2, seed=0, corner=corner)  # fmt: skip
+        _WARM.add(key)
+
+
+def execute(task: RunTask) -> dict[str, Any]:
+    """Run one task (in any process) and return its row."""
+    from acokit.solve import solve
+
+    warm_up(task.definition, task.corner)
+    r = solve(
+        task.grid, task.start, task.goal, variant=task.definition, ants=task.budget.ants,
+        iterations=task.budget.iterations, seed=task.seed, corner=task.corner,
+        time_limit=task.time_limit,
+    )  # fmt: skip
+    return {
+        "task": task.task, "variant": task.variant, "dataset": task.dataset,
+        "instance": task.instance, "map": task.map_name,
+        "start_x": task.start[0], "start_y": task.start[1],
+        "goal_x": task.goal[0], "goal_y": task.goal[1],
+        "budget": task.budget.label, "ants": task.budget.ants,
+        "iterations": task.budget.iterations, "repetition": task.repetition, "seed": task.seed,
+        "success": bool(r.success), "length": float(r.length), "turns": int(r.turns),
+        "time_s": float(r.time_s),
+        "optimum": None if r.optimum is None else float(r.optimum),
+        "gap": None if r.gap is None else float(r.gap),
+        "convergence_iteration": int(r.convergence_iteration),
+        "iterations_run": int(r.iterations_run),
+        "timed_out": int(r.iterations_run) < task.budget.iterations,
+        "reason": r.reason, "path": r.path,
+        "history_best": [float(x) for x in r.history_best],
+    }  # fmt: skip
+
+
+def references(datasets: list[Dataset], corner: str = "strict") -> list[dict[str, Any]]:
+    """The A* row data: optimum, turns of the A* path and its time, per unique instance."""
+    out = []
+    for ds in datasets:
+        for inst in ds.instances:
+            problem = GridProblem(inst.grid, inst.start, inst.goal, corner=corner)
+            t0 = time.perf_counter()
+            length, route = astar(problem)
+            dt = time.perf_counter() - t0
+            out.append({
+                "dataset": ds.name, "instance": inst.id, "map": inst.map_name,
+                "optimum": length if math.isfinite(length) else None,
+                "turns": problem.route_turns(route) if route is not None else 0, "time_s": dt,
+            })  # fmt: skip
+    return out
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_local(tasks: list[RunTask], workers: int) -> Iterator[dict[str, Any]]:
+    """Runs on a process pool; all tasks are submitted before the first result is awaited (so
+    the workers fork from a parent whose plugin catalogue is already loaded)."""
+    if workers <= 1:
+        return (execute(t) for t in tasks)
+    from acokit.catalogue import catalogue
+
+    catalogue()  # load once here; forked workers inherit it
+    for definition, corner in {(t.definition, t.corner) for t in tasks}:
+        warm_up(definition, corner)
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
+    futures = [pool.submit(execute, t) for t in tasks]
+
+    def results() -> Iterator[dict[str, Any]]:
+        try:
+            for fut in cf.as_completed(futures):
+                yield fut.result()
+        finally:
+            for fut in futures:
+                fut.cancel()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    return results()
+
+
+def _run_dask(tasks: list[RunTask], client: Any) -> Iterator[dict[str, Any]]:
+    from distributed import as_completed
+
+    futures = client.map(execute, tasks, pure=False)
+    try:
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.cancel(futures)
+
+
+def run_experiment(
+    spec: ExperimentSpec | str | Path,
+    store: str | Path | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    local_dask: int | None = None,
+    client: Any = None,
+    progress: bool = False,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+) -> pd.DataFrame:
+    """Run (or resume) an experiment; returns every run of the spec as a DataFrame.
+
+    Args:
+        spec: an :class:`ExperimentSpec` or the path of its TOML file.
+        store: SQLite results file; finished runs in it are skipped. None keeps results in memory.
+        workers: local processes (default: all cores; 1 runs in this process).
+        scheduler: address of a Dask scheduler (``tcp://HOST:PORT``) to run on instead.
+        local_dask: start a local Dask cluster of this many worker processes and run on it.
+        client: an existing ``distributed.Client`` to run on.
+        progress: show a progress bar (runs done, rate, ETA) on stderr.
+    """
+    if not isinstance(spec, ExperimentSpec):
+        spec = ExperimentSpec.from_toml(spec)
+    chosen = [x is not None for x in (scheduler, local_dask, client)]
+    if sum(chosen) > 1:
+        raise ConfigError("choose one of 'scheduler', 'local_dask' and 'client'")
+    if workers is not None and (workers < 1):
+        raise ConfigError(f"'workers' must be >= 1: {workers!r}")
+    if local_dask is not None and local_dask < 1:
+        raise ConfigError(f"'local_dask' (workers) must be >= 1: {local_dask!r}")
+    datasets = load_datasets(spec)
+    tasks = expand(spec, datasets)
+    digest = spec_hash(spec, datasets)
+    db = Store.open(":memory:" if store is None else store, digest, acokit_version(),
+                    spec.to_json())  # fmt: skip
+    try:
+        if not len(db.references()):
+            db.add_references(references(datasets, spec.corner))
+        done = db.done()
+        todo = [t for t in tasks if t.key not in done]
+        if todo:
+            _sweep(db, todo, len(tasks), workers, scheduler, local_dask, client, progress,
+                   on_result)  # fmt: skip
+        frame = db.frame()
+        frame.attrs["reference"] = db.references().to_dict("list")
+        return frame
+    finally:
+        db.close()
+
+
+def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on_result) -> None:
+    bar = None
+    cluster = own_client = None
+    try:
+        if scheduler is not None or local_dask is not None:
+            from distributed import Client, LocalCluster
+
+            if scheduler is not None:
+                try:
+                    own_client = Client(scheduler, timeout="10s")
+                except OSError as exc:
+                    raise ConfigError(f"cannot reach Dask scheduler {scheduler}: {exc}") from None
+            else:
+                cluster = LocalCluster(n_workers=local_dask, threads_per_worker=1,
+                                       processes=True, dashboard_address=None)  # fmt: skip
+                own_client = Client(cluster)
+            results = _run_dask(todo, own_client)
+        elif client is not None:
+            results = _run_dask(todo, client)
+        else:
+            n = workers or os.cpu_count() or 1
+            results = _run_local(todo, min(n, len(todo)))
+        if progress:
+            bar = _Progress(total, total - len(todo))
+        for row in results:
+            db.add(row)
+            if on_result is not None:
+                on_result(row)
+            if bar is not None:
+                bar.advance()
+    finally:
+        if bar is not None:
+            bar.stop()
+        if own_client is not None:
+            own_client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+class _Progress:
+    """A rich progress bar on stderr: runs done of total, runs per second, ETA."""
+
+    def __init__(self, total: int, done: int) -> None:
+        from rich.console import Console
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                   TimeElapsedColumn, TimeRemainingColumn)  # fmt: skip
+
+        self.progress = Progress(
+            TextColumn("runs"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("ETA"),
+            TimeRemainingColumn(), console=Console(stderr=True), transient=False,
+        )  # fmt: skip
+        self.progress.start()
+        self.task = self.progress.add_task("runs", total=total, completed=done, rate="")
+        self.t0, self.n = time.perf_counter(), 0
+
+    def advance(self) -> None:
+        self.n += 1
+        rate = self.n / max(time.perf_counter() - self.t0, 1e-9)
+        self.progress.update(self.task, advance=1, rate=f"{rate:.1f} runs/s")
+
+    def stop(self) -> None:
+        self.progress.stop()

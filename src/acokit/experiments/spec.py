@@ -1,0 +1,294 @@
+"""Experiment specs: variants x datasets x budgets x repetitions, from TOML or Python.
+
+Example ``experiment.toml``::
+
+    name = "small"
+    variants = ["as", "pfaco", { name = "pfaco-rho3", base = "pfaco", params = { rho = 0.3 } }]
+    datasets = ["10x10", { name = "mai", path = "../shared/data/movingai", limit = 50 }]
+    budgets = ["15-10", "30-20"]        # ANTS-ITERATIONS
+    repetitions = 1
+    seed = 2025                        # master seed
+    time_limit = 120.0                 # seconds per run; a run that finds nothing by then fails
+
+A bad spec (unknown key, variant or dataset, a budget of 0, a time limit <= 0, ...) raises one
+:class:`acokit.ConfigError` naming the key and the allowed values, before any run starts.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import tomllib
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.datasets import Dataset, _allowed_text, builtin_datasets, load_dataset
+from acokit.grid import CORNER_POLICIES
+from acokit.variant import Variant
+
+SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
+             "time_limit", "corner", "limit", "layout")  # fmt: skip
+DATASET_KEYS = ("name", "path", "limit", "instances", "seed")
+LAYOUTS = ("metrics", "repetitions")
+_BUDGET = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
+
+
+@attrs.frozen(order=True)
+class Budget:
+    """Ants per iteration and iterations: ``"30-20"`` is 30 ants for 20 iterations."""
+
+    ants: int
+    iterations: int
+
+    @property
+    def label(self) -> str:
+        return f"{self.ants}-{self.iterations}"
+
+    @classmethod
+    def parse(cls, value: Any) -> Budget:
+        if isinstance(value, Budget):
+            return value
+        if isinstance(value, Sequence) and not isinstance(value, str) and len(value) == 2:
+            ants, iterations = value
+        else:
+            m = _BUDGET.match(str(value))
+            if not m:
+                raise ConfigError(
+                    f"experiment spec key 'budgets': {value!r} is not ANTS-ITERATIONS "
+                    f"(whole numbers >= 1, e.g. '15-10' or '30-20')"
+                )
+            ants, iterations = int(m.group(1)), int(m.group(2))
+        if not (isinstance(ants, int) and isinstance(iterations, int)) or ants < 1 or iterations < 1:
+            raise ConfigError(
+                f"experiment spec key 'budgets': budget {value!r} needs ants >= 1 and "
+                f"iterations >= 1 (e.g. '15-10' or '30-20')"
+            )
+        return cls(ants, iterations)
+
+
+@attrs.frozen
+class VariantRef:
+    """A variant of the experiment: its label (the ``variant`` column) and its definition."""
+
+    label: str
+    variant: Variant
+
+    @classmethod
+    def of(cls, item: Any) -> VariantRef:
+        from acokit.catalogue import catalogue
+
+        if isinstance(item, VariantRef):
+            return item
+        if isinstance(item, Variant):
+            return cls(item.name, item)
+        try:
+            if isinstance(item, str) and item.endswith(".toml"):
+                v = Variant.from_toml(item)
+                return cls(v.name, v)
+            if isinstance(item, str):
+                return cls(item, catalogue().get_variant(item))
+            if isinstance(item, Mapping):
+                if not isinstance(item.get("name"), str):
+                    raise ConfigError(f"a variant table needs a 'name': {dict(item)!r}")
+                v = Variant.from_mapping(item, name=item["name"])
+                return cls(v.name, v)
+        except AcokitError as exc:
+            raise ConfigError(f"experiment spec key 'variants': {exc}") from None
+        raise ConfigError(
+            f"experiment spec key 'variants': each entry must be a variant name, a TOML file "
+            f"or a table with 'name' and 'base' or 'plugins': {item!r}"
+        )
+
+
+@attrs.frozen
+class DatasetRef:
+    """A dataset of the experiment: a built-in name or a path, with optional limits."""
+
+    name: str
+    path: str
+    limit: int | None = None
+    instances: int = 10
+    seed: int = 0
+
+    @classmethod
+    def of(cls, item: Any, limit: int | None = None) -> DatasetRef:
+        if isinstance(item, DatasetRef):
+            return item
+        if isinstance(item, str | Path):
+            item = {"path": str(item)}
+        if not isinstance(item, Mapping):
+            raise ConfigError(
+                f"experiment spec key 'datasets': each entry must be a name, a path or a table "
+                f"with keys {', '.join(DATASET_KEYS)}: {item!r}"
+            )
+        unknown = sorted(set(item) - set(DATASET_KEYS))
+        if unknown:
+            raise ConfigError(
+                f"experiment spec key 'datasets': unknown key {', '.join(map(repr, unknown))}; "
+                f"allowed: {', '.join(DATASET_KEYS)}"
+            )
+        path = item.get("path", item.get("name"))
+        if not isinstance(path, str | Path):
+            raise ConfigError(f"experiment spec key 'datasets': entry needs 'path': {dict(item)!r}")
+        path = str(path)
+        if path not in builtin_datasets() and not Path(path).exists():
+            raise ConfigError(f"experiment spec key 'datasets': unknown dataset '{path}'; "
+                              f"{_allowed_text()}")  # fmt: skip
+        name = item.get("name") or (path if path in builtin_datasets() else Path(path).stem)
+        lim = item.get("limit", limit)
+        for key, value in (("limit", lim), ("instances", item.get("instances", 10))):
+            if value is not None and (not _whole(value) or value < 1):
+                raise ConfigError(f"experiment spec key 'datasets.{key}' must be a whole number "
+                                  f">= 1: {value!r}")  # fmt: skip
+        seed = item.get("seed", 0)
+        if not _whole(seed) or seed < 0:
+            raise ConfigError(f"experiment spec key 'datasets.seed' must be a whole number >= 0: "
+                              f"{seed!r}")  # fmt: skip
+        return cls(str(name), path, lim, item.get("instances", 10), seed)
+
+    def load(self) -> Dataset:
+        return load_dataset(self.path, self.name, self.limit, self.instances, self.seed)
+
+    def canonical(self) -> dict[str, Any]:
+        path = self.path if self.path in builtin_datasets() else str(Path(self.path).resolve())
+        return {"name": self.name, "path": path, "limit": self.limit,
+                "instances": self.instances, "seed": self.seed}  # fmt: skip
+
+
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+@attrs.frozen
+class ExperimentSpec:
+    """What to run. Build with :meth:`from_toml`, :meth:`from_mapping` or the constructor
+    through :meth:`create` (which validates like the TOML path)."""
+
+    name: str
+    variants: tuple[VariantRef, ...]
+    datasets: tuple[DatasetRef, ...]
+    budgets: tuple[Budget, ...]
+    repetitions: int = 1
+    seed: int = 0
+    time_limit: float | None = 120.0
+    corner: str = "strict"
+    description: str = ""
+    layout: str = "metrics"
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> ExperimentSpec:
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError:
+            raise ConfigError(f"experiment spec file not found: {path}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"experiment spec file {path} cannot be read: {exc}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"experiment spec file {path} is not valid TOML: {exc}") from None
+        data.setdefault("name", path.stem)
+        return cls.from_mapping(data)
+
+    @classmethod
+    def create(cls, **data: Any) -> ExperimentSpec:
+        return cls.from_mapping(data)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> ExperimentSpec:
+        unknown = sorted(set(data) - set(SPEC_KEYS))
+        if unknown:
+            raise ConfigError(
+                f"experiment spec has unknown key {', '.join(map(repr, unknown))}; "
+                f"allowed keys: {', '.join(SPEC_KEYS)}"
+            )
+        for key in ("variants", "datasets", "budgets"):
+            value = data.get(key)
+            if isinstance(value, str | Mapping):
+                value = [value]
+            if not isinstance(value, Sequence) or isinstance(value, str) or not value:
+                raise ConfigError(f"experiment spec key '{key}' must be a non-empty list: "
+                                  f"{data.get(key)!r}")  # fmt: skip
+        listify = lambda v: [v] if isinstance(v, str | Mapping) else list(v)  # noqa: E731
+        variants = tuple(VariantRef.of(v) for v in listify(data["variants"]))
+        _unique("variants", [v.label for v in variants])
+        limit = data.get("limit")
+        if limit is not None and (not _whole(limit) or limit < 1):
+            raise ConfigError(f"experiment spec key 'limit' must be a whole number >= 1: {limit!r}")
+        datasets = tuple(DatasetRef.of(d, limit) for d in listify(data["datasets"]))
+        _unique("datasets", [d.name for d in datasets])
+        budgets = tuple(Budget.parse(b) for b in listify(data["budgets"]))
+        _unique("budgets", [b.label for b in budgets])
+        reps = data.get("repetitions", 1)
+        if not _whole(reps) or reps < 1:
+            raise ConfigError(f"experiment spec key 'repetitions' must be a whole number >= 1: "
+                              f"{reps!r}")  # fmt: skip
+        seed = data.get("seed", 0)
+        if not _whole(seed) or seed < 0:
+            raise ConfigError(f"experiment spec key 'seed' must be a whole number >= 0: {seed!r}")
+        tl = data.get("time_limit", 120.0)
+        if tl is not None:
+            if isinstance(tl, bool) or not isinstance(tl, int | float) or not (tl > 0) or math.isinf(tl):
+                raise ConfigError(
+                    f"experiment spec key 'time_limit' must be a number of seconds > 0 "
+                    f"(the paper uses 120; leave it out for the default): {tl!r}"
+                )
+            tl = float(tl)
+        corner = data.get("corner", "strict")
+        if corner not in CORNER_POLICIES:
+            raise ConfigError(f"experiment spec key 'corner' must be one of "
+                              f"{', '.join(CORNER_POLICIES)}: {corner!r}")  # fmt: skip
+        layout = data.get("layout", "metrics")
+        if layout not in LAYOUTS:
+            raise ConfigError(f"experiment spec key 'layout' must be one of {', '.join(LAYOUTS)}: "
+                              f"{layout!r}")  # fmt: skip
+        name = data.get("name", "experiment")
+        if not isinstance(name, str) or not name:
+            raise ConfigError(f"experiment spec key 'name' must be a non-empty string: {name!r}")
+        return cls(name, variants, datasets, budgets, reps, seed, tl, corner,
+                   str(data.get("description", "")), layout)  # fmt: skip
+
+    def canonical(self) -> dict[str, Any]:
+        """Everything that decides the results, as plain JSON-ready data."""
+        return {
+            "variants": [[v.label, v.variant.describe()] for v in self.variants],
+            "datasets": [d.canonical() for d in self.datasets],
+            "budgets": [b.label for b in self.budgets],
+            "repetitions": self.repetitions,
+            "seed": self.seed,
+            "time_limit": self.time_limit,
+            "corner": self.corner,
+        }
+
+    def to_json(self) -> str:
+        return json.dumps({"name": self.name, "layout": self.layout, **self.canonical()},
+                          sort_keys=True)  # fmt: skip
+
+
+def _unique(key: str, labels: list[str]) -> None:
+    seen = set()
+    for label in labels:
+        if label in seen:
+            raise ConfigError(f"experiment spec key '{key}' lists '{label}' twice")
+        seen.add(label)
+
+
+def run_seed(master: int, variant: str, instance: str, repetition: int) -> int:
+    """The seed of one run: a 63-bit integer drawn from
+    ``SeedSequence(entropy=master, spawn_key=blake2b(variant, instance, repetition))``.
+
+    It depends on nothing else (not the budget, executor, worker or order), and
+    ``acokit solve --seed`` with it reproduces the run.
+    """
+    digest = hashlib.blake2b(
+        f"{variant}\x1f{instance}\x1f{repetition}".encode(), digest_size=16
+    ).digest()
+    key = tuple(int.from_bytes(digest[i : i + 4], "little") for i in range(0, 16, 4))
+    ss = np.random.SeedSequence(entropy=master, spawn_key=key)
+    return int(ss.generate_state(1, np.uint64)[0] >> np.uint64(1))

@@ -1,0 +1,326 @@
+"""Experiments (issue #4): datasets, specs, metrics, the results store, executors."""
+
+from __future__ import annotations
+
+import filecmp
+import math
+import sqlite3
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.stats import mannwhitneyu
+
+import acokit
+from acokit.experiments import (
+    ExperimentSpec, Store, StoreError, ablation_variants, builtin_datasets, load_dataset,
+    render, run_experiment, run_seed, summarize, summarize_repetitions,
+)  # fmt: skip
+from acokit.experiments import datasets as dsmod
+from acokit.experiments import runner
+from acokit.experiments.store import RUN_COLUMNS
+
+REQUIRED_COLUMNS = ["variant", "dataset", "instance", "budget", "ants", "iterations", "repetition",
+                    "seed", "success", "length", "turns", "time_s", "optimum", "gap",
+                    "convergence_iteration"]  # fmt: skip
+
+
+def small_spec(**kw) -> ExperimentSpec:
+    data = {"name": "t", "variants": ["as", "pfaco"], "datasets": ["10x10"],
+            "budgets": ["5-3", "8-4"], "limit": 4, "seed": 3, "repetitions": 2}  # fmt: skip
+    return ExperimentSpec.from_mapping({**data, **kw})
+
+
+def comparable(df: pd.DataFrame) -> pd.DataFrame:
+    return df.drop(columns=["time_s"]).sort_values("task").reset_index(drop=True)
+
+
+# ----------------------------------------------------------------------------- datasets
+
+
+def test_builtin_datasets_follow_the_paper():
+    sets = builtin_datasets()
+    assert {"10x10", "15x15", "20x20", "instance1"} <= set(sets)
+    for n in (10, 15, 20):
+        ds = load_dataset(f"{n}x{n}")
+        assert len(ds) == 100
+        maps = sorted({i.map_name for i in ds.instances})
+        assert len(maps) == 10
+        kinds = [m.split("-", 2)[2].removesuffix(".map") for m in maps]
+        assert kinds[:6] == ["free", "c-trap", "l-shapes", "u-trap", "walls-with-gaps",
+                             "maze-blocks"] and kinds[6:] == ["mixed"] * 4  # fmt: skip
+        assert ds.instances[0].grid.free.all()  # map 0 is obstacle-free
+        pairs = set()
+        for inst in ds.instances:
+            assert inst.grid.width == inst.grid.height == n
+            assert inst.start != inst.goal
+            assert inst.grid.is_free(inst.start) and inst.grid.is_free(inst.goal)
+            pairs.add((inst.map_name, inst.start, inst.goal))
+        assert len(pairs) == 100
+        for inst in ds.instances[::9]:  # the scen optimum is the exact A* length
+            opt, _ = acokit.astar(acokit.GridProblem(inst.grid, inst.start, inst.goal))
+            assert inst.optimum == pytest.approx(opt, abs=1e-7)
+    (inst,) = load_dataset("instance1").instances
+    assert (inst.start, inst.goal, inst.grid.width, inst.grid.height) == ((0, 0), (9, 9), 10, 10)
+
+
+def test_generator_is_deterministic_and_matches_shipped_files(tmp_path):
+    dsmod.generate(tmp_path)
+    for name, path in builtin_datasets().items():
+        cmp = filecmp.dircmp(path / "maps", tmp_path / name / "maps")
+        assert not cmp.diff_files and not cmp.left_only and not cmp.right_only
+        for scen in (path / "scen").glob("*.scen"):
+            assert scen.read_text() == (tmp_path / name / "scen" / scen.name).read_text()
+
+
+def test_load_movingai_sets_scen_files_and_map_directories(shared_data, tmp_path):
+    mai = load_dataset(shared_data / "movingai", limit=40)
+    assert len(mai) == 40 and mai.name == "movingai"
+    assert len({i.id for i in mai.instances}) == 40
+    bug = load_dataset(shared_data / "mpd32" / "scen" / "single_bugtrap.scen")
+    assert len(bug) >= 20 and bug.instances[0].grid.width == 32
+    (tmp_path / "maps").mkdir()
+    for name in ("empty-8-8.map", "empty-16-16.map"):
+        (tmp_path / "maps" / name).write_text((shared_data / "movingai/maps" / name).read_text())
+    rand = load_dataset(tmp_path / "maps", instances_per_map=3, seed=1)
+    assert len(rand) == 6
+    again = load_dataset(tmp_path / "maps", instances_per_map=3, seed=1)
+    assert [(i.start, i.goal) for i in rand.instances] == [(i.start, i.goal) for i in again.instances]
+    assert all(i.optimum > 0 for i in rand.instances)
+
+
+# ----------------------------------------------------------------------------- specs
+
+
+@pytest.mark.parametrize(
+    "patch, words",
+    [
+        ({"colour": "red"}, ["unknown key 'colour'", "allowed keys", "variants", "budgets"]),
+        ({"variants": ["as", "no-such-aco"]}, ["'variants'", "unknown variant 'no-such-aco'",
+                                               "known variants", "pfaco"]),
+        ({"datasets": ["nowhere-set"]}, ["'datasets'", "unknown dataset 'nowhere-set'",
+                                         "10x10", "15x15"]),
+        ({"budgets": ["0-10"]}, ["'budgets'", "'0-10'", ">= 1"]),
+        ({"budgets": ["30"]}, ["'budgets'", "ANTS-ITERATIONS"]),
+        ({"time_limit": -1}, ["'time_limit'", "> 0", "-1"]),
+        ({"repetitions": 0}, ["'repetitions'", ">= 1"]),
+        ({"variants": []}, ["'variants'", "non-empty"]),
+    ],
+)
+def test_bad_specs_get_one_clear_error(patch, words):
+    with pytest.raises(acokit.ConfigError) as info:
+        small_spec(**patch)
+    msg = str(info.value)
+    assert "\n" not in msg
+    for w in words:
+        assert w in msg
+
+
+def test_spec_from_toml_and_cli_error(tmp_path, capsys, monkeypatch):
+    good = tmp_path / "good.toml"
+    good.write_text('variants = ["as", {name = "pf3", base = "pfaco", params = {rho = 0.3}}]\n'
+                    'datasets = ["instance1"]\nbudgets = ["15-10", "30-20"]\nseed = 1\n')
+    spec = ExperimentSpec.from_toml(good)
+    assert spec.name == "good" and [v.label for v in spec.variants] == ["as", "pf3"]
+    assert spec.time_limit == 120.0 and [b.label for b in spec.budgets] == ["15-10", "30-20"]
+    bad = tmp_path / "bad.toml"
+    bad.write_text('variants = ["not-yet-a-variant"]\ndatasets = ["10x10"]\nbudgets = ["15-10"]\n')
+    from acokit.cli import main
+
+    monkeypatch.setattr(sys, "argv", ["acokit", "experiment", "run", str(bad), "--store",
+                                      str(tmp_path / "s.sqlite")])  # fmt: skip
+    with pytest.raises(SystemExit) as info:
+        main()
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("acokit: error: experiment spec key 'variants'")
+    assert "unknown variant 'not-yet-a-variant'" in err[0]
+    assert not (tmp_path / "s.sqlite").exists()  # refused before any run
+
+
+def test_run_seed_is_stable_and_independent_of_budget_and_order():
+    s = run_seed(7, "pfaco", "10x10:10x10-00-free:0", 0)
+    assert s == run_seed(7, "pfaco", "10x10:10x10-00-free:0", 0)
+    assert 0 <= s < 2**63
+    others = {run_seed(8, "pfaco", "10x10:10x10-00-free:0", 0),
+              run_seed(7, "as", "10x10:10x10-00-free:0", 0),
+              run_seed(7, "pfaco", "10x10:10x10-00-free:1", 0),
+              run_seed(7, "pfaco", "10x10:10x10-00-free:0", 1)}  # fmt: skip
+    assert s not in others and len(others) == 4
+    tasks = runner.expand(small_spec())
+    by = {}
+    for t in tasks:
+        by.setdefault((t.variant, t.instance, t.repetition), set()).add(t.seed)
+    assert all(len(v) == 1 for v in by.values())  # same stream for both budgets
+
+
+def test_ablation_has_eight_compositions():
+    specs = ExperimentSpec.from_mapping({"variants": ablation_variants(), "datasets": ["instance1"],
+                                         "budgets": ["5-2"]}).variants  # fmt: skip
+    assert len(specs) == 8 and len({v.variant.describe() for v in specs}) == 8
+    by = {v.label: v.variant.names() for v in specs}
+    assert "adpi" in by["pfaco"] and "psprs" in by["pfaco"] and "ltos" in by["pfaco"]
+    off = by["pfaco-no-adpi-psprs-ltos"]
+    assert {"uniform-init", "all-ants", "inverse-length"} <= set(off)
+    assert not {"adpi", "psprs", "ltos"} & set(off)
+    assert "ltos" not in by["pfaco-no-ltos"] and "inverse-length" in by["pfaco-no-ltos"]
+
+
+# ----------------------------------------------------------------------------- metrics
+
+
+def _synthetic() -> pd.DataFrame:
+    rows = []
+    rng = np.random.default_rng(0)
+    for v, base in (("as", 7.0), ("pfaco", 5.0)):
+        for budget, shrink in (("15-10", 0.0), ("30-20", 0.5)):
+            for i in range(8):
+                ok = not (v == "as" and budget == "15-10" and i == 0)
+                length = base - shrink + 0.1 * i + rng.random() * 0.01
+                rows.append({"variant": v, "dataset": "d", "instance": f"i{i}", "budget": budget,
+                             "success": ok, "length": length if ok else math.inf, "turns": i,
+                             "time_s": 0.1 + 0.01 * i, "optimum": 4.0,
+                             "gap": length / 4 - 1 if ok else math.nan,
+                             "convergence_iteration": 2})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def test_table1_metrics_follow_the_paper():
+    runs = _synthetic()
+    ref = pd.DataFrame({"dataset": ["d"] * 8, "instance": [f"i{i}" for i in range(8)],
+                        "map": ["m"] * 8, "optimum": [4.0 + i for i in range(8)],
+                        "turns": [1] * 8, "time_s": [1e-4] * 8})  # fmt: skip
+    t = summarize(runs, ref).set_index("config")
+    assert list(t.index) == ["A*", "AS-15-10", "PFACO-15-10", "AS-30-20", "PFACO-30-20"]
+    as1 = runs[(runs.variant == "as") & (runs.budget == "15-10")]
+    ok = as1[as1.success]
+    assert t.loc["AS-15-10", "AveragePath"] == pytest.approx(ok.length.mean())  # failures excluded
+    assert t.loc["AS-15-10", "SuccessRate(%)"] == pytest.approx(87.5)
+    assert t.loc["AS-15-10", "Time(s)"] == pytest.approx(as1.time_s.mean())  # failures included
+    assert t.loc["AS-15-10", "SD-P"] == pytest.approx(ok.length.std(ddof=1))
+    assert t.loc["AS-15-10", "SD-T"] == pytest.approx(as1.time_s.std(ddof=1))
+    ap1, ap2 = t.loc["AS-15-10", "AveragePath"], t.loc["AS-30-20", "AveragePath"]
+    assert t.loc["AS-30-20", "PathImprove(%)"] == pytest.approx(100 * (ap1 - ap2) / ap1)
+    assert math.isnan(t.loc["AS-15-10", "PathImprove(%)"])
+    best = runs[(runs.variant == "pfaco") & (runs.budget == "30-20")].length
+    assert math.isnan(t.loc["PFACO-30-20", "p-value"])  # the best configuration
+    p = mannwhitneyu(ok.length, best, alternative="two-sided").pvalue
+    assert t.loc["AS-15-10", "p-value"] == pytest.approx(p)
+    assert t.loc["A*", "AveragePath"] == pytest.approx(7.5)
+    assert t.loc["A*", "p-value"] == pytest.approx(
+        mannwhitneyu(ref.optimum, best, alternative="two-sided").pvalue)
+    assert t.loc["AS-15-10", "ConvIter"] == 3.0
+    md = render(summarize(runs, ref), "markdown")
+    assert "| PFACO-30-20 | **" in md  # best AveragePath in bold
+    tex = render(summarize(runs, ref), "latex")
+    assert r"\textbf{" in tex and r"\begin{tabular}" in tex and r"\%" in tex
+    csv = render(summarize(runs, ref), "csv")
+    back = pd.read_csv(__import__("io").StringIO(csv))
+    assert len(back) == 5 and "p-value" in back.columns and "**" not in csv
+
+
+def test_pvalues_above_alpha_are_bold():
+    runs = _synthetic()
+    t = summarize(runs)
+    md = render(t, "markdown")
+    for _, row in t.iterrows():
+        p = row["p-value"]
+        if not math.isnan(p) and p > 0.05:
+            assert f"**{p:.3f}**" in md
+
+
+def test_repetition_layout():
+    t = summarize_repetitions(_synthetic()).set_index("config")
+    pf = _synthetic().query("variant == 'pfaco' and budget == '30-20'").length
+    assert t.loc["PFACO-30-20", "Best"] == pytest.approx(pf.min())
+    assert t.loc["PFACO-30-20", "Mean"] == pytest.approx(pf.mean())
+    assert "Std." in render(summarize_repetitions(_synthetic()), "markdown")
+
+
+# ----------------------------------------------------------------------------- runs and store
+
+
+@pytest.fixture(scope="module")
+def reference_runs():
+    """An uninterrupted in-process sweep of small_spec()."""
+    return run_experiment(small_spec(), workers=1)
+
+
+def test_runs_dataframe(reference_runs):
+    df = reference_runs
+    assert list(df.columns) == list(RUN_COLUMNS)
+    assert set(REQUIRED_COLUMNS) <= set(df.columns)
+    assert len(df) == 2 * 4 * 2 * 2 and df["task"].tolist() == list(range(len(df)))
+    assert df["success"].all()
+    assert (df["length"] >= df["optimum"] - 1e-9).all()
+    assert np.allclose(df["gap"], df["length"] / df["optimum"] - 1)
+    assert set(df["budget"]) == {"5-3", "8-4"} and set(df["ants"]) == {5, 8}
+    row = df.iloc[5]
+    inst = {i.id: i for i in load_dataset("10x10", limit=4).instances}[row["instance"]]
+    again = acokit.solve(inst.grid, inst.start, inst.goal, variant=row["variant"],
+                         ants=int(row["ants"]), iterations=int(row["iterations"]),
+                         seed=int(row["seed"]))  # fmt: skip
+    assert again.length == row["length"] and again.path == row["path"]
+
+
+def test_process_pool_and_store_give_identical_results(reference_runs, tmp_path):
+    store = tmp_path / "r.sqlite"
+    df = run_experiment(small_spec(), store=store, workers=2)
+    pd.testing.assert_frame_equal(comparable(df), comparable(reference_runs))
+    con = sqlite3.connect(store)
+    assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+    con.close()
+    new = []
+    again = run_experiment(small_spec(), store=store, workers=2, on_result=new.append)
+    assert new == [] and len(again) == len(df)  # everything was done: nothing rerun
+    with Store.read(store) as s:
+        assert len(s.references()) == 4
+
+
+def test_real_local_dask_cluster_gives_identical_results(reference_runs):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:  # fmt: skip
+        with distributed.Client(cluster) as client:
+            df = run_experiment(small_spec(), client=client)
+    pd.testing.assert_frame_equal(comparable(df), comparable(reference_runs))
+
+
+def test_store_of_another_spec_or_version_is_refused(tmp_path, monkeypatch):
+    store = tmp_path / "s.sqlite"
+    spec = small_spec(variants=["pfaco"], budgets=["4-2"], limit=2, repetitions=1)
+    run_experiment(spec, store=store, workers=1)
+    with pytest.raises(StoreError, match="another experiment spec"):
+        run_experiment(small_spec(variants=["pfaco"], budgets=["4-3"], limit=2, repetitions=1),
+                       store=store, workers=1)  # fmt: skip
+    monkeypatch.setattr(runner, "acokit_version", lambda: "99.0")
+    with pytest.raises(StoreError, match="made by acokit .* this is acokit 99.0"):
+        run_experiment(spec, store=store, workers=1)
+    (tmp_path / "junk.sqlite").write_text("not a database at all" * 100)
+    with pytest.raises(StoreError):
+        Store.read(tmp_path / "junk.sqlite").frame()
+
+
+def test_time_limit_is_enforced():
+    spec = small_spec(variants=["as"], budgets=["30-400"], limit=1, repetitions=1,
+                      time_limit=0.001)  # fmt: skip
+    df = run_experiment(spec, workers=1)
+    assert df["timed_out"].all() and (df["iterations_run"] < 400).all()
+    assert (df["time_s"] < 2.0).all()
+
+
+def test_cli_table_formats(reference_runs, tmp_path, capsys, monkeypatch):
+    store = tmp_path / "t.sqlite"
+    run_experiment(small_spec(), store=store, workers=1)
+    from acokit.cli import main
+
+    out = {}
+    for fmt in ("markdown", "latex", "csv"):
+        monkeypatch.setattr(sys, "argv", ["acokit", "experiment", "table", str(store),
+                                          "--format", fmt])  # fmt: skip
+        main()
+        out[fmt] = capsys.readouterr().out
+    assert out["markdown"].startswith("| 10x10 | AveragePath |") and "| A* |" in out["markdown"]
+    assert r"\textbf" in out["latex"]
+    assert out["csv"].splitlines()[0].startswith("dataset,config,variant,budget,runs,AveragePath")
