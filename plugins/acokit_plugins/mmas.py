@@ -54,6 +54,8 @@ def branching_factor(tau: np.ndarray, existing: np.ndarray, lam: float) -> float
     are all equal (never reinforced) are left out; 1.0 means every reinforced node has one
     dominant move (converged); inf when no node is differentiated. Args: ``(N, S)`` arrays.
     """
+    rows = existing.any(axis=1)
+    tau, existing = tau[rows], existing[rows]
     lo = np.where(existing, tau, np.inf).min(axis=1)
     hi = np.where(existing, tau, -np.inf).max(axis=1)
     differentiated = hi > lo
@@ -192,7 +194,7 @@ class MMASBounds(acokit.Plugin):
         self._track_restart_best(colony)
         self.clip(colony)
         if self._stagnated(colony):
-            self._restart(colony)
+            self.restart_trails(colony)
 
     def _set_limits(self, length: float, moves: int, observed_avg: float) -> None:
         self.tau_max = tau_max_of(self.Q, self.rho, max(length, 1e-12))
@@ -221,7 +223,8 @@ class MMASBounds(acokit.Plugin):
         existing = colony.problem.neighbors >= 0
         return branching_factor(colony.tau, existing, self.lam) < self.branching_limit
 
-    def _restart(self, colony) -> None:
+    def restart_trails(self, colony) -> None:
+        """Re-initialise (``reinit``) or smooth (``smooth``) every move towards tau_max."""
         existing = colony.problem.neighbors >= 0
         if self.restart == "reinit":
             colony.tau[existing] = self.tau_max
