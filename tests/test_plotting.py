@@ -1,0 +1,346 @@
+"""Figures must be correct, not only pretty: what is drawn is read back and compared with the
+arrays it claims to show."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+from matplotlib.image import AxesImage
+from matplotlib.lines import Line2D
+
+import acokit
+from acokit import plotting
+from acokit.cli import cli
+from acokit.grid import GridProblem
+
+#: Our own copy of Instance 1 (10x10, central C-trap opening towards the start, maze blocks);
+#: the same map as examples/maps/instance1.map.
+INSTANCE1 = """\
+..........
+.....@....
+....@@@@..
+.......@..
+..@....@.@
+..@....@..
+..@....@..
+..@@@@@@..
+.....@....
+.@........"""
+START, GOAL = (0, 0), (9, 9)
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def grid() -> acokit.Grid:
+    return acokit.Grid.from_ascii(INSTANCE1, name="instance1")
+
+
+@pytest.fixture(scope="module")
+def problem(grid) -> GridProblem:
+    return GridProblem(grid, START, GOAL)
+
+
+@pytest.fixture(scope="module")
+def runs(grid) -> dict[str, list[acokit.Result]]:
+    return plotting.run_variants(grid, START, GOAL, ["as", "pfaco"], ants=12, iterations=8,
+                                 seed=0, repetitions=3)  # fmt: skip
+
+
+def lines(fig, gid: str) -> list[Line2D]:
+    return [a for ax in fig.axes for a in ax.get_lines() if a.get_gid() == gid]
+
+
+def images(fig, gid: str = "pheromone") -> list[AxesImage]:
+    return [a for ax in fig.axes for a in ax.get_images() if a.get_gid() == gid]
+
+
+def brute_cell_pheromone(problem, tau, reduce, direction) -> np.ndarray:
+    """The reduction, written as loops over every legal move."""
+    values: dict[int, list[float]] = {c: [] for c in range(problem.n_nodes)}
+    for node in range(problem.n_nodes):
+        for slot in range(problem.n_slots):
+            target = problem.neighbors[node, slot]
+            if target >= 0:
+                values[target if direction == "in" else node].append(tau[node, slot])
+    out = np.full(problem.n_nodes, np.nan)
+    for cell, vs in values.items():
+        x, y = cell % problem.width, cell // problem.width
+        if not problem.grid.free[y, x]:
+            continue
+        if not vs:
+            out[cell] = 0.0
+        else:
+            out[cell] = {"max": max, "sum": lambda v: float(np.sum(v)),
+                         "mean": lambda v: float(np.mean(v))}[reduce](vs)  # fmt: skip
+    return out.reshape(problem.height, problem.width)
+
+
+# ----------------------------------------------------------------------- reductions
+
+
+@pytest.mark.parametrize("reduce", plotting.REDUCTIONS)
+@pytest.mark.parametrize("direction", plotting.DIRECTIONS)
+def test_cell_pheromone_is_the_documented_reduction(problem, reduce, direction):
+    tau = np.random.default_rng(7).random((problem.n_nodes, problem.n_slots))
+    tau[problem.neighbors < 0] = 1e6  # entries of missing moves must be ignored
+    got = plotting.cell_pheromone(problem, tau, reduce, direction)
+    np.testing.assert_allclose(got, brute_cell_pheromone(problem, tau, reduce, direction),
+                               rtol=1e-12, atol=0)  # fmt: skip
+    assert np.isnan(got[~problem.grid.free]).all()
+
+
+def test_cell_pheromone_refuses_bad_arguments(problem):
+    tau = np.ones((problem.n_nodes, problem.n_slots))
+    with pytest.raises(acokit.ConfigError, match="reduce"):
+        plotting.cell_pheromone(problem, tau, reduce="median")
+    with pytest.raises(acokit.ConfigError, match="direction"):
+        plotting.cell_pheromone(problem, tau, direction="up")
+    with pytest.raises(acokit.ConfigError, match="shape"):
+        plotting.cell_pheromone(problem, tau[:5])
+
+
+# ----------------------------------------------------------------------- (a) path
+
+
+def test_plotted_path_is_the_result_path(grid):
+    recorder = plotting.WalkRecorder(iteration=2)
+    result = acokit.solve(grid, START, GOAL, "pfaco", ants=10, iterations=5, seed=4,
+                          on_iteration=recorder)  # fmt: skip
+    fig = plotting.path_figure(grid, result, START, GOAL, walks=recorder)
+    (best,) = lines(fig, "best-path")
+    path = np.asarray(result.path)
+    assert np.array_equal(best.get_xdata(), path[:, 0])  # x = column
+    assert np.array_equal(best.get_ydata(), path[:, 1])  # y = row
+    (start,), (goal,) = lines(fig, "start"), lines(fig, "goal")
+    assert (start.get_xdata()[0], start.get_ydata()[0]) == START
+    assert (goal.get_xdata()[0], goal.get_ydata()[0]) == GOAL
+    walks = lines(fig, "walk")
+    assert len(walks) == 10 == len(recorder.paths)
+    for line, walk in zip(walks, recorder.paths, strict=True):
+        assert np.array_equal(np.c_[line.get_xdata(), line.get_ydata()], walk)
+        assert tuple(walk[0]) == START
+    ok = [w for w, s in zip(recorder.paths, recorder.success, strict=True) if s]
+    assert ok and all(tuple(w[-1]) == GOAL for w in ok)
+    (obstacles,) = images(fig, "obstacles")
+    assert np.array_equal(~np.ma.getmaskarray(obstacles.get_array()), ~grid.free)
+
+
+def test_path_of_a_failed_run_draws_no_line(grid):
+    blocked = np.zeros((4, 4), dtype=bool)
+    blocked[:, 2] = True
+    result = acokit.solve(blocked, (0, 0), (3, 3), "as", ants=3, iterations=2)
+    assert not result.success
+    fig = plotting.path_figure(acokit.Grid.from_array(blocked), result, (0, 0), (3, 3))
+    assert lines(fig, "best-path") == []
+    assert "no path" in fig.axes[0].get_title()
+
+
+# ----------------------------------------------------------------------- (b) pheromone, Fig. 2
+
+
+def test_heat_maps_are_the_final_pheromone(grid, problem, runs):
+    results = {name: rs[0] for name, rs in runs.items()}
+    fig = plotting.pheromone_figure(grid, START, GOAL, results)
+    heats = images(fig)
+    assert len(heats) == len(results)
+    for image, result in zip(heats, results.values(), strict=True):
+        shown = np.ma.filled(image.get_array().astype(float), np.nan)
+        expected = brute_cell_pheromone(problem, result.pheromone, "max", "in")
+        assert np.array_equal(shown, expected, equal_nan=True)
+    n = len(results)
+    assert len(lines(fig, "best-path")) == 2 * n  # on the map (top) and on the heat map
+    for k, result in enumerate(results.values()):
+        for ax in (fig.axes[k], fig.axes[n + k]):  # top row, then bottom row
+            (line,) = [a for a in ax.get_lines() if a.get_gid() == "best-path"]
+            xy = np.c_[line.get_xdata(), line.get_ydata()]
+            assert np.array_equal(xy, np.asarray(result.path))
+
+
+def test_heat_map_options_and_normalisation(grid, problem, runs):
+    result = runs["pfaco"][1]
+    fig = plotting.pheromone_figure(grid, START, GOAL, [result], reduce="sum", direction="out",
+                                    normalise=True)  # fmt: skip
+    (image,) = images(fig)
+    shown = np.ma.filled(image.get_array().astype(float), np.nan)
+    expected = brute_cell_pheromone(problem, result.pheromone, "sum", "out")
+    np.testing.assert_allclose(shown, expected / np.nanmax(expected), rtol=1e-12)
+    assert np.nanmax(shown) == 1.0
+
+
+# ----------------------------------------------------------------------- (c) convergence, Fig. 3
+
+
+def test_convergence_lines_are_means_over_repetitions(runs):
+    fig = plotting.convergence_figure(runs)
+    for name, results in runs.items():
+        for field in ("history_best", "history_mean"):
+            (line,) = lines(fig, f"{field}:{name}")
+            stack = np.array([getattr(r, field) for r in results])
+            assert np.allclose(line.get_ydata(), np.nanmean(stack, axis=0), equal_nan=True)
+            assert np.array_equal(line.get_xdata(), np.arange(1, stack.shape[1] + 1))
+    stats = plotting.convergence_stats(runs["as"], "history_best", "minmax")
+    stack = np.array([r.history_best for r in runs["as"]])
+    assert np.array_equal(stats["low"], stack.min(axis=0))
+    assert np.array_equal(stats["high"], stack.max(axis=0))
+    sd = plotting.convergence_stats(runs["as"], "history_best", "std")
+    assert np.allclose(sd["high"] - sd["mean"], stack.std(axis=0))
+
+
+# ----------------------------------------------------------------------- (d) initial, Fig. 4
+
+
+def test_initial_pheromone_panels_are_normalised_initialisations(grid, problem):
+    strategies = plotting.init_strategies()
+    assert strategies[0] == "uniform-init" and strategies[-1] == "adpi"
+    fig = plotting.initial_pheromone_figure(grid, START, GOAL)
+    heats = images(fig)
+    assert len(heats) == len(strategies)
+    for image, name in zip(heats, strategies, strict=True):
+        variant = acokit.catalogue().get_variant("pfaco").with_plugin(name)
+        colony = acokit.Colony.build(problem, variant, 1, 1, 0)
+        colony.initialize()
+        cells = brute_cell_pheromone(problem, colony.tau, "max", "in")
+        shown = np.ma.filled(image.get_array().astype(float), np.nan)
+        np.testing.assert_allclose(shown, cells / np.nanmax(cells), rtol=1e-12)
+        assert np.nanmin(shown) >= 0 and np.nanmax(shown) == 1.0
+        assert image.get_clim() == (0.0, 1.0)
+    uniform = np.ma.filled(heats[0].get_array().astype(float), np.nan)
+    assert np.all(uniform[grid.free] == 1.0)
+
+
+def test_initial_pheromone_refuses_a_non_init_plugin(grid):
+    with pytest.raises(acokit.ConfigError, match="initial_pheromone"):
+        plotting.initial_pheromone(grid, START, GOAL, "psprs")
+
+
+# ----------------------------------------------------------------------- (e) ablation
+
+
+@pytest.fixture(scope="module")
+def ablation_results(grid) -> pd.DataFrame:
+    """A results DataFrame with the experiments' columns, built from acokit.solve runs."""
+    names = ["pfaco", "pfaco-no-adpi", "pfaco-no-psprs", "pfaco-no-ltos", "as"]
+    rows = []
+    for name, results in plotting.run_variants(grid, START, GOAL, names, ants=8, iterations=5,
+                                               seed=10, repetitions=3).items():  # fmt: skip
+        for rep, r in enumerate(results):
+            rows.append(dict(variant=name, dataset="instance1", instance="instance1",
+                             budget="8-5", ants=8, iterations=5, repetition=rep, seed=r.seed,
+                             success=r.success, length=r.length, turns=r.turns,
+                             time_s=r.time_s, optimum=r.optimum, gap=r.gap,
+                             convergence_iteration=r.convergence_iteration))  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def test_ablation_chart_shows_the_table(ablation_results):
+    table = plotting.ablation_table(ablation_results)
+    expected = ablation_results.groupby("variant")
+    assert sorted(table.index) == sorted(expected.groups)
+    for name in table.index:
+        rows = ablation_results[ablation_results.variant == name]
+        assert table.loc[name, "gap_mean"] == pytest.approx(rows.gap.mean() * 100)
+        assert table.loc[name, "time_mean"] == pytest.approx(rows.time_s.mean())
+    assert table.loc["pfaco", ["adpi", "psprs", "ltos"]].tolist() == [True, True, True]
+    assert table.loc["pfaco-no-psprs", ["adpi", "psprs", "ltos"]].tolist() == [True, False, True]
+    assert table.loc["as", ["adpi", "psprs", "ltos"]].tolist() == [False, False, False]
+    assert list(table["gap_mean"]) == sorted(table["gap_mean"])
+    fig = plotting.ablation_figure(ablation_results)
+    gap_ax, time_ax = fig.axes[1], fig.axes[2]
+    assert np.allclose([b.get_width() for b in gap_ax.patches], table["gap_mean"])
+    assert np.allclose([b.get_width() for b in time_ax.patches], table["time_mean"])
+    labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    assert labels == list(table.index)
+
+
+def test_ablation_components_from_names():
+    assert plotting.components_of("pfaco-no-adpi-no-ltos") == {
+        "adpi": False, "psprs": True, "ltos": False}  # fmt: skip
+    assert plotting.components_of("as+adpi") == {"adpi": True, "psprs": False, "ltos": False}
+
+
+def test_ablation_needs_its_columns():
+    with pytest.raises(acokit.ConfigError, match="gap"):
+        plotting.ablation_table(pd.DataFrame({"variant": ["pfaco"], "time_s": [1.0]}))
+
+
+# ----------------------------------------------------------------------- files and the CLI
+
+
+@pytest.mark.parametrize("fmt,magic", [("png", b"\x89PNG"), ("svg", b"<svg"), ("pdf", b"%PDF")])
+def test_files_are_written_in_each_format(tmp_path, grid, runs, fmt, magic):
+    figures = {
+        "path": plotting.path_figure(grid, runs["pfaco"][0], START, GOAL),
+        "pheromone": plotting.pheromone_figure(grid, START, GOAL, [runs["as"][0]]),
+        "convergence": plotting.convergence_figure(runs),
+    }
+    for name, fig in figures.items():
+        out = plotting.save(fig, tmp_path / "sub" / f"{name}.{fmt}")
+        data = out.read_bytes()
+        assert len(data) > 1000 and magic in data[:400]
+
+
+def test_unknown_format_is_refused(tmp_path, grid, runs):
+    fig = plotting.path_figure(grid, runs["pfaco"][0], START, GOAL)
+    with pytest.raises(acokit.ConfigError, match=r"\.png"):
+        plotting.save(fig, tmp_path / "figure.jpg")
+
+
+@pytest.fixture(scope="module")
+def map_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("maps") / "instance1.map"
+    path.write_text(acokit.Grid.from_ascii(INSTANCE1).to_movingai())
+    return path
+
+
+def invoke(*args: str):
+    result = CliRunner().invoke(cli, list(args), catch_exceptions=False)
+    return result
+
+
+def test_cli_plots_every_figure(tmp_path, map_file, ablation_results):
+    common = [str(map_file), "--start", "0,0", "--goal", "9,9", "--ants", "6", "--iterations", "3"]
+    commands = {
+        "path.png": ["path", *common, "--walks", "2"],
+        "pheromone.svg": ["pheromone", *common, "--variant", "as,pfaco"],
+        "convergence.pdf": ["convergence", *common, "--variant", "as", "--variant", "pfaco",
+                            "-r", "2"],  # fmt: skip
+        "init.png": ["init", str(map_file), "--start", "0,0", "--goal", "9,9"],
+    }
+    for name, args in commands.items():
+        res = invoke("plot", *args, "-o", str(tmp_path / name))
+        assert res.exit_code == 0, res.output
+        assert (tmp_path / name).stat().st_size > 1000
+    progress = invoke("plot", "convergence", *common, "--variant", "as", "-r", "2", "-o",
+                      str(tmp_path / "c.png"))  # fmt: skip
+    assert "[2/2] as seed 1" in progress.stderr
+    csv = tmp_path / "results.csv"
+    ablation_results.to_csv(csv, index=False)
+    res = invoke("plot", "ablation", str(csv), "-o", str(tmp_path / "ablation.png"), "-q")
+    assert res.exit_code == 0 and res.stderr == ""
+    assert (tmp_path / "ablation.png").stat().st_size > 1000
+
+
+def test_cli_quiet_and_errors_from_the_installed_command(tmp_path, map_file):
+    exe = Path(sys.executable).with_name("acokit")
+    base = [str(exe), "plot", "pheromone", str(map_file), "--start", "0,0", "--goal", "9,9",
+            "--ants", "4", "--iterations", "2", "--variant", "pfaco"]  # fmt: skip
+    quiet = subprocess.run([*base, "-q", "-o", str(tmp_path / "q.png")], capture_output=True,
+                           text=True, timeout=120)  # fmt: skip
+    assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
+    assert (tmp_path / "q.png").stat().st_size > 1000
+    bad = subprocess.run([*base, "-o", str(tmp_path / "x.jpg")], capture_output=True,
+                         text=True, timeout=120)  # fmt: skip
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert bad.stderr.count("\n") == 1 and ".png" in bad.stderr
+    assert not (tmp_path / "x.jpg").exists()
+
+
+def test_example_map_is_instance1():
+    shipped = acokit.read_map(ROOT / "examples" / "maps" / "instance1.map")
+    assert shipped == acokit.Grid.from_ascii(INSTANCE1)
