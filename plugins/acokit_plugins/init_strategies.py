@@ -173,4 +173,9 @@ class IacoSflaInit(acokit.Plugin):
         return ihmaco_directional(colony.problem, self.tau0)
 
 
+#: Plugin names of the paper's Fig. 4 panels (a)-(f), in order.
+FIG4_PANELS = (
+    "uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init", "msaaco-init", "adpi",
+)  # fmt: skip
+
 PLUGINS = [InverseDistanceInit, MsaacoInit, NcaacoInit, IhmacoInit, IacoSflaInit]
