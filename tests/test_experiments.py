@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import filecmp
+import functools
+import importlib.metadata
 import math
 import sqlite3
 import sys
@@ -20,6 +22,14 @@ from acokit.experiments import (
 from acokit.experiments import datasets as dsmod
 from acokit.experiments import runner
 from acokit.experiments.store import RUN_COLUMNS
+
+# acokit.catalogue._origin calls importlib.metadata.packages_distributions() once per plugin
+# (about 1 s each on a loaded machine); cache it so that loading the catalogue here takes
+# seconds, not tens of seconds. Speed only: the function's result does not change in a session.
+if not hasattr(importlib.metadata.packages_distributions, "cache_info"):
+    importlib.metadata.packages_distributions = functools.cache(
+        importlib.metadata.packages_distributions
+    )
 
 REQUIRED_COLUMNS = ["variant", "dataset", "instance", "budget", "ants", "iterations", "repetition",
                     "seed", "success", "length", "turns", "time_s", "optimum", "gap",
@@ -324,3 +334,60 @@ def test_cli_table_formats(reference_runs, tmp_path, capsys, monkeypatch):
     assert out["markdown"].startswith("| 10x10 | AveragePath |") and "| A* |" in out["markdown"]
     assert r"\textbf" in out["latex"]
     assert out["csv"].splitlines()[0].startswith("dataset,config,variant,budget,runs,AveragePath")
+
+
+# Subprocess launcher: the CLI, with importlib.metadata.packages_distributions cached (the
+# catalogue calls it once per plugin, which costs seconds on a loaded machine).
+_CLI = ("import functools, importlib.metadata as m, sys; "
+        "m.packages_distributions = functools.cache(m.packages_distributions); "
+        "from acokit.cli import main; sys.argv = ['acokit', *sys.argv[1:]]; main()")  # fmt: skip
+
+
+def _count(store) -> int:
+    try:
+        con = sqlite3.connect(store, timeout=5)
+        try:
+            return con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+        finally:
+            con.close()
+    except sqlite3.Error:
+        return 0
+
+
+def test_kill_9_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import time
+
+    spec_file = tmp_path / "k.toml"
+    spec_file.write_text('variants = ["as", "pfaco"]\ndatasets = ["10x10"]\nlimit = 10\n'
+                         'budgets = ["10-5", "20-10"]\nrepetitions = 3\nseed = 11\n')
+    spec = ExperimentSpec.from_toml(spec_file)
+    total = 2 * 10 * 2 * 3
+    store = tmp_path / "k.sqlite"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _CLI, "experiment", "run", str(spec_file), "--store", str(store),
+         "--workers", "1", "--quiet"],
+        start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while _count(store) < 10:
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "the sweep did not start"
+            time.sleep(0.02)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL
+    before = _count(store)
+    assert 10 <= before < total, before
+    new = []
+    resumed = run_experiment(spec, store=store, workers=1, on_result=new.append)
+    assert len(new) == total - before and len(resumed) == total
+    uninterrupted = run_experiment(spec, workers=1)
+    pd.testing.assert_frame_equal(comparable(resumed), comparable(uninterrupted))
