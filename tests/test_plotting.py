@@ -261,7 +261,33 @@ def test_ablation_chart_shows_the_table(ablation_results):
 def test_ablation_components_from_names():
     assert plotting.components_of("pfaco-no-adpi-no-ltos") == {
         "adpi": False, "psprs": True, "ltos": False}  # fmt: skip
+    assert plotting.components_of("pfaco-no-psprs-ltos") == {
+        "adpi": True, "psprs": False, "ltos": False}  # fmt: skip
     assert plotting.components_of("as+adpi") == {"adpi": True, "psprs": False, "ltos": False}
+
+
+def test_ablation_filters_by_budget(ablation_results):
+    other = ablation_results.assign(budget="99-1", gap=0.5)
+    both = pd.concat([ablation_results, other], ignore_index=True)
+    table = plotting.ablation_table(both, budget="99-1")
+    assert (table["gap_mean"] == 50.0).all() and (table["runs"] == 3).all()
+    with pytest.raises(acokit.ConfigError, match="budgets: 8-5, 99-1"):
+        plotting.ablation_table(both, budget="1-1")
+
+
+def test_convergence_from_experiment_results(ablation_results, grid):
+    histories = {name: [] for name in ("as", "pfaco")}
+    rows = []
+    for name in histories:
+        for seed in (0, 1):
+            r = acokit.solve(grid, START, GOAL, name, ants=6, iterations=4, seed=seed)
+            histories[name].append(r.history_best)
+            rows.append({"variant": name, "budget": "6-4", "history_best": list(r.history_best)})
+    fig = plotting.convergence_figure(pd.DataFrame(rows))
+    assert len(fig.axes) == 1  # stored runs hold no iteration means
+    for name, hs in histories.items():
+        (line,) = lines(fig, f"history_best:{name}")
+        assert np.allclose(line.get_ydata(), np.nanmean(hs, axis=0), equal_nan=True)
 
 
 def test_ablation_needs_its_columns():

@@ -38,6 +38,9 @@ DIRECTIONS = ("in", "out")
 COMPONENTS = ("adpi", "psprs", "ltos")
 #: Paper order of Fig. 2's algorithms; the ones installed are the default of the CLI.
 PAPER_VARIANTS = ("as", "eas", "mmas", "ncaaco", "ihmaco", "pfaco")
+#: Paper order of Fig. 4's initialisations: (a) constant ... (f) ADPI.
+PAPER_INITS = ("uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init",
+               "msaaco-init", "adpi")  # fmt: skip
 
 _OBSTACLE_CMAP = ListedColormap(["#3a3a3a"])
 _PATH_STYLE = {"color": "#d62728", "linewidth": 2.2, "zorder": 5}
@@ -125,10 +128,11 @@ def initial_pheromone(
 
 
 def init_strategies() -> list[str]:
-    """Installed plugins that claim ``initial_pheromone``: uniform first, ADPI last (Fig. 4)."""
+    """Installed plugins that claim ``initial_pheromone``: the paper's Fig. 4 order
+    (:data:`PAPER_INITS`, ADPI last), any others before ADPI."""
     names = sorted(n for n, i in catalogue().plugins.items() if "initial_pheromone" in i.cls.claims)
-    first = [n for n in ("uniform-init", "inverse-distance-init") if n in names]
-    last = [n for n in ("adpi",) if n in names]
+    first = [n for n in PAPER_INITS[:-1] if n in names]
+    last = [n for n in PAPER_INITS[-1:] if n in names]
     return first + [n for n in names if n not in first + last] + last
 
 
@@ -331,23 +335,35 @@ def pheromone_figure(
 
 
 def convergence_figure(
-    runs: Mapping[str, Sequence[Result]],
+    runs: Mapping[str, Sequence[Result]] | Any,
     spread: str = "minmax",
     title: str | None = None,
+    budget: str | None = None,
+    instance: str | None = None,
 ) -> Figure:
     """The paper's Fig. 3: best-so-far and iteration-mean length per iteration, per variant.
 
     Each line is the mean over the variant's repetitions (NaN entries, iterations before any
     success, are left out of the mean); the band is the ``"minmax"`` range or ``"std"``
     (mean +- one standard deviation) over repetitions.
+
+    Args:
+        runs: ``{variant: [Result, ...]}`` (e.g. from :func:`run_variants`), or experiment
+            results (a DataFrame with ``variant`` and ``history_best`` columns, or a results
+            store file); these hold no iteration means, so only the best-so-far panel is drawn.
+        budget, instance: with experiment results, keep only these runs.
     """
     if spread not in ("minmax", "std"):
         raise ConfigError(f"'spread' must be minmax or std: {spread!r}")
+    if not isinstance(runs, Mapping):
+        runs = _histories(load_results(runs), budget, instance)
     if not runs:
         raise ConfigError("convergence_figure needs at least one variant's results")
-    fig, axes = _figure(1, 2, cell=4.6)
-    for ax, field, label in ((axes[0, 0], "history_best", "best so far"),
-                             (axes[0, 1], "history_mean", "iteration mean")):  # fmt: skip
+    fields = [("history_best", "best so far"), ("history_mean", "iteration mean")]
+    if not all(hasattr(r, "history_mean") for rs in runs.values() for r in rs):
+        fields = fields[:1]
+    fig, axes = _figure(1, len(fields), cell=4.6)
+    for ax, (field, label) in zip(axes[0], fields, strict=True):
         for name, results in runs.items():
             stats = convergence_stats(results, field, spread)
             line = ax.plot(stats["iteration"], stats["mean"], label=name, gid=f"{field}:{name}")[0]
@@ -361,6 +377,25 @@ def convergence_figure(
     if title:
         fig.suptitle(title)
     return fig
+
+
+class _History:
+    """The per-iteration history of one stored run (experiment results hold no means)."""
+
+    def __init__(self, history_best: Any) -> None:
+        self.history_best = np.asarray(history_best, dtype=np.float64)
+
+
+def _histories(df: Any, budget: str | None, instance: str | None) -> dict[str, list[_History]]:
+    if "history_best" not in df.columns or "variant" not in df.columns:
+        raise ConfigError("convergence from results needs columns 'variant' and 'history_best'")
+    for column, value in (("budget", budget), ("instance", instance)):
+        if value is not None:
+            df = df[df[column].astype(str) == value]
+    out: dict[str, list[_History]] = {}
+    for name, history in zip(df["variant"], df["history_best"], strict=True):
+        out.setdefault(str(name), []).append(_History(history))
+    return out
 
 
 def convergence_stats(results: Sequence[Result], field: str = "history_best",
@@ -434,12 +469,13 @@ def components_of(variant: str) -> dict[str, bool]:
         names = set(reg.variants[variant].names())
         return {c: c in names for c in COMPONENTS}
     tokens = variant.lower().replace("+", "-").split("-")
-    if tokens and tokens[0] == "pfaco":
-        return {c: f"no-{c}" not in variant.lower() for c in COMPONENTS}
+    if tokens and tokens[0] == "pfaco":  # pfaco-no-adpi-no-ltos or pfaco-no-adpi-ltos
+        off = set(tokens[tokens.index("no") :]) if "no" in tokens else set()
+        return {c: c not in off for c in COMPONENTS}
     return {c: c in tokens for c in COMPONENTS}
 
 
-def ablation_table(results: Any) -> Any:
+def ablation_table(results: Any, budget: str | None = None, dataset: str | None = None) -> Any:
     """Per variant: components on/off, mean and SD of gap (%) and time (s), success rate (%).
 
     Args:
@@ -447,6 +483,7 @@ def ablation_table(results: Any) -> Any:
             optionally ``success``, and boolean ``adpi``/``psprs``/``ltos`` columns that then
             override :func:`components_of`), one row per run; or anything
             :func:`load_results` reads.
+        budget, dataset: keep only the runs of this budget (``"30-20"``) / dataset.
 
     Returns:
         a DataFrame indexed by variant, sorted by mean gap (best first). The gap is taken over
@@ -459,6 +496,13 @@ def ablation_table(results: Any) -> Any:
     if missing:
         raise ConfigError(f"ablation results need columns {', '.join(missing)}; "
                           f"got {', '.join(map(str, df.columns))}")  # fmt: skip
+    for column, value in (("budget", budget), ("dataset", dataset)):
+        if value is not None:
+            if column not in df.columns or not (df[column].astype(str) == value).any():
+                have = sorted(map(str, df[column].unique())) if column in df.columns else []
+                raise ConfigError(f"no runs with {column} {value!r}; "
+                                  f"{column}s: {', '.join(have) or '(none)'}")  # fmt: skip
+            df = df[df[column].astype(str) == value]
     df = df.copy()
     if "success" not in df.columns:
         df["success"] = df["gap"].notna()
@@ -523,10 +567,13 @@ def _experiment_results(path: Path) -> Any:
     raise ConfigError(f"cannot read {path}: acokit.experiments has no results reader")
 
 
-def ablation_figure(results: Any, title: str | None = None) -> Figure:
+def ablation_figure(results: Any, title: str | None = None, budget: str | None = None,
+                    dataset: str | None = None) -> Figure:  # fmt: skip
     """Each PFACO component on/off (left) against mean gap to the optimum (%) and mean time
-    (s) per run, with one-SD error bars; rows sorted by gap, best at the top."""
-    table = ablation_table(results)
+    (s) per run, with one-SD error bars; rows sorted by gap, best at the top.
+
+    ``results`` and the filters are those of :func:`ablation_table`."""
+    table = ablation_table(results, budget=budget, dataset=dataset)
     n = len(table)
     fig = Figure(figsize=(10.5, 0.5 * n + 1.8), layout="constrained")
     grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,

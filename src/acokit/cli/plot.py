@@ -188,12 +188,15 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, output, 
 @plot.command()
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--title", default=None, help="Figure title.")
+@click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
+@click.option("--dataset", default=None, help="Only the runs of this dataset, e.g. 10x10.")
 @_output
-def ablation(results, title, output, quiet):
+def ablation(results, title, budget, dataset, output, quiet):
     """PFACO components on/off vs gap and time, from RESULTS (CSV or an experiment store)."""
     from acokit import plotting
 
-    _write(plotting.ablation_figure(results, title=title), output, quiet)
+    fig = plotting.ablation_figure(results, title=title, budget=budget, dataset=dataset)
+    _write(fig, output, quiet)
 
 
 COMMANDS = [plot]
