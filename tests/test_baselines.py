@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -73,7 +74,7 @@ class TestLengthEstimateInit(PluginConformance):
 class TestLengthEstimateInitN(PluginConformance):
     plugin_class = LengthEstimateInit
     base_variant = "as"
-    params = {"form": "n"}
+    params: ClassVar[dict] = {"form": "n"}
 
 
 class TestPseudoRandomProportional(PluginConformance):
@@ -114,13 +115,18 @@ class TestMMASBounds(PluginConformance):
 class TestMMASBoundsSmoothing(PluginConformance):
     plugin_class = MMASBounds
     base_variant = "mmas"
-    params = {"restart": "smooth", "check_every": 1, "stagnation": 0, "branching_limit": 1e9}
+    params: ClassVar[dict] = {
+        "restart": "smooth",
+        "check_every": 1,
+        "stagnation": 0,
+        "branching_limit": 1e9,
+    }
 
 
 class TestBestWorst(PluginConformance):
     plugin_class = BestWorst
     base_variant = "as"
-    params = {"mutate_before_restart": True}
+    params: ClassVar[dict] = {"mutate_before_restart": True}
 
 
 class TestIhmacoTransition(PluginConformance):
@@ -233,7 +239,7 @@ def test_branching_factor_is_one_when_each_reinforced_node_has_one_dominant_move
 
 @pytest.mark.parametrize("mode", ["reinit", "smooth"])
 def test_mmas_restart_resets_or_smooths_towards_tau_max(mode):
-    params = {"mmas-bounds.restart": mode, "mmas-bounds.delta": 0.5}
+    params: ClassVar[dict] = {"mmas-bounds.restart": mode, "mmas-bounds.delta": 0.5}
     colony = colony_of("mmas", params=params)
     colony.step()
     bounds = colony.plugins["mmas-bounds"]
@@ -246,7 +252,7 @@ def test_mmas_restart_resets_or_smooths_towards_tau_max(mode):
 
 
 def test_mmas_restarts_fire_on_stagnation_with_exposed_thresholds():
-    params = {"check_every": 1, "stagnation": 0, "branching_limit": 1e9}
+    params: ClassVar[dict] = {"check_every": 1, "stagnation": 0, "branching_limit": 1e9}
     seen = []
     acokit.run(trap_problem(), "mmas", 6, 12, seed=0, params=params,
                on_iteration=lambda c, w: seen.append(list(c.plugins["mmas-bounds"].restarts)))  # fmt: skip
@@ -334,7 +340,7 @@ def test_elitist_weights_sum_to_successes_plus_e(e):
 
 
 def test_bwas_worst_edges_off_the_best_path_evaporate_twice():
-    params = {"restart_distance": 0.0, "mutation_rate": 0.0}
+    params: ClassVar[dict] = {"restart_distance": 0.0, "mutation_rate": 0.0}
     colony = colony_of("bwas", ants=10, params=params)
     before = colony.tau.copy().reshape(-1)
     walks = colony.step()
@@ -359,7 +365,7 @@ def test_bwas_restart_returns_every_move_to_its_initial_pheromone():
 
 
 def test_bwas_mutation_changes_random_moves_and_stays_positive():
-    params = {"restart_distance": 0.0, "mutate_before_restart": True}
+    params: ClassVar[dict] = {"restart_distance": 0.0, "mutate_before_restart": True}
     a = acokit.run(trap_problem(), "bwas", 8, 4, seed=5, params=params)
     b = acokit.run(trap_problem(), "bwas", 8, 4, seed=5, params=params)
     plain = acokit.run(trap_problem(), "bwas", 8, 4, seed=5, params={"restart_distance": 0.0})

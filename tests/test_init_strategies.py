@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -38,7 +39,7 @@ class TestMsaacoInit(PluginConformance):
 class TestMsaacoInitHead(PluginConformance):
     plugin_class = MsaacoInit
     base_variant = "as"
-    params = {"mapping": "head"}
+    params: ClassVar[dict] = {"mapping": "head"}
 
 
 class TestNcaacoInit(PluginConformance):

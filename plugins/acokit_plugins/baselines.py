@@ -94,24 +94,24 @@ NCAACO = [
     "dead-end-penalty",
 ]
 
-_PAPER_SETTINGS = dict(rho=0.2, beta=3.0, Q=2.0)
+_PAPER_SETTINGS = {"rho": 0.2, "beta": 3.0, "Q": 2.0}
 
 
 def _pair(name, build, title, source, classic, classic_note=""):
     """The paper preset ``name`` and ``name-classic``; ``build(classic, rho, beta, Q)``."""
     return [
-        dict(
-            name=name,
-            plugins=build(False, **_PAPER_SETTINGS),
-            description=f"{title}; paper preset ({PAPER})",
-            source=source,
-        ),
-        dict(
-            name=f"{name}-classic",
-            plugins=build(True, **classic),
-            description=f"{title}; {CLASSIC}{classic_note}",
-            source=source,
-        ),
+        {
+            "name": name,
+            "plugins": build(False, **_PAPER_SETTINGS),
+            "description": f"{title}; paper preset ({PAPER})",
+            "source": source,
+        },
+        {
+            "name": f"{name}-classic",
+            "plugins": build(True, **classic),
+            "description": f"{title}; {CLASSIC}{classic_note}",
+            "source": source,
+        },
     ]
 
 
@@ -130,20 +130,20 @@ def _generic(builder):
 
 
 VARIANTS = [
-    dict(
-        name="as-classic",
-        plugins=_as_family(
+    {
+        "name": "as-classic",
+        "plugins": _as_family(
             _estimate_init("rho", rho=0.5, Q=1.0), "all-ants", rho=0.5, beta=2.0, Q=1.0
         ),
-        description=f"Ant System; {CLASSIC} ({ACOTSP}: rho=0.5, beta=2, Q=1, tau0=1/(rho L_hat))",
-        source="Dorigo, Maniezzo & Colorni 1996, IEEE SMC-B 26(1); ACOTSP",
-    ),
+        "description": f"Ant System; {CLASSIC} ({ACOTSP}: rho=0.5, beta=2, Q=1, tau0=1/(rho L_hat))",
+        "source": "Dorigo, Maniezzo & Colorni 1996, IEEE SMC-B 26(1); ACOTSP",
+    },
     *_pair(
         "eas",
         _ranked_family("elitist"),
         "Elitist AS: every ant + e=M copies of the best-so-far deposit Q/L",
         EAS_SOURCE,
-        dict(rho=0.5, beta=2.0, Q=1.0),
+        {"rho": 0.5, "beta": 2.0, "Q": 1.0},
         classic_note=f" ({ACOTSP}: rho=0.5, beta=2, Q=1; e=n cities read as e=M)",
     ),
     *_pair(
@@ -151,7 +151,7 @@ VARIANTS = [
         _ranked_family("rank-based"),
         "Rank-based AS: best w-1=5 ants weighted w-r, best-so-far weighted w=6",
         RAS_SOURCE,
-        dict(rho=0.1, beta=2.0, Q=1.0),
+        {"rho": 0.1, "beta": 2.0, "Q": 1.0},
         classic_note=f" ({ACOTSP}: rho=0.1, beta=2, Q=1, w=6)",
     ),
     *_pair(
@@ -160,7 +160,7 @@ VARIANTS = [
         "MAX-MIN AS: iteration-best (restart-best every 25th) deposits, tau in "
         "[tau_min, tau_max], tau0 = tau_max estimate, restarts",
         MMAS_SOURCE,
-        dict(rho=0.02, beta=2.0, Q=1.0),
+        {"rho": 0.02, "beta": 2.0, "Q": 1.0},
         classic_note=f" ({ACOTSP}: rho=0.02, beta=2, Q=1, p_best=0.05)",
     ),
     *_pair(
@@ -169,7 +169,7 @@ VARIANTS = [
         "Ant Colony System: q0=0.9 rule, local update xi=0.1 towards tau0=Q/(n L_hat), "
         "best-so-far global update",
         ACS_SOURCE,
-        dict(rho=0.1, beta=2.0, Q=1.0),
+        {"rho": 0.1, "beta": 2.0, "Q": 1.0},
         classic_note=f" ({ACOTSP}: rho=0.1, beta=2, Q=1)",
     ),
     *_pair(
@@ -178,35 +178,35 @@ VARIANTS = [
         "Best-Worst AS (Cordon et al.): best-so-far deposits, worst ant penalised, "
         "mutation, restart",
         BWAS_SOURCE,
-        dict(rho=0.1, beta=2.0, Q=1.0),
+        {"rho": 0.1, "beta": 2.0, "Q": 1.0},
         classic_note=f" ({ACOTSP}: rho=0.1, beta=2, Q=1, mutation 0.3)",
     ),
-    dict(
-        name="ihmaco",
-        plugins=_ihmaco(beta=3.0, Q=2.0),
-        description=(
+    {
+        "name": "ihmaco",
+        "plugins": _ihmaco(beta=3.0, Q=2.0),
+        "description": (
             "IHMACO (code-derived from RPS): directional init, direction+turn factors, "
             f"q0(t) schedule, growing rho(t), Q/(w1 L + w2 Turns); paper preset ({PAPER})"
         ),
-        source=IHMACO_SOURCE,
-    ),
-    dict(
-        name="ihmaco-classic",
-        plugins=_ihmaco(beta=7.0, Q=2.5),
-        description=(
+        "source": IHMACO_SOURCE,
+    },
+    {
+        "name": "ihmaco-classic",
+        "plugins": _ihmaco(beta=7.0, Q=2.5),
+        "description": (
             "IHMACO (code-derived from RPS); own defaults beta=7, Q=2.5 "
             "(run with --ants 50 --iterations 30 for its m and NC)"
         ),
-        source=IHMACO_SOURCE,
-    ),
-    dict(
-        name="ncaaco",
-        plugins=NCAACO,
-        description=(
+        "source": IHMACO_SOURCE,
+    },
+    {
+        "name": "ncaaco",
+        "plugins": NCAACO,
+        "description": (
             "NCAACO-approx: guessed composition (focused init, linear q0, best-worst update, "
             "kill + dead-end penalty); NOT the published algorithm; paper common settings"
         ),
-        source=NCAACO_SOURCE,
-        approximation=True,
-    ),
+        "source": NCAACO_SOURCE,
+        "approximation": True,
+    },
 ]

@@ -80,7 +80,7 @@ class BestWorst(acokit.Plugin):
             return
         p = colony.problem
         existing = np.flatnonzero((p.neighbors >= 0).reshape(-1))
-        count = int(round(self.mutation_rate * p.n_nodes / 2))
+        count = round(self.mutation_rate * p.n_nodes / 2)
         if count == 0 or existing.size == 0:
             return
         since = self.restarts[-1] if self.restarts else 0

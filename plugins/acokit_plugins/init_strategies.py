@@ -117,7 +117,9 @@ class NcaacoInit(acokit.Plugin):
     name = "ncaaco-init"
     claims = frozenset({"initial_pheromone"})
     problems = frozenset({"grid"})
-    summary = "APPROXIMATION of NCAACO's init: tau0 * ratio(j)^focus, focused on segment S-E (Fig. 4c)"
+    summary = (
+        "APPROXIMATION of NCAACO's init: tau0 * ratio(j)^focus, focused on segment S-E (Fig. 4c)"
+    )
     source = "approximation (NCAACO, Luo et al. 2020, unread): sharpened MAACO ratio rule"
 
     tau0: float = attrs.field(default=1.0, validator=positive)

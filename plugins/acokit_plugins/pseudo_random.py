@@ -108,7 +108,9 @@ class AdaptiveQ0(WalkRule):
     q0_start: float = attrs.field(
         default=0.2, validator=in_range(0, 1, low_open=False, high_open=False)
     )
-    q0_end: float = attrs.field(default=0.8, validator=in_range(0, 1, low_open=False, high_open=False))
+    q0_end: float = attrs.field(
+        default=0.8, validator=in_range(0, 1, low_open=False, high_open=False)
+    )
 
     @acokit.hookimpl
     def acokit_transition_rule(self, colony):
