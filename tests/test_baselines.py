@@ -12,7 +12,7 @@ import pytest
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.baselines import VARIANTS
 from acokit_plugins.bwas import BestWorst
-from acokit_plugins.dead_end_penalty import DeadEndPenalty
+from acokit_plugins.dead_end_penalty import DeadEndPenalty, dead_end_moves
 from acokit_plugins.elitist import Elitist
 from acokit_plugins.estimates import LengthEstimateInit, greedy_walk_length, length_estimate
 from acokit_plugins.ihmaco import (
@@ -496,3 +496,37 @@ def test_every_variant_runs_via_acokit_solve(name, tmp_path):
     assert p.is_legal(route)
     assert result["length"] >= result["optimum"] - 1e-9
     assert result["length"] == pytest.approx(p.route_length(route))
+
+
+def dead_ends_by_loop(problem, walks) -> list[int]:
+    """The definition of a dead-end walk, spelt out one walk at a time."""
+    moves = []
+    for k in np.flatnonzero(~walks.success & (walks.sizes >= 2)):
+        route = walks.routes[k, : walks.sizes[k]]
+        targets = problem.neighbors[route[-1]]
+        if np.isin(targets[targets >= 0], route).all():
+            moves.extend(problem.edges_of(route[-2:]).tolist())
+    return moves
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**16))
+def test_dead_end_moves_are_the_last_moves_of_killed_walks(seed):
+    colony = colony_of("ncaaco", ants=12, seed=seed)
+    rule = colony.hooks.transition_rule(colony)
+    assert rule.dead_end == "kill"
+    edge, turn = combine_factors([], colony.problem.n_nodes, 8)
+    walks = colony.problem.construct(colony, rule, edge, turn)
+    found = dead_end_moves(colony.problem, walks)
+    assert found.tolist() == dead_ends_by_loop(colony.problem, walks)
+
+
+def test_kill_walks_into_the_pocket_are_all_found():
+    p = GridProblem(Grid.from_ascii(POCKET), (0, 0), (1, 0))
+    kill = ("random-proportional", {"dead_end": "kill"})
+    colony = colony_of(["uniform-init", "edge-heuristic", kill, *BASE_AS[2:]], ants=20, problem=p)
+    walks = colony.step()
+    failed = int((~walks.success).sum())
+    assert failed > 0
+    into_pocket = p.edges_of(np.array([p.node((0, 1)), p.node((0, 2))]))
+    assert dead_end_moves(p, walks).tolist() == into_pocket.tolist() * failed

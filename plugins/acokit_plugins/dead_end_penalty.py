@@ -21,13 +21,22 @@ def dead_end_moves(problem, walks) -> np.ndarray:
     ``"backtrack"`` the kernel pops dead cells and does not report them, so only walks that
     backed out all the way (or hit the step limit at a dead end) are seen.
     """
-    moves = []
-    for k in np.flatnonzero(~walks.success & (walks.sizes >= 2)):
-        route = walks.routes[k, : walks.sizes[k]]
-        targets = problem.neighbors[route[-1]]
-        if np.isin(targets[targets >= 0], route).all():
-            moves.append(problem.edges_of(route[-2:]))
-    return np.concatenate(moves) if moves else np.empty(0, dtype=np.int64)
+    failed = np.flatnonzero(~walks.success & (walks.sizes >= 2))
+    if failed.size == 0:
+        return np.empty(0, dtype=np.int64)
+    n_nodes, n_slots = problem.neighbors.shape
+    rows = np.arange(failed.size)
+    routes = walks.routes[failed]
+    on_route = np.zeros((failed.size, n_nodes + 1), dtype=bool)  # column n_nodes: "no node"
+    on_route[rows[:, None], np.where(routes >= 0, routes, n_nodes)] = True
+    on_route[:, n_nodes] = True  # a missing move is as closed as a visited cell
+    sizes = walks.sizes[failed]
+    last, prev = routes[rows, sizes - 1], routes[rows, sizes - 2]
+    targets = problem.neighbors[last]
+    closed = on_route[rows[:, None], np.where(targets >= 0, targets, n_nodes)]
+    dead = closed.all(axis=1)
+    slots = np.argmax(problem.neighbors[prev[dead]] == last[dead][:, None], axis=1)
+    return prev[dead].astype(np.int64) * n_slots + slots
 
 
 @attrs.define(kw_only=True)
