@@ -5,7 +5,10 @@ instance and five seeds; each peer keeps its own default parameters. Every retur
 re-measured here under the TSPLIB EUC_2D rule (``nint`` of the Euclidean distance), so the
 gaps to the optimum are comparable whatever distance a peer uses inside. Time per solve is
 the wall time of the solve call only (instance loading excluded); acokit's is taken after a
-warm-up solve, so numba compilation is excluded and reported apart (``first_solve_s``).
+warm-up solve, so numba compilation (or loading its cache) is excluded and reported apart
+(``first_solve_s``), as is the one-off start-up (``acokit_startup``: import and catalogue).
+The machine's load average is recorded: timings on a shared machine are only comparable
+within one run.
 
 The peers pin old packages (scikit-opt needs a numpy alias ``np.int`` that numpy 2 removed,
 set here before import; acopy needs tsplib95 0.7 and networkx 2), so they run in their own
@@ -23,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import platform
 import statistics
 import subprocess
@@ -123,6 +127,16 @@ def peer_main(name: str, path: Path, ants: int, iterations: int, seeds: list[int
 # ---- acokit side ----------------------------------------------------------------------------
 
 
+def acokit_startup() -> dict:
+    """Seconds to import acokit and to load its plugin catalogue (entry points), once."""
+    start = time.perf_counter()
+    import acokit
+
+    imported = time.perf_counter()
+    acokit.catalogue()
+    return {"import_s": imported - start, "catalogue_s": time.perf_counter() - imported}
+
+
 def acokit_runs(variant: str, path: Path, ants: int, iterations: int, seeds: list[int]) -> dict:
     from acokit.tsp import TSPProblem, solve_tsp
 
@@ -169,7 +183,12 @@ def main() -> None:
         return
     results = {
         "budget": {"ants": args.ants, "iterations": args.iterations, "seeds": args.seeds},
-        "machine": {"python": platform.python_version(), "cpu": platform.processor() or "?"},
+        "machine": {
+            "python": platform.python_version(),
+            "cpus": os.cpu_count(),
+            "load_average_at_start": os.getloadavg(),
+        },
+        "acokit_startup": acokit_startup(),
         "instances": {},
     }
     for name in args.instances:
@@ -187,6 +206,7 @@ def main() -> None:
             "optimum": optimum,
             "solvers": {k: summarise(v, optimum) for k, v in table.items()},
         }
+    results["machine"]["load_average_at_end"] = os.getloadavg()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2) + "\n")
     _print_table(results)

@@ -432,3 +432,12 @@ def test_cli_grid_map_without_start_is_a_clear_error(monkeypatch, capsys, tmp_pa
     (tmp_path / "g.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n..\n")
     code, _, err = _cli(monkeypatch, capsys, "solve", str(tmp_path / "g.map"))
     assert code == 2 and "a grid map needs --start X,Y and --goal X,Y" in err
+
+
+def test_edges_of_routes_is_edges_of_for_each_tour(eil51):
+    rng = np.random.default_rng(0)
+    routes = [rng.permutation(eil51.n_nodes) for _ in range(4)]
+    edges, counts = eil51.edges_of_routes(routes)
+    each = [eil51.edges_of(r) for r in routes]
+    assert counts.tolist() == [e.size for e in each]
+    assert np.array_equal(edges, np.concatenate(each))

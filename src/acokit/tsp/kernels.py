@@ -135,29 +135,39 @@ def tour_lengths(routes, dist):
 
 
 @njit(cache=True, nogil=True)
-def tour_edges(route, neighbors):
-    """Flat ``(n * k)`` indices of both directions of the tour's candidate edges.
+def tour_edges(routes, neighbors):
+    """Flat ``(n * k)`` indices of both directions of each tour's candidate edges.
 
     Edges outside the candidate lists have no pheromone entry and are left out.
+
+    Args:
+        routes: (M, n) int32 tours; neighbors: (n, k) int32 candidate lists.
+
+    Returns:
+        edges (total,) int64, tour after tour; counts (M,) int64 entries of each tour.
     """
-    n = route.size
+    m, n = routes.shape
     k = neighbors.shape[1]
-    out = np.empty(2 * n, dtype=np.int64)
+    out = np.empty(2 * n * m, dtype=np.int64)
+    counts = np.zeros(m, dtype=np.int64)
     size = 0
-    for i in range(n):
-        a = route[i]
-        b = route[(i + 1) % n]
-        for s in range(k):
-            if neighbors[a, s] == b:
-                out[size] = a * k + s
-                size += 1
-                break
-        for s in range(k):
-            if neighbors[b, s] == a:
-                out[size] = b * k + s
-                size += 1
-                break
-    return out[:size]
+    for r in range(m):
+        start = size
+        for i in range(n):
+            a = routes[r, i]
+            b = routes[r, (i + 1) % n]
+            for s in range(k):
+                if neighbors[a, s] == b:
+                    out[size] = a * k + s
+                    size += 1
+                    break
+            for s in range(k):
+                if neighbors[b, s] == a:
+                    out[size] = b * k + s
+                    size += 1
+                    break
+        counts[r] = size - start
+    return out[:size], counts
 
 
 @njit(cache=True, nogil=True)

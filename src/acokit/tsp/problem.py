@@ -98,7 +98,12 @@ class TSPProblem:
 
     def edges_of(self, route: np.ndarray) -> np.ndarray:
         """Flat indices of both directions of each tour edge that is a candidate edge."""
-        return tour_edges(np.ascontiguousarray(route, dtype=np.int32), self.neighbors)
+        return self.edges_of_routes([route])[0]
+
+    def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`edges_of` of several tours in one call: all indices, and a count per tour."""
+        stacked = np.ascontiguousarray(np.stack(routes), dtype=np.int32)
+        return tour_edges(stacked, self.neighbors)
 
     def describe(self, route: np.ndarray) -> list[int]:
         """The tour as TSPLIB city ids (1-based), rotated to start at city 1."""
