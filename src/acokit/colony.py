@@ -77,12 +77,35 @@ class Walks:
         return ok[order]
 
 
+#: (plugin class, attribute name) pairs known not to be hook implementations.
+_NOT_HOOKIMPL: set[tuple[type, str]] = set()
+
+
+class _PluginManager(pluggy.PluginManager):
+    """A pluggy manager that remembers, per plugin class, which attributes are not hooks.
+
+    Registering a plugin makes pluggy inspect every attribute of the instance statically
+    (about 1.4 ms per plugin); a colony registers fresh instances of the same classes every
+    run, so the negative answers are cached per class. Attributes held by the instance
+    itself are always inspected.
+    """
+
+    def parse_hookimpl_opts(self, plugin: Any, name: str) -> Any:
+        key = (type(plugin), name)
+        if key in _NOT_HOOKIMPL and name not in getattr(plugin, "__dict__", ()):
+            return None
+        opts = super().parse_hookimpl_opts(plugin, name)
+        if opts is None and name not in getattr(plugin, "__dict__", ()):
+            _NOT_HOOKIMPL.add(key)
+        return opts
+
+
 class PhaseHooks:
     """The one typed wrapper through which the engine calls phase hooks."""
 
     def __init__(self, plugins: list[Plugin]) -> None:
         self._plugins = plugins
-        self._pm = pluggy.PluginManager("acokit")
+        self._pm = _PluginManager("acokit")
         self._pm.add_hookspecs(hookspecs)
         for plugin in reversed(plugins):  # pluggy calls last-registered first
             self._pm.register(plugin, name=plugin.name)
@@ -260,9 +283,14 @@ class Colony:
         turns = np.array([s.turns for s, _ in selection], dtype=np.int64)
         weights = np.array([w for _, w in selection])
         amounts = np.asarray(self.hooks.deposit_amount(self, lengths, turns)) * weights
-        edges = [self.problem.edges_of(s.route) for s, _ in selection]
-        per_edge = np.repeat(amounts, [e.size for e in edges])
-        deposit(self.tau, np.concatenate(edges), per_edge)
+        routes = [s.route for s, _ in selection]
+        many = getattr(self.problem, "edges_of_routes", None)
+        if many is not None:  # optional batch form of edges_of: one call for all routes
+            edges, counts = many(routes)
+        else:
+            each = [self.problem.edges_of(r) for r in routes]
+            edges, counts = np.concatenate(each), [e.size for e in each]
+        deposit(self.tau, edges, np.repeat(amounts, counts))
 
     def run(
         self,

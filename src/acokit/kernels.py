@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import attrs
 import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from acokit.errors import ConfigError
 
@@ -81,5 +85,68 @@ def combine_factors(
 
 def deposit(tau: np.ndarray, edges: np.ndarray, amounts: np.ndarray) -> None:
     """Add ``amounts[k]`` to ``tau.flat[edges[k]]`` for every k, repeated edges summed."""
+    edges = np.ascontiguousarray(edges, dtype=np.int64)
+    amounts = np.ascontiguousarray(amounts, dtype=np.float64)
+    if edges.ndim != 1 or edges.shape != amounts.shape:
+        raise ValueError(f"edges {edges.shape} and amounts {amounts.shape} must be 1-d, one length")
+    if edges.size and (edges.min() < 0 or edges.max() >= tau.size):
+        raise ValueError(f"edge index out of range [0, {tau.size})")
+    if not (tau.flags.c_contiguous and tau.flags.writeable and tau.dtype == np.float64):
+        tau += np.bincount(edges, weights=amounts, minlength=tau.size).reshape(tau.shape)
+        return
     flat = tau.reshape(-1)
-    flat += np.bincount(edges, weights=amounts, minlength=flat.size)
+    # Same sums as ``flat += np.bincount(edges, amounts)`` (each edge's amounts added in order,
+    # then once to tau), touching only the deposited edges instead of all n_nodes x n_slots.
+    _deposit_sparse(flat, edges, amounts, np.zeros(flat.size))
+
+
+# --- compiled helpers shared by the problems' kernels -------------------------------------
+
+
+@intrinsic
+def _call_next_double(typingctx, fnptr, state):
+    """Call a numpy BitGenerator's C ``next_double(state)`` through its address."""
+    sig = types.float64(types.uintp, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        fn_addr, state_addr = args
+        fnty = ir.FunctionType(ir.DoubleType(), (context.get_value_type(types.uintp),))
+        fn = builder.inttoptr(fn_addr, fnty.as_pointer())
+        return builder.call(fn, (state_addr,))
+
+    return sig, codegen
+
+
+@njit(inline="always")
+def next_double(rng_ptrs):
+    """One uniform draw in [0, 1) from ``rng_ptrs = rng_pointers(rng)`` inside a kernel.
+
+    The very C routine and state that ``rng.random()`` uses (numba's own ``Generator``
+    support calls it the same way), so draws are bit for bit those of ``rng.random()``.
+    """
+    return _call_next_double(rng_ptrs[0], rng_ptrs[1])
+
+
+def rng_pointers(rng: np.random.Generator) -> np.ndarray:
+    """``(2,)`` uintp array: address of ``rng``'s ``next_double`` and of its state.
+
+    Passing a ``Generator`` object into a numba kernel costs about 30 us per call (its
+    unboxing); these two addresses cost nothing, and :func:`next_double` draws exactly what
+    ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
+    """
+    ct = rng.bit_generator.ctypes
+    fn = ctypes.cast(ct.next_double, ctypes.c_void_p).value
+    return np.array([fn, ct.state_address], dtype=np.uintp)
+
+
+@njit(cache=True, nogil=True)
+def _deposit_sparse(flat, edges, amounts, scratch):
+    # per edge: sum its amounts in order of appearance (as np.bincount does), then add once
+    for i in range(edges.size):
+        scratch[edges[i]] += amounts[i]
+    for i in range(edges.size):
+        e = edges[i]
+        v = scratch[e]
+        if v != 0.0:  # adding 0.0 changes nothing; a repeated edge was added already
+            flat[e] += v
+            scratch[e] = 0.0

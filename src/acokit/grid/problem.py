@@ -8,7 +8,16 @@ import numpy as np
 
 from acokit.errors import ConfigError
 from acokit.grid.maps import Grid
-from acokit.grid.walk import BACKTRACK, DIRS, KILL, SLOT_COSTS, SLOT_OF, measure_routes, walk_colony
+from acokit.grid.walk import (
+    BACKTRACK,
+    DIRS,
+    KILL,
+    SLOT_COSTS,
+    SLOT_OF,
+    measure_routes,
+    route_edges,
+    walk_colony,
+)
 
 if TYPE_CHECKING:
     from acokit.colony import Colony, Walks
@@ -88,8 +97,23 @@ class GridProblem:
         return SLOT_OF[d[:, 1] + 1, d[:, 0] + 1]
 
     def edges_of(self, route: np.ndarray) -> np.ndarray:
-        route = np.asarray(route, dtype=np.int64)
-        return route[:-1] * self.n_slots + self.slots_of(route)
+        """Flat indices into ``tau`` (``node * 8 + slot``) of the route's moves, in order."""
+        return self.edges_of_routes([route])[0]
+
+    def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """The edges of many routes at once: ``(edges, counts)``.
+
+        ``edges`` holds every route's :meth:`edges_of` one after the other and ``counts``
+        how many belong to each route; one compiled call instead of one per route (the
+        engine's deposit uses it when a problem offers it).
+        """
+        sizes = np.fromiter((len(r) for r in routes), dtype=np.int64, count=len(routes))
+        starts = np.zeros(len(routes) + 1, dtype=np.int64)
+        np.cumsum(sizes, out=starts[1:])
+        nodes = np.concatenate(routes) if routes else np.empty(0, dtype=np.int64)
+        return route_edges(
+            np.ascontiguousarray(nodes, dtype=np.int64), starts, self.width, SLOT_OF, self.n_slots
+        )
 
     def describe(self, route: np.ndarray) -> list[list[int]]:
         return self.xy(route).tolist()

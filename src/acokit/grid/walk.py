@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from acokit.kernels import next_double, rng_pointers
+
 #: Slot k moves by ``DIRS[k] = (dx, dy)``; odd slots are diagonal. y grows downwards.
 DIRS = np.array([(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)])
 SQRT2 = np.sqrt(2.0)
@@ -21,7 +23,6 @@ for _k, (_dx, _dy) in enumerate(DIRS):
 BACKTRACK, KILL = 0, 1
 
 
-@njit(cache=True, nogil=True)
 def walk_colony(
     neighbors, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
     dead_end, capacity, rng,
@@ -37,23 +38,59 @@ def walk_colony(
         start, goal: node ids; n_ants; max_steps: moves plus backtracks allowed per ant.
         dead_end: BACKTRACK (pop the dead cell, it stays tabu) or KILL (the walk fails).
         capacity: longest route possible (free cells), the routes' row length.
-        rng: the run's numpy Generator.
+        rng: the run's numpy Generator; the kernel draws from it exactly as ``rng.random()``.
 
     Returns:
         routes (n_ants, capacity) int32 padded with -1, sizes (n_ants,) int32,
         success (n_ants,) bool, steps (total moves plus backtracks) int.
     """
+    return _walk_colony(
+        neighbors, tau, eta_beta, turn, float(alpha), float(q0), float(xi), float(tau0),
+        int(start), int(goal), int(n_ants), int(max_steps), int(dead_end), int(capacity),
+        rng_pointers(rng),
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def _walk_colony(
+    neighbors, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
+    dead_end, capacity, rng,
+):  # fmt: skip
+    # The one walk kernel (see walk_colony). Per ant-step: the weight of each slot is
+    # tau**alpha * eta_beta * turn[prev] on moves into unvisited cells, else 0; the move is
+    # the first slot whose running sum of weights exceeds u * total (u uniform in [0, 1)).
+    # Speed without changing a bit of the result: tau**alpha * eta_beta is tabulated once
+    # per call unless the local update changes tau during the walk; turn factors are
+    # skipped when all are 1; missing moves point at a sentinel column of ``visited`` that
+    # is always set, and the sampling counts running sums <= r instead of branching.
     n_nodes, n_slots = neighbors.shape
     routes = np.full((n_ants, capacity), -1, dtype=np.int32)
-    slots = np.full((n_ants, capacity), n_slots, dtype=np.int8)
+    slots = np.empty((n_ants, capacity), dtype=np.int8)
     sizes = np.ones(n_ants, dtype=np.int32)
     success = np.zeros(n_ants, dtype=np.bool_)
     active = np.ones(n_ants, dtype=np.bool_)
-    visited = np.zeros((n_ants, n_nodes), dtype=np.bool_)
+    visited = np.zeros((n_ants, n_nodes + 1), dtype=np.bool_)
     used = np.zeros(n_ants, dtype=np.int64)
     weights = np.empty(n_slots)
-    routes[:, 0] = start
-    visited[:, start] = True
+    cum = np.empty(n_slots)
+    local = xi > 0.0
+    table = np.zeros((n_nodes, n_slots))
+    if not local:
+        for i in range(n_nodes):
+            for s in range(n_slots):
+                if neighbors[i, s] >= 0:
+                    p = tau[i, s] if alpha == 1.0 else tau[i, s] ** alpha
+                    table[i, s] = p * eta_beta[i, s]
+    plain_turn = True
+    for a in range(turn.shape[0]):
+        for s in range(n_slots):
+            if turn[a, s] != 1.0:
+                plain_turn = False
+    for k in range(n_ants):
+        routes[k, 0] = start
+        slots[k, 0] = n_slots
+        visited[k, start] = True
+        visited[k, n_nodes] = True
     live = n_ants
     if start == goal:
         success[:] = True
@@ -69,54 +106,65 @@ def walk_colony(
                 continue
             used[k] += 1
             steps += 1
-            node = routes[k, sizes[k] - 1]
-            prev = slots[k, sizes[k] - 1]
+            top = sizes[k] - 1
+            node = routes[k, top]
+            prev = slots[k, top]
+            seen = visited[k]
             total = 0.0
             legal = 0
             for s in range(n_slots):
                 t = neighbors[node, s]
-                w = 0.0
-                if t >= 0 and not visited[k, t]:
-                    legal += 1
-                    p = tau[node, s] if alpha == 1.0 else tau[node, s] ** alpha
-                    w = p * eta_beta[node, s] * turn[prev, s]
+                free = not seen[t if t >= 0 else n_nodes]
+                legal += free
+                if local:
+                    w = 0.0
+                    if free:
+                        p = tau[node, s] if alpha == 1.0 else tau[node, s] ** alpha
+                        w = p * eta_beta[node, s]
+                else:
+                    w = table[node, s] * free
+                if not plain_turn:
+                    w = w * turn[prev, s]
                 weights[s] = w
                 total += w
+                cum[s] = total
             if legal == 0:
-                if dead_end == KILL or sizes[k] == 1:
+                if dead_end == KILL or top == 0:
                     active[k] = False
                     live -= 1
                 else:
-                    sizes[k] -= 1
-                    routes[k, sizes[k]] = -1
+                    sizes[k] = top
+                    routes[k, top] = -1
                 continue
             if not total > 0.0:  # legal moves that all weigh 0: choose uniformly among them
+                total = 0.0
                 for s in range(n_slots):
                     t = neighbors[node, s]
-                    weights[s] = 1.0 if t >= 0 and not visited[k, t] else 0.0
-                total = float(legal)
-            choice = -1
-            if q0 > 0.0 and rng.random() < q0:
+                    w = 1.0 if t >= 0 and not seen[t] else 0.0
+                    weights[s] = w
+                    total += w
+                    cum[s] = total
+            choice = 0
+            if q0 > 0.0 and next_double(rng) < q0:
                 best = -1.0
                 for s in range(n_slots):
                     if weights[s] > best:
                         best = weights[s]
                         choice = s
             else:
-                r = rng.random() * total
-                acc = 0.0
+                r = next_double(rng) * total
                 for s in range(n_slots):
-                    if weights[s] > 0.0:
-                        choice = s
-                        acc += weights[s]
-                        if r < acc:
-                            break
+                    choice += cum[s] <= r
+                if choice >= n_slots:  # r rounded up to the total: the last weighted move
+                    for s in range(n_slots):
+                        if weights[s] > 0.0:
+                            choice = s
             t = neighbors[node, choice]
-            routes[k, sizes[k]] = t
-            slots[k, sizes[k]] = choice
-            sizes[k] += 1
-            visited[k, t] = True
-            if xi > 0.0:
+            routes[k, top + 1] = t
+            slots[k, top + 1] = choice
+            sizes[k] = top + 2
+            seen[t] = True
+            if local:
                 tau[node, choice] = (1.0 - xi) * tau[node, choice] + xi * tau0
             if t == goal:
                 success[k] = True
@@ -151,3 +199,37 @@ def measure_routes(routes, sizes, success, width, slot_of, slot_costs):
         lengths[k] = total
         turns[k] = count
     return lengths, turns
+
+
+@njit(cache=True, nogil=True)
+def route_edges(nodes, starts, width, slot_of, n_slots):
+    """Edge ids (``node * n_slots + slot``) of routes laid end to end in ``nodes``.
+
+    Route r is ``nodes[starts[r]:starts[r + 1]]``; its ``size - 1`` edges are written in
+    order. Raises ValueError on a step that is not one of the 8 unit moves.
+    """
+    n_routes = starts.size - 1
+    total = 0
+    for r in range(n_routes):
+        total += max(starts[r + 1] - starts[r] - 1, 0)
+    edges = np.empty(total, dtype=np.int64)
+    counts = np.zeros(n_routes, dtype=np.int64)
+    out = 0
+    for r in range(n_routes):
+        if starts[r + 1] - starts[r] < 2:
+            continue
+        a = np.int64(nodes[starts[r]])
+        xa = a % width
+        for i in range(starts[r] + 1, starts[r + 1]):
+            b = np.int64(nodes[i])
+            xb = b % width
+            dx = xb - xa
+            rest = b - a - dx  # dy * width
+            dy = 1 if rest == width else (-1 if rest == -width else (0 if rest == 0 else 9))
+            if dx < -1 or dx > 1 or dy == 9 or (dx == 0 and dy == 0):
+                raise ValueError("a route step is not one of the 8 unit moves")
+            edges[out] = a * n_slots + slot_of[dy + 1, dx + 1]
+            out += 1
+            a, xa = b, xb
+        counts[r] = starts[r + 1] - starts[r] - 1
+    return edges, counts
