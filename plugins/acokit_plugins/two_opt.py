@@ -138,15 +138,18 @@ class TwoOpt(acokit.Plugin):
 PLUGINS = [TwoOpt]
 
 _TSP_SOURCE = "Stuetzle & Hoos 2000; Dorigo & Gambardella 1997; ACOTSP (with local search)"
-#: ACOTSP's settings with local search where they differ from the plugins' defaults:
-#: beta = 2; MMAS u_gb schedule 25-5-3-2-1; ACS q0 = 0.98, rho = 0.1.
+#: ACOTSP's settings with local search where they differ from the grid defaults (beta = 2;
+#: MMAS: rho = 0.2, u_gb schedule 25-5-3-2-1; ACS: q0 = 0.98, rho = 0.1), every parameter
+#: that must agree between plugins (Q, rho) spelt out.
+_Q = 2.0
 VARIANTS = [
     dict(
         name="mmas-2opt",
         plugins=[
-            "length-estimate-init", "edge-heuristic", ("random-proportional", {"beta": 2.0}),
-            "evaporation", ("mmas-deposit", {"schedule": "ls"}), "inverse-length",
-            "mmas-bounds", "two-opt",
+            ("length-estimate-init", {"Q": _Q, "rho": 0.2, "form": "rho"}), "edge-heuristic",
+            ("random-proportional", {"beta": 2.0}), ("evaporation", {"rho": 0.2}),
+            ("mmas-deposit", {"schedule": "ls"}), ("inverse-length", {"Q": _Q}),
+            ("mmas-bounds", {"Q": _Q, "rho": 0.2}), "two-opt",
         ],  # fmt: skip
         description="TSP: MAX-MIN Ant System with 2-opt on every tour (ACOTSP-style)",
         source=_TSP_SOURCE,
@@ -154,9 +157,9 @@ VARIANTS = [
     dict(
         name="acs-2opt",
         plugins=[
-            ("length-estimate-init", {"form": "n"}), "edge-heuristic",
-            ("pseudo-random-proportional", {"q0": 0.98, "beta": 2.0}),
-            ("acs-global-update", {"rho": 0.1}), "inverse-length", "two-opt",
+            ("length-estimate-init", {"Q": _Q, "form": "n"}), "edge-heuristic",
+            ("pseudo-random-proportional", {"q0": 0.98, "xi": 0.1, "beta": 2.0}),
+            ("acs-global-update", {"rho": 0.1}), ("inverse-length", {"Q": _Q}), "two-opt",
         ],  # fmt: skip
         description="TSP: Ant Colony System with 2-opt on every tour (ACOTSP-style)",
         source=_TSP_SOURCE,
@@ -164,10 +167,11 @@ VARIANTS = [
     dict(
         name="as-2opt",
         plugins=[
-            "length-estimate-init", "edge-heuristic", ("random-proportional", {"beta": 2.0}),
-            "evaporation", "all-ants", "inverse-length", "two-opt",
+            ("length-estimate-init", {"Q": _Q, "rho": 0.5, "form": "rho"}), "edge-heuristic",
+            ("random-proportional", {"beta": 2.0}), ("evaporation", {"rho": 0.5}),
+            "all-ants", ("inverse-length", {"Q": _Q}), "two-opt",
         ],  # fmt: skip
-        description="TSP: Ant System (tau0 = Q/(rho L_nn)) with 2-opt on every tour",
+        description="TSP: Ant System (tau0 = Q/(rho L_nn), rho = 0.5) with 2-opt on every tour",
         source=_TSP_SOURCE,
     ),
 ]
