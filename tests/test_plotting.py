@@ -19,19 +19,20 @@ from acokit import plotting
 from acokit.cli import cli
 from acokit.grid import GridProblem
 
-#: Our own copy of Instance 1 (10x10, central C-trap opening towards the start, maze blocks);
-#: the same map as examples/maps/instance1.map.
+#: Our own copy of Instance 1 (10x10, a central C-trap opening away from the goal, maze-like
+#: blocks; start (0, 0), goal (9, 9)): the map of the experiments' dataset ``instance1`` and
+#: of examples/maps/instance1.map.
 INSTANCE1 = """\
 ..........
-.....@....
-....@@@@..
-.......@..
-..@....@.@
-..@....@..
-..@....@..
-..@@@@@@..
-.....@....
-.@........"""
+......@@..
+.@.@@@@...
+.@....@.@.
+......@.@.
+.@....@...
+.@.@@@@.@@
+.@......@.
+...@@.@...
+.....@...."""
 START, GOAL = (0, 0), (9, 9)
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -370,3 +371,6 @@ def test_cli_quiet_and_errors_from_the_installed_command(tmp_path, map_file):
 def test_example_map_is_instance1():
     shipped = acokit.read_map(ROOT / "examples" / "maps" / "instance1.map")
     assert shipped == acokit.Grid.from_ascii(INSTANCE1)
+    dataset = ROOT / "src" / "acokit" / "data" / "datasets" / "instance1" / "maps"
+    if dataset.is_dir():
+        assert acokit.read_map(dataset / "instance1.map") == shipped

@@ -1,0 +1,24 @@
+"""acokit-example-plugin: two strategies acokit does not ship, installed with pip.
+
+acokit finds this package through the ``acokit`` entry-point group (see ``pyproject.toml``)
+and calls :func:`acokit_register` once per process; nothing in acokit names this package.
+"""
+
+import acokit
+from acokit_example.corridor import CorridorInit
+from acokit_example.line_of_sight import LineOfSight
+
+__all__ = ["CorridorInit", "LineOfSight", "acokit_register"]
+
+
+@acokit.hookimpl
+def acokit_register(registry: "acokit.Registry") -> None:
+    registry.plugin(LineOfSight)
+    registry.plugin(CorridorInit)
+    registry.variant(
+        "pfaco-los",
+        plugins=["adpi", "edge-heuristic", "random-proportional", "ltos", "line-of-sight",
+                 "psprs", "evaporation"],
+        description="PFACO + line-of-sight shortcuts after LTOS (example plugin package)",
+        source="acokit-example-plugin (not a published algorithm)",
+    )
