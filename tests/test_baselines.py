@@ -530,3 +530,18 @@ def test_kill_walks_into_the_pocket_are_all_found():
     assert failed > 0
     into_pocket = p.edges_of(np.array([p.node((0, 1)), p.node((0, 2))]))
     assert dead_end_moves(p, walks).tolist() == into_pocket.tolist() * failed
+
+
+GENERIC = ["eas", "asrank", "mmas", "acs", "bwas", "eas-classic", "mmas-classic", "as-classic"]
+
+
+@pytest.mark.parametrize("name", GENERIC)
+def test_generic_variants_run_unchanged_on_a_tsp(name):
+    from acokit.tsp.problem import TSPProblem
+
+    coords = np.random.default_rng(3).uniform(0, 100, size=(12, 2))
+    p = TSPProblem.from_coords(coords)
+    check = check_mmas_bounds if name.startswith("mmas") else None
+    result = acokit.run(p, name, ants=6, iterations=5, seed=0, on_iteration=check)
+    assert result.success and p.is_legal(result.route)
+    assert result.length == pytest.approx(p.route_length(result.route))

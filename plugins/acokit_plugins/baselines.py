@@ -84,6 +84,12 @@ def _ihmaco(*, beta, Q):
     ]
 
 
+#: NCAACO-approx. Unknown (the paper could not be read): every formula and constant. What
+#: is recalled, unverified, is only its mechanism list: unequal initial pheromone, a
+#: pseudo-random rule whose q0 adapts with the iteration, a best-and-worst global update,
+#: a "dynamic punishment" against deadlock. Each is filled by a labelled stand-in:
+#: ncaaco-init (sharpened MAACO ratio), adaptive-q0 (linear 0.2 -> 0.8), best-worst with
+#: BWAS's restart and mutation off, kill + dead-end-penalty. Results are not NCAACO's.
 NCAACO = [
     "ncaaco-init",
     "goal-heuristic",

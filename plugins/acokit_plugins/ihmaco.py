@@ -73,7 +73,6 @@ class IhmacoTransition(WalkRule):
 
     name = "ihmaco-transition"
     claims = frozenset({"transition_rule"})
-    problems = frozenset({"grid"})
     summary = "IHMACO pseudo-random rule, U-shaped q0(t) with epsilon_q shrink (code-derived)"
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py [code-derived]"
 
