@@ -545,3 +545,20 @@ def test_generic_variants_run_unchanged_on_a_tsp(name):
     result = acokit.run(p, name, ants=6, iterations=5, seed=0, on_iteration=check)
     assert result.success and p.is_legal(result.route)
     assert result.length == pytest.approx(p.route_length(result.route))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_shared_parameters_agree_across_a_presets_plugins(name):
+    # Q and rho appear in several plugins of one variant (init, evaporation, bounds):
+    # a preset must give them one value, and a bare override must reach all of them.
+    variant = acokit.catalogue().get_variant(name)
+    for key in ("Q", "rho", "beta"):
+        values = {p.params()[key] for p in variant_plugins(variant) if key in p.params()}
+        assert len(values) <= 1, f"{name}: {key} = {values}"
+        overridden = variant_plugins(variant.with_params({key: 0.3})) if values else []
+        assert all(p.params()[key] == 0.3 for p in overridden if key in p.params())
+
+
+def variant_plugins(variant):
+    reg = acokit.catalogue()
+    return [reg.plugin_class(s.name).from_params(s.kwargs) for s in variant.plugins]
