@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from acokit.kernels import next_double, rng_pointers
+
 
 def candidate_lists(dist: np.ndarray, k: int) -> np.ndarray:
     """``(n, k)`` int32: each city's ``k`` nearest other cities, nearest first (ties by id)."""
@@ -30,7 +32,6 @@ def reverse_slots(neighbors: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True, nogil=True)
 def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
     """Build ``n_ants`` tours in lockstep, each ant one city per step, from random cities.
 
@@ -44,17 +45,25 @@ def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_
             both directions of each candidate edge taken when ``xi > 0`` (ACS local update).
         eta_beta: (n, k) float64 ``eta**beta`` times the edge factors.
         alpha, q0, xi, tau0: exponent, exploitation probability, local-update rate, target.
-        n_ants: number of tours; rng: the run's numpy Generator.
+        n_ants: number of tours; rng: the run's numpy Generator (the kernel draws exactly
+            what ``rng.random()`` would, through its C routine).
 
     Returns:
         routes (n_ants, n) int32, each row a permutation of ``0..n-1``.
     """
+    return _build_tours(
+        neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng_pointers(rng)
+    )
+
+
+@njit(cache=True, nogil=True)
+def _build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
     n, k = neighbors.shape
     routes = np.empty((n_ants, n), dtype=np.int32)
     visited = np.zeros((n_ants, n), dtype=np.bool_)
     weights = np.empty(k)
     for a in range(n_ants):
-        first = min(int(rng.random() * n), n - 1)
+        first = min(int(next_double(rng) * n), n - 1)
         routes[a, 0] = first
         visited[a, first] = True
     for step in range(1, n):
@@ -86,13 +95,13 @@ def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_
 @njit(cache=True, nogil=True)
 def _choose(weights, total, q0, rng):
     """Slot by the pseudo-random proportional rule over positive ``weights``."""
-    if q0 > 0.0 and rng.random() < q0:
+    if q0 > 0.0 and next_double(rng) < q0:
         best, choice = -1.0, -1
         for s in range(weights.size):
             if weights[s] > best:
                 best, choice = weights[s], s
         return choice
-    r = rng.random() * total
+    r = next_double(rng) * total
     acc = 0.0
     choice = -1
     for s in range(weights.size):
