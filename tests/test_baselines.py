@@ -562,3 +562,28 @@ def test_shared_parameters_agree_across_a_presets_plugins(name):
 def variant_plugins(variant):
     reg = acokit.catalogue()
     return [reg.plugin_class(s.name).from_params(s.kwargs) for s in variant.plugins]
+
+
+def test_every_plugin_of_these_modules_has_a_conformance_subclass():
+    import acokit_plugins.dead_end_penalty as penalty
+    from acokit_plugins import (
+        acs,
+        bwas,
+        elitist,
+        estimates,
+        ihmaco,
+        mmas,
+        pseudo_random,
+        rank_based,
+    )
+
+    modules = [acs, bwas, penalty, elitist, estimates, ihmaco, mmas, pseudo_random, rank_based]
+    plugins = {cls for m in modules for cls in m.PLUGINS}
+    tested = {
+        obj.plugin_class
+        for obj in globals().values()
+        if isinstance(obj, type)
+        and issubclass(obj, PluginConformance)
+        and obj is not PluginConformance
+    }
+    assert plugins <= tested, sorted(c.name for c in plugins - tested)

@@ -180,3 +180,16 @@ def test_every_initializer_runs_with_every_heuristic(init, heuristic):
     result = acokit.run(p, plugins, ants=6, iterations=3, seed=0)
     assert result.success and p.is_legal(result.route)
     assert math.isfinite(result.length)
+
+
+def test_every_initializer_of_the_module_has_a_conformance_subclass():
+    import acokit_plugins.init_strategies as module
+
+    tested = {
+        obj.plugin_class
+        for obj in globals().values()
+        if isinstance(obj, type)
+        and issubclass(obj, PluginConformance)
+        and obj is not PluginConformance
+    }
+    assert set(module.PLUGINS) <= tested
