@@ -204,6 +204,8 @@ def summarize_repetitions(runs: pd.DataFrame, reference: pd.DataFrame | None = N
 def _fmt(value: float, col: str) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "-"
+    if abs(value) < 1e-9:  # float noise (e.g. the std of equal lengths)
+        value = 0.0
     if col == "SuccessRate(%)":
         return f"{value:.0f}" if float(value).is_integer() else f"{value:.1f}"
     if col == "runs":
