@@ -93,9 +93,14 @@ def _manager() -> pluggy.PluginManager:
     return pm
 
 
+@functools.cache
+def _distributions() -> dict[str, list[str]]:
+    return importlib.metadata.packages_distributions()  # scans every installed file: once
+
+
 def _origin(cls: type) -> str:
     top = cls.__module__.split(".")[0]
-    dists = importlib.metadata.packages_distributions().get(top, [])
+    dists = _distributions().get(top, [])
     for dist in dists:
         return f"{dist} {importlib.metadata.version(dist)}"
     return f"module {cls.__module__}"
