@@ -155,8 +155,20 @@ def acokit_runs(variant: str, path: Path, ants: int, iterations: int, seeds: lis
 
 
 def peer_runs(python: str, name: str, path: Path, ants: int, iterations: int, seeds) -> dict:
-    cmd = [python, __file__, "--as-peer", name, "--instance", str(path), "--ants", str(ants),
-           "--iterations", str(iterations), "--seeds", *map(str, seeds)]  # fmt: skip
+    cmd = [
+        python,
+        __file__,
+        "--as-peer",
+        name,
+        "--instance",
+        str(path),
+        "--ants",
+        str(ants),
+        "--iterations",
+        str(iterations),
+        "--seeds",
+        *map(str, seeds),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if done.returncode:
         return {"runs": [], "error": done.stderr.strip().splitlines()[-1:]}
@@ -196,12 +208,14 @@ def main() -> None:
         optimum = OPTIMA[name]
         table = {}
         for variant in args.variants:
-            table[f"acokit {variant}"] = acokit_runs(variant, path, args.ants, args.iterations,
-                                                     args.seeds)  # fmt: skip
+            table[f"acokit {variant}"] = acokit_runs(
+                variant, path, args.ants, args.iterations, args.seeds
+            )
         if name in args.peer_instances:
             for peer in PEERS:
-                table[peer] = peer_runs(args.peer_python, peer, path, args.ants, args.iterations,
-                                        args.seeds)  # fmt: skip
+                table[peer] = peer_runs(
+                    args.peer_python, peer, path, args.ants, args.iterations, args.seeds
+                )
         results["instances"][name] = {
             "optimum": optimum,
             "solvers": {k: summarise(v, optimum) for k, v in table.items()},

@@ -56,20 +56,105 @@ EOF
 """
 ULYSSES16_TOUR = [1, 14, 13, 12, 7, 6, 15, 5, 11, 9, 10, 16, 3, 2, 4, 8]
 ATT48_COORDS = [
-    (6734, 1453), (2233, 10), (5530, 1424), (401, 841), (3082, 1644), (7608, 4458),
-    (7573, 3716), (7265, 1268), (6898, 1885), (1112, 2049), (5468, 2606), (5989, 2873),
-    (4706, 2674), (4612, 2035), (6347, 2683), (6107, 669), (7611, 5184), (7462, 3590),
-    (7732, 4723), (5900, 3561), (4483, 3369), (6101, 1110), (5199, 2182), (1633, 2809),
-    (4307, 2322), (675, 1006), (7555, 4819), (7541, 3981), (3177, 756), (7352, 4506),
-    (7545, 2801), (3245, 3305), (6426, 3173), (4608, 1198), (23, 2216), (7248, 3779),
-    (7762, 4595), (7392, 2244), (3484, 2829), (6271, 2135), (4985, 140), (1916, 1569),
-    (7280, 4899), (7509, 3239), (10, 2676), (6807, 2993), (5185, 3258), (3023, 1942),
-]  # fmt: skip
+    (6734, 1453),
+    (2233, 10),
+    (5530, 1424),
+    (401, 841),
+    (3082, 1644),
+    (7608, 4458),
+    (7573, 3716),
+    (7265, 1268),
+    (6898, 1885),
+    (1112, 2049),
+    (5468, 2606),
+    (5989, 2873),
+    (4706, 2674),
+    (4612, 2035),
+    (6347, 2683),
+    (6107, 669),
+    (7611, 5184),
+    (7462, 3590),
+    (7732, 4723),
+    (5900, 3561),
+    (4483, 3369),
+    (6101, 1110),
+    (5199, 2182),
+    (1633, 2809),
+    (4307, 2322),
+    (675, 1006),
+    (7555, 4819),
+    (7541, 3981),
+    (3177, 756),
+    (7352, 4506),
+    (7545, 2801),
+    (3245, 3305),
+    (6426, 3173),
+    (4608, 1198),
+    (23, 2216),
+    (7248, 3779),
+    (7762, 4595),
+    (7392, 2244),
+    (3484, 2829),
+    (6271, 2135),
+    (4985, 140),
+    (1916, 1569),
+    (7280, 4899),
+    (7509, 3239),
+    (10, 2676),
+    (6807, 2993),
+    (5185, 3258),
+    (3023, 1942),
+]
 ATT48_TOUR = [
-    1, 8, 38, 31, 44, 18, 7, 28, 6, 37, 19, 27, 17, 43, 30, 36, 46, 33, 20, 47, 21, 32, 39,
-    48, 5, 42, 24, 10, 45, 35, 4, 26, 2, 29, 34, 41, 16, 22, 3, 23, 14, 25, 13, 11, 12, 15,
-    40, 9,
-]  # fmt: skip
+    1,
+    8,
+    38,
+    31,
+    44,
+    18,
+    7,
+    28,
+    6,
+    37,
+    19,
+    27,
+    17,
+    43,
+    30,
+    36,
+    46,
+    33,
+    20,
+    47,
+    21,
+    32,
+    39,
+    48,
+    5,
+    42,
+    24,
+    10,
+    45,
+    35,
+    4,
+    26,
+    2,
+    29,
+    34,
+    41,
+    16,
+    22,
+    3,
+    23,
+    14,
+    25,
+    13,
+    11,
+    12,
+    15,
+    40,
+    9,
+]
 
 
 def write_tsp(path: Path, coords, kind: str, name: str = "t") -> Path:
@@ -264,7 +349,9 @@ def test_edges_of_covers_both_directions_of_candidate_edges(eil51):
     b = eil51.neighbors[a, s]
     on_tour = {frozenset(e) for e in zip(route, np.roll(route, -1), strict=True)}
     assert all(frozenset(e) in on_tour for e in zip(a, b, strict=True))
-    expected = sum(int(y in eil51.neighbors[x]) + int(x in eil51.neighbors[y]) for x, y in map(tuple, on_tour))
+    expected = sum(
+        int(y in eil51.neighbors[x]) + int(x in eil51.neighbors[y]) for x, y in map(tuple, on_tour)
+    )
     assert edges.size == expected
 
 
@@ -275,9 +362,7 @@ def test_describe_gives_tsplib_ids_from_city_one(eil51):
 
 
 @pytest.mark.parametrize("candidates", [20, 2])
-def test_every_tour_is_a_permutation_and_its_length_is_the_tsplib_distance(
-    shared_data, candidates
-):
+def test_every_tour_is_a_permutation_and_its_length_is_the_tsplib_distance(shared_data, candidates):
     path = shared_data / "tsplib" / "eil51.tsp"
     problem = TSPProblem(path, candidates=candidates)
     coords = read_tsp(path).coords
@@ -297,9 +382,18 @@ def test_acs_rule_local_update_keeps_pheromone_symmetric(eil51):
     tau = np.ones((eil51.n_nodes, eil51.n_slots))
     eta_beta = (1.0 / eil51.costs) ** 2
     routes = build_tours(
-        eil51.neighbors, eil51.reverse, eil51.dist, tau, eta_beta, 1.0, 0.9, 0.1, 0.01, 10,
+        eil51.neighbors,
+        eil51.reverse,
+        eil51.dist,
+        tau,
+        eta_beta,
+        1.0,
+        0.9,
+        0.1,
+        0.01,
+        10,
         np.random.default_rng(0),
-    )  # fmt: skip
+    )
     assert all(eil51.is_legal(r) for r in routes)
     assert (tau < 1).any()
     i, s = np.nonzero(eil51.reverse >= 0)
@@ -328,8 +422,17 @@ def test_mmas_with_2opt_reaches_one_percent_on_eil51(eil51):
 
 def test_plugin_for_grids_is_refused_on_the_tsp(eil51):
     with pytest.raises(acokit.ConfigError, match="works on grid problems, not on a tsp"):
-        solve_tsp(eil51, ["uniform-init", "goal-heuristic", "random-proportional",
-                          "evaporation", "all-ants", "inverse-length"])  # fmt: skip
+        solve_tsp(
+            eil51,
+            [
+                "uniform-init",
+                "goal-heuristic",
+                "random-proportional",
+                "evaporation",
+                "all-ants",
+                "inverse-length",
+            ],
+        )
 
 
 # ---- 2-opt ---------------------------------------------------------------------------------
@@ -402,8 +505,19 @@ def _cli(monkeypatch, capsys, *args: str) -> tuple[int, str, str]:
 
 def test_cli_solves_a_tsp_file_with_json(monkeypatch, capsys, shared_data):
     path = str(shared_data / "tsplib" / "eil51.tsp")
-    code, out, _ = _cli(monkeypatch, capsys, "solve", path, "--variant", "mmas-2opt",
-                        "--ants", "10", "--iterations", "10", "--json")  # fmt: skip
+    code, out, _ = _cli(
+        monkeypatch,
+        capsys,
+        "solve",
+        path,
+        "--variant",
+        "mmas-2opt",
+        "--ants",
+        "10",
+        "--iterations",
+        "10",
+        "--json",
+    )
     data = json.loads(out)
     assert code == 0 and data["instance"] == "eil51" and data["optimum"] == 426
     assert sorted(data["tour"]) == list(range(1, 52)) and data["tour"][0] == 1
@@ -424,7 +538,7 @@ def test_cli_solves_a_tsp_file_with_json(monkeypatch, capsys, shared_data):
 )
 def test_cli_tsp_errors_are_one_line(monkeypatch, capsys, shared_data, args, message):
     path = str(shared_data / "tsplib" / "eil51.tsp")
-    code, out, err = _cli(monkeypatch, capsys, "solve", path, "--iterations", "1", *args)
+    code, _, err = _cli(monkeypatch, capsys, "solve", path, "--iterations", "1", *args)
     assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
 
 

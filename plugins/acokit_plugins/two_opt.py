@@ -3,9 +3,10 @@
 First-improvement 2-opt with neighbour lists, fixed-radius search and don't-look bits, as in
 ACOTSP's ``two_opt_first``: for a city ``c1`` and each tour neighbour ``x`` of it (successor
 and predecessor), only cities ``c2`` nearer to ``c1`` than ``x`` are tried, nearest first;
-a city whose search found nothing is skipped until one of its tour edges changes. A segment
-reversal flips the shorter side of the tour. The kernel only applies strictly improving
-moves, so a tour never gets longer and stays a permutation.
+a city whose search found nothing is skipped until one of its tour edges changes, and a
+final sweep with all bits cleared confirms that no move is left. A segment reversal flips
+the shorter side of the tour. Only strictly improving moves are applied, so a tour never
+gets longer and stays a permutation.
 """
 
 import attrs
@@ -65,6 +66,10 @@ def _improve_city(tour, pos, dist, nn, c1, dlb):
 def two_opt(tour, dist, nn):
     """Improve one closed tour in place until no 2-opt move over ``nn`` gains.
 
+    Don't-look bits alone can miss a move whose cities kept their own tour edges, so sweeps
+    repeat, each with cleared bits, until one finds nothing: the result is 2-opt optimal
+    with respect to the neighbour lists (plainly 2-opt optimal when they hold all cities).
+
     Args:
         tour: (n,) int32 permutation of the cities, changed in place.
         dist: (n, n) float64 symmetric distances; nn: (n, k) int32 neighbour lists,
@@ -77,8 +82,20 @@ def two_opt(tour, dist, nn):
     pos = np.empty(n, dtype=np.int64)
     for i in range(n):
         pos[tour[i]] = i
-    order = tour.copy()
     dlb = np.zeros(n, dtype=np.bool_)
+    moves = 0
+    while True:
+        dlb[:] = False
+        found = _sweep(tour, pos, dist, nn, dlb)
+        moves += found
+        if found == 0:
+            return moves
+
+
+@njit(cache=True, nogil=True)
+def _sweep(tour, pos, dist, nn, dlb):
+    """Visit cities in tour order until every don't-look bit is set; moves applied."""
+    order = tour.copy()
     moves = 0
     improved = True
     while improved:
@@ -143,35 +160,46 @@ _TSP_SOURCE = "Stuetzle & Hoos 2000; Dorigo & Gambardella 1997; ACOTSP (with loc
 #: that must agree between plugins (Q, rho) spelt out.
 _Q = 2.0
 VARIANTS = [
-    dict(
-        name="mmas-2opt",
-        plugins=[
-            ("length-estimate-init", {"Q": _Q, "rho": 0.2, "form": "rho"}), "edge-heuristic",
-            ("random-proportional", {"beta": 2.0}), ("evaporation", {"rho": 0.2}),
-            ("mmas-deposit", {"schedule": "ls"}), ("inverse-length", {"Q": _Q}),
-            ("mmas-bounds", {"Q": _Q, "rho": 0.2}), "two-opt",
-        ],  # fmt: skip
-        description="TSP: MAX-MIN Ant System with 2-opt on every tour (ACOTSP-style)",
-        source=_TSP_SOURCE,
-    ),
-    dict(
-        name="acs-2opt",
-        plugins=[
-            ("length-estimate-init", {"Q": _Q, "form": "n"}), "edge-heuristic",
+    {
+        "name": "mmas-2opt",
+        "plugins": [
+            ("length-estimate-init", {"Q": _Q, "rho": 0.2, "form": "rho"}),
+            "edge-heuristic",
+            ("random-proportional", {"beta": 2.0}),
+            ("evaporation", {"rho": 0.2}),
+            ("mmas-deposit", {"schedule": "ls"}),
+            ("inverse-length", {"Q": _Q}),
+            ("mmas-bounds", {"Q": _Q, "rho": 0.2}),
+            "two-opt",
+        ],
+        "description": "TSP: MAX-MIN Ant System with 2-opt on every tour (ACOTSP-style)",
+        "source": _TSP_SOURCE,
+    },
+    {
+        "name": "acs-2opt",
+        "plugins": [
+            ("length-estimate-init", {"Q": _Q, "form": "n"}),
+            "edge-heuristic",
             ("pseudo-random-proportional", {"q0": 0.98, "xi": 0.1, "beta": 2.0}),
-            ("acs-global-update", {"rho": 0.1}), ("inverse-length", {"Q": _Q}), "two-opt",
-        ],  # fmt: skip
-        description="TSP: Ant Colony System with 2-opt on every tour (ACOTSP-style)",
-        source=_TSP_SOURCE,
-    ),
-    dict(
-        name="as-2opt",
-        plugins=[
-            ("length-estimate-init", {"Q": _Q, "rho": 0.5, "form": "rho"}), "edge-heuristic",
-            ("random-proportional", {"beta": 2.0}), ("evaporation", {"rho": 0.5}),
-            "all-ants", ("inverse-length", {"Q": _Q}), "two-opt",
-        ],  # fmt: skip
-        description="TSP: Ant System (tau0 = Q/(rho L_nn), rho = 0.5) with 2-opt on every tour",
-        source=_TSP_SOURCE,
-    ),
+            ("acs-global-update", {"rho": 0.1}),
+            ("inverse-length", {"Q": _Q}),
+            "two-opt",
+        ],
+        "description": "TSP: Ant Colony System with 2-opt on every tour (ACOTSP-style)",
+        "source": _TSP_SOURCE,
+    },
+    {
+        "name": "as-2opt",
+        "plugins": [
+            ("length-estimate-init", {"Q": _Q, "rho": 0.5, "form": "rho"}),
+            "edge-heuristic",
+            ("random-proportional", {"beta": 2.0}),
+            ("evaporation", {"rho": 0.5}),
+            "all-ants",
+            ("inverse-length", {"Q": _Q}),
+            "two-opt",
+        ],
+        "description": "TSP: Ant System (tau0 = Q/(rho L_nn), rho = 0.5) with 2-opt on every tour",
+        "source": _TSP_SOURCE,
+    },
 ]

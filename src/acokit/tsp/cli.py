@@ -24,9 +24,15 @@ def solve_tsp_command(
     """Solve the instance at ``path``; one JSON object or one summary line."""
     problem = TSPProblem(path)
     result = solve_tsp(
-        problem, variant=variant or DEFAULT_VARIANT, ants=ants, iterations=iterations,
-        seed=seed, params=params, optimum=optimum, time_limit=time_limit,
-    )  # fmt: skip
+        problem,
+        variant=variant or DEFAULT_VARIANT,
+        ants=ants,
+        iterations=iterations,
+        seed=seed,
+        params=params,
+        optimum=optimum,
+        time_limit=time_limit,
+    )
     if as_json:
         return json.dumps(result_dict(result, problem))
     return summary(result, problem)

@@ -83,10 +83,18 @@ class TSPProblem:
         if edge is not None:
             eta_beta = eta_beta * edge
         routes = build_tours(
-            self.neighbors, self.reverse, self.dist, colony.tau, np.ascontiguousarray(eta_beta),
-            float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
-            colony.n_ants, colony.rng,
-        )  # fmt: skip
+            self.neighbors,
+            self.reverse,
+            self.dist,
+            colony.tau,
+            np.ascontiguousarray(eta_beta),
+            float(rule.alpha),
+            float(rule.q0),
+            float(rule.xi),
+            float(rule.tau0_local),
+            colony.n_ants,
+            colony.rng,
+        )
         m = colony.n_ants
         sizes = np.full(m, self.n_nodes, dtype=np.int32)
         return Walks(routes, sizes, np.ones(m, dtype=bool), steps=m * (self.n_nodes - 1))
