@@ -1,0 +1,54 @@
+site_name: acokit
+site_description: Build, run and compare Ant Colony Optimization variants from plugins; PFACO for grid path planning.
+docs_dir: docs
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+  palette:
+    - scheme: default
+      primary: deep orange
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - User guide:
+      - Solving maps: solving.md
+      - Variants and their sources: variants.md
+      - Experiments: experiments.md
+      - Reading the tables: tables.md
+      - Figures: figures.md
+  - Extending acokit:
+      - Writing a plugin: plugins.md
+      - Architecture: architecture.md
+      - Hook reference: hooks.md
+  - API reference: api.md
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src, plugins]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            heading_level: 3
+            members_order: source
+            docstring_options:
+              warn_unknown_params: false
+              warn_missing_types: false
