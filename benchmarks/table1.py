@@ -31,7 +31,7 @@ def main() -> None:
     if store.exists():
         sys.exit(f"{store} exists: the benchmark needs a fresh store")
     exe = shutil.which("acokit") or str(Path(sys.executable).with_name("acokit"))
-    cmd = [exe, "reproduce", "table1", "--store", str(store), "--quiet"]
+    cmd = [exe, "reproduce", "table1", "--store", str(store)]
     if args.workers:
         cmd += ["--workers", str(args.workers)]
     if args.limit:

@@ -39,7 +39,8 @@ def ablation_variants() -> list[dict[str, Any]]:
     ``pfaco-no-adpi-psprs-ltos``. no-ADPI uses uniform-init, no-PSPRS all-ants, no-LTOS
     inverse-length (Q/L deposit, no re-parenting)."""
     out = []
-    for mask in itertools.product((False, True), repeat=len(ABLATION)):
+    masks = sorted(itertools.product((False, True), repeat=len(ABLATION)), key=sum)
+    for mask in masks:
         off = [name for (name, _), o in zip(ABLATION, mask, strict=True) if o]
         label = "pfaco" + ("-no-" + "-".join(off) if off else "")
         add = [rep for (_, rep), o in zip(ABLATION, mask, strict=True) if o]
