@@ -1,0 +1,94 @@
+"""acokit's own large-map extensions (plugins/acokit_plugins/scale.py): conformance and rules."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import acokit
+from acokit.grid.walk import SLOT_OF
+from acokit.testing import TRAP_MAP, PluginConformance
+from acokit_plugins.scale import ProgressHeuristic, Shortcut, shortcut_routes
+
+
+class TestShortcut(PluginConformance):
+    plugin_class = Shortcut
+
+
+class TestShortcutInPlainPfaco(PluginConformance):
+    plugin_class = Shortcut
+    params = {"window": 4, "patience": 1}
+
+
+class TestProgressHeuristic(PluginConformance):
+    plugin_class = ProgressHeuristic
+    params = {"kappa": 2.0}
+
+
+def _problem(text: str = TRAP_MAP, start=(0, 0), goal=(11, 9)) -> acokit.GridProblem:
+    return acokit.GridProblem(acokit.Grid.from_ascii(text), start, goal)
+
+
+def test_shortcut_never_lengthens_and_keeps_routes_legal():
+    p = _problem()
+    colony = acokit.Colony.build(p, acokit.resolve_variant("as"), 20, 1, seed=3)
+    colony.initialize()
+    rule = acokit.TransitionRule(beta=0.0)
+    walks = p.construct(colony, rule, None, np.ones((9, 8)))
+    p.measure(walks)
+    before = walks.lengths.copy()
+    shortcut_routes(walks.routes, walks.sizes, walks.success, p.neighbors, p.width, 48, 12, SLOT_OF)
+    p.measure(walks)
+    ok = walks.success
+    assert ok.any()
+    assert (walks.lengths[ok] <= before[ok] + 1e-9).all()
+    for k in np.flatnonzero(ok):
+        route = walks.routes[k, : walks.sizes[k]]
+        assert p.is_legal(route)
+        assert len(set(route.tolist())) == route.size  # no loops left
+        assert (walks.routes[k, walks.sizes[k] :] == -1).all()
+    assert (walks.lengths[ok] < before[ok] - 1e-9).any()  # random walks do get shorter
+
+
+def test_shortcut_pulls_a_detour_straight_on_an_empty_map():
+    p = _problem("." * 8 + "\n" + "\n".join(["." * 8] * 7), (0, 0), (7, 0))
+    detour = [p.node(xy) for xy in [(0, 0), (0, 1), (1, 2), (2, 2), (3, 1), (4, 2), (5, 1),
+                                     (6, 1), (7, 0)]]  # fmt: skip
+    routes = np.full((1, p.n_free), -1, dtype=np.int32)
+    routes[0, : len(detour)] = detour
+    sizes = np.array([len(detour)], dtype=np.int32)
+    shortcut_routes(routes, sizes, np.array([True]), p.neighbors, p.width, 48, 12, SLOT_OF)
+    assert routes[0, : sizes[0]].tolist() == [p.node((x, 0)) for x in range(8)]
+
+
+def test_shortcut_does_not_cut_corners_or_cross_walls():
+    text = "\n".join(["....", ".@@.", "...."])
+    p = _problem(text, (0, 0), (3, 2))
+    around = [p.node(xy) for xy in [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (3, 2)]]
+    routes = np.array([around], dtype=np.int32)
+    sizes = np.array([len(around)], dtype=np.int32)
+    shortcut_routes(routes, sizes, np.array([True]), p.neighbors, p.width, 48, 12, SLOT_OF)
+    assert p.is_legal(routes[0, : sizes[0]])
+    assert p.route_length(routes[0, : sizes[0]]) <= p.route_length(np.array(around))
+
+
+def test_progress_heuristic_prefers_moves_towards_the_goal_and_kappa_zero_is_the_paper():
+    p = _problem()
+    colony = acokit.Colony.build(p, acokit.resolve_variant("pfaco-large"), 4, 1, seed=0)
+    eta = ProgressHeuristic(kappa=1.0).acokit_heuristic(colony)
+    node = p.node((0, 0))
+    to_goal = p.euclid_to(p.goal_xy)
+    for slot, (dx, dy), cost in ((0, (1, 0), 1.0), (1, (1, 1), np.sqrt(2.0))):
+        expected = np.exp(to_goal[node] - to_goal[p.node((dx, dy))]) / cost
+        assert np.isclose(eta[node, slot], expected)
+    assert eta[node, 1] > eta[node, 0]  # the diagonal makes more progress per unit cost
+    paper = ProgressHeuristic(kappa=0.0).acokit_heuristic(colony)
+    legal = p.neighbors >= 0
+    assert np.allclose(paper[legal], 1.0 / p.costs[legal])
+    assert (eta[~legal] == 0).all()
+
+
+def test_pfaco_large_is_registered_as_an_extension():
+    v = acokit.catalogue().get_variant("pfaco-large")
+    names = [s.name for s in v.plugins]
+    assert "shortcut" in names and "progress-heuristic" in names
+    assert "not" in v.source and "paper" in v.source

@@ -1,0 +1,150 @@
+"""The speed work must not change results: same seed, same path, same pheromone.
+
+The expected values below were recorded from the code *before* the speed work (commit
+56e69f3: lockstep walk kernel drawing through numba's ``Generator`` support, per-route
+``edges_of`` in numpy, ``np.bincount`` deposit) on this machine. They pin same-machine
+determinism across the change, not a cross-platform golden: a different libm or CPU may
+legitimately change the last bits of a float and with them a sampled move.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import acokit
+from acokit.grid.walk import walk_colony
+from acokit.kernels import deposit, next_double, rng_pointers
+from acokit.testing import TRAP_MAP
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+
+# map, start, goal, variant, ants, iterations, seed,
+# sha256(route int32)[:16], nodes, length, ant-steps, sha256(final pheromone)[:16]
+RECORDED = [
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 0, "bfe9cf643e69b394", 45, 47.31370849898475, 85389, "13161c0911ec4f77"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 1, "2c3cde86f0a0e034", 45, 47.31370849898475, 89406, "6a63c4a9010278d4"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 2, "dfc25303f961f1fd", 45, 47.31370849898475, 87875, "9f90f253ddb6cce0"),
+    ("bench/grid20.map", (0, 0), (19, 19), "as", 10, 5, 0, "b7add637dfbdad59", 88, 94.87005768508878, 14145, "9d8ff9ad4c112d9b"),
+    ("bench/grid20.map", (0, 0), (19, 19), "as", 10, 5, 1, "1e9b4e4e1251ef13", 92, 97.2132034355964, 13214, "463bf53a696ceedd"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco-no-ltos", 10, 5, 0, "437e40f638c8105b", 79, 85.45584412271567, 13025, "24064da869a94fea"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco-no-ltos", 10, 5, 2, "5762612c3b708218", 73, 78.6274169979695, 12651, "2a2adee684a02f45"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 0, "405ef52c49ccc955", 93, 106.08326112068518, 51434, "a6f6d5372f4e3fb1"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 1, "81146d910dc2b89a", 113, 128.5685424949237, 37219, "a95181beb7eb25d9"),
+]  # fmt: skip
+
+# Kernel cases on TRAP_MAP covering every branch of the walk kernel: alpha != 1, q0 rule,
+# ACS local update (tau changes during the walk), turn factors, kill, step limit, all-zero
+# weights. (case, sha256(routes, sizes, success, tau after)[:16], steps, next rng draw)
+KERNEL_RECORDED = [
+    (0, "989a893f2969a315", 1273, 0.2934082569002835),
+    (1, "3557c14748cf0cea", 262, 0.03404558227777543),
+    (2, "ee7796b94e295a5e", 360, 0.7482710433592799),
+    (3, "0a21d78d9ad438a8", 1113, 0.9877152519534441),
+    (4, "0764dc1be8b31404", 285, 0.628997832258832),
+    (5, "e584cd9950d27d05", 1161, 0.2738809748241554),
+]
+
+
+def _sha(*arrays: np.ndarray) -> str:
+    h = hashlib.sha256()
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()[:16]
+
+
+@pytest.mark.parametrize("case", RECORDED, ids=lambda c: f"{c[0]}-{c[3]}-{c[4]}x{c[5]}-s{c[6]}")
+def test_solve_matches_the_results_recorded_before_the_speed_work(case):
+    path, start, goal, variant, ants, iters, seed, route_sha, nodes, length, steps, tau_sha = case
+    if not (DATA / path).exists():
+        pytest.skip(f"benchmark data {DATA / path} not present")
+    r = acokit.solve(DATA / path, start, goal, variant=variant, ants=ants, iterations=iters,
+                     seed=seed, reference=False)  # fmt: skip
+    assert r.steps == steps
+    assert len(r.route) == nodes and r.length == length
+    assert _sha(np.asarray(r.route, dtype=np.int32)) == route_sha
+    assert _sha(r.pheromone) == tau_sha
+
+
+def _kernel_inputs(case: int, problem: acokit.GridProblem):
+    r0 = np.random.default_rng(100 + case)
+    tau = r0.random((problem.n_nodes, 8)) + 0.05
+    eta_beta = (r0.random((problem.n_nodes, 8)) + 0.05) ** 3
+    if case == 4:
+        eta_beta[:] = 0.0
+    turn = np.ones((9, 8)) if case % 2 == 0 else r0.random((9, 8)) + 0.1
+    alpha = [1.0, 2.0, 0.5, 1.0, 1.0, 1.5][case]
+    q0 = [0.0, 0.0, 0.9, 0.0, 0.3, 0.5][case]
+    xi = [0.0, 0.0, 0.0, 0.1, 0.0, 0.2][case]
+    dead_end = [0, 1, 0, 0, 1, 0][case]
+    default = 2 * problem.n_free + 2
+    max_steps = [default, default, 30, default, 200, default][case]
+    return tau, eta_beta, turn, alpha, q0, xi, dead_end, max_steps
+
+
+@pytest.mark.parametrize("case, sha, steps, next_draw", KERNEL_RECORDED)
+def test_walk_kernel_matches_the_results_recorded_before_the_speed_work(case, sha, steps, next_draw):
+    p = acokit.GridProblem(acokit.Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+    tau, eta_beta, turn, alpha, q0, xi, dead_end, max_steps = _kernel_inputs(case, p)
+    rng = np.random.default_rng(case)
+    routes, sizes, success, n = walk_colony(
+        p.neighbors, tau, eta_beta, turn, alpha, q0, xi, 0.01, p.start, p.goal, 12, max_steps,
+        dead_end, p.n_free, rng,
+    )  # fmt: skip
+    assert n == steps
+    assert _sha(routes.astype(np.int32), sizes.astype(np.int32), success.astype(np.bool_), tau) == sha
+    assert rng.random() == next_draw  # the kernel consumed exactly the draws it did before
+
+
+def test_kernel_draws_are_those_of_rng_random():
+    from numba import njit
+
+    @njit
+    def draw(ptrs, n):
+        out = np.empty(n)
+        for i in range(n):
+            out[i] = next_double(ptrs)
+        return out
+
+    a, b = np.random.default_rng(7), np.random.default_rng(7)
+    assert np.array_equal(draw(rng_pointers(a), 1000), b.random(1000))
+    assert a.random() == b.random()  # and the generator's state advanced alike
+
+
+def test_sparse_deposit_equals_bincount_bit_for_bit():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        tau = rng.random((50, 8)) * rng.integers(0, 2, (50, 8))
+        edges = rng.integers(0, tau.size, rng.integers(0, 300))
+        amounts = rng.random(edges.size) * 3
+        expected = tau.reshape(-1) + np.bincount(edges, weights=amounts, minlength=tau.size)
+        deposit(tau, edges, amounts)
+        assert np.array_equal(tau.reshape(-1), expected)
+
+
+def test_deposit_refuses_out_of_range_edges():
+    with pytest.raises(ValueError):
+        deposit(np.zeros((2, 8)), np.array([16]), np.array([1.0]))
+
+
+def test_batched_edges_equal_per_route_edges():
+    g = acokit.read_map(DATA / "bench/grid20.map") if (DATA / "bench/grid20.map").exists() else (
+        acokit.Grid.from_ascii(TRAP_MAP)
+    )  # fmt: skip
+    p = acokit.GridProblem(g, (0, 0), (g.width - 1, g.height - 1))
+    r = acokit.solve(g, p.start_xy, p.goal_xy, ants=10, iterations=3, seed=0, reference=False)
+    routes = [r.route, r.route[:1], r.route[3:9], np.asarray(r.route, dtype=np.int64)]
+    edges, counts = p.edges_of_routes(routes)
+    xy = p.xy(r.route)
+    d = np.diff(xy, axis=0)
+    from acokit.grid.walk import SLOT_OF
+
+    by_formula = r.route[:-1].astype(np.int64) * 8 + SLOT_OF[d[:, 1] + 1, d[:, 0] + 1]
+    assert np.array_equal(p.edges_of(r.route), by_formula)
+    assert counts.tolist() == [len(x) - 1 for x in routes]
+    assert np.array_equal(edges, np.concatenate([p.edges_of(x) for x in routes]))
+    with pytest.raises(ValueError, match="unit moves"):
+        p.edges_of(np.array([0, 2]))
