@@ -391,3 +391,58 @@ def test_kill_9_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
     assert len(new) == total - before and len(resumed) == total
     uninterrupted = run_experiment(spec, workers=1)
     pd.testing.assert_frame_equal(comparable(resumed), comparable(uninterrupted))
+
+
+def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import time
+
+    spec_file = tmp_path / "c.toml"
+    spec_file.write_text('variants = ["pfaco"]\ndatasets = ["15x15"]\nlimit = 20\n'
+                         'budgets = ["10-5", "20-10"]\nrepetitions = 3\nseed = 5\n')
+    store = tmp_path / "c.sqlite"
+    # a terminal delivers SIGINT with the default handler, whatever the test runner inherited
+    code = "import signal; signal.signal(signal.SIGINT, signal.default_int_handler); " + _CLI
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, "experiment", "run", str(spec_file), "--store", str(store),
+         "--workers", "2"],
+        start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while _count(store) < 5:
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "the sweep did not start"
+            time.sleep(0.02)
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C does: the whole foreground group
+        err = proc.communicate(timeout=60)[1].decode()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "acokit: interrupted" in err and "Traceback" not in err
+    time.sleep(0.5)
+    with pytest.raises(ProcessLookupError):  # no worker left behind
+        os.killpg(proc.pid, 0)
+    before = _count(store)
+    assert 5 <= before < 120
+    new = []
+    resumed = run_experiment(ExperimentSpec.from_toml(spec_file), store=store, workers=1,
+                             on_result=new.append)  # fmt: skip
+    assert len(new) == 120 - before and len(resumed) == 120
+
+
+def test_cli_refuses_two_executors(tmp_path, capsys, monkeypatch):
+    from acokit.cli import main
+
+    spec = tmp_path / "x.toml"
+    spec.write_text('variants = ["as"]\ndatasets = ["instance1"]\nbudgets = ["2-1"]\n')
+    monkeypatch.setattr(sys, "argv", ["acokit", "experiment", "run", str(spec), "--scheduler",
+                                      "tcp://127.0.0.1:1", "--local-dask", "2"])  # fmt: skip
+    with pytest.raises(SystemExit) as info:
+        main()
+    assert info.value.code == 2
+    assert "--scheduler or --local-dask, not both" in capsys.readouterr().err

@@ -97,10 +97,16 @@ def table_cmd(results, fmt, layout, output):
 @click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
               help="Write the CSV to this file instead of stdout.")
 def runs_cmd(results, output):
-    """Export every run of a results store as CSV (one row per run)."""
+    """Export every run of a results store as CSV (one row per run; ``path`` and
+    ``history_best`` are JSON lists, null where no path was known yet)."""
+    import json
+
     from acokit.experiments import load_results
+    from acokit.experiments.store import _jsonable
 
     df = load_results(results)
+    for col in ("path", "history_best"):
+        df[col] = [json.dumps(_jsonable(v)) for v in df[col]]
     text = df.to_csv(index=False)
     if output:
         Path(output).write_text(text)
