@@ -276,7 +276,11 @@ def _cell(table: pd.DataFrame, i: int, col: str, bold: set, fmt: str) -> str:
     if fmt == "latex":
         text = _latex_number(text)
     if (i, col) in bold:
-        return f"**{text}**" if fmt == "markdown" else rf"\textbf{{{text}}}"
+        if fmt == "markdown":
+            return f"**{text}**"
+        if text.startswith("$"):
+            return rf"$\mathbf{{{text.strip('$')}}}$"
+        return rf"\textbf{{{text}}}"
     return text
 
 

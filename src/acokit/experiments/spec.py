@@ -157,9 +157,10 @@ class DatasetRef:
         return load_dataset(self.path, self.name, self.limit, self.instances, self.seed)
 
     def canonical(self) -> dict[str, Any]:
-        path = self.path if self.path in builtin_datasets() else str(Path(self.path).resolve())
-        return {"name": self.name, "path": path, "limit": self.limit,
-                "instances": self.instances, "seed": self.seed}  # fmt: skip
+        """The dataset's options; its content (every map cell and instance) is hashed by the
+        runner, so the same files at another path give the same hash."""
+        return {"name": self.name, "limit": self.limit, "instances": self.instances,
+                "seed": self.seed}  # fmt: skip
 
 
 def _whole(value: Any) -> bool:
