@@ -16,6 +16,7 @@ Artists carry a ``gid`` so tests and scripts can find them: ``"obstacles"``, ``"
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from acokit.catalogue import catalogue
 from acokit.colony import Colony, Walks
@@ -370,6 +372,7 @@ def convergence_figure(
             ax.fill_between(stats["iteration"], stats["low"], stats["high"],
                             color=line.get_color(), alpha=0.2, linewidth=0)  # fmt: skip
         ax.set_xlabel("iteration")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_ylabel("path length")
         ax.set_title(label)
         ax.grid(True, alpha=0.3)
@@ -444,9 +447,15 @@ def initial_pheromone_figure(
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
     names = list(strategies) if strategies else init_strategies()
-    fig, axes = _figure(1, len(names), cell=3.4)
+    if not names:
+        raise ConfigError("no initial-pheromone strategy to draw")
+    n_cols = min(len(names), max(3, math.ceil(len(names) / 3)))
+    n_rows = math.ceil(len(names) / n_cols)
+    fig, axes = _figure(n_rows, n_cols, cell=3.4)
+    for ax in axes.flat[len(names) :]:
+        ax.set_axis_off()
     for col, name in enumerate(names):
-        ax = axes[0, col]
+        ax = axes.flat[col]
         tau = initial_pheromone(grid, start, goal, name, corner=corner)
         values = normalised(cell_pheromone(problem, tau, reduce, direction))
         image = draw_heat(ax, values, cmap=cmap, vmin=0.0, vmax=1.0)
@@ -454,7 +463,7 @@ def initial_pheromone_figure(
         ax.grid(False, which="both")
         draw_endpoints(ax, start, goal)
         ax.set_title(f"({chr(97 + col)}) {name}", fontsize=10)
-    fig.colorbar(image, ax=list(axes[0]), shrink=0.8, label="normalised pheromone")
+    fig.colorbar(image, ax=list(axes.flat), shrink=0.8, label="normalised pheromone")
     return fig
 
 
@@ -594,9 +603,10 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
         (time_ax, "time_mean", "time_sd", "time per run (s)", "#1f77b4"),
     )
     for ax, mean, sd, label, color in bars:
-        values = table[mean].to_numpy(float)
+        values = np.nan_to_num(table[mean].to_numpy(float))
         errors = np.nan_to_num(table[sd].to_numpy(float))
-        ax.barh(y, np.nan_to_num(values), xerr=errors, color=color, alpha=0.8, gid=mean,
+        xerr = np.vstack([np.minimum(errors, values), errors])  # gaps and times are >= 0
+        ax.barh(y, values, xerr=xerr, color=color, alpha=0.8, gid=mean,
                 error_kw={"elinewidth": 1, "capsize": 3})  # fmt: skip
         ax.set_xlabel(label)
         ax.grid(True, axis="x", alpha=0.3)
