@@ -258,7 +258,7 @@ class ExperimentSpec:
     def canonical(self) -> dict[str, Any]:
         """Everything that decides the results, as plain JSON-ready data."""
         return {
-            "variants": [[v.label, v.variant.describe()] for v in self.variants],
+            "variants": [[v.label, _full_composition(v.variant)] for v in self.variants],
             "datasets": [d.canonical() for d in self.datasets],
             "budgets": [b.label for b in self.budgets],
             "repetitions": self.repetitions,
@@ -270,6 +270,20 @@ class ExperimentSpec:
     def to_json(self) -> str:
         return json.dumps({"name": self.name, "layout": self.layout, **self.canonical()},
                           sort_keys=True)  # fmt: skip
+
+
+def _full_composition(variant: Variant) -> list[list[Any]]:
+    """Each plugin with every parameter value, defaults included (so that a changed default
+    changes the spec hash), plus the module defining it."""
+    from acokit.catalogue import catalogue
+
+    out = []
+    for spec in variant.plugins:
+        cls = catalogue().plugin_class(spec.name)
+        values = {**cls.defaults(), **spec.kwargs}
+        out.append([spec.name, f"{cls.__module__}.{cls.__qualname__}",
+                    sorted((k, repr(v)) for k, v in values.items())])  # fmt: skip
+    return out
 
 
 def _unique(key: str, labels: list[str]) -> None:
