@@ -140,6 +140,11 @@ def _time_limit_option(func):
                         help="Seconds per run; a run with no path by then fails.")(func)
 
 
+def _t_suffix(time_limit: float) -> str:
+    """Default store names differ when the time limit does (a store belongs to one spec)."""
+    return "" if time_limit == 120.0 else f"-t{time_limit:g}"
+
+
 @reproduce.command("table1")
 @_execution_options
 @_limit_option
@@ -149,8 +154,8 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
     {15-10, 30-20}, with the A* row."""
     from acokit.experiments import table1
 
-    extra = {"limit": limit, "name": f"table1-limit{limit}"} if limit else {}
-    spec = table1(time_limit=time_limit, **extra)
+    name = "table1" + (f"-limit{limit}" if limit else "") + _t_suffix(time_limit)
+    spec = table1(time_limit=time_limit, name=name, **({"limit": limit} if limit else {}))
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
 
 
@@ -162,8 +167,8 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
     """Table II: Instance 1, 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*."""
     from acokit.experiments import table2
 
-    extra = {"name": f"table2-r{repetitions}"} if repetitions != 10 else {}
-    spec = table2(time_limit=time_limit, repetitions=repetitions, **extra)
+    name = "table2" + (f"-r{repetitions}" if repetitions != 10 else "") + _t_suffix(time_limit)
+    spec = table2(time_limit=time_limit, repetitions=repetitions, name=name)
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
 
 
