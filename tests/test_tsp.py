@@ -342,6 +342,19 @@ def test_candidate_lists_hold_the_nearest_other_cities(eil51):
     assert TSPProblem.from_coords(np.array(ATT48_COORDS[:5], float), "ATT").n_slots == 4
 
 
+@pytest.mark.parametrize(
+    ("coords", "kind", "message"),
+    [
+        (np.zeros((2, 2)), "EUC_2D", r"shape \(n, 2\) with n >= 3"),
+        (np.array([[0, 0], [1, np.nan], [2, 2]]), "EUC_2D", "finite"),
+        (np.zeros((3, 2)), "MAN_2D", "edge_weight_type must be one of"),
+    ],
+)
+def test_bad_coordinates_are_refused(coords, kind, message):
+    with pytest.raises(acokit.ConfigError, match=message):
+        TSPProblem.from_coords(coords, kind)
+
+
 def test_edges_of_covers_both_directions_of_candidate_edges(eil51):
     route = np.arange(eil51.n_nodes, dtype=np.int32)
     edges = eil51.edges_of(route)

@@ -27,7 +27,7 @@ from acokit.tsp.kernels import (
     tour_edges,
     tour_lengths,
 )
-from acokit.tsp.tsplib import Instance, distance_matrix, read_tsp, tour_length
+from acokit.tsp.tsplib import EDGE_WEIGHT_TYPES, Instance, read_tsp, tour_length
 
 if TYPE_CHECKING:
     from acokit.colony import Colony, Walks
@@ -70,7 +70,13 @@ class TSPProblem:
         coords = np.asarray(coords, dtype=np.float64)
         if coords.ndim != 2 or coords.shape[1] != 2 or coords.shape[0] < 3:
             raise ConfigError(f"coords must have shape (n, 2) with n >= 3: {coords.shape}")
-        distance_matrix(coords[:1], edge_weight_type)  # checks the rule's name
+        if not np.isfinite(coords).all():
+            raise ConfigError("coords must be finite numbers")
+        if edge_weight_type not in EDGE_WEIGHT_TYPES:
+            raise ConfigError(
+                f"edge_weight_type must be one of {', '.join(EDGE_WEIGHT_TYPES)}: "
+                f"{edge_weight_type!r}"
+            )
         return cls(Instance("coords", edge_weight_type, coords), **kwargs)
 
     def construct(
