@@ -28,7 +28,7 @@ import pandas as pd
 from acokit.errors import ConfigError
 from acokit.experiments.datasets import Dataset, Instance
 from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
-from acokit.experiments.store import Store, frame_from_rows
+from acokit.experiments.store import Store
 from acokit.grid import Grid, GridProblem, astar
 from acokit.variant import Variant
 
