@@ -193,6 +193,45 @@ def test_convergence_lines_are_means_over_repetitions(runs):
     assert np.allclose(sd["high"] - sd["mean"], stack.std(axis=0))
 
 
+def test_cli_history_reads_stored_runs_as_gaps(tmp_path, grid, runs):
+    import json
+
+    rows = [{"variant": name, "instance": f"i{k}", "budget": "12-8", "optimum": r.optimum,
+             "history_best": json.dumps([None if np.isnan(v) else v for v in r.history_best])}
+            for name, rs in runs.items() for k, r in enumerate(rs)]  # fmt: skip
+    csv = tmp_path / "runs.csv"
+    pd.DataFrame(rows).to_csv(csv, index=False)
+    fig = plotting.convergence_figure(csv)  # several instances: gaps, not lengths
+    assert fig.axes[0].get_ylabel() == "gap to optimum (%)"
+    for name, rs in runs.items():
+        (line,) = lines(fig, f"history_best:{name}")
+        gaps = np.array([100 * (r.history_best / r.optimum - 1) for r in rs])
+        assert np.allclose(line.get_ydata(), np.nanmean(gaps, axis=0), equal_nan=True)
+    res = invoke("plot", "history", str(csv), "--absolute", "-o", str(tmp_path / "h.svg"))
+    assert res.exit_code == 0 and (tmp_path / "h.svg").stat().st_size > 1000
+    with pytest.raises(acokit.ConfigError, match="no runs with budget"):
+        plotting.convergence_figure(csv, budget="1-1")
+
+
+def test_long_runs_report_progress_every_few_seconds():
+    from types import SimpleNamespace
+
+    ticks = iter(range(100))
+    said: list[str] = []
+    progress = plotting.IterationProgress(said.append, "pfaco seed 0", every_s=3.0,
+                                          clock=lambda: float(next(ticks)))  # fmt: skip
+    best = SimpleNamespace(length=12.5)
+    for i in range(10):
+        colony = SimpleNamespace(iteration=i, n_iterations=10, best=None if i < 4 else best)
+        progress(colony, None)
+    assert said == ["pfaco seed 0: iteration 3/10, best no path yet",
+                    "pfaco seed 0: iteration 6/10, best 12.500",
+                    "pfaco seed 0: iteration 9/10, best 12.500"]  # fmt: skip
+    calls: list[int] = []
+    plotting.chain(None, lambda c, w: calls.append(1), lambda c, w: calls.append(2))(None, None)
+    assert calls == [1, 2]
+
+
 # ----------------------------------------------------------------------- (d) initial, Fig. 4
 
 

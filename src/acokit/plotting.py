@@ -16,7 +16,9 @@ Artists carry a ``gid`` so tests and scripts can find them: ``"obstacles"``, ``"
 
 from __future__ import annotations
 
+import json
 import math
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -167,6 +169,36 @@ class WalkRecorder:
             self.success.append(bool(walks.success[k]))
 
 
+class IterationProgress:
+    """``on_iteration`` callback reporting a long run's progress, at most every ``every_s``
+    seconds (a run shorter than that reports nothing)."""
+
+    def __init__(self, progress: Progress, label: str, every_s: float = 2.0,
+                 clock: Callable[[], float] = time.monotonic) -> None:  # fmt: skip
+        self.progress, self.label, self.every_s, self.clock = progress, label, every_s, clock
+        self.last = clock()
+
+    def __call__(self, colony: Colony, walks: Walks) -> None:
+        now = self.clock()
+        if now - self.last < self.every_s:
+            return
+        self.last = now
+        best = f"{colony.best.length:.3f}" if colony.best is not None else "no path yet"
+        self.progress(f"{self.label}: iteration {colony.iteration + 1}/{colony.n_iterations}, "
+                      f"best {best}")  # fmt: skip
+
+
+def chain(*callbacks: Callable[[Colony, Walks], None] | None) -> Callable[[Colony, Walks], None]:
+    """One ``on_iteration`` callback calling each given one (None entries are skipped)."""
+    active = [c for c in callbacks if c is not None]
+
+    def call(colony: Colony, walks: Walks) -> None:
+        for c in active:
+            c(colony, walks)
+
+    return call
+
+
 def run_variants(
     grid: Grid | str | Path | np.ndarray,
     start: tuple[int, int],
@@ -181,7 +213,8 @@ def run_variants(
 ) -> dict[str, list[Result]]:
     """Solve one instance with each variant, ``repetitions`` times (seeds ``seed + r``).
 
-    ``progress`` (e.g. ``print``) receives one line per finished run.
+    ``progress`` (e.g. ``print``) receives one line per finished run, and a line every few
+    seconds during a long run (:class:`IterationProgress`).
     """
     if repetitions < 1:
         raise ConfigError(f"'repetitions' must be a whole number >= 1: {repetitions!r}")
@@ -191,7 +224,10 @@ def run_variants(
     for name in variants:
         out[name] = []
         for r in range(repetitions):
-            res = solve(grid, start, goal, name, ants, iterations, seed + r, corner=corner)
+            label = f"{name} seed {seed + r}"
+            ticker = None if progress is None else IterationProgress(progress, label)
+            res = solve(grid, start, goal, name, ants, iterations, seed + r, corner=corner,
+                        on_iteration=ticker)  # fmt: skip
             out[name].append(res)
             done += 1
             if progress is not None:
@@ -342,6 +378,7 @@ def convergence_figure(
     title: str | None = None,
     budget: str | None = None,
     instance: str | None = None,
+    relative: bool | None = None,
 ) -> Figure:
     """The paper's Fig. 3: best-so-far and iteration-mean length per iteration, per variant.
 
@@ -354,11 +391,19 @@ def convergence_figure(
             results (a DataFrame with ``variant`` and ``history_best`` columns, or a results
             store file); these hold no iteration means, so only the best-so-far panel is drawn.
         budget, instance: with experiment results, keep only these runs.
+        relative: with experiment results, plot each run's gap to its instance's optimum
+            (%), ``100 * (length / optimum - 1)``, instead of the length; by default when
+            the runs span several instances (whose lengths are not comparable).
     """
     if spread not in ("minmax", "std"):
         raise ConfigError(f"'spread' must be minmax or std: {spread!r}")
+    ylabel = "path length"
     if not isinstance(runs, Mapping):
-        runs = _histories(load_results(runs), budget, instance)
+        frame = load_results(runs)
+        if relative is None:
+            relative = "instance" in frame.columns and frame["instance"].nunique() > 1
+        runs = _histories(frame, budget, instance, bool(relative))
+        ylabel = "gap to optimum (%)" if relative else ylabel
     if not runs:
         raise ConfigError("convergence_figure needs at least one variant's results")
     fields = [("history_best", "best so far"), ("history_mean", "iteration mean")]
@@ -373,7 +418,7 @@ def convergence_figure(
                             color=line.get_color(), alpha=0.2, linewidth=0)  # fmt: skip
         ax.set_xlabel("iteration")
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        ax.set_ylabel("path length")
+        ax.set_ylabel(ylabel)
         ax.set_title(label)
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8)
@@ -385,19 +430,30 @@ def convergence_figure(
 class _History:
     """The per-iteration history of one stored run (experiment results hold no means)."""
 
-    def __init__(self, history_best: Any) -> None:
-        self.history_best = np.asarray(history_best, dtype=np.float64)
+    def __init__(self, history_best: Any, optimum: float | None = None) -> None:
+        if isinstance(history_best, str):  # from a CSV file: a JSON (or Python) list
+            history_best = json.loads(history_best.replace("nan", "NaN"))
+        values = np.asarray([np.nan if v is None else v for v in history_best], dtype=float)
+        if optimum is not None:
+            values = 100.0 * (values / optimum - 1.0)
+        self.history_best = values
 
 
-def _histories(df: Any, budget: str | None, instance: str | None) -> dict[str, list[_History]]:
-    if "history_best" not in df.columns or "variant" not in df.columns:
-        raise ConfigError("convergence from results needs columns 'variant' and 'history_best'")
+def _histories(df: Any, budget: str | None, instance: str | None,
+               relative: bool = False) -> dict[str, list[_History]]:  # fmt: skip
+    need = ["variant", "history_best"] + (["optimum"] if relative else [])
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise ConfigError(f"convergence from results needs columns {', '.join(missing)}")
     for column, value in (("budget", budget), ("instance", instance)):
         if value is not None:
+            if column not in df.columns or not (df[column].astype(str) == value).any():
+                raise ConfigError(f"no runs with {column} {value!r}")
             df = df[df[column].astype(str) == value]
+    optima = df["optimum"] if relative else [None] * len(df)
     out: dict[str, list[_History]] = {}
-    for name, history in zip(df["variant"], df["history_best"], strict=True):
-        out.setdefault(str(name), []).append(_History(history))
+    for name, history, opt in zip(df["variant"], df["history_best"], optima, strict=True):
+        out.setdefault(str(name), []).append(_History(history, opt))
     return out
 
 

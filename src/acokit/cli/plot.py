@@ -109,10 +109,11 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
         raise click.BadParameter(f"iteration {walks_of} > --iterations {iterations}",
                                  param_hint="--walks")  # fmt: skip
     recorder = plotting.WalkRecorder(walks_of - 1) if walks_of else None
+    progress = _progress(quiet)
+    ticker = progress and plotting.IterationProgress(progress, f"{variant} seed {seed}")
     grid = acokit.read_map(map_file)
     result = acokit.solve(grid, start, goal, variant, ants, iterations, seed, corner=corner,
-                          on_iteration=recorder)  # fmt: skip
-    progress = _progress(quiet)
+                          on_iteration=plotting.chain(recorder, ticker))  # fmt: skip
     if progress:
         progress(f"{result.variant} seed {seed}: "
                  f"{f'{result.length:.3f}' if result.success else 'no path'}")  # fmt: skip
@@ -163,6 +164,27 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
     runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
                                  seed, repetitions, corner, _progress(quiet))  # fmt: skip
     _write(plotting.convergence_figure(runs, spread=spread), output, quiet)
+
+
+@plot.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+@click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
+@click.option("--instance", default=None, help="Only the runs of this instance.")
+@click.option("--spread", default="minmax", show_default=True,
+              type=click.Choice(["minmax", "std"]), help="Band over runs.")
+@click.option("--relative/--absolute", default=None,
+              help="Gap to each instance's optimum (%) or raw length [default: gap when the "
+                   "runs span several instances].")  # fmt: skip
+@click.option("--title", default=None, help="Figure title.")
+@_output
+def history(results, budget, instance, spread, relative, title, output, quiet):
+    """Best-so-far length (or gap) per iteration of each variant, from RESULTS (an experiment
+    store or CSV with a history_best column): mean and spread over its runs."""
+    from acokit import plotting
+
+    fig = plotting.convergence_figure(results, spread=spread, title=title, budget=budget,
+                                      instance=instance, relative=relative)  # fmt: skip
+    _write(fig, output, quiet)
 
 
 @plot.command(name="init")
