@@ -446,3 +446,19 @@ def test_cli_refuses_two_executors(tmp_path, capsys, monkeypatch):
         main()
     assert info.value.code == 2
     assert "--scheduler or --local-dask, not both" in capsys.readouterr().err
+
+
+def test_spec_paths_are_relative_to_the_spec_file(tmp_path, shared_data, monkeypatch):
+    (tmp_path / "study").mkdir()
+    (tmp_path / "study" / "maps").mkdir()
+    src = shared_data / "movingai" / "maps" / "empty-8-8.map"
+    (tmp_path / "study" / "maps" / "e.map").write_text(src.read_text())
+    (tmp_path / "study" / "v.toml").write_text('base = "pfaco"\nparams = { rho = 0.3 }\n')
+    spec_file = tmp_path / "study" / "s.toml"
+    spec_file.write_text('variants = ["v.toml", "as"]\nbudgets = ["5-2"]\n'
+                         'datasets = [{ name = "mine", path = "maps", instances = 2 }]\n')
+    monkeypatch.chdir(tmp_path)
+    spec = ExperimentSpec.from_toml(spec_file)
+    assert [v.label for v in spec.variants] == ["v", "as"]
+    (ds,) = [d.load() for d in spec.datasets]
+    assert ds.name == "mine" and len(ds) == 2

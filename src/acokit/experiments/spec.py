@@ -195,14 +195,16 @@ class ExperimentSpec:
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"experiment spec file {path} is not valid TOML: {exc}") from None
         data.setdefault("name", path.stem)
-        return cls.from_mapping(data)
+        return cls.from_mapping(data, base=path.parent)
 
     @classmethod
     def create(cls, **data: Any) -> ExperimentSpec:
         return cls.from_mapping(data)
 
     @classmethod
-    def from_mapping(cls, data: Mapping[str, Any]) -> ExperimentSpec:
+    def from_mapping(cls, data: Mapping[str, Any], base: str | Path | None = None) -> ExperimentSpec:
+        """From a mapping of the TOML keys; relative paths (datasets, variant files) are
+        looked up under ``base`` (the spec file's folder) first, then the current folder."""
         unknown = sorted(set(data) - set(SPEC_KEYS))
         if unknown:
             raise ConfigError(
@@ -217,12 +219,13 @@ class ExperimentSpec:
                 raise ConfigError(f"experiment spec key '{key}' must be a non-empty list: "
                                   f"{data.get(key)!r}")  # fmt: skip
         listify = lambda v: [v] if isinstance(v, str | Mapping) else list(v)  # noqa: E731
-        variants = tuple(VariantRef.of(v) for v in listify(data["variants"]))
+        variants = tuple(VariantRef.of(_rebase(v, base, ".toml"))
+                         for v in listify(data["variants"]))  # fmt: skip
         _unique("variants", [v.label for v in variants])
         limit = data.get("limit")
         if limit is not None and (not _whole(limit) or limit < 1):
             raise ConfigError(f"experiment spec key 'limit' must be a whole number >= 1: {limit!r}")
-        datasets = tuple(DatasetRef.of(d, limit) for d in listify(data["datasets"]))
+        datasets = tuple(DatasetRef.of(_rebase(d, base), limit) for d in listify(data["datasets"]))
         _unique("datasets", [d.name for d in datasets])
         budgets = tuple(Budget.parse(b) for b in listify(data["budgets"]))
         _unique("budgets", [b.label for b in budgets])
@@ -270,6 +273,21 @@ class ExperimentSpec:
     def to_json(self) -> str:
         return json.dumps({"name": self.name, "layout": self.layout, **self.canonical()},
                           sort_keys=True)  # fmt: skip
+
+
+def _rebase(item: Any, base: str | Path | None, suffix: str | None = None) -> Any:
+    """A relative path found under ``base`` becomes that path; anything else is unchanged."""
+    if base is None:
+        return item
+    if isinstance(item, Mapping) and "path" in item and suffix is None:
+        return {**item, "path": _rebase(item["path"], base)}
+    if not isinstance(item, str | Path) or str(item) in builtin_datasets():
+        return item
+    if suffix is not None and not str(item).endswith(suffix):
+        return item
+    if Path(item).is_absolute() or not (Path(base) / item).exists():
+        return item
+    return str(Path(base) / item)
 
 
 def _full_composition(variant: Variant) -> list[list[Any]]:
