@@ -420,7 +420,10 @@ def test_same_seed_same_result(eil51):
     assert np.array_equal(a.history_best, b.history_best)
 
 
-@pytest.mark.parametrize("variant", ["as", "mmas-2opt", "acs-2opt", "as-2opt"])
+GENERIC_VARIANTS = ["as", "eas", "asrank", "mmas", "acs", "bwas", "mmas-classic", "acs-classic"]
+
+
+@pytest.mark.parametrize("variant", [*GENERIC_VARIANTS, "mmas-2opt", "acs-2opt", "as-2opt"])
 def test_variants_run_unchanged_on_the_tsp(eil51, variant):
     result = solve_tsp(eil51, variant, ants=10, iterations=10, seed=0)
     assert result.success and eil51.is_legal(result.route)
