@@ -26,11 +26,11 @@ def signature_text(name: str) -> str:
 def documented_hooks() -> dict[str, str]:
     """Each ``## acokit_...`` section of docs/hooks.md and the first code line under it."""
     text = (DOCS / "hooks.md").read_text()
-    sections = re.split(r"^## ", text, flags=re.M)[1:]
+    sections = re.split(r"^## ", text, flags=re.MULTILINE)[1:]
     out = {}
     for section in sections:
         title, _, body = section.partition("\n")
-        code = re.search(r"```python\n(.*?)\n```", body, flags=re.S)
+        code = re.search(r"```python\n(.*?)\n```", body, flags=re.DOTALL)
         out[title.strip()] = code.group(1).strip() if code else ""
     return out
 

@@ -51,7 +51,7 @@ def solve_json(*args: str, installed: bool = False) -> dict:
             "--iterations", "5", "--json", *args]  # fmt: skip
     if installed:  # a subprocess of the installed command: the entry point as users meet it
         done = subprocess.run([ACOKIT, "solve", *argv], capture_output=True, text=True,
-                              timeout=300)  # fmt: skip
+                              timeout=300, check=False)  # fmt: skip
         assert done.returncode == 0, done.stderr
         return json.loads(done.stdout)
     res = CliRunner().invoke(cli, ["solve", *argv], catch_exceptions=False)

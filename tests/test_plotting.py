@@ -270,11 +270,11 @@ def ablation_results(grid) -> pd.DataFrame:
     for name, results in plotting.run_variants(grid, START, GOAL, names, ants=8, iterations=5,
                                                seed=10, repetitions=3).items():  # fmt: skip
         for rep, r in enumerate(results):
-            rows.append(dict(variant=name, dataset="instance1", instance="instance1",
-                             budget="8-5", ants=8, iterations=5, repetition=rep, seed=r.seed,
-                             success=r.success, length=r.length, turns=r.turns,
-                             time_s=r.time_s, optimum=r.optimum, gap=r.gap,
-                             convergence_iteration=r.convergence_iteration))  # fmt: skip
+            rows.append({"variant": name, "dataset": "instance1", "instance": "instance1",
+                         "budget": "8-5", "ants": 8, "iterations": 5, "repetition": rep,
+                         "seed": r.seed, "success": r.success, "length": r.length,
+                         "turns": r.turns, "time_s": r.time_s, "optimum": r.optimum,
+                         "gap": r.gap, "convergence_iteration": r.convergence_iteration})
     return pd.DataFrame(rows)
 
 
@@ -318,10 +318,10 @@ def test_ablation_filters_by_budget(ablation_results):
 def test_convergence_from_experiment_results(ablation_results, grid):
     histories = {name: [] for name in ("as", "pfaco")}
     rows = []
-    for name in histories:
+    for name, hs in histories.items():
         for seed in (0, 1):
             r = acokit.solve(grid, START, GOAL, name, ants=6, iterations=4, seed=seed)
-            histories[name].append(r.history_best)
+            hs.append(r.history_best)
             rows.append({"variant": name, "budget": "6-4", "history_best": list(r.history_best)})
     fig = plotting.convergence_figure(pd.DataFrame(rows))
     assert len(fig.axes) == 1  # stored runs hold no iteration means
@@ -374,8 +374,9 @@ def test_cli_plots_every_figure(tmp_path, map_file, ablation_results):
     commands = {
         "path.png": ["path", *common, "--walks", "2"],
         "pheromone.svg": ["pheromone", *common, "--variant", "as,pfaco"],
-        "convergence.pdf": ["convergence", *common, "--variant", "as", "--variant", "pfaco",
-                            "-r", "2"],  # fmt: skip
+        "convergence.pdf": [
+            "convergence", *common, "--variant", "as", "--variant", "pfaco", "-r", "2"
+        ],
         "init.png": ["init", str(map_file), "--start", "0,0", "--goal", "9,9"],
     }
     for name, args in commands.items():
@@ -397,11 +398,11 @@ def test_cli_quiet_and_errors_from_the_installed_command(tmp_path, map_file):
     base = [str(exe), "plot", "pheromone", str(map_file), "--start", "0,0", "--goal", "9,9",
             "--ants", "4", "--iterations", "2", "--variant", "pfaco"]  # fmt: skip
     quiet = subprocess.run([*base, "-q", "-o", str(tmp_path / "q.png")], capture_output=True,
-                           text=True, timeout=120)  # fmt: skip
+                           text=True, timeout=120, check=False)  # fmt: skip
     assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
     assert (tmp_path / "q.png").stat().st_size > 1000
     bad = subprocess.run([*base, "-o", str(tmp_path / "x.jpg")], capture_output=True,
-                         text=True, timeout=120)  # fmt: skip
+                         text=True, timeout=120, check=False)  # fmt: skip
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert bad.stderr.count("\n") == 1 and ".png" in bad.stderr
     assert not (tmp_path / "x.jpg").exists()

@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
+from acokit_example import CorridorInit, LineOfSight
+from acokit_example.corridor import segment_distance
+from acokit_example.line_of_sight import shortcut_routes
 
 import acokit
 from acokit.grid import Grid, GridProblem, astar
 from acokit.testing import TRAP_MAP, PluginConformance
-from acokit_example import CorridorInit, LineOfSight
-from acokit_example.corridor import segment_distance
-from acokit_example.line_of_sight import shortcut_routes
 
 
 class TestLineOfSight(PluginConformance):
@@ -18,7 +18,7 @@ class TestLineOfSight(PluginConformance):
 
 class TestLineOfSightInPFACO(PluginConformance):
     plugin_class = LineOfSight
-    params = {"max_span": 4}
+    params = {"max_span": 4}  # noqa: RUF012 (PluginConformance reads it)
 
 
 class TestCorridorInit(PluginConformance):
