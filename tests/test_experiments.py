@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import filecmp
-import functools
-import importlib.metadata
 import math
 import sqlite3
 import sys
@@ -22,14 +20,6 @@ from acokit.experiments import (
 from acokit.experiments import datasets as dsmod
 from acokit.experiments import runner
 from acokit.experiments.store import RUN_COLUMNS
-
-# acokit.catalogue._origin calls importlib.metadata.packages_distributions() once per plugin
-# (about 1 s each on a loaded machine); cache it so that loading the catalogue here takes
-# seconds, not tens of seconds. Speed only: the function's result does not change in a session.
-if not hasattr(importlib.metadata.packages_distributions, "cache_info"):
-    importlib.metadata.packages_distributions = functools.cache(
-        importlib.metadata.packages_distributions
-    )
 
 REQUIRED_COLUMNS = ["variant", "dataset", "instance", "budget", "ants", "iterations", "repetition",
                     "seed", "success", "length", "turns", "time_s", "optimum", "gap",
@@ -336,11 +326,7 @@ def test_cli_table_formats(reference_runs, tmp_path, capsys, monkeypatch):
     assert out["csv"].splitlines()[0].startswith("dataset,config,variant,budget,runs,AveragePath")
 
 
-# Subprocess launcher: the CLI, with importlib.metadata.packages_distributions cached (the
-# catalogue calls it once per plugin, which costs seconds on a loaded machine).
-_CLI = ("import functools, importlib.metadata as m, sys; "
-        "m.packages_distributions = functools.cache(m.packages_distributions); "
-        "from acokit.cli import main; sys.argv = ['acokit', *sys.argv[1:]]; main()")  # fmt: skip
+_CLI = "from acokit.cli import main; import sys; sys.argv = ['acokit', *sys.argv[1:]]; main()"
 
 
 def _count(store) -> int:
