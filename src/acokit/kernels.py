@@ -89,9 +89,9 @@ def deposit(tau: np.ndarray, edges: np.ndarray, amounts: np.ndarray) -> None:
     amounts = np.ascontiguousarray(amounts, dtype=np.float64)
     if edges.ndim != 1 or edges.shape != amounts.shape:
         raise ValueError(f"edges {edges.shape} and amounts {amounts.shape} must be 1-d, one length")
-    if edges.size and (edges.min() < 0 or edges.max() >= tau.size):
-        raise ValueError(f"edge index out of range [0, {tau.size})")
     if not (tau.flags.c_contiguous and tau.flags.writeable and tau.dtype == np.float64):
+        if edges.size and (edges.min() < 0 or edges.max() >= tau.size):
+            raise ValueError(f"edge index out of range [0, {tau.size})")
         tau += np.bincount(edges, weights=amounts, minlength=tau.size).reshape(tau.shape)
         return
     flat = tau.reshape(-1)
@@ -142,6 +142,9 @@ def rng_pointers(rng: np.random.Generator) -> np.ndarray:
 @njit(cache=True, nogil=True)
 def _deposit_sparse(flat, edges, amounts, scratch):
     # per edge: sum its amounts in order of appearance (as np.bincount does), then add once
+    for i in range(edges.size):
+        if edges[i] < 0 or edges[i] >= flat.size:
+            raise ValueError("edge index out of range")
     for i in range(edges.size):
         scratch[edges[i]] += amounts[i]
     for i in range(edges.size):

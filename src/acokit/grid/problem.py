@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from itertools import accumulate
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,6 +17,7 @@ from acokit.grid.walk import (
     SLOT_OF,
     measure_routes,
     route_edges,
+    step_table,
     walk_colony,
 )
 
@@ -26,6 +28,7 @@ if TYPE_CHECKING:
 #: Diagonal rules: "strict" needs both orthogonal side cells free (Moving AI), "one-side"
 #: at least one, "any" none.
 CORNER_POLICIES = ("strict", "one-side", "any")
+_DX = np.ascontiguousarray(DIRS[:, 0], dtype=np.int64)
 
 
 class GridProblem:
@@ -59,6 +62,8 @@ class GridProblem:
         self.n_free = int(grid.free.sum())
         self.neighbors = _neighbors(grid.free, corner)
         self.costs = np.where(self.neighbors >= 0, SLOT_COSTS[None, :], np.inf)
+        self._eta_cache: tuple | None = None
+        self._steps = step_table(self.width)
 
     def node(self, point: tuple[int, int]) -> int:
         return point[1] * self.width + point[0]
@@ -73,7 +78,7 @@ class GridProblem:
     ) -> Walks:
         from acokit.colony import Walks
 
-        eta_beta = colony.eta if rule.beta == 1 else colony.eta**rule.beta
+        eta_beta = self._eta_beta(colony.eta, rule.beta)
         if edge is not None:
             eta_beta = eta_beta * edge
         max_steps = rule.max_steps or 2 * self.n_free + 2
@@ -84,6 +89,26 @@ class GridProblem:
             KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng,
         )  # fmt: skip
         return Walks(routes, sizes, success, steps=int(steps))
+
+    def _eta_beta(self, eta: np.ndarray, beta: float) -> np.ndarray:
+        """``eta**beta``, computed once per run and reused while ``eta`` and beta stay the same.
+
+        The cache keeps a copy of ``eta`` and compares it each iteration, so a plugin that
+        edits ``colony.eta`` in place (or replaces it) is still seen at once.
+        """
+        if beta == 1:
+            return eta
+        cached = self._eta_cache
+        if (
+            cached is not None
+            and cached[0] is eta
+            and cached[1] == beta
+            and np.array_equal(cached[2], eta)
+        ):
+            return cached[3]
+        powered = eta**beta
+        self._eta_cache = (eta, beta, eta.copy(), powered)
+        return powered
 
     def measure(self, walks: Walks) -> None:
         walks.lengths, walks.turns = measure_routes(
@@ -107,13 +132,11 @@ class GridProblem:
         how many belong to each route; one compiled call instead of one per route (the
         engine's deposit uses it when a problem offers it).
         """
-        sizes = np.fromiter((len(r) for r in routes), dtype=np.int64, count=len(routes))
-        starts = np.zeros(len(routes) + 1, dtype=np.int64)
-        np.cumsum(sizes, out=starts[1:])
-        nodes = np.concatenate(routes) if routes else np.empty(0, dtype=np.int64)
-        return route_edges(
-            np.ascontiguousarray(nodes, dtype=np.int64), starts, self.width, SLOT_OF, self.n_slots
-        )
+        starts = np.array([0, *accumulate([len(r) for r in routes])], dtype=np.int64)
+        nodes = np.concatenate(routes) if routes else np.empty(0, dtype=np.int32)
+        if nodes.dtype != np.int32 and nodes.dtype != np.int64:
+            nodes = nodes.astype(np.int64)
+        return route_edges(nodes, starts, self.width, self._steps, _DX, self.n_slots)
 
     def describe(self, route: np.ndarray) -> list[list[int]]:
         return self.xy(route).tolist()

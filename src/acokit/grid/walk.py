@@ -201,12 +201,22 @@ def measure_routes(routes, sizes, success, width, slot_of, slot_costs):
     return lengths, turns
 
 
+def step_table(width: int) -> np.ndarray:
+    """``table[d + width + 1]`` = slot of the unit move that changes a node id by ``d``
+    (-1 for any other ``d``), for ``route_edges``."""
+    table = np.full(2 * width + 3, -1, dtype=np.int64)
+    for k, (dx, dy) in enumerate(DIRS):
+        table[dy * width + dx + width + 1] = k
+    return table
+
+
 @njit(cache=True, nogil=True)
-def route_edges(nodes, starts, width, slot_of, n_slots):
+def route_edges(nodes, starts, width, steps, dx_of_slot, n_slots):
     """Edge ids (``node * n_slots + slot``) of routes laid end to end in ``nodes``.
 
     Route r is ``nodes[starts[r]:starts[r + 1]]``; its ``size - 1`` edges are written in
-    order. Raises ValueError on a step that is not one of the 8 unit moves.
+    order. ``steps = step_table(width)``; ``dx_of_slot = DIRS[:, 0]``. Raises ValueError on a
+    step that is not one of the 8 unit moves (including one that wraps around a row end).
     """
     n_routes = starts.size - 1
     total = 0
@@ -215,21 +225,23 @@ def route_edges(nodes, starts, width, slot_of, n_slots):
     edges = np.empty(total, dtype=np.int64)
     counts = np.zeros(n_routes, dtype=np.int64)
     out = 0
+    span = steps.size
     for r in range(n_routes):
         if starts[r + 1] - starts[r] < 2:
             continue
         a = np.int64(nodes[starts[r]])
-        xa = a % width
+        x = a % width
         for i in range(starts[r] + 1, starts[r + 1]):
             b = np.int64(nodes[i])
-            xb = b % width
-            dx = xb - xa
-            rest = b - a - dx  # dy * width
-            dy = 1 if rest == width else (-1 if rest == -width else (0 if rest == 0 else 9))
-            if dx < -1 or dx > 1 or dy == 9 or (dx == 0 and dy == 0):
+            d = b - a + width + 1
+            s = steps[d] if 0 <= d < span else -1
+            if s < 0:
                 raise ValueError("a route step is not one of the 8 unit moves")
-            edges[out] = a * n_slots + slot_of[dy + 1, dx + 1]
+            x += dx_of_slot[s]
+            if x < 0 or x >= width:
+                raise ValueError("a route step is not one of the 8 unit moves")
+            edges[out] = a * n_slots + s
             out += 1
-            a, xa = b, xb
+            a = b
         counts[r] = starts[r + 1] - starts[r] - 1
     return edges, counts
