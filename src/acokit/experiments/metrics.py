@@ -48,7 +48,7 @@ REP_COLUMNS = ("Mean", "Best", "Std.", "Turning", "Time(s)", "SuccessRate(%)", "
 REP_BETTER = {"Mean": -1, "Best": -1, "Std.": -1, "Turning": -1, "Time(s)": -1,
               "SuccessRate(%)": 1, "Gap(%)": -1}  # fmt: skip
 DISPLAY = {"as": "AS", "eas": "EAS", "asrank": "ASrank", "mmas": "MMAS", "acs": "ACS",
-           "ncaaco": "NCAACO", "ihmaco": "IHMACO", "bwas": "BWAS", "pfaco": "PFACO"}
+           "ncaaco": "NCAACO(approx)", "ihmaco": "IHMACO(RPS)", "bwas": "BWAS", "pfaco": "PFACO"}
 FORMATS = ("markdown", "latex", "csv")
 ALPHA = 0.05
 
