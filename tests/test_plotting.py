@@ -11,6 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
 
@@ -96,6 +99,25 @@ def test_cell_pheromone_is_the_documented_reduction(problem, reduce, direction):
     assert np.isnan(got[~problem.grid.free]).all()
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    blocked=arrays(np.bool_, st.tuples(st.integers(1, 6), st.integers(1, 6))),
+    seed=st.integers(0, 2**16),
+    reduce=st.sampled_from(plotting.REDUCTIONS),
+    direction=st.sampled_from(plotting.DIRECTIONS),
+    corner=st.sampled_from(acokit.grid.CORNER_POLICIES),
+)
+def test_cell_pheromone_on_any_map(blocked, seed, reduce, direction, corner):
+    blocked = blocked.copy()
+    blocked[0, 0] = False
+    p = GridProblem(acokit.Grid.from_array(blocked), (0, 0), (0, 0), corner=corner)
+    tau = np.random.default_rng(seed).random((p.n_nodes, p.n_slots)) * 10
+    got = plotting.cell_pheromone(p, tau, reduce, direction)
+    np.testing.assert_allclose(got, brute_cell_pheromone(p, tau, reduce, direction),
+                               rtol=1e-12, atol=0)  # fmt: skip
+    assert np.array_equal(np.isnan(got), blocked)
+
+
 def test_cell_pheromone_refuses_bad_arguments(problem):
     tau = np.ones((problem.n_nodes, problem.n_slots))
     with pytest.raises(acokit.ConfigError, match="reduce"):
@@ -140,6 +162,8 @@ def test_path_of_a_failed_run_draws_no_line(grid):
     fig = plotting.path_figure(acokit.Grid.from_array(blocked), result, (0, 0), (3, 3))
     assert lines(fig, "best-path") == []
     assert "no path" in fig.axes[0].get_title()
+    fig = plotting.pheromone_figure(blocked, (0, 0), (3, 3), [result])
+    assert lines(fig, "best-path") == [] and len(images(fig)) == 1
 
 
 # ----------------------------------------------------------------------- (b) pheromone, Fig. 2

@@ -91,7 +91,7 @@ def cell_pheromone(
         out = np.zeros(n)
         np.maximum.at(out, cells, values)
     else:
-        out = np.bincount(cells, weights=values, minlength=n)
+        out = np.bincount(cells, weights=values, minlength=n).astype(np.float64)
         if reduce == "mean":
             out = np.divide(out, count, out=np.zeros(n), where=count > 0)
     out[~problem.grid.free.ravel()] = np.nan
