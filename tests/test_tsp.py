@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from acokit_plugins.two_opt import TwoOpt, two_opt
+from acokit_plugins.two_opt import TwoOpt, move_segment, or_opt, two_opt
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -481,6 +481,76 @@ def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full):
     assert problem.route_length(tour) <= before
     if full:  # with complete neighbour lists the result is 2-opt optimal
         assert not _two_opt_gain_exists(tour, problem.dist)
+
+
+def _cycle(tour) -> list[int]:
+    """The tour as a canonical cycle: from city 0, in the direction of its smaller neighbour."""
+    t = list(tour)
+    i = t.index(0)
+    forward = t[i:] + t[:i]
+    backward = [forward[0], *forward[:0:-1]]
+    return min(forward, backward)
+
+
+@settings(max_examples=200, deadline=None)
+@given(data=st.data(), n=st.integers(5, 14), reverse=st.booleans())
+def test_move_segment_moves_exactly_the_segment(data, n, reverse):
+    tour = np.array(data.draw(st.permutations(range(n))), dtype=np.int32)
+    length = data.draw(st.integers(1, 3))
+    i = data.draw(st.integers(0, n - 1))
+    segment = [int(tour[(i + k) % n]) for k in range(length)]
+    rest = [int(c) for c in tour if c not in segment]
+    before = int(tour[(i - 1) % n])
+    j = data.draw(st.sampled_from([k for k, c in enumerate(rest) if c != before]))
+    c, d = rest[j], rest[(j + 1) % len(rest)]
+    pos = np.empty(n, dtype=np.int64)
+    pos[tour] = np.arange(n)
+    move_segment(tour, pos, segment[0], segment[-1], c, d, reverse)
+    expected = rest[: j + 1] + (segment[::-1] if reverse else segment) + rest[j + 1 :]
+    assert _cycle(tour) == _cycle(expected)
+    assert (pos[tour] == np.arange(n)).all()
+
+
+def _or_gain_exists(tour: np.ndarray, dist: np.ndarray) -> bool:
+    """An improving Or-opt move within the search's gain criterion, by brute force."""
+    n, t = tour.size, list(tour)
+    for length in range(1, min(3, n - 3) + 1):
+        for i in range(n):
+            seg = [t[(i + k) % n] for k in range(length)]
+            p, nx = t[(i - 1) % n], t[(i + length) % n]
+            removal = dist[p, seg[0]] + dist[seg[-1], nx] - dist[p, nx]
+            rest = [c for c in t if c not in seg]
+            for j, c in enumerate(rest):
+                d = rest[(j + 1) % len(rest)]
+                for a, b in ((seg[0], seg[-1]), (seg[-1], seg[0])):
+                    add = dist[c, a] + dist[b, d] - dist[c, d]
+                    near = min(dist[c, a], dist[d, b]) < removal
+                    if c != p and near and removal - add > 1e-9:
+                        return True
+    return False
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(5, 25), seed=st.integers(0, 2**32 - 1))
+def test_or_opt_never_lengthens_and_leaves_no_move_in_its_scope(n, seed):
+    rng = np.random.default_rng(seed)
+    problem = TSPProblem.from_coords(rng.integers(0, 200, size=(n, 2)), "EUC_2D")
+    tour = rng.permutation(n).astype(np.int32)
+    before = problem.route_length(tour)
+    or_opt(tour, problem.dist, candidate_lists(problem.dist, n - 1))
+    assert problem.is_legal(tour) and problem.route_length(tour) <= before
+    assert not _or_gain_exists(tour, problem.dist)
+
+
+def test_or_opt_switch_shortens_tours_of_a_larger_instance():
+    problem = TSPProblem.from_coords(np.random.default_rng(0).uniform(0, 1e4, (300, 2)))
+    plain, both = (
+        solve_tsp(problem, "mmas-2opt", ants=5, iterations=5, seed=0, params={"or_opt": flag})
+        for flag in (False, True)
+    )
+    assert problem.is_legal(both.route) and both.length < plain.length
+    with pytest.raises(acokit.ConfigError, match="'or_opt' of plugin 'two-opt' must be true"):
+        solve_tsp(problem, "mmas-2opt", params={"or_opt": 1})
 
 
 def test_two_opt_best_only_touches_one_tour(eil51):

@@ -1,4 +1,5 @@
-"""2-opt local search on every tour of the iteration (TSP), as a post-walk plugin.
+"""2-opt (and optionally Or-opt) local search on every tour of the iteration (TSP), as a
+post-walk plugin.
 
 First-improvement 2-opt with neighbour lists, fixed-radius search and don't-look bits, as in
 ACOTSP's ``two_opt_first``: for a city ``c1`` and each tour neighbour ``x`` of it (successor
@@ -62,6 +63,9 @@ def _improve_city(tour, pos, dist, nn, c1, dlb):
     return False
 
 
+TWO_OPT, OR_OPT = 0, 1
+
+
 @njit(cache=True, nogil=True)
 def two_opt(tour, dist, nn):
     """Improve one closed tour in place until no 2-opt move over ``nn`` gains.
@@ -78,6 +82,24 @@ def two_opt(tour, dist, nn):
     Returns:
         the number of moves applied.
     """
+    return _local_search(tour, dist, nn, TWO_OPT)
+
+
+@njit(cache=True, nogil=True)
+def or_opt(tour, dist, nn):
+    """Improve one closed tour in place by Or-opt moves until none over ``nn`` gains.
+
+    A move takes a segment of 1 to 3 consecutive cities out and puts it back, in either
+    orientation, between two neighbouring cities elsewhere, one of which is in the list
+    ``nn`` of a segment end that the segment then touches. Only cities nearer to that end
+    than the removal gain are tried (the gain criterion), nearest first. Arguments and
+    return as :func:`two_opt`.
+    """
+    return _local_search(tour, dist, nn, OR_OPT)
+
+
+@njit(cache=True, nogil=True)
+def _local_search(tour, dist, nn, kind):
     n = tour.size
     pos = np.empty(n, dtype=np.int64)
     for i in range(n):
@@ -86,14 +108,14 @@ def two_opt(tour, dist, nn):
     moves = 0
     while True:
         dlb[:] = False
-        found = _sweep(tour, pos, dist, nn, dlb)
+        found = _sweep(tour, pos, dist, nn, dlb, kind)
         moves += found
         if found == 0:
             return moves
 
 
 @njit(cache=True, nogil=True)
-def _sweep(tour, pos, dist, nn, dlb):
+def _sweep(tour, pos, dist, nn, dlb, kind):
     """Visit cities in tour order until every don't-look bit is set; moves applied."""
     order = tour.copy()
     moves = 0
@@ -103,7 +125,11 @@ def _sweep(tour, pos, dist, nn, dlb):
         for c1 in order:
             if dlb[c1]:
                 continue
-            if _improve_city(tour, pos, dist, nn, c1, dlb):
+            if kind == TWO_OPT:
+                found = _improve_city(tour, pos, dist, nn, c1, dlb)
+            else:
+                found = _or_move_city(tour, pos, dist, nn, c1, dlb)
+            if found:
                 moves += 1
                 improved = True
             else:
@@ -112,12 +138,90 @@ def _sweep(tour, pos, dist, nn, dlb):
 
 
 @njit(cache=True, nogil=True)
-def two_opt_all(routes, which, dist, nn):
-    """2-opt every row ``which`` of ``routes`` (M, n) in place; total moves applied."""
+def _exchange(tour, pos, a, b, c, d):
+    """2-opt move on tour edges {a, b}, {c, d} met as a -> b ... c -> d in one direction of
+    the tour: they become {a, c}, {b, d}."""
+    if tour[(pos[a] + 1) % tour.size] == b:
+        _reverse(tour, pos, pos[b], pos[c])
+    else:  # the array runs the other way: d -> c ... b -> a
+        _reverse(tour, pos, pos[c], pos[b])
+
+
+@njit(cache=True, nogil=True)
+def move_segment(tour, pos, first, last, c, d, reverse):
+    """Move the segment ``first .. last`` (tour order) between tour neighbours ``c -> d``.
+
+    Three 2-opt exchanges: p S nx .. c d  ->  p c .. nx S' d  ->  p nx .. c S' d, then
+    S' -> S unless ``reverse`` (S' = the segment reversed, ``c`` next to ``last``).
+    ``c`` and ``d`` must lie outside the segment, with ``d`` after ``c`` in tour order.
+    """
+    n = tour.size
+    p = tour[(pos[first] - 1) % n]
+    nx = tour[(pos[last] + 1) % n]
+    _exchange(tour, pos, p, first, c, d)
+    _exchange(tour, pos, p, c, nx, last)
+    if not reverse:
+        _exchange(tour, pos, c, last, first, d)
+
+
+@njit(cache=True, nogil=True)
+def _or_move_city(tour, pos, dist, nn, c1, dlb):
+    """Apply the first improving Or-opt move of a segment starting at ``c1``."""
+    n = tour.size
+    for length in range(1, min(3, n - 3) + 1):
+        first, last = c1, tour[(pos[c1] + length - 1) % n]
+        p, nx = tour[(pos[first] - 1) % n], tour[(pos[last] + 1) % n]
+        removal = dist[p, first] + dist[last, nx] - dist[p, nx]
+        if removal <= _GAIN_EPS:
+            continue
+        for end in range(2):
+            x = first if end == 0 else last  # the segment end that touches the candidate
+            for h in range(nn.shape[1]):
+                c2 = nn[x, h]
+                if dist[x, c2] >= removal:
+                    break
+                if (pos[c2] - pos[first]) % n < length:
+                    continue  # inside the segment
+                for side in range(2):  # c2 before the segment end x, or after it
+                    c = c2 if side == 0 else tour[(pos[c2] - 1) % n]
+                    d = tour[(pos[c] + 1) % n]
+                    if c == p or c == last or d == first:
+                        continue
+                    a, b = (first, last) if (end == 0) == (side == 0) else (last, first)
+                    add = dist[c, a] + dist[b, d] - dist[c, d]  # c - a .. b - d
+                    if removal - add > _GAIN_EPS:
+                        move_segment(tour, pos, first, last, c, d, a == last)
+                        dlb[p] = dlb[nx] = dlb[first] = dlb[last] = dlb[c] = dlb[d] = False
+                        return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def local_search(tour, dist, nn, with_or_opt):
+    """2-opt, then (``with_or_opt``) Or-opt and 2-opt again until Or-opt finds nothing."""
+    moves = two_opt(tour, dist, nn)
+    while with_or_opt:
+        found = or_opt(tour, dist, nn)
+        if found == 0:
+            break
+        moves += found + two_opt(tour, dist, nn)
+    return moves
+
+
+@njit(cache=True, nogil=True)
+def local_search_all(routes, which, dist, nn, with_or_opt):
+    """:func:`local_search` on every row ``which`` of ``routes`` (M, n); moves applied."""
     moves = 0
     for a in which:
-        moves += two_opt(routes[a], dist, nn)
+        moves += local_search(routes[a], dist, nn, with_or_opt)
     return moves
+
+
+def _flag(instance, attribute, value):
+    if not isinstance(value, bool):
+        raise acokit.ConfigError(
+            f"'{attribute.name}' of plugin '{instance.name}' must be true or false: {value!r}"
+        )
 
 
 @attrs.define(kw_only=True)
@@ -126,15 +230,19 @@ class TwoOpt(acokit.Plugin):
 
     ``neighbours``: length of each city's search list (its nearest cities; ACOTSP uses 20).
     ``apply_to``: ``"all"`` tours (ACOTSP's practice) or only the iteration's ``"best"``.
+    ``or_opt``: also move segments of 1-3 cities (Or-opt), alternating with 2-opt.
     """
 
     name = "two-opt"
     problems = frozenset({"tsp"})
-    summary = "2-opt local search (neighbour lists, don't-look bits) on the tours"
-    source = "Croes 1958; Bentley 1992 (neighbour lists, don't-look bits); ACOTSP two_opt_first"
+    summary = "2-opt (+ optional Or-opt) local search with neighbour lists, don't-look bits"
+    source = (
+        "Croes 1958; Or 1976; Bentley 1992 (neighbour lists, don't-look bits); ACOTSP two_opt_first"
+    )
 
     neighbours: int = attrs.field(default=20, validator=positive_int)
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
+    or_opt: bool = attrs.field(default=False, validator=_flag)
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 
@@ -149,7 +257,8 @@ class TwoOpt(acokit.Plugin):
         if self.apply_to == "best" and which.size:
             best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
             which = which[best : best + 1]
-        self.moves += two_opt_all(walks.routes, which, colony.problem.dist, self._nn)
+        dist = colony.problem.dist
+        self.moves += local_search_all(walks.routes, which, dist, self._nn, self.or_opt)
 
 
 PLUGINS = [TwoOpt]
