@@ -4,6 +4,9 @@
     >>> r = solve_tsp("eil51.tsp", variant="mmas-2opt", ants=30, iterations=100, seed=0)
     >>> r.length, r.gap, r.path[:5]        # path: TSPLIB city ids from city 1
 
+Variants made for the TSP: ``mmas-2opt`` (the default), ``acs-2opt``, ``as-2opt``; every
+generic variant (``as``, ``eas``, ``asrank``, ``mmas``, ``acs``, ``bwas`` and their
+``-classic`` forms) runs too. ``params={"or_opt": True}`` adds Or-opt to the local search.
 See :mod:`acokit.tsp.problem` for how candidate lists map the TSP onto ``(n, k)`` arrays.
 """
 
