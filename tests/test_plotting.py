@@ -283,6 +283,32 @@ def test_initial_pheromone_refuses_a_non_init_plugin(grid):
         plotting.initial_pheromone(grid, START, GOAL, "psprs")
 
 
+# ----------------------------------------------------------------------- TSP tours
+
+
+def test_plotted_tour_is_the_result_tour():
+    from acokit.tsp import TSPProblem, solve_tsp
+
+    coords = np.random.default_rng(3).random((14, 2)) * 100
+    problem = TSPProblem.from_coords(coords, candidates=8)
+    result = solve_tsp(problem, variant="as", ants=6, iterations=4, seed=0)
+    reference = np.arange(14)
+    fig = plotting.tour_figure(problem, result, optimal=reference)
+    (tour,) = lines(fig, "best-path")
+    closed = np.r_[result.route, result.route[:1]]
+    assert np.array_equal(np.c_[tour.get_xdata(), tour.get_ydata()], coords[closed])
+    (ref,) = lines(fig, "optimal-tour")
+    assert np.array_equal(np.c_[ref.get_xdata(), ref.get_ydata()], coords[np.r_[reference, 0]])
+    assert sorted(result.route.tolist()) == list(range(14))
+
+
+def test_cli_tour_draws_the_optimal_tour_beside_the_file(tmp_path, shared_data):
+    tsp = shared_data / "tsplib" / "eil51.tsp"
+    res = invoke("plot", "tour", str(tsp), "--iterations", "3", "-q", "-o", str(tmp_path / "t.pdf"))
+    assert res.exit_code == 0 and res.stderr == ""
+    assert (tmp_path / "t.pdf").read_bytes()[:4] == b"%PDF"
+
+
 # ----------------------------------------------------------------------- (e) ablation
 
 

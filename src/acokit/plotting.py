@@ -523,6 +523,47 @@ def initial_pheromone_figure(
     return fig
 
 
+def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
+                title: str | None = None) -> Figure:  # fmt: skip
+    """A TSP tour over the cities: the closed best tour, city 1 marked, optionally the
+    optimal tour dashed beneath.
+
+    Args:
+        problem: an :class:`acokit.tsp.TSPProblem` or a ``.tsp`` path.
+        result: a :class:`acokit.Result` of ``acokit.tsp.solve_tsp`` (its ``route``: 0-based
+            cities) or a sequence of 0-based city ids.
+        optimal: 0-based city ids of a reference tour, or a ``.opt.tour`` path, or None.
+    """
+    from acokit.tsp import load_problem, read_tour
+
+    problem = load_problem(problem)
+    coords = problem.instance.coords
+    fig, axes = _figure(1, 1, cell=5.5)
+    ax = axes[0, 0]
+    if optimal is not None:
+        if isinstance(optimal, str | Path):
+            optimal = read_tour(optimal, problem.n_nodes)
+        ref = np.asarray(optimal, dtype=np.int64)
+        closed = np.r_[ref, ref[:1]]
+        ax.plot(coords[closed, 0], coords[closed, 1], "--", color="#999999", linewidth=1.0,
+                gid="optimal-tour", zorder=2, label="optimal")  # fmt: skip
+    route = np.asarray(result.route if isinstance(result, Result) else result, dtype=np.int64)
+    if route.size:
+        closed = np.r_[route, route[:1]]
+        ax.plot(coords[closed, 0], coords[closed, 1], gid="best-path", label="tour",
+                **{**_PATH_STYLE, "linewidth": 1.6})  # fmt: skip
+    ax.scatter(coords[:, 0], coords[:, 1], s=14, color="#222222", zorder=6, gid="cities")
+    ax.plot([coords[0, 0]], [coords[0, 1]], "o", color="#2ca02c", markersize=9,
+            markeredgecolor="k", gid="start", zorder=7, label="city 1")  # fmt: skip
+    ax.set_aspect("equal")
+    ax.legend(fontsize=8, loc="best")
+    if title is None and isinstance(result, Result):
+        gap = f" (gap {100 * result.gap:+.2f}%)" if result.gap is not None else ""
+        title = f"{result.variant} on {problem.name}: {result.length:g}{gap}"
+    ax.set_title(title or problem.name)
+    return fig
+
+
 # --------------------------------------------------------------------------- ablation
 
 

@@ -167,6 +167,36 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
 
 
 @plot.command()
+@click.argument("tsp_file", metavar="FILE.tsp", type=click.Path(dir_okay=False, exists=True))
+@click.option("--variant", default=None, help="Variant name or TOML file [default: the TSP's].")
+@click.option("--ants", default=30, show_default=True, type=int, help="Ants (M).")
+@click.option("--iterations", default=100, show_default=True, type=int, help="Iterations (K).")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
+@click.option("--optimal-tour", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="Draw this .opt.tour dashed beneath [default: NAME.opt.tour beside the "
+                   "file, if any].")  # fmt: skip
+@_output
+def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, output, quiet):
+    """A TSP instance's best tour (TSPLIB .tsp file), optionally over the optimal one."""
+    from pathlib import Path
+
+    from acokit import plotting
+    from acokit.tsp import DEFAULT_VARIANT, TSPProblem, solve_tsp
+
+    problem = TSPProblem(tsp_file)
+    progress = _progress(quiet)
+    name = variant or DEFAULT_VARIANT
+    ticker = progress and plotting.IterationProgress(progress, f"{name} seed {seed}")
+    result = solve_tsp(problem, variant=name, ants=ants, iterations=iterations, seed=seed,
+                       on_iteration=ticker)  # fmt: skip
+    if progress:
+        progress(f"{result.variant} seed {seed}: {result.length:g}")
+    beside = Path(tsp_file).with_suffix(".opt.tour")
+    optimal = optimal_tour or (beside if beside.is_file() else None)
+    _write(plotting.tour_figure(problem, result, optimal=optimal), output, quiet)
+
+
+@plot.command()
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
 @click.option("--instance", default=None, help="Only the runs of this instance.")
