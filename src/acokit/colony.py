@@ -301,7 +301,9 @@ class Colony:
         start = time.perf_counter()
         trace = RunTrace(self.n_iterations)
         self.initialize()
+        walks = None
         for self.iteration in range(self.n_iterations):
+            del walks  # free the last iteration's routes before the kernel allocates new ones
             walks = self.step()
             trace.record(self.iteration, walks, self.best)
             if on_iteration is not None:
