@@ -427,7 +427,10 @@ def test_cli_plots_every_figure(tmp_path, map_file, ablation_results):
         "convergence.pdf": [
             "convergence", *common, "--variant", "as", "--variant", "pfaco", "-r", "2"
         ],
-        "init.png": ["init", str(map_file), "--start", "0,0", "--goal", "9,9"],
+        "init.png": [
+            "init", str(map_file), "--start", "0,0", "--goal", "9,9",
+            "--strategy", "uniform-init,adpi",
+        ],
     }
     for name, args in commands.items():
         res = invoke("plot", *args, "-o", str(tmp_path / name))
@@ -456,6 +459,20 @@ def test_cli_quiet_and_errors_from_the_installed_command(tmp_path, map_file):
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert bad.stderr.count("\n") == 1 and ".png" in bad.stderr
     assert not (tmp_path / "x.jpg").exists()
+
+
+def test_paper_figures_script(tmp_path, capsys):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("paper_figures",
+                                                  ROOT / "examples" / "paper_figures.py")  # fmt: skip
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert script.main(["--out", str(tmp_path), "--ants", "4", "--iterations", "2",
+                        "--repetitions", "2", "--variant", "as", "--variant", "pfaco"]) == 0  # fmt: skip
+    for name in ("fig2-pheromone", "fig3-convergence", "fig4-initial-pheromone"):
+        assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+    assert "wrote" in capsys.readouterr().err
 
 
 def test_example_map_is_instance1():
