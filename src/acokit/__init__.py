@@ -11,6 +11,8 @@ from acokit.variant import PluginSpec, Variant
 
 __version__ = "0.1.0"
 
+from acokit import tsp  # noqa: E402  (after the engine: tsp builds on it)
+
 __all__ = [
     "AcokitError",
     "Colony",
@@ -37,4 +39,5 @@ __all__ = [
     "resolve_variant",
     "run",
     "solve",
+    "tsp",
 ]
