@@ -92,3 +92,17 @@ def test_pfaco_large_is_registered_as_an_extension():
     names = [s.name for s in v.plugins]
     assert "shortcut" in names and "progress-heuristic" in names
     assert "not" in v.source and "paper" in v.source
+
+
+def test_more_passes_never_lengthen():
+    p = _problem()
+    colony = acokit.Colony.build(p, acokit.resolve_variant("as"), 20, 1, seed=5)
+    colony.initialize()
+    walks = p.construct(colony, acokit.TransitionRule(beta=0.0), None, np.ones((9, 8)))
+    one = walks.routes.copy(), walks.sizes.copy()
+    shortcut_routes(one[0], one[1], walks.success, p.neighbors, p.width, 8, 4, SLOT_OF, 1)
+    shortcut_routes(walks.routes, walks.sizes, walks.success, p.neighbors, p.width, 8, 4, SLOT_OF, 3)
+    for k in np.flatnonzero(walks.success):
+        many = walks.routes[k, : walks.sizes[k]]
+        assert p.is_legal(many)
+        assert p.route_length(many) <= p.route_length(one[0][k, : one[1][k]]) + 1e-9

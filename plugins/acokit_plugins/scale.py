@@ -45,7 +45,7 @@ def _line_is_clear(a, b, width, neighbors, slot_of):
 
 
 @njit(cache=True, nogil=True)
-def shortcut_routes(routes, sizes, success, neighbors, width, window, patience, slot_of):
+def shortcut_routes(routes, sizes, success, neighbors, width, window, patience, slot_of, passes=1):
     """String-pull every successful route in place, then cut the loops it made.
 
     From cell i of a route, the farthest later cell j (at most ``window`` cells ahead,
@@ -54,50 +54,65 @@ def shortcut_routes(routes, sizes, success, neighbors, width, window, patience, 
     that is removed. A segment of j - i moves becomes one of max(|dx|, |dy|) <= j - i moves
     of octile length, so routes never grow, in cells or length.
 
+    A pass over a route that got shorter can pull it tighter still (its window now spans
+    more ground), so up to ``passes`` passes run per route, stopping when one changes nothing.
+
     Args:
         routes: (M, L) int32 padded with -1; sizes: (M,) int32; success: (M,) bool.
         neighbors: (N, 8) int32 legal moves; width: grid width; window, patience: as above.
+        passes: most passes per route (>= 1).
     """
     n_nodes = neighbors.shape[0]
     where = np.full(n_nodes, -1, dtype=np.int64)  # index of a cell in the output route
     src = np.empty(routes.shape[1], dtype=np.int64)
     for k in range(routes.shape[0]):
-        n = sizes[k]
-        if not success[k] or n < 3:
+        if not success[k]:
             continue
-        for i in range(n):
-            src[i] = routes[k, i]
-        out = 1
-        where[src[0]] = 0
-        i = 0
-        while i < n - 1:
-            best = i + 1
-            misses = 0
-            for j in range(i + 2, min(n - 1, i + window) + 1):
-                if _line_is_clear(src[i], src[j], width, neighbors, slot_of):
-                    best = j
-                    misses = 0
-                else:
-                    misses += 1
-                    if misses >= patience:
-                        break
-            a, b = src[i], src[best]
-            x0, y0 = a % width, a // width
-            dx, dy = b % width - x0, b // width - y0
-            m = max(abs(dx), abs(dy))
-            for t in range(1, m + 1):
-                v = (y0 + (2 * t * dy + m) // (2 * m)) * width + x0 + (2 * t * dx + m) // (2 * m)
-                p = where[v]
-                if 0 <= p < out and routes[k, p] == v:
-                    out = p + 1  # v is already on the route: drop the loop back to it
-                else:
-                    routes[k, out] = v
-                    where[v] = out
-                    out += 1
-            i = best
-        for i in range(out, n):
-            routes[k, i] = -1
-        sizes[k] = out
+        for _ in range(passes):
+            n = sizes[k]
+            if n < 3 or not _pull(routes, sizes, k, src, where, neighbors, width, window,
+                                  patience, slot_of):  # fmt: skip
+                break
+
+
+@njit(cache=True, nogil=True)
+def _pull(routes, sizes, k, src, where, neighbors, width, window, patience, slot_of):
+    """One string-pulling pass over route k; True when it got shorter (in cells)."""
+    n = sizes[k]
+    for i in range(n):
+        src[i] = routes[k, i]
+    out = 1
+    where[src[0]] = 0
+    i = 0
+    while i < n - 1:
+        best = i + 1
+        misses = 0
+        for j in range(i + 2, min(n - 1, i + window) + 1):
+            if _line_is_clear(src[i], src[j], width, neighbors, slot_of):
+                best = j
+                misses = 0
+            else:
+                misses += 1
+                if misses >= patience:
+                    break
+        a, b = src[i], src[best]
+        x0, y0 = a % width, a // width
+        dx, dy = b % width - x0, b // width - y0
+        m = max(abs(dx), abs(dy))
+        for t in range(1, m + 1):
+            v = (y0 + (2 * t * dy + m) // (2 * m)) * width + x0 + (2 * t * dx + m) // (2 * m)
+            p = where[v]
+            if 0 <= p < out and routes[k, p] == v:
+                out = p + 1  # v is already on the route: drop the loop back to it
+            else:
+                routes[k, out] = v
+                where[v] = out
+                out += 1
+        i = best
+    for i in range(out, n):
+        routes[k, i] = -1
+    sizes[k] = out
+    return out < n
 
 
 @attrs.define(kw_only=True)
@@ -114,15 +129,16 @@ class Shortcut(acokit.Plugin):
     summary = "post-walk line-of-sight shortcuts + loop removal (acokit extension)"
     source = SOURCE
 
-    window: int = attrs.field(default=48, validator=positive_int)
-    patience: int = attrs.field(default=12, validator=positive_int)
+    window: int = attrs.field(default=64, validator=positive_int)
+    patience: int = attrs.field(default=16, validator=positive_int)
+    passes: int = attrs.field(default=3, validator=positive_int)
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
         p = colony.problem
         shortcut_routes(
             walks.routes, walks.sizes, walks.success, p.neighbors, p.width,
-            self.window, self.patience, SLOT_OF,
+            self.window, self.patience, SLOT_OF, self.passes,
         )  # fmt: skip
 
 
