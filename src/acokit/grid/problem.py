@@ -86,7 +86,7 @@ class GridProblem:
             self.neighbors, colony.tau, np.ascontiguousarray(eta_beta), turn,
             float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
             self.start, self.goal, colony.n_ants, max_steps,
-            KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng,
+            KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng, self.width,
         )  # fmt: skip
         return Walks(routes, sizes, success, steps=int(steps))
 

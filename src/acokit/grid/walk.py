@@ -25,12 +25,13 @@ BACKTRACK, KILL = 0, 1
 
 def walk_colony(
     neighbors, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
-    dead_end, capacity, rng,
+    dead_end, capacity, rng, width=None,
 ):  # fmt: skip
     """Build ``n_ants`` walks from ``start`` in lockstep, each ant one move per step.
 
     Args:
-        neighbors: (N, 8) int32 target node per slot, -1 where illegal.
+        neighbors: (N, 8) int32 target node per slot, -1 where illegal; slot k moves by
+            ``DIRS[k]`` on a grid of ``width`` columns (node = y * width + x).
         tau: (N, 8) float64 pheromone; updated in place when ``xi > 0`` (ACS local update).
         eta_beta: (N, 8) float64 ``eta**beta`` times the edge factors.
         turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8 = none.
@@ -39,58 +40,95 @@ def walk_colony(
         dead_end: BACKTRACK (pop the dead cell, it stays tabu) or KILL (the walk fails).
         capacity: longest route possible (free cells), the routes' row length.
         rng: the run's numpy Generator; the kernel draws from it exactly as ``rng.random()``.
+        width: the grid's width; inferred from ``neighbors`` when None.
 
     Returns:
         routes (n_ants, capacity) int32 padded with -1, sizes (n_ants,) int32,
         success (n_ants,) bool, steps (total moves plus backtracks) int.
+
+    Raises:
+        ValueError: ``neighbors`` is not an 8-connected grid's move table of that width.
     """
+    if width is None:
+        width = _infer_width(neighbors)
     return _walk_colony(
         neighbors, tau, eta_beta, turn, float(alpha), float(q0), float(xi), float(tau0),
         int(start), int(goal), int(n_ants), int(max_steps), int(dead_end), int(capacity),
-        rng_pointers(rng),
+        rng_pointers(rng), int(width),
     )  # fmt: skip
+
+
+def _infer_width(neighbors: np.ndarray) -> int:
+    """Grid width from a move table: the id step of any vertical or diagonal move."""
+    for slot, (dx, dy) in enumerate(DIRS):
+        if dy:
+            rows = np.flatnonzero(neighbors[:, slot] >= 0)
+            if rows.size:
+                return int((neighbors[rows[0], slot] - rows[0] - dx) // dy)
+    return int(neighbors.shape[0])  # one row: no vertical moves, any width >= 1 works
 
 
 @njit(cache=True, nogil=True)
 def _walk_colony(
     neighbors, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
-    dead_end, capacity, rng,
+    dead_end, capacity, rng, width,
 ):  # fmt: skip
     # The one walk kernel (see walk_colony). Per ant-step: the weight of each slot is
     # tau**alpha * eta_beta * turn[prev] on moves into unvisited cells, else 0; the move is
     # the first slot whose running sum of weights exceeds u * total (u uniform in [0, 1)).
-    # Speed without changing a bit of the result: tau**alpha * eta_beta is tabulated once
-    # per call unless the local update changes tau during the walk; turn factors are
-    # skipped when all are 1; missing moves point at a sentinel column of ``visited`` that
-    # is always set, and the sampling counts running sums <= r instead of branching.
+    # Speed without changing a bit of the result:
+    # * tau**alpha * eta_beta is tabulated once per call (unless the ACS local update
+    #   changes tau during the walk); turn factors are skipped when all are 1;
+    # * a move's target is node + offset[slot], legality a per-node bit mask, and each
+    #   ant's tabu row is padded by width + 1 cells on both sides, so that the 8 slots are
+    #   read without branches or a load of the move table;
+    # * the sampling counts running sums <= r instead of branching;
+    # * loops have 8 literal iterations and hot indices are unsigned (no wrap-around test).
     n_nodes, n_slots = neighbors.shape
+    if n_slots != 8:
+        raise ValueError("the grid walk kernel needs 8 move slots")
+    pad = width + 1
+    off = np.empty(8, dtype=np.int64)
+    dxs = (1, 1, 0, -1, -1, -1, 0, 1)
+    dys = (0, 1, 1, 1, 0, -1, -1, -1)
+    for s in range(8):
+        off[s] = dys[s] * width + dxs[s]
+    mask = np.zeros(n_nodes, dtype=np.int64)
+    for i in range(n_nodes):
+        m = 0
+        for s in range(8):
+            t = neighbors[i, s]
+            if t >= 0:
+                if t != i + off[s]:
+                    raise ValueError("neighbors is not the move table of a grid of this width")
+                m |= 1 << s
+        mask[i] = m
     routes = np.full((n_ants, capacity), -1, dtype=np.int32)
     slots = np.empty((n_ants, capacity), dtype=np.int8)
     sizes = np.ones(n_ants, dtype=np.int32)
     success = np.zeros(n_ants, dtype=np.bool_)
     active = np.ones(n_ants, dtype=np.bool_)
-    visited = np.zeros((n_ants, n_nodes + 1), dtype=np.bool_)
+    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.bool_)
     used = np.zeros(n_ants, dtype=np.int64)
-    weights = np.empty(n_slots)
-    cum = np.empty(n_slots)
+    weights = np.empty(8)
+    cum = np.empty(8)
     local = xi > 0.0
-    table = np.zeros((n_nodes, n_slots))
+    table = np.zeros((n_nodes, 8))
     if not local:
         for i in range(n_nodes):
-            for s in range(n_slots):
+            for s in range(8):
                 if neighbors[i, s] >= 0:
                     p = tau[i, s] if alpha == 1.0 else tau[i, s] ** alpha
                     table[i, s] = p * eta_beta[i, s]
     plain_turn = True
     for a in range(turn.shape[0]):
-        for s in range(n_slots):
+        for s in range(8):
             if turn[a, s] != 1.0:
                 plain_turn = False
     for k in range(n_ants):
         routes[k, 0] = start
-        slots[k, 0] = n_slots
-        visited[k, start] = True
-        visited[k, n_nodes] = True
+        slots[k, 0] = 8
+        visited[k, start + pad] = True
     live = n_ants
     if start == goal:
         success[:] = True
@@ -106,23 +144,25 @@ def _walk_colony(
                 continue
             used[k] += 1
             steps += 1
-            top = sizes[k] - 1
+            top = np.uintp(sizes[k] - 1)
             node = routes[k, top]
             prev = slots[k, top]
             seen = visited[k]
+            un = np.uintp(node)
+            bits = mask[un]
+            base = np.uintp(node + pad)
             total = 0.0
             legal = 0
-            for s in range(n_slots):
-                t = neighbors[node, s]
-                free = not seen[t if t >= 0 else n_nodes]
+            for s in range(8):
+                free = ((bits >> s) & 1) & (1 - seen[np.uintp(base + off[s])])
                 legal += free
                 if local:
                     w = 0.0
                     if free:
-                        p = tau[node, s] if alpha == 1.0 else tau[node, s] ** alpha
-                        w = p * eta_beta[node, s]
+                        p = tau[un, s] if alpha == 1.0 else tau[un, s] ** alpha
+                        w = p * eta_beta[un, s]
                 else:
-                    w = table[node, s] * free
+                    w = table[un, s] * free
                 if not plain_turn:
                     w = w * turn[prev, s]
                 weights[s] = w
@@ -138,34 +178,33 @@ def _walk_colony(
                 continue
             if not total > 0.0:  # legal moves that all weigh 0: choose uniformly among them
                 total = 0.0
-                for s in range(n_slots):
-                    t = neighbors[node, s]
-                    w = 1.0 if t >= 0 and not seen[t] else 0.0
+                for s in range(8):
+                    w = 1.0 if ((bits >> s) & 1) and not seen[np.uintp(base + off[s])] else 0.0
                     weights[s] = w
                     total += w
                     cum[s] = total
             choice = 0
             if q0 > 0.0 and next_double(rng) < q0:
                 best = -1.0
-                for s in range(n_slots):
+                for s in range(8):
                     if weights[s] > best:
                         best = weights[s]
                         choice = s
             else:
                 r = next_double(rng) * total
-                for s in range(n_slots):
+                for s in range(8):
                     choice += cum[s] <= r
-                if choice >= n_slots:  # r rounded up to the total: the last weighted move
-                    for s in range(n_slots):
+                if choice >= 8:  # r rounded up to the total: the last weighted move
+                    for s in range(8):
                         if weights[s] > 0.0:
                             choice = s
-            t = neighbors[node, choice]
-            routes[k, top + 1] = t
-            slots[k, top + 1] = choice
-            sizes[k] = top + 2
-            seen[t] = True
+            t = node + off[np.uintp(choice)]
+            routes[k, top + np.uintp(1)] = t
+            slots[k, top + np.uintp(1)] = choice
+            sizes[k] = top + np.uintp(2)
+            seen[np.uintp(t + pad)] = True
             if local:
-                tau[node, choice] = (1.0 - xi) * tau[node, choice] + xi * tau0
+                tau[un, choice] = (1.0 - xi) * tau[un, choice] + xi * tau0
             if t == goal:
                 success[k] = True
                 active[k] = False
@@ -178,7 +217,13 @@ def measure_routes(routes, sizes, success, width, slot_of, slot_costs):
     """Length and turn count of every route; failed routes get length inf.
 
     Turns = number of changes of move direction along the route (any angle counts 1).
+    Routes must be chains of unit moves (as every walk is).
     """
+    # slot of a move from the change of node id (no division per move; width >= 3)
+    step_slot = np.full(2 * width + 3, -1, dtype=np.int64)
+    for dy in range(-1, 2):
+        for dx in range(-1, 2):
+            step_slot[dy * width + dx + width + 1] = slot_of[dy + 1, dx + 1]
     n = routes.shape[0]
     lengths = np.full(n, np.inf)
     turns = np.zeros(n, dtype=np.int64)
@@ -189,9 +234,11 @@ def measure_routes(routes, sizes, success, width, slot_of, slot_costs):
         count = 0
         last = -1
         for i in range(1, sizes[k]):
-            a = routes[k, i - 1]
-            b = routes[k, i]
-            s = slot_of[b // width - a // width + 1, b % width - a % width + 1]
+            a, b = np.int64(routes[k, i - 1]), np.int64(routes[k, i])
+            if width >= 3:
+                s = step_slot[b - a + width + 1]
+            else:  # ids of different moves can coincide on maps under 3 cells wide
+                s = slot_of[b // width - a // width + 1, b % width - a % width + 1]
             total += slot_costs[s]
             if last >= 0 and s != last:
                 count += 1
@@ -233,12 +280,19 @@ def route_edges(nodes, starts, width, steps, dx_of_slot, n_slots):
         x = a % width
         for i in range(starts[r] + 1, starts[r + 1]):
             b = np.int64(nodes[i])
-            d = b - a + width + 1
-            s = steps[d] if 0 <= d < span else -1
-            if s < 0:
-                raise ValueError("a route step is not one of the 8 unit moves")
-            x += dx_of_slot[s]
-            if x < 0 or x >= width:
+            if width >= 3:
+                d = b - a + width + 1
+                s = steps[d] if 0 <= d < span else -1
+                if s >= 0:
+                    x += dx_of_slot[s]
+            else:  # ids of different moves can coincide on maps under 3 cells wide
+                dx, rest = b % width - x, b - a - (b % width - x)
+                dy = 1 if rest == width else (-1 if rest == -width else (0 if rest == 0 else 9))
+                s = -1
+                if -1 <= dx <= 1 and dy != 9 and (dx != 0 or dy != 0):
+                    s = SLOT_OF[dy + 1, dx + 1]
+                    x += dx
+            if s < 0 or x < 0 or x >= width:
                 raise ValueError("a route step is not one of the 8 unit moves")
             edges[out] = a * n_slots + s
             out += 1
