@@ -53,6 +53,27 @@ PEER_PYTHON = "/work/bench-venv-pmp/bin/python"
 PEER_BASELINE = {"time_s": 0.32, "gap": 1.0}  # measured here earlier (data/README.md)
 
 
+def calibration() -> float:
+    """ns per dependent float add in a compiled loop (about 4 cycles on an idle core): how
+    fast this shared machine ran during the benchmark."""
+    from numba import njit
+
+    @njit
+    def chain(n):
+        x = 1.0
+        for _ in range(n):
+            x = x + 1e-9
+        return x
+
+    chain(10)
+    best = math.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        chain(20_000_000)
+        best = min(best, (time.perf_counter() - t0) / 20_000_000 * 1e9)
+    return best
+
+
 def load() -> list[float]:
     return [round(x, 2) for x in os.getloadavg()]
 
@@ -321,8 +342,9 @@ def section_memory(points: list[tuple], variant: str) -> dict:
     instead of staying in a heap that grew in an earlier iteration. Numba's own allocations
     (the kernel's routes and visited arrays) are invisible to tracemalloc, hence RSS.
     """
-    out = {"load_start": load(), "variant": variant, "method": section_memory.__doc__.strip(),
-           "points": []}  # fmt: skip
+    method = ("RSS growth during one solve in a fresh process, sampled every 0.5 ms by a thread, "
+              "glibc mmap threshold pinned to 64 KiB (numba's allocations are invisible to tracemalloc)")
+    out = {"load_start": load(), "variant": variant, "method": method, "points": []}
     env = dict(os.environ, MALLOC_MMAP_THRESHOLD_="65536")
     for name, grid, path, start, goal, ants in points:
         code = MEMORY_PROBE.format(warm=str(DATA / "bench" / "grid20.map"), map=str(path),
@@ -347,6 +369,12 @@ def section_memory(points: list[tuple], variant: str) -> dict:
         x = np.log([p["free_cells"] * p["ants"] for p in pts])
         y = np.log([max(p["peak_growth_bytes"], 1) for p in pts])
         out["loglog_slope_vs_free_cells_x_ants"] = float(np.polyfit(x, y, 1)[0])
+    same = [p for p in pts if p["map"] == pts[2]["map"]] if len(pts) > 2 else []
+    if len({p["ants"] for p in same}) >= 2:  # one map, several colony sizes: the per-ant part
+        b, c0 = np.polyfit([p["ants"] * p["free_cells"] for p in same],
+                           [p["peak_growth_bytes"] for p in same], 1)  # fmt: skip
+        out["per_ant_fit"] = {"map": same[0]["map"], "bytes_per_free_cell_per_ant": float(b),
+                              "fixed_bytes": float(c0), "fixed_bytes_per_cell": float(c0) / same[0]["cells"]}  # fmt: skip
     out["load_end"] = load()
     return out
 
@@ -418,6 +446,12 @@ def plot_growth(growth: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def pct(x: float, digits: int = 2) -> str:
+    """A gap as a signed percentage; |gap| < 1e-9 (the listed optima are rounded to 8
+    decimals) shows as +0.00%."""
+    return f"{0.0 if abs(x) < 1e-9 else x:+.{digits}%}"
+
+
 def markdown(res: dict) -> str:
     m = res["machine"]
     lines = [
@@ -426,7 +460,10 @@ def markdown(res: dict) -> str:
         f"Command: `{res['command']}`. Machine: {m['cpu']}, {m['cores']} cores, shared with other "
         f"jobs (load average {res['speed']['load_start']} at the start); Python {m['python']}, "
         f"numpy {m['numpy']}, numba {m['numba']}. Times are wall-clock medians in a warm process; "
-        "CPU time is recorded beside them in grid.json.",
+        "CPU time is recorded beside them in grid.json. Calibration: a dependent float add took "
+        f"{res['calibration_ns_per_dependent_fadd_start']:.2f} ns at the start and "
+        f"{res['calibration_ns_per_dependent_fadd_end']:.2f} ns at the end (best of 5; the "
+        "latency of one add is a few cycles, so larger means a slower or busier core).",
         "",
         "## a. Speed, PFACO-30-20",
         "",
@@ -437,7 +474,7 @@ def markdown(res: dict) -> str:
         lines.append(
             f"| {c['map']} | {c['wall_s_median'] * 1e3:.1f} | {c['steps_median']:,.0f} | "
             f"{c['msteps_per_s_end_to_end']:.1f} | {c['msteps_per_s_kernel']:.1f} | "
-            f"{c['kernel_share']:.0%} | {c['gap_median']:+.2%} |"
+            f"{c['kernel_share']:.0%} | {pct(c['gap_median'])} |"
         )
     comp = res.get("compile", {})
     if "compile_s" in comp:
@@ -454,19 +491,19 @@ def markdown(res: dict) -> str:
         for pr, ours, ratio in zip(p["peer"]["runs"], p["acokit"], p["speedup_per_seed"], strict=True):
             pg = f"{pr['length'] / p['optimum'] - 1:+.1%}" if pr["success"] else "no path"
             lines.append(f"| {pr['seed']} | {pr['time_s']:.3f} | {pg} | {ours['wall_s'] * 1e3:.1f} | "
-                         f"{ours['gap']:+.2%} | {ratio:.0f}x |")  # fmt: skip
+                         f"{pct(ours['gap'])} | {ratio:.0f}x |")  # fmt: skip
         lines += ["", f"Median speed-up {p['speedup_median']:.0f}x wall-clock, {p['speedup_cpu_median']:.0f}x "
                   "in CPU time (target >= 50x); runs interleaved seed by seed, acokit's time the median of 3 "
                   f"identical runs; acokit gap median "
-                  f"{p['acokit_gap_median']:+.2%}, max {p['acokit_gap_max']:+.2%} (target <= 2%); peer gap "
+                  f"{pct(p['acokit_gap_median'])}, max {pct(p['acokit_gap_max'])} (target <= 2%); peer gap "
                   f"median {p['peer_gap_median']:+.1%}."]  # fmt: skip
     s = res["scale"]
     lines += ["", f"## c. Scale at 30-20 ({len(s['cases'][0]['runs'])} seeds, {s['time_limit_s']:.0f} s limit per run)", "",
               "| map | free cells | variant | success | gap median | gap max | s / solve (median, max) |",
               "|---|---:|---|---:|---:|---:|---:|"]  # fmt: skip
     for c in s["cases"]:
-        gm = "-" if c["gap_median"] is None else f"{c['gap_median']:+.2%}"
-        gx = "-" if c["gap_max"] is None else f"{c['gap_max']:+.2%}"
+        gm = "-" if c["gap_median"] is None else f"{pct(c['gap_median'])}"
+        gx = "-" if c["gap_max"] is None else pct(c["gap_max"])
         lines.append(f"| {c['map']} | {c['free_cells']:,} | {c['variant']} | {c['success_rate']:.0%} | "
                      f"{gm} | {gx} | {c['wall_s_median']:.2f}, {c['wall_s_max']:.2f} |")  # fmt: skip
     lines += ["", "`pfaco` is the paper's algorithm; `pfaco-large` is acokit's own extension (goal-progress "
@@ -483,13 +520,20 @@ def markdown(res: dict) -> str:
                      f"{pt['peak_growth_bytes'] / 2**20:.1f} | {pt['bytes_per_free_cell_x_ant']:.1f} |")  # fmt: skip
     if "loglog_slope_vs_free_cells_x_ants" in mem:
         lines += ["", f"Log-log slope of peak growth vs free cells x ants: "
-                  f"{mem['loglog_slope_vs_free_cells_x_ants']:.2f} (1 = linear). Method: {mem['method']}"]  # fmt: skip
+                  f"{mem['loglog_slope_vs_free_cells_x_ants']:.2f} (1 = linear). Method: {mem['method']}."]  # fmt: skip
+    fit = mem.get("per_ant_fit")
+    if fit:
+        lines += ["", f"On {fit['map']} with 10, 30 and 60 ants: peak growth = "
+                  f"{fit['fixed_bytes'] / 2**20:.1f} MiB + {fit['bytes_per_free_cell_per_ant']:.1f} B x free cells x ants. "
+                  f"The fixed part ({fit['fixed_bytes_per_cell']:.0f} B per cell of the map) is the per-move arrays "
+                  "(pheromone, heuristic, costs, move table, the kernel's weight table: n_cells x 8 each); "
+                  "the per-ant part is the routes (int32), their move slots (int8) and the tabu row (1 B per cell)."]  # fmt: skip
     g = res["growth"]
     lines += ["", "## e. Cost growth (random 20% maps, corner to corner, 30-20)", "",
               "| side | free cells | variant | s / solve | M ant-steps / solve | gap |", "|---:|---:|---|---:|---:|---:|"]  # fmt: skip
     for r in g["rows"]:
         lines.append(f"| {r['side']} | {r['free_cells']:,} | {r['variant']} | {r['wall_s_median']:.3f} | "
-                     f"{r['steps_median'] / 1e6:.2f} | {r['gap_median']:+.1%} |")  # fmt: skip
+                     f"{r['steps_median'] / 1e6:.2f} | {pct(r['gap_median'], 1)} |")  # fmt: skip
     slopes = ", ".join(f"{k[6:]} {v:.2f}" for k, v in g.items() if k.startswith("slope_"))
     slopes = slopes.replace("from_64_", "sides 64-256 only: ")
     lines += ["", f"Log-log slope of time vs side: {slopes} (2 = linear in cells). Plot: `cost_growth.png`.", ""]
@@ -502,11 +546,16 @@ def main() -> int:
     ap.add_argument("--peer-python", default=PEER_PYTHON)
     ap.add_argument("--skip-peer", action="store_true")
     ap.add_argument("--out", default=str(RESULTS))
+    ap.add_argument("--markdown-only", action="store_true",
+                    help="rewrite grid.md from an existing grid.json, run nothing")
     ap.add_argument("--only", default="speed,compile,peer,scale,memory,growth",
                     help="comma-separated sections to run (default: all)")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    if a.markdown_only:
+        (out / "grid.md").write_text(markdown(json.loads((out / "grid.json").read_text())))
+        return 0
     seeds = [0, 1, 2, 3, 4]
     import numba
 
@@ -524,6 +573,7 @@ def main() -> int:
     except (OSError, StopIteration):
         pass
     only = set(a.only.split(","))
+    res["calibration_ns_per_dependent_fadd_start"] = calibration()
     if "speed" in only:
         print("a. speed", flush=True)
         res["speed"] = section_speed(seeds[:3] if a.quick else seeds, 1 if a.quick else 3)
@@ -562,6 +612,7 @@ def main() -> int:
         res["growth"] = section_growth(sides, ["pfaco", "pfaco-large"],
                                        seeds[:1] if a.quick else seeds[:3])  # fmt: skip
         plot_growth(res["growth"], out / "cost_growth.png")
+    res["calibration_ns_per_dependent_fadd_end"] = calibration()
     res["finished"] = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
     (out / "grid.json").write_text(json.dumps(res, indent=1, default=float))
     if only >= {"speed", "compile", "peer", "scale", "memory", "growth"}:
