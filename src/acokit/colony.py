@@ -72,9 +72,9 @@ class Walks:
 
     def ranked(self) -> np.ndarray:
         """Indices of successful walks, best first (length, then turns)."""
-        ok = np.flatnonzero(self.success)
-        order = np.lexsort((self.turns[ok], np.round(self.lengths[ok], 9)))
-        return ok[order]
+        ok = np.asarray(self.success).nonzero()[0]  # methods over np.* functions: faster
+        order = np.lexsort((np.asarray(self.turns)[ok], np.asarray(self.lengths)[ok].round(9)))
+        return ok.take(order)
 
 
 #: (plugin class, attribute name) pairs known not to be hook implementations.
