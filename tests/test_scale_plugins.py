@@ -106,3 +106,24 @@ def test_more_passes_never_lengthen():
         many = walks.routes[k, : walks.sizes[k]]
         assert p.is_legal(many)
         assert p.route_length(many) <= p.route_length(one[0][k, : one[1][k]]) + 1e-9
+
+
+def test_pfaco_large_paths_are_legal_and_never_beat_the_optimum_on_random_maps():
+    rng = np.random.default_rng(11)
+    checked = 0
+    for trial in range(12):
+        blocked = rng.random((9, 11)) < 0.3
+        blocked[0, 0] = blocked[8, 10] = False
+        corner = ("strict", "one-side", "any")[trial % 3]
+        p = acokit.GridProblem(acokit.Grid.from_array(blocked), (0, 0), (10, 8), corner=corner)
+        optimum, _ = acokit.astar(p)
+        r = acokit.run(p, "pfaco-large", ants=6, iterations=3, seed=trial)
+        if not np.isfinite(optimum):
+            assert not r.success
+            continue
+        checked += 1
+        if r.success:
+            assert p.is_legal(r.route)
+            assert r.length >= optimum - 1e-9
+            assert abs(r.length - p.route_length(r.route)) < 1e-9
+    assert checked >= 4
