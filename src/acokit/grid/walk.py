@@ -83,7 +83,8 @@ def _walk_colony(
     #   ant's tabu row is padded by width + 1 cells on both sides, so that the 8 slots are
     #   read without branches or a load of the move table;
     # * the sampling counts running sums <= r instead of branching;
-    # * loops have 8 literal iterations and hot indices are unsigned (no wrap-around test).
+    # * loops have 8 literal iterations and hot indices are unsigned (no wrap-around test);
+    # * each round visits only the ants still walking (same order, so the same draws).
     n_nodes, n_slots = neighbors.shape
     if n_slots != 8:
         raise ValueError("the grid walk kernel needs 8 move slots")
@@ -133,14 +134,13 @@ def _walk_colony(
     if start == goal:
         success[:] = True
         live = 0
+    order = np.arange(n_ants)  # the ants still walking, in ant order
     steps = 0
     while live > 0:
-        for k in range(n_ants):
-            if not active[k]:
-                continue
+        for j in range(live):
+            k = order[j]
             if used[k] >= max_steps:
                 active[k] = False
-                live -= 1
                 continue
             used[k] += 1
             steps += 1
@@ -171,7 +171,6 @@ def _walk_colony(
             if legal == 0:
                 if dead_end == KILL or top == 0:
                     active[k] = False
-                    live -= 1
                 else:
                     sizes[k] = top
                     routes[k, top] = -1
@@ -208,7 +207,12 @@ def _walk_colony(
             if t == goal:
                 success[k] = True
                 active[k] = False
-                live -= 1
+        n = 0  # drop the ants that stopped this round, keeping the order
+        for j in range(live):
+            if active[order[j]]:
+                order[n] = order[j]
+                n += 1
+        live = n
     return routes, sizes, success, steps
 
 
