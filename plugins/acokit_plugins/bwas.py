@@ -9,7 +9,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import in_range, non_negative
+from acokit.plugin import flag, in_range, non_negative
 
 #: Floor of mutated pheromone (ACOTSP sets non-positive trails to a tiny epsilon).
 EPSILON = 1e-12
@@ -48,7 +48,7 @@ class BestWorst(acokit.Plugin):
         default=0.05, validator=in_range(0, 1, low_open=False, high_open=False)
     )
     mutation_rate: float = attrs.field(default=0.3, validator=non_negative)
-    mutate_before_restart: bool = False
+    mutate_before_restart: bool = attrs.field(default=False, validator=flag)
     restarts: list = attrs.field(init=False, factory=list)
     _initial: np.ndarray = attrs.field(init=False, factory=lambda: np.empty((0, 0)))
 

@@ -6,12 +6,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import non_negative
-
-
-def _optional_weight(instance, attribute, value):
-    if value is not None:
-        non_negative(instance, attribute, value)
+from acokit.plugin import non_negative, optional
 
 
 @attrs.define(kw_only=True)
@@ -28,7 +23,7 @@ class Elitist(acokit.Plugin):
     summary = "EAS: every ant deposits, plus e x the best-so-far (e = M by default)"
     source = "Dorigo et al. 1996; ACOTSP eas_update"
 
-    e: float | None = attrs.field(default=None, validator=_optional_weight)
+    e: float | None = attrs.field(default=None, validator=optional(non_negative))
 
     def weight(self, colony) -> float:
         return float(colony.n_ants if self.e is None else self.e)

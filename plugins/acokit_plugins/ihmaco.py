@@ -27,7 +27,7 @@ import numpy as np
 import acokit
 from acokit.grid.walk import DIRS, SLOT_OF
 from acokit.plugin import in_range, non_negative, positive
-from acokit_plugins.pseudo_random import WalkRule
+from acokit_plugins.random_proportional import WalkRule
 
 
 def ihmaco_q0(t: int, n_iterations: int, base: float, gain: float, center: float) -> float:

@@ -5,7 +5,7 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.plugin import positive, positive_int
+from acokit.plugin import flag, positive, positive_int
 
 
 @njit(cache=True, nogil=True)
@@ -66,7 +66,7 @@ class LTOS(acokit.Plugin):
     Q: float = attrs.field(default=2.0, validator=positive)
     depth: int = attrs.field(default=2, validator=positive_int)
     turn_weight: float = attrs.field(default=1.0, validator=positive)
-    reparent: bool = True
+    reparent: bool = attrs.field(default=True, validator=flag)
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):

@@ -13,7 +13,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import in_range, non_negative, one_of, positive, positive_int
+from acokit.plugin import in_range, non_negative, one_of, optional, positive, positive_int
 from acokit_plugins.estimates import length_estimate
 
 
@@ -150,8 +150,10 @@ class MMASBounds(acokit.Plugin):
     Q: float = attrs.field(default=2.0, validator=positive)
     rho: float = attrs.field(default=0.2, validator=in_range(0, 1))
     p_best: float = attrs.field(default=0.05, validator=in_range(0, 1))
-    avg: float | None = attrs.field(default=None)
-    tau_min_ratio: float | None = attrs.field(default=None)
+    avg: float | None = attrs.field(default=None, validator=optional(positive))
+    tau_min_ratio: float | None = attrs.field(
+        default=None, validator=optional(in_range(0, 1, high_open=False))
+    )
     restart: str = attrs.field(default="reinit", validator=one_of("reinit", "smooth", "off"))
     check_every: int = attrs.field(default=100, validator=positive_int)
     branching_limit: float = attrs.field(default=1.00001, validator=non_negative)
@@ -164,16 +166,6 @@ class MMASBounds(acokit.Plugin):
     _bounded_by: acokit.Solution | None = attrs.field(init=False, default=None)
     _restart_best: acokit.Solution | None = attrs.field(init=False, default=None)
     _improved_at: int = attrs.field(init=False, default=0)
-
-    @avg.validator
-    def _check_avg(self, attribute, value):
-        if value is not None:
-            positive(self, attribute, value)
-
-    @tau_min_ratio.validator
-    def _check_ratio(self, attribute, value):
-        if value is not None:
-            in_range(0, 1, high_open=False)(self, attribute, value)
 
     @acokit.hookimpl
     def acokit_initialize(self, colony):

@@ -11,38 +11,8 @@ from __future__ import annotations
 import attrs
 
 import acokit
-from acokit.plugin import in_range, non_negative, one_of
-
-
-def optional_steps(instance, attribute, value):
-    """Validator: None or a whole number >= 1."""
-    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
-        raise acokit.ConfigError(
-            f"'{attribute.name}' of plugin '{instance.name}' must be a whole number >= 1 "
-            f"or unset: {value!r}"
-        )
-
-
-def optional_non_negative(instance, attribute, value):
-    """Validator: None or a finite number >= 0."""
-    if value is not None:
-        non_negative(instance, attribute, value)
-
-
-@attrs.define(kw_only=True)
-class WalkRule(acokit.Plugin):
-    """Fields every transition rule shares with ``random-proportional`` (not registered)."""
-
-    alpha: float = attrs.field(default=1.0, validator=non_negative)
-    beta: float = attrs.field(default=3.0, validator=non_negative)
-    dead_end: str = attrs.field(default="backtrack", validator=one_of("backtrack", "kill"))
-    max_steps: int | None = attrs.field(default=None, validator=optional_steps)
-
-    def rule(self, q0: float, xi: float = 0.0, tau0_local: float = 0.0) -> acokit.TransitionRule:
-        return acokit.TransitionRule(
-            alpha=self.alpha, beta=self.beta, q0=min(max(q0, 0.0), 1.0), xi=xi,
-            tau0_local=tau0_local, dead_end=self.dead_end, max_steps=self.max_steps,
-        )  # fmt: skip
+from acokit.plugin import in_range, non_negative, optional
+from acokit_plugins.random_proportional import WalkRule
 
 
 def mean_initial_pheromone(colony) -> float:
@@ -70,7 +40,7 @@ class PseudoRandomProportional(WalkRule):
 
     q0: float = attrs.field(default=0.9, validator=in_range(0, 1, low_open=False, high_open=False))
     xi: float = attrs.field(default=0.1, validator=in_range(0, 1, low_open=False))
-    tau0_local: float | None = attrs.field(default=None, validator=optional_non_negative)
+    tau0_local: float | None = attrs.field(default=None, validator=optional(non_negative))
     _target: float = attrs.field(init=False, default=0.0)
 
     @acokit.hookimpl

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.plugin import one_of, positive_int
+from acokit.plugin import flag, one_of, positive_int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
 
 _GAIN_EPS = 1e-9
@@ -217,13 +217,6 @@ def local_search_all(routes, which, dist, nn, with_or_opt):
     return moves
 
 
-def _flag(instance, attribute, value):
-    if not isinstance(value, bool):
-        raise acokit.ConfigError(
-            f"'{attribute.name}' of plugin '{instance.name}' must be true or false: {value!r}"
-        )
-
-
 @attrs.define(kw_only=True)
 class TwoOpt(acokit.Plugin):
     """2-opt local search with neighbour lists and don't-look bits on this iteration's tours.
@@ -242,7 +235,7 @@ class TwoOpt(acokit.Plugin):
 
     neighbours: int = attrs.field(default=20, validator=positive_int)
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
-    or_opt: bool = attrs.field(default=False, validator=_flag)
+    or_opt: bool = attrs.field(default=False, validator=flag)
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 

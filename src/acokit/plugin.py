@@ -128,6 +128,22 @@ def positive_int(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
         _fail(instance, attribute, "a whole number >= 1", value)
 
 
+def flag(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
+    """Validator: true or false (a string such as "no" is refused, not read as truthy)."""
+    if not isinstance(value, bool):
+        _fail(instance, attribute, "true or false", value)
+
+
+def optional(validator):
+    """Validator: None, or a value that passes ``validator``."""
+
+    def validate(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
+        if value is not None:
+            validator(instance, attribute, value)
+
+    return validate
+
+
 def one_of(*choices: str):
     """Validator: one of the given strings."""
 
