@@ -104,7 +104,7 @@ def test_two_plugins_claiming_one_role_are_refused_with_both_names():
 
 def test_a_missing_role_is_named_with_the_plugins_that_fill_it():
     variant = acokit.catalogue().get_variant("pfaco").without("psprs")
-    with pytest.raises(acokit.ConfigError, match=r"'deposit_selection' \(e.g. all-ants"):
+    with pytest.raises(acokit.ConfigError, match=r"'deposit_selection' \(e\.g\. [^)]*\ball-ants\b"):
         assemble(variant, trap_problem())
 
 

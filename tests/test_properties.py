@@ -35,6 +35,14 @@ def grid_variants():
     return names
 
 
+def backtracks(variant: str) -> bool:
+    """True when the variant's transition rule backtracks out of dead ends."""
+    reg = acokit.catalogue()
+    specs = reg.get_variant(variant).plugins
+    rules = [s for s in specs if "transition_rule" in reg.plugin_class(s.name).claims]
+    return all(s.kwargs.get("dead_end", reg.plugin_class(s.name).defaults().get("dead_end")) == "backtrack" for s in rules)
+
+
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(instances(), st.sampled_from(grid_variants()), st.integers(0, 2**32 - 1))
 def test_paths_are_legal_and_never_shorter_than_the_optimum(instance, variant, seed):
@@ -45,7 +53,10 @@ def test_paths_are_legal_and_never_shorter_than_the_optimum(instance, variant, s
     if not np.isfinite(optimum):
         assert not result.success and "unreachable" in result.reason
         return
-    assert result.success, "backtracking walks always reach a reachable goal"
+    if backtracks(variant):
+        assert result.success, "backtracking walks always reach a reachable goal"
+    if not result.success:
+        return
     assert problem.is_legal(result.route)
     assert result.path[0] == list(start) and result.path[-1] == list(goal)
     assert result.length >= optimum - 1e-9

@@ -33,7 +33,8 @@ def length_estimate(problem: Any) -> tuple[float, int]:
         length, moves = octile(dx, dy), max(abs(dx), abs(dy))
     else:
         length, moves = greedy_walk_length(problem.neighbors, problem.costs)
-    floor = float(np.min(problem.costs[np.isfinite(problem.costs)], initial=1.0))
+    positive = problem.costs[np.isfinite(problem.costs) & (problem.costs > 0)]
+    floor = float(np.min(positive, initial=1.0))  # > 0 even when cities coincide
     return max(float(length), floor), max(int(moves), 1)
 
 

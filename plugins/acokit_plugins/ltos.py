@@ -50,9 +50,11 @@ class LTOS(acokit.Plugin):
     (a) Re-parenting: when an ant reaches node v, it looks back ``depth`` (the paper's T,
     2 or 1) nodes beyond v's parent; the earliest of them that reaches v in one legal move
     becomes v's parent and the nodes in between leave the route. The paper does this during
-    the walk; here it runs on the finished walks of the iteration, which gives the same
-    routes because dropped nodes stay tabu for the ant and the transition rule of PFACO
-    does not depend on the route's heading. Set ``reparent = false`` to keep only (b).
+    the walk; here it runs on the finished walks of the iteration. That gives the same
+    routes when the ant never backtracked (dropped nodes stay tabu, and PFACO's transition
+    rule does not depend on the heading); after a backtrack the walk itself may differ
+    from an in-walk re-parenting, since the ant steps back to the node it came from.
+    Set ``reparent = false`` to keep only (b).
 
     (b) Deposit amount ``Q / (L_k + turn_weight * Turn_k)`` (paper eq. 7 has weight 1).
     """

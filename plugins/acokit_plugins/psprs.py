@@ -16,6 +16,8 @@ class PSPRS(acokit.Plugin):
     solutions found so far, updated with this iteration's walks before the deposit
     (Algorithm 1, lines 20-23). "Best" = shorter, ties broken by fewer turns; the top
     quality set is the best ``ceil(top_fraction * M)`` successful walks of the iteration.
+    Algorithm 1 deposits only "if all ants reach the termination"; with backtracking every
+    ant does, and otherwise (kill, step limit) the successful walks still deposit here.
     """
 
     name = "psprs"

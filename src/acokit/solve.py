@@ -53,6 +53,7 @@ class Result:
     optimum: float | None = None
     gap: float | None = None
     reason: str = ""
+    timed_out: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (no pheromone array)."""
@@ -76,6 +77,7 @@ class Result:
             "steps": self.steps,
             "seed": self.seed if isinstance(self.seed, int | None) else str(self.seed),
             "reason": self.reason,
+            "timed_out": self.timed_out,
         }
 
 
@@ -141,6 +143,7 @@ def run(
         optimum=optimum,
         gap=gap,
         reason=reason,
+        timed_out=trace.timed_out,
     )
 
 

@@ -43,6 +43,8 @@ class PluginConformance:
         base_variant: the variant it is inserted into (roles it claims are replaced).
         params: parameters for the plugin in the run tests.
         ants, iterations: budget of the run tests.
+        expect_success: the run test requires a solution (set False for plugins that may
+            end every walk unsuccessfully, e.g. ones that kill ants at dead ends).
     """
 
     plugin_class: ClassVar[type[acokit.Plugin]]
@@ -50,6 +52,7 @@ class PluginConformance:
     params: ClassVar[dict[str, Any]] = {}
     ants: ClassVar[int] = 8
     iterations: ClassVar[int] = 4
+    expect_success: ClassVar[bool] = True
 
     def make_problem(self, seed: int = 0) -> Any:
         """The problem the run tests solve; override for non-grid plugins."""
@@ -90,6 +93,7 @@ class PluginConformance:
     def test_runs_and_returns_legal_solutions(self) -> None:
         problem = self.make_problem()
         result = acokit.run(problem, self.variant(), self.ants, self.iterations, seed=1)
+        assert result.success or not self.expect_success, result.reason
         if result.success:
             assert self.is_legal(problem, result.route)
             assert result.length >= self.reference_length(problem) - 1e-9

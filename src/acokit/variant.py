@@ -11,6 +11,26 @@ import attrs
 
 from acokit.errors import ConfigError
 
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """The table of a TOML file, or one ConfigError line saying why it cannot be read."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{what} file not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{what} file {path} cannot be read: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{what} file {path} is not valid TOML: {exc}") from None
+
+
+def _list(data: Mapping[str, Any], key: str) -> list[Any]:
+    value = data.get(key, [])
+    if not isinstance(value, list):
+        raise ConfigError(f"variant spec key '{key}' must be a list: {value!r}")
+    return value
+
+
 @attrs.frozen
 class PluginSpec:
     """One plugin of a variant: its name and the parameters that differ from its defaults."""
@@ -81,27 +101,23 @@ class Variant:
         if "base" in data:
             variant = attrs.evolve(catalogue().get_variant(data["base"]), name=name)
         elif "plugins" in data:
-            variant = cls.compose(data["plugins"], name)
+            variant = cls.compose(_list(data, "plugins"), name)
         else:
             raise ConfigError("variant spec needs 'plugins = [...]' or 'base = \"NAME\"'")
-        for removed in data.get("remove", []):
+        for removed in _list(data, "remove"):
             variant = variant.without(removed)
-        for added in data.get("add", []):
+        for added in _list(data, "add"):
             variant = variant.with_plugin(added)
-        variant = variant.with_params(data.get("params", {}))
+        params = data.get("params", {})
+        if not isinstance(params, Mapping):
+            raise ConfigError(f"variant spec key 'params' must be a table: {params!r}")
+        variant = variant.with_params(params)
         return attrs.evolve(variant, description=data.get("description", variant.description))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Variant:
         """From a TOML file holding the keys of :meth:`from_mapping`."""
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except FileNotFoundError:
-            raise ConfigError(f"variant file not found: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"variant file {path} is not valid TOML: {exc}") from None
-        return cls.from_mapping(data, name=path.stem)
+        return cls.from_mapping(read_toml(path, "variant"), name=Path(path).stem)
 
     def names(self) -> list[str]:
         return [p.name for p in self.plugins]

@@ -28,6 +28,8 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None) -> str
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
         layout = layout or store.spec().get("layout", "metrics")
+    if not len(runs):
+        raise StoreError(f"results store {path} holds no finished runs yet")
     table = summarize_repetitions(runs, ref) if layout == "repetitions" else summarize(runs, ref)
     return render(table, fmt)
 

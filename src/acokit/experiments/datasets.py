@@ -1,4 +1,5 @@
-"""Benchmark datasets: the paper's three map sets and Instance 1, and loaders for any Moving AI
+"""Benchmark datasets: the paper's three map sets and Instance 1 (both rebuilt from the paper's
+description: its maps are not published), and loaders for any Moving AI
 scenario set or directory of maps.
 
 The shipped sets live in ``acokit/data/datasets/<name>/`` in the Moving AI layout
@@ -36,7 +37,9 @@ SIZES = (10, 15, 20)
 MAPS_PER_SET = 10
 INSTANCES_PER_SET = 100
 DATA_DIR = Path(__file__).resolve().parents[1] / "data" / "datasets"
-#: Start and goal of the paper's "Instance 1".
+#: A reconstruction of the paper's "Instance 1" from its text (10x10, central C-trap and
+#: maze-like obstacles, start (0, 0), goal (9, 9)); the paper's figure is not available, and
+#: this map's optimum (16.83) differs from the paper's A* length on its own map (19.657).
 INSTANCE1_START, INSTANCE1_GOAL = (0, 0), (9, 9)
 INSTANCE1 = """\
 ..........

@@ -81,7 +81,6 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.D
     for ds in order_ds:
         d = runs[runs["dataset"] == ds]
         rows: list[dict[str, Any]] = []
-        samples: dict[str, np.ndarray] = {}
         for budget in budgets:
             for v in variants:
                 g = d[(d["variant"] == v) & (d["budget"] == budget)]
@@ -92,7 +91,6 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.D
                 by_inst = ok.groupby("instance")["length"]
                 spread = by_inst.std(ddof=1).dropna()
                 config = f"{DISPLAY.get(v, v)}-{budget}"
-                samples[config] = lengths
                 rows.append({
                     "dataset": ds, "config": config, "variant": v, "budget": budget,
                     "runs": len(g), "AveragePath": _mean(lengths),
@@ -104,6 +102,7 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.D
                     "Gap(%)": 100 * _mean(ok["gap"].dropna().to_numpy(float)),
                     "SD-rep": float(spread.mean()) if len(spread) else math.nan,
                     "ConvIter": _mean(ok["convergence_iteration"].to_numpy(float) + 1),
+                    "_lengths": lengths,
                 })  # fmt: skip
         # PathImprove against the variant's smallest budget
         for row in rows:
@@ -121,12 +120,9 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.D
             for row in all_rows:
                 if row is best:
                     continue
-                x = samples.get(row["config"], row.pop("_lengths", None))
-                row.pop("_lengths", None)
-                if x is not None and len(x) and len(samples[best["config"]]):
-                    row["p-value"] = float(
-                        mannwhitneyu(x, samples[best["config"]], alternative="two-sided").pvalue
-                    )
+                x, y = row["_lengths"], best["_lengths"]
+                if len(x) and len(y):
+                    row["p-value"] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
         for row in all_rows:
             row.pop("_lengths", None)
         out.extend(all_rows)

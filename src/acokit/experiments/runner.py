@@ -143,7 +143,7 @@ def execute(task: RunTask) -> dict[str, Any]:
         "gap": None if r.gap is None else float(r.gap),
         "convergence_iteration": int(r.convergence_iteration),
         "iterations_run": int(r.iterations_run),
-        "timed_out": int(r.iterations_run) < task.budget.iterations,
+        "timed_out": r.timed_out,
         "reason": r.reason, "path": r.path,
         "history_best": [float(x) for x in r.history_best],
     }  # fmt: skip
@@ -268,8 +268,8 @@ def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on
             if scheduler is not None:
                 try:
                     own_client = Client(scheduler, timeout="10s")
-                except OSError as exc:
-                    raise ConfigError(f"cannot reach Dask scheduler {scheduler}: {exc}") from None
+                except (OSError, ValueError, TypeError) as exc:
+                    raise ConfigError(f"cannot reach Dask scheduler {scheduler!r}: {exc}") from None
             else:
                 cluster = LocalCluster(n_workers=local_dask, threads_per_worker=1,
                                        processes=True, dashboard_address=None)  # fmt: skip

@@ -20,7 +20,6 @@ import hashlib
 import json
 import math
 import re
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,8 +29,9 @@ import numpy as np
 
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.datasets import Dataset, _allowed_text, builtin_datasets, load_dataset
-from acokit.grid import CORNER_POLICIES
-from acokit.variant import Variant
+from acokit.colony import assemble
+from acokit.grid import CORNER_POLICIES, Grid, GridProblem
+from acokit.variant import Variant, read_toml
 
 SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
              "time_limit", "corner", "limit", "layout")  # fmt: skip
@@ -73,6 +73,10 @@ class Budget:
         return cls(ants, iterations)
 
 
+#: A two-cell grid on which a variant's composition is assembled (never solved) to check it.
+_PROBE = GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0))
+
+
 @attrs.frozen
 class VariantRef:
     """A variant of the experiment: its label (the ``variant`` column) and its definition."""
@@ -82,6 +86,15 @@ class VariantRef:
 
     @classmethod
     def of(cls, item: Any) -> VariantRef:
+        ref = cls._resolve(item)
+        try:  # every plugin parameter and role is checked before any run starts
+            assemble(ref.variant, _PROBE)
+        except AcokitError as exc:
+            raise ConfigError(f"experiment spec key 'variants': variant '{ref.label}': {exc}") from None
+        return ref
+
+    @classmethod
+    def _resolve(cls, item: Any) -> VariantRef:
         from acokit.catalogue import catalogue
 
         if isinstance(item, VariantRef):
@@ -186,14 +199,7 @@ class ExperimentSpec:
     @classmethod
     def from_toml(cls, path: str | Path) -> ExperimentSpec:
         path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except FileNotFoundError:
-            raise ConfigError(f"experiment spec file not found: {path}") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"experiment spec file {path} cannot be read: {exc}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"experiment spec file {path} is not valid TOML: {exc}") from None
+        data = read_toml(path, "experiment spec")
         data.setdefault("name", path.stem)
         return cls.from_mapping(data, base=path.parent)
 
