@@ -65,6 +65,9 @@ def main() -> None:
     except AcokitError as exc:
         click.echo(f"acokit: error: {exc}", err=True)
         sys.exit(2)
+    except MemoryError:
+        click.echo("acokit: error: out of memory: use fewer ants or a smaller map", err=True)
+        sys.exit(2)
     except KeyboardInterrupt:
         click.echo("acokit: interrupted", err=True)
         sys.exit(130)
