@@ -152,7 +152,11 @@ class GridProblem:
         return True
 
     def route_length(self, route: np.ndarray) -> float:
-        return float(SLOT_COSTS[self.slots_of(route)].sum()) if len(route) > 1 else 0.0
+        """Length of a route, summed move by move in order (as the engine measures walks,
+        so that it equals ``Result.length`` bit for bit)."""
+        if len(route) < 2:
+            return 0.0
+        return float(np.cumsum(SLOT_COSTS[self.edges_of(route) % self.n_slots])[-1])
 
     def route_turns(self, route: np.ndarray) -> int:
         s = self.slots_of(route)

@@ -240,9 +240,15 @@ def measure_routes(routes, sizes, success, width, slot_of, slot_costs):
         for i in range(1, sizes[k]):
             a, b = np.int64(routes[k, i - 1]), np.int64(routes[k, i])
             if width >= 3:
-                s = step_slot[b - a + width + 1]
+                d = b - a + width + 1
+                if d < 0 or d >= step_slot.size or step_slot[d] < 0:
+                    raise ValueError("a route step is not one of the 8 unit moves")
+                s = step_slot[d]
             else:  # ids of different moves can coincide on maps under 3 cells wide
-                s = slot_of[b // width - a // width + 1, b % width - a % width + 1]
+                dy, dx = b // width - a // width, b % width - a % width
+                if dy < -1 or dy > 1 or slot_of[dy + 1, dx + 1] < 0:
+                    raise ValueError("a route step is not one of the 8 unit moves")
+                s = slot_of[dy + 1, dx + 1]
             total += slot_costs[s]
             if last >= 0 and s != last:
                 count += 1
