@@ -57,11 +57,33 @@ class Broken(acokit.Plugin):
         raise ZeroDivisionError("boom")
 
 
+@attrs.define(kw_only=True)
+class BadAmount(acokit.Plugin):
+    name = "test-bad-amount"
+    claims = frozenset({"deposit_amount"})
+    summary = "returns one amount too many"
+
+    @acokit.hookimpl
+    def acokit_deposit_amount(self, colony, lengths, turns):
+        return np.ones(lengths.size + 1)
+
+
+@attrs.define(kw_only=True)
+class BadRule(acokit.Plugin):
+    name = "test-bad-rule"
+    claims = frozenset({"transition_rule"})
+    summary = "returns no rule"
+
+    @acokit.hookimpl
+    def acokit_transition_rule(self, colony):
+        return None
+
+
 class _Registration:
     @acokit.hookimpl
     def acokit_register(self, registry):
-        registry.plugin(PhaseSpy)
-        registry.plugin(Broken)
+        for cls in (PhaseSpy, Broken, BadAmount, BadRule):
+            registry.plugin(cls)
 
 
 acokit.catalogue().load(_Registration())
@@ -204,3 +226,21 @@ def test_time_limit_stops_between_iterations():
     grid = Grid.from_ascii("\n".join(["." * 40] * 40))
     result = acokit.solve(grid, (0, 0), (39, 39), "as", ants=30, iterations=10_000, time_limit=0.2)
     assert result.iterations_run < 10_000 and result.time_s < 5
+
+
+@pytest.mark.parametrize(
+    ("plugin", "message"),
+    [
+        ("test-bad-amount", r"plugin 'test-bad-amount' must return an array of shape \(\d+,\)"),
+        ("test-bad-rule", "plugin 'test-bad-rule' must return an acokit.TransitionRule"),
+    ],
+)
+def test_a_plugin_returning_the_wrong_thing_is_named(plugin, message):
+    variant = acokit.catalogue().get_variant("as").with_plugin(plugin)
+    with pytest.raises(acokit.PluginError, match=message):
+        acokit.run(trap_problem(), variant, ants=3, iterations=1)
+
+
+def test_an_absurd_colony_is_refused_before_allocating():
+    with pytest.raises(acokit.ConfigError, match="colony too large"):
+        acokit.run(trap_problem(), "pfaco", ants=10**8, iterations=1)

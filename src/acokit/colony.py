@@ -105,6 +105,7 @@ class PhaseHooks:
 
     def __init__(self, plugins: list[Plugin]) -> None:
         self._plugins = plugins
+        self._owner = {role: p.name for p in plugins for role in p.claims}
         self._pm = _PluginManager("acokit")
         self._pm.add_hookspecs(hookspecs)
         for plugin in reversed(plugins):  # pluggy calls last-registered first
@@ -132,20 +133,46 @@ class PhaseHooks:
                 return owner.name
         return "?"
 
+    def _wrong(self, role: str, hook: str, expected: str, got: Any) -> PluginError:
+        return PluginError(
+            f"plugin '{self._owner.get(role, '?')}' must return {expected} from {hook}: got {got!r}"
+        )
+
+    def _edge_array(self, colony: Colony, role: str, hook: str) -> np.ndarray:
+        shape = (colony.problem.n_nodes, colony.problem.n_slots)
+        array = self._call(hook, colony=colony)
+        if not isinstance(array, np.ndarray) or array.shape != shape:
+            raise self._wrong(role, hook, f"an array of shape {shape}", getattr(array, "shape", array))
+        array = np.ascontiguousarray(array, dtype=np.float64)
+        if not np.isfinite(array).all() or (array < 0).any():
+            raise self._wrong(role, hook, "finite values >= 0", "negative or non-finite values")
+        return array.copy()
+
     def initial_pheromone(self, colony: Colony) -> np.ndarray:
-        return self._call("acokit_initial_pheromone", colony=colony)
+        return self._edge_array(colony, "initial_pheromone", "acokit_initial_pheromone")
 
     def heuristic(self, colony: Colony) -> np.ndarray:
-        return self._call("acokit_heuristic", colony=colony)
+        return self._edge_array(colony, "heuristic", "acokit_heuristic")
 
     def initialize(self, colony: Colony) -> None:
         self._call("acokit_initialize", colony=colony)
 
     def transition_rule(self, colony: Colony) -> TransitionRule:
-        return self._call("acokit_transition_rule", colony=colony)
+        rule = self._call("acokit_transition_rule", colony=colony)
+        if not isinstance(rule, TransitionRule):
+            raise self._wrong(
+                "transition_rule", "acokit_transition_rule", "an acokit.TransitionRule", rule
+            )
+        return rule
 
     def transition_factors(self, colony: Colony) -> list[TransitionFactors]:
-        return [f for f in self._call("acokit_transition_factors", colony=colony) if f is not None]
+        factors = [f for f in self._call("acokit_transition_factors", colony=colony) if f is not None]
+        for f in factors:
+            if not isinstance(f, TransitionFactors):
+                raise PluginError(
+                    f"acokit_transition_factors must return acokit.TransitionFactors or None: {f!r}"
+                )
+        return factors
 
     def post_walk(self, colony: Colony, walks: Walks) -> None:
         self._call("acokit_post_walk", colony=colony, walks=walks)
@@ -154,10 +181,27 @@ class PhaseHooks:
         self._call("acokit_evaporate", colony=colony)
 
     def deposit_selection(self, colony: Colony, walks: Walks) -> list[tuple[Solution, float]]:
-        return self._call("acokit_deposit_selection", colony=colony, walks=walks) or []
+        selection = self._call("acokit_deposit_selection", colony=colony, walks=walks) or []
+        for item in selection:
+            if not (
+                isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Solution)
+            ):
+                raise self._wrong(
+                    "deposit_selection", "acokit_deposit_selection",
+                    "a list of (Solution, weight) pairs", item,
+                )  # fmt: skip
+        return selection
 
     def deposit_amount(self, colony: Colony, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
-        return self._call("acokit_deposit_amount", colony=colony, lengths=lengths, turns=turns)
+        hook = "acokit_deposit_amount"
+        amounts = self._call(hook, colony=colony, lengths=lengths, turns=turns)
+        amounts = np.asarray(amounts, dtype=np.float64) if amounts is not None else None
+        if amounts is None or amounts.shape != lengths.shape:
+            shape = None if amounts is None else amounts.shape
+            raise self._wrong("deposit_amount", hook, f"an array of shape {lengths.shape}", shape)
+        if not np.isfinite(amounts).all():
+            raise self._wrong("deposit_amount", hook, "finite amounts", amounts)
+        return amounts
 
     def after_deposit(self, colony: Colony, walks: Walks) -> None:
         self._call("acokit_after_deposit", colony=colony, walks=walks)
@@ -198,6 +242,10 @@ def assemble(variant: Variant, problem: Problem, registry: Registry | None = Non
     return plugins
 
 
+#: Largest ants x nodes a colony may hold: the walk kernel keeps one tabu byte per pair.
+MAX_ANT_CELLS = 1 << 31
+
+
 @attrs.define(eq=False)
 class Colony:
     """One run of one variant on one problem. Hooks read and write its public fields.
@@ -236,6 +284,11 @@ class Colony:
         for name, value in (("ants", ants), ("iterations", iterations)):
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
                 raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
+        if ants * problem.n_nodes > MAX_ANT_CELLS:
+            raise ConfigError(
+                f"colony too large: ants x nodes = {ants} x {problem.n_nodes} exceeds "
+                f"{MAX_ANT_CELLS} (each ant keeps a tabu flag per node)"
+            )
         plugins = assemble(variant, problem)
         return cls(
             problem=problem,
@@ -248,9 +301,8 @@ class Colony:
         )
 
     def initialize(self) -> None:
-        shape = (self.problem.n_nodes, self.problem.n_slots)
-        self.tau = _checked("initial pheromone", self.hooks.initial_pheromone(self), shape)
-        self.eta = _checked("heuristic", self.hooks.heuristic(self), shape)
+        self.tau = self.hooks.initial_pheromone(self)
+        self.eta = self.hooks.heuristic(self)
         self.hooks.initialize(self)
 
     def step(self) -> Walks:
@@ -298,6 +350,9 @@ class Colony:
         on_iteration: Callable[[Colony, Walks], None] | None = None,
     ) -> RunTrace:
         """Initialize and iterate; stops early only when ``time_limit`` seconds pass."""
+        warm_up = getattr(self.problem, "warm_up", None)
+        if warm_up is not None:
+            warm_up()
         start = time.perf_counter()
         trace = RunTrace(self.n_iterations)
         self.initialize()
@@ -341,12 +396,3 @@ class RunTrace:
             self.best[iteration] = best.length
         self.iterations_run = iteration + 1
 
-
-def _checked(what: str, array: Any, shape: tuple[int, int]) -> np.ndarray:
-    if not isinstance(array, np.ndarray) or array.shape != shape:
-        got = getattr(array, "shape", type(array).__name__)
-        raise PluginError(f"{what} must be an array of shape {shape}: got {got}")
-    array = np.ascontiguousarray(array, dtype=np.float64)
-    if not np.isfinite(array).all() or (array < 0).any():
-        raise PluginError(f"{what} must be finite and >= 0 everywhere")
-    return array.copy()

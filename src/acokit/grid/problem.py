@@ -73,6 +73,21 @@ class GridProblem:
         nodes = np.asarray(nodes)
         return np.stack([nodes % self.width, nodes // self.width], axis=-1)
 
+    _warm = False
+
+    def warm_up(self) -> None:
+        """Load the compiled walk and measure kernels once per process (the engine calls
+        this before it starts a run's clock, so ``time_s`` excludes loading the cache)."""
+        if GridProblem._warm:
+            return
+        tau = np.ones((self.n_nodes, self.n_slots))
+        routes, sizes, success, _ = walk_colony(
+            self.neighbors, tau, tau, np.ones((9, 8)), 1.0, 0.0, 0.0, 0.0, self.start,
+            self.goal, 1, 1, BACKTRACK, self.n_free, np.random.default_rng(0), self.width,
+        )  # fmt: skip
+        measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)
+        GridProblem._warm = True
+
     def construct(
         self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
