@@ -44,3 +44,11 @@ class Problem(Protocol):
     def describe(self, route: np.ndarray) -> Any:
         """The route in the user's terms (list of ``[x, y]`` points, city tour, ...)."""
         ...
+
+
+# Optional, used when a problem has them:
+#   edges_of_routes(routes: list[np.ndarray]) -> (edges, counts): the edges of many routes in
+#       one call (flat indices, concatenated) and how many belong to each; faster deposits.
+#   warm_up() -> None: load compiled kernels; called before a run's clock starts.
+#   length_estimate() -> (length, moves): a quick estimate of a solution (e.g. a nearest-
+#       neighbour tour) for length-based initial pheromone (MMAS, ACS).
