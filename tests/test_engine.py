@@ -79,14 +79,23 @@ class BadRule(acokit.Plugin):
         return None
 
 
+TEST_PLUGINS = (PhaseSpy, Broken, BadAmount, BadRule)
+
+
 class _Registration:
     @acokit.hookimpl
     def acokit_register(self, registry):
-        for cls in (PhaseSpy, Broken, BadAmount, BadRule):
+        for cls in TEST_PLUGINS:
             registry.plugin(cls)
 
 
-acokit.catalogue().load(_Registration())
+@pytest.fixture(autouse=True, scope="module")
+def test_plugins():
+    """Register this module's plugins through acokit_register, and only while it runs."""
+    acokit.catalogue().load(_Registration())
+    yield
+    for cls in TEST_PLUGINS:
+        del acokit.catalogue().plugins[cls.name]
 
 
 def test_hooks_are_called_once_per_phase_per_iteration():
