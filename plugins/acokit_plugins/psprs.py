@@ -42,11 +42,17 @@ class PSPRS(acokit.Plugin):
         return [(s, 1.0) for s in top] + [(e, float(self.copies)) for e in self.elites]
 
     def _update_elites(self, candidates, size):
-        pool = {e.route.tobytes(): e for e in self.elites}
-        for s in candidates:
-            pool.setdefault(s.route.tobytes(), s)
-        ordered = sorted(pool.values(), key=lambda s: (round(s.length, 9), s.turns))
-        self.elites = ordered[:size]
+        """Merge the sorted elites with the sorted candidates, keeping distinct routes."""
+        kept: dict[bytes, object] = {}
+        for s in sorted(self.elites + candidates, key=_quality):
+            kept.setdefault(s.route.tobytes(), s)
+            if len(kept) == size:
+                break
+        self.elites[:] = kept.values()
+
+
+def _quality(s) -> tuple[float, int]:
+    return round(s.length, 9), s.turns
 
 
 PLUGINS = [PSPRS]

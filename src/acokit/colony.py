@@ -64,6 +64,7 @@ class Walks:
     lengths: np.ndarray = attrs.field(factory=lambda: np.empty(0))
     turns: np.ndarray = attrs.field(factory=lambda: np.empty(0, dtype=np.int64))
     steps: int = 0
+    _ranked: np.ndarray | None = attrs.field(default=None, init=False, repr=False)
 
     def solution(self, k: int) -> Solution:
         return Solution(
@@ -71,10 +72,16 @@ class Walks:
         )
 
     def ranked(self) -> np.ndarray:
-        """Indices of successful walks, best first (length, then turns)."""
-        ok = np.asarray(self.success).nonzero()[0]  # methods over np.* functions: faster
-        order = np.lexsort((np.asarray(self.turns)[ok], np.asarray(self.lengths)[ok].round(9)))
-        return ok.take(order)
+        """Indices of successful walks, best first (length, then turns).
+
+        Computed once: the engine calls it after the walks are measured, and nothing
+        changes them afterwards.
+        """
+        if self._ranked is None:
+            ok = np.asarray(self.success).nonzero()[0]  # methods over np.* functions: faster
+            lengths = np.asarray(self.lengths)[ok].round(9)
+            self._ranked = ok.take(np.lexsort((np.asarray(self.turns)[ok], lengths)))
+        return self._ranked
 
 
 #: (plugin class, attribute name) pairs known not to be hook implementations.
