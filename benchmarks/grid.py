@@ -45,9 +45,10 @@ RESULTS = HERE / "results"
 MAPS = HERE / "maps"
 sys.path.insert(0, str(HERE))
 
+from make_maps import largest_region  # noqa: E402
+
 import acokit  # noqa: E402
 import acokit.grid.problem as grid_problem  # noqa: E402
-from make_maps import largest_region  # noqa: E402
 
 PEER_PYTHON = "/work/bench-venv-pmp/bin/python"
 PEER_BASELINE = {"time_s": 0.32, "gap": 1.0}  # measured here earlier (data/README.md)

@@ -42,8 +42,9 @@ def main() -> int:
     ap.add_argument("--iterations", type=int, default=20)
     a = ap.parse_args()
 
-    import python_motion_planning as pmp
     from importlib.metadata import version
+
+    import python_motion_planning as pmp
 
     free = read_free(a.map)
     h, w = len(free), len(free[0])
@@ -65,7 +66,7 @@ def main() -> int:
         length = float(cost) if ok else math.inf
         legal = ok and all(
             max(abs(p[0] - q[0]), abs(p[1] - q[1])) == 1 and q not in obstacles
-            for p, q in zip(path[:-1], path[1:])
+            for p, q in zip(path[:-1], path[1:], strict=True)
         )
         runs.append({"seed": seed, "time_s": dt, "cpu_s": cpu, "success": ok, "legal": legal,
                      "length": length if ok else None, "nodes": len(path)})  # fmt: skip

@@ -65,7 +65,7 @@ def euc_2d(a, b) -> int:
 def tsplib_length(tour: list[int], coords) -> int:
     """Closed-tour length of 0-based ``tour`` under TSPLIB EUC_2D."""
     assert sorted(tour) == list(range(len(coords))), "peer returned a tour that is no permutation"
-    return sum(euc_2d(coords[a], coords[b]) for a, b in zip(tour, tour[1:] + tour[:1]))
+    return sum(euc_2d(coords[a], coords[b]) for a, b in zip(tour, tour[1:] + tour[:1], strict=True))
 
 
 def solve_acopy(path: Path, coords, ants: int, iterations: int, seed: int) -> list[int]:

@@ -9,6 +9,16 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import acokit
+from acokit.cli import cli
+from acokit.colony import Colony
+from acokit.grid import Grid, GridProblem, astar
+from acokit.kernels import combine_factors
+from acokit.testing import TRAP_MAP, PluginConformance
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.baselines import VARIANTS
 from acokit_plugins.bwas import BestWorst
@@ -33,16 +43,6 @@ from acokit_plugins.mmas import (
 )
 from acokit_plugins.pseudo_random import AdaptiveQ0, PseudoRandomProportional, linear_q0
 from acokit_plugins.rank_based import RankBased
-from click.testing import CliRunner
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
-import acokit
-from acokit.cli import cli
-from acokit.colony import Colony
-from acokit.grid import Grid, GridProblem, astar
-from acokit.kernels import combine_factors
-from acokit.testing import TRAP_MAP, PluginConformance
 
 NAMES = [v["name"] for v in VARIANTS]
 TRAP = Grid.from_ascii(TRAP_MAP)

@@ -1,5 +1,6 @@
 """Every built-in plugin of issue #2 passes the conformance class."""
 
+from acokit.testing import PluginConformance
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import AllAnts, Evaporation, InverseLength
 from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
@@ -7,8 +8,6 @@ from acokit_plugins.init_uniform import UniformInit
 from acokit_plugins.ltos import LTOS
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.random_proportional import RandomProportional
-
-from acokit.testing import PluginConformance
 
 
 class TestUniformInit(PluginConformance):

@@ -1,7 +1,6 @@
 """The engine: assembly rules, phase order and counts, error naming, variant composition,
 and the PFACO rules (ADPI, LTOS, PSPRS) checked against the paper's formulas."""
 
-import math
 import re
 from pathlib import Path
 

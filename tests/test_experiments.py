@@ -14,11 +14,20 @@ from scipy.stats import mannwhitneyu
 
 import acokit
 from acokit.experiments import (
-    ExperimentSpec, Store, StoreError, ablation_variants, builtin_datasets, load_dataset,
-    render, run_experiment, run_seed, summarize, summarize_repetitions,
+    ExperimentSpec,
+    Store,
+    StoreError,
+    ablation_variants,
+    builtin_datasets,
+    load_dataset,
+    render,
+    run_experiment,
+    run_seed,
+    runner,
+    summarize,
+    summarize_repetitions,
 )  # fmt: skip
 from acokit.experiments import datasets as dsmod
-from acokit.experiments import runner
 from acokit.experiments.store import RUN_COLUMNS
 
 REQUIRED_COLUMNS = ["variant", "dataset", "instance", "budget", "ants", "iterations", "repetition",

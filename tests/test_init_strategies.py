@@ -7,6 +7,13 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import acokit
+from acokit.colony import Colony
+from acokit.grid import Grid, GridProblem
+from acokit.testing import PluginConformance
 from acokit_plugins.init_strategies import (
     FIG4_PANELS,
     IacoSflaInit,
@@ -15,13 +22,6 @@ from acokit_plugins.init_strategies import (
     MsaacoInit,
     NcaacoInit,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
-import acokit
-from acokit.colony import Colony
-from acokit.grid import Grid, GridProblem
-from acokit.testing import PluginConformance
 
 REST = ["edge-heuristic", "random-proportional", "evaporation", "all-ants", "inverse-length"]
 

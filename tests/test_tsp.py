@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from acokit_plugins.two_opt import TwoOpt, move_segment, or_opt, two_opt
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -25,6 +24,7 @@ from acokit.tsp import (
     tour_length,
 )
 from acokit.tsp.kernels import build_tours, candidate_lists
+from acokit_plugins.two_opt import TwoOpt, move_segment, or_opt, two_opt
 
 OPTIMA = {"eil51": 426, "berlin52": 7542, "st70": 675, "kroA100": 21282}
 

@@ -113,7 +113,9 @@ def catalogue() -> Registry:
     try:
         pm.load_setuptools_entrypoints(ENTRY_POINT_GROUP)
     except Exception as exc:  # a broken third-party package must be named, not crash us raw
-        raise PluginError(f"loading entry points of group '{ENTRY_POINT_GROUP}' failed: {exc}")
+        raise PluginError(
+            f"loading entry points of group '{ENTRY_POINT_GROUP}' failed: {exc}"
+        ) from exc
     registry = Registry()
     pm.hook.acokit_register(registry=registry)
     if not registry.plugins:

@@ -364,7 +364,8 @@ class Colony:
         trace = RunTrace(self.n_iterations)
         self.initialize()
         walks = None
-        for self.iteration in range(self.n_iterations):
+        for iteration in range(self.n_iterations):
+            self.iteration = iteration
             del walks  # free the last iteration's routes before the kernel allocates new ones
             walks = self.step()
             trace.record(self.iteration, walks, self.best)

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
 
     from acokit.catalogue import Registry
     from acokit.colony import Colony, Solution, Walks
-    from acokit.kernels import TransitionRule, TransitionFactors
+    from acokit.kernels import TransitionFactors, TransitionRule
 
 hookspec = pluggy.HookspecMarker("acokit")
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import math
-import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -33,6 +32,7 @@ from acokit.catalogue import catalogue
 from acokit.colony import Colony, Walks
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem
+from acokit.progress import IterationProgress
 from acokit.solve import Result, load_grid, resolve_variant, solve
 
 FORMATS = ("png", "svg", "pdf")
@@ -167,25 +167,6 @@ class WalkRecorder:
             route = walks.routes[k, : walks.sizes[k]].astype(np.int64)
             self.paths.append(np.stack([route % width, route // width], axis=1))
             self.success.append(bool(walks.success[k]))
-
-
-class IterationProgress:
-    """``on_iteration`` callback reporting a long run's progress, at most every ``every_s``
-    seconds (a run shorter than that reports nothing)."""
-
-    def __init__(self, progress: Progress, label: str, every_s: float = 2.0,
-                 clock: Callable[[], float] = time.monotonic) -> None:  # fmt: skip
-        self.progress, self.label, self.every_s, self.clock = progress, label, every_s, clock
-        self.last = clock()
-
-    def __call__(self, colony: Colony, walks: Walks) -> None:
-        now = self.clock()
-        if now - self.last < self.every_s:
-            return
-        self.last = now
-        best = f"{colony.best.length:.3f}" if colony.best is not None else "no path yet"
-        self.progress(f"{self.label}: iteration {colony.iteration + 1}/{colony.n_iterations}, "
-                      f"best {best}")  # fmt: skip
 
 
 def chain(*callbacks: Callable[[Colony, Walks], None] | None) -> Callable[[Colony, Walks], None]:

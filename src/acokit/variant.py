@@ -11,6 +11,7 @@ import attrs
 
 from acokit.errors import ConfigError
 
+
 def read_toml(path: str | Path, what: str) -> dict[str, Any]:
     """The table of a TOML file, or one ConfigError line saying why it cannot be read."""
     path = Path(path)

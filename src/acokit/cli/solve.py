@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+from functools import partial
 
 import click
 
 import acokit
 from acokit.catalogue import catalogue
+from acokit.progress import IterationProgress
 
 
 def _point(ctx, param, value):
@@ -39,8 +41,9 @@ def _params(ctx, param, value):
 @click.option("--optimum", type=float, default=None,
               help="Known optimal tour length of a .tsp file (default: FILE.opt.tour beside it).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr during long runs.")
 def solve(map_file, start, goal, variant, ants, iterations, seed, params, corner, time_limit,
-          optimum, as_json):  # fmt: skip
+          optimum, as_json, quiet):  # fmt: skip
     """Plan a path on MAP (Moving AI .map or ASCII rows) from --start to --goal,
     or find a short tour of a TSPLIB .tsp file."""
     if map_file.lower().endswith(".tsp"):
@@ -58,9 +61,10 @@ def solve(map_file, start, goal, variant, ants, iterations, seed, params, corner
     if optimum is not None:
         raise click.UsageError("--optimum applies to .tsp files; a grid's optimum comes from A*")
     variant = variant or "pfaco"
+    ticker = None if quiet else IterationProgress(partial(click.echo, err=True), f"{variant}")
     result = acokit.solve(
         map_file, start, goal, variant=variant, ants=ants, iterations=iterations, seed=seed,
-        params=params, corner=corner, time_limit=time_limit,
+        params=params, corner=corner, time_limit=time_limit, on_iteration=ticker,
     )  # fmt: skip
     if as_json:
         click.echo(json.dumps(result.to_dict()))

@@ -302,8 +302,14 @@ class _Progress:
 
     def __init__(self, total: int, done: int) -> None:
         from rich.console import Console
-        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                   TimeElapsedColumn, TimeRemainingColumn)  # fmt: skip
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,  # fmt: skip
+            TimeRemainingColumn,
+        )
 
         self.progress = Progress(
             TextColumn("runs"), BarColumn(), MofNCompleteColumn(),

@@ -27,9 +27,9 @@ from typing import Any
 import attrs
 import numpy as np
 
+from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.datasets import Dataset, _allowed_text, builtin_datasets, load_dataset
-from acokit.colony import assemble
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
 from acokit.variant import Variant, read_toml
 

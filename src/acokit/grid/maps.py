@@ -125,7 +125,7 @@ def read_map(path: str | Path) -> Grid:
 
 def _parse_movingai(lines: list[str], name: str) -> np.ndarray:
     header: dict[str, str] = {}
-    for i, line in enumerate(lines[:4]):
+    for line in lines[:4]:
         key, _, value = line.strip().partition(" ")
         header[key] = value.strip()
         if key == "map":

@@ -161,7 +161,9 @@ def read_tour(path: str | Path, n: int | None = None) -> np.ndarray:
             try:
                 ids.append(int(word))
             except ValueError:
-                raise MapError(f"{path} line {number}: city id must be a whole number: {word!r}")
+                raise MapError(
+                    f"{path} line {number}: city id must be a whole number: {word!r}"
+                ) from None
     return _checked_tour(path, np.array(ids, dtype=np.int64), dim if n is None else n)
 
 
@@ -255,7 +257,9 @@ def _coord_line(path: Path, number: int, words: list[str], n: int) -> tuple[int,
         city = int(words[0])
         x, y = float(words[1]), float(words[2])
     except ValueError:
-        raise MapError(f"{path} line {number}: expected 'id x y' numbers: {' '.join(words)!r}")
+        raise MapError(
+            f"{path} line {number}: expected 'id x y' numbers: {' '.join(words)!r}"
+        ) from None
     if not 1 <= city <= n:
         raise MapError(f"{path} line {number}: city id must be in 1..{n}: {city}")
     if not (math.isfinite(x) and math.isfinite(y)):
