@@ -20,22 +20,9 @@ from matplotlib.lines import Line2D
 import acokit
 from acokit import plotting
 from acokit.cli import cli
+from acokit.experiments.datasets import INSTANCE1
 from acokit.grid import GridProblem
 
-#: Our own copy of Instance 1 (10x10, a central C-trap opening away from the goal, maze-like
-#: blocks; start (0, 0), goal (9, 9)): the map of the experiments' dataset ``instance1`` and
-#: of examples/maps/instance1.map.
-INSTANCE1 = """\
-..........
-......@@..
-.@.@@@@...
-.@....@.@.
-......@.@.
-.@....@...
-.@.@@@@.@@
-.@......@.
-...@@.@...
-.....@...."""
 START, GOAL = (0, 0), (9, 9)
 ROOT = Path(__file__).resolve().parents[1]
 
