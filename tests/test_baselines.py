@@ -519,6 +519,37 @@ def test_dead_end_moves_are_the_last_moves_of_killed_walks(seed):
     walks = colony.problem.construct(colony, rule, edge, turn)
     found = dead_end_moves(colony.problem, walks)
     assert found.tolist() == dead_ends_by_loop(colony.problem, walks)
+    # the kernel's own report counts the same moves (plus dead ends hit at the step limit)
+    reported = np.repeat(np.arange(walks.dead_ends.size), walks.dead_ends)
+    assert set(found.tolist()) <= set(reported.tolist())
+
+
+def test_backtracking_walks_report_the_dead_ends_they_back_out_of():
+    p = GridProblem(Grid.from_ascii(POCKET), (0, 0), (1, 0))
+    colony = colony_of(["uniform-init", "edge-heuristic", "random-proportional", *BASE_AS[2:]],
+                       ants=20, problem=p)  # fmt: skip
+    walks = colony.step()
+    assert walks.success.all()
+    # an ant either steps to the goal (1 step) or goes down the pocket and backs out of
+    # both its cells (2 moves + 2 backtracks + the move to the goal = 5 steps)
+    entered = (walks.steps - 20) // 4
+    assert entered > 0
+    pocket = p.edges_of(np.array([p.node((0, 0)), p.node((0, 1)), p.node((0, 2))]))
+    assert walks.dead_ends[pocket].tolist() == [entered, entered]
+    assert walks.dead_ends.sum() == 2 * entered
+
+
+def test_dead_end_penalty_lowers_pheromone_into_the_pocket_under_backtracking():
+    p = GridProblem(Grid.from_ascii(POCKET), (0, 0), (1, 0))
+    plugins = ["uniform-init", "edge-heuristic", "random-proportional", *BASE_AS[2:]]
+    with_penalty = colony_of([*plugins, "dead-end-penalty"], ants=20, problem=p, seed=4)
+    without = colony_of(plugins, ants=20, problem=p, seed=4)
+    walks = with_penalty.step()
+    without.step()
+    edge = p.edges_of(np.array([p.node((0, 1)), p.node((0, 2))]))[0]
+    hits = walks.dead_ends[edge]
+    assert hits > 0
+    assert with_penalty.tau.flat[edge] == pytest.approx(without.tau.flat[edge] * 0.5**hits)
 
 
 def test_kill_walks_into_the_pocket_are_all_found():

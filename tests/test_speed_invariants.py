@@ -90,7 +90,7 @@ def test_walk_kernel_matches_the_results_recorded_before_the_speed_work(case, sh
     p = acokit.GridProblem(acokit.Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
     tau, eta_beta, turn, alpha, q0, xi, dead_end, max_steps = _kernel_inputs(case, p)
     rng = np.random.default_rng(case)
-    routes, sizes, success, n = walk_colony(
+    routes, sizes, success, n, _ = walk_colony(
         p.neighbors, tau, eta_beta, turn, alpha, q0, xi, 0.01, p.start, p.goal, 12, max_steps,
         dead_end, p.n_free, rng,
     )  # fmt: skip

@@ -41,28 +41,29 @@ def dead_end_moves(problem, walks) -> np.ndarray:
 
 @attrs.define(kw_only=True)
 class DeadEndPenalty(acokit.Plugin):
-    """After the deposit, ``tau <- (1 - penalty) tau`` on each move into a cell where an ant
-    of this iteration dead-ended (once per ant, so a trap that catches many ants fades faster).
-
-    Pair it with ``dead_end = "kill"`` on the transition rule: under ``"backtrack"`` the
-    walk kernel does not report the dead ends it backs out of (see :func:`dead_end_moves`).
+    """After the deposit, ``tau <- (1 - penalty) tau`` on a move each time an ant of this
+    iteration found a dead end right after it (so a trap that catches many ants fades
+    faster). Works with either dead-end rule: the grid kernel reports every dead end it
+    backs out of or kills at (``walks.dead_ends``); for a kernel that does not, the last
+    moves of failed walks that end in a dead end are used (:func:`dead_end_moves`).
     The policy is attributed to NCAACO's "dynamic punishment" [RECOLL]; its form here is
     ours. Generic: uses ``problem.neighbors`` and ``problem.edges_of``.
     """
 
     name = "dead-end-penalty"
-    summary = "penalise: multiply tau by (1 - penalty) on moves into dead ends (use with kill)"
+    summary = "penalise: multiply tau by (1 - penalty) on moves into dead ends"
     source = "dead-end punishment attributed to NCAACO (Luo et al. 2020) [recollection]; form ours"
 
     penalty: float = attrs.field(default=0.5, validator=in_range(0, 1, high_open=False))
 
     @acokit.hookimpl
     def acokit_after_deposit(self, colony, walks):
-        moves = dead_end_moves(colony.problem, walks)
-        if moves.size:
-            factors = np.ones(colony.tau.size)
-            np.multiply.at(factors, moves, 1.0 - self.penalty)
-            colony.tau.reshape(-1)[:] *= factors
+        counts = walks.dead_ends
+        if counts is None:
+            counts = np.bincount(dead_end_moves(colony.problem, walks), minlength=colony.tau.size)
+        hit = np.flatnonzero(counts)
+        if hit.size:
+            colony.tau.reshape(-1)[hit] *= (1.0 - self.penalty) ** counts[hit]
 
 
 PLUGINS = [DeadEndPenalty]

@@ -56,6 +56,9 @@ class Walks:
         lengths: ``(M,)`` float64 route length (inf for failed walks), set by ``measure``.
         turns: ``(M,)`` int64 turns of each route, set by ``measure``.
         steps: total ant-steps the kernel made (moves plus backtracks), for throughput.
+        dead_ends: ``(n_nodes * n_slots,)`` int32, per move (flat edge index) the number of
+            times an ant found no legal move right after it; None if the kernel does not
+            report dead ends.
     """
 
     routes: np.ndarray
@@ -64,6 +67,7 @@ class Walks:
     lengths: np.ndarray = attrs.field(factory=lambda: np.empty(0))
     turns: np.ndarray = attrs.field(factory=lambda: np.empty(0, dtype=np.int64))
     steps: int = 0
+    dead_ends: np.ndarray | None = None
     _ranked: np.ndarray | None = attrs.field(default=None, init=False, repr=False)
 
     def solution(self, k: int) -> Solution:

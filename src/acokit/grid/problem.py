@@ -81,7 +81,7 @@ class GridProblem:
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
-        routes, sizes, success, _ = walk_colony(
+        routes, sizes, success, _, _ = walk_colony(
             self.neighbors, tau, tau, np.ones((9, 8)), 1.0, 0.0, 0.0, 0.0, self.start,
             self.goal, 1, 1, BACKTRACK, self.n_free, np.random.default_rng(0), self.width,
         )  # fmt: skip
@@ -97,13 +97,13 @@ class GridProblem:
         if edge is not None:
             eta_beta = eta_beta * edge
         max_steps = rule.max_steps or 2 * self.n_free + 2
-        routes, sizes, success, steps = walk_colony(
+        routes, sizes, success, steps, dead_ends = walk_colony(
             self.neighbors, colony.tau, np.ascontiguousarray(eta_beta), turn,
             float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
             self.start, self.goal, colony.n_ants, max_steps,
             KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng, self.width,
         )  # fmt: skip
-        return Walks(routes, sizes, success, steps=int(steps))
+        return Walks(routes, sizes, success, steps=int(steps), dead_ends=dead_ends)
 
     def _eta_beta(self, eta: np.ndarray, beta: float) -> np.ndarray:
         """``eta**beta``, computed once per run and reused while ``eta`` and beta stay the same.

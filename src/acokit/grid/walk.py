@@ -44,7 +44,9 @@ def walk_colony(
 
     Returns:
         routes (n_ants, capacity) int32 padded with -1, sizes (n_ants,) int32,
-        success (n_ants,) bool, steps (total moves plus backtracks) int.
+        success (n_ants,) bool, steps (total moves plus backtracks) int, and
+        dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
+        that had made it found no legal move after it (backtracked or killed).
 
     Raises:
         ValueError: ``neighbors`` is not an 8-connected grid's move table of that width.
@@ -105,6 +107,7 @@ def _walk_colony(
                 m |= 1 << s
         mask[i] = m
     routes = np.full((n_ants, capacity), -1, dtype=np.int32)
+    dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
     slots = np.empty((n_ants, capacity), dtype=np.int8)
     sizes = np.ones(n_ants, dtype=np.int32)
     success = np.zeros(n_ants, dtype=np.bool_)
@@ -169,6 +172,8 @@ def _walk_colony(
                 total += w
                 cum[s] = total
             if legal == 0:
+                if top > 0:
+                    dead_ends[routes[k, top - np.uintp(1)] * 8 + prev] += 1
                 if dead_end == KILL or top == 0:
                     active[k] = False
                 else:
@@ -213,7 +218,7 @@ def _walk_colony(
                 order[n] = order[j]
                 n += 1
         live = n
-    return routes, sizes, success, steps
+    return routes, sizes, success, steps, dead_ends
 
 
 @njit(cache=True, nogil=True)
