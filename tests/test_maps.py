@@ -7,7 +7,7 @@ import pytest
 
 import acokit
 from acokit.grid import Grid, GridProblem, astar, octile, read_map, read_scenarios
-from acokit.grid.walk import DIRS, SQRT2
+from acokit.grid.walk import DIRS, SQRT2, move_bits
 
 
 def write(tmp_path: Path, text: str, name: str = "m.map") -> Path:
@@ -81,6 +81,21 @@ def test_moves_follow_the_corner_rules():
     assert GridProblem(blocked_both, (0, 0), (1, 1), "one-side").neighbors[0, diagonal] == -1
     assert GridProblem(blocked_both, (0, 0), (1, 1), "any").neighbors[0, diagonal] == 3
 
+
+
+def test_move_bits_match_the_move_table_and_refuse_one_that_is_not_a_grids():
+    p = GridProblem(Grid.from_ascii("...\n.@.\n..."), (0, 0), (2, 2), corner="any")
+    for node in range(p.n_nodes):
+        for slot in range(8):
+            assert bool(p.moves[node] >> slot & 1) == (p.neighbors[node, slot] >= 0)
+    wrapped = p.neighbors.copy()
+    wrapped[2, 0] = 3  # (+1, 0) from the end of row 0 onto the start of row 1
+    with pytest.raises(ValueError, match="slot 0 does not move by"):
+        move_bits(wrapped, p.width)
+    with pytest.raises(ValueError, match="not an"):
+        move_bits(p.neighbors, 4)
+    with pytest.raises(ValueError, match="read-only"):
+        p.neighbors[0, 0] = -1  # the kernel's move bits are built from it once
 
 def test_octile_is_the_empty_grid_optimum():
     p = GridProblem(Grid.from_ascii("\n".join(["......"] * 4)), (0, 0), (5, 3))

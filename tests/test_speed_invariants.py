@@ -91,8 +91,8 @@ def test_walk_kernel_matches_the_results_recorded_before_the_speed_work(case, sh
     tau, eta_beta, turn, alpha, q0, xi, dead_end, max_steps = _kernel_inputs(case, p)
     rng = np.random.default_rng(case)
     routes, sizes, success, n, _ = walk_colony(
-        p.neighbors, tau, eta_beta, turn, alpha, q0, xi, 0.01, p.start, p.goal, 12, max_steps,
-        dead_end, p.n_free, rng,
+        p.moves, tau, eta_beta, turn, alpha, q0, xi, 0.01, p.start, p.goal, 12, max_steps,
+        dead_end, p.n_free, rng, p.width,
     )  # fmt: skip
     assert n == steps
     assert _sha(routes.astype(np.int32), sizes.astype(np.int32), success.astype(np.bool_), tau) == sha

@@ -16,6 +16,7 @@ from acokit.grid.walk import (
     SLOT_COSTS,
     SLOT_OF,
     measure_routes,
+    move_bits,
     route_edges,
     step_table,
     walk_colony,
@@ -61,6 +62,8 @@ class GridProblem:
         self.goal = self.node(goal)
         self.n_free = int(grid.free.sum())
         self.neighbors = _neighbors(grid.free, corner)
+        self.neighbors.flags.writeable = False  # the walk kernel's move bits are built from it
+        self.moves = move_bits(self.neighbors, self.width)
         self.costs = np.where(self.neighbors >= 0, SLOT_COSTS[None, :], np.inf)
         self._eta_cache: tuple | None = None
         self._steps = step_table(self.width)
@@ -82,7 +85,7 @@ class GridProblem:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
         routes, sizes, success, _, _ = walk_colony(
-            self.neighbors, tau, tau, np.ones((9, 8)), 1.0, 0.0, 0.0, 0.0, self.start,
+            self.moves, tau, tau, np.ones((9, 8)), 1.0, 0.0, 0.0, 0.0, self.start,
             self.goal, 1, 1, BACKTRACK, self.n_free, np.random.default_rng(0), self.width,
         )  # fmt: skip
         measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)
@@ -98,7 +101,7 @@ class GridProblem:
             eta_beta = eta_beta * edge
         max_steps = rule.max_steps or 2 * self.n_free + 2
         routes, sizes, success, steps, dead_ends = walk_colony(
-            self.neighbors, colony.tau, np.ascontiguousarray(eta_beta), turn,
+            self.moves, colony.tau, np.ascontiguousarray(eta_beta), turn,
             float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
             self.start, self.goal, colony.n_ants, max_steps,
             KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng, self.width,

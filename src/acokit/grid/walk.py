@@ -23,15 +23,44 @@ for _k, (_dx, _dy) in enumerate(DIRS):
 BACKTRACK, KILL = 0, 1
 
 
+def move_bits(neighbors: np.ndarray, width: int) -> np.ndarray:
+    """The walk kernel's map input: bit k of ``bits[node]`` is set when slot k is legal there.
+
+    Args:
+        neighbors: (N, 8) target node per slot, -1 where illegal (``GridProblem.neighbors``).
+        width: the grid's width (node = y * width + x).
+
+    Raises:
+        ValueError: ``neighbors`` is not the move table of an 8-connected grid of that width
+            (a move that is not node + ``DIRS[k]``, or one that leaves the grid).
+    """
+    n_nodes = neighbors.shape[0]
+    if neighbors.ndim != 2 or neighbors.shape[1] != 8 or width < 1 or n_nodes % width:
+        raise ValueError(f"neighbors of shape {neighbors.shape} is not an (N, 8) move table "
+                         f"of a grid {width} wide")  # fmt: skip
+    node = np.arange(n_nodes)
+    x, y = node % width, node // width
+    bits = np.zeros(n_nodes, dtype=np.uint8)
+    for slot, (dx, dy) in enumerate(DIRS):
+        legal = neighbors[:, slot] >= 0
+        inside = (0 <= x + dx) & (x + dx < width) & (0 <= y + dy) & (y + dy < n_nodes // width)
+        expected = node + dy * width + dx
+        if np.any(legal & ~(inside & (neighbors[:, slot] == expected))):
+            raise ValueError(f"neighbors is not the move table of a grid {width} wide: "
+                             f"slot {slot} does not move by {(int(dx), int(dy))}")  # fmt: skip
+        bits |= legal.astype(np.uint8) << np.uint8(slot)
+    return bits
+
+
 def walk_colony(
-    neighbors, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
-    dead_end, capacity, rng, width=None,
+    moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
+    dead_end, capacity, rng, width,
 ):  # fmt: skip
     """Build ``n_ants`` walks from ``start`` in lockstep, each ant one move per step.
 
     Args:
-        neighbors: (N, 8) int32 target node per slot, -1 where illegal; slot k moves by
-            ``DIRS[k]`` on a grid of ``width`` columns (node = y * width + x).
+        moves: (N,) uint8 legal-move bits per node, from :func:`move_bits` (slot k moves
+            by ``DIRS[k]`` on a grid of ``width`` columns, node = y * width + x).
         tau: (N, 8) float64 pheromone; updated in place when ``xi > 0`` (ACS local update).
         eta_beta: (N, 8) float64 ``eta**beta`` times the edge factors.
         turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8 = none.
@@ -40,39 +69,26 @@ def walk_colony(
         dead_end: BACKTRACK (pop the dead cell, it stays tabu) or KILL (the walk fails).
         capacity: longest route possible (free cells), the routes' row length.
         rng: the run's numpy Generator; the kernel draws from it exactly as ``rng.random()``.
-        width: the grid's width; inferred from ``neighbors`` when None.
+        width: the grid's width.
 
     Returns:
         routes (n_ants, capacity) int32 padded with -1, sizes (n_ants,) int32,
         success (n_ants,) bool, steps (total moves plus backtracks) int, and
         dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
         that had made it found no legal move after it (backtracked or killed).
-
-    Raises:
-        ValueError: ``neighbors`` is not an 8-connected grid's move table of that width.
     """
-    if width is None:
-        width = _infer_width(neighbors)
+    if moves.dtype != np.uint8 or moves.shape != (tau.shape[0],):
+        raise ValueError("moves must be the (N,) uint8 bits of move_bits(neighbors, width)")
     return _walk_colony(
-        neighbors, tau, eta_beta, turn, float(alpha), float(q0), float(xi), float(tau0),
+        moves, tau, eta_beta, turn, float(alpha), float(q0), float(xi), float(tau0),
         int(start), int(goal), int(n_ants), int(max_steps), int(dead_end), int(capacity),
         rng_pointers(rng), int(width),
     )  # fmt: skip
 
 
-def _infer_width(neighbors: np.ndarray) -> int:
-    """Grid width from a move table: the id step of any vertical or diagonal move."""
-    for slot, (dx, dy) in enumerate(DIRS):
-        if dy:
-            rows = np.flatnonzero(neighbors[:, slot] >= 0)
-            if rows.size:
-                return int((neighbors[rows[0], slot] - rows[0] - dx) // dy)
-    return int(neighbors.shape[0])  # one row: no vertical moves, any width >= 1 works
-
-
 @njit(cache=True, nogil=True)
 def _walk_colony(
-    neighbors, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
+    moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
     dead_end, capacity, rng, width,
 ):  # fmt: skip
     # The one walk kernel (see walk_colony). Per ant-step: the weight of each slot is
@@ -80,32 +96,23 @@ def _walk_colony(
     # the first slot whose running sum of weights exceeds u * total (u uniform in [0, 1)).
     # Speed without changing a bit of the result:
     # * tau**alpha * eta_beta is tabulated once per call (unless the ACS local update
-    #   changes tau during the walk); turn factors are skipped when all are 1;
-    # * a move's target is node + offset[slot], legality a per-node bit mask, and each
-    #   ant's tabu row is padded by width + 1 cells on both sides, so that the 8 slots are
-    #   read without branches or a load of the move table;
+    #   changes tau during the walk); a turn factor of 1 multiplies exactly;
+    # * a move's target is node + offset[slot], legality a per-node bit mask (built once
+    #   per map), and each ant's tabu row is padded by width + 1 cells on both sides, so
+    #   that the 8 slots are read without branches or a load of the move table;
+    # * tabu cells are read as visited[k, i], never through a row view (whose reference
+    #   counting costs more than the rest of a step);
     # * the sampling counts running sums <= r instead of branching;
     # * loops have 8 literal iterations and hot indices are unsigned (no wrap-around test);
-    # * each round visits only the ants still walking (same order, so the same draws).
-    n_nodes, n_slots = neighbors.shape
-    if n_slots != 8:
-        raise ValueError("the grid walk kernel needs 8 move slots")
+    # * each round visits only the ants still walking (same order, so the same draws), and
+    #   every one of them uses one of its max_steps per round, so one counter serves all.
+    n_nodes = moves.shape[0]
     pad = width + 1
     off = np.empty(8, dtype=np.int64)
     dxs = (1, 1, 0, -1, -1, -1, 0, 1)
     dys = (0, 1, 1, 1, 0, -1, -1, -1)
     for s in range(8):
         off[s] = dys[s] * width + dxs[s]
-    mask = np.zeros(n_nodes, dtype=np.int64)
-    for i in range(n_nodes):
-        m = 0
-        for s in range(8):
-            t = neighbors[i, s]
-            if t >= 0:
-                if t != i + off[s]:
-                    raise ValueError("neighbors is not the move table of a grid of this width")
-                m |= 1 << s
-        mask[i] = m
     routes = np.full((n_ants, capacity), -1, dtype=np.int32)
     dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
     slots = np.empty((n_ants, capacity), dtype=np.int8)
@@ -113,22 +120,20 @@ def _walk_colony(
     success = np.zeros(n_ants, dtype=np.bool_)
     active = np.ones(n_ants, dtype=np.bool_)
     visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.bool_)
-    used = np.zeros(n_ants, dtype=np.int64)
+    node_of = np.full(n_ants, start, dtype=np.int64)  # each ant's cell and its last slot
+    last_slot = np.full(n_ants, 8, dtype=np.int64)
     weights = np.empty(8)
     cum = np.empty(8)
     local = xi > 0.0
-    table = np.zeros((n_nodes, 8))
-    if not local:
+    table = np.empty((n_nodes, 8))
+    if not local and alpha == 1.0:
         for i in range(n_nodes):
             for s in range(8):
-                if neighbors[i, s] >= 0:
-                    p = tau[i, s] if alpha == 1.0 else tau[i, s] ** alpha
-                    table[i, s] = p * eta_beta[i, s]
-    plain_turn = True
-    for a in range(turn.shape[0]):
-        for s in range(8):
-            if turn[a, s] != 1.0:
-                plain_turn = False
+                table[i, s] = tau[i, s] * eta_beta[i, s] if (moves[i] >> s) & 1 else 0.0
+    elif not local:
+        for i in range(n_nodes):
+            for s in range(8):
+                table[i, s] = tau[i, s] ** alpha * eta_beta[i, s] if (moves[i] >> s) & 1 else 0.0
     for k in range(n_ants):
         routes[k, 0] = start
         slots[k, 0] = 8
@@ -139,38 +144,40 @@ def _walk_colony(
         live = 0
     order = np.arange(n_ants)  # the ants still walking, in ant order
     steps = 0
-    while live > 0:
+    rounds = 0
+    while live > 0 and rounds < max_steps:
+        rounds += 1
+        steps += live
         for j in range(live):
             k = order[j]
-            if used[k] >= max_steps:
-                active[k] = False
-                continue
-            used[k] += 1
-            steps += 1
             top = np.uintp(sizes[k] - 1)
-            node = routes[k, top]
-            prev = slots[k, top]
-            seen = visited[k]
+            node = node_of[k]
+            prev = last_slot[k]
             un = np.uintp(node)
-            bits = mask[un]
+            bits = moves[un]
             base = np.uintp(node + pad)
             total = 0.0
             legal = 0
-            for s in range(8):
-                free = ((bits >> s) & 1) & (1 - seen[np.uintp(base + off[s])])
-                legal += free
-                if local:
+            if local:
+                for s in range(8):
+                    free = ((bits >> s) & 1) & (1 - visited[k, np.uintp(base + off[s])])
+                    legal += free
                     w = 0.0
                     if free:
                         p = tau[un, s] if alpha == 1.0 else tau[un, s] ** alpha
                         w = p * eta_beta[un, s]
-                else:
-                    w = table[un, s] * free
-                if not plain_turn:
                     w = w * turn[prev, s]
-                weights[s] = w
-                total += w
-                cum[s] = total
+                    weights[s] = w
+                    total += w
+                    cum[s] = total
+            else:
+                for s in range(8):
+                    free = ((bits >> s) & 1) & (1 - visited[k, np.uintp(base + off[s])])
+                    legal += free
+                    w = table[un, s] * free * turn[prev, s]
+                    weights[s] = w
+                    total += w
+                    cum[s] = total
             if legal == 0:
                 if top > 0:
                     dead_ends[routes[k, top - np.uintp(1)] * 8 + prev] += 1
@@ -179,11 +186,13 @@ def _walk_colony(
                 else:
                     sizes[k] = top
                     routes[k, top] = -1
+                    node_of[k] = routes[k, top - np.uintp(1)]
+                    last_slot[k] = slots[k, top - np.uintp(1)]
                 continue
             if not total > 0.0:  # legal moves that all weigh 0: choose uniformly among them
                 total = 0.0
                 for s in range(8):
-                    w = 1.0 if ((bits >> s) & 1) and not seen[np.uintp(base + off[s])] else 0.0
+                    w = 1.0 if ((bits >> s) & 1) and not visited[k, np.uintp(base + off[s])] else 0.0
                     weights[s] = w
                     total += w
                     cum[s] = total
@@ -206,7 +215,9 @@ def _walk_colony(
             routes[k, top + np.uintp(1)] = t
             slots[k, top + np.uintp(1)] = choice
             sizes[k] = top + np.uintp(2)
-            seen[np.uintp(t + pad)] = True
+            node_of[k] = t
+            last_slot[k] = choice
+            visited[k, np.uintp(t + pad)] = True
             if local:
                 tau[un, choice] = (1.0 - xi) * tau[un, choice] + xi * tau0
             if t == goal:
