@@ -127,3 +127,25 @@ def test_pfaco_large_paths_are_legal_and_never_beat_the_optimum_on_random_maps()
             assert r.length >= optimum - 1e-9
             assert abs(r.length - p.route_length(r.route)) < 1e-9
     assert checked >= 4
+
+
+def test_line_of_sight_walks_the_octile_line_cell_by_cell():
+    from acokit_plugins.scale import _line_is_clear
+
+    def line(a, b, width):  # the documented cells, straight from the formula
+        x0, y0, x1, y1 = a % width, a // width, b % width, b // width
+        n = max(abs(x1 - x0), abs(y1 - y0))
+        return [(y0 + (2 * t * (y1 - y0) + n) // (2 * n)) * width
+                + x0 + (2 * t * (x1 - x0) + n) // (2 * n) for t in range(n + 1)]  # fmt: skip
+
+    rng = np.random.default_rng(5)
+    for corner in ("strict", "any"):
+        p = acokit.GridProblem(acokit.Grid.from_array(rng.random((13, 17)) < 0.25), (0, 0),
+                               (16, 12), corner=corner)  # fmt: skip
+        free = np.flatnonzero(p.grid.free.reshape(-1))
+        for a, b in rng.choice(free, size=(400, 2)):
+            if a == b:
+                continue
+            cells = line(int(a), int(b), p.width)
+            expected = all(v in p.neighbors[u] for u, v in zip(cells, cells[1:]))
+            assert _line_is_clear(a, b, p.width, p.neighbors, SLOT_OF) == expected

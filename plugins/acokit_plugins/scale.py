@@ -28,17 +28,37 @@ SOURCE = "acokit extension (not in the PFACO paper)"
 
 @njit(cache=True, nogil=True)
 def _line_is_clear(a, b, width, neighbors, slot_of):
-    """True when the octile line of cells from a to b is a chain of legal moves."""
+    """True when the octile line of cells from a to b is a chain of legal moves.
+
+    Cell t of the line (t = 0..n, n = max(|dx|, |dy|)) is
+    ``(x0 + floor((2 t dx + n) / 2n), y0 + floor((2 t dy + n) / 2n))``; the floors are
+    carried from one cell to the next (each step moves a remainder by 2 dx, at most one
+    wrap), so no cell costs a division.
+    """
     x0, y0 = a % width, a // width
     dx, dy = b % width - x0, b // width - y0
     n = max(abs(dx), abs(dy))
+    two_n = 2 * n
+    rx = ry = n  # remainders of 2 t dx + n and 2 t dy + n modulo 2n, at t = 0
     cur = a
-    for t in range(1, n + 1):
-        x = x0 + (2 * t * dx + n) // (2 * n)
-        y = y0 + (2 * t * dy + n) // (2 * n)
-        nxt = y * width + x
-        s = slot_of[nxt // width - cur // width + 1, nxt % width - cur % width + 1]
-        if neighbors[cur, s] != nxt:
+    for _ in range(n):
+        sx = sy = 0
+        rx += 2 * dx
+        if rx >= two_n:
+            rx -= two_n
+            sx = 1
+        elif rx < 0:
+            rx += two_n
+            sx = -1
+        ry += 2 * dy
+        if ry >= two_n:
+            ry -= two_n
+            sy = 1
+        elif ry < 0:
+            ry += two_n
+            sy = -1
+        nxt = cur + sy * width + sx
+        if neighbors[cur, slot_of[sy + 1, sx + 1]] != nxt:
             return False
         cur = nxt
     return True
