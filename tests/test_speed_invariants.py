@@ -95,7 +95,10 @@ def test_walk_kernel_matches_the_results_recorded_before_the_speed_work(case, sh
         dead_end, p.n_free, rng, p.width,
     )  # fmt: skip
     assert n == steps
-    assert _sha(routes.astype(np.int32), sizes.astype(np.int32), success.astype(np.bool_), tau) == sha
+    assert routes.shape[1] == sizes.max()  # the kernel returns the longest route's width;
+    padded = np.full((routes.shape[0], p.n_free), -1, dtype=np.int32)  # recorded at n_free
+    padded[:, : routes.shape[1]] = routes
+    assert _sha(padded, sizes.astype(np.int32), success.astype(np.bool_), tau) == sha
     assert rng.random() == next_draw  # the kernel consumed exactly the draws it did before
 
 

@@ -51,6 +51,8 @@ class Walks:
 
     Attributes:
         routes: ``(M, L)`` int32 node ids; row k holds ``sizes[k]`` nodes, the rest is -1.
+            L is at least the longest route (the grid's walks have exactly that width); a
+            post-walk plugin that lengthens a route assigns a wider array.
         sizes: ``(M,)`` int32 number of nodes of each route.
         success: ``(M,)`` bool, the walk reached its goal.
         lengths: ``(M,)`` float64 route length (inf for failed walks), set by ``measure``.

@@ -67,12 +67,12 @@ def walk_colony(
         alpha, q0, xi, tau0: exponent, exploitation probability, local-update rate and target.
         start, goal: node ids; n_ants; max_steps: moves plus backtracks allowed per ant.
         dead_end: BACKTRACK (pop the dead cell, it stays tabu) or KILL (the walk fails).
-        capacity: longest route possible (free cells), the routes' row length.
+        capacity: longest route possible (free cells).
         rng: the run's numpy Generator; the kernel draws from it exactly as ``rng.random()``.
         width: the grid's width.
 
     Returns:
-        routes (n_ants, capacity) int32 padded with -1, sizes (n_ants,) int32,
+        routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
         success (n_ants,) bool, steps (total moves plus backtracks) int, and
         dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
         that had made it found no legal move after it (backtracked or killed).
@@ -104,6 +104,8 @@ def _walk_colony(
     #   counting costs more than the rest of a step);
     # * the sampling counts running sums <= r instead of branching;
     # * loops have 8 literal iterations and hot indices are unsigned (no wrap-around test);
+    # * routes are built in an uninitialised (n_ants, capacity) buffer, whose untouched
+    #   pages cost nothing, and only the longest route's width is returned;
     # * each round visits only the ants still walking (same order, so the same draws), and
     #   every one of them uses one of its max_steps per round, so one counter serves all.
     n_nodes = moves.shape[0]
@@ -113,7 +115,7 @@ def _walk_colony(
     dys = (0, 1, 1, 1, 0, -1, -1, -1)
     for s in range(8):
         off[s] = dys[s] * width + dxs[s]
-    routes = np.full((n_ants, capacity), -1, dtype=np.int32)
+    routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
     dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
     slots = np.empty((n_ants, capacity), dtype=np.int8)
     sizes = np.ones(n_ants, dtype=np.int32)
@@ -185,7 +187,6 @@ def _walk_colony(
                     active[k] = False
                 else:
                     sizes[k] = top
-                    routes[k, top] = -1
                     node_of[k] = routes[k, top - np.uintp(1)]
                     last_slot[k] = slots[k, top - np.uintp(1)]
                 continue
@@ -229,7 +230,13 @@ def _walk_colony(
                 order[n] = order[j]
                 n += 1
         live = n
-    return routes, sizes, success, steps, dead_ends
+    longest = 0
+    for k in range(n_ants):
+        longest = max(longest, sizes[k])
+    out = np.full((n_ants, longest), -1, dtype=np.int32)
+    for k in range(n_ants):
+        out[k, : sizes[k]] = routes[k, : sizes[k]]
+    return out, sizes, success, steps, dead_ends
 
 
 @njit(cache=True, nogil=True)
