@@ -259,8 +259,8 @@ def section_peer(peer_python: str, seeds: list[int]) -> dict:
         "load_end": load(),
     })
     print(f"  peer: {out['peer_time_median']:.3f} s vs acokit {out['acokit_time_median'] * 1e3:.1f} ms"
-          f" -> {out['speedup_median']:.0f}x; gaps {out['peer_gap_median']:+.1%} vs "
-          f"{out['acokit_gap_median']:+.2%}", flush=True)  # fmt: skip
+          f" -> {out['speedup_median']:.0f}x; gaps {pct(out['peer_gap_median'], 1)} vs "
+          f"{pct(out['acokit_gap_median'])}", flush=True)  # fmt: skip
     return out
 
 
@@ -528,7 +528,8 @@ def markdown(res: dict) -> str:
                   f"{fit['fixed_bytes'] / 2**20:.1f} MiB + {fit['bytes_per_free_cell_per_ant']:.1f} B x free cells x ants. "
                   f"The fixed part ({fit['fixed_bytes_per_cell']:.0f} B per cell of the map) is the per-move arrays "
                   "(pheromone, heuristic, costs, move table, the kernel's weight table: n_cells x 8 each); "
-                  "the per-ant part is the routes (int32), their move slots (int8) and the tabu row (1 B per cell)."]  # fmt: skip
+                  "the per-ant part is the tabu row (1 B per cell) and the pages of the route buffers "
+                  "(int32 cells, int8 slots; n_free long per ant) that the walks actually write."]  # fmt: skip
     g = res["growth"]
     lines += ["", "## e. Cost growth (random 20% maps, corner to corner, 30-20)", "",
               "| side | free cells | variant | s / solve | M ant-steps / solve | gap |", "|---:|---:|---|---:|---:|---:|"]  # fmt: skip

@@ -36,7 +36,7 @@ def test_shortcut_never_lengthens_and_keeps_routes_legal():
     walks = p.construct(colony, rule, None, np.ones((9, 8)))
     p.measure(walks)
     before = walks.lengths.copy()
-    shortcut_routes(walks.routes, walks.sizes, walks.success, p.neighbors, p.width, 48, 12, SLOT_OF)
+    shortcut_routes(walks.routes, walks.sizes, walks.success, p.moves, p.width, 48, 12, SLOT_OF)
     p.measure(walks)
     ok = walks.success
     assert ok.any()
@@ -56,7 +56,7 @@ def test_shortcut_pulls_a_detour_straight_on_an_empty_map():
     routes = np.full((1, p.n_free), -1, dtype=np.int32)
     routes[0, : len(detour)] = detour
     sizes = np.array([len(detour)], dtype=np.int32)
-    shortcut_routes(routes, sizes, np.array([True]), p.neighbors, p.width, 48, 12, SLOT_OF)
+    shortcut_routes(routes, sizes, np.array([True]), p.moves, p.width, 48, 12, SLOT_OF)
     assert routes[0, : sizes[0]].tolist() == [p.node((x, 0)) for x in range(8)]
 
 
@@ -66,7 +66,7 @@ def test_shortcut_does_not_cut_corners_or_cross_walls():
     around = [p.node(xy) for xy in [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (3, 2)]]
     routes = np.array([around], dtype=np.int32)
     sizes = np.array([len(around)], dtype=np.int32)
-    shortcut_routes(routes, sizes, np.array([True]), p.neighbors, p.width, 48, 12, SLOT_OF)
+    shortcut_routes(routes, sizes, np.array([True]), p.moves, p.width, 48, 12, SLOT_OF)
     assert p.is_legal(routes[0, : sizes[0]])
     assert p.route_length(routes[0, : sizes[0]]) <= p.route_length(np.array(around))
 
@@ -100,8 +100,8 @@ def test_more_passes_never_lengthen():
     colony.initialize()
     walks = p.construct(colony, acokit.TransitionRule(beta=0.0), None, np.ones((9, 8)))
     one = walks.routes.copy(), walks.sizes.copy()
-    shortcut_routes(one[0], one[1], walks.success, p.neighbors, p.width, 8, 4, SLOT_OF, 1)
-    shortcut_routes(walks.routes, walks.sizes, walks.success, p.neighbors, p.width, 8, 4, SLOT_OF, 3)
+    shortcut_routes(one[0], one[1], walks.success, p.moves, p.width, 8, 4, SLOT_OF, 1)
+    shortcut_routes(walks.routes, walks.sizes, walks.success, p.moves, p.width, 8, 4, SLOT_OF, 3)
     for k in np.flatnonzero(walks.success):
         many = walks.routes[k, : walks.sizes[k]]
         assert p.is_legal(many)
@@ -148,4 +148,4 @@ def test_line_of_sight_walks_the_octile_line_cell_by_cell():
                 continue
             cells = line(int(a), int(b), p.width)
             expected = all(v in p.neighbors[u] for u, v in zip(cells, cells[1:]))
-            assert _line_is_clear(a, b, p.width, p.neighbors, SLOT_OF) == expected
+            assert _line_is_clear(a, b, p.width, p.moves, SLOT_OF) == expected

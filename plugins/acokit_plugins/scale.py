@@ -27,8 +27,9 @@ SOURCE = "acokit extension (not in the PFACO paper)"
 
 
 @njit(cache=True, nogil=True)
-def _line_is_clear(a, b, width, neighbors, slot_of):
-    """True when the octile line of cells from a to b is a chain of legal moves.
+def _line_is_clear(a, b, width, moves, slot_of):
+    """True when the octile line of cells from a to b is a chain of legal moves (``moves``:
+    the per-node bits of ``acokit.grid.walk.move_bits``).
 
     Cell t of the line (t = 0..n, n = max(|dx|, |dy|)) is
     ``(x0 + floor((2 t dx + n) / 2n), y0 + floor((2 t dy + n) / 2n))``; the floors are
@@ -57,15 +58,14 @@ def _line_is_clear(a, b, width, neighbors, slot_of):
         elif ry < 0:
             ry += two_n
             sy = -1
-        nxt = cur + sy * width + sx
-        if neighbors[cur, slot_of[sy + 1, sx + 1]] != nxt:
+        if not (moves[cur] >> slot_of[sy + 1, sx + 1]) & 1:
             return False
-        cur = nxt
+        cur += sy * width + sx
     return True
 
 
 @njit(cache=True, nogil=True)
-def shortcut_routes(routes, sizes, success, neighbors, width, window, patience, slot_of, passes=1):
+def shortcut_routes(routes, sizes, success, moves, width, window, patience, slot_of, passes=1):
     """String-pull every successful route in place, then cut the loops it made.
 
     From cell i of a route, the farthest later cell j (at most ``window`` cells ahead,
@@ -79,10 +79,11 @@ def shortcut_routes(routes, sizes, success, neighbors, width, window, patience, 
 
     Args:
         routes: (M, L) int32 padded with -1; sizes: (M,) int32; success: (M,) bool.
-        neighbors: (N, 8) int32 legal moves; width: grid width; window, patience: as above.
+        moves: (N,) uint8 legal-move bits (``GridProblem.moves``); width: grid width;
+            window, patience: as above.
         passes: most passes per route (>= 1).
     """
-    n_nodes = neighbors.shape[0]
+    n_nodes = moves.shape[0]
     where = np.full(n_nodes, -1, dtype=np.int64)  # index of a cell in the output route
     src = np.empty(routes.shape[1], dtype=np.int64)
     for k in range(routes.shape[0]):
@@ -90,13 +91,13 @@ def shortcut_routes(routes, sizes, success, neighbors, width, window, patience, 
             continue
         for _ in range(passes):
             n = sizes[k]
-            if n < 3 or not _pull(routes, sizes, k, src, where, neighbors, width, window,
+            if n < 3 or not _pull(routes, sizes, k, src, where, moves, width, window,
                                   patience, slot_of):  # fmt: skip
                 break
 
 
 @njit(cache=True, nogil=True)
-def _pull(routes, sizes, k, src, where, neighbors, width, window, patience, slot_of):
+def _pull(routes, sizes, k, src, where, moves, width, window, patience, slot_of):
     """One string-pulling pass over route k; True when it got shorter (in cells)."""
     n = sizes[k]
     for i in range(n):
@@ -108,7 +109,7 @@ def _pull(routes, sizes, k, src, where, neighbors, width, window, patience, slot
         best = i + 1
         misses = 0
         for j in range(i + 2, min(n - 1, i + window) + 1):
-            if _line_is_clear(src[i], src[j], width, neighbors, slot_of):
+            if _line_is_clear(src[i], src[j], width, moves, slot_of):
                 best = j
                 misses = 0
             else:
@@ -157,7 +158,7 @@ class Shortcut(acokit.Plugin):
     def acokit_post_walk(self, colony, walks):
         p = colony.problem
         shortcut_routes(
-            walks.routes, walks.sizes, walks.success, p.neighbors, p.width,
+            walks.routes, walks.sizes, walks.success, p.moves, p.width,
             self.window, self.patience, SLOT_OF, self.passes,
         )  # fmt: skip
 
