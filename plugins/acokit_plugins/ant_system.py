@@ -35,7 +35,7 @@ class AllAnts(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        return [(walks.solution(k), 1.0) for k in np.flatnonzero(walks.success)]
+        return [(s, 1.0) for s in walks.solutions(np.flatnonzero(walks.success))]
 
 
 @attrs.define(kw_only=True)

@@ -30,7 +30,7 @@ class Elitist(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        chosen = [(walks.solution(k), 1.0) for k in np.flatnonzero(walks.success)]
+        chosen = [(s, 1.0) for s in walks.solutions(np.flatnonzero(walks.success))]
         if colony.best is not None and self.weight(colony) > 0:
             chosen.append((colony.best, self.weight(colony)))
         return chosen

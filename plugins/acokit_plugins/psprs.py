@@ -37,7 +37,7 @@ class PSPRS(acokit.Plugin):
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
         ranked = walks.ranked()
-        top = [walks.solution(k) for k in ranked[: math.ceil(self.top_fraction * colony.n_ants)]]
+        top = walks.solutions(ranked[: math.ceil(self.top_fraction * colony.n_ants)])
         self._update_elites(top, max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5)))
         return [(s, 1.0) for s in top] + [(e, float(self.copies)) for e in self.elites]
 

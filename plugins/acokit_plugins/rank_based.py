@@ -27,7 +27,7 @@ class RankBased(acokit.Plugin):
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
         ranked = walks.ranked()[: self.w - 1]
-        chosen = [(walks.solution(k), float(self.w - r)) for r, k in enumerate(ranked, start=1)]
+        chosen = [(s, float(self.w - r)) for r, s in enumerate(walks.solutions(ranked), start=1)]
         if colony.best is not None:
             chosen.append((colony.best, float(self.w)))
         return chosen

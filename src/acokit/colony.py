@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import attrs
@@ -76,6 +76,13 @@ class Walks:
         return Solution(
             self.routes[k, : self.sizes[k]].copy(), float(self.lengths[k]), int(self.turns[k])
         )
+
+    def solutions(self, ks: Sequence[int] | np.ndarray) -> list[Solution]:
+        """``[solution(k) for k in ks]`` in one go: the routes are copied in one block."""
+        ks = np.asarray(ks, dtype=np.intp)
+        block = self.routes[ks]  # a copy; each solution's route is a view of its row
+        rows = zip(block, self.sizes[ks].tolist(), self.lengths[ks].tolist(), self.turns[ks].tolist())
+        return [Solution(row[:size], length, turns) for row, size, length, turns in rows]
 
     def ranked(self) -> np.ndarray:
         """Indices of successful walks, best first (length, then turns).
@@ -403,9 +410,10 @@ class RunTrace:
 
     def record(self, iteration: int, walks: Walks, best: Solution | None) -> None:
         ok = walks.success
-        self.success_rate[iteration] = ok.mean()
-        if ok.any():
-            self.mean[iteration] = walks.lengths[ok].mean()
+        n_ok = np.count_nonzero(ok)  # count and sum: the same values as .mean(), cheaper
+        self.success_rate[iteration] = n_ok / ok.size
+        if n_ok:
+            self.mean[iteration] = walks.lengths[ok].sum() / n_ok
         if best is not None:
             self.best[iteration] = best.length
         self.iterations_run = iteration + 1

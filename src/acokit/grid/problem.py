@@ -16,7 +16,7 @@ from acokit.grid.walk import (
     SLOT_COSTS,
     SLOT_OF,
     measure_routes,
-    move_bits,
+    legal_bits,
     route_edges,
     step_table,
     walk_colony,
@@ -63,7 +63,7 @@ class GridProblem:
         self.n_free = int(grid.free.sum())
         self.neighbors = _neighbors(grid.free, corner)
         self.neighbors.flags.writeable = False  # the walk kernel's move bits are built from it
-        self.moves = move_bits(self.neighbors, self.width)
+        self.moves = legal_bits(self.neighbors)  # a grid's own table: nothing to check
         self.costs = np.where(self.neighbors >= 0, SLOT_COSTS[None, :], np.inf)
         self._eta_cache: tuple | None = None
         self._steps = step_table(self.width)

@@ -40,7 +40,6 @@ def move_bits(neighbors: np.ndarray, width: int) -> np.ndarray:
                          f"of a grid {width} wide")  # fmt: skip
     node = np.arange(n_nodes)
     x, y = node % width, node // width
-    bits = np.zeros(n_nodes, dtype=np.uint8)
     for slot, (dx, dy) in enumerate(DIRS):
         legal = neighbors[:, slot] >= 0
         inside = (0 <= x + dx) & (x + dx < width) & (0 <= y + dy) & (y + dy < n_nodes // width)
@@ -48,8 +47,12 @@ def move_bits(neighbors: np.ndarray, width: int) -> np.ndarray:
         if np.any(legal & ~(inside & (neighbors[:, slot] == expected))):
             raise ValueError(f"neighbors is not the move table of a grid {width} wide: "
                              f"slot {slot} does not move by {(int(dx), int(dy))}")  # fmt: skip
-        bits |= legal.astype(np.uint8) << np.uint8(slot)
-    return bits
+    return legal_bits(neighbors)
+
+
+def legal_bits(neighbors: np.ndarray) -> np.ndarray:
+    """(N,) uint8: bit k set where ``neighbors[:, k] >= 0``, unchecked (see move_bits)."""
+    return np.packbits(neighbors >= 0, axis=1, bitorder="little").reshape(-1)
 
 
 def walk_colony(
