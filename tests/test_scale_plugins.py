@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 
 import acokit
@@ -147,5 +149,5 @@ def test_line_of_sight_walks_the_octile_line_cell_by_cell():
             if a == b:
                 continue
             cells = line(int(a), int(b), p.width)
-            expected = all(v in p.neighbors[u] for u, v in zip(cells, cells[1:]))
+            expected = all(v in p.neighbors[u] for u, v in pairwise(cells))
             assert _line_is_clear(a, b, p.width, p.moves, SLOT_OF) == expected
