@@ -500,13 +500,17 @@ def markdown(res: dict) -> str:
                   f"median {p['peer_gap_median']:+.1%}."]  # fmt: skip
     s = res["scale"]
     lines += ["", f"## c. Scale at 30-20 ({len(s['cases'][0]['runs'])} seeds, {s['time_limit_s']:.0f} s limit per run)", "",
-              "| map | free cells | variant | success | gap median | gap max | s / solve (median, max) |",
-              "|---|---:|---|---:|---:|---:|---:|"]  # fmt: skip
+              "| map | free cells | variant | success | gap median | gap max | s / solve (median, max) "
+              "| M ant-steps / solve | M ant-steps/s kernel only |",
+              "|---|---:|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     for c in s["cases"]:
         gm = "-" if c["gap_median"] is None else f"{pct(c['gap_median'])}"
         gx = "-" if c["gap_max"] is None else pct(c["gap_max"])
+        steps = statistics.median(r["steps"] for r in c["runs"])
+        kernel = statistics.median(r["steps"] / r["kernel_s"] for r in c["runs"])
         lines.append(f"| {c['map']} | {c['free_cells']:,} | {c['variant']} | {c['success_rate']:.0%} | "
-                     f"{gm} | {gx} | {c['wall_s_median']:.2f}, {c['wall_s_max']:.2f} |")  # fmt: skip
+                     f"{gm} | {gx} | {c['wall_s_median']:.2f}, {c['wall_s_max']:.2f} | "
+                     f"{steps / 1e6:.2f} | {kernel / 1e6:.1f} |")  # fmt: skip
     lines += ["", "`pfaco` is the paper's algorithm; `pfaco-large` is acokit's own extension (goal-progress "
               "heuristic + line-of-sight shortcut post-walk; local and geometric information only).", ""]
     mem = res["memory"]
