@@ -37,6 +37,12 @@ class GridProblem:
 
     Nodes are cells, numbered ``y * width + x`` (blocked cells included, never entered);
     slot k is the move ``DIRS[k]``.
+
+    Attributes:
+        neighbors: (N, 8) int32 target node of each slot, -1 where the move is illegal;
+            read-only, since the walk kernel's ``moves`` are derived from it once.
+        moves: (N,) uint8 the same as bits (bit k set where slot k is legal).
+        costs: (N, 8) float64 move lengths (1 or sqrt 2), inf where illegal.
     """
 
     kind = "grid"
