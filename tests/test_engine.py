@@ -252,3 +252,38 @@ def test_a_plugin_returning_the_wrong_thing_is_named(plugin, message):
 def test_an_absurd_colony_is_refused_before_allocating():
     with pytest.raises(acokit.ConfigError, match="colony too large"):
         acokit.run(trap_problem(), "pfaco", ants=10**8, iterations=1)
+
+
+_NO_COMPILE_IN_THE_CLOCK = """
+import sys
+from numba.core.registry import CPUDispatcher
+import acokit
+from acokit.colony import Colony
+from acokit.solve import resolve_variant
+from acokit.testing import TRAP_MAP
+
+def signatures():
+    return {(m, n): len(d.overloads) for m, mod in list(sys.modules.items())
+            if m.startswith("acokit") for n, d in vars(mod).items() if isinstance(d, CPUDispatcher)}
+
+grid = acokit.GridProblem(acokit.Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+tsp = acokit.tsp.TSPProblem.from_coords([[0, 0], [3, 0], [3, 2], [1, 3], [0, 2], [2, 1]])
+for problem, name in ((grid, "pfaco-large"), (grid, "mmas"), (tsp, "mmas-2opt"), (tsp, "acs")):
+    colony = Colony.build(problem, resolve_variant(name, None), 5, 3, 0)
+    colony.warm_up()
+    before = signatures()
+    colony.run()
+    grown = {k: v for k, v in signatures().items() if v != before.get(k, 0)}
+    assert not grown, f"{name}: kernels compiled inside the run's clock: {grown}"
+print("ok")
+"""
+
+
+def test_every_kernel_is_loaded_before_a_runs_clock_starts():
+    # a fresh process, so that no earlier test has already compiled the kernels
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _NO_COMPILE_IN_THE_CLOCK], capture_output=True,
+                         text=True, timeout=600)  # fmt: skip
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]

@@ -365,15 +365,35 @@ class Colony:
             edges, counts = np.concatenate(each), [e.size for e in each]
         deposit(self.tau, edges, np.repeat(amounts, counts))
 
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) every kernel this variant uses on this kind
+        of problem before a run's clock starts, so that ``time_s`` measures the algorithm.
+
+        Once per process for each problem type and composition (plugin names and parameter
+        types, which decide the kernels' signatures): the problem's own ``warm_up`` if it has
+        one, then one iteration of a throwaway colony (fresh plugins, its own generator), which
+        reaches every plugin's kernels with the argument types of the real run.
+        """
+        key = (type(self.problem), tuple(
+            (spec.name, tuple((k, type(v)) for k, v in spec.params)) for spec in self.variant.plugins
+        ))  # fmt: skip
+        if key in _WARM:
+            return
+        problem_warm_up = getattr(self.problem, "warm_up", None)
+        if problem_warm_up is not None:
+            problem_warm_up()
+        scratch = Colony.build(self.problem, self.variant, self.n_ants, 1, seed=0)
+        scratch.initialize()
+        scratch.step()
+        _WARM.add(key)
+
     def run(
         self,
         time_limit: float | None = None,
         on_iteration: Callable[[Colony, Walks], None] | None = None,
     ) -> RunTrace:
         """Initialize and iterate; stops early only when ``time_limit`` seconds pass."""
-        warm_up = getattr(self.problem, "warm_up", None)
-        if warm_up is not None:
-            warm_up()
+        self.warm_up()
         start = time.perf_counter()
         trace = RunTrace(self.n_iterations)
         self.initialize()
@@ -390,6 +410,10 @@ class Colony:
                 break
         trace.time_s = time.perf_counter() - start
         return trace
+
+
+#: Compositions whose kernels this process has loaded (see Colony.warm_up).
+_WARM: set[tuple] = set()
 
 
 @attrs.define(eq=False)
