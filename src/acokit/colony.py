@@ -98,27 +98,27 @@ class Walks:
         return self._ranked
 
 
-#: (plugin class, attribute name) pairs known not to be hook implementations.
-_NOT_HOOKIMPL: set[tuple[type, str]] = set()
+#: Per (plugin class, attribute name): its hookimpl options, None when it is not a hook.
+_HOOKIMPL_OPTS: dict[tuple[type, str], Any] = {}
 
 
 class _PluginManager(pluggy.PluginManager):
-    """A pluggy manager that remembers, per plugin class, which attributes are not hooks.
+    """A pluggy manager that remembers, per plugin class, which attributes are hooks.
 
-    Registering a plugin makes pluggy inspect every attribute of the instance statically
-    (about 1.4 ms per plugin); a colony registers fresh instances of the same classes every
-    run, so the negative answers are cached per class. Attributes held by the instance
-    itself are always inspected.
+    Registering a plugin makes pluggy inspect every attribute of the instance statically;
+    a colony registers fresh instances of the same classes every run, so the answers are
+    cached per class (each caller gets its own copy of the options). Attributes held by the
+    instance itself are always inspected.
     """
 
     def parse_hookimpl_opts(self, plugin: Any, name: str) -> Any:
+        if name in getattr(plugin, "__dict__", ()):
+            return super().parse_hookimpl_opts(plugin, name)
         key = (type(plugin), name)
-        if key in _NOT_HOOKIMPL and name not in getattr(plugin, "__dict__", ()):
-            return None
-        opts = super().parse_hookimpl_opts(plugin, name)
-        if opts is None and name not in getattr(plugin, "__dict__", ()):
-            _NOT_HOOKIMPL.add(key)
-        return opts
+        if key not in _HOOKIMPL_OPTS:
+            _HOOKIMPL_OPTS[key] = super().parse_hookimpl_opts(plugin, name)
+        opts = _HOOKIMPL_OPTS[key]
+        return None if opts is None else dict(opts)
 
 
 class PhaseHooks:
