@@ -276,6 +276,9 @@ def scale_cases() -> list[tuple[str, Path, tuple, tuple, float]]:
 
 def section_scale(variants: list[str], seeds: list[int], limit: float) -> dict:
     out = {"load_start": load(), "time_limit_s": limit, "ants": 30, "iterations": 20, "cases": []}
+    warm = acokit.read_map(DATA / "bench" / "grid20.map")
+    for variant in variants:  # untimed: load each variant's kernels (a fresh cache compiles them)
+        acokit.solve(warm, (0, 0), (19, 19), variant=variant, iterations=1, reference=False)
     for name, path, start, goal, optimum in scale_cases():
         grid = acokit.read_map(path)
         for variant in variants:
@@ -394,7 +397,8 @@ def random_square(side: int) -> acokit.Grid:
 def section_growth(sides: list[int], variants: list[str], seeds: list[int]) -> dict:
     out = {"load_start": load(), "rows": []}
     warm = random_square(sides[0])
-    timed_solve(warm, (0, 0), (sides[0] - 1, sides[0] - 1), seed=999)  # catalogue, kernels loaded
+    for variant in variants:  # catalogue built, each variant's kernels loaded
+        timed_solve(warm, (0, 0), (sides[0] - 1, sides[0] - 1), variant=variant, seed=999)
     for side in sides:
         grid = random_square(side)
         problem = acokit.GridProblem(grid, (0, 0), (side - 1, side - 1))
