@@ -26,6 +26,18 @@ from acokit.plugin import non_negative, positive_int
 SOURCE = "acokit extension (not in the PFACO paper)"
 
 
+@njit(inline="always")
+def _carry(r, twice_d, two_n):
+    """One cell along a line: the remainder of 2 t d + n modulo 2n moves by 2d and the
+    floor of (2 t d + n) / 2n by -1, 0 or +1 (|d| <= n: at most one wrap)."""
+    r += twice_d
+    if r >= two_n:
+        return r - two_n, 1
+    if r < 0:
+        return r + two_n, -1
+    return r, 0
+
+
 @njit(cache=True, nogil=True)
 def _line_is_clear(a, b, width, moves, slot_of):
     """True when the octile line of cells from a to b is a chain of legal moves (``moves``:
@@ -33,8 +45,7 @@ def _line_is_clear(a, b, width, moves, slot_of):
 
     Cell t of the line (t = 0..n, n = max(|dx|, |dy|)) is
     ``(x0 + floor((2 t dx + n) / 2n), y0 + floor((2 t dy + n) / 2n))``; the floors are
-    carried from one cell to the next (each step moves a remainder by 2 dx, at most one
-    wrap), so no cell costs a division.
+    carried from one cell to the next (:func:`_carry`), so no cell costs a division.
     """
     x0, y0 = a % width, a // width
     dx, dy = b % width - x0, b // width - y0
@@ -43,21 +54,8 @@ def _line_is_clear(a, b, width, moves, slot_of):
     rx = ry = n  # remainders of 2 t dx + n and 2 t dy + n modulo 2n, at t = 0
     cur = a
     for _ in range(n):
-        sx = sy = 0
-        rx += 2 * dx
-        if rx >= two_n:
-            rx -= two_n
-            sx = 1
-        elif rx < 0:
-            rx += two_n
-            sx = -1
-        ry += 2 * dy
-        if ry >= two_n:
-            ry -= two_n
-            sy = 1
-        elif ry < 0:
-            ry += two_n
-            sy = -1
+        rx, sx = _carry(rx, 2 * dx, two_n)
+        ry, sy = _carry(ry, 2 * dy, two_n)
         if not (moves[cur] >> slot_of[sy + 1, sx + 1]) & 1:
             return False
         cur += sy * width + sx
