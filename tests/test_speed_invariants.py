@@ -34,6 +34,9 @@ RECORDED = [
     ("bench/grid20.map", (0, 0), (19, 19), "pfaco-no-ltos", 10, 5, 2, "5762612c3b708218", 73, 78.6274169979695, 12651, "2a2adee684a02f45"),
     ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 0, "405ef52c49ccc955", 93, 106.08326112068518, 51434, "a6f6d5372f4e3fb1"),
     ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 1, "81146d910dc2b89a", 113, 128.5685424949237, 37219, "a95181beb7eb25d9"),
+    # recorded at commit 9221217, before the shortcut plugin's line-of-sight speed work
+    ("bench/rand100.map", (0, 0), (99, 99), "pfaco-large", 10, 3, 0, "106d265a2d39ce0d", 141, 164.85281374238576, 5578, "7bbd79fcaa9899e7"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco-large", 10, 3, 1, "fef21ac634352a0f", 72, 82.18376618407353, 2880, "2406b1cc69f3d707"),
 ]  # fmt: skip
 
 # Kernel cases on TRAP_MAP covering every branch of the walk kernel: alpha != 1, q0 rule,
