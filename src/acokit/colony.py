@@ -81,8 +81,8 @@ class Walks:
         """``[solution(k) for k in ks]`` in one go: the routes are copied in one block."""
         ks = np.asarray(ks, dtype=np.intp)
         block = self.routes[ks]  # a copy; each solution's route is a view of its row
-        sizes, lengths, turns = (a[ks].tolist() for a in (self.sizes, self.lengths, self.turns))
-        rows = zip(block, sizes, lengths, turns, strict=True)
+        columns = (a[ks].tolist() for a in (self.sizes, self.lengths, self.turns))
+        rows = zip(block, *columns, strict=True)
         return [Solution(row[:size], length, turns) for row, size, length, turns in rows]
 
     def ranked(self) -> np.ndarray:
