@@ -287,3 +287,16 @@ def test_every_kernel_is_loaded_before_a_runs_clock_starts():
     out = subprocess.run([sys.executable, "-c", _NO_COMPILE_IN_THE_CLOCK], capture_output=True,
                          text=True, timeout=600)  # fmt: skip
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
+
+
+def test_solutions_in_one_go_equal_solutions_one_by_one():
+    p = GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+    colony = Colony.build(p, acokit.resolve_variant("pfaco", None), 8, 2, 3)
+    colony.initialize()
+    walks = colony.step()
+    ks = walks.ranked()[::-1]
+    for one, batch in zip([walks.solution(k) for k in ks], walks.solutions(ks), strict=True):
+        assert np.array_equal(one.route, batch.route) and one.route.dtype == batch.route.dtype
+        assert (one.length, one.turns) == (batch.length, batch.turns)
+        assert type(batch.length) is float and type(batch.turns) is int
+    assert walks.solutions([]) == []
