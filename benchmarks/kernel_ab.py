@@ -2,8 +2,9 @@
 
     python benchmarks/kernel_ab.py                      # the kernel against itself (noise floor)
     python benchmarks/kernel_ab.py /tmp/my_walk.py      # a modified copy of grid/walk.py
+    python benchmarks/kernel_ab.py /tmp/my_walk.py --scale   # the scale maps (up to 256x256)
 
-It records every walk-kernel call of PFACO-30-20 solves on the speed maps of ``grid.py``
+It records every walk-kernel call of PFACO-30-20 solves on the speed (or scale) maps of ``grid.py``
 (inputs and generator state), replays each call through both kernels, refuses the candidate
 unless every output and the generator's next draw are identical, then times them call by call
 in alternation (thread CPU time) and prints the median throughput and ratio per map. The
@@ -28,10 +29,10 @@ import acokit.grid.problem as grid_problem
 from acokit.grid import walk
 
 sys.path.insert(0, str(Path(__file__).parent))
-from grid import speed_cases  # noqa: E402
+from grid import scale_cases, speed_cases  # noqa: E402
 
 
-def record() -> dict[str, list[tuple]]:
+def record(cases: list[tuple]) -> dict[str, list[tuple]]:
     """Per map: (arguments, generator state) of each kernel call of one solve."""
     calls: list[tuple] = []
     original = grid_problem.walk_colony
@@ -45,7 +46,7 @@ def record() -> dict[str, list[tuple]]:
     grid_problem.walk_colony = recording
     try:
         out = {}
-        for name, path, start, goal, _ in speed_cases():
+        for name, path, start, goal, _ in cases:
             calls.clear()
             acokit.solve(acokit.read_map(path), start, goal, seed=2, reference=False)
             out[name.split()[0]] = list(calls)
@@ -73,6 +74,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("candidate", nargs="?", help="module file defining walk_colony")
     ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--scale", action="store_true", help="the scale maps instead of the speed maps")
     a = ap.parse_args()
     kernels = {"checkout": walk.walk_colony}
     if a.candidate:
@@ -82,7 +84,7 @@ def main() -> int:
         kernels["candidate"] = module.walk_colony
     else:
         kernels["again"] = walk.walk_colony
-    recorded = record()
+    recorded = record(scale_cases() if a.scale else speed_cases())
     for name, calls in recorded.items():  # compiles the candidate, then checks every output
         for call in calls:
             reference = replay(kernels["checkout"], call)
@@ -108,7 +110,7 @@ def main() -> int:
         cells = [f"{label} {statistics.median(r):.1f} M ant-steps/s "
                  f"({statistics.median(x / y for x, y in zip(r, base, strict=True)):.3f}x)"
                  for label, r in rates.items()]  # fmt: skip
-        print(f"  {name:8s} " + ", ".join(cells))
+        print(f"  {name:12s} " + ", ".join(cells))
     return 0
 
 
