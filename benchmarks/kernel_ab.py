@@ -4,9 +4,10 @@
     python benchmarks/kernel_ab.py /tmp/my_walk.py      # a modified copy of grid/walk.py
     python benchmarks/kernel_ab.py /tmp/my_walk.py --scale   # the scale maps (up to 256x256)
 
-It records every walk-kernel call of PFACO-30-20 solves on the speed (or scale) maps of ``grid.py``
-(inputs and generator state), replays each call through both kernels, refuses the candidate
-unless every output and the generator's next draw are identical, then times them call by call
+It records every walk-kernel call of 30-ant, 20-iteration solves (PFACO, or ``--variant``) on the
+speed (or scale) maps of ``grid.py`` (inputs and generator state), replays each call through
+both kernels, refuses the candidate unless every output, the pheromone after the call (the ACS
+local update edits it) and the generator's next draw are identical, then times them call by call
 in alternation (thread CPU time) and prints the median throughput and ratio per map. The
 candidate is a module file defining ``walk_colony`` with the signature of
 ``acokit.grid.walk.walk_colony`` (copy walk.py and edit it; drop ``cache=True`` there).
@@ -32,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from grid import scale_cases, speed_cases  # noqa: E402
 
 
-def record(cases: list[tuple]) -> dict[str, list[tuple]]:
+def record(cases: list[tuple], variant: str) -> dict[str, list[tuple]]:
     """Per map: (arguments, generator state) of each kernel call of one solve."""
     calls: list[tuple] = []
     original = grid_problem.walk_colony
@@ -48,7 +49,7 @@ def record(cases: list[tuple]) -> dict[str, list[tuple]]:
         out = {}
         for name, path, start, goal, _ in cases:
             calls.clear()
-            acokit.solve(acokit.read_map(path), start, goal, seed=2, reference=False)
+            acokit.solve(acokit.read_map(path), start, goal, variant, seed=2, reference=False)
             out[name.split()[0]] = list(calls)
         return out
     finally:
@@ -56,14 +57,14 @@ def record(cases: list[tuple]) -> dict[str, list[tuple]]:
 
 
 def replay(kernel, call) -> tuple[int, tuple, float]:
-    """Thread CPU ns of one call, its outputs and the generator's next draw."""
+    """Thread CPU ns of one call, its outputs (and tau after it) and the generator's next draw."""
     (*inputs, width), state = call
     inputs[1] = inputs[1].copy()
     rng = np.random.Generator(np.random.PCG64())
     rng.bit_generator.state = state
     t0 = time.thread_time_ns()
     out = kernel(*inputs, rng, width)
-    return time.thread_time_ns() - t0, out, rng.random()
+    return time.thread_time_ns() - t0, (*out, inputs[1]), rng.random()
 
 
 def same(a: tuple, b: tuple) -> bool:
@@ -75,6 +76,7 @@ def main() -> int:
     ap.add_argument("candidate", nargs="?", help="module file defining walk_colony")
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--scale", action="store_true", help="the scale maps instead of the speed maps")
+    ap.add_argument("--variant", default="pfaco", help="whose kernel calls to record (acs: local update)")
     a = ap.parse_args()
     kernels = {"checkout": walk.walk_colony}
     if a.candidate:
@@ -84,7 +86,7 @@ def main() -> int:
         kernels["candidate"] = module.walk_colony
     else:
         kernels["again"] = walk.walk_colony
-    recorded = record(scale_cases() if a.scale else speed_cases())
+    recorded = record(scale_cases() if a.scale else speed_cases(), a.variant)
     for name, calls in recorded.items():  # compiles the candidate, then checks every output
         for call in calls:
             reference = replay(kernels["checkout"], call)

@@ -268,8 +268,12 @@ def signatures():
 
 grid = acokit.GridProblem(acokit.Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
 tsp = acokit.tsp.TSPProblem.from_coords([[0, 0], [3, 0], [3, 2], [1, 3], [0, 2], [2, 1]])
-for problem, name in ((grid, "pfaco-large"), (grid, "mmas"), (tsp, "mmas-2opt"), (tsp, "acs")):
-    colony = Colony.build(problem, resolve_variant(name, None), 5, 3, 0)
+cases = [(grid, "as", {"dead_end": "kill"}, 1),  # first: the throwaway iteration's one ant dies
+         (grid, "pfaco", {"reparent": False}, 5),  # then with LTOS re-parenting: its own kernel
+         (grid, "pfaco", None, 5), (grid, "pfaco-large", None, 5), (grid, "mmas", None, 5),
+         (tsp, "mmas-2opt", None, 5), (tsp, "acs", None, 5)]
+for problem, name, params, ants in cases:
+    colony = Colony.build(problem, resolve_variant(name, params), ants, 30, 0)
     colony.warm_up()
     before = signatures()
     colony.run()
@@ -300,3 +304,24 @@ def test_solutions_in_one_go_equal_solutions_one_by_one():
         assert (one.length, one.turns) == (batch.length, batch.turns)
         assert type(batch.length) is float and type(batch.turns) is int
     assert walks.solutions([]) == []
+
+
+def test_hooks_held_by_an_instance_are_seen_per_instance():
+    from acokit import hookspecs
+    from acokit.colony import _PluginManager
+
+    @acokit.hookimpl(specname="acokit_after_deposit")
+    def callback(colony, walks):
+        pass
+
+    @attrs.define(kw_only=True)
+    class Holder(acokit.Plugin):
+        name = "holder"
+        hook: object = None  # an attrs slot: a value of the instance, not of the class
+
+    for value, expected in ((callback, 1), (None, 0), (callback, 1)):
+        pm = _PluginManager("acokit")
+        pm.add_hookspecs(hookspecs)
+        plugin = Holder(hook=value)
+        pm.register(plugin, name="holder")
+        assert len(pm.get_hookcallers(plugin) or []) == expected

@@ -7,7 +7,7 @@ import pytest
 
 import acokit
 from acokit.grid import Grid, GridProblem, astar, octile, read_map, read_scenarios
-from acokit.grid.walk import DIRS, SQRT2, move_bits
+from acokit.grid.walk import DIRS, SQRT2, move_bits, walk_colony
 
 
 def write(tmp_path: Path, text: str, name: str = "m.map") -> Path:
@@ -96,6 +96,28 @@ def test_move_bits_match_the_move_table_and_refuse_one_that_is_not_a_grids():
         move_bits(p.neighbors, 4)
     with pytest.raises(ValueError, match="read-only"):
         p.neighbors[0, 0] = -1  # the kernel's move bits are built from it once
+    with pytest.raises(ValueError, match="read-only"):
+        p.moves[0] = 0
+    with pytest.raises(AttributeError):
+        p.neighbors = wrapped
+
+
+def test_the_walk_kernel_refuses_inputs_of_another_shape():
+    p = GridProblem(Grid.from_ascii("...\n.@.\n..."), (0, 0), (2, 2))
+    tau = np.ones((p.n_nodes, 8))
+    args = dict(alpha=1.0, q0=0.0, xi=0.0, tau0=0.0, start=p.start, goal=p.goal, n_ants=2,
+                max_steps=20, dead_end=0, capacity=p.n_free, rng=np.random.default_rng(0))  # fmt: skip
+    with pytest.raises(ValueError, match="move_bits"):
+        walk_colony(p.moves, tau, tau, np.ones((9, 8)), width=4, **args)
+    with pytest.raises(ValueError, match="move_bits"):
+        walk_colony(p.neighbors, tau, tau, np.ones((9, 8)), width=3, **args)
+    with pytest.raises(ValueError, match=r"turn must have shape \(9, 8\)"):
+        walk_colony(p.moves, tau, tau, np.ones((8, 8)), width=3, **args)
+    with pytest.raises(ValueError, match="eta_beta"):
+        walk_colony(p.moves, tau, tau[:-1], np.ones((9, 8)), width=3, **args)
+    bad = np.full(9, 0xFF, dtype=np.uint8)  # every move legal everywhere, even off the grid
+    with pytest.raises(ValueError, match="leaves the grid"):
+        walk_colony(bad, tau, tau, np.ones((9, 8)), width=3, **args | {"n_ants": 30})
 
 def test_octile_is_the_empty_grid_optimum():
     p = GridProblem(Grid.from_ascii("\n".join(["......"] * 4)), (0, 0), (5, 3))

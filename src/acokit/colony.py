@@ -6,6 +6,8 @@ through hooks; it imports no strategy.
 
 from __future__ import annotations
 
+import functools
+import inspect
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -102,17 +104,25 @@ class Walks:
 _HOOKIMPL_OPTS: dict[tuple[type, str], Any] = {}
 
 
+@functools.cache
+def _slots(cls: type) -> frozenset[str]:
+    """Names of the per-instance slots of ``cls`` (attrs classes keep their fields there)."""
+    return frozenset(name for c in cls.__mro__ for name in getattr(c, "__slots__", ()))
+
+
 class _PluginManager(pluggy.PluginManager):
     """A pluggy manager that remembers, per plugin class, which attributes are hooks.
 
     Registering a plugin makes pluggy inspect every attribute of the instance statically;
     a colony registers fresh instances of the same classes every run, so the answers are
-    cached per class (each caller gets its own copy of the options). Attributes held by the
-    instance itself are always inspected.
+    cached per class (each caller gets its own copy of the options). Attributes the
+    instance holds itself (in its ``__dict__`` or a slot) are always inspected.
     """
 
     def parse_hookimpl_opts(self, plugin: Any, name: str) -> Any:
-        if name in getattr(plugin, "__dict__", ()):
+        if name in getattr(plugin, "__dict__", ()) or name in _slots(type(plugin)):
+            if not inspect.isroutine(getattr(plugin, name, None)):  # a value, not a hook
+                return None
             return super().parse_hookimpl_opts(plugin, name)
         key = (type(plugin), name)
         if key not in _HOOKIMPL_OPTS:
@@ -366,16 +376,18 @@ class Colony:
         deposit(self.tau, edges, np.repeat(amounts, counts))
 
     def warm_up(self) -> None:
-        """Compile (or load from numba's cache) every kernel this variant uses on this kind
-        of problem before a run's clock starts, so that ``time_s`` measures the algorithm.
+        """Compile (or load from numba's cache) the kernels of this variant on this kind of
+        problem before a run's clock starts, so that ``time_s`` measures the algorithm.
 
         Once per process for each problem type and composition (plugin names and parameter
-        types, which decide the kernels' signatures): the problem's own ``warm_up`` if it has
-        one, then one iteration of a throwaway colony (fresh plugins, its own generator), which
-        reaches every plugin's kernels with the argument types of the real run.
+        values, which may decide which kernels run): the problem's own ``warm_up`` if it has
+        one, then one iteration of a throwaway colony (fresh plugins, its own generator),
+        which reaches the kernels of every phase with the real run's argument types. A kernel
+        that this iteration does not reach (one behind a restart, or behind the first ant to
+        reach the goal when none of its ants did) still compiles inside the clock.
         """
         key = (type(self.problem), tuple(
-            (spec.name, tuple((k, type(v)) for k, v in spec.params)) for spec in self.variant.plugins
+            (spec.name, tuple((k, repr(v)) for k, v in spec.params)) for spec in self.variant.plugins
         ))  # fmt: skip
         if key in _WARM:
             return

@@ -21,6 +21,7 @@ from acokit.grid.walk import (
     step_table,
     walk_colony,
 )
+from acokit.kernels import deposit
 
 if TYPE_CHECKING:
     from acokit.colony import Colony, Walks
@@ -67,12 +68,21 @@ class GridProblem:
         self.start = self.node(start)
         self.goal = self.node(goal)
         self.n_free = int(grid.free.sum())
-        self.neighbors = _neighbors(grid.free, corner)
-        self.neighbors.flags.writeable = False  # the walk kernel's move bits are built from it
-        self.moves = legal_bits(self.neighbors)  # a grid's own table: nothing to check
-        self.costs = np.where(self.neighbors >= 0, SLOT_COSTS[None, :], np.inf)
+        self._neighbors = _neighbors(grid.free, corner)
+        self._moves = legal_bits(self._neighbors)  # a grid's own table: nothing to check
+        for table in (self._neighbors, self._moves):  # each kernel reads one of the two
+            table.flags.writeable = False
+        self.costs = np.where(self._neighbors >= 0, SLOT_COSTS[None, :], np.inf)
         self._eta_cache: tuple | None = None
         self._steps = step_table(self.width)
+
+    @property
+    def neighbors(self) -> np.ndarray:
+        return self._neighbors
+
+    @property
+    def moves(self) -> np.ndarray:
+        return self._moves
 
     def node(self, point: tuple[int, int]) -> int:
         return point[1] * self.width + point[0]
@@ -85,8 +95,9 @@ class GridProblem:
     _warm = False
 
     def warm_up(self) -> None:
-        """Load the compiled walk and measure kernels once per process (the engine calls
-        this before it starts a run's clock, so ``time_s`` excludes loading the cache)."""
+        """Load the grid's compiled kernels (walk, measure, edges, deposit) once per process;
+        the engine calls this before a run's clock starts, whether or not an ant of its
+        throwaway warm-up iteration reaches the goal."""
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
@@ -95,6 +106,8 @@ class GridProblem:
             self.goal, 1, 1, BACKTRACK, self.n_free, np.random.default_rng(0), self.width,
         )  # fmt: skip
         measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)
+        edges, _ = self.edges_of_routes([routes[0, : sizes[0]]])
+        deposit(tau, edges, np.ones(edges.size))
         GridProblem._warm = True
 
     def construct(

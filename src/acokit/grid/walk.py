@@ -80,8 +80,13 @@ def walk_colony(
         dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
         that had made it found no legal move after it (backtracked or killed).
     """
-    if moves.dtype != np.uint8 or moves.shape != (tau.shape[0],):
-        raise ValueError("moves must be the (N,) uint8 bits of move_bits(neighbors, width)")
+    n = moves.shape[0]
+    if moves.dtype != np.uint8 or moves.ndim != 1 or width < 1 or n % width:
+        raise ValueError(f"moves must be the (N,) uint8 bits of move_bits(neighbors, {width})")
+    for name, array, shape in (("tau", tau, (n, 8)), ("eta_beta", eta_beta, (n, 8)),
+                               ("turn", turn, (9, 8))):  # fmt: skip
+        if array.shape != shape:
+            raise ValueError(f"{name} must have shape {shape}: {array.shape}")
     return _walk_colony(
         moves, tau, eta_beta, turn, float(alpha), float(q0), float(xi), float(tau0),
         int(start), int(goal), int(n_ants), int(max_steps), int(dead_end), int(capacity),
@@ -216,6 +221,8 @@ def _walk_colony(
                         if weights[s] > 0.0:
                             choice = s
             t = node + off[np.uintp(choice)]
+            if t < 0 or t >= n_nodes:  # only moves that are not this width's grid get here
+                raise ValueError("a move leaves the grid: moves are not move_bits of this width")
             routes[k, top + np.uintp(1)] = t
             slots[k, top + np.uintp(1)] = choice
             sizes[k] = top + np.uintp(2)
