@@ -80,9 +80,10 @@ class Walks:
         )
 
     def solutions(self, ks: Sequence[int] | np.ndarray) -> list[Solution]:
-        """``[solution(k) for k in ks]`` in one go: the routes are copied in one block."""
+        """``[solution(k) for k in ks]`` in one go: the routes are copied in one block, and
+        each solution's route is a view of its row (a kept solution keeps that block alive)."""
         ks = np.asarray(ks, dtype=np.intp)
-        block = self.routes[ks]  # a copy; each solution's route is a view of its row
+        block = self.routes[ks]  # fancy indexing: a copy
         columns = (a[ks].tolist() for a in (self.sizes, self.lengths, self.turns))
         rows = zip(block, *columns, strict=True)
         return [Solution(row[:size], length, turns) for row, size, length, turns in rows]
