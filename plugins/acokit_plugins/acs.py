@@ -5,7 +5,7 @@ from __future__ import annotations
 import attrs
 
 import acokit
-from acokit.plugin import in_range, one_of
+from acokit.validators import in_range, one_of
 
 
 @attrs.define(kw_only=True)

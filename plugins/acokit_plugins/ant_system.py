@@ -4,7 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import in_range, positive
+from acokit.validators import in_range, positive
 
 
 @attrs.define(kw_only=True)

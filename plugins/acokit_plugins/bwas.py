@@ -9,7 +9,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import flag, in_range, non_negative
+from acokit.validators import flag, in_range, non_negative
 
 #: Floor of mutated pheromone (ACOTSP sets non-positive trails to a tiny epsilon).
 EPSILON = 1e-12

@@ -10,7 +10,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import in_range
+from acokit.validators import in_range
 
 
 def dead_end_moves(problem, walks) -> np.ndarray:

@@ -6,7 +6,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import non_negative, optional
+from acokit.validators import non_negative, optional
 
 
 @attrs.define(kw_only=True)

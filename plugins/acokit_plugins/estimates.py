@@ -19,7 +19,7 @@ import numpy as np
 
 import acokit
 from acokit.grid import octile
-from acokit.plugin import in_range, one_of, positive
+from acokit.validators import in_range, one_of, positive
 
 
 def length_estimate(problem: Any) -> tuple[float, int]:

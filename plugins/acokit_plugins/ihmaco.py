@@ -8,7 +8,7 @@ Fidelity to the paper is unverified. The four mechanisms, each its own plugin:
 1. adaptive pheromone concentration setting: ``ihmaco-init`` (in ``init_strategies``);
 2. heuristic with directional judgement: ``goal-heuristic`` (eta = 1/d(j, E)) times
    ``ihmaco-direction`` (omega) and ``ihmaco-turn`` (T);
-3. improved pseudo-random transfer: ``ihmaco-transition`` (q0 schedule);
+3. improved pseudo-random transfer: ``ihmaco-transition`` (q0 schedule, per-ant shrink);
 4. dynamic evaporation rate: ``ihmaco-evaporation``;
 plus the deposit ``ihmaco-fitness`` (Q / (w1 L + w2 Turns)) laid by every ant (``all-ants``).
 
@@ -23,11 +23,12 @@ from __future__ import annotations
 
 import attrs
 import numpy as np
+from numba import njit
 
 import acokit
-from acokit.grid.walk import DIRS, SLOT_OF
-from acokit.plugin import in_range, non_negative, positive
-from acokit_plugins.random_proportional import WalkRule
+from acokit.grid import DIRS, SLOT_OF, SQRT2
+from acokit.sampling import pseudo_random
+from acokit.validators import in_range, non_negative, positive
 
 
 def ihmaco_q0(t: int, n_iterations: int, base: float, gain: float, center: float) -> float:
@@ -36,66 +37,89 @@ def ihmaco_q0(t: int, n_iterations: int, base: float, gain: float, center: float
     return base + gain * (t - center * n_iterations) ** 2 / n_iterations**2
 
 
-def mean_shrink(success: np.ndarray, lengths: np.ndarray, turns: np.ndarray, eps: float) -> float:
-    """Mean over ants of the factor RPS applies to q0 before each ant of an iteration.
-
-    RPS counts, in ant order, walks that failed or did not improve the iteration-best so
-    far; once the count exceeds half the colony, q0 is multiplied by ``eps`` before each
-    further ant (compounding). Args: ``(M,)`` success, lengths and turns of the walks.
-    """
-    m = success.size
-    count, factor, factors = 0, 1.0, []
-    best = (np.inf, 0)
-    for k in range(m):
-        if count > 0.5 * m:
-            factor *= eps
-        factors.append(factor)
-        candidate = (round(float(lengths[k]), 9), int(turns[k]))
-        if success[k] and candidate < best:
-            best = candidate
+@njit(inline="always")
+def _shrink_before(A, k, n_ants, epsilon):
+    """The factor RPS has applied to q0 by the time ant k starts: walking the ants in order,
+    it counts those that failed or did not improve the iteration-best so far, and once the
+    count exceeds half the colony multiplies q0 by epsilon before each further ant."""
+    count, factor = 0, 1.0
+    best_length, best_turns = np.inf, 0.0
+    for j in range(k + 1):
+        if count > 0.5 * n_ants:
+            factor *= epsilon
+        if j == k:
+            break
+        length = round(A[j].length, 9)
+        if A[j].arrived > 0.0 and (
+            length < best_length or (length == best_length and A[j].turns < best_turns)
+        ):
+            best_length, best_turns = length, A[j].turns
         else:
             count += 1
-    return float(np.mean(factors)) if factors else 1.0
+    return factor
+
+
+@njit(inline="always")
+def _begin(ctx, P, A, k):
+    A[k].q0 = P.q0 * _shrink_before(A, k, ctx.sizes.shape[0], P.epsilon_q)
+
+
+@njit(inline="always")
+def _choose(ctx, P, A, k, weights, cum, total):
+    return pseudo_random(weights, cum, total, A[k].q0, ctx.rng)
+
+
+@njit(inline="always")
+def _end(ctx, P, A, k):
+    """Record ant k's outcome (length and turns as the engine measures them)."""
+    A[k].arrived = 1.0 if ctx.success[k] else 0.0
+    length, turns = 0.0, 0.0
+    for i in range(1, ctx.sizes[k]):
+        s = ctx.slots[k, i]
+        length += SQRT2 if s % 2 else 1.0
+        if i > 1 and s != ctx.slots[k, i - 1]:
+            turns += 1.0
+    A[k].length = length
+    A[k].turns = turns
+
+
+#: IHMACO's steps: the standard weight, a per-ant q0, ants one after another as in RPS.
+IHMACO_STEPS = acokit.PROPORTIONAL.replace(
+    begin=_begin, choose=_choose, end=_end, ant_fields=("q0", "arrived", "length", "turns"),
+    sequential=True,
+)  # fmt: skip
 
 
 @attrs.define(kw_only=True)
-class IhmacoTransition(WalkRule):
+class IhmacoTransition(acokit.Rule):
     """IHMACO's improved pseudo-random transfer: exploit (argmax) with probability
     ``q0(t) = q0_base + q0_gain (t - q0_center NC)^2 / NC^2``, else the AS rule.
 
-    RPS also multiplies q0 by ``epsilon_q`` before each later ant of an iteration once more
-    than half of the ants so far failed or did not improve the iteration-best. The walk
-    kernel samples all ants of an iteration with one q0, so this plugin APPROXIMATES that
-    rule: the iteration's q0 is ``q0(t)`` times the mean of the per-ant factors that rule
-    gives when replayed on the previous iteration's walks (1 in the first iteration).
-    Defaults: alpha = 1, beta = 3 (paper's common setting; IHMACO's own beta is 7).
+    As in RPS, the ants of an iteration walk one after another, and q0 is multiplied by
+    ``epsilon_q`` before each later ant once more than half of the ants so far failed or
+    did not improve the iteration-best (by length, then turns). Each ant's q0 is in
+    ``walks.ant_state["ihmaco-transition"].q0``. Defaults: alpha = 1, beta = 3 (paper's
+    common setting; IHMACO's own beta is 7).
     """
 
     name = "ihmaco-transition"
-    claims = frozenset({"transition_rule"})
-    summary = "IHMACO pseudo-random rule, U-shaped q0(t) with epsilon_q shrink (code-derived)"
+    steps = IHMACO_STEPS
+    summary = "IHMACO pseudo-random rule, U-shaped q0(t), per-ant epsilon_q shrink (code-derived)"
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py [code-derived]"
 
     q0_base: float = attrs.field(default=0.1, validator=non_negative)
     q0_gain: float = attrs.field(default=2.0, validator=non_negative)
     q0_center: float = attrs.field(default=0.45, validator=non_negative)
     epsilon_q: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False))
-    _shrink: float = attrs.field(init=False, default=1.0)
 
     def q0(self, colony) -> float:
-        """This iteration's exploitation probability (before clipping to [0, 1])."""
+        """This iteration's exploitation probability before any shrink (may exceed 1:
+        then every move is greedy, as in RPS)."""
         t = colony.iteration + 1
-        return self._shrink * ihmaco_q0(
-            t, colony.n_iterations, self.q0_base, self.q0_gain, self.q0_center
-        )
+        return ihmaco_q0(t, colony.n_iterations, self.q0_base, self.q0_gain, self.q0_center)
 
-    @acokit.hookimpl
-    def acokit_transition_rule(self, colony):
-        return self.rule(self.q0(colony))
-
-    @acokit.hookimpl
-    def acokit_after_deposit(self, colony, walks):
-        self._shrink = mean_shrink(walks.success, walks.lengths, walks.turns, self.epsilon_q)
+    def walk_params(self, colony):
+        return {**super().walk_params(colony), "q0": self.q0(colony), "epsilon_q": self.epsilon_q}
 
 
 def direction_steps(slot_headings: np.ndarray, heading: int) -> np.ndarray:

@@ -17,7 +17,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import one_of, positive
+from acokit.validators import one_of, positive
 
 
 def _targets(p) -> np.ndarray:

@@ -4,7 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import positive
+from acokit.validators import positive
 
 
 @attrs.define(kw_only=True)

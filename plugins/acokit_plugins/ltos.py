@@ -5,7 +5,40 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.plugin import flag, positive, positive_int
+from acokit.grid import SLOT_OF
+from acokit.validators import flag, positive, positive_int
+
+
+@njit(inline="always")
+def _slot_between(u, v, width, moves):
+    """Slot of the legal move from node u to node v, or -1 when there is none."""
+    dx, dy = v % width - u % width, v // width - u // width
+    if dx < -1 or dx > 1 or dy < -1 or dy > 1 or (dx == 0 and dy == 0):
+        return -1
+    s = SLOT_OF[dy + 1, dx + 1]
+    return s if (moves[u] >> s) & 1 else -1
+
+
+@njit(inline="always")
+def reparent_step(ctx, P, A, k, node, slot, target):
+    """LTOS in the walk: ant k has just reached ``target``; the earliest of the ``depth``
+    route nodes before its parent that reaches it in one legal move becomes its parent,
+    and the nodes in between leave the route (they stay tabu). Later moves, turns and
+    backtracks see the re-parented route."""
+    size = ctx.sizes[k]
+    for back in range(min(int(P.depth), size - 2), 0, -1):
+        s = _slot_between(ctx.routes[k, size - 2 - back], target, ctx.width, ctx.moves)
+        if s >= 0:
+            size -= back
+            ctx.routes[k, size - 1] = target
+            ctx.slots[k, size - 1] = s
+            ctx.sizes[k] = size
+            ctx.last_slot[k] = s
+            return
+
+
+#: LTOS's walk step: re-parenting after every move.
+LTOS_STEPS = acokit.Steps(moved=reparent_step)
 
 
 @njit(cache=True, nogil=True)
@@ -47,14 +80,13 @@ def reparent_routes(routes, sizes, success, neighbors, depth):
 class LTOS(acokit.Plugin):
     """Walk re-parenting with short-term memory plus the deposit ``Q / (L_k + Turn_k)``.
 
-    (a) Re-parenting: when an ant reaches node v, it looks back ``depth`` (the paper's T,
-    2 or 1) nodes beyond v's parent; the earliest of them that reaches v in one legal move
-    becomes v's parent and the nodes in between leave the route. The paper does this during
-    the walk; here it runs on the finished walks of the iteration. That gives the same
-    routes when the ant never backtracked (dropped nodes stay tabu, and PFACO's transition
-    rule does not depend on the heading); after a backtrack the walk itself may differ
-    from an in-walk re-parenting, since the ant steps back to the node it came from.
-    Set ``reparent = false`` to keep only (b).
+    (a) Re-parenting, during the walk as the paper describes: each time an ant reaches a
+    node v, it looks back ``depth`` (the paper's T, 2 or 1) nodes beyond v's parent; the
+    earliest of them that reaches v in one legal move becomes v's parent, and the nodes in
+    between leave the route (they stay tabu). The ant walks on from the re-parented route:
+    its next turn factor sees the new last move, and a backtrack from v returns to the new
+    parent. Set ``reparent = false`` to keep only (b); ``ltos-post-walk`` re-parents the
+    finished walks instead.
 
     (b) Deposit amount ``Q / (L_k + turn_weight * Turn_k)`` (paper eq. 7 has weight 1).
     """
@@ -62,7 +94,7 @@ class LTOS(acokit.Plugin):
     name = "ltos"
     claims = frozenset({"deposit_amount"})
     problems = frozenset({"grid"})
-    summary = "PFACO's look-back re-parenting and Q/(L+Turn) deposit"
+    summary = "PFACO's look-back re-parenting during the walk and Q/(L+Turn) deposit"
     source = "Liu et al., PFACO, section III-C, eq. (7)"
 
     Q: float = attrs.field(default=2.0, validator=positive)
@@ -71,15 +103,46 @@ class LTOS(acokit.Plugin):
     reparent: bool = attrs.field(default=True, validator=flag)
 
     @acokit.hookimpl
-    def acokit_post_walk(self, colony, walks):
+    def acokit_walk_steps(self, colony):
         if self.reparent:
-            reparent_routes(
-                walks.routes, walks.sizes, walks.success, colony.problem.neighbors, self.depth
-            )
+            return acokit.WalkPart(self.name, LTOS_STEPS, {"depth": self.depth})
+        return None
 
     @acokit.hookimpl
     def acokit_deposit_amount(self, colony, lengths, turns):
         return self.Q / np.maximum(lengths + self.turn_weight * turns, 1e-12)
 
 
-PLUGINS = [LTOS]
+@attrs.define(kw_only=True)
+class LTOSPostWalk(acokit.Plugin):
+    """LTOS with re-parenting after the walk: the finished walks of each iteration are
+    re-parented node by node with the same rule (:func:`reparent_routes`).
+
+    That gives the same routes as ``ltos`` when no ant backtracks (dropped nodes stay tabu
+    in both, and a turn-free rule does not depend on the heading); after a backtrack the
+    walks differ, since here the ant steps back to the node it came from. acokit's LTOS
+    before it re-parented in the walk (kept for comparison; not the paper's order).
+    """
+
+    name = "ltos-post-walk"
+    claims = frozenset({"deposit_amount"})
+    problems = frozenset({"grid"})
+    summary = "LTOS re-parenting of the finished walks (post-walk) and Q/(L+Turn) deposit"
+    source = "Liu et al., PFACO, section III-C, eq. (7); re-parenting moved after the walk"
+
+    Q: float = attrs.field(default=2.0, validator=positive)
+    depth: int = attrs.field(default=2, validator=positive_int)
+    turn_weight: float = attrs.field(default=1.0, validator=positive)
+
+    @acokit.hookimpl
+    def acokit_post_walk(self, colony, walks):
+        reparent_routes(
+            walks.routes, walks.sizes, walks.success, colony.problem.neighbors, self.depth
+        )
+
+    @acokit.hookimpl
+    def acokit_deposit_amount(self, colony, lengths, turns):
+        return self.Q / np.maximum(lengths + self.turn_weight * turns, 1e-12)
+
+
+PLUGINS = [LTOS, LTOSPostWalk]

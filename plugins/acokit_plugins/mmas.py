@@ -13,7 +13,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import in_range, non_negative, one_of, optional, positive, positive_int
+from acokit.validators import in_range, non_negative, one_of, optional, positive, positive_int
 from acokit_plugins.estimates import length_estimate
 
 

@@ -1,9 +1,10 @@
 """Pseudo-random-proportional transition rules: ACS's fixed q0 and an iteration-adaptive q0.
 
 With probability ``q0`` an ant takes the move of largest ``tau^alpha eta^beta`` (times any
-transition factors), otherwise it samples in proportion to it (the AS rule). The walk
-kernel does the sampling; these plugins only say which ``q0`` (and, for ACS, which local
-update) holds in the current iteration.
+transition factors; ties broken uniformly at random), otherwise it samples in proportion to
+it (the AS rule). The standard steps (:data:`acokit.construction.PROPORTIONAL`) do the
+sampling; these plugins only say which ``q0`` (and, for ACS, which local update) holds in
+the current iteration.
 """
 
 from __future__ import annotations
@@ -11,8 +12,7 @@ from __future__ import annotations
 import attrs
 
 import acokit
-from acokit.plugin import in_range, non_negative, optional
-from acokit_plugins.random_proportional import WalkRule
+from acokit.validators import in_range, non_negative, optional
 
 
 def mean_initial_pheromone(colony) -> float:
@@ -22,7 +22,7 @@ def mean_initial_pheromone(colony) -> float:
 
 
 @attrs.define(kw_only=True)
-class PseudoRandomProportional(WalkRule):
+class PseudoRandomProportional(acokit.Rule):
     """ACS's transition: exploit with probability ``q0``, else the AS rule; local update
     ``tau_ij <- (1 - xi) tau_ij + xi tau0_local`` on every move as it is made.
 
@@ -34,7 +34,6 @@ class PseudoRandomProportional(WalkRule):
     """
 
     name = "pseudo-random-proportional"
-    claims = frozenset({"transition_rule"})
     summary = "ACS rule: exploit argmax with prob. q0, else AS rule; local update xi"
     source = "Dorigo & Gambardella 1997, IEEE TEC 1(1); ACOTSP"
 
@@ -48,9 +47,9 @@ class PseudoRandomProportional(WalkRule):
         given = self.tau0_local
         self._target = mean_initial_pheromone(colony) if given is None else float(given)
 
-    @acokit.hookimpl
-    def acokit_transition_rule(self, colony):
-        return self.rule(self.q0, self.xi, self._target)
+    def walk_params(self, colony):
+        return {**super().walk_params(colony), "q0": self.q0, "xi": self.xi,
+                "tau0_local": self._target}  # fmt: skip
 
 
 def linear_q0(start: float, end: float, iteration: int, n_iterations: int) -> float:
@@ -61,7 +60,7 @@ def linear_q0(start: float, end: float, iteration: int, n_iterations: int) -> fl
 
 
 @attrs.define(kw_only=True)
-class AdaptiveQ0(WalkRule):
+class AdaptiveQ0(acokit.Rule):
     """APPROXIMATION of NCAACO's adaptive pseudo-random transition: q0 goes linearly from
     ``q0_start`` (explore) to ``q0_end`` (exploit) over the run.
 
@@ -71,7 +70,6 @@ class AdaptiveQ0(WalkRule):
     """
 
     name = "adaptive-q0"
-    claims = frozenset({"transition_rule"})
     summary = "APPROXIMATION (NCAACO-style): pseudo-random rule, q0 linear over the run"
     source = "approximation of NCAACO (Luo et al. 2020, unread); schedule is a guess"
 
@@ -82,10 +80,9 @@ class AdaptiveQ0(WalkRule):
         default=0.8, validator=in_range(0, 1, low_open=False, high_open=False)
     )
 
-    @acokit.hookimpl
-    def acokit_transition_rule(self, colony):
+    def walk_params(self, colony):
         q0 = linear_q0(self.q0_start, self.q0_end, colony.iteration, colony.n_iterations)
-        return self.rule(q0)
+        return {**super().walk_params(colony), "q0": min(max(q0, 0.0), 1.0)}
 
 
 PLUGINS = [PseudoRandomProportional, AdaptiveQ0]

@@ -5,7 +5,7 @@ import math
 import attrs
 
 import acokit
-from acokit.plugin import in_range, positive_int
+from acokit.validators import in_range, positive_int
 
 
 @attrs.define(kw_only=True)

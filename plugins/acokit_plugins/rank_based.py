@@ -5,7 +5,7 @@ from __future__ import annotations
 import attrs
 
 import acokit
-from acokit.plugin import positive_int
+from acokit.validators import positive_int
 
 
 @attrs.define(kw_only=True)

@@ -21,7 +21,7 @@ from numba import njit
 
 import acokit
 from acokit.grid.walk import SLOT_OF
-from acokit.plugin import non_negative, positive_int
+from acokit.validators import non_negative, positive_int
 
 SOURCE = "acokit extension (not in the PFACO paper)"
 

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.plugin import flag, one_of, positive_int
+from acokit.validators import flag, one_of, positive_int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
 
 _GAIN_EPS = 1e-9

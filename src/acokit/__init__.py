@@ -1,13 +1,16 @@
 """acokit: build, run and compare Ant Colony Optimization variants from plugins."""
 
+from acokit import sampling, validators
 from acokit.catalogue import Registry, catalogue
-from acokit.colony import Colony, Solution, Walks
+from acokit.colony import Colony
+from acokit.construction import PROPORTIONAL, Rule, Steps, WalkPart
 from acokit.errors import AcokitError, ConfigError, MapError, PluginError
 from acokit.grid import Grid, GridProblem, Scenario, astar, read_map, read_scenarios
-from acokit.kernels import TransitionFactors, TransitionRule
+from acokit.kernels import TransitionFactors
 from acokit.plugin import Plugin, hookimpl
 from acokit.solve import Result, resolve_variant, run, solve
 from acokit.variant import PluginSpec, Variant
+from acokit.walks import Solution, Walks
 
 __version__ = "0.1.0"
 
@@ -23,13 +26,16 @@ __all__ = [
     "Plugin",
     "PluginError",
     "PluginSpec",
+    "PROPORTIONAL",
     "Registry",
     "Result",
+    "Rule",
     "Scenario",
     "Solution",
+    "Steps",
     "TransitionFactors",
-    "TransitionRule",
     "Variant",
+    "WalkPart",
     "Walks",
     "astar",
     "catalogue",
@@ -38,6 +44,8 @@ __all__ = [
     "read_scenarios",
     "resolve_variant",
     "run",
+    "sampling",
     "solve",
     "tsp",
+    "validators",
 ]

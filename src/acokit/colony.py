@@ -10,7 +10,7 @@ import functools
 import inspect
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import attrs
@@ -19,86 +19,13 @@ import pluggy
 
 from acokit import hookspecs
 from acokit.catalogue import Registry, catalogue
+from acokit.construction.parts import WalkPart, check_composition
 from acokit.errors import AcokitError, ConfigError, PluginError
-from acokit.kernels import TransitionFactors, TransitionRule, combine_factors, deposit
+from acokit.kernels import TransitionFactors, combine_factors, deposit
 from acokit.plugin import ROLES, Plugin
 from acokit.problem import Problem
 from acokit.variant import Variant
-
-
-def _arrays_equal(a: Any, b: Any) -> bool:
-    return bool(np.array_equal(a, b))
-
-
-@attrs.frozen(eq=False)
-class Solution:
-    """A finished walk: its node sequence, length and number of turns."""
-
-    route: np.ndarray
-    length: float
-    turns: int
-
-    def better_than(self, other: Solution | None) -> bool:
-        """Shorter wins; equal length (to 1e-9) is broken by fewer turns."""
-        if other is None:
-            return True
-        if abs(self.length - other.length) > 1e-9:
-            return self.length < other.length
-        return self.turns < other.turns
-
-
-@attrs.define(eq=False)
-class Walks:
-    """All walks of one iteration.
-
-    Attributes:
-        routes: ``(M, L)`` int32 node ids; row k holds ``sizes[k]`` nodes, the rest is -1.
-            L is at least the longest route (the grid's walks have exactly that width); a
-            post-walk plugin that lengthens a route assigns a wider array.
-        sizes: ``(M,)`` int32 number of nodes of each route.
-        success: ``(M,)`` bool, the walk reached its goal.
-        lengths: ``(M,)`` float64 route length (inf for failed walks), set by ``measure``.
-        turns: ``(M,)`` int64 turns of each route, set by ``measure``.
-        steps: total ant-steps the kernel made (moves plus backtracks), for throughput.
-        dead_ends: ``(n_nodes * n_slots,)`` int32, per move (flat edge index) the number of
-            times an ant found no legal move right after it; None if the kernel does not
-            report dead ends.
-    """
-
-    routes: np.ndarray
-    sizes: np.ndarray
-    success: np.ndarray
-    lengths: np.ndarray = attrs.field(factory=lambda: np.empty(0))
-    turns: np.ndarray = attrs.field(factory=lambda: np.empty(0, dtype=np.int64))
-    steps: int = 0
-    dead_ends: np.ndarray | None = None
-    _ranked: np.ndarray | None = attrs.field(default=None, init=False, repr=False)
-
-    def solution(self, k: int) -> Solution:
-        return Solution(
-            self.routes[k, : self.sizes[k]].copy(), float(self.lengths[k]), int(self.turns[k])
-        )
-
-    def solutions(self, ks: Sequence[int] | np.ndarray) -> list[Solution]:
-        """``[solution(k) for k in ks]`` in one go: the routes are copied in one block, and
-        each solution's route is a view of its row (a kept solution keeps that block alive)."""
-        ks = np.asarray(ks, dtype=np.intp)
-        block = self.routes[ks]  # fancy indexing: a copy
-        columns = (a[ks].tolist() for a in (self.sizes, self.lengths, self.turns))
-        rows = zip(block, *columns, strict=True)
-        return [Solution(row[:size], length, turns) for row, size, length, turns in rows]
-
-    def ranked(self) -> np.ndarray:
-        """Indices of successful walks, best first (length, then turns).
-
-        Computed once: the engine calls it after the walks are measured, and nothing
-        changes them afterwards.
-        """
-        if self._ranked is None:
-            ok = np.asarray(self.success).nonzero()[0]  # methods over np.* functions: faster
-            lengths = np.asarray(self.lengths)[ok].round(9)
-            self._ranked = ok.take(np.lexsort((np.asarray(self.turns)[ok], lengths)))
-        return self._ranked
+from acokit.walks import Solution, Walks
 
 
 #: Per (plugin class, attribute name): its hookimpl options, None when it is not a hook.
@@ -189,13 +116,18 @@ class PhaseHooks:
     def initialize(self, colony: Colony) -> None:
         self._call("acokit_initialize", colony=colony)
 
-    def transition_rule(self, colony: Colony) -> TransitionRule:
-        rule = self._call("acokit_transition_rule", colony=colony)
-        if not isinstance(rule, TransitionRule):
-            raise self._wrong(
-                "transition_rule", "acokit_transition_rule", "an acokit.TransitionRule", rule
-            )
+    def construction(self, colony: Colony) -> WalkPart:
+        rule = self._call("acokit_construction", colony=colony)
+        if not isinstance(rule, WalkPart):
+            raise self._wrong("construction", "acokit_construction", "an acokit.WalkPart", rule)
         return rule
+
+    def walk_steps(self, colony: Colony) -> list[WalkPart]:
+        parts = [p for p in self._call("acokit_walk_steps", colony=colony) if p is not None]
+        for part in parts:
+            if not isinstance(part, WalkPart):
+                raise PluginError(f"acokit_walk_steps must return acokit.WalkPart or None: {part!r}")
+        return parts
 
     def transition_factors(self, colony: Colony) -> list[TransitionFactors]:
         factors = [f for f in self._call("acokit_transition_factors", colony=colony) if f is not None]
@@ -309,10 +241,19 @@ class Colony:
     best_iteration: int = -1
     steps: int = 0
 
+    registry: Registry | None = None
+
     @classmethod
     def build(
-        cls, problem: Problem, variant: Variant, ants: int, iterations: int, seed: Any
+        cls,
+        problem: Problem,
+        variant: Variant,
+        ants: int,
+        iterations: int,
+        seed: Any,
+        registry: Registry | None = None,
     ) -> Colony:
+        """A colony of fresh plugin instances from ``registry`` (default: the catalogue)."""
         for name, value in (("ants", ants), ("iterations", iterations)):
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
                 raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
@@ -321,7 +262,8 @@ class Colony:
                 f"colony too large: ants x nodes = {ants} x {problem.n_nodes} exceeds "
                 f"{MAX_ANT_CELLS} (each ant keeps a tabu flag per node)"
             )
-        plugins = assemble(variant, problem)
+        registry = registry or catalogue()
+        plugins = assemble(variant, problem, registry)
         return cls(
             problem=problem,
             variant=variant,
@@ -330,7 +272,25 @@ class Colony:
             rng=np.random.default_rng(seed),
             plugins={p.name: p for p in plugins},
             hooks=PhaseHooks(plugins),
+            registry=registry,
         )
+
+    def _check_routes(self, walks: Walks) -> None:
+        """Every route legal before anything deposits on it (a plugin's bug stops the run
+        with its name, instead of laying pheromone on moves that do not exist)."""
+        problem = self.problem
+        bad = problem.illegal_route(walks)
+        if bad is not None:
+            k, why = bad
+            shapers = [
+                p.name for p in self.plugins.values()
+                if "construction" in p.claims or hasattr(p, "acokit_walk_steps")
+                or hasattr(p, "acokit_post_walk")
+            ]  # fmt: skip
+            raise PluginError(
+                f"walk {k} is not a legal route after the walk steps and post-walk of "
+                f"{', '.join(shapers)}: {why}"
+            )
 
     def initialize(self) -> None:
         self.tau = self.hooks.initial_pheromone(self)
@@ -338,13 +298,15 @@ class Colony:
         self.hooks.initialize(self)
 
     def step(self) -> Walks:
-        """One iteration: transition tables, walks, post-walk, measure, deposit."""
-        rule = self.hooks.transition_rule(self)
+        """One iteration: walk steps and factors, walks, post-walk, checks, measure, deposit."""
+        parts = [self.hooks.construction(self), *self.hooks.walk_steps(self)]
+        check_composition(parts[0], parts[1:])
         factors = self.hooks.transition_factors(self)
         edge, turn = combine_factors(factors, self.problem.n_nodes, self.problem.n_slots)
-        walks = self.problem.construct(self, rule, edge, turn)
+        walks = self.problem.construct(self, parts, edge, turn)
         self.steps += walks.steps
         self.hooks.post_walk(self, walks)
+        self._check_routes(walks)
         self.problem.measure(walks)
         self._record(walks)
         self.hooks.evaporate(self)
@@ -395,7 +357,7 @@ class Colony:
         problem_warm_up = getattr(self.problem, "warm_up", None)
         if problem_warm_up is not None:
             problem_warm_up()
-        scratch = Colony.build(self.problem, self.variant, self.n_ants, 1, seed=0)
+        scratch = Colony.build(self.problem, self.variant, self.n_ants, 1, 0, self.registry)
         scratch.initialize()
         scratch.step()
         _WARM.add(key)

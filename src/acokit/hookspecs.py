@@ -10,8 +10,10 @@ Two plugin managers use these specs:
 
       initialize   acokit_initial_pheromone, acokit_heuristic, acokit_initialize   once per run
       for each iteration:
-        transition acokit_transition_rule, acokit_transition_factors          once per iteration
-        (the problem's walk kernel builds all M walks from those tables)
+        transition acokit_construction, acokit_walk_steps,
+                   acokit_transition_factors                                  once per iteration
+        (the problem's walk kernel, composed with the plugins' compiled step functions,
+        builds all M walks)
         post-walk  acokit_post_walk                                           once per iteration
         deposit    acokit_evaporate, acokit_deposit_selection,
                    acokit_deposit_amount, acokit_after_deposit                once per iteration
@@ -35,8 +37,10 @@ if TYPE_CHECKING:
     import numpy as np
 
     from acokit.catalogue import Registry
-    from acokit.colony import Colony, Solution, Walks
-    from acokit.kernels import TransitionFactors, TransitionRule
+    from acokit.colony import Colony
+    from acokit.construction import WalkPart
+    from acokit.kernels import TransitionFactors
+    from acokit.walks import Solution, Walks
 
 hookspec = pluggy.HookspecMarker("acokit")
 
@@ -87,14 +91,31 @@ def acokit_initialize(colony: Colony) -> None:
 
 
 @hookspec(firstresult=True)
-def acokit_transition_rule(colony: Colony) -> TransitionRule:
-    """Role ``transition_rule``: how the walk kernel samples moves this iteration.
+def acokit_construction(colony: Colony) -> WalkPart:
+    """Role ``construction``: the rule every ant follows at every step of its walk.
 
-    Called once per iteration, before the walks.
+    Called once per iteration, before the walks (usually through :class:`acokit.Rule`).
 
     Returns:
-        a :class:`acokit.TransitionRule` (``alpha``, ``beta``, ``q0`` exploitation
-        probability, ACS-style local update ``xi``/``tau0``, dead-end policy, step limit).
+        an :class:`acokit.WalkPart`: the rule's compiled step functions (``steps``: the
+        weight of each candidate move, the choice among them, what happens at a dead end,
+        optionally per-ant state, steps at the start and end of a walk and after each move),
+        this iteration's ``params`` (read as ``P.name`` in the steps), the heuristic's
+        exponent ``beta`` and the step limit ``max_steps``.
+    """
+
+
+@hookspec
+def acokit_walk_steps(colony: Colony) -> WalkPart | None:
+    """Steps of any number of plugins inside every walk, beside the construction rule's.
+
+    Called once per iteration, before the walks. A plugin's steps may run when an ant
+    starts (``begin``), after each move (``moved``: LTOS re-parents there), when an ant's
+    walk ends (``end``) and once per call (``prepare``), in variant order after the rule's;
+    they may keep per-ant state. The weight, choice and dead-end steps are the rule's alone.
+
+    Returns:
+        an :class:`acokit.WalkPart`, or None to add nothing this iteration.
     """
 
 
@@ -102,9 +123,10 @@ def acokit_transition_rule(colony: Colony) -> TransitionRule:
 def acokit_transition_factors(colony: Colony) -> TransitionFactors | None:
     """Multiplicative factors on the transition weight, from any number of plugins.
 
-    Called once per iteration, before the walks. The kernel's weight of move ``s`` from node
-    ``i`` after a move in slot ``p`` is
-    ``tau[i, s]**alpha * eta[i, s]**beta * prod(edge)[i, s] * prod(turn)[p, s]``.
+    Called once per iteration, before the walks. The walk's step functions see the product
+    of every edge factor in ``ctx.eta_beta = eta**beta * prod(edge)`` and of every turn
+    factor in ``ctx.turn``; the standard rule's weight of move ``s`` from node ``i`` after a
+    move in slot ``p`` is ``tau[i, s]**alpha * eta_beta[i, s] * turn[p, s]``.
 
     Returns:
         a :class:`acokit.TransitionFactors` with ``edge`` (``(n_nodes, n_slots)``) and/or

@@ -1,56 +1,13 @@
-"""What the transition phase hands to a problem's walk kernel, and generic array kernels."""
+"""Transition factors (what any plugin multiplies into the walk's weights) and the deposit."""
 
 from __future__ import annotations
 
-import ctypes
-import math
-
 import attrs
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.extending import intrinsic
+from numba import njit
 
 from acokit.errors import ConfigError
-
-DEAD_END_POLICIES = ("backtrack", "kill")
-
-
-def _check(name: str, ok: bool, rule: str, value: object) -> None:
-    if not ok:
-        raise ConfigError(f"transition rule '{name}' must be {rule}: {value!r}")
-
-
-@attrs.frozen
-class TransitionRule:
-    """How the walk kernel samples every ant's next move during one iteration.
-
-    Attributes:
-        alpha, beta: exponents of pheromone and heuristic.
-        q0: probability of taking the best move outright (ACS pseudo-random rule); 0 = AS.
-        xi: ACS local update ``tau <- (1 - xi) * tau + xi * tau0_local`` on each move; 0 = off.
-        tau0_local: target of the local update.
-        dead_end: ``"backtrack"`` (pop the dead cell, keep it tabu, choose again) or
-            ``"kill"`` (the walk ends unsuccessfully).
-        max_steps: step limit per walk (moves plus backtracks); None = the problem's default.
-    """
-
-    alpha: float = 1.0
-    beta: float = 3.0
-    q0: float = 0.0
-    xi: float = 0.0
-    tau0_local: float = 0.0
-    dead_end: str = "backtrack"
-    max_steps: int | None = None
-
-    def __attrs_post_init__(self) -> None:
-        for name in ("alpha", "beta", "q0", "xi", "tau0_local"):
-            v = getattr(self, name)
-            _check(name, isinstance(v, int | float) and math.isfinite(v), "finite", v)
-        _check("q0", 0 <= self.q0 <= 1, "in [0, 1]", self.q0)
-        _check("xi", 0 <= self.xi < 1, "in [0, 1)", self.xi)
-        _check("dead_end", self.dead_end in DEAD_END_POLICIES, "backtrack or kill", self.dead_end)
-        _check("max_steps", self.max_steps is None or self.max_steps >= 1, ">= 1", self.max_steps)
+from acokit.sampling import next_double, rng_pointers  # noqa: F401  (their former home)
 
 
 @attrs.frozen
@@ -98,45 +55,6 @@ def deposit(tau: np.ndarray, edges: np.ndarray, amounts: np.ndarray) -> None:
     # Same sums as ``flat += np.bincount(edges, amounts)`` (each edge's amounts added in order,
     # then once to tau), touching only the deposited edges instead of all n_nodes x n_slots.
     _deposit_sparse(flat, edges, amounts, np.zeros(flat.size))
-
-
-# --- compiled helpers shared by the problems' kernels -------------------------------------
-
-
-@intrinsic
-def _call_next_double(typingctx, fnptr, state):
-    """Call a numpy BitGenerator's C ``next_double(state)`` through its address."""
-    sig = types.float64(types.uintp, types.uintp)
-
-    def codegen(context, builder, signature, args):
-        fn_addr, state_addr = args
-        fnty = ir.FunctionType(ir.DoubleType(), (context.get_value_type(types.uintp),))
-        fn = builder.inttoptr(fn_addr, fnty.as_pointer())
-        return builder.call(fn, (state_addr,))
-
-    return sig, codegen
-
-
-@njit(inline="always")
-def next_double(rng_ptrs):
-    """One uniform draw in [0, 1) from ``rng_ptrs = rng_pointers(rng)`` inside a kernel.
-
-    The very C routine and state that ``rng.random()`` uses (numba's own ``Generator``
-    support calls it the same way), so draws are bit for bit those of ``rng.random()``.
-    """
-    return _call_next_double(rng_ptrs[0], rng_ptrs[1])
-
-
-def rng_pointers(rng: np.random.Generator) -> np.ndarray:
-    """``(2,)`` uintp array: address of ``rng``'s ``next_double`` and of its state.
-
-    Passing a ``Generator`` object into a numba kernel costs about 30 us per call (its
-    unboxing); these two addresses cost nothing, and :func:`next_double` draws exactly what
-    ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
-    """
-    ct = rng.bit_generator.ctypes
-    fn = ctypes.cast(ct.next_double, ctypes.c_void_p).value
-    return np.array([fn, ct.state_address], dtype=np.uintp)
 
 
 @njit(cache=True, nogil=True)

@@ -7,8 +7,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 if TYPE_CHECKING:
-    from acokit.colony import Colony, Walks
-    from acokit.kernels import TransitionRule
+    from acokit.colony import Colony
+    from acokit.construction import WalkPart
+    from acokit.walks import Walks
 
 
 class Problem(Protocol):
@@ -28,9 +29,15 @@ class Problem(Protocol):
     costs: np.ndarray
 
     def construct(
-        self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
+        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
-        """Build all ``colony.n_ants`` walks of one iteration with the problem's kernel."""
+        """Build all ``colony.n_ants`` walks of one iteration: the problem's walk kernel
+        composed with the step functions of ``parts`` (the construction rule's first), with
+        the product of the edge factors (None: none) and of the turn factors."""
+        ...
+
+    def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
+        """The first walk that is not a legal (partial) solution and why, or None."""
         ...
 
     def measure(self, walks: Walks) -> None:

@@ -1,11 +1,22 @@
-"""Grid path planning: maps, scenarios, the problem, its walk kernel and the A* reference."""
+"""Grid path planning: maps, scenarios, the problem, its walk kernel and the A* reference.
+
+The move tables are public for plugin authors: slot ``s`` moves by ``DIRS[s] = (dx, dy)``
+(odd slots diagonal, y downwards), costs ``SLOT_COSTS[s]`` (1 or ``SQRT2``), and
+``SLOT_OF[dy + 1, dx + 1]`` is the slot of a unit move.
+"""
 
 from acokit.grid.astar import astar, octile
 from acokit.grid.maps import Grid, Scenario, read_map, read_scenarios
 from acokit.grid.problem import CORNER_POLICIES, GridProblem
+from acokit.grid.walk import DIRS, SLOT_COSTS, SLOT_OF, SQRT2, GridWalk
 
 __all__ = [
     "CORNER_POLICIES",
+    "DIRS",
+    "SLOT_COSTS",
+    "SLOT_OF",
+    "SQRT2",
+    "GridWalk",
     "Grid",
     "GridProblem",
     "Scenario",

@@ -7,25 +7,28 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from acokit.construction import compose
+from acokit.construction.parts import WalkPart
+from acokit.construction.steps import PROPORTIONAL
 from acokit.errors import ConfigError
+from acokit.grid import walk as grid_walk
 from acokit.grid.maps import Grid
 from acokit.grid.walk import (
-    BACKTRACK,
     DIRS,
-    KILL,
     SLOT_COSTS,
     SLOT_OF,
+    first_illegal_step,
     legal_bits,
     measure_routes,
     route_edges,
     step_table,
-    walk_colony,
 )
 from acokit.kernels import deposit
+from acokit.sampling import rng_pointers
+from acokit.walks import Walks
 
 if TYPE_CHECKING:
-    from acokit.colony import Colony, Walks
-    from acokit.kernels import TransitionRule
+    from acokit.colony import Colony
 
 #: Diagonal rules: "strict" needs both orthogonal side cells free (Moving AI), "one-side"
 #: at least one, "any" none.
@@ -75,6 +78,7 @@ class GridProblem:
         self.costs = np.where(self._neighbors >= 0, SLOT_COSTS[None, :], np.inf)
         self._eta_cache: tuple | None = None
         self._steps = step_table(self.width)
+        self._mirror = np.full((self.n_nodes, 8), -1, dtype=np.int32)  # directed pheromone
 
     @property
     def neighbors(self) -> np.ndarray:
@@ -95,37 +99,48 @@ class GridProblem:
     _warm = False
 
     def warm_up(self) -> None:
-        """Load the grid's compiled kernels (walk, measure, edges, deposit) once per process;
-        the engine calls this before a run's clock starts, whether or not an ant of its
-        throwaway warm-up iteration reaches the goal."""
+        """Load the grid's compiled kernels (the standard walk, measure, edges, deposit) once
+        per process; the engine calls this before a run's clock starts, whether or not an
+        ant of its throwaway warm-up iteration reaches the goal."""
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
-        routes, sizes, success, _, _ = walk_colony(
-            self.moves, tau, tau, np.ones((9, 8)), 1.0, 0.0, 0.0, 0.0, self.start,
-            self.goal, 1, 1, BACKTRACK, self.n_free, np.random.default_rng(0), self.width,
-        )  # fmt: skip
+        params = {"alpha": 1.0, "q0": 0.0, "xi": 0.0, "tau0_local": 0.0, "kill": 0.0}
+        parts = [WalkPart("warm-up", PROPORTIONAL, params, max_steps=1)]
+        (routes, sizes, success, _, _), _ = self.walk(parts, tau, tau, tau, None, 1, np.random.default_rng(0))
         measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)
         edges, _ = self.edges_of_routes([routes[0, : sizes[0]]])
         deposit(tau, edges, np.ones(edges.size))
         GridProblem._warm = True
 
     def construct(
-        self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
+        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
-        from acokit.colony import Walks
-
-        eta_beta = self._eta_beta(colony.eta, rule.beta)
+        """All ``colony.n_ants`` walks of one iteration: the grid's walk kernel composed
+        with the step functions of ``parts`` (the construction rule's first)."""
+        eta_beta = self._eta_beta(colony.eta, parts[0].beta)
         if edge is not None:
             eta_beta = eta_beta * edge
-        max_steps = rule.max_steps or 2 * self.n_free + 2
-        routes, sizes, success, steps, dead_ends = walk_colony(
-            self.moves, colony.tau, np.ascontiguousarray(eta_beta), turn,
-            float(rule.alpha), float(rule.q0), float(rule.xi), float(rule.tau0_local),
-            self.start, self.goal, colony.n_ants, max_steps,
-            KILL if rule.dead_end == "kill" else BACKTRACK, self.n_free, colony.rng, self.width,
+        (routes, sizes, success, steps, dead_ends), state = self.walk(
+            parts, colony.tau, colony.eta, eta_beta, turn, colony.n_ants, colony.rng
+        )
+        return Walks(routes, sizes, success, steps=int(steps), dead_ends=dead_ends, ant_state=state)
+
+    def walk(self, parts, tau, eta, eta_beta, turn, n_ants, rng):
+        """One call of the composed walk kernel (:func:`acokit.grid.walk.walk`); the kernel's
+        outputs and the per-ant state."""
+        turn = np.ones((9, 8)) if turn is None else turn
+        for name, array, shape in (("tau", tau, (self.n_nodes, 8)), ("eta_beta", eta_beta,
+                                   (self.n_nodes, 8)), ("turn", turn, (9, 8))):  # fmt: skip
+            if array.shape != shape:
+                raise ValueError(f"{name} must have shape {shape}: {array.shape}")
+        max_steps = parts[0].max_steps or 2 * self.n_free + 2
+        return compose.walk(
+            grid_walk, parts, n_ants, self.moves, self.neighbors, tau, eta,
+            np.ascontiguousarray(eta_beta, dtype=np.float64), np.ascontiguousarray(turn),
+            self._mirror, self.start, self.goal, n_ants, max_steps, self.n_free,
+            rng_pointers(rng), self.width,
         )  # fmt: skip
-        return Walks(routes, sizes, success, steps=int(steps), dead_ends=dead_ends)
 
     def _eta_beta(self, eta: np.ndarray, beta: float) -> np.ndarray:
         """``eta**beta``, computed once per run and reused while ``eta`` and beta stay the same.
@@ -174,6 +189,21 @@ class GridProblem:
         if nodes.dtype != np.int32 and nodes.dtype != np.int64:
             nodes = nodes.astype(np.int64)
         return route_edges(nodes, starts, self.width, self._steps, _DX, self.n_slots)
+
+    def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
+        """The first walk that is not a chain of legal moves from start (ending at goal if
+        it succeeded), with why; None when every walk is legal."""
+        k, i = first_illegal_step(walks.routes, walks.sizes, walks.success, self.moves,
+                                  self.width, self.start, self.goal)  # fmt: skip
+        if k < 0:
+            return None
+        route = walks.routes[k]
+        if i == 0:
+            return k, f"it starts at node {int(route[0])}, not at the start {self.start}"
+        if i >= walks.sizes[k]:
+            return k, f"it is marked successful but ends at node {int(route[walks.sizes[k] - 1])}"
+        a, b = (tuple(int(v) for v in self.xy(n)) for n in route[i - 1 : i + 1])
+        return k, f"step {i} from {a} to {b} is not a legal move"
 
     def describe(self, route: np.ndarray) -> list[list[int]]:
         return self.xy(route).tolist()

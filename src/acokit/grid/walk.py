@@ -1,15 +1,35 @@
-"""The grid's compiled kernels: the walk construction (the hot loop) and route measures.
+"""The grid's kernels: the walk construction (the hot loop) and route measures.
 
 One implementation of each kernel. Randomness comes only from the run's
-``np.random.Generator``, passed in, so the same seed gives the same walks bit for bit.
+``np.random.Generator``, passed in, so the same seed gives the same walks bit for bit. The
+walk is written over the step points of :mod:`acokit.construction.points` and compiled per
+composition of plugins by :mod:`acokit.construction.compose`.
 """
 
 from __future__ import annotations
 
+import sys
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from acokit.kernels import next_double, rng_pointers
+from acokit.construction.points import (  # the kernel's step points; BACKTRACK re-exported
+    BACKTRACK,  # noqa: F401
+    KILL,
+    U,
+    begin_,
+    choose_,
+    dead_end_,
+    end_,
+    moved_,
+    prepare_,
+    weight_,
+)
+from acokit.sampling import uniform
+
+#: Compile-time option of a composition: ants walk one after another (see _walks).
+SEQUENTIAL = False
 
 #: Slot k moves by ``DIRS[k] = (dx, dy)``; odd slots are diagonal. y grows downwards.
 DIRS = np.array([(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)])
@@ -20,7 +40,6 @@ SLOT_OF = np.full((3, 3), -1, dtype=np.int64)
 for _k, (_dx, _dy) in enumerate(DIRS):
     SLOT_OF[_dy + 1, _dx + 1] = _k
 
-BACKTRACK, KILL = 0, 1
 
 
 def move_bits(neighbors: np.ndarray, width: int) -> np.ndarray:
@@ -55,24 +74,163 @@ def legal_bits(neighbors: np.ndarray) -> np.ndarray:
     return np.packbits(neighbors >= 0, axis=1, bitorder="little").reshape(-1)
 
 
-def walk_colony(
-    moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
-    dead_end, capacity, rng, width,
-):  # fmt: skip
-    """Build ``n_ants`` walks from ``start`` in lockstep, each ant one move per step.
+class GridWalk(NamedTuple):
+    """The state of one call of the grid's walk kernel, as step functions see it (``ctx``).
 
-    Args:
-        moves: (N,) uint8 legal-move bits per node, from :func:`move_bits` (slot k moves
-            by ``DIRS[k]`` on a grid of ``width`` columns, node = y * width + x).
-        tau: (N, 8) float64 pheromone; updated in place when ``xi > 0`` (ACS local update).
-        eta_beta: (N, 8) float64 ``eta**beta`` times the edge factors.
-        turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8 = none.
-        alpha, q0, xi, tau0: exponent, exploitation probability, local-update rate and target.
-        start, goal: node ids; n_ants; max_steps: moves plus backtracks allowed per ant.
-        dead_end: BACKTRACK (pop the dead cell, it stays tabu) or KILL (the walk fails).
-        capacity: longest route possible (free cells).
-        rng: the run's numpy Generator; the kernel draws from it exactly as ``rng.random()``.
-        width: the grid's width.
+    Attributes:
+        tau: (N, 8) float64 pheromone (the ACS local update edits it during the walk).
+        eta: (N, 8) float64 heuristic; eta_beta: (N, 8) ``eta**beta`` times the edge factors.
+        turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8: none.
+        table: (N, 8) float64 scratch a rule may fill in ``prepare`` (e.g. tau^alpha eta^beta).
+        mirror: (N, 8) int32 slot of the reverse move whose pheromone mirrors a move's
+            (-1 everywhere on the grid: pheromone is directed).
+        moves: (N,) uint8 legal-move bits (bit s: slot s is legal); neighbors: (N, 8) int32
+            target of each slot, -1 where illegal; offsets: (8,) node-id change of each slot.
+        width, start, goal: the grid's width and the start and goal nodes.
+        visited: (M, N + 2 * pad) bool tabu; node v of ant k is ``visited[k, v + pad]``.
+        routes: (M, capacity) int32 each ant's route so far, ``sizes[k]`` nodes;
+            slots: (M, capacity) int8 the slot of the move into each route node (8 at start).
+        node_of, last_slot: (M,) each ant's cell and the slot of its last move (8: none).
+        success: (M,) bool; rng: the generator's pointers, for :func:`acokit.sampling.draw`.
+    """
+
+    tau: np.ndarray
+    eta: np.ndarray
+    eta_beta: np.ndarray
+    turn: np.ndarray
+    table: np.ndarray
+    mirror: np.ndarray
+    moves: np.ndarray
+    neighbors: np.ndarray
+    offsets: np.ndarray
+    width: int
+    start: int
+    goal: int
+    visited: np.ndarray
+    pad: int
+    routes: np.ndarray
+    slots: np.ndarray
+    sizes: np.ndarray
+    node_of: np.ndarray
+    last_slot: np.ndarray
+    success: np.ndarray
+    rng: np.ndarray
+
+
+# The grid's walk kernel, as plain Python over the step points of acokit.construction.points.
+# compose.py copies these three functions into one module per composition, binds the points,
+# and compiles it (numba, cached per machine); the plain-Python path runs the same text.
+# Speed without changing a bit of the result:
+# * a move's target is node + offsets[slot], legality a per-node bit mask, and each ant's
+#   tabu row is padded by width + 1 cells on both sides, so the 8 slots are read without
+#   branches or a load of the move table;
+# * tabu cells are read as visited[k, i], never through a row view (whose reference
+#   counting costs more than the rest of a step);
+# * loops have 8 literal iterations and hot indices are unsigned (U: no wrap-around test);
+# * routes are built in an uninitialised (n_ants, capacity) buffer, whose untouched pages
+#   cost nothing, and only the longest route's width is returned;
+# * lockstep rounds visit only the ants still walking (same order, so the same draws), and
+#   every one of them uses one of its max_steps per round, so one counter serves all.
+
+
+def _step(ctx, Ps, As, k, weights, cum, free, dead_ends):
+    """One move (or one backtrack) of ant k; False once its walk has ended."""
+    top = U(ctx.sizes[k] - 1)
+    node = ctx.node_of[k]
+    prev = ctx.last_slot[k]
+    un = U(node)
+    bits = ctx.moves[un]
+    base = U(node + ctx.pad)
+    total = 0.0
+    legal = 0
+    sane = True
+    for s in range(8):
+        f = ((bits >> s) & 1) & (1 - ctx.visited[k, U(base + ctx.offsets[s])])
+        free[s] = f
+        legal += f
+        w = 0.0
+        if f:
+            w = weight_(ctx, Ps, As, k, node, prev, s)
+            sane &= w >= 0.0  # False for NaN too
+        weights[s] = w
+        total += w
+        cum[s] = total
+    if not (sane and total < np.inf):
+        raise ValueError("weight: a weight is negative or not finite")
+    if legal == 0:
+        if top > 0:
+            dead_ends[ctx.routes[k, top - U(1)] * 8 + prev] += 1
+        if dead_end_(ctx, Ps, As, k) == KILL or top == 0:
+            return False
+        ctx.sizes[k] = top
+        ctx.node_of[k] = ctx.routes[k, top - U(1)]
+        ctx.last_slot[k] = ctx.slots[k, top - U(1)]
+        return True
+    if total > 0.0:
+        choice = choose_(ctx, Ps, As, k, weights, cum, total)
+        if choice < 0 or choice >= 8 or not free[choice]:
+            raise ValueError("choose: the chosen slot is not a legal unvisited move")
+    else:  # legal moves that all weigh 0: choose uniformly among them
+        choice = uniform(free, legal, ctx.rng)
+    t = node + ctx.offsets[U(choice)]
+    if t < 0 or t >= ctx.moves.shape[0]:  # only moves that are not this width's grid get here
+        raise ValueError("a move leaves the grid: moves are not move_bits of this width")
+    ctx.routes[k, top + U(1)] = t
+    ctx.slots[k, top + U(1)] = choice
+    ctx.sizes[k] = top + U(2)
+    ctx.node_of[k] = t
+    ctx.last_slot[k] = choice
+    ctx.visited[k, U(t + ctx.pad)] = True
+    moved_(ctx, Ps, As, k, node, choice, t)
+    if t == ctx.goal:
+        ctx.success[k] = True
+        return False
+    return True
+
+
+def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
+    """Every ant's walk, one after another (SEQUENTIAL) or one move each per round; the
+    number of ant-steps taken."""
+    weights = np.empty(8)
+    cum = np.empty(8)
+    free = np.zeros(8, dtype=np.uint8)
+    steps = 0
+    if SEQUENTIAL:
+        for k in range(n_ants):
+            begin_(ctx, Ps, As, k)
+            n = 0
+            walking = True
+            while walking and n < max_steps:
+                n += 1
+                walking = _step(ctx, Ps, As, k, weights, cum, free, dead_ends)
+            steps += n
+            end_(ctx, Ps, As, k)
+        return steps
+    for k in range(n_ants):
+        begin_(ctx, Ps, As, k)
+    order = np.arange(n_ants)  # the ants still walking, in ant order
+    live = n_ants
+    rounds = 0
+    while live > 0 and rounds < max_steps:
+        rounds += 1
+        steps += live
+        n = 0
+        for j in range(live):  # each ant one move; keep the walking ones, in order
+            k = order[j]
+            if _step(ctx, Ps, As, k, weights, cum, free, dead_ends):
+                order[n] = k
+                n += 1
+            else:
+                end_(ctx, Ps, As, k)
+        live = n
+    for j in range(live):  # out of steps
+        end_(ctx, Ps, As, order[j])
+    return steps
+
+
+def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants, max_steps,
+         capacity, rng, width, Ps, As):  # fmt: skip
+    """Build ``n_ants`` walks from ``start``; see :meth:`GridProblem.construct`.
 
     Returns:
         routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
@@ -80,6 +238,70 @@ def walk_colony(
         dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
         that had made it found no legal move after it (backtracked or killed).
     """
+    n_nodes = moves.shape[0]
+    pad = width + 1
+    offsets = np.empty(8, dtype=np.int64)
+    dxs = (1, 1, 0, -1, -1, -1, 0, 1)
+    dys = (0, 1, 1, 1, 0, -1, -1, -1)
+    for s in range(8):
+        offsets[s] = dys[s] * width + dxs[s]
+    routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
+    slots = np.empty((n_ants, capacity), dtype=np.int8)
+    dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
+    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.bool_)
+    for k in range(n_ants):
+        routes[k, 0] = start
+        slots[k, 0] = 8
+        visited[k, start + pad] = True
+    ctx = GridWalk(
+        tau, eta, eta_beta, turn, np.empty((n_nodes, 8)), mirror, moves, neighbors, offsets,
+        width, start, goal, visited, pad, routes, slots, np.ones(n_ants, dtype=np.int32),
+        np.full(n_ants, start, dtype=np.int64), np.full(n_ants, 8, dtype=np.int64),
+        np.zeros(n_ants, dtype=np.bool_), rng,
+    )  # fmt: skip
+    steps = 0
+    if start == goal:
+        ctx.success[:] = True
+    else:
+        prepare_(ctx, Ps, As)
+        steps = _walks(ctx, Ps, As, n_ants, max_steps, dead_ends)
+    longest = 0
+    for k in range(n_ants):
+        longest = max(longest, ctx.sizes[k])
+    out = np.full((n_ants, longest), -1, dtype=np.int32)
+    for k in range(n_ants):
+        out[k, : ctx.sizes[k]] = routes[k, : ctx.sizes[k]]
+    return out, ctx.sizes, ctx.success, steps, dead_ends
+
+
+#: The kernel's source, in the order compose.py writes it (the last is the entry point).
+KERNEL = (_step, _walks, walk)
+
+
+def walk_colony(
+    moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
+    dead_end, capacity, rng, width,
+):  # fmt: skip
+    """The standard rule's walks (:data:`acokit.construction.PROPORTIONAL`) on raw arrays.
+
+    Args:
+        moves: (N,) uint8 legal-move bits per node, from :func:`move_bits`.
+        tau: (N, 8) float64 pheromone; updated in place when ``xi > 0`` (ACS local update).
+        eta_beta: (N, 8) float64 ``eta**beta`` times the edge factors.
+        turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8 = none.
+        alpha, q0, xi, tau0: exponent, exploitation probability, local-update rate and target.
+        start, goal: node ids; n_ants; max_steps: moves plus backtracks allowed per ant.
+        dead_end: BACKTRACK or KILL; capacity: longest route possible (free cells).
+        rng: the run's numpy Generator; width: the grid's width.
+
+    Returns:
+        what :func:`walk` returns.
+    """
+    from acokit.construction import compose
+    from acokit.construction.parts import WalkPart
+    from acokit.construction.steps import PROPORTIONAL
+    from acokit.sampling import rng_pointers
+
     n = moves.shape[0]
     if moves.dtype != np.uint8 or moves.ndim != 1 or width < 1 or n % width:
         raise ValueError(f"moves must be the (N,) uint8 bits of move_bits(neighbors, {width})")
@@ -87,166 +309,41 @@ def walk_colony(
                                ("turn", turn, (9, 8))):  # fmt: skip
         if array.shape != shape:
             raise ValueError(f"{name} must have shape {shape}: {array.shape}")
-    return _walk_colony(
-        moves, tau, eta_beta, turn, float(alpha), float(q0), float(xi), float(tau0),
-        int(start), int(goal), int(n_ants), int(max_steps), int(dead_end), int(capacity),
-        rng_pointers(rng), int(width),
+    params = {"alpha": alpha, "q0": q0, "xi": xi, "tau0_local": tau0, "kill": float(dead_end == KILL)}
+    part = WalkPart("walk_colony", PROPORTIONAL, params)
+    node = np.arange(n)[:, None]
+    targets = node + DIRS[:, 1] * width + DIRS[:, 0]
+    neighbors = np.where((moves[:, None] >> np.arange(8)) & 1, targets, -1).astype(np.int32)
+    out, _ = compose.walk(
+        sys.modules[__name__], [part], n_ants, moves, neighbors, tau, eta_beta, eta_beta, turn,
+        np.full((n, 8), -1, dtype=np.int32), int(start), int(goal), int(n_ants),
+        int(max_steps), int(capacity), rng_pointers(rng), int(width),
     )  # fmt: skip
+    return out
 
 
 @njit(cache=True, nogil=True)
-def _walk_colony(
-    moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
-    dead_end, capacity, rng, width,
-):  # fmt: skip
-    # The one walk kernel (see walk_colony). Per ant-step: the weight of each slot is
-    # tau**alpha * eta_beta * turn[prev] on moves into unvisited cells, else 0; the move is
-    # the first slot whose running sum of weights exceeds u * total (u uniform in [0, 1)).
-    # Speed without changing a bit of the result:
-    # * tau**alpha * eta_beta is tabulated once per call (unless the ACS local update
-    #   changes tau during the walk); a turn factor of 1 multiplies exactly;
-    # * a move's target is node + offset[slot], legality a per-node bit mask (built once
-    #   per map), and each ant's tabu row is padded by width + 1 cells on both sides, so
-    #   that the 8 slots are read without branches or a load of the move table;
-    # * tabu cells are read as visited[k, i], never through a row view (whose reference
-    #   counting costs more than the rest of a step);
-    # * the sampling counts running sums <= r instead of branching;
-    # * loops have 8 literal iterations and hot indices are unsigned (no wrap-around test);
-    # * routes are built in an uninitialised (n_ants, capacity) buffer, whose untouched
-    #   pages cost nothing, and only the longest route's width is returned;
-    # * each round visits only the ants still walking (same order, so the same draws), and
-    #   every one of them uses one of its max_steps per round, so one counter serves all.
+def first_illegal_step(routes, sizes, success, moves, width, start, goal):
+    """``(k, i)``: walk k's node i is not reached from node i - 1 by a legal move (i = 0:
+    the walk does not begin at start; i = size: it succeeded without ending at goal), or
+    ``(-1, -1)`` when every walk is legal. ``moves``: the legal-move bits of move_bits."""
     n_nodes = moves.shape[0]
-    pad = width + 1
-    off = np.empty(8, dtype=np.int64)
-    dxs = (1, 1, 0, -1, -1, -1, 0, 1)
-    dys = (0, 1, 1, 1, 0, -1, -1, -1)
-    for s in range(8):
-        off[s] = dys[s] * width + dxs[s]
-    routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
-    dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
-    slots = np.empty((n_ants, capacity), dtype=np.int8)
-    sizes = np.ones(n_ants, dtype=np.int32)
-    success = np.zeros(n_ants, dtype=np.bool_)
-    active = np.ones(n_ants, dtype=np.bool_)
-    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.bool_)
-    node_of = np.full(n_ants, start, dtype=np.int64)  # each ant's cell and its last slot
-    last_slot = np.full(n_ants, 8, dtype=np.int64)
-    weights = np.empty(8)
-    cum = np.empty(8)
-    local = xi > 0.0
-    table = np.empty((n_nodes, 8))
-    if not local and alpha == 1.0:
-        for i in range(n_nodes):
-            for s in range(8):
-                table[i, s] = tau[i, s] * eta_beta[i, s] if (moves[i] >> s) & 1 else 0.0
-    elif not local:
-        for i in range(n_nodes):
-            for s in range(8):
-                table[i, s] = tau[i, s] ** alpha * eta_beta[i, s] if (moves[i] >> s) & 1 else 0.0
-    for k in range(n_ants):
-        routes[k, 0] = start
-        slots[k, 0] = 8
-        visited[k, start + pad] = True
-    live = n_ants
-    if start == goal:
-        success[:] = True
-        live = 0
-    order = np.arange(n_ants)  # the ants still walking, in ant order
-    steps = 0
-    rounds = 0
-    while live > 0 and rounds < max_steps:
-        rounds += 1
-        steps += live
-        for j in range(live):
-            k = order[j]
-            top = np.uintp(sizes[k] - 1)
-            node = node_of[k]
-            prev = last_slot[k]
-            un = np.uintp(node)
-            bits = moves[un]
-            base = np.uintp(node + pad)
-            total = 0.0
-            legal = 0
-            if local:
-                for s in range(8):
-                    free = ((bits >> s) & 1) & (1 - visited[k, np.uintp(base + off[s])])
-                    legal += free
-                    w = 0.0
-                    if free:
-                        p = tau[un, s] if alpha == 1.0 else tau[un, s] ** alpha
-                        w = p * eta_beta[un, s]
-                    w = w * turn[prev, s]
-                    weights[s] = w
-                    total += w
-                    cum[s] = total
-            else:
-                for s in range(8):
-                    free = ((bits >> s) & 1) & (1 - visited[k, np.uintp(base + off[s])])
-                    legal += free
-                    w = table[un, s] * free * turn[prev, s]
-                    weights[s] = w
-                    total += w
-                    cum[s] = total
-            if legal == 0:
-                if top > 0:
-                    dead_ends[routes[k, top - np.uintp(1)] * 8 + prev] += 1
-                if dead_end == KILL or top == 0:
-                    active[k] = False
-                else:
-                    sizes[k] = top
-                    node_of[k] = routes[k, top - np.uintp(1)]
-                    last_slot[k] = slots[k, top - np.uintp(1)]
-                continue
-            if not total > 0.0:  # legal moves that all weigh 0: choose uniformly among them
-                total = 0.0
-                for s in range(8):
-                    w = 1.0 if ((bits >> s) & 1) and not visited[k, np.uintp(base + off[s])] else 0.0
-                    weights[s] = w
-                    total += w
-                    cum[s] = total
-            choice = 0
-            if q0 > 0.0 and next_double(rng) < q0:
-                best = -1.0
-                for s in range(8):
-                    if weights[s] > best:
-                        best = weights[s]
-                        choice = s
-            else:
-                r = next_double(rng) * total
-                for s in range(8):
-                    choice += cum[s] <= r
-                if choice >= 8:  # r rounded up to the total: the last weighted move
-                    for s in range(8):
-                        if weights[s] > 0.0:
-                            choice = s
-            t = node + off[np.uintp(choice)]
-            if t < 0 or t >= n_nodes:  # only moves that are not this width's grid get here
-                raise ValueError("a move leaves the grid: moves are not move_bits of this width")
-            routes[k, top + np.uintp(1)] = t
-            slots[k, top + np.uintp(1)] = choice
-            sizes[k] = top + np.uintp(2)
-            node_of[k] = t
-            last_slot[k] = choice
-            visited[k, np.uintp(t + pad)] = True
-            if local:
-                tau[un, choice] = (1.0 - xi) * tau[un, choice] + xi * tau0
-            if t == goal:
-                success[k] = True
-                active[k] = False
-        n = 0  # drop the ants that stopped this round, keeping the order
-        for j in range(live):
-            if active[order[j]]:
-                order[n] = order[j]
-                n += 1
-        live = n
-    longest = 0
-    for k in range(n_ants):
-        longest = max(longest, sizes[k])
-    out = np.full((n_ants, longest), -1, dtype=np.int32)
-    for k in range(n_ants):
-        out[k, : sizes[k]] = routes[k, : sizes[k]]
-    return out, sizes, success, steps, dead_ends
+    for k in range(routes.shape[0]):
+        n = sizes[k]
+        if n < 1 or routes[k, 0] != start:
+            return k, 0
+        for i in range(1, n):
+            a, b = np.int64(routes[k, i - 1]), np.int64(routes[k, i])
+            if b < 0 or b >= n_nodes:
+                return k, i
+            dx, dy = b % width - a % width, b // width - a // width
+            if dx < -1 or dx > 1 or dy < -1 or dy > 1 or (dx == 0 and dy == 0):
+                return k, i
+            if not (moves[a] >> SLOT_OF[dy + 1, dx + 1]) & 1:
+                return k, i
+        if success[k] and routes[k, n - 1] != goal:
+            return k, n
+    return -1, -1
 
 
 @njit(cache=True, nogil=True)

@@ -1,4 +1,4 @@
-"""The TSP's compiled kernels: tour construction (the hot loop), tour lengths, tour edges.
+"""The TSP's kernels: tour construction (the hot loop), tour lengths, tour edges.
 
 One implementation of each kernel. Randomness comes only from the run's
 ``np.random.Generator``, passed in, so the same seed gives the same tours bit for bit.
@@ -6,10 +6,23 @@ One implementation of each kernel. Randomness comes only from the run's
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from acokit.kernels import next_double, rng_pointers
+from acokit.construction.points import (  # the kernel's step points
+    begin_,
+    choose_,
+    end_,
+    moved_,
+    prepare_,
+    weight_,
+)
+from acokit.sampling import draw, uniform
+
+#: Compile-time option of a composition: ants build their tours one after another.
+SEQUENTIAL = False
 
 
 def candidate_lists(dist: np.ndarray, k: int) -> np.ndarray:
@@ -32,93 +45,129 @@ def reverse_slots(neighbors: np.ndarray) -> np.ndarray:
     return out
 
 
-def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
-    """Build ``n_ants`` tours in lockstep, each ant one city per step, from random cities.
+class TourWalk(NamedTuple):
+    """The state of one call of the TSP's tour kernel, as step functions see it (``ctx``).
 
-    An ant chooses among its current city's unvisited candidates with weight
-    ``tau^alpha * eta_beta`` (pseudo-random rule with probability ``q0``); when every
-    candidate is visited it moves to the nearest unvisited city (as ACOTSP does).
+    Attributes:
+        tau, eta, eta_beta: (n, k) float64 over each city's candidate slots (eta_beta =
+            eta**beta times the edge factors); turn: (k + 1, k) ones (tours have no heading).
+        table: (n, k) float64 scratch a rule may fill in ``prepare``.
+        mirror: (n, k) int32 slot of city i in the list of ``neighbors[i, s]`` (-1 if
+            absent): pheromone is symmetric, so updates apply to both directions.
+        neighbors: (n, k) int32 candidate cities; dist: (n, n) float64 distances.
+        visited: (M, n) bool tabu; pad: 0 (city v of ant k is ``visited[k, v + pad]``).
+        routes: (M, n) int32 tours so far, ``sizes[k]`` cities; node_of: (M,) each ant's
+            city; last_slot: (M,) k (no heading); success: (M,) bool (True once the tour is
+            complete); rng: the generator's pointers, for :func:`acokit.sampling.draw`.
+    """
 
-    Args:
-        neighbors: (n, k) int32 candidate cities; reverse: (n, k) int32 reverse slots.
-        dist: (n, n) float64 distances; tau: (n, k) float64 pheromone, updated in place on
-            both directions of each candidate edge taken when ``xi > 0`` (ACS local update).
-        eta_beta: (n, k) float64 ``eta**beta`` times the edge factors.
-        alpha, q0, xi, tau0: exponent, exploitation probability, local-update rate, target.
-        n_ants: number of tours; rng: the run's numpy Generator (the kernel draws exactly
-            what ``rng.random()`` would, through its C routine).
+    tau: np.ndarray
+    eta: np.ndarray
+    eta_beta: np.ndarray
+    turn: np.ndarray
+    table: np.ndarray
+    mirror: np.ndarray
+    neighbors: np.ndarray
+    dist: np.ndarray
+    visited: np.ndarray
+    pad: int
+    routes: np.ndarray
+    sizes: np.ndarray
+    node_of: np.ndarray
+    last_slot: np.ndarray
+    success: np.ndarray
+    rng: np.ndarray
+
+
+# The TSP's tour kernel, as plain Python over the step points of acokit.construction.points
+# (composed and compiled per composition by compose.py, like the grid's walk).
+
+
+def _tour_step(ctx, Ps, As, a, weights, cum, free):
+    """Ant a's next city: the rule among its unvisited candidates, else (every candidate
+    visited) the nearest unvisited city, as ACOTSP does."""
+    city = ctx.node_of[a]
+    k = weights.shape[0]
+    total = 0.0
+    legal = 0
+    sane = True
+    for s in range(k):
+        f = 1 - ctx.visited[a, ctx.neighbors[city, s]]
+        free[s] = f
+        legal += f
+        w = 0.0
+        if f:
+            w = weight_(ctx, Ps, As, a, city, k, s)
+            sane &= w >= 0.0  # False for NaN too
+        weights[s] = w
+        total += w
+        cum[s] = total
+    if not (sane and total < np.inf):
+        raise ValueError("weight: a weight is negative or not finite")
+    slot = -1
+    if legal == 0:
+        nxt = _nearest_unvisited(ctx.dist[city], ctx.visited[a])
+    else:
+        if total > 0.0:
+            slot = choose_(ctx, Ps, As, a, weights, cum, total)
+            if slot < 0 or slot >= k or not free[slot]:
+                raise ValueError("choose: the chosen slot is not an unvisited candidate")
+        else:  # unvisited candidates that all weigh 0: choose uniformly among them
+            slot = uniform(free, legal, ctx.rng)
+        nxt = ctx.neighbors[city, slot]
+    ctx.routes[a, ctx.sizes[a]] = nxt
+    ctx.sizes[a] += 1
+    ctx.visited[a, nxt] = True
+    ctx.node_of[a] = nxt
+    moved_(ctx, Ps, As, a, city, slot, nxt)
+
+
+def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, Ps, As):
+    """Build ``n_ants`` tours from random cities, each ant one city per step (all ants in
+    lockstep, or one after another when SEQUENTIAL); see :meth:`TSPProblem.construct`.
 
     Returns:
         routes (n_ants, n) int32, each row a permutation of ``0..n-1``.
     """
-    return _build_tours(
-        neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng_pointers(rng)
-    )
-
-
-@njit(cache=True, nogil=True)
-def _build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
     n, k = neighbors.shape
     routes = np.empty((n_ants, n), dtype=np.int32)
     visited = np.zeros((n_ants, n), dtype=np.bool_)
-    weights = np.empty(k)
+    node_of = np.empty(n_ants, dtype=np.int64)
     for a in range(n_ants):
-        first = min(int(next_double(rng) * n), n - 1)
+        first = min(int(draw(rng) * n), n - 1)
         routes[a, 0] = first
         visited[a, first] = True
-    for step in range(1, n):
+        node_of[a] = first
+    ctx = TourWalk(
+        tau, eta, eta_beta, turn, np.empty((n, k)), mirror, neighbors, dist, visited, 0,
+        routes, np.ones(n_ants, dtype=np.int32), node_of, np.full(n_ants, k, dtype=np.int64),
+        np.zeros(n_ants, dtype=np.bool_), rng,
+    )  # fmt: skip
+    weights = np.empty(k)
+    cum = np.empty(k)
+    free = np.zeros(k, dtype=np.uint8)
+    prepare_(ctx, Ps, As)
+    if SEQUENTIAL:
         for a in range(n_ants):
-            city = routes[a, step - 1]
-            total = 0.0
-            for s in range(k):
-                t = neighbors[city, s]
-                w = 0.0
-                if not visited[a, t]:
-                    p = tau[city, s] if alpha == 1.0 else tau[city, s] ** alpha
-                    w = p * eta_beta[city, s]
-                    if not w > 0.0:
-                        w = 1e-300  # an unvisited candidate stays choosable
-                weights[s] = w
-                total += w
-            if total > 0.0:
-                s = _choose(weights, total, q0, rng)
-                nxt = neighbors[city, s]
-                if xi > 0.0:
-                    _local_update(tau, reverse, city, s, nxt, xi, tau0)
-            else:
-                nxt = _nearest_unvisited(dist[city], visited[a])
-            routes[a, step] = nxt
-            visited[a, nxt] = True
+            begin_(ctx, Ps, As, a)
+            for _ in range(1, n):
+                _tour_step(ctx, Ps, As, a, weights, cum, free)
+            ctx.success[a] = True
+            end_(ctx, Ps, As, a)
+        return routes
+    for a in range(n_ants):
+        begin_(ctx, Ps, As, a)
+    for _ in range(1, n):
+        for a in range(n_ants):
+            _tour_step(ctx, Ps, As, a, weights, cum, free)
+    for a in range(n_ants):
+        ctx.success[a] = True
+        end_(ctx, Ps, As, a)
     return routes
 
 
-@njit(cache=True, nogil=True)
-def _choose(weights, total, q0, rng):
-    """Slot by the pseudo-random proportional rule over positive ``weights``."""
-    if q0 > 0.0 and next_double(rng) < q0:
-        best, choice = -1.0, -1
-        for s in range(weights.size):
-            if weights[s] > best:
-                best, choice = weights[s], s
-        return choice
-    r = next_double(rng) * total
-    acc = 0.0
-    choice = -1
-    for s in range(weights.size):
-        if weights[s] > 0.0:
-            choice = s
-            acc += weights[s]
-            if r < acc:
-                break
-    return choice
-
-
-@njit(cache=True, nogil=True)
-def _local_update(tau, reverse, city, s, nxt, xi, tau0):
-    tau[city, s] = (1.0 - xi) * tau[city, s] + xi * tau0
-    back = reverse[city, s]
-    if back >= 0:
-        tau[nxt, back] = (1.0 - xi) * tau[nxt, back] + xi * tau0
+#: The kernel's source, in the order compose.py writes it (the last is the entry point).
+KERNEL = (_tour_step, tours)
 
 
 @njit(cache=True, nogil=True)
@@ -128,6 +177,23 @@ def _nearest_unvisited(row, visited):
         if not visited[j] and row[j] < best:
             best, choice = row[j], j
     return choice
+
+
+@njit(cache=True, nogil=True)
+def first_non_tour(routes, sizes):
+    """``(k, city)``: row k repeats a city or holds one out of range (city: that entry; -1:
+    the row is not n cities long), or ``(-1, -1)`` when every row is a permutation."""
+    m, n = routes.shape
+    seen = np.zeros(n, dtype=np.int64)
+    for k in range(m):
+        if sizes[k] != n:
+            return k, -1
+        for i in range(n):
+            c = routes[k, i]
+            if c < 0 or c >= n or seen[c] == k + 1:
+                return k, c
+            seen[c] = k + 1
+    return -1, -1
 
 
 @njit(cache=True, nogil=True)

@@ -18,10 +18,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from acokit.construction import compose
 from acokit.errors import ConfigError
+from acokit.sampling import rng_pointers
+from acokit.tsp import kernels
 from acokit.tsp.kernels import (
-    build_tours,
     candidate_lists,
+    first_non_tour,
     nearest_neighbour_tour,
     reverse_slots,
     tour_edges,
@@ -29,9 +32,11 @@ from acokit.tsp.kernels import (
 )
 from acokit.tsp.tsplib import EDGE_WEIGHT_TYPES, Instance, read_tsp, tour_length
 
+from acokit.walks import Walks
+
 if TYPE_CHECKING:
-    from acokit.colony import Colony, Walks
-    from acokit.kernels import TransitionRule
+    from acokit.colony import Colony
+    from acokit.construction import WalkPart
 
 DEFAULT_CANDIDATES = 20
 
@@ -61,6 +66,7 @@ class TSPProblem:
         self.neighbors = candidate_lists(self.dist, self.n_slots)
         self.costs = np.take_along_axis(self.dist, self.neighbors.astype(np.int64), axis=1)
         self.reverse = reverse_slots(self.neighbors)
+        self._turn = np.ones((self.n_slots + 1, self.n_slots))
 
     @classmethod
     def from_coords(
@@ -80,30 +86,31 @@ class TSPProblem:
         return cls(Instance("coords", edge_weight_type, coords), **kwargs)
 
     def construct(
-        self, colony: Colony, rule: TransitionRule, edge: np.ndarray | None, turn: np.ndarray
+        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
-        """All ``colony.n_ants`` tours of one iteration; ``turn`` factors do not apply."""
-        from acokit.colony import Walks
-
-        eta_beta = colony.eta if rule.beta == 1 else colony.eta**rule.beta
+        """All ``colony.n_ants`` tours of one iteration: the tour kernel composed with the
+        step functions of ``parts``; ``turn`` factors do not apply (tours have no heading)."""
+        beta = parts[0].beta
+        eta_beta = colony.eta if beta == 1 else colony.eta**beta
         if edge is not None:
             eta_beta = eta_beta * edge
-        routes = build_tours(
-            self.neighbors,
-            self.reverse,
-            self.dist,
-            colony.tau,
-            np.ascontiguousarray(eta_beta),
-            float(rule.alpha),
-            float(rule.q0),
-            float(rule.xi),
-            float(rule.tau0_local),
-            colony.n_ants,
-            colony.rng,
-        )
         m = colony.n_ants
+        routes, state = compose.walk(
+            kernels, parts, m, self.neighbors, self.reverse, self.dist, colony.tau, colony.eta,
+            np.ascontiguousarray(eta_beta), self._turn, m, rng_pointers(colony.rng),
+        )  # fmt: skip
         sizes = np.full(m, self.n_nodes, dtype=np.int32)
-        return Walks(routes, sizes, np.ones(m, dtype=bool), steps=m * (self.n_nodes - 1))
+        return Walks(routes, sizes, np.ones(m, dtype=bool), steps=m * (self.n_nodes - 1),
+                     ant_state=state)  # fmt: skip
+
+    def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
+        """The first route that is not a tour of every city once, and why; or None."""
+        k, city = first_non_tour(walks.routes, walks.sizes)
+        if k < 0:
+            return None
+        if city == -1:
+            return k, f"it has {walks.sizes[k]} cities, not {self.n_nodes}"
+        return k, f"it visits node {city} twice or it is not a city"
 
     def measure(self, walks: Walks) -> None:
         """Closed-tour lengths; a tour has no turns (0)."""

@@ -4,7 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.plugin import non_negative, positive
+from acokit.validators import non_negative, positive
 
 
 def segment_distance(xy: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:

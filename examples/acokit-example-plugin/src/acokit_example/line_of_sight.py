@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.plugin import positive_int
+from acokit.validators import positive_int
 
 SQRT2 = np.sqrt(2.0)
 

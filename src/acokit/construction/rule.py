@@ -1,0 +1,56 @@
+"""The base class of construction rules (the role ``construction``)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import attrs
+
+from acokit.construction.parts import Steps, WalkPart
+from acokit.construction.steps import PROPORTIONAL
+from acokit.plugin import Plugin, hookimpl
+from acokit.validators import non_negative, one_of, optional, positive_int
+
+
+@attrs.define(kw_only=True)
+class Rule(Plugin):
+    """A construction rule: the per-step logic of every walk (the role ``construction``).
+
+    A subclass sets ``name`` (and ``summary``, ``source``), adds its parameters as attrs
+    fields, and changes what it needs of:
+
+    * ``steps``: the compiled step functions (default: :data:`~acokit.construction.steps.PROPORTIONAL`,
+      the Ant System / ACS rule); ``PROPORTIONAL.replace(choose=my_choose)`` keeps the rest;
+    * :meth:`walk_params`: the values its step functions read as ``P.name``, per iteration.
+
+    Fields shared by every rule: ``alpha`` and ``beta`` (exponents of pheromone and
+    heuristic), ``dead_end`` (``"backtrack"``: pop the dead cell, which stays tabu, and
+    choose again; ``"kill"``: the walk fails) and ``max_steps`` (moves plus backtracks per
+    walk; None: the problem's default).
+    """
+
+    claims: ClassVar[frozenset[str]] = frozenset({"construction"})
+    steps: ClassVar[Steps] = PROPORTIONAL
+
+    alpha: float = attrs.field(default=1.0, validator=non_negative)
+    beta: float = attrs.field(default=3.0, validator=non_negative)
+    dead_end: str = attrs.field(default="backtrack", validator=one_of("backtrack", "kill"))
+    max_steps: int | None = attrs.field(default=None, validator=optional(positive_int))
+
+    def walk_params(self, colony: Any) -> dict[str, float]:
+        """``P`` of this iteration; the default steps read ``alpha``, ``q0``, ``xi``,
+        ``tau0_local`` and ``kill``. Extend the dict in a subclass (``{**super()...}``)."""
+        return {
+            "alpha": self.alpha,
+            "q0": 0.0,
+            "xi": 0.0,
+            "tau0_local": 0.0,
+            "kill": float(self.dead_end == "kill"),
+        }
+
+    @hookimpl
+    def acokit_construction(self, colony: Any) -> WalkPart:
+        return WalkPart(
+            self.name, self.steps, self.walk_params(colony), beta=self.beta,
+            max_steps=self.max_steps,
+        )  # fmt: skip

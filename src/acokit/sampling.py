@@ -1,0 +1,134 @@
+"""How every walk kernel draws: one implementation of each sampling rule, for every problem.
+
+All draws come from the run's ``np.random.Generator`` through :func:`draw`, which calls the
+generator's own C routine, so a kernel's draws are bit for bit those of ``rng.random()``.
+The functions are compiled (numba) and inlined into the kernels that call them; called from
+plain Python (the prototyping path of :mod:`acokit.construction`) they run compiled on their
+own, with the same results.
+
+The conventions, stated once:
+
+* roulette: with ``cum[s]`` the running sum of ``weights[:s + 1]`` and ``r = u * total``
+  (u uniform in [0, 1)), the choice is the first slot whose running sum exceeds ``r``; if
+  rounding lifts ``r`` to the total, the last slot of positive weight;
+* greedy: a slot of largest weight, ties broken uniformly at random among the equal maxima
+  (one extra draw, only when there is a tie);
+* all-zero weights: the kernel chooses uniformly among the legal candidates (:func:`uniform`);
+  rules are only asked to choose when the total weight is positive;
+* the ACS local update ``tau <- (1 - xi) tau + xi tau0`` (:func:`local_update`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def _call_next_double(typingctx, fnptr, state):
+    """Call a numpy BitGenerator's C ``next_double(state)`` through its address."""
+    sig = types.float64(types.uintp, types.uintp)
+
+    def codegen(context, builder, signature, args):
+        fn_addr, state_addr = args
+        fnty = ir.FunctionType(ir.DoubleType(), (context.get_value_type(types.uintp),))
+        fn = builder.inttoptr(fn_addr, fnty.as_pointer())
+        return builder.call(fn, (state_addr,))
+
+    return sig, codegen
+
+
+@njit(inline="always")
+def draw(rng):
+    """One uniform draw in [0, 1) from ``rng = rng_pointers(generator)``.
+
+    The very C routine and state that ``generator.random()`` uses (numba's own ``Generator``
+    support calls it the same way), so draws are bit for bit those of ``generator.random()``.
+    """
+    return _call_next_double(rng[0], rng[1])
+
+
+#: The former name of :func:`draw`.
+next_double = draw
+
+
+def rng_pointers(rng: np.random.Generator) -> np.ndarray:
+    """``(2,)`` uintp array: address of ``rng``'s ``next_double`` and of its state.
+
+    Passing a ``Generator`` object into a numba kernel costs about 30 us per call (its
+    unboxing); these two addresses cost nothing, and :func:`draw` draws exactly what
+    ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
+    """
+    ct = rng.bit_generator.ctypes
+    fn = ctypes.cast(ct.next_double, ctypes.c_void_p).value
+    return np.array([fn, ct.state_address], dtype=np.uintp)
+
+
+@njit(inline="always")
+def roulette(weights, cum, total, rng):
+    """Slot drawn in proportion to ``weights`` (``cum``: their running sums, ``total > 0``)."""
+    n = weights.shape[0]
+    r = draw(rng) * total
+    choice = 0
+    for s in range(n):  # counting sums <= r instead of branching: the first sum > r
+        choice += cum[s] <= r
+    if choice >= n:  # r rounded up to the total: the last weighted slot
+        for s in range(n):
+            if weights[s] > 0.0:
+                choice = s
+    return choice
+
+
+@njit(inline="always")
+def greedy(weights, rng):
+    """A slot of largest weight; ties broken uniformly at random (a draw only on a tie)."""
+    n = weights.shape[0]
+    best = weights[0]
+    ties = 1
+    choice = 0
+    for s in range(1, n):
+        w = weights[s]
+        if w > best:
+            best = w
+            ties = 1
+            choice = s
+        elif w == best:
+            ties += 1
+    if ties > 1:
+        pick = min(int(draw(rng) * ties), ties - 1)
+        for s in range(n):
+            if weights[s] == best:
+                if pick == 0:
+                    return s
+                pick -= 1
+    return choice
+
+
+@njit(inline="always")
+def uniform(free, n_free, rng):
+    """One of the ``n_free`` slots where ``free`` is set, uniformly (``n_free >= 1``)."""
+    pick = min(int(draw(rng) * n_free), n_free - 1)
+    for s in range(free.shape[0]):
+        if free[s]:
+            if pick == 0:
+                return s
+            pick -= 1
+    return -1
+
+
+@njit(inline="always")
+def pseudo_random(weights, cum, total, q0, rng):
+    """ACS's rule: with probability ``q0`` the greedy slot, else the roulette."""
+    if q0 > 0.0 and draw(rng) < q0:
+        return greedy(weights, rng)
+    return roulette(weights, cum, total, rng)
+
+
+@njit(inline="always")
+def local_update(tau, node, slot, xi, tau0):
+    """ACS's local update on one move: ``tau <- (1 - xi) tau + xi tau0``."""
+    tau[node, slot] = (1.0 - xi) * tau[node, slot] + xi * tau0

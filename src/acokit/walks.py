@@ -1,0 +1,82 @@
+"""What one iteration's construction produces: the walks, and the solutions taken from them."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import attrs
+import numpy as np
+
+
+@attrs.frozen(eq=False)
+class Solution:
+    """A finished walk: its node sequence, length and number of turns."""
+
+    route: np.ndarray
+    length: float
+    turns: int
+
+    def better_than(self, other: Solution | None) -> bool:
+        """Shorter wins; equal length (to 1e-9) is broken by fewer turns."""
+        if other is None:
+            return True
+        if abs(self.length - other.length) > 1e-9:
+            return self.length < other.length
+        return self.turns < other.turns
+
+
+@attrs.define(eq=False)
+class Walks:
+    """All walks of one iteration.
+
+    Attributes:
+        routes: ``(M, L)`` int32 node ids; row k holds ``sizes[k]`` nodes, the rest is -1.
+            L is at least the longest route (the grid's walks have exactly that width); a
+            post-walk plugin that lengthens a route assigns a wider array.
+        sizes: ``(M,)`` int32 number of nodes of each route.
+        success: ``(M,)`` bool, the walk reached its goal.
+        lengths: ``(M,)`` float64 route length (inf for failed walks), set by ``measure``.
+        turns: ``(M,)`` int64 turns of each route, set by ``measure``.
+        steps: total ant-steps the kernel made (moves plus backtracks), for throughput.
+        dead_ends: ``(n_nodes * n_slots,)`` int32, per move (flat edge index) the number of
+            times an ant found no legal move right after it; None if the kernel does not
+            report dead ends.
+        ant_state: per plugin that keeps per-ant state during the walk (``Steps.ant_fields``),
+            its ``(M,)`` record array as the walk left it (``walks.ant_state["x"].alpha``).
+    """
+
+    routes: np.ndarray
+    sizes: np.ndarray
+    success: np.ndarray
+    lengths: np.ndarray = attrs.field(factory=lambda: np.empty(0))
+    turns: np.ndarray = attrs.field(factory=lambda: np.empty(0, dtype=np.int64))
+    steps: int = 0
+    dead_ends: np.ndarray | None = None
+    ant_state: dict[str, np.ndarray] = attrs.field(factory=dict)
+    _ranked: np.ndarray | None = attrs.field(default=None, init=False, repr=False)
+
+    def solution(self, k: int) -> Solution:
+        return Solution(
+            self.routes[k, : self.sizes[k]].copy(), float(self.lengths[k]), int(self.turns[k])
+        )
+
+    def solutions(self, ks: Sequence[int] | np.ndarray) -> list[Solution]:
+        """``[solution(k) for k in ks]`` in one go: the routes are copied in one block, and
+        each solution's route is a view of its row (a kept solution keeps that block alive)."""
+        ks = np.asarray(ks, dtype=np.intp)
+        block = self.routes[ks]  # fancy indexing: a copy
+        columns = (a[ks].tolist() for a in (self.sizes, self.lengths, self.turns))
+        rows = zip(block, *columns, strict=True)
+        return [Solution(row[:size], length, turns) for row, size, length, turns in rows]
+
+    def ranked(self) -> np.ndarray:
+        """Indices of successful walks, best first (length, then turns).
+
+        Computed once: the engine calls it after the walks are measured, and nothing
+        changes them afterwards.
+        """
+        if self._ranked is None:
+            ok = np.asarray(self.success).nonzero()[0]  # methods over np.* functions: faster
+            lengths = np.asarray(self.lengths)[ok].round(9)
+            self._ranked = ok.take(np.lexsort((np.asarray(self.turns)[ok], lengths)))
+        return self._ranked
