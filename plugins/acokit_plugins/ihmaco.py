@@ -84,7 +84,7 @@ def _end(ctx, P, A, k):
 
 
 #: IHMACO's steps: the standard weight, a per-ant q0, ants one after another as in RPS.
-IHMACO_STEPS = acokit.PROPORTIONAL.replace(
+IHMACO_STEPS = acokit.construction.PSEUDO_RANDOM.replace(
     begin=_begin, choose=_choose, end=_end, ant_fields=("q0", "arrived", "length", "turns"),
     sequential=True,
 )  # fmt: skip

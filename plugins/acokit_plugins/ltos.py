@@ -5,18 +5,18 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.grid import SLOT_OF
 from acokit.validators import flag, positive, positive_int
 
 
 @njit(inline="always")
-def _slot_between(u, v, width, moves):
-    """Slot of the legal move from node u to node v, or -1 when there is none."""
-    dx, dy = v % width - u % width, v // width - u // width
-    if dx < -1 or dx > 1 or dy < -1 or dy > 1 or (dx == 0 and dy == 0):
-        return -1
-    s = SLOT_OF[dy + 1, dx + 1]
-    return s if (moves[u] >> s) & 1 else -1
+def _slot_between(ctx, u, v):
+    """Slot of the legal move from node u to node v, or -1 when there is none (a legal
+    slot whose node-id change is v - u reaches v: legal moves never wrap a row)."""
+    bits = ctx.moves[u]
+    for s in range(8):
+        if ctx.offsets[s] == v - u and (bits >> s) & 1:
+            return s
+    return -1
 
 
 @njit(inline="always")
@@ -27,7 +27,7 @@ def reparent_step(ctx, P, A, k, node, slot, target):
     backtracks see the re-parented route."""
     size = ctx.sizes[k]
     for back in range(min(int(P.depth), size - 2), 0, -1):
-        s = _slot_between(ctx.routes[k, size - 2 - back], target, ctx.width, ctx.moves)
+        s = _slot_between(ctx, ctx.routes[k, size - 2 - back], target)
         if s >= 0:
             size -= back
             ctx.routes[k, size - 1] = target

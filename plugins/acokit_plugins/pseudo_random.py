@@ -47,6 +47,9 @@ class PseudoRandomProportional(acokit.Rule):
         given = self.tau0_local
         self._target = mean_initial_pheromone(colony) if given is None else float(given)
 
+    def walk_steps(self, colony):
+        return acokit.construction.standard_steps(self.q0, self.xi)
+
     def walk_params(self, colony):
         return {**super().walk_params(colony), "q0": self.q0, "xi": self.xi,
                 "tau0_local": self._target}  # fmt: skip
@@ -79,6 +82,8 @@ class AdaptiveQ0(acokit.Rule):
     q0_end: float = attrs.field(
         default=0.8, validator=in_range(0, 1, low_open=False, high_open=False)
     )
+
+    steps = acokit.construction.PSEUDO_RANDOM
 
     def walk_params(self, colony):
         q0 = linear_q0(self.q0_start, self.q0_end, colony.iteration, colony.n_iterations)

@@ -1,6 +1,6 @@
 """acokit: build, run and compare Ant Colony Optimization variants from plugins."""
 
-from acokit import sampling, validators
+from acokit import construction, sampling, validators
 from acokit.catalogue import Registry, catalogue
 from acokit.colony import Colony
 from acokit.construction import PROPORTIONAL, Rule, Steps, WalkPart
@@ -39,6 +39,7 @@ __all__ = [
     "Walks",
     "astar",
     "catalogue",
+    "construction",
     "hookimpl",
     "read_map",
     "read_scenarios",

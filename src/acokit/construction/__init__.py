@@ -14,24 +14,34 @@ from acokit.construction.parts import Steps, WalkPart
 from acokit.construction.points import BACKTRACK, KILL
 from acokit.construction.rule import Rule
 from acokit.construction.steps import (
+    ACS,
     PROPORTIONAL,
+    PSEUDO_RANDOM,
     dead_end_policy,
+    live_weight,
     local_update_step,
-    proportional_weight,
     pseudo_random_choice,
+    roulette_choice,
+    standard_steps,
+    table_weight,
     tabulate,
 )
 
 __all__ = [
+    "ACS",
     "BACKTRACK",
     "KILL",
     "PROPORTIONAL",
+    "PSEUDO_RANDOM",
     "Rule",
     "Steps",
     "WalkPart",
     "dead_end_policy",
+    "live_weight",
     "local_update_step",
-    "proportional_weight",
     "pseudo_random_choice",
+    "roulette_choice",
+    "standard_steps",
+    "table_weight",
     "tabulate",
 ]

@@ -34,6 +34,7 @@ from numba.core.registry import CPUDispatcher
 
 import acokit
 from acokit.construction import points
+from acokit.construction.params import params_class
 from acokit.construction.parts import POINTS, SHARED_POINTS, Steps
 from acokit.errors import AcokitError, PluginError
 
@@ -220,9 +221,9 @@ def _write(name: str, text: str) -> Path:
     raise OSError("no writable folder for acokit's compiled kernels (set ACOKIT_CACHE_DIR)")
 
 
-def _record(values: dict[str, float]) -> np.record:
-    dtype = _dtype(tuple(values) or ("_",))
-    return np.rec.array(np.array([tuple(values.values()) or (0.0,)], dtype=dtype))[0]
+def _params(values: dict[str, float]) -> tuple:
+    """``P``: a named tuple of floats (see acokit.construction.params)."""
+    return params_class(tuple(values) or ("_",))(*(values.values() or (0.0,)))
 
 
 def _ant_state(fields: tuple[str, ...], n_ants: int) -> np.recarray:
@@ -249,7 +250,7 @@ def walk(template: types.ModuleType, parts: list, n_ants: int, *args: Any) -> tu
     """
     steps = [p.steps for p in parts]
     run = kernel(template, steps, python=any(s.python for s in steps))
-    Ps = tuple(_record({k: float(v) for k, v in p.params.items()}) for p in parts)
+    Ps = tuple(_params({k: float(v) for k, v in p.params.items()}) for p in parts)
     As = tuple(_ant_state(s.ant_fields, n_ants) for s in steps)
     try:
         out = run(*args, Ps, As)

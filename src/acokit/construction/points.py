@@ -48,8 +48,10 @@ begin_ = _unbound("begin")
 
 weight_ = _unbound("weight")
 """``weight(ctx, P, A, k, node, prev, s) -> float``: the weight of slot ``s`` from ``node``
-after a move in slot ``prev`` (``n_slots`` for none). Called only for legal, unvisited
-candidates; must be finite and ``>= 0``."""
+after a move in slot ``prev`` (``n_slots`` for none). Evaluated for every slot of the node,
+so that the kernel's loop has no branch; only the values of legal, unvisited slots count,
+and those must be finite and ``>= 0``. So a weight that looks beyond the move must check
+that the slot is legal first (``ctx.neighbors[node, s] >= 0``)."""
 
 choose_ = _unbound("choose")
 """``choose(ctx, P, A, k, weights, cum, total) -> slot``: the move among the candidates;

@@ -38,19 +38,18 @@ class Rule(Plugin):
     max_steps: int | None = attrs.field(default=None, validator=optional(positive_int))
 
     def walk_params(self, colony: Any) -> dict[str, float]:
-        """``P`` of this iteration; the default steps read ``alpha``, ``q0``, ``xi``,
-        ``tau0_local`` and ``kill``. Extend the dict in a subclass (``{**super()...}``)."""
-        return {
-            "alpha": self.alpha,
-            "q0": 0.0,
-            "xi": 0.0,
-            "tau0_local": 0.0,
-            "kill": float(self.dead_end == "kill"),
-        }
+        """``P`` of this iteration: the standard steps read ``alpha`` and ``kill`` (and
+        ``q0``, ``xi``, ``tau0_local`` where they use them). Extend it in a subclass
+        (``{**super().walk_params(colony), "epsilon": self.epsilon}``)."""
+        return {"alpha": self.alpha, "kill": float(self.dead_end == "kill")}
+
+    def walk_steps(self, colony: Any) -> Steps:
+        """The steps of this iteration (default: the class's ``steps``)."""
+        return self.steps
 
     @hookimpl
     def acokit_construction(self, colony: Any) -> WalkPart:
         return WalkPart(
-            self.name, self.steps, self.walk_params(colony), beta=self.beta,
+            self.name, self.walk_steps(colony), self.walk_params(colony), beta=self.beta,
             max_steps=self.max_steps,
         )  # fmt: skip

@@ -1,8 +1,11 @@
 """The standard step functions: Ant System's random-proportional rule and ACS's
 pseudo-random-proportional rule with its local update, as building blocks for new rules.
 
-``P`` holds ``alpha``, ``q0``, ``xi``, ``tau0_local`` and ``kill`` (1 = end the walk at a
-dead end, 0 = backtrack); see :class:`acokit.construction.Rule`.
+``P`` holds ``alpha`` and ``kill`` (1 = end the walk at a dead end, 0 = backtrack), and for
+the pseudo-random rule ``q0``, for the local update ``xi`` and ``tau0_local``; see
+:class:`acokit.construction.Rule`. Each rule's steps hold only what it does: a step that
+the rule never takes (a local update with ``xi = 0``) would still cost the compiled walk
+a third of its speed.
 """
 
 from __future__ import annotations
@@ -11,15 +14,13 @@ from numba import njit
 
 from acokit.construction.parts import Steps
 from acokit.construction.points import BACKTRACK, KILL
-from acokit.sampling import local_update, pseudo_random
+from acokit.sampling import local_update, pseudo_random, roulette
 
 
 @njit(inline="always")
 def tabulate(ctx, P, A):
-    """``ctx.table = tau**alpha * eta_beta`` once per call, unless the local update changes
-    tau during the walk (``xi > 0``): then :func:`proportional_weight` reads tau itself."""
-    if P.xi > 0.0:
-        return
+    """``ctx.table = tau**alpha * eta_beta``, once per call (tau does not change during
+    the walk unless a step changes it: then use :func:`live_weight`)."""
     tau, eta_beta, table = ctx.tau, ctx.eta_beta, ctx.table
     n, m = table.shape
     if P.alpha == 1.0:
@@ -34,26 +35,36 @@ def tabulate(ctx, P, A):
 
 
 @njit(inline="always")
-def proportional_weight(ctx, P, A, k, node, prev, s):
-    """``tau^alpha * eta^beta * edge factors * turn[prev, s]``."""
-    if P.xi > 0.0:
-        tau = ctx.tau[node, s]
-        p = tau if P.alpha == 1.0 else tau**P.alpha
-        return p * ctx.eta_beta[node, s] * ctx.turn[prev, s]
+def table_weight(ctx, P, A, k, node, prev, s):
+    """``tau^alpha * eta^beta * edge factors * turn[prev, s]`` from :func:`tabulate`'s table."""
     return ctx.table[node, s] * ctx.turn[prev, s]
 
 
 @njit(inline="always")
+def live_weight(ctx, P, A, k, node, prev, s):
+    """The same weight, from tau as it is now (for rules whose steps change tau)."""
+    tau = ctx.tau[node, s]
+    p = tau if P.alpha == 1.0 else tau**P.alpha
+    return p * ctx.eta_beta[node, s] * ctx.turn[prev, s]
+
+
+@njit(inline="always")
+def roulette_choice(ctx, P, A, k, weights, cum, total):
+    """A move drawn in proportion to its weight (Ant System)."""
+    return roulette(weights, cum, total, ctx.rng)
+
+
+@njit(inline="always")
 def pseudo_random_choice(ctx, P, A, k, weights, cum, total):
-    """The greedy move with probability ``P.q0``, else the roulette (q0 = 0: Ant System)."""
+    """The greedy move with probability ``P.q0`` (ties at random), else the roulette (ACS)."""
     return pseudo_random(weights, cum, total, P.q0, ctx.rng)
 
 
 @njit(inline="always")
 def local_update_step(ctx, P, A, k, node, slot, target):
-    """ACS's local update on the move just made (and on its mirror, where pheromone is
-    symmetric, as on the TSP); nothing when ``P.xi == 0``."""
-    if P.xi > 0.0 and slot >= 0:
+    """ACS's local update on the move just made, and on its mirror where pheromone is
+    symmetric (the TSP); none for a move outside the node's slots."""
+    if slot >= 0:
         local_update(ctx.tau, node, slot, P.xi, P.tau0_local)
         back = ctx.mirror[node, slot]
         if back >= 0:
@@ -66,11 +77,21 @@ def dead_end_policy(ctx, P, A, k):
     return KILL if P.kill > 0.0 else BACKTRACK
 
 
-#: The AS/ACS rule: what :class:`acokit.construction.Rule` supplies by default.
+#: Ant System's rule: what :class:`acokit.construction.Rule` supplies by default.
 PROPORTIONAL = Steps(
-    prepare=tabulate,
-    weight=proportional_weight,
-    choose=pseudo_random_choice,
-    moved=local_update_step,
-    dead_end=dead_end_policy,
+    prepare=tabulate, weight=table_weight, choose=roulette_choice, dead_end=dead_end_policy
 )
+#: ACS's transition without the local update (q0 > 0, xi = 0).
+PSEUDO_RANDOM = PROPORTIONAL.replace(choose=pseudo_random_choice)
+#: ACS's transition with the local update (tau changes during the walk).
+ACS = Steps(
+    weight=live_weight, choose=pseudo_random_choice, moved=local_update_step,
+    dead_end=dead_end_policy,
+)  # fmt: skip
+
+
+def standard_steps(q0: float, xi: float) -> Steps:
+    """The standard rule's steps for these values (the fewest steps that do the job)."""
+    if xi > 0.0:
+        return ACS
+    return PSEUDO_RANDOM if q0 > 0.0 else PROPORTIONAL

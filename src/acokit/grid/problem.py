@@ -105,7 +105,7 @@ class GridProblem:
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
-        params = {"alpha": 1.0, "q0": 0.0, "xi": 0.0, "tau0_local": 0.0, "kill": 0.0}
+        params = {"alpha": 1.0, "kill": 0.0}
         parts = [WalkPart("warm-up", PROPORTIONAL, params, max_steps=1)]
         (routes, sizes, success, _, _), _ = self.walk(parts, tau, tau, tau, None, 1, np.random.default_rng(0))
         measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)

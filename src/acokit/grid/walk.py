@@ -133,98 +133,88 @@ class GridWalk(NamedTuple):
 #   every one of them uses one of its max_steps per round, so one counter serves all.
 
 
-def _step(ctx, Ps, As, k, weights, cum, free, dead_ends):
-    """One move (or one backtrack) of ant k; False once its walk has ended."""
-    top = U(ctx.sizes[k] - 1)
-    node = ctx.node_of[k]
-    prev = ctx.last_slot[k]
-    un = U(node)
-    bits = ctx.moves[un]
-    base = U(node + ctx.pad)
-    total = 0.0
-    legal = 0
-    sane = True
-    for s in range(8):
-        f = ((bits >> s) & 1) & (1 - ctx.visited[k, U(base + ctx.offsets[s])])
-        free[s] = f
-        legal += f
-        w = 0.0
-        if f:
-            w = weight_(ctx, Ps, As, k, node, prev, s)
-            sane &= w >= 0.0  # False for NaN too
-        weights[s] = w
-        total += w
-        cum[s] = total
-    if not (sane and total < np.inf):
-        raise ValueError("weight: a weight is negative or not finite")
-    if legal == 0:
-        if top > 0:
-            dead_ends[ctx.routes[k, top - U(1)] * 8 + prev] += 1
-        if dead_end_(ctx, Ps, As, k) == KILL or top == 0:
-            return False
-        ctx.sizes[k] = top
-        ctx.node_of[k] = ctx.routes[k, top - U(1)]
-        ctx.last_slot[k] = ctx.slots[k, top - U(1)]
-        return True
-    if total > 0.0:
-        choice = choose_(ctx, Ps, As, k, weights, cum, total)
-        if choice < 0 or choice >= 8 or not free[choice]:
-            raise ValueError("choose: the chosen slot is not a legal unvisited move")
-    else:  # legal moves that all weigh 0: choose uniformly among them
-        choice = uniform(free, legal, ctx.rng)
-    t = node + ctx.offsets[U(choice)]
-    if t < 0 or t >= ctx.moves.shape[0]:  # only moves that are not this width's grid get here
-        raise ValueError("a move leaves the grid: moves are not move_bits of this width")
-    ctx.routes[k, top + U(1)] = t
-    ctx.slots[k, top + U(1)] = choice
-    ctx.sizes[k] = top + U(2)
-    ctx.node_of[k] = t
-    ctx.last_slot[k] = choice
-    ctx.visited[k, U(t + ctx.pad)] = True
-    moved_(ctx, Ps, As, k, node, choice, t)
-    if t == ctx.goal:
-        ctx.success[k] = True
-        return False
-    return True
-
-
 def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
-    """Every ant's walk, one after another (SEQUENTIAL) or one move each per round; the
-    number of ant-steps taken."""
+    """Every ant's walk; the number of ant-steps taken. Ants walk in lockstep, one move each
+    per round, or (SEQUENTIAL) one after another: batches of all ants or of one."""
     weights = np.empty(8)
     cum = np.empty(8)
     free = np.zeros(8, dtype=np.uint8)
+    sizes, node_of, last_slot, routes, slots = ctx.sizes, ctx.node_of, ctx.last_slot, ctx.routes, ctx.slots
+    moves, visited, offsets, pad, goal, rng = ctx.moves, ctx.visited, ctx.offsets, ctx.pad, ctx.goal, ctx.rng
+    n_nodes = moves.shape[0]
+    batch = 1 if SEQUENTIAL else n_ants
+    order = np.arange(n_ants)  # the ants of the batch still walking, in ant order
     steps = 0
-    if SEQUENTIAL:
-        for k in range(n_ants):
-            begin_(ctx, Ps, As, k)
+    for first in range(0, n_ants, batch):
+        for j in range(batch):
+            order[j] = first + j
+            begin_(ctx, Ps, As, first + j)
+        live = batch
+        rounds = 0
+        while live > 0 and rounds < max_steps:
+            rounds += 1
+            steps += live
             n = 0
-            walking = True
-            while walking and n < max_steps:
-                n += 1
-                walking = _step(ctx, Ps, As, k, weights, cum, free, dead_ends)
-            steps += n
-            end_(ctx, Ps, As, k)
-        return steps
-    for k in range(n_ants):
-        begin_(ctx, Ps, As, k)
-    order = np.arange(n_ants)  # the ants still walking, in ant order
-    live = n_ants
-    rounds = 0
-    while live > 0 and rounds < max_steps:
-        rounds += 1
-        steps += live
-        n = 0
-        for j in range(live):  # each ant one move; keep the walking ones, in order
-            k = order[j]
-            if _step(ctx, Ps, As, k, weights, cum, free, dead_ends):
+            for j in range(live):  # each ant one move; keep the walking ones, in order
+                k = order[j]
+                top = U(sizes[k] - 1)
+                node = node_of[k]
+                prev = last_slot[k]
+                un = U(node)
+                bits = moves[un]
+                base = U(node + pad)
+                total = 0.0
+                legal = 0
+                sane = True
+                for s in range(8):
+                    f = ((bits >> s) & 1) & (1 - visited[k, U(base + offsets[s])])
+                    free[s] = f
+                    legal += f
+                    w = weight_(ctx, Ps, As, k, node, prev, s)  # every slot, kept where free
+                    sane &= (w >= 0.0) | (f == 0)  # False for NaN too
+                    w = w if f else 0.0
+                    weights[s] = w
+                    total += w
+                    cum[s] = total
+                if not (sane and total < np.inf):
+                    raise ValueError("weight: a weight is negative or not finite")
+                if legal == 0:  # a dead end
+                    if top > 0:
+                        dead_ends[routes[k, top - U(1)] * 8 + prev] += 1
+                    if dead_end_(ctx, Ps, As, k) == KILL or top == 0:
+                        end_(ctx, Ps, As, k)
+                        continue
+                    sizes[k] = top
+                    node_of[k] = routes[k, top - U(1)]
+                    last_slot[k] = slots[k, top - U(1)]
+                    order[n] = k
+                    n += 1
+                    continue
+                if total > 0.0:
+                    choice = choose_(ctx, Ps, As, k, weights, cum, total)
+                    if choice < 0 or choice >= 8 or not free[choice]:
+                        raise ValueError("choose: the chosen slot is not a legal unvisited move")
+                else:  # legal moves that all weigh 0: choose uniformly among them
+                    choice = uniform(free, legal, rng)
+                t = node + offsets[U(choice)]
+                if t < 0 or t >= n_nodes:  # only moves that are not this width's grid get here
+                    raise ValueError("a move leaves the grid: moves are not move_bits of this width")
+                routes[k, top + U(1)] = t
+                slots[k, top + U(1)] = choice
+                sizes[k] = top + U(2)
+                node_of[k] = t
+                last_slot[k] = choice
+                visited[k, U(t + pad)] = True
+                moved_(ctx, Ps, As, k, node, choice, t)
+                if t == goal:
+                    ctx.success[k] = True
+                    end_(ctx, Ps, As, k)
+                    continue
                 order[n] = k
                 n += 1
-            else:
-                end_(ctx, Ps, As, k)
-        live = n
-    for j in range(live):  # out of steps
-        end_(ctx, Ps, As, order[j])
+            live = n
+        for j in range(live):  # out of steps
+            end_(ctx, Ps, As, order[j])
     return steps
 
 
@@ -275,14 +265,14 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
 
 
 #: The kernel's source, in the order compose.py writes it (the last is the entry point).
-KERNEL = (_step, _walks, walk)
+KERNEL = (_walks, walk)
 
 
 def walk_colony(
     moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
     dead_end, capacity, rng, width,
 ):  # fmt: skip
-    """The standard rule's walks (:data:`acokit.construction.PROPORTIONAL`) on raw arrays.
+    """The standard rule's walks (:func:`acokit.construction.standard_steps`) on raw arrays.
 
     Args:
         moves: (N,) uint8 legal-move bits per node, from :func:`move_bits`.
@@ -299,7 +289,7 @@ def walk_colony(
     """
     from acokit.construction import compose
     from acokit.construction.parts import WalkPart
-    from acokit.construction.steps import PROPORTIONAL
+    from acokit.construction.steps import standard_steps
     from acokit.sampling import rng_pointers
 
     n = moves.shape[0]
@@ -310,7 +300,7 @@ def walk_colony(
         if array.shape != shape:
             raise ValueError(f"{name} must have shape {shape}: {array.shape}")
     params = {"alpha": alpha, "q0": q0, "xi": xi, "tau0_local": tau0, "kill": float(dead_end == KILL)}
-    part = WalkPart("walk_colony", PROPORTIONAL, params)
+    part = WalkPart("walk_colony", standard_steps(q0, xi), params)
     node = np.arange(n)[:, None]
     targets = node + DIRS[:, 1] * width + DIRS[:, 0]
     neighbors = np.where((moves[:, None] >> np.arange(8)) & 1, targets, -1).astype(np.int32)
