@@ -4,6 +4,7 @@ and every variant through the CLI."""
 from __future__ import annotations
 
 import json
+import attrs
 import math
 from typing import ClassVar
 
@@ -32,7 +33,6 @@ from acokit_plugins.ihmaco import (
     IhmacoTransition,
     IhmacoTurn,
     ihmaco_q0,
-    mean_shrink,
 )
 from acokit_plugins.mmas import (
     MMASBounds,
@@ -280,13 +280,12 @@ def test_mmas_deposit_is_iteration_best_except_every_u_gb_th_iteration():
 @pytest.mark.parametrize("scale", [5.0, 0.2])
 def test_acs_local_update_moves_pheromone_toward_tau0(scale):
     colony = colony_of("acs")
-    rule = colony.hooks.transition_rule(colony)
-    tau0 = rule.tau0_local
-    assert tau0 == pytest.approx(colony.tau[existing(colony)].mean()) and rule.xi == 0.1
+    rule = colony.hooks.construction(colony)
+    tau0 = rule.params["tau0_local"]
+    assert tau0 == pytest.approx(colony.tau[existing(colony)].mean()) and rule.params["xi"] == 0.1
     colony.tau[existing(colony)] = scale * tau0
     before = colony.tau.copy()
-    edge, turn = combine_factors([], colony.problem.n_nodes, colony.problem.n_slots)
-    walks = colony.problem.construct(colony, rule, edge, turn)
+    walks = colony.walk()
     changed = colony.tau != before
     assert changed.any()
     assert (np.abs(colony.tau - tau0) < np.abs(before - tau0))[changed].all()
@@ -384,25 +383,48 @@ def test_ihmaco_q0_schedule_is_u_shaped_over_the_run():
     assert values[0] > values[12] < values[-1]
 
 
-def test_ihmaco_shrink_replays_rps_counter():
-    fail = np.zeros(4, dtype=bool)
-    lengths = np.full(4, np.inf)
-    turns = np.zeros(4, dtype=np.int64)
-    # Counter after ants 0..2 is 1, 2, 3; only before ant 3 does it exceed m/2 = 2.
-    assert mean_shrink(fail, lengths, turns, 0.1) == pytest.approx((3 + 0.1) / 4)
-    improving = np.ones(4, dtype=bool)
-    assert mean_shrink(improving, np.array([4.0, 3.0, 2.0, 1.0]), turns, 0.1) == 1.0
+def rps_q0s(q0, eps, outcomes):
+    """RPS's loop, written out: q0 before each ant, from (arrived, length, turns) per ant."""
+    m, cnt, out, best = len(outcomes), 0, [], (np.inf, np.inf)
+    for arrived, length, turns in outcomes:
+        if cnt > 0.5 * m:
+            q0 = eps * q0
+        out.append(q0)
+        if arrived and (round(length, 9), turns) < best:
+            best = (round(length, 9), turns)
+        else:
+            cnt += 1
+    return out
 
 
-def test_ihmaco_transition_q0_uses_the_schedule_and_the_previous_iteration():
-    colony = colony_of("ihmaco", ants=6, iterations=10)
-    rule = colony.hooks.transition_rule(colony)
-    assert rule.q0 == pytest.approx(ihmaco_q0(1, 10, 0.1, 2.0, 0.45))
-    walks = colony.step()
-    colony.iteration = 1
-    shrink = mean_shrink(walks.success, walks.lengths, walks.turns, 0.1)
-    rule = colony.hooks.transition_rule(colony)
-    assert rule.q0 == pytest.approx(shrink * ihmaco_q0(2, 10, 0.1, 2.0, 0.45))
+@pytest.mark.parametrize("python", [False, True])
+def test_ihmaco_transition_shrinks_q0_per_ant_as_rps(python):
+    colony = colony_of("ihmaco", ants=12, iterations=10, seed=4)
+    if python:  # the same steps on the plain-Python path
+        compiled = colony.hooks.construction
+        colony.hooks.construction = lambda c: attrs.evolve(
+            compiled(c), steps=compiled(c).steps.replace(python=True)
+        )
+    for iteration in range(3):
+        colony.iteration = iteration
+        walks = colony.walk()
+        state = walks.ant_state["ihmaco-transition"]
+        lengths, turns = (np.asarray(x, dtype=float) for x in measure(colony.problem, walks))
+        outcomes = list(zip(walks.success, lengths, turns, strict=True))
+        expected = rps_q0s(ihmaco_q0(iteration + 1, 10, 0.1, 2.0, 0.45), 0.1, outcomes)
+        assert state.q0 == pytest.approx(expected, rel=1e-12)
+        assert np.array_equal(state.arrived, walks.success.astype(float))
+
+
+def measure(problem, walks):
+    """Length and turns of each walk by hand (the engine's measure is not the oracle)."""
+    lengths, turns = [], []
+    for k in range(walks.routes.shape[0]):
+        xy = problem.xy(walks.routes[k, : walks.sizes[k]])
+        d = np.diff(xy, axis=0)
+        lengths.append(float(np.sum(np.where(np.abs(d).sum(axis=1) == 2, np.sqrt(2.0), 1.0))))
+        turns.append(int((np.any(d[1:] != d[:-1], axis=1)).sum()))
+    return lengths, turns
 
 
 def test_ihmaco_direction_and_turn_factors():
@@ -513,10 +535,9 @@ def dead_ends_by_loop(problem, walks) -> list[int]:
 @given(seed=st.integers(0, 2**16))
 def test_dead_end_moves_are_the_last_moves_of_killed_walks(seed):
     colony = colony_of("ncaaco", ants=12, seed=seed)
-    rule = colony.hooks.transition_rule(colony)
-    assert rule.dead_end == "kill"
-    edge, turn = combine_factors([], colony.problem.n_nodes, 8)
-    walks = colony.problem.construct(colony, rule, edge, turn)
+    rule = colony.hooks.construction(colony)
+    assert rule.params["kill"] == 1.0
+    walks = colony.walk()
     found = dead_end_moves(colony.problem, walks)
     assert found.tolist() == dead_ends_by_loop(colony.problem, walks)
     # the kernel's own report counts the same moves (plus dead ends hit at the step limit)

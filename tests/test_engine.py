@@ -70,11 +70,11 @@ class BadAmount(acokit.Plugin):
 @attrs.define(kw_only=True)
 class BadRule(acokit.Plugin):
     name = "test-bad-rule"
-    claims = frozenset({"transition_rule"})
+    claims = frozenset({"construction"})
     summary = "returns no rule"
 
     @acokit.hookimpl
-    def acokit_transition_rule(self, colony):
+    def acokit_construction(self, colony):
         return None
 
 
@@ -88,18 +88,23 @@ class _Registration:
             registry.plugin(cls)
 
 
-@pytest.fixture(autouse=True, scope="module")
-def test_plugins():
-    """Register this module's plugins through acokit_register, and only while it runs."""
-    acokit.catalogue().load(_Registration())
-    yield
-    for cls in TEST_PLUGINS:
-        del acokit.catalogue().plugins[cls.name]
+@pytest.fixture(scope="module")
+def registry():
+    """A copy of the catalogue with this module's plugins, registered through
+    acokit_register (the process-wide catalogue is never touched)."""
+    registry = acokit.catalogue().copy()
+    registry.load(_Registration())
+    return registry
 
 
-def test_hooks_are_called_once_per_phase_per_iteration():
-    variant = acokit.catalogue().get_variant("pfaco").with_plugin("test-phase-spy")
-    colony = Colony.build(trap_problem(), variant, ants=6, iterations=4, seed=0)
+def test_the_catalogue_has_none_of_the_test_plugins(registry):
+    assert not set(acokit.catalogue().plugins) & {cls.name for cls in TEST_PLUGINS}
+    assert {cls.name for cls in TEST_PLUGINS} <= set(registry.plugins)
+
+
+def test_hooks_are_called_once_per_phase_per_iteration(registry):
+    variant = registry.get_variant("pfaco").with_plugin("test-phase-spy")
+    colony = Colony.build(trap_problem(), variant, ants=6, iterations=4, seed=0, registry=registry)
     colony.run()
     calls = colony.plugins["test-phase-spy"].calls
     assert calls == ["initialize"] + ["transition", "post_walk", "after_deposit"] * 4
@@ -138,8 +143,8 @@ def test_a_missing_role_is_named_with_the_plugins_that_fill_it():
         assemble(variant, trap_problem())
 
 
-def test_a_plugin_that_raises_is_named():
-    variant = acokit.catalogue().get_variant("as").with_plugin("test-broken")
+def test_a_plugin_that_raises_is_named(registry):
+    variant = registry.get_variant("as").with_plugin("test-broken")
     with pytest.raises(acokit.PluginError, match="plugin 'test-broken' raised in acokit_post_walk"):
         acokit.run(trap_problem(), variant, ants=3, iterations=1)
 
@@ -219,7 +224,7 @@ def test_psprs_deposit_set_is_top_half_plus_five_copies_of_each_elite():
     problem = trap_problem()
     colony = Colony.build(problem, acokit.catalogue().get_variant("pfaco"), 30, 1, 0)
     colony.initialize()
-    walks = problem.construct(colony, colony.hooks.transition_rule(colony), None, np.ones((9, 8)))
+    walks = colony.walk()
     problem.measure(walks)
     colony._record(walks)
     selection = colony.hooks.deposit_selection(colony, walks)
@@ -240,11 +245,11 @@ def test_time_limit_stops_between_iterations():
     ("plugin", "message"),
     [
         ("test-bad-amount", r"plugin 'test-bad-amount' must return an array of shape \(\d+,\)"),
-        ("test-bad-rule", "plugin 'test-bad-rule' must return an acokit.TransitionRule"),
+        ("test-bad-rule", "plugin 'test-bad-rule' must return an acokit.WalkPart"),
     ],
 )
-def test_a_plugin_returning_the_wrong_thing_is_named(plugin, message):
-    variant = acokit.catalogue().get_variant("as").with_plugin(plugin)
+def test_a_plugin_returning_the_wrong_thing_is_named(plugin, message, registry):
+    variant = registry.get_variant("as").with_plugin(plugin)
     with pytest.raises(acokit.PluginError, match=message):
         acokit.run(trap_problem(), variant, ants=3, iterations=1)
 

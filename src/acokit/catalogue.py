@@ -18,6 +18,7 @@ import pluggy
 from acokit import hookspecs
 from acokit.errors import ConfigError, PluginError
 from acokit.plugin import Plugin
+from acokit import variant as variant_module
 from acokit.variant import PluginSpec, Variant
 
 ENTRY_POINT_GROUP = "acokit"
@@ -62,7 +63,7 @@ class Registry:
         if name in self.variants:
             raise PluginError(f"variant name '{name}' is registered twice")
         specs = tuple(PluginSpec.of(p) for p in plugins)
-        self.variants[name] = Variant(name, specs, description, source, approximation)
+        self.variants[name] = Variant(name, specs, description, source, approximation, self)
 
     def plugin_class(self, name: str) -> type[Plugin]:
         try:
@@ -79,6 +80,14 @@ class Registry:
             raise ConfigError(
                 f"unknown variant '{name}'; known variants: {', '.join(sorted(self.variants))}"
             ) from None
+
+    def copy(self) -> Registry:
+        """A registry with the same plugins and variants, to extend without touching this one
+        (tests register their own plugins in a copy of the catalogue)."""
+        other = Registry()
+        other.plugins = dict(self.plugins)
+        other.variants = {n: attrs.evolve(v, registry=other) for n, v in self.variants.items()}
+        return other
 
     def load(self, module: Any) -> None:
         """Register plugins from an object implementing ``acokit_register`` (tests, scripts)."""
@@ -121,3 +130,6 @@ def catalogue() -> Registry:
     if not registry.plugins:
         print("acokit: no plugins found; is the acokit package installed?", file=sys.stderr)
     return registry
+
+
+variant_module.default_registry = catalogue

@@ -275,6 +275,16 @@ class Colony:
             registry=registry,
         )
 
+    def walk(self) -> Walks:
+        """This iteration's walks, as built (before post-walk, measuring and deposits): the
+        problem's kernel composed with the walk steps of the construction rule and of the
+        other plugins, over the product of every transition factor."""
+        parts = [self.hooks.construction(self), *self.hooks.walk_steps(self)]
+        check_composition(parts[0], parts[1:])
+        factors = self.hooks.transition_factors(self)
+        edge, turn = combine_factors(factors, self.problem.n_nodes, self.problem.n_slots)
+        return self.problem.construct(self, parts, edge, turn)
+
     def _check_routes(self, walks: Walks) -> None:
         """Every route legal before anything deposits on it (a plugin's bug stops the run
         with its name, instead of laying pheromone on moves that do not exist)."""
@@ -298,12 +308,8 @@ class Colony:
         self.hooks.initialize(self)
 
     def step(self) -> Walks:
-        """One iteration: walk steps and factors, walks, post-walk, checks, measure, deposit."""
-        parts = [self.hooks.construction(self), *self.hooks.walk_steps(self)]
-        check_composition(parts[0], parts[1:])
-        factors = self.hooks.transition_factors(self)
-        edge, turn = combine_factors(factors, self.problem.n_nodes, self.problem.n_slots)
-        walks = self.problem.construct(self, parts, edge, turn)
+        """One iteration: walks, post-walk, checks, measure, deposit."""
+        walks = self.walk()
         self.steps += walks.steps
         self.hooks.post_walk(self, walks)
         self._check_routes(walks)

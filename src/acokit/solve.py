@@ -11,8 +11,9 @@ from typing import Any
 import attrs
 import numpy as np
 
-from acokit.catalogue import catalogue
-from acokit.colony import Colony, Walks
+from acokit.catalogue import Registry, catalogue
+from acokit.colony import Colony
+from acokit.walks import Walks
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem, astar, read_map
 from acokit.problem import Problem
@@ -81,19 +82,23 @@ class Result:
         }
 
 
-def resolve_variant(variant: Any, params: Mapping[str, Any] | None = None) -> Variant:
-    """A :class:`Variant` from a name, a TOML path, a list of plugins, or a Variant."""
+def resolve_variant(
+    variant: Any, params: Mapping[str, Any] | None = None, registry: Registry | None = None
+) -> Variant:
+    """A :class:`Variant` from a name, a TOML path, a list of plugins, or a Variant, with
+    plugin names looked up in ``registry`` (default: the catalogue)."""
+    registry = registry or catalogue()
     if isinstance(variant, Variant):
         resolved = variant
     elif isinstance(variant, str) and variant.endswith(".toml"):
-        resolved = Variant.from_toml(variant)
+        resolved = Variant.from_toml(variant, registry)
     elif isinstance(variant, str):
-        resolved = catalogue().get_variant(variant)
+        resolved = registry.get_variant(variant)
     elif isinstance(variant, list | tuple):
-        resolved = Variant.compose(variant)
+        resolved = Variant.compose(variant, registry=registry)
     else:
         raise ConfigError(f"variant must be a name, a TOML file or a list of plugins: {variant!r}")
-    return resolved.with_params(params) if params else resolved
+    return resolved.with_params(params, registry) if params else resolved
 
 
 def run(
@@ -106,12 +111,15 @@ def run(
     time_limit: float | None = None,
     optimum: float | None = None,
     on_iteration: Callable[[Colony, Walks], None] | None = None,
+    registry: Registry | None = None,
 ) -> Result:
-    """Run a variant on any problem; same seed, same result."""
+    """Run a variant on any problem; same seed, same result. Plugin names are looked up in
+    ``registry`` (default: the catalogue of installed plugins)."""
     if time_limit is not None and not (time_limit > 0):
         raise ConfigError(f"'time_limit' must be > 0 seconds: {time_limit!r}")
-    v = resolve_variant(variant, params)
-    colony = Colony.build(problem, v, ants, iterations, seed)
+    registry = registry or getattr(variant, "registry", None) or catalogue()
+    v = resolve_variant(variant, params, registry)
+    colony = Colony.build(problem, v, ants, iterations, seed, registry)
     trace = colony.run(time_limit=time_limit, on_iteration=on_iteration)
     best = colony.best
     reason = ""
@@ -171,6 +179,7 @@ def solve(
     time_limit: float | None = None,
     reference: bool = True,
     on_iteration: Callable[[Colony, Walks], None] | None = None,
+    registry: Registry | None = None,
 ) -> Result:
     """Plan a path on a grid from ``start`` to ``goal`` (points are ``(x, y)``).
 
@@ -186,7 +195,7 @@ def solve(
         t0 = time.perf_counter()
         optimum, _ = astar(problem)
         if not math.isfinite(optimum):
-            v = resolve_variant(variant, params)
+            v = resolve_variant(variant, params, registry)
             shape = (problem.n_nodes, problem.n_slots)
             return Result(
                 variant=v.name, success=False, route=np.empty(0, dtype=np.int32), path=[],
@@ -196,4 +205,5 @@ def solve(
                 pheromone=np.zeros(shape), steps=0, seed=seed, optimum=math.inf,
                 reason=f"goal {tuple(goal)} is unreachable from start {tuple(start)}",
             )  # fmt: skip
-    return run(problem, variant, ants, iterations, seed, params, time_limit, optimum, on_iteration)
+    return run(problem, variant, ants, iterations, seed, params, time_limit, optimum, on_iteration,
+               registry)  # fmt: skip

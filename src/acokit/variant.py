@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import tomllib
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -65,30 +65,53 @@ class PluginSpec:
         return f"{self.name}({inner})" if inner else self.name
 
 
+#: Returns the registry of installed plugins; set by :mod:`acokit.catalogue` (which imports
+#: this module, so this one never imports it).
+default_registry: Callable[[], Any] | None = None
+
+
+def _registry(variant: Variant | None, registry: Any) -> Any:
+    """The registry to look plugin names up in: the one given, else the variant's own, else
+    the catalogue of installed plugins."""
+    found = registry if registry is not None else getattr(variant, "registry", None)
+    if found is None and default_registry is not None:
+        found = default_registry()
+    if found is None:
+        raise ConfigError("no registry to look plugins up in: pass registry=acokit.Registry()")
+    return found
+
+
 @attrs.frozen
 class Variant:
-    """A named composition of plugins; a colony's plugin manager holds exactly these."""
+    """A named composition of plugins; a colony's plugin manager holds exactly these.
+
+    ``registry`` is the :class:`acokit.Registry` the variant's plugin names come from (set
+    by the registry that made it); the methods that look plugins up use it unless given
+    another.
+    """
 
     name: str
     plugins: tuple[PluginSpec, ...]
     description: str = ""
     source: str = ""
     approximation: bool = False
+    registry: Any = attrs.field(default=None, eq=False, repr=False)
 
     @classmethod
-    def compose(cls, plugins: Iterable[Any], name: str = "custom") -> Variant:
+    def compose(cls, plugins: Iterable[Any], name: str = "custom", registry: Any = None) -> Variant:
         """A variant from a list of plugin names or ``(name, params)`` pairs."""
         specs = tuple(PluginSpec.of(p) for p in plugins)
         if not specs:
             raise ConfigError("a variant needs at least one plugin")
-        return cls(name, specs)
+        return cls(name, specs, registry=registry)
 
     @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], name: str = "custom") -> Variant:
+    def from_mapping(
+        cls, data: Mapping[str, Any], name: str = "custom", registry: Any = None
+    ) -> Variant:
         """From a mapping with ``plugins = [...]`` or ``base = "pfaco"`` plus ``add``/``remove``
-        and ``params`` (overrides routed to every plugin with that parameter)."""
-        from acokit.catalogue import catalogue
-
+        and ``params`` (overrides routed to every plugin with that parameter), resolved in
+        ``registry``."""
         allowed = {"name", "base", "plugins", "add", "remove", "params", "description"}
         unknown = sorted(set(data) - allowed)
         if unknown:
@@ -100,15 +123,16 @@ class Variant:
         if "base" in data and "plugins" in data:
             raise ConfigError("variant spec takes 'base' or 'plugins', not both")
         if "base" in data:
-            variant = attrs.evolve(catalogue().get_variant(data["base"]), name=name)
+            base = _registry(None, registry).get_variant(data["base"])
+            variant = attrs.evolve(base, name=name, registry=registry or base.registry)
         elif "plugins" in data:
-            variant = cls.compose(_list(data, "plugins"), name)
+            variant = cls.compose(_list(data, "plugins"), name, registry)
         else:
             raise ConfigError("variant spec needs 'plugins = [...]' or 'base = \"NAME\"'")
         for removed in _list(data, "remove"):
             variant = variant.without(removed)
         for added in _list(data, "add"):
-            variant = variant.with_plugin(added)
+            variant = variant.with_plugin(added)  # noqa: B909
         params = data.get("params", {})
         if not isinstance(params, Mapping):
             raise ConfigError(f"variant spec key 'params' must be a table: {params!r}")
@@ -116,9 +140,9 @@ class Variant:
         return attrs.evolve(variant, description=data.get("description", variant.description))
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> Variant:
+    def from_toml(cls, path: str | Path, registry: Any = None) -> Variant:
         """From a TOML file holding the keys of :meth:`from_mapping`."""
-        return cls.from_mapping(read_toml(path, "variant"), name=Path(path).stem)
+        return cls.from_mapping(read_toml(path, "variant"), Path(path).stem, registry)
 
     def names(self) -> list[str]:
         return [p.name for p in self.plugins]
@@ -131,16 +155,15 @@ class Variant:
             )
         return attrs.evolve(self, plugins=tuple(p for p in self.plugins if p.name != name))
 
-    def with_plugin(self, item: Any) -> Variant:
+    def with_plugin(self, item: Any, registry: Any = None) -> Variant:
         """Add a plugin, replacing those that claim any of the same roles (``as + adpi``)."""
-        from acokit.catalogue import catalogue
-
+        registry = _registry(self, registry)
         spec = PluginSpec.of(item)
-        claims = catalogue().plugin_class(spec.name).claims
+        claims = registry.plugin_class(spec.name).claims
         kept = []
         placed = False
         for p in self.plugins:
-            if p.name == spec.name or claims & catalogue().plugin_class(p.name).claims:
+            if p.name == spec.name or claims & registry.plugin_class(p.name).claims:
                 if not placed:
                     kept.append(spec)
                     placed = True
@@ -148,13 +171,14 @@ class Variant:
                 kept.append(p)
         if not placed:
             kept.append(spec)
-        return attrs.evolve(self, plugins=tuple(kept))
+        return attrs.evolve(self, plugins=tuple(kept), registry=registry)
 
-    def with_params(self, overrides: Mapping[str, Any]) -> Variant:
+    def with_params(self, overrides: Mapping[str, Any], registry: Any = None) -> Variant:
         """Override parameters: ``"plugin.param"`` targets one plugin, a bare ``"param"``
         every plugin of the variant that has it. A key no plugin takes is an error."""
-        from acokit.catalogue import catalogue
-
+        if not overrides:
+            return self
+        registry = _registry(self, registry)
         specs = list(self.plugins)
         for key, value in overrides.items():
             target, _, param = key.rpartition(".")
@@ -162,11 +186,11 @@ class Variant:
                 i
                 for i, p in enumerate(specs)
                 if (not target or p.name == target)
-                and param in catalogue().plugin_class(p.name).parameter_names()
+                and param in registry.plugin_class(p.name).parameter_names()
             ]
             if not hits:
                 known = sorted(
-                    f"{p.name}.{n}" for p in specs for n in catalogue().plugin_class(p.name).parameter_names()
+                    f"{p.name}.{n}" for p in specs for n in registry.plugin_class(p.name).parameter_names()
                 )
                 raise ConfigError(
                     f"no plugin of variant '{self.name}' takes parameter '{key}'; "
@@ -174,7 +198,7 @@ class Variant:
                 )
             for i in hits:
                 specs[i] = specs[i].updated(**{param: value})
-        return attrs.evolve(self, plugins=tuple(specs))
+        return attrs.evolve(self, plugins=tuple(specs), registry=registry)
 
     def describe(self) -> str:
         return " + ".join(str(p) for p in self.plugins)

@@ -124,8 +124,7 @@ def _source(template: types.ModuleType, parts: list[Steps]) -> tuple[str, dict[s
     kernel_source = "\n\n".join(textwrap.dedent(inspect.getsource(f)) for f in template.KERNEL)
     used = sorted({n for f in template.KERNEL for n in f.__code__.co_names} & set(vars(template)))
     own = {f.__name__ for f in template.KERNEL} | {"np", "njit", "SEQUENTIAL"}
-    imports = {n for n in used if n not in vars(points) and n not in own}
-    imports = sorted(imports | {"BACKTRACK", "KILL"})
+    imports = sorted(n for n in used if n not in vars(points) and n not in own)
     bound = [*names, "U", "SEQUENTIAL"]
     jitted = [f"{p}_" for p in POINTS] + [f.__name__ for f in template.KERNEL[:-1]]
     entry = template.KERNEL[-1].__name__
@@ -137,6 +136,7 @@ def _source(template: types.ModuleType, parts: list[Steps]) -> tuple[str, dict[s
         "from numba import njit",
         "",
         "from acokit.construction.compose import bindings",
+        "from acokit.construction.points import BACKTRACK, KILL",
         f"from {template.__name__} import {', '.join(imports)}",
         "",
         '_b = bindings("__KEY__")',
@@ -193,7 +193,11 @@ def _import(key: str, text: str) -> types.ModuleType:
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # numba's cache re-imports it by name when it loads
-    spec.loader.exec_module(module)
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
     return module
 
 

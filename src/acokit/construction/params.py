@@ -32,7 +32,8 @@ def _fields(name: str) -> tuple[str, ...]:
 
 def params_class(fields: tuple[str, ...]) -> type:
     """The named-tuple class of ``P`` for these fields (one class per field tuple)."""
-    return __getattr__(class_name(fields))
+    name = class_name(fields)
+    return globals().get(name) or __getattr__(name)
 
 
 def __getattr__(name: str) -> Any:
