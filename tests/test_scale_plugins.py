@@ -32,10 +32,9 @@ def _problem(text: str = TRAP_MAP, start=(0, 0), goal=(11, 9)) -> acokit.GridPro
 
 def test_shortcut_never_lengthens_and_keeps_routes_legal():
     p = _problem()
-    colony = acokit.Colony.build(p, acokit.resolve_variant("as"), 20, 1, seed=3)
+    colony = acokit.Colony.build(p, acokit.resolve_variant("as", {"beta": 0.0}), 20, 1, seed=3)
     colony.initialize()
-    rule = acokit.TransitionRule(beta=0.0)
-    walks = p.construct(colony, rule, None, np.ones((9, 8)))
+    walks = colony.walk()
     p.measure(walks)
     before = walks.lengths.copy()
     shortcut_routes(walks.routes, walks.sizes, walks.success, p.moves, p.width, 48, 12, SLOT_OF)
@@ -98,9 +97,9 @@ def test_pfaco_large_is_registered_as_an_extension():
 
 def test_more_passes_never_lengthen():
     p = _problem()
-    colony = acokit.Colony.build(p, acokit.resolve_variant("as"), 20, 1, seed=5)
+    colony = acokit.Colony.build(p, acokit.resolve_variant("as", {"beta": 0.0}), 20, 1, seed=5)
     colony.initialize()
-    walks = p.construct(colony, acokit.TransitionRule(beta=0.0), None, np.ones((9, 8)))
+    walks = colony.walk()
     one = walks.routes.copy(), walks.sizes.copy()
     shortcut_routes(one[0], one[1], walks.success, p.moves, p.width, 8, 4, SLOT_OF, 1)
     shortcut_routes(walks.routes, walks.sizes, walks.success, p.moves, p.width, 8, 4, SLOT_OF, 3)

@@ -39,6 +39,20 @@ RECORDED = [
     ("bench/rand50.map", (0, 0), (49, 49), "pfaco-large", 10, 3, 1, "fef21ac634352a0f", 72, 82.18376618407353, 2880, "2406b1cc69f3d707"),
 ]  # fmt: skip
 
+# Recorded after issue 11, where LTOS moved from after the walk into it (the paper's order):
+# the variants with LTOS walk differently whenever an ant backtracks. The rows above still
+# pin them, composed with ``ltos-post-walk`` (the LTOS they were recorded with); these pin
+# the variants as they are now.
+RECORDED_IN_WALK = [
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 0, "f2a1f8f6148e91e7", 45, 47.31370849898475, 59256, "5e86efa9a0283b5d"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 1, "0abebdeb581f7960", 45, 47.31370849898475, 59200, "fddb50661ac26bc4"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 2, "28b3eabcc56f07d7", 45, 47.31370849898475, 55880, "135665426aaf9ae2"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 0, "f1c2e0de962d1447", 90, 103.49747468305826, 28906, "9d9042a282acf39a"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 1, "261d3f3332a15846", 92, 106.32590180780444, 23295, "2b0ccdfce47013f0"),
+    ("bench/rand100.map", (0, 0), (99, 99), "pfaco-large", 10, 3, 0, "4ea756fe6bda5ab7", 143, 165.1959594928934, 5560, "de4e9e5cde2d9b9d"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco-large", 10, 3, 1, "3a32180f005216a1", 72, 82.18376618407352, 3128, "f3c58719b1f66076"),
+]  # fmt: skip
+
 # Kernel cases on TRAP_MAP covering every branch of the walk kernel: alpha != 1, q0 rule,
 # ACS local update (tau changes during the walk), turn factors, kill, step limit, all-zero
 # weights. (case, sha256(routes, sizes, success, tau after)[:16], steps, next rng draw)
@@ -47,7 +61,11 @@ KERNEL_RECORDED = [
     (1, "3557c14748cf0cea", 262, 0.03404558227777543),
     (2, "ee7796b94e295a5e", 360, 0.7482710433592799),
     (3, "0a21d78d9ad438a8", 1113, 0.9877152519534441),
-    (4, "0764dc1be8b31404", 285, 0.628997832258832),
+    # case 4 changed on purpose (issue 11: one rule for all-zero weights): legal moves that
+    # all weigh 0 are chosen uniformly with one draw; before, the q0 draw came first and its
+    # greedy branch took the first legal slot. Recorded before: "0764dc1be8b31404", 285,
+    # 0.628997832258832.
+    (4, "40019ef69cd7755c", 371, 0.6902257428360772),
     (5, "e584cd9950d27d05", 1161, 0.2738809748241554),
 ]
 
@@ -59,11 +77,22 @@ def _sha(*arrays: np.ndarray) -> str:
     return h.hexdigest()[:16]
 
 
-@pytest.mark.parametrize("case", RECORDED, ids=lambda c: f"{c[0]}-{c[3]}-{c[4]}x{c[5]}-s{c[6]}")
-def test_solve_matches_the_results_recorded_before_the_speed_work(case):
+def _as_recorded(name: str) -> acokit.Variant:
+    """The variant as RECORDED ran it: LTOS re-parenting after the walk."""
+    variant = acokit.catalogue().get_variant(name)
+    return variant.with_plugin("ltos-post-walk") if "ltos" in variant.names() else variant
+
+
+@pytest.mark.parametrize(
+    ("case", "compose"),
+    [(c, _as_recorded) for c in RECORDED] + [(c, str) for c in RECORDED_IN_WALK],
+    ids=lambda c: f"{c[0]}-{c[3]}-{c[4]}x{c[5]}-s{c[6]}" if isinstance(c, tuple) else c.__name__,
+)
+def test_solve_matches_the_results_recorded_before_the_speed_work(case, compose):
     path, start, goal, variant, ants, iters, seed, route_sha, nodes, length, steps, tau_sha = case
     if not (DATA / path).exists():
         pytest.skip(f"benchmark data {DATA / path} not present")
+    variant = compose(variant)
     r = acokit.solve(DATA / path, start, goal, variant=variant, ants=ants, iterations=iters,
                      seed=seed, reference=False)  # fmt: skip
     assert r.steps == steps

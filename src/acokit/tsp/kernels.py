@@ -258,3 +258,29 @@ def nearest_neighbour_tour(dist, start):
         tour[i] = nxt
         visited[nxt] = True
     return tour
+
+
+def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
+    """The standard rule's tours (:func:`acokit.construction.standard_steps`) on raw arrays:
+    candidate lists ``neighbors`` (n, k) with their ``reverse`` slots, distances, pheromone
+    (updated in place on both directions when ``xi > 0``), ``eta**beta`` per candidate,
+    alpha, q0, the local update's xi and target, the number of ants and the Generator.
+
+    Returns:
+        routes (n_ants, n) int32, each row a permutation of ``0..n-1``.
+    """
+    import sys
+
+    from acokit.construction import compose
+    from acokit.construction.parts import WalkPart
+    from acokit.construction.steps import standard_steps
+    from acokit.sampling import rng_pointers
+
+    params = {"alpha": alpha, "kill": 0.0, "q0": q0, "xi": xi, "tau0_local": tau0}
+    part = WalkPart("build_tours", standard_steps(q0, xi), params)
+    turn = np.ones((neighbors.shape[1] + 1, neighbors.shape[1]))
+    routes, _ = compose.walk(
+        sys.modules[__name__], [part], n_ants, neighbors, reverse, dist, tau, eta_beta,
+        eta_beta, turn, n_ants, rng_pointers(rng),
+    )  # fmt: skip
+    return routes
