@@ -28,6 +28,7 @@ from acokit.experiments import (
     summarize_repetitions,
 )  # fmt: skip
 from acokit.experiments import datasets as dsmod
+from acokit.experiments.metrics import PAPER_P
 from acokit.experiments.store import RUN_COLUMNS
 
 REQUIRED_COLUMNS = ["variant", "dataset", "instance", "budget", "ants", "iterations", "repetition",
@@ -200,7 +201,7 @@ def test_table1_metrics_follow_the_paper():
     ref = pd.DataFrame({"dataset": ["d"] * 8, "instance": [f"i{i}" for i in range(8)],
                         "map": ["m"] * 8, "optimum": [4.0 + i for i in range(8)],
                         "turns": [1] * 8, "time_s": [1e-4] * 8})  # fmt: skip
-    t = summarize(runs, ref).set_index("config")
+    t = summarize(runs, ref, paper=True).set_index("config")
     assert list(t.index) == ["A*", "AS-15-10", "PFACO-15-10", "AS-30-20", "PFACO-30-20"]
     as1 = runs[(runs.variant == "as") & (runs.budget == "15-10")]
     ok = as1[as1.success]
@@ -213,28 +214,29 @@ def test_table1_metrics_follow_the_paper():
     assert t.loc["AS-30-20", "PathImprove(%)"] == pytest.approx(100 * (ap1 - ap2) / ap1)
     assert math.isnan(t.loc["AS-15-10", "PathImprove(%)"])
     best = runs[(runs.variant == "pfaco") & (runs.budget == "30-20")].length
-    assert math.isnan(t.loc["PFACO-30-20", "p-value"])  # the best configuration
+    assert math.isnan(t.loc["PFACO-30-20", PAPER_P])  # the best configuration
     p = mannwhitneyu(ok.length, best, alternative="two-sided").pvalue
-    assert t.loc["AS-15-10", "p-value"] == pytest.approx(p)
+    assert t.loc["AS-15-10", PAPER_P] == pytest.approx(p)
     assert t.loc["A*", "AveragePath"] == pytest.approx(7.5)
-    assert t.loc["A*", "p-value"] == pytest.approx(
+    assert t.loc["A*", PAPER_P] == pytest.approx(
         mannwhitneyu(ref.optimum, best, alternative="two-sided").pvalue)
     assert t.loc["AS-15-10", "ConvIter"] == 3.0
     md = render(summarize(runs, ref), "markdown")
     assert "| PFACO-30-20 | **" in md  # best AveragePath in bold
     tex = render(summarize(runs, ref), "latex")
     assert r"\textbf{" in tex and r"\begin{tabular}" in tex and r"\%" in tex
-    csv = render(summarize(runs, ref), "csv")
+    csv = render(summarize(runs, ref, paper=True), "csv")
     back = pd.read_csv(__import__("io").StringIO(csv))
-    assert len(back) == 5 and "p-value" in back.columns and "**" not in csv
+    assert len(back) == 5 and PAPER_P in back.columns and "**" not in csv
+    assert "p (Wilcoxon, Holm)" in back.columns and "note" in back.columns
 
 
 def test_pvalues_above_alpha_are_bold():
     runs = _synthetic()
-    t = summarize(runs)
+    t = summarize(runs, paper=True)
     md = render(t, "markdown")
     for _, row in t.iterrows():
-        p = row["p-value"]
+        p = row[PAPER_P]
         if not math.isnan(p) and p > 0.05:
             assert f"**{p:.3f}**" in md
 

@@ -34,8 +34,9 @@ def _execution_options(func):
     return wrapper
 
 
-def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt) -> None:
-    from acokit.experiments import render, run_experiment, summarize, summarize_repetitions
+def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=False,
+                   ablation=False) -> None:  # fmt: skip
+    from acokit.experiments import report, run_experiment
 
     if scheduler is not None and local_dask is not None:
         raise click.UsageError("give --scheduler or --local-dask, not both")
@@ -46,8 +47,7 @@ def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt) -> N
                           local_dask=local_dask, progress=not quiet,
                           on_result=new.append)  # fmt: skip
     wall = time.perf_counter() - t0
-    table = (summarize_repetitions(runs) if spec.layout == "repetitions" else summarize(runs))
-    click.echo(render(table, fmt), nl=False)
+    click.echo(report(runs, None, fmt, spec.layout, paper=paper, ablation=ablation), nl=False)
     if not quiet:
         click.echo(f"acokit: {len(runs)} runs in {store} ({len(new)} new, "
                    f"{len(runs) - len(new)} already done); {wall:.1f} s", err=True)  # fmt: skip
@@ -81,11 +81,18 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
               help="Table I metrics or Table II repetitions [default: the spec's].")
 @click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
               help="Write to this file instead of stdout.")
-def table_cmd(results, fmt, layout, output):
-    """Render the table of a results store (Markdown, LaTeX or CSV)."""
+@click.option("--paper/--no-paper", default=None,
+              help="Add the paper's unpaired Mann-Whitney p-value [default: for the reproduce "
+                   "stores].")  # fmt: skip
+@click.option("--verdicts/--no-verdicts", default=None,
+              help="Add the ablation's main effects and interactions [default: for ablate "
+                   "stores].")  # fmt: skip
+def table_cmd(results, fmt, layout, output, paper, verdicts):
+    """Render the table of a results store (Markdown, LaTeX or CSV): the metrics, paired
+    comparisons against the best configuration, and the Friedman test."""
     from acokit.experiments import results_table
 
-    text = results_table(results, fmt, layout)
+    text = results_table(results, fmt, layout, paper=paper, ablation=verdicts)
     if output:
         Path(output).write_text(text)
     else:
@@ -156,7 +163,7 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
 
     name = "table1" + (f"-limit{limit}" if limit else "") + _t_suffix(time_limit)
     spec = table1(time_limit=time_limit, name=name, **({"limit": limit} if limit else {}))
-    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
 
 
 @reproduce.command("table2")
@@ -169,7 +176,7 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
 
     name = "table2" + (f"-r{repetitions}" if repetitions != 10 else "") + _t_suffix(time_limit)
     spec = table2(time_limit=time_limit, repetitions=repetitions, name=name)
-    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
 
 
 @click.command()
@@ -184,7 +191,9 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
 def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit, datasets,
            budgets, repetitions):  # fmt: skip
     """PFACO with each of ADPI, PSPRS and LTOS on/off: 8 variants (off = uniform-init,
-    all-ants, inverse-length without re-parenting)."""
+    all-ants, inverse-length without re-parenting). Prints the table with paired tests, the
+    Friedman test, and each component's main effect and two-way interactions with CIs and
+    p-values."""
     from acokit.experiments import ablation
 
     spec = ablation(time_limit=time_limit, datasets=list(datasets), budgets=list(budgets),
@@ -196,7 +205,7 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
         from acokit.experiments.runner import load_datasets, spec_hash
 
         spec = attrs.evolve(spec, name=f"ablation-{spec_hash(spec, load_datasets(spec))[:8]}")
-    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, ablation=True)
 
 
 COMMANDS = [experiment, reproduce, ablate]

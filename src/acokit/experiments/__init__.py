@@ -9,7 +9,15 @@ Example:
 """
 
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset
-from acokit.experiments.metrics import render, summarize, summarize_repetitions
+from acokit.experiments.metrics import (
+    ablation_verdicts,
+    friedman_summary,
+    instance_matrix,
+    render,
+    report,
+    summarize,
+    summarize_repetitions,
+)
 from acokit.experiments.presets import ablation, ablation_variants, table1, table2
 from acokit.experiments.runner import RunTask, execute, expand, run_experiment
 from acokit.experiments.spec import Budget, DatasetRef, ExperimentSpec, VariantRef, run_seed
@@ -22,21 +30,28 @@ def load_results(path):
         return store.frame()
 
 
-def results_table(path, fmt: str = "markdown", layout: str | None = None) -> str:
-    """Render the table of a results store: ``layout`` "metrics" (Table I) or "repetitions"
-    (Table II); by default the one its spec asks for."""
+def results_table(path, fmt: str = "markdown", layout: str | None = None,
+                  paper: bool | None = None, ablation: bool | None = None) -> str:
+    """Render the tables of a results store (:func:`acokit.experiments.metrics.report`):
+    ``layout`` "metrics" (Table I) or "repetitions" (Table II), by default the one its spec
+    asks for; ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the
+    ``reproduce table1`` presets), ``ablation`` the factorial verdicts (default: for an
+    ``ablate`` store)."""
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
-        layout = layout or store.spec().get("layout", "metrics")
+        spec = store.spec()
     if not len(runs):
         raise StoreError(f"results store {path} holds no finished runs yet")
-    table = summarize_repetitions(runs, ref) if layout == "repetitions" else summarize(runs, ref)
-    return render(table, fmt)
+    name = str(spec.get("name", ""))
+    paper = name.startswith(("table1", "table2")) if paper is None else paper
+    ablation = name.startswith("ablation") if ablation is None else ablation
+    return report(runs, ref, fmt, layout or spec.get("layout", "metrics"), paper, ablation)
 
 
 __all__ = [
     "RUN_COLUMNS", "Budget", "Dataset", "DatasetRef", "ExperimentSpec", "Instance", "RunTask",
-    "Store", "StoreError", "VariantRef", "ablation", "ablation_variants", "builtin_datasets",
-    "execute", "expand", "load_dataset", "load_results", "render", "results_table",
+    "Store", "StoreError", "VariantRef", "ablation", "ablation_variants", "ablation_verdicts",
+    "builtin_datasets", "execute", "expand", "friedman_summary", "instance_matrix",
+    "load_dataset", "load_results", "render", "report", "results_table",
     "run_experiment", "run_seed", "summarize", "summarize_repetitions", "table1", "table2",
 ]

@@ -15,10 +15,20 @@ repetitions), as the PFACO paper defines them (section IV-B):
   10x10: (6.157 - 5.766) / 6.157 = 6.35 %, EliteACO 3.17 %, MMACO 3.73 %); eq. (8) as printed
   divides by AP(a'') instead, which would give 6.78 %, 3.28 %, 3.87 %. ``-`` (NaN) on the
   smallest budget.
-- ``p-value``: two-sided Mann-Whitney U test (scipy.stats.mannwhitneyu) of the configuration's
-  path lengths against those of the ACO configuration with the best AveragePath of the
-  dataset (``-`` on that one); p > 0.05 (no significant difference) is set in bold as in the
-  paper. The A* row is tested against the same best configuration.
+- ``p (Mann-Whitney, paper)``, only in the paper's tables (``paper=True``: ``acokit reproduce
+  table1``): two-sided Mann-Whitney U test (scipy.stats.mannwhitneyu) of the configuration's
+  path lengths, unpaired, against those of the ACO configuration with the best AveragePath of
+  the dataset (``-`` on that one); p > 0.05 (no significant difference) is set in bold as in
+  the paper. The A* row is tested against the same best configuration. Unpaired over
+  instances whose optima differ far more than the algorithms do, it misses most real effects.
+
+Paired by instance against the same best configuration (:mod:`acokit.experiments.stats`; per
+instance the median over repetitions): ``p (Wilcoxon, Holm)`` two-sided Wilcoxon signed-rank
+(Pratt's zero handling), Holm-corrected over every comparison of the table (all datasets);
+``A12`` Vargha-Delaney, the probability that the row gives a longer path than the best on an
+instance (mean over instances of A12 over the repetitions; 0.5 = no difference); ``median
+diff [95% CI]`` median over instances of (row - best), seeded bootstrap CI. A cell that
+cannot be tested says why (``n/a: 3 pairs``).
 
 Added (not in the paper): ``Gap(%)`` mean relative gap to the exact optimum; ``SD-rep``
 mean over instances of the standard deviation of length across repetitions (NaN with one
@@ -31,6 +41,7 @@ time, over the dataset's instances.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -38,18 +49,30 @@ import pandas as pd
 from scipy.stats import mannwhitneyu
 
 from acokit.errors import ConfigError
+from acokit.experiments import stats
 
-COLUMNS = ("AveragePath", "Time(s)", "Turning", "SD-P", "SD-T", "SuccessRate(%)",
-           "PathImprove(%)", "p-value", "Gap(%)", "SD-rep", "ConvIter")  # fmt: skip
+PAPER_P = "p (Mann-Whitney, paper)"
+PAIRED_P = "p (Wilcoxon, Holm)"
+DIFF = "median diff [95% CI]"
+#: The numbers behind the paired columns (CSV has them all; ``note`` says why a cell is n/a).
+PAIRED_DATA = ("pairs", PAIRED_P, "A12", "median diff", "CI low", "CI high", "note")
+PAIRED_SHOWN = (PAIRED_P, "A12", DIFF)
+METRICS = ("AveragePath", "Time(s)", "Turning", "SD-P", "SD-T", "SuccessRate(%)",
+           "PathImprove(%)", "Gap(%)", "SD-rep", "ConvIter")  # fmt: skip
+#: The paper's Table I columns with its p-value (``paper=True``), then acokit's.
+PAPER_COLUMNS = (*METRICS[:7], PAPER_P, *METRICS[7:])
+COLUMNS = (*METRICS, *PAIRED_SHOWN)
 #: For the bold "best ACO value": +1 bigger is better, -1 smaller is better.
 BETTER = {"AveragePath": -1, "Time(s)": -1, "Turning": -1, "SD-P": -1, "SD-T": -1,
           "SuccessRate(%)": 1, "PathImprove(%)": -1, "Gap(%)": -1, "SD-rep": -1, "ConvIter": -1}
+P_COLUMNS = (PAPER_P, PAIRED_P)
 REP_COLUMNS = ("Mean", "Best", "Std.", "Turning", "Time(s)", "SuccessRate(%)", "Gap(%)")
 REP_BETTER = {"Mean": -1, "Best": -1, "Std.": -1, "Turning": -1, "Time(s)": -1,
               "SuccessRate(%)": 1, "Gap(%)": -1}  # fmt: skip
 DISPLAY = {"as": "AS", "eas": "EAS", "asrank": "ASrank", "mmas": "MMAS", "acs": "ACS",
            "ncaaco": "NCAACO(approx)", "ihmaco": "IHMACO(RPS)", "bwas": "BWAS", "pfaco": "PFACO"}
 FORMATS = ("markdown", "latex", "csv")
+_SCIENTIFIC = re.compile(r"-?\d+\.\d+e[-+]\d+")
 ALPHA = 0.05
 
 
@@ -66,8 +89,10 @@ def _mean(x: np.ndarray) -> float:
     return float(np.mean(x)) if len(x) else math.nan
 
 
-def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.DataFrame:
-    """One row per (dataset, configuration) with :data:`COLUMNS`; A* rows first per dataset.
+def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
+              paper: bool = False) -> pd.DataFrame:  # fmt: skip
+    """One row per (dataset, configuration) with :data:`METRICS` and :data:`PAIRED_DATA`
+    (and the paper's unpaired :data:`PAPER_P` when ``paper``); A* rows first per dataset.
 
     Columns ``dataset``, ``config`` (``"PFACO-30-20"``), ``variant``, ``budget``, ``runs``
     come before the metrics.
@@ -98,11 +123,11 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.D
                     "Turning": _mean(ok["turns"].to_numpy(float)), "SD-P": _sd(lengths),
                     "SD-T": _sd(g["time_s"].to_numpy(float)),
                     "SuccessRate(%)": 100.0 * len(ok) / len(g),
-                    "PathImprove(%)": math.nan, "p-value": math.nan,
+                    "PathImprove(%)": math.nan, PAPER_P: math.nan,
                     "Gap(%)": 100 * _mean(ok["gap"].dropna().to_numpy(float)),
                     "SD-rep": float(spread.mean()) if len(spread) else math.nan,
                     "ConvIter": _mean(ok["convergence_iteration"].to_numpy(float) + 1),
-                    "_lengths": lengths,
+                    "_lengths": lengths, "_by_instance": _by_instance(g),
                 })  # fmt: skip
         # PathImprove against the variant's smallest budget
         for row in rows:
@@ -116,18 +141,35 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.D
         best = min(ranked, key=lambda r: r["AveragePath"]) if ranked else None
         astar_row = _astar_row(ds, reference, d)
         all_rows = ([astar_row] if astar_row else []) + rows
-        if best is not None:
-            for row in all_rows:
-                if row is best:
-                    continue
-                x, y = row["_lengths"], best["_lengths"]
-                if len(x) and len(y):
-                    row["p-value"] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+        for row in all_rows:
+            row.update(dict.fromkeys(PAIRED_DATA, math.nan), note="")
+            if best is None or row is best:
+                continue
+            x, y = row["_lengths"], best["_lengths"]
+            if len(x) and len(y):
+                row[PAPER_P] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+            _paired_cells(row, stats.compare(row["_by_instance"], best["_by_instance"]))
         for row in all_rows:
             row.pop("_lengths", None)
+            row.pop("_by_instance", None)
         out.extend(all_rows)
-    cols = ["dataset", "config", "variant", "budget", "runs", *COLUMNS]
-    return pd.DataFrame(out, columns=cols)
+    cols = ["dataset", "config", "variant", "budget", "runs", *METRICS, *PAIRED_DATA]
+    if paper:
+        cols.insert(cols.index("Gap(%)"), PAPER_P)
+    table = pd.DataFrame(out, columns=cols)
+    table[PAIRED_P] = stats.holm(table[PAIRED_P].to_numpy(float))  # one family: the table
+    return table
+
+
+def _by_instance(g: pd.DataFrame) -> pd.Series:
+    """Run lengths indexed by instance (failed runs inf), for the paired tests."""
+    return pd.Series(g["length"].to_numpy(float), index=g["instance"].astype(str).to_numpy())
+
+
+def _paired_cells(row: dict[str, Any], result: stats.Paired) -> None:
+    row.update({"pairs": result.pairs, PAIRED_P: result.p, "A12": result.a12,
+                "median diff": result.diff, "CI low": result.ci[0], "CI high": result.ci[1],
+                "note": result.note})  # fmt: skip
 
 
 def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict[str, Any] | None:
@@ -137,10 +179,12 @@ def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict
         lengths = ref["optimum"].to_numpy(float)
         times = ref["time_s"].to_numpy(float)
         turns = ref["turns"].to_numpy(float)
+        names = ref["instance"].astype(str).to_numpy()
     else:  # no reference table: the optimum column of the runs
         inst = d.drop_duplicates("instance")
-        lengths = inst["optimum"].dropna().to_numpy(float)
-        lengths = lengths[np.isfinite(lengths)]
+        inst = inst[inst["optimum"].notna() & np.isfinite(inst["optimum"].astype(float))]
+        lengths = inst["optimum"].to_numpy(float)
+        names = inst["instance"].astype(str).to_numpy()
         times = turns = np.array([])
     if not len(lengths):
         return None
@@ -148,8 +192,8 @@ def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict
         "dataset": ds, "config": "A*", "variant": "A*", "budget": "", "runs": len(lengths),
         "AveragePath": _mean(lengths), "Time(s)": _mean(times), "Turning": _mean(turns),
         "SD-P": _sd(lengths), "SD-T": _sd(times), "SuccessRate(%)": 100.0,
-        "PathImprove(%)": math.nan, "p-value": math.nan, "Gap(%)": 0.0, "SD-rep": math.nan,
-        "ConvIter": math.nan, "_lengths": lengths,
+        "PathImprove(%)": math.nan, PAPER_P: math.nan, "Gap(%)": 0.0, "SD-rep": math.nan,
+        "ConvIter": math.nan, "_lengths": lengths, "_by_instance": pd.Series(lengths, index=names),
     }  # fmt: skip
 
 
@@ -200,6 +244,8 @@ def summarize_repetitions(runs: pd.DataFrame, reference: pd.DataFrame | None = N
 def _fmt(value: float, col: str) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "-"
+    if col in P_COLUMNS:
+        return f"{value:.1e}" if 0 < value < 1e-3 else f"{value:.3f}"
     if abs(value) < 1e-9:  # float noise (e.g. the std of equal lengths)
         value = 0.0
     if col == "SuccessRate(%)":
@@ -209,9 +255,16 @@ def _fmt(value: float, col: str) -> str:
     if col in ("PathImprove(%)", "Gap(%)"):
         return f"{value:.2f}".replace("-0.00", "0.00")
     a = abs(value)
-    if a != 0 and (a < 1e-3 or (col == "p-value" and a < 1e-2)):
+    if a != 0 and a < 1e-3:
         return f"{value:.3e}"
     return f"{value:.3f}"
+
+
+def _diff_text(table: pd.DataFrame, i: int) -> str:
+    d, lo, hi = (table.at[i, c] for c in ("median diff", "CI low", "CI high"))
+    if math.isnan(d):
+        return "-"
+    return f"{d:+.3f} [{lo:+.3f}, {hi:+.3f}]".replace("-0.000", "+0.000")
 
 
 def _bold_cells(table: pd.DataFrame, cols, better) -> set[tuple[int, str]]:
@@ -219,7 +272,9 @@ def _bold_cells(table: pd.DataFrame, cols, better) -> set[tuple[int, str]]:
     for ds in dict.fromkeys(table["dataset"]):
         idx = [i for i in table.index[table["dataset"] == ds] if table.at[i, "config"] != "A*"]
         for col in cols:
-            if col == "p-value":
+            if col not in better and col not in P_COLUMNS:
+                continue
+            if col in P_COLUMNS:
                 for i in table.index[table["dataset"] == ds]:
                     p = table.at[i, col]
                     if not math.isnan(p) and p > ALPHA:
@@ -244,12 +299,21 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
     if fmt not in FORMATS:
         raise ConfigError(f"table format must be one of {', '.join(FORMATS)}: {fmt!r}")
     if columns is None:
-        columns = [c for c in COLUMNS if c in table.columns] or list(REP_COLUMNS)
+        paper = PAPER_P in table.columns
+        columns = [c for c in (PAPER_COLUMNS if paper else METRICS) if c in table.columns]
+        if PAIRED_P in table.columns:
+            columns += list(PAIRED_SHOWN)
         if "Mean" in table.columns:
             columns = list(REP_COLUMNS)
     better = {**BETTER, **REP_BETTER}
     if fmt == "csv":
-        return table[["dataset", "config", "variant", "budget", "runs", *columns]].to_csv(
+        raw = []
+        for col in columns:  # the paired columns as their numbers, the note beside them
+            if col == PAIRED_P:
+                raw += PAIRED_DATA
+            elif col not in ("A12", DIFF):
+                raw.append(col)
+        return table[["dataset", "config", "variant", "budget", "runs", *raw]].to_csv(
             index=False, float_format="%.6g")
     bold = _bold_cells(table, columns, better)
     blocks = []
@@ -268,7 +332,12 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
 
 
 def _cell(table: pd.DataFrame, i: int, col: str, bold: set, fmt: str) -> str:
-    text = _fmt(table.at[i, col], col)
+    if col == DIFF:
+        text = _diff_text(table, i)
+    elif col == PAIRED_P and table.at[i, "note"]:
+        text = str(table.at[i, "note"])
+    else:
+        text = _fmt(table.at[i, col], col)
     if fmt == "latex":
         text = _latex_number(text)
     if (i, col) in bold:
@@ -281,7 +350,7 @@ def _cell(table: pd.DataFrame, i: int, col: str, bold: set, fmt: str) -> str:
 
 
 def _latex_number(text: str) -> str:
-    if "e" in text and text != "-":
+    if _SCIENTIFIC.fullmatch(text):
         mant, _, exp = text.partition("e")
         return f"${mant}e^{{{int(exp)}}}$"
     return text
@@ -305,3 +374,147 @@ def _latex(ds: str, columns, cells, table, idx) -> str:
             lines.append(r"\midrule")
     lines += [r"\bottomrule", r"\end{tabular}"]
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- across configurations
+
+
+def _config(variant: str, budget: str) -> str:
+    return f"{DISPLAY.get(variant, variant)}-{budget}"
+
+
+def instance_matrix(runs: pd.DataFrame, dataset: str, budget: str | None = None) -> pd.DataFrame:
+    """Instances x configurations of one dataset (optionally one budget): per instance the
+    median path length over repetitions (failed runs inf); NaN where a configuration did not
+    run an instance. Columns are named as the table's rows (``PFACO-30-20``)."""
+    d = runs[runs["dataset"] == dataset]
+    if budget is not None:
+        d = d[d["budget"] == budget]
+    if not len(d):
+        raise ConfigError(f"no runs of dataset {dataset!r}" +
+                          (f" with budget {budget!r}" if budget else ""))  # fmt: skip
+    d = d.assign(config=[_config(v, b) for v, b in zip(d["variant"], d["budget"], strict=True)],
+                 instance=d["instance"].astype(str))  # fmt: skip
+    m = d.groupby(["instance", "config"], sort=False)["length"].median().unstack("config")
+    return m[list(dict.fromkeys(d["config"]))]
+
+
+FRIEDMAN_COLUMNS = ("dataset", "configurations", "instances", "chi2", "F (Iman-Davenport)",
+                    "df", "p (Iman-Davenport)", "note")  # fmt: skip
+
+
+def friedman_summary(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per dataset, Friedman's test over all its configurations (every variant and budget),
+    with the Iman-Davenport F; ``note`` says why a dataset was not tested."""
+    rows = []
+    for ds in dict.fromkeys(runs["dataset"]):
+        r = stats.friedman(instance_matrix(runs, ds))
+        rows.append({"dataset": ds, "configurations": r.configs, "instances": r.instances,
+                     "chi2": r.chi2, "F (Iman-Davenport)": r.f, "df": f"{r.df[0]}, {r.df[1]}",
+                     "p (Iman-Davenport)": r.p, "note": r.note})  # fmt: skip
+    return pd.DataFrame(rows, columns=list(FRIEDMAN_COLUMNS))
+
+
+VERDICT_COLUMNS = ("dataset", "budget", "term", "effect", "CI low", "CI high",
+                   "p (Wilcoxon, Holm)", "instances", "note")  # fmt: skip
+
+
+def ablation_verdicts(runs: pd.DataFrame) -> pd.DataFrame:
+    """Main effects of ADPI, PSPRS, LTOS and their two-way interactions over the 2^3 on/off
+    design, per (dataset, budget), in path length (negative: the component shortens paths):
+    mean per-instance contrast, bootstrap 95% CI, Wilcoxon p Holm-corrected over the table.
+    Which components a variant has comes from :func:`acokit.plotting.components_of`."""
+    from acokit.plotting import COMPONENTS, components_of
+
+    rows = []
+    for ds in dict.fromkeys(runs["dataset"]):
+        for budget in sorted(dict.fromkeys(runs["budget"]), key=_budget_size):
+            d = runs[(runs["dataset"] == ds) & (runs["budget"] == budget)]
+            if not len(d):
+                continue
+            d = d.assign(instance=d["instance"].astype(str))
+            m = d.groupby(["instance", "variant"], sort=False)["length"].median()
+            matrix = m.unstack("variant")[list(dict.fromkeys(d["variant"]))]
+            design = pd.DataFrame([components_of(str(v)) for v in matrix.columns],
+                                  index=matrix.columns)[list(COMPONENTS)]  # fmt: skip
+            for e in stats.factorial_effects(matrix, design):
+                rows.append({"dataset": ds, "budget": budget, "term": e.term,
+                             "effect": e.effect, "CI low": e.ci[0], "CI high": e.ci[1],
+                             "p (Wilcoxon, Holm)": e.p, "instances": e.instances,
+                             "note": e.note})  # fmt: skip
+    table = pd.DataFrame(rows, columns=list(VERDICT_COLUMNS))
+    table["p (Wilcoxon, Holm)"] = stats.holm(table["p (Wilcoxon, Holm)"].to_numpy(float))
+    return table
+
+
+def render_friedman(summary: pd.DataFrame, fmt: str = "markdown") -> str:
+    """The Friedman summary as a small table (the p-value cell says why when not tested)."""
+    shown = ["dataset", "configurations", "instances", "chi2", "F (Iman-Davenport)", "df",
+             "p (Iman-Davenport)"]  # fmt: skip
+
+    def cell(row, col):
+        if col == "p (Iman-Davenport)" and row["note"]:
+            return row["note"]
+        v = row[col]
+        if col in ("chi2", "F (Iman-Davenport)"):
+            return "-" if math.isnan(v) else f"{v:.2f}"
+        return _fmt(v, PAIRED_P) if col.startswith("p ") else str(v)
+
+    return _small_table(summary, shown, cell, fmt, "Friedman test over all configurations")
+
+
+def render_verdicts(verdicts: pd.DataFrame, fmt: str = "markdown") -> str:
+    """The ablation verdicts: one row per (dataset, budget, term)."""
+    shown = ["dataset", "budget", "term", "effect [95% CI]", "p (Wilcoxon, Holm)", "instances"]
+
+    def cell(row, col):
+        if col == "effect [95% CI]":
+            if math.isnan(row["effect"]):
+                return "-"
+            return f"{row['effect']:+.3f} [{row['CI low']:+.3f}, {row['CI high']:+.3f}]"
+        if col == "p (Wilcoxon, Holm)":
+            return row["note"] or _fmt(row[col], PAIRED_P)
+        return str(row[col])
+
+    return _small_table(verdicts, shown, cell, fmt,
+                        "Ablation: main effects and two-way interactions (path length)")
+
+
+def _small_table(df: pd.DataFrame, shown, cell, fmt: str, title: str) -> str:
+    if fmt not in FORMATS:
+        raise ConfigError(f"table format must be one of {', '.join(FORMATS)}: {fmt!r}")
+    if fmt == "csv":
+        return df.to_csv(index=False, float_format="%.6g")
+    rows = [[cell(row, c) for c in shown] for _, row in df.iterrows()]
+    if fmt == "markdown":
+        lines = [f"{title}:", "", "| " + " | ".join(shown) + " |",
+                 "|" + "|".join(["---"] * len(shown)) + "|"]  # fmt: skip
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        return "\n".join(lines) + "\n"
+    esc = {"%": r"\%", "_": r"\_", "#": r"\#", "&": r"\&"}
+
+    def e(s: str) -> str:
+        return "".join(esc.get(ch, ch) for ch in s)
+
+    lines = [f"% {title}", r"\begin{tabular}{" + "l" * len(shown) + "}", r"\toprule",
+             " & ".join(rf"\textit{{{e(c)}}}" for c in shown) + r" \\ \midrule"]  # fmt: skip
+    lines += [" & ".join(_latex_number(e(x)) for x in r) + r" \\" for r in rows]
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(lines) + "\n"
+
+
+def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str = "markdown",
+           layout: str = "metrics", paper: bool = False, ablation: bool = False) -> str:
+    """Everything a sweep prints: the table (Table I metrics with the paired comparisons, and
+    the paper's unpaired p-value when ``paper``; or the Table II layout), then in Markdown and
+    LaTeX the Friedman test per dataset and, for an ablation, the factorial verdicts. CSV is
+    the table only (machine-readable; the other tables are :func:`friedman_summary` and
+    :func:`ablation_verdicts`)."""
+    if layout == "repetitions":
+        return render(summarize_repetitions(runs, reference), fmt)
+    parts = [render(summarize(runs, reference, paper=paper), fmt)]
+    if fmt != "csv":
+        parts.append(render_friedman(friedman_summary(runs), fmt))
+        if ablation:
+            parts.append(render_verdicts(ablation_verdicts(runs), fmt))
+    return "\n".join(parts)

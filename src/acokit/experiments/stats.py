@@ -1,0 +1,302 @@
+"""Paired statistics for comparing configurations that ran on the same instances.
+
+Path lengths differ far more between instances than between algorithms, so every comparison
+here is **paired by instance**: per (configuration, instance) the median over repetitions (a
+failed run counts as longer than any path), then one difference per instance.
+
+- :func:`compare`: two-sided Wilcoxon signed-rank test of the per-instance differences
+  (``scipy.stats.wilcoxon``, ``zero_method="pratt"``: instances where both configurations
+  give the same length stay in the ranking, then their ranks are dropped -- Pratt 1959; with
+  grid paths many instances tie at the optimum, and discarding them first, the "wilcox" rule,
+  loses power), the Vargha-Delaney A12 effect size, and the median paired difference with a
+  seeded percentile-bootstrap 95% CI (``scipy.stats.bootstrap``).
+- :func:`holm`: Holm's step-down correction over a family of p-values (a few lines; scipy
+  has no Holm, and statsmodels would be a dependency for five lines).
+- :func:`friedman`: Friedman's test over k configurations x N instances
+  (``scipy.stats.friedmanchisquare``) with the Iman-Davenport F correction, and mean ranks.
+- :func:`posthoc`: pairwise Wilcoxon signed-rank tests with Holm's correction, as aeon and
+  Benavoli et al. (JMLR 2016) recommend: unlike Nemenyi's mean-rank test, whether A and B
+  differ does not depend on which other configurations are in the table.
+- :func:`factorial_effects`: main effects and two-way interactions of a 2^k on/off design
+  (the PFACO ablation) from per-instance contrasts, each with a bootstrap CI and a Wilcoxon p.
+
+A test needs at least :data:`MIN_PAIRS` paired instances (with 5 or fewer the two-sided
+Wilcoxon test cannot reach p < 0.05) on the same instance set, and some non-zero difference;
+otherwise the result carries a ``note`` such as ``"n/a: 3 pairs"`` and NaN numbers, never a
+made-up p-value.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+
+import attrs
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+ZERO_METHOD = "pratt"
+MIN_PAIRS = 6
+ALPHA = 0.05
+BOOTSTRAP_RESAMPLES = 4999
+#: The bootstrap CIs are seeded so that a table renders the same twice.
+BOOTSTRAP_SEED = 20250101
+
+
+@attrs.frozen
+class Paired:
+    """One paired comparison of configuration X against configuration Y.
+
+    ``diff`` is the median over instances of ``X - Y`` (per-instance medians over
+    repetitions), ``ci`` its bootstrap 95% CI; ``a12`` the probability that X gives a longer
+    path than Y on an instance (ties count half); ``p`` the raw two-sided Wilcoxon p-value
+    (correct a family of them with :func:`holm`). ``note`` says why a test was not done.
+    """
+
+    pairs: int
+    p: float = math.nan
+    a12: float = math.nan
+    diff: float = math.nan
+    ci: tuple[float, float] = (math.nan, math.nan)
+    note: str = ""
+
+
+def a12(x: Sequence[float], y: Sequence[float]) -> float:
+    """Vargha-Delaney A12 = P(X > Y) + P(X = Y) / 2 over all pairs of one x and one y."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if not len(x) or not len(y):
+        return math.nan
+    greater = (x[:, None] > y[None, :]).sum()
+    equal = (x[:, None] == y[None, :]).sum()
+    return float((greater + 0.5 * equal) / (len(x) * len(y)))
+
+
+def holm(pvalues: Sequence[float]) -> np.ndarray:
+    """Holm's step-down adjusted p-values (NaN entries are not in the family, stay NaN)."""
+    p = np.asarray(pvalues, float)
+    out = np.full(p.shape, math.nan)
+    idx = np.flatnonzero(~np.isnan(p))
+    if not len(idx):
+        return out
+    order = idx[np.argsort(p[idx], kind="stable")]
+    m = len(order)
+    adjusted = np.maximum.accumulate((m - np.arange(m)) * p[order])
+    out[order] = np.minimum(adjusted, 1.0)
+    return out
+
+
+def _rankable(d: np.ndarray) -> np.ndarray:
+    """Differences with a failure on one side (+-inf) made finite but larger in size than
+    every finite one: the signed-rank test only uses ranks of |d|, which this keeps."""
+    finite = np.abs(d[np.isfinite(d)])
+    big = 2.0 * (finite.max() if len(finite) else 1.0) + 1.0
+    return np.where(np.isinf(d), np.sign(d) * big, d)
+
+
+def differences(x: pd.Series, y: pd.Series) -> np.ndarray:
+    """Per-instance ``x - y`` of two Series indexed by instance (both failed: a tie, 0)."""
+    xv, yv = x.to_numpy(float), y.loc[x.index].to_numpy(float)
+    both_failed = np.isinf(xv) & np.isinf(yv) & (np.sign(xv) == np.sign(yv))
+    with np.errstate(invalid="ignore"):
+        return _zero_noise(np.where(both_failed, 0.0, xv - yv))
+
+
+def _zero_noise(values: np.ndarray) -> np.ndarray:
+    """Round float noise (sums of 1 and sqrt 2 in another order) to an exact 0."""
+    return np.where(np.abs(values) < 1e-9, 0.0, values)
+
+
+def instance_medians(lengths: pd.Series) -> pd.Series:
+    """Median over repetitions per instance of a Series of run lengths indexed by instance."""
+    return lengths.groupby(level=0, sort=True).median()
+
+
+def _same_instances(x: pd.Index, y: pd.Index) -> str:
+    if set(x) == set(y):
+        return ""
+    shared = len(set(x) & set(y))
+    return f"n/a: different instances ({shared} shared of {len(set(x))} and {len(set(y))})"
+
+
+def median_with_ci(values: np.ndarray, seed: int = BOOTSTRAP_SEED) -> tuple[float, tuple]:
+    """Median and its percentile-bootstrap 95% CI (``scipy.stats.bootstrap``, seeded).
+
+    Infinite differences (a failure on one side) are bootstrapped as finite stand-ins larger
+    than every finite one; a result beyond the finite range is reported as +-inf."""
+    finite = np.abs(values[np.isfinite(values)])
+    limit = finite.max() if len(finite) else 0.0
+    r = _rankable(values)
+
+    def back(v: float) -> float:
+        return float(np.sign(v) * math.inf) if abs(v) > limit + 1e-12 else float(v)
+
+    median = back(float(np.median(r)))
+    if np.all(r == r[0]):
+        return median, (median, median)
+    res = stats.bootstrap((r,), np.median, n_resamples=BOOTSTRAP_RESAMPLES,
+                          method="percentile", rng=seed)  # fmt: skip
+    return median, (back(res.confidence_interval.low), back(res.confidence_interval.high))
+
+
+def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
+    """Paired comparison of two configurations' run lengths (Series indexed by instance, one
+    entry per run; failed runs ``inf``)."""
+    mx, my = instance_medians(x), instance_medians(y)
+    note = _same_instances(mx.index, my.index)
+    if note:
+        return Paired(pairs=len(set(mx.index) & set(my.index)), note=note)
+    n = len(mx)
+    if n < MIN_PAIRS:
+        return Paired(pairs=n, note=f"n/a: {n} pair{'s' * (n != 1)}")
+    d = differences(mx, my)
+    effect = float(np.mean([a12(x.loc[[i]], y.loc[[i]]) for i in mx.index]))
+    diff, ci = median_with_ci(d, seed)
+    if not np.any(d != 0):
+        return Paired(pairs=n, a12=effect, diff=diff, ci=ci,
+                      note=f"n/a: all {n} differences zero")  # fmt: skip
+    p = float(stats.wilcoxon(_rankable(d), zero_method=ZERO_METHOD,
+                             alternative="two-sided").pvalue)  # fmt: skip
+    return Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci)
+
+
+# --------------------------------------------------------------------------- Friedman
+
+
+@attrs.frozen
+class Friedman:
+    """Friedman's test of k configurations over N instances, with Iman and Davenport's F
+    (less conservative than the chi-square form; Demsar, JMLR 2006)."""
+
+    configs: int
+    instances: int
+    chi2: float = math.nan
+    p_chi2: float = math.nan
+    f: float = math.nan
+    df: tuple[int, int] = (0, 0)
+    p: float = math.nan
+    ranks: pd.Series = attrs.field(factory=lambda: pd.Series(dtype=float))
+    note: str = ""
+
+
+def iman_davenport(chi2: float, n: int, k: int) -> tuple[float, float]:
+    """F statistic and p-value (F with k-1 and (k-1)(n-1) degrees of freedom)."""
+    denom = n * (k - 1) - chi2
+    if denom <= 0:  # every instance ranks the configurations the same way
+        return math.inf, 0.0
+    f = (n - 1) * chi2 / denom
+    return float(f), float(stats.f.sf(f, k - 1, (k - 1) * (n - 1)))
+
+
+def mean_ranks(matrix: pd.DataFrame) -> pd.Series:
+    """Mean rank of each column over the rows (1 = shortest; ties share the mean rank)."""
+    ranks = stats.rankdata(_rankable_matrix(matrix.to_numpy(float)), axis=1)
+    return pd.Series(ranks.mean(axis=0), index=matrix.columns)
+
+
+def _rankable_matrix(a: np.ndarray) -> np.ndarray:
+    return np.where(np.isinf(a), np.nanmax(np.where(np.isinf(a), np.nan, a)) * 2 + 1, a) \
+        if np.isinf(a).any() else a  # fmt: skip
+
+
+def friedman(matrix: pd.DataFrame) -> Friedman:
+    """Friedman + Iman-Davenport over a (instances x configurations) matrix of per-instance
+    medians; rows with a missing value make it ``n/a``."""
+    n, k = matrix.shape
+    if k < 3:
+        return Friedman(k, n, note=f"n/a: {k} configurations (Friedman needs 3)")
+    if matrix.isna().any().any():
+        return Friedman(k, n, note="n/a: configurations ran on different instances")
+    if n < MIN_PAIRS:
+        return Friedman(k, n, note=f"n/a: {n} instances")
+    a = _rankable_matrix(matrix.to_numpy(float))
+    ranks = mean_ranks(matrix)
+    if np.all(a == a[:, :1]):
+        return Friedman(k, n, ranks=ranks, note=f"n/a: all {k} configurations tie everywhere")
+    chi2, p_chi2 = stats.friedmanchisquare(*a.T)
+    f, p = iman_davenport(float(chi2), n, k)
+    return Friedman(k, n, float(chi2), float(p_chi2), f, (k - 1, (k - 1) * (n - 1)), p, ranks)
+
+
+def posthoc(matrix: pd.DataFrame) -> pd.DataFrame:
+    """Holm-corrected two-sided Wilcoxon signed-rank p-values of every pair of columns of a
+    (instances x configurations) matrix; symmetric, 1 on the diagonal, NaN where a pair could
+    not be tested (too few instances, all ties)."""
+    cols = list(matrix.columns)
+    pairs = list(itertools.combinations(range(len(cols)), 2))
+    raw = [compare(matrix.iloc[:, i].dropna(), matrix.iloc[:, j].dropna()).p for i, j in pairs]
+    adjusted = holm(raw)
+    out = pd.DataFrame(np.eye(len(cols)), index=cols, columns=cols)
+    for (i, j), p in zip(pairs, adjusted, strict=True):
+        out.iat[i, j] = out.iat[j, i] = p
+    return out
+
+
+# --------------------------------------------------------------------------- factorial design
+
+
+@attrs.frozen
+class Effect:
+    """A main effect or two-way interaction of a 2^k design, in path length units: the mean
+    over instances of the per-instance contrast, its bootstrap 95% CI, the Wilcoxon p-value
+    of the contrasts against 0 (raw; Holm-corrected by the caller), the number of instances."""
+
+    term: str
+    instances: int
+    effect: float = math.nan
+    ci: tuple[float, float] = (math.nan, math.nan)
+    p: float = math.nan
+    note: str = ""
+
+
+def mean_ci(values: np.ndarray, seed: int = BOOTSTRAP_SEED) -> tuple[float, float]:
+    """Percentile-bootstrap 95% CI of the mean, seeded."""
+    if np.all(values == values[0]):
+        return float(values[0]), float(values[0])
+    res = stats.bootstrap((values,), np.mean, n_resamples=BOOTSTRAP_RESAMPLES,
+                          method="percentile", rng=seed)  # fmt: skip
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def factorial_effects(matrix: pd.DataFrame, design: pd.DataFrame,
+                      seed: int = BOOTSTRAP_SEED) -> list[Effect]:  # fmt: skip
+    """Effects of a full 2^k design.
+
+    Args:
+        matrix: instances x cells, per-instance median path length of each cell (variant).
+        design: cells x factors, True where the factor (component) is on.
+
+    With codes s = +1 (on) / -1 (off), a term's per-instance contrast is
+    ``mean(y | s_T = +1) - mean(y | s_T = -1)`` where s_T is the factor's code (main effect)
+    or the product of two codes (interaction: half the change of one factor's effect when the
+    other is switched on; Box, Hunter & Hunter). Negative = shorter paths with the component.
+    """
+    factors = list(design.columns)
+    terms = [(f,) for f in factors] + list(itertools.combinations(factors, 2))
+    names = [" x ".join(f.upper() for f in t) for t in terms]
+    n = len(matrix)
+    codes = np.where(design.loc[matrix.columns].to_numpy(bool), 1.0, -1.0)
+    combos = {tuple(row) for row in codes}
+    if len(combos) != 2 ** len(factors) or len(matrix.columns) != 2 ** len(factors):
+        note = f"n/a: design incomplete ({len(combos)} of {2 ** len(factors)} on/off cells)"
+        return [Effect(t, n, note=note) for t in names]
+    if matrix.isna().any().any():
+        return [Effect(t, n, note="n/a: cells ran on different instances") for t in names]
+    if n < MIN_PAIRS:
+        return [Effect(t, n, note=f"n/a: {n} instances") for t in names]
+    y = matrix.to_numpy(float)
+    if np.isinf(y).any():
+        return [Effect(t, n, note="n/a: a cell failed on every repetition of an instance")
+                for t in names]  # fmt: skip
+    out = []
+    for term, name in zip(terms, names, strict=True):
+        s = np.prod([codes[:, factors.index(f)] for f in term], axis=0)
+        contrast = _zero_noise(y[:, s > 0].mean(axis=1) - y[:, s < 0].mean(axis=1))
+        effect, ci = float(contrast.mean()), mean_ci(contrast, seed)
+        if not np.any(contrast != 0):
+            out.append(Effect(name, n, effect, ci, note=f"n/a: all {n} contrasts zero"))
+            continue
+        p = float(stats.wilcoxon(contrast, zero_method=ZERO_METHOD).pvalue)
+        out.append(Effect(name, n, effect, ci, p))
+    return out
