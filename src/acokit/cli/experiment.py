@@ -1,4 +1,4 @@
-"""``acokit experiment run|table|runs|datasets``, ``acokit reproduce table1|table2``,
+"""``acokit experiment run|table|runs|ioh|datasets``, ``acokit reproduce table1|table2``,
 ``acokit ablate``."""
 
 from __future__ import annotations
@@ -119,6 +119,20 @@ def runs_cmd(results, output):
         Path(output).write_text(text)
     else:
         click.echo(text, nl=False)
+
+
+@experiment.command("ioh")
+@click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
+@click.option("--output", "-o", required=True, type=click.Path(file_okay=False),
+              help="Folder to write (one sub-folder per configuration).")
+def ioh_cmd(results, output):
+    """Export the best-so-far histories of a results store in IOHprofiler's format, to load
+    the folder (zipped) into IOHanalyzer. f(x) is the gap to the optimum, minimised."""
+    from acokit.experiments import load_results
+    from acokit.experiments.anytime import write_ioh
+
+    files = write_ioh(load_results(results), output)
+    click.echo(f"wrote {len(files)} files under {output}", err=True)
 
 
 @experiment.command("datasets")

@@ -251,4 +251,51 @@ def ablation(results, title, budget, dataset, output, quiet):
     _write(fig, output, quiet)
 
 
+def _targets(ctx, param, value: str) -> tuple[float, ...]:
+    """Click callback: ``"0.1,0.05,0"`` -> target gaps (fractions of the optimum)."""
+    from acokit.experiments.anytime import check_targets
+
+    try:
+        return check_targets([float(v) for v in value.split(",") if v.strip()])
+    except ValueError:
+        raise click.BadParameter(f"must be gaps like 0.1,0.01,0: {value!r}") from None
+
+
+@plot.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+@click.option("--dataset", default=None, help="Only this dataset [default: all instances].")
+@click.option("--budget", default=None, help="Only this budget, e.g. 30-20 [default: all].")
+@click.option("--alpha", default=0.05, show_default=True, type=click.FloatRange(0, 1,
+              min_open=True, max_open=True), help="Significance level of the bars.")  # fmt: skip
+@click.option("--title", default=None, help="Figure title.")
+@_output
+def cd(results, dataset, budget, alpha, title, output, quiet):
+    """Critical-difference diagram from RESULTS (an experiment store or its runs CSV): mean
+    rank per instance of each configuration, bars joining those not significantly different
+    (pairwise Wilcoxon signed-rank, Holm), with the Friedman test in the title."""
+    from acokit import stats_plots
+
+    fig = stats_plots.cd_figure(results, dataset=dataset, budget=budget, alpha=alpha,
+                                title=title)  # fmt: skip
+    _write(fig, output, quiet)
+
+
+@plot.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+@click.option("--targets", default="0.2,0.1,0.05,0.02,0.01,0", show_default=True,
+              callback=_targets, help="Target gaps to the optimum (0.01 = 1%).")
+@click.option("--dataset", default=None, help="Only this dataset.")
+@click.option("--budget", default=None, help="Only this budget, e.g. 30-20.")
+@click.option("--title", default=None, help="Figure title.")
+@_output
+def ecdf(results, targets, dataset, budget, title, output, quiet):
+    """Anytime performance from RESULTS' best-so-far histories: the ECDF of (run, target)
+    pairs reached per iteration, and the expected running time per target."""
+    from acokit import stats_plots
+
+    fig = stats_plots.ecdf_figure(results, targets=targets, dataset=dataset, budget=budget,
+                                  title=title)  # fmt: skip
+    _write(fig, output, quiet)
+
+
 COMMANDS = [plot]

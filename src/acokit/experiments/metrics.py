@@ -24,7 +24,9 @@ repetitions), as the PFACO paper defines them (section IV-B):
 
 Paired by instance against the same best configuration (:mod:`acokit.experiments.stats`; per
 instance the median over repetitions): ``p (Wilcoxon, Holm)`` two-sided Wilcoxon signed-rank
-(Pratt's zero handling), Holm-corrected over every comparison of the table (all datasets);
+(Pratt's zero handling), Holm-corrected over every comparison of the table: all datasets,
+and every pair of configurations, not only those against the best (the best is chosen from
+the same data; correcting only the shown tests let A/A tables through 7-9% of the time);
 ``A12`` Vargha-Delaney, the probability that the row gives a longer path than the best on an
 instance (mean over instances of A12 over the repetitions; 0.5 = no difference); ``median
 diff [95% CI]`` median over instances of (row - best), seeded bootstrap CI. A cell that
@@ -100,6 +102,7 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
     if reference is None and runs.attrs.get("reference"):
         reference = pd.DataFrame(runs.attrs["reference"])
     out: list[dict[str, Any]] = []
+    family: list[float] = []  # every raw p-value of the table, for Holm
     order_ds = list(dict.fromkeys(runs["dataset"]))
     variants = list(dict.fromkeys(runs["variant"]))
     budgets = sorted(dict.fromkeys(runs["budget"]), key=_budget_size)
@@ -149,6 +152,9 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
             if len(x) and len(y):
                 row[PAPER_P] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
             _paired_cells(row, stats.compare(row["_by_instance"], best["_by_instance"]))
+            row["_family"] = len(family)
+            family.append(row[PAIRED_P])
+        family += _unshown_pairs(rows, best)
         for row in all_rows:
             row.pop("_lengths", None)
             row.pop("_by_instance", None)
@@ -156,9 +162,23 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
     cols = ["dataset", "config", "variant", "budget", "runs", *METRICS, *PAIRED_DATA]
     if paper:
         cols.insert(cols.index("Gap(%)"), PAPER_P)
-    table = pd.DataFrame(out, columns=cols)
-    table[PAIRED_P] = stats.holm(table[PAIRED_P].to_numpy(float))  # one family: the table
-    return table
+    adjusted = stats.holm(family)
+    for row in out:
+        if "_family" in row:
+            row[PAIRED_P] = float(adjusted[row.pop("_family")])
+    return pd.DataFrame(out, columns=cols)
+
+
+def _unshown_pairs(rows: list[dict[str, Any]], best: dict[str, Any] | None) -> list[float]:
+    """Raw p-values of every other pair of ACO configurations of a dataset. The best one is
+    picked from the same data, so testing only against it under-counts the family: in A/A
+    simulations its Holm-corrected false-positive rate was 7-9% at alpha 0.05. Holm over all
+    pairs controls it whichever pair is then shown."""
+    if best is None:
+        return []
+    others = [r for r in rows if r is not best]
+    return [stats.pvalue(a["_by_instance"], b["_by_instance"])
+            for k, a in enumerate(others) for b in others[k + 1:]]  # fmt: skip
 
 
 def _by_instance(g: pd.DataFrame) -> pd.Series:
@@ -383,18 +403,23 @@ def _config(variant: str, budget: str) -> str:
     return f"{DISPLAY.get(variant, variant)}-{budget}"
 
 
-def instance_matrix(runs: pd.DataFrame, dataset: str, budget: str | None = None) -> pd.DataFrame:
-    """Instances x configurations of one dataset (optionally one budget): per instance the
-    median path length over repetitions (failed runs inf); NaN where a configuration did not
-    run an instance. Columns are named as the table's rows (``PFACO-30-20``)."""
-    d = runs[runs["dataset"] == dataset]
+def instance_matrix(runs: pd.DataFrame, dataset: str | None = None,
+                    budget: str | None = None) -> pd.DataFrame:  # fmt: skip
+    """Instances x configurations of one dataset (None: all, instances of every dataset as
+    rows) and optionally one budget: per instance the median path length over repetitions
+    (failed runs inf); NaN where a configuration did not run an instance. Columns are named
+    as the table's rows (``PFACO-30-20``)."""
+    d = runs if dataset is None else runs[runs["dataset"] == dataset]
     if budget is not None:
         d = d[d["budget"] == budget]
     if not len(d):
-        raise ConfigError(f"no runs of dataset {dataset!r}" +
-                          (f" with budget {budget!r}" if budget else ""))  # fmt: skip
+        have = ", ".join(map(str, dict.fromkeys(runs["dataset"]))) or "(none)"
+        raise ConfigError(f"no runs of dataset {dataset or 'any'!r}" +
+                          (f" with budget {budget!r}" if budget else "") +
+                          f"; datasets: {have}, budgets: "
+                          f"{', '.join(map(str, dict.fromkeys(runs['budget'])))}")  # fmt: skip
     d = d.assign(config=[_config(v, b) for v, b in zip(d["variant"], d["budget"], strict=True)],
-                 instance=d["instance"].astype(str))  # fmt: skip
+                 instance=d["dataset"].astype(str) + "|" + d["instance"].astype(str))  # fmt: skip
     m = d.groupby(["instance", "config"], sort=False)["length"].median().unstack("config")
     return m[list(dict.fromkeys(d["config"]))]
 

@@ -140,25 +140,42 @@ def median_with_ci(values: np.ndarray, seed: int = BOOTSTRAP_SEED) -> tuple[floa
     return median, (back(res.confidence_interval.low), back(res.confidence_interval.high))
 
 
-def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
-    """Paired comparison of two configurations' run lengths (Series indexed by instance, one
-    entry per run; failed runs ``inf``)."""
+def _paired(x: pd.Series, y: pd.Series) -> tuple[np.ndarray | None, int, str]:
+    """Per-instance differences of two run-length Series, or why there are none."""
     mx, my = instance_medians(x), instance_medians(y)
     note = _same_instances(mx.index, my.index)
     if note:
-        return Paired(pairs=len(set(mx.index) & set(my.index)), note=note)
+        return None, len(set(mx.index) & set(my.index)), note
     n = len(mx)
     if n < MIN_PAIRS:
-        return Paired(pairs=n, note=f"n/a: {n} pair{'s' * (n != 1)}")
-    d = differences(mx, my)
-    effect = float(np.mean([a12(x.loc[[i]], y.loc[[i]]) for i in mx.index]))
-    diff, ci = median_with_ci(d, seed)
+        return None, n, f"n/a: {n} pair{'s' * (n != 1)}"
+    return differences(mx, my), n, ""
+
+
+def _wilcoxon(d: np.ndarray) -> tuple[float, str]:
     if not np.any(d != 0):
-        return Paired(pairs=n, a12=effect, diff=diff, ci=ci,
-                      note=f"n/a: all {n} differences zero")  # fmt: skip
-    p = float(stats.wilcoxon(_rankable(d), zero_method=ZERO_METHOD,
-                             alternative="two-sided").pvalue)  # fmt: skip
-    return Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci)
+        return math.nan, f"n/a: all {len(d)} differences zero"
+    p = stats.wilcoxon(_rankable(d), zero_method=ZERO_METHOD, alternative="two-sided").pvalue
+    return float(p), ""
+
+
+def pvalue(x: pd.Series, y: pd.Series) -> float:
+    """The raw two-sided Wilcoxon p-value of :func:`compare`, NaN where it is n/a."""
+    d, _, _ = _paired(x, y)
+    return math.nan if d is None else _wilcoxon(d)[0]
+
+
+def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
+    """Paired comparison of two configurations' run lengths (Series indexed by instance, one
+    entry per run; failed runs ``inf``)."""
+    d, n, note = _paired(x, y)
+    if d is None:
+        return Paired(pairs=n, note=note)
+    instances = instance_medians(x).index
+    effect = float(np.mean([a12(x.loc[[i]], y.loc[[i]]) for i in instances]))
+    diff, ci = median_with_ci(d, seed)
+    p, note = _wilcoxon(d)
+    return Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci, note=note)
 
 
 # --------------------------------------------------------------------------- Friedman
@@ -225,7 +242,7 @@ def posthoc(matrix: pd.DataFrame) -> pd.DataFrame:
     not be tested (too few instances, all ties)."""
     cols = list(matrix.columns)
     pairs = list(itertools.combinations(range(len(cols)), 2))
-    raw = [compare(matrix.iloc[:, i].dropna(), matrix.iloc[:, j].dropna()).p for i, j in pairs]
+    raw = [pvalue(matrix.iloc[:, i].dropna(), matrix.iloc[:, j].dropna()) for i, j in pairs]
     adjusted = holm(raw)
     out = pd.DataFrame(np.eye(len(cols)), index=cols, columns=cols)
     for (i, j), p in zip(pairs, adjusted, strict=True):

@@ -1,0 +1,196 @@
+"""Anytime performance from each run's best-so-far history (``history_best`` in the store).
+
+A final-length table says how good a configuration is at the end of its budget; these say how
+fast it gets there:
+
+- :func:`hitting_times`: per run and target gap tau, the first iteration (1-based) at which
+  the best-so-far length is within ``(1 + tau)`` of the instance's optimum (inf if never).
+- :func:`ecdf`: per configuration, the fraction of (run, target) pairs reached by iteration t,
+  the empirical run-time distribution over several targets at once (COCO and IOHprofiler
+  draw the same curve, Hansen et al. 2016).
+- :func:`ert`: expected running time (Auger and Hansen 2005) per target, in iterations:
+  the iterations spent by all runs (a run that misses the target spent all it ran) divided by
+  the number of runs that reached it; inf when none did.
+- :func:`write_ioh`: the runs in IOHprofiler's text format (``.info`` + ``.dat``) for
+  IOHanalyzer, one function per dataset, minimising the relative gap to the optimum.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from acokit.errors import ConfigError
+
+#: Target gaps to the optimum: 20%, 10%, 5%, 2%, 1%, and the optimum itself.
+DEFAULT_TARGETS = (0.2, 0.1, 0.05, 0.02, 0.01, 0.0)
+#: Lengths are sums of 1 and sqrt(2): a gap below this is the optimum.
+GAP_TOLERANCE = 1e-9
+
+
+def _config(df: pd.DataFrame) -> pd.Series:
+    from acokit.experiments.metrics import _config as label
+
+    return pd.Series([label(v, b) for v, b in zip(df["variant"], df["budget"], strict=True)],
+                     index=df.index)  # fmt: skip
+
+
+def check_targets(targets: Sequence[float]) -> tuple[float, ...]:
+    out = tuple(float(t) for t in targets)
+    if not out or any(not math.isfinite(t) or t < 0 for t in out):
+        raise ConfigError(f"target gaps must be finite numbers >= 0 (0.01 = 1%): {targets!r}")
+    return out
+
+
+def gap_histories(runs: pd.DataFrame) -> list[np.ndarray]:
+    """Per run, the best-so-far gap to the optimum per iteration (NaN before a path)."""
+    missing = [c for c in ("history_best", "optimum") if c not in runs.columns]
+    if missing:
+        raise ConfigError(f"anytime curves need the runs' {', '.join(missing)} column(s)")
+    out = []
+    for hist, opt in zip(runs["history_best"], runs["optimum"], strict=True):
+        h = np.asarray(hist if isinstance(hist, list | tuple | np.ndarray) else [], float)
+        if opt is None or not np.isfinite(opt) or opt <= 0:
+            out.append(np.full(h.shape, math.nan))
+        else:
+            gap = h / float(opt) - 1.0
+            out.append(np.where(np.abs(gap) < GAP_TOLERANCE, 0.0, gap))
+    return out
+
+
+def hitting_times(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS) -> np.ndarray:
+    """(runs x targets): first 1-based iteration with best-so-far gap <= target, inf if never
+    (or when the instance's optimum is unknown)."""
+    targets = check_targets(targets)
+    out = np.full((len(runs), len(targets)), math.inf)
+    for r, gaps in enumerate(gap_histories(runs)):
+        with np.errstate(invalid="ignore"):
+            for j, tau in enumerate(targets):
+                hit = np.flatnonzero(gaps <= tau + GAP_TOLERANCE)
+                if len(hit):
+                    out[r, j] = hit[0] + 1
+    return out
+
+
+def ecdf(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS) -> pd.DataFrame:
+    """Per configuration and iteration t = 1..max, the fraction of (run, target) pairs with
+    the target reached by iteration t. Columns ``config``, ``iteration``, ``fraction``."""
+    if not len(runs):
+        raise ConfigError("no runs to draw anytime curves from")
+    times = hitting_times(runs, targets)
+    config = _config(runs).to_numpy()
+    horizon = int(runs["iterations"].max())
+    rows = []
+    for name in dict.fromkeys(config):
+        t = times[config == name].ravel()
+        for it in range(1, horizon + 1):
+            rows.append({"config": name, "iteration": it, "fraction": float(np.mean(t <= it))})
+    return pd.DataFrame(rows, columns=["config", "iteration", "fraction"])
+
+
+def ert(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS) -> pd.DataFrame:
+    """Expected running time in iterations per configuration and target gap. Columns
+    ``config``, ``target``, ``runs``, ``reached``, ``ERT`` (inf where no run reached it)."""
+    targets = check_targets(targets)
+    times = hitting_times(runs, targets)
+    spent = runs["iterations_run"].to_numpy(float)
+    config = _config(runs).to_numpy()
+    rows = []
+    for name in dict.fromkeys(config):
+        sel = config == name
+        for j, tau in enumerate(targets):
+            t = times[sel, j]
+            hit = np.isfinite(t)
+            total = float(np.where(hit, t, spent[sel]).sum())
+            rows.append({"config": name, "target": tau, "runs": int(sel.sum()),
+                         "reached": int(hit.sum()),
+                         "ERT": total / hit.sum() if hit.any() else math.inf})  # fmt: skip
+    return pd.DataFrame(rows, columns=["config", "target", "runs", "reached", "ERT"])
+
+
+# --------------------------------------------------------------------------- IOHprofiler
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.+-]", "_", name)
+
+
+def map_sizes(runs: pd.DataFrame) -> dict[str, int]:
+    """Cells of each instance's map, for IOH's DIM, where the dataset is a built-in one."""
+    from acokit.experiments.datasets import builtin_datasets, load_dataset
+
+    sizes: dict[str, int] = {}
+    for ds in dict.fromkeys(runs["dataset"]):
+        if ds in builtin_datasets():
+            for inst in load_dataset(ds).instances:
+                sizes[inst.id] = int(inst.grid.free.size)
+    return sizes
+
+
+def write_ioh(runs: pd.DataFrame, directory: str | Path,
+              sizes: Mapping[str, int] | None = None) -> list[Path]:  # fmt: skip
+    """Write the runs in IOHprofiler's format, readable by IOHanalyzer; returns the files.
+
+    One folder per configuration (algId ``PFACO-30-20``), one function per dataset (funcId 1,
+    2, ... in order, funcName the dataset), DIM the map's cell count (``sizes``, by default
+    from the built-in datasets; 1 where unknown), IOH instance = the instance's 1-based index
+    in the dataset. f(x) is the best-so-far relative gap to the optimum (minimised, 0 =
+    optimal); the evaluation count is iteration x ants (one evaluation per ant walk). A line
+    is written at the first path and at each improvement; a run that never found a path has
+    one line, f(x) = Inf, at its last evaluation.
+    """
+    runs = runs.reset_index(drop=True)
+    if not len(runs):
+        raise ConfigError("no runs to export")
+    sizes = map_sizes(runs) if sizes is None else sizes
+    out_dir = Path(directory)
+    gaps = gap_histories(runs)
+    config = _config(runs)
+    files = []
+    for fid, ds in enumerate(dict.fromkeys(runs["dataset"]), start=1):
+        in_ds = runs["dataset"] == ds
+        index = {name: k for k, name in enumerate(dict.fromkeys(runs.loc[in_ds, "instance"]), 1)}
+        for name in dict.fromkeys(config[in_ds]):
+            sel = runs.index[in_ds & (config == name)]
+            alg = out_dir / _safe(name)
+            data_rel = f"data_f{fid}_{_safe(ds)}"
+            (alg / data_rel).mkdir(parents=True, exist_ok=True)
+            info = alg / f"IOHprofiler_f{fid}_{_safe(ds)}.info"
+            blocks = []
+            by_dim: dict[int, list[int]] = {}
+            for r in sel:
+                by_dim.setdefault(int(sizes.get(runs.at[r, "instance"], 1)), []).append(r)
+            for dim, rows in by_dim.items():
+                dat_rel = f"{data_rel}/IOHprofiler_f{fid}_DIM{dim}.dat"
+                entries, lines = [], []
+                for r in rows:
+                    ants = int(runs.at[r, "ants"])
+                    g = gaps[r]
+                    lines.append('"function evaluation" "best-so-far f(x)"')
+                    best, last = math.inf, max(len(g), 1) * ants
+                    for it, value in enumerate(g, start=1):
+                        if np.isfinite(value) and value < best - GAP_TOLERANCE:
+                            best = max(float(value), 0.0)
+                            lines.append(f"{it * ants} {best:.10e}")
+                    if not math.isfinite(best):
+                        lines.append(f"{last} Inf")
+                    final = f"{best:.10e}" if math.isfinite(best) else "Inf"
+                    entries.append(f"{index[runs.at[r, 'instance']]}:{last}|{final}")
+                (alg / dat_rel).write_text("\n".join(lines) + "\n")
+                files.append(alg / dat_rel)
+                blocks.append(
+                    f"suite = 'acokit', funcId = {fid}, funcName = '{ds}', DIM = {dim}, "
+                    f"maximization = 'F', algId = '{name}', algInfo = 'acokit "
+                    f"{runs.at[rows[0], 'variant']}, {runs.at[rows[0], 'ants']} ants x "
+                    f"{runs.at[rows[0], 'iterations']} iterations'\n"
+                    f"% f(x) = best-so-far length / optimum - 1; evaluations = ant walks\n"
+                    f"{dat_rel}, " + ", ".join(entries)
+                )  # fmt: skip
+            info.write_text("\n".join(blocks) + "\n")
+            files.append(info)
+    return files
