@@ -20,6 +20,7 @@ nav:
       - Variants and their sources: variants.md
       - Experiments: experiments.md
       - Reading the tables: tables.md
+      - Comparing variants: comparing.md
       - Figures: figures.md
   - Extending acokit:
       - Writing a plugin: plugins.md

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from acokit.errors import ConfigError
 from acokit.experiments import anytime, stats
@@ -97,6 +98,7 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
         (line,) = left.step(g["iteration"], g["fraction"], where="post", label=name, gid=name)
         colors[name] = line.get_color()
     left.set_xlabel("iteration")
+    left.xaxis.set_major_locator(MaxNLocator(integer=True))
     left.set_ylabel("fraction of (run, target) pairs reached")
     left.set_ylim(-0.02, 1.02)
     left.grid(True, alpha=0.3)
