@@ -371,6 +371,17 @@ def test_plot_cd_and_ecdf_from_a_real_store(ablation_store, tmp_path, monkeypatc
     assert np.asarray(line.get_ydata(), float) == pytest.approx(want)
 
 
+def test_ecdf_from_the_runs_csv_equals_the_store(ablation_store, tmp_path, monkeypatch, capsys):
+    from acokit.experiments import load_results
+    from acokit.plotting import load_results as read_any
+
+    csv = tmp_path / "runs.csv"
+    _cli(monkeypatch, capsys, "experiment", "runs", ablation_store, "-o", csv)
+    from_csv = anytime.ecdf(read_any(csv), (0.1, 0.0))
+    from_store = anytime.ecdf(load_results(ablation_store), (0.1, 0.0))
+    pd.testing.assert_frame_equal(from_csv, from_store)
+
+
 def test_cli_ioh_export_and_bad_input(ablation_store, tmp_path, monkeypatch, capsys):
     _cli(monkeypatch, capsys, "experiment", "ioh", ablation_store, "-o", tmp_path / "ioh")
     infos = sorted((tmp_path / "ioh").rglob("*.info"))
@@ -384,3 +395,47 @@ def test_cli_ioh_export_and_bad_input(ablation_store, tmp_path, monkeypatch, cap
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no runs with dataset 'nope'; datasets: 10x10" in err
+
+
+# ----------------------------------------------------------------------------- invariants
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+lengths_st = st.lists(st.floats(1, 100, allow_nan=False), min_size=1, max_size=12)
+
+
+@given(lengths_st, lengths_st)
+def test_a12_is_antisymmetric_and_bounded(x, y):
+    a = stats.a12(x, y)
+    assert 0 <= a <= 1 and a + stats.a12(y, x) == pytest.approx(1)
+
+
+@given(st.lists(st.floats(0, 1, allow_nan=False), min_size=1, max_size=30))
+def test_holm_is_monotone_bounded_and_never_below_raw(p):
+    adj = stats.holm(p)
+    assert np.all(adj >= np.asarray(p) - 1e-12) and np.all(adj <= 1)
+    order = np.argsort(p, kind="stable")
+    assert np.all(np.diff(adj[order]) >= -1e-12)  # the order of the raw p-values is kept
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(1, 50), st.floats(-3, 3)), min_size=6, max_size=25))
+def test_swapping_the_two_sides_mirrors_the_comparison(pairs):
+    idx = [f"i{k}" for k in range(len(pairs))]
+    x = pd.Series([a for a, _ in pairs], index=idx)
+    y = pd.Series([a + d for a, d in pairs], index=idx)
+    xy, yx = stats.compare(x, y), stats.compare(y, x)
+    assert xy.note == yx.note
+    assert xy.a12 == pytest.approx(1 - yx.a12)
+    assert xy.diff == pytest.approx(-yx.diff, abs=1e-9)
+    if not xy.note:
+        assert xy.p == pytest.approx(yx.p) and 0 < xy.p <= 1
+
+
+def test_reproduce_table1_keeps_the_papers_column_labelled(tmp_path, monkeypatch, capsys):
+    out, _ = _cli(monkeypatch, capsys, "reproduce", "table1", "--limit", "2", "--store",
+                  tmp_path / "t1.sqlite", "--workers", "1", "-q")  # fmt: skip
+    head = out.splitlines()[0]
+    assert "| p (Mann-Whitney, paper) |" in head and f"| {PAIRED_P} |" in head
+    assert "n/a: 2 pairs" in out  # two instances: nothing to pair with confidence

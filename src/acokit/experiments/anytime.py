@@ -17,6 +17,7 @@ fast it gets there:
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -54,7 +55,11 @@ def gap_histories(runs: pd.DataFrame) -> list[np.ndarray]:
         raise ConfigError(f"anytime curves need the runs' {', '.join(missing)} column(s)")
     out = []
     for hist, opt in zip(runs["history_best"], runs["optimum"], strict=True):
-        h = np.asarray(hist if isinstance(hist, list | tuple | np.ndarray) else [], float)
+        if isinstance(hist, str):  # a runs CSV (acokit experiment runs): JSON, null = no path
+            hist = json.loads(hist)
+        if not isinstance(hist, list | tuple | np.ndarray):
+            raise ConfigError(f"history_best must be a list of lengths per iteration: {hist!r}")
+        h = np.array([math.nan if v is None else v for v in hist], float)
         if opt is None or not np.isfinite(opt) or opt <= 0:
             out.append(np.full(h.shape, math.nan))
         else:

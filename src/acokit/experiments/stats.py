@@ -64,13 +64,15 @@ class Paired:
 
 
 def a12(x: Sequence[float], y: Sequence[float]) -> float:
-    """Vargha-Delaney A12 = P(X > Y) + P(X = Y) / 2 over all pairs of one x and one y."""
+    """Vargha-Delaney A12 = P(X > Y) + P(X = Y) / 2 over all pairs of one x and one y
+    (lengths within 1e-9 are equal: the same path summed in another order)."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     if not len(x) or not len(y):
         return math.nan
-    greater = (x[:, None] > y[None, :]).sum()
-    equal = (x[:, None] == y[None, :]).sum()
-    return float((greater + 0.5 * equal) / (len(x) * len(y)))
+    with np.errstate(invalid="ignore"):  # inf - inf: both failed, a tie
+        d = _snap(np.nan_to_num(x[:, None] - y[None, :], nan=0.0, posinf=np.inf,
+                                      neginf=-np.inf))  # fmt: skip
+    return float(((d > 0).sum() + 0.5 * (d == 0).sum()) / d.size)
 
 
 def holm(pvalues: Sequence[float]) -> np.ndarray:
@@ -100,12 +102,13 @@ def differences(x: pd.Series, y: pd.Series) -> np.ndarray:
     xv, yv = x.to_numpy(float), y.loc[x.index].to_numpy(float)
     both_failed = np.isinf(xv) & np.isinf(yv) & (np.sign(xv) == np.sign(yv))
     with np.errstate(invalid="ignore"):
-        return _zero_noise(np.where(both_failed, 0.0, xv - yv))
+        return _snap(np.where(both_failed, 0.0, xv - yv))
 
 
-def _zero_noise(values: np.ndarray) -> np.ndarray:
-    """Round float noise (sums of 1 and sqrt 2 in another order) to an exact 0."""
-    return np.where(np.abs(values) < 1e-9, 0.0, values)
+def _snap(values: np.ndarray) -> np.ndarray:
+    """Round away float noise (the same sums of 1 and sqrt 2 in another order), so that
+    equal lengths tie exactly: in differences, in ranks, in A12."""
+    return np.round(values, 9) + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
 def instance_medians(lengths: pd.Series) -> pd.Series:
@@ -159,6 +162,12 @@ def _wilcoxon(d: np.ndarray) -> tuple[float, str]:
     return float(p), ""
 
 
+def _runs_of(lengths: pd.Series) -> dict[str, np.ndarray]:
+    """Run lengths per instance."""
+    values = lengths.to_numpy(float)
+    return {i: values[pos] for i, pos in lengths.groupby(level=0).indices.items()}
+
+
 def pvalue(x: pd.Series, y: pd.Series) -> float:
     """The raw two-sided Wilcoxon p-value of :func:`compare`, NaN where it is n/a."""
     d, _, _ = _paired(x, y)
@@ -171,8 +180,8 @@ def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
     d, n, note = _paired(x, y)
     if d is None:
         return Paired(pairs=n, note=note)
-    instances = instance_medians(x).index
-    effect = float(np.mean([a12(x.loc[[i]], y.loc[[i]]) for i in instances]))
+    xs, ys = _runs_of(x), _runs_of(y)
+    effect = float(np.mean([a12(xs[i], ys[i]) for i in xs]))
     diff, ci = median_with_ci(d, seed)
     p, note = _wilcoxon(d)
     return Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci, note=note)
@@ -213,8 +222,10 @@ def mean_ranks(matrix: pd.DataFrame) -> pd.Series:
 
 
 def _rankable_matrix(a: np.ndarray) -> np.ndarray:
-    return np.where(np.isinf(a), np.nanmax(np.where(np.isinf(a), np.nan, a)) * 2 + 1, a) \
-        if np.isinf(a).any() else a  # fmt: skip
+    """Lengths with failures (inf) as a finite stand-in longer than every path: ranks keep."""
+    a = _snap(a)
+    finite = a[np.isfinite(a)]
+    return np.where(np.isinf(a), 2.0 * (finite.max() if len(finite) else 1.0) + 1.0, a)
 
 
 def friedman(matrix: pd.DataFrame) -> Friedman:
@@ -309,7 +320,7 @@ def factorial_effects(matrix: pd.DataFrame, design: pd.DataFrame,
     out = []
     for term, name in zip(terms, names, strict=True):
         s = np.prod([codes[:, factors.index(f)] for f in term], axis=0)
-        contrast = _zero_noise(y[:, s > 0].mean(axis=1) - y[:, s < 0].mean(axis=1))
+        contrast = _snap(y[:, s > 0].mean(axis=1) - y[:, s < 0].mean(axis=1))
         effect, ci = float(contrast.mean()), mean_ci(contrast, seed)
         if not np.any(contrast != 0):
             out.append(Effect(name, n, effect, ci, note=f"n/a: all {n} contrasts zero"))
