@@ -7,16 +7,21 @@ failed run counts as longer than any path), then one difference per instance.
 - :func:`compare`: two-sided Wilcoxon signed-rank test of the per-instance differences
   (``scipy.stats.wilcoxon``, ``zero_method="pratt"``: instances where both configurations
   give the same length stay in the ranking, then their ranks are dropped -- Pratt 1959; with
-  grid paths many instances tie at the optimum, and discarding them first, the "wilcox" rule,
-  loses power), the Vargha-Delaney A12 effect size, and the median paired difference with a
-  seeded percentile-bootstrap 95% CI (``scipy.stats.bootstrap``).
-- :func:`holm`: Holm's step-down correction over a family of p-values (a few lines; scipy
-  has no Holm, and statsmodels would be a dependency for five lines).
+  grid paths many instances tie at the optimum, and the "wilcox" rule, which discards them
+  before ranking, throws that information away), the Vargha-Delaney A12 effect size, and
+  the median paired difference with a seeded percentile-bootstrap 95% CI
+  (``scipy.stats.bootstrap``).
+- :func:`holm`: Holm's step-down correction over a family of p-values. scipy has none;
+  statsmodels' ``multipletests`` has, but it is only an indirect dependency (through
+  scikit-posthocs) and the correction is five lines; the tests check ours against it.
 - :func:`friedman`: Friedman's test over k configurations x N instances
   (``scipy.stats.friedmanchisquare``) with the Iman-Davenport F correction, and mean ranks.
 - :func:`posthoc`: pairwise Wilcoxon signed-rank tests with Holm's correction, as aeon and
   Benavoli et al. (JMLR 2016) recommend: unlike Nemenyi's mean-rank test, whether A and B
-  differ does not depend on which other configurations are in the table.
+  differ does not depend on which other configurations are in the table. scikit-posthocs'
+  ``posthoc_wilcoxon`` computes the same (the tests check it); ours shares the tables' rules
+  for failures, float-noise ties and n/a pairs. autorank was looked at too: it runs its
+  own choice of tests (for non-normal data Friedman then Nemenyi) on its own data layout.
 - :func:`factorial_effects`: main effects and two-way interactions of a 2^k on/off design
   (the PFACO ablation) from per-instance contrasts, each with a bootstrap CI and a Wilcoxon p.
 
