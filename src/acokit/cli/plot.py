@@ -253,12 +253,17 @@ def ablation(results, title, budget, dataset, output, quiet):
 
 def _targets(ctx, param, value: str) -> tuple[float, ...]:
     """Click callback: ``"0.1,0.05,0"`` -> target gaps (fractions of the optimum)."""
+    from acokit.errors import ConfigError
     from acokit.experiments.anytime import check_targets
 
     try:
-        return check_targets([float(v) for v in value.split(",") if v.strip()])
+        gaps = [float(v) for v in value.split(",") if v.strip()]
     except ValueError:
         raise click.BadParameter(f"must be gaps like 0.1,0.01,0: {value!r}") from None
+    try:
+        return check_targets(gaps)
+    except ConfigError as exc:
+        raise click.BadParameter(str(exc)) from None
 
 
 @plot.command()

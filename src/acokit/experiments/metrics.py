@@ -26,7 +26,7 @@ Paired by instance against the same best configuration (:mod:`acokit.experiments
 instance the median over repetitions): ``p (Wilcoxon, Holm)`` two-sided Wilcoxon signed-rank
 (Pratt's zero handling), Holm-corrected over every comparison of the table: all datasets,
 and every pair of configurations, not only those against the best (the best is chosen from
-the same data; correcting only the shown tests let A/A tables through 7-9% of the time);
+the same data; correcting only the shown tests let A/A tables through 6-7% of the time);
 ``A12`` Vargha-Delaney, the probability that the row gives a longer path than the best on an
 instance (mean over instances of A12 over the repetitions; 0.5 = no difference); ``median
 diff [95% CI]`` median over instances of (row - best), seeded bootstrap CI. A cell that
@@ -172,7 +172,7 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
 def _unshown_pairs(rows: list[dict[str, Any]], best: dict[str, Any] | None) -> list[float]:
     """Raw p-values of every other pair of ACO configurations of a dataset. The best one is
     picked from the same data, so testing only against it under-counts the family: in A/A
-    simulations its Holm-corrected false-positive rate was 7-9% at alpha 0.05. Holm over all
+    simulations its Holm-corrected false-positive rate was 6-7% at alpha 0.05. Holm over all
     pairs controls it whichever pair is then shown."""
     if best is None:
         return []
