@@ -80,12 +80,12 @@ def load() -> list[float]:
 
 
 class KernelTimer:
-    """Times every call of the walk kernel inside solves (patches the problem module)."""
+    """Times every call of the composed walk kernel inside solves (patches compose.walk)."""
 
     def __init__(self) -> None:
         self.seconds = 0.0
         self.steps = 0
-        self._orig = grid_problem.walk_colony
+        self._orig = grid_problem.compose.walk
 
     def __enter__(self) -> KernelTimer:
         orig = self._orig
@@ -94,14 +94,14 @@ class KernelTimer:
             t0 = time.perf_counter()
             out = orig(*args)
             self.seconds += time.perf_counter() - t0
-            self.steps += int(out[3])
+            self.steps += int(out[0][3])
             return out
 
-        grid_problem.walk_colony = timed
+        grid_problem.compose.walk = timed
         return self
 
     def __exit__(self, *exc) -> None:
-        grid_problem.walk_colony = self._orig
+        grid_problem.compose.walk = self._orig
 
 
 def timed_solve(grid, start, goal, variant="pfaco", ants=30, iterations=20, seed=0,

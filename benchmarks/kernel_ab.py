@@ -1,16 +1,17 @@
-"""A/B test of the grid walk kernel: this checkout's against a candidate, on real inputs.
+"""A/B test of the grid walk: the composed kernel of this checkout against a reference.
 
-    python benchmarks/kernel_ab.py                      # the kernel against itself (noise floor)
-    python benchmarks/kernel_ab.py /tmp/my_walk.py      # a modified copy of grid/walk.py
-    python benchmarks/kernel_ab.py /tmp/my_walk.py --scale   # the scale maps (up to 256x256)
+    python benchmarks/kernel_ab.py OLD_WALK.py                  # e.g. the walk.py before issue 11
+    python benchmarks/kernel_ab.py OLD_WALK.py --variant acs    # ACS: pseudo-random + local update
+    python benchmarks/kernel_ab.py OLD_WALK.py --scale          # the scale maps (up to 256x256)
 
-It records every walk-kernel call of 30-ant, 20-iteration solves (PFACO, or ``--variant``) on the
-speed (or scale) maps of ``grid.py`` (inputs and generator state), replays each call through
-both kernels, refuses the candidate unless every output, the pheromone after the call (the ACS
-local update edits it) and the generator's next draw are identical, then times them call by call
-in alternation (thread CPU time) and prints the median throughput and ratio per map. The
-candidate is a module file defining ``walk_colony`` with the signature of
-``acokit.grid.walk.walk_colony`` (copy walk.py and edit it; drop ``cache=True`` there).
+OLD_WALK.py is a module file defining ``walk_colony`` with the signature of
+``acokit.grid.walk.walk_colony`` (``git show 2667c98:src/acokit/grid/walk.py > /tmp/old.py``
+gives the last kernel before the walk became a plugin role; drop its ``cache=True``). The
+script records every walk of 30-ant, 20-iteration solves (``--variant``; default ``as``; a
+variant with LTOS runs with ``ltos-post-walk``, which the old kernel can express) on the speed
+(or scale) maps of ``grid.py``, replays each through both, refuses to time them unless every
+output, the pheromone after the call and the generator's next draw are identical, then times
+them call by call in alternation (thread CPU time) and prints the median throughput and ratio.
 """
 
 from __future__ import annotations
@@ -26,25 +27,23 @@ from pathlib import Path
 import numpy as np
 
 import acokit
-import acokit.grid.problem as grid_problem
-from acokit.grid import walk
+from acokit.grid import GridProblem
 
 sys.path.insert(0, str(Path(__file__).parent))
 from grid import scale_cases, speed_cases  # noqa: E402
 
 
-def record(cases: list[tuple], variant: str) -> dict[str, list[tuple]]:
-    """Per map: (arguments, generator state) of each kernel call of one solve."""
+def record(cases: list[tuple], variant: acokit.Variant) -> dict[str, list[tuple]]:
+    """Per map: (problem, walk arguments, generator state) of each walk of one solve."""
     calls: list[tuple] = []
-    original = grid_problem.walk_colony
+    original = GridProblem.walk
 
-    def recording(*args):
-        *inputs, rng, width = args
-        inputs[1] = inputs[1].copy()  # tau: the ACS local update would edit it in place
-        calls.append(((*inputs, width), copy.deepcopy(rng.bit_generator.state)))
-        return original(*args)
+    def recording(self, parts, tau, eta, eta_beta, turn, n_ants, rng):
+        state = copy.deepcopy(rng.bit_generator.state)
+        calls.append((self, (parts, tau.copy(), eta, eta_beta, turn, n_ants), state))
+        return original(self, parts, tau, eta, eta_beta, turn, n_ants, rng)
 
-    grid_problem.walk_colony = recording
+    GridProblem.walk = recording
     try:
         out = {}
         for name, path, start, goal, _ in cases:
@@ -53,17 +52,36 @@ def record(cases: list[tuple], variant: str) -> dict[str, list[tuple]]:
             out[name.split()[0]] = list(calls)
         return out
     finally:
-        grid_problem.walk_colony = original
+        GridProblem.walk = original
 
 
-def replay(kernel, call) -> tuple[int, tuple, float]:
+def run_new(problem, inputs, rng):
+    parts, tau, eta, eta_beta, turn, n_ants = inputs
+    out, _ = problem.walk(parts, tau, eta, eta_beta, turn, n_ants, rng)
+    return out
+
+
+def run_old(kernel):
+    def run(problem, inputs, rng):
+        parts, tau, eta, eta_beta, turn, n_ants = inputs
+        p = dict(parts[0].params)
+        turn = np.ones((9, 8)) if turn is None else turn
+        return kernel(problem.moves, tau, eta_beta, turn, p["alpha"], p.get("q0", 0.0),
+                      p.get("xi", 0.0), p.get("tau0_local", 0.0), problem.start, problem.goal,
+                      n_ants, parts[0].max_steps or 2 * problem.n_free + 2, int(p["kill"]),
+                      problem.n_free, rng, problem.width)  # fmt: skip
+
+    return run
+
+
+def replay(run, call) -> tuple[int, tuple, float]:
     """Thread CPU ns of one call, its outputs (and tau after it) and the generator's next draw."""
-    (*inputs, width), state = call
-    inputs[1] = inputs[1].copy()
+    problem, (parts, tau, *rest), state = call
+    inputs = (parts, tau.copy(), *rest)
     rng = np.random.Generator(np.random.PCG64())
     rng.bit_generator.state = state
     t0 = time.thread_time_ns()
-    out = kernel(*inputs, rng, width)
+    out = run(problem, inputs, rng)
     return time.thread_time_ns() - t0, (*out, inputs[1]), rng.random()
 
 
@@ -73,42 +91,39 @@ def same(a: tuple, b: tuple) -> bool:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("candidate", nargs="?", help="module file defining walk_colony")
+    ap.add_argument("reference", help="module file defining walk_colony (the old kernel)")
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--scale", action="store_true", help="the scale maps instead of the speed maps")
-    ap.add_argument("--variant", default="pfaco", help="whose kernel calls to record (acs: local update)")
+    ap.add_argument("--variant", default="as", help="whose walks to record")
     a = ap.parse_args()
-    kernels = {"checkout": walk.walk_colony}
-    if a.candidate:
-        spec = importlib.util.spec_from_file_location("candidate", a.candidate)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        kernels["candidate"] = module.walk_colony
-    else:
-        kernels["again"] = walk.walk_colony
-    recorded = record(scale_cases() if a.scale else speed_cases(), a.variant)
-    for name, calls in recorded.items():  # compiles the candidate, then checks every output
+    spec = importlib.util.spec_from_file_location("reference", a.reference)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    variant = acokit.catalogue().get_variant(a.variant)
+    if "ltos" in variant.names():
+        variant = variant.with_plugin("ltos-post-walk")
+    kernels = {"reference": run_old(module.walk_colony), "composed": run_new}
+    recorded = record(scale_cases() if a.scale else speed_cases(), variant)
+    for name, calls in recorded.items():  # compiles both, then checks every output
         for call in calls:
-            reference = replay(kernels["checkout"], call)
-            for label, kernel in kernels.items():
-                if not same(reference, replay(kernel, call)):
-                    print(f"{label} differs from the checkout's kernel on {name}: refused")
-                    return 1
-    print(f"outputs identical on all {sum(map(len, recorded.values()))} recorded calls; "
-          f"median of {a.repeats} repeats, thread CPU time")  # fmt: skip
+            if not same(replay(kernels["reference"], call), replay(run_new, call)):
+                print(f"the composed walk differs from the reference on {name}: refused")
+                return 1
+    print(f"{variant.describe()}: outputs identical on all {sum(map(len, recorded.values()))} "
+          f"recorded calls; median of {a.repeats} repeats, thread CPU time")  # fmt: skip
     for name, calls in recorded.items():
         rates: dict[str, list[float]] = {label: [] for label in kernels}
         for _ in range(a.repeats):
             ns = dict.fromkeys(kernels, 0)
             steps = 0
             for call in calls:  # alternate call by call, so both see the same machine
-                for label, kernel in kernels.items():
-                    t, out, _ = replay(kernel, call)
+                for label, run in kernels.items():
+                    t, out, _ = replay(run, call)
                     ns[label] += t
                 steps += int(out[3])
             for label in kernels:
                 rates[label].append(steps / ns[label] * 1e3)
-        base = rates["checkout"]
+        base = rates["reference"]
         cells = [f"{label} {statistics.median(r):.1f} M ant-steps/s "
                  f"({statistics.median(x / y for x, y in zip(r, base, strict=True)):.3f}x)"
                  for label, r in rates.items()]  # fmt: skip
