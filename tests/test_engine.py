@@ -330,3 +330,19 @@ def test_hooks_held_by_an_instance_are_seen_per_instance():
         plugin = Holder(hook=value)
         pm.register(plugin, name="holder")
         assert len(pm.get_hookcallers(plugin) or []) == expected
+
+
+def test_time_limit_counts_from_the_first_iteration_not_the_history_allocation():
+    # 2e7 iterations: the history arrays alone take a large part of the limit to allocate
+    r = acokit.run(trap_problem(), "as", ants=5, iterations=20_000_000, time_limit=0.3)
+    assert r.timed_out and r.iterations_run > 10
+
+
+def test_adding_a_plugin_that_replaces_one_with_other_work_warns_and_names_it():
+    with pytest.warns(UserWarning, match="replaces 'ltos', and with it acokit_walk_steps"):
+        acokit.Variant.from_mapping({"base": "pfaco", "add": ["inverse-length"]})
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # removed first: nothing is dropped by surprise
+        acokit.Variant.from_mapping({"base": "pfaco", "remove": ["ltos"], "add": ["inverse-length"]})

@@ -373,10 +373,11 @@ class Colony:
         time_limit: float | None = None,
         on_iteration: Callable[[Colony, Walks], None] | None = None,
     ) -> RunTrace:
-        """Initialize and iterate; stops early only when ``time_limit`` seconds pass."""
+        """Initialize and iterate; stops early only when ``time_limit`` seconds pass, counted
+        (like ``time_s``) from the initialization, after the history arrays are allocated."""
         self.warm_up()
+        trace = RunTrace(self.n_iterations)  # K entries each: for a huge K, not the run's time
         start = time.perf_counter()
-        trace = RunTrace(self.n_iterations)
         self.initialize()
         walks = None
         for iteration in range(self.n_iterations):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import tomllib
+import warnings
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -81,6 +82,29 @@ def _registry(variant: Variant | None, registry: Any) -> Any:
     return found
 
 
+def _hooks(cls: type) -> set[str]:
+    return {n for n in dir(cls) if n.startswith("acokit_") and hasattr(getattr(cls, n), "acokit_impl")}
+
+
+def _warn_dropped(variant: Variant, item: Any, registry: Any) -> None:
+    """Warn when adding ``item`` replaces a plugin that also did more than the roles taken
+    over (replacing ``ltos`` by ``inverse-length`` drops LTOS's re-parenting)."""
+    registry = _registry(variant, registry)
+    new = registry.plugin_class(PluginSpec.of(item).name)
+    for p in variant.plugins:
+        old = registry.plugin_class(p.name)
+        if old is new or not (new.claims & old.claims):
+            continue
+        dropped = sorted(_hooks(old) - _hooks(new))
+        if dropped:
+            warnings.warn(
+                f"variant spec: adding '{new.name}' replaces '{old.name}', and with it "
+                f"{', '.join(dropped)} (its other work); list '{old.name}' under remove to "
+                "say that is meant",
+                stacklevel=4,
+            )
+
+
 @attrs.frozen
 class Variant:
     """A named composition of plugins; a colony's plugin manager holds exactly these.
@@ -132,7 +156,8 @@ class Variant:
         for removed in _list(data, "remove"):
             variant = variant.without(removed)
         for added in _list(data, "add"):
-            variant = variant.with_plugin(added)  # noqa: B909
+            _warn_dropped(variant, added, registry)
+            variant = variant.with_plugin(added, registry)
         params = data.get("params", {})
         if not isinstance(params, Mapping):
             raise ConfigError(f"variant spec key 'params' must be a table: {params!r}")
