@@ -1,15 +1,20 @@
-"""Shared fixtures: paths to the benchmark data in ../shared/data."""
+"""Shared fixtures: the small data files the tests read, bundled in ``tests/data``.
+
+``tests/data`` is a copy of the parts of ``../shared/data`` the tests use (see its README for
+sources and licences), so a fresh clone runs every test; ``../shared/data`` stays for the
+benchmarks. The fixture keeps its old name, ``shared_data``, so that tests written against the
+shared folder read the bundled copy unchanged.
+"""
 
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SHARED_DATA = ROOT.parent / "shared" / "data"
+DATA = ROOT / "tests" / "data"
 
 
 @pytest.fixture(scope="session")
 def shared_data() -> Path:
-    if not SHARED_DATA.is_dir():
-        pytest.skip(f"benchmark data not found at {SHARED_DATA}")
-    return SHARED_DATA
+    assert DATA.is_dir(), f"bundled test data missing: {DATA}"
+    return DATA

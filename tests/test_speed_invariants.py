@@ -20,7 +20,7 @@ from acokit.grid.walk import walk_colony
 from acokit.kernels import deposit, next_double, rng_pointers
 from acokit.testing import TRAP_MAP
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+DATA = Path(__file__).resolve().parent / "data"
 
 # map, start, goal, variant, ants, iterations, seed,
 # sha256(route int32)[:16], nodes, length, ant-steps, sha256(final pheromone)[:16]

@@ -7,7 +7,9 @@ and predecessor), only cities ``c2`` nearer to ``c1`` than ``x`` are tried, near
 a city whose search found nothing is skipped until one of its tour edges changes, and a
 final sweep with all bits cleared confirms that no move is left. A segment reversal flips
 the shorter side of the tour. Only strictly improving moves are applied, so a tour never
-gets longer and stays a permutation.
+gets longer and stays a permutation. The search ends because every applied move shortens
+the tour by a whole number (TSPLIB distances are whole numbers small enough that sums of them
+are exact, see :mod:`acokit.tsp.tsplib`); distances that are not finite are refused.
 """
 
 import attrs
@@ -15,8 +17,10 @@ import numpy as np
 from numba import njit
 
 import acokit
+from acokit.errors import ConfigError
 from acokit.plugin import flag, one_of, positive_int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
+from acokit.tsp.tsplib import EXACT_LIMIT
 
 _GAIN_EPS = 1e-9
 
@@ -242,6 +246,10 @@ class TwoOpt(acokit.Plugin):
     @acokit.hookimpl
     def acokit_initialize(self, colony):
         dist = colony.problem.dist
+        if not (np.isfinite(dist).all() and dist.max() * dist.shape[0] < EXACT_LIMIT):
+            raise ConfigError(  # rounded gains could undo each other and never stop
+                f"two-opt needs finite distances with n x max below 2^53: max {dist.max():g}"
+            )
         self._nn = candidate_lists(dist, min(self.neighbours, dist.shape[0] - 1))
 
     @acokit.hookimpl

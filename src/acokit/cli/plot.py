@@ -14,6 +14,7 @@ import click
 
 import acokit
 from acokit.catalogue import catalogue
+from acokit.limits import MAX_ITERATIONS
 
 
 def _point(ctx, param, value):
@@ -39,8 +40,8 @@ def _budget(func: Callable) -> Callable:
     """--ants, --iterations, --seed."""
     for deco in reversed([
         click.option("--ants", default=30, show_default=True, type=int, help="Ants (M)."),
-        click.option("--iterations", default=20, show_default=True, type=int,
-                     help="Iterations (K)."),
+        click.option("--iterations", default=20, show_default=True,
+                     type=click.IntRange(1, MAX_ITERATIONS), help="Iterations (K)."),
         click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
                      help="Seed (repetition r uses seed + r)."),
     ]):  # fmt: skip

@@ -9,6 +9,7 @@ import click
 
 import acokit
 from acokit.catalogue import catalogue
+from acokit.limits import MAX_ITERATIONS
 from acokit.progress import IterationProgress
 
 
@@ -30,8 +31,10 @@ def _params(ctx, param, value):
 @click.option("--goal", callback=_point, help="Goal point X,Y (column,row); grid maps only.")
 @click.option("--variant", default=None,
               help="Variant name or TOML file [default: pfaco; mmas-2opt for a .tsp file].")
-@click.option("--ants", default=30, show_default=True, type=int, help="Ants per iteration (M).")
-@click.option("--iterations", default=20, show_default=True, type=int, help="Iterations (K).")
+@click.option("--ants", default=30, show_default=True, type=click.IntRange(min=1),
+              help="Ants per iteration (M).")
+@click.option("--iterations", default=20, show_default=True,
+              type=click.IntRange(1, MAX_ITERATIONS), help="Iterations (K).")
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
 @click.option("--param", "params", multiple=True, callback=_params, metavar="KEY=VALUE",
               help="Override a parameter: 'rho=0.3' (every plugin that has it), 'ltos.depth=1'.")

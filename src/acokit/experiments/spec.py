@@ -31,6 +31,7 @@ from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.datasets import Dataset, _allowed_text, builtin_datasets, load_dataset
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
+from acokit.limits import MAX_ITERATIONS
 from acokit.variant import Variant, read_toml
 
 SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
@@ -70,6 +71,9 @@ class Budget:
                 f"experiment spec key 'budgets': budget {value!r} needs ants >= 1 and "
                 f"iterations >= 1 (e.g. '15-10' or '30-20')"
             )
+        if iterations > MAX_ITERATIONS:
+            raise ConfigError(f"experiment spec key 'budgets': budget {value!r} has more than "
+                              f"{MAX_ITERATIONS} iterations")  # fmt: skip
         return cls(ants, iterations)
 
 

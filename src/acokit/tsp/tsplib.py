@@ -10,7 +10,12 @@ Distances follow the TSPLIB 95 rules exactly (integers, stored as float64):
   ``RRR = 6378.388``, ``lat = PI * (deg + 5 * min / 3) / 180`` where ``deg`` is the
   integer part (truncated, as in the TSPLIB FAQ's code and Concorde; the published optima,
   e.g. ulysses16 = 6859, follow it) and ``d = (int)(RRR * acos(0.5 * ((1 + q1) * q2 -
-  (1 - q1) * q3)) + 1)``.
+  (1 - q1) * q3)) + 1)``; latitudes (x) must lie in -90..90 degrees and longitudes (y) in
+  -180..180 after that conversion.
+
+Every tour length must be an exact whole number in float64, so coordinates are refused when
+``n`` times the largest possible distance (the diagonal of their bounding box) reaches
+``2^53``: sums of distances stay exact, 2-opt's gains are exact, and no square overflows.
 """
 
 from __future__ import annotations
@@ -29,6 +34,10 @@ GEO_PI = 3.141592
 GEO_RRR = 6378.388
 #: Largest instance read: the full distance matrix takes 8 n^2 bytes (800 MB at this size).
 MAX_CITIES = 10_000
+#: Tour lengths (sums of n whole-number distances) are exact in float64 below this.
+EXACT_LIMIT = 2.0**53
+#: (latitude, longitude) bounds of GEO coordinates, in degrees after the DDD.MM conversion.
+GEO_BOUNDS = ((-90.0, 90.0), (-180.0, 180.0))
 _KEY = re.compile(r"^\s*([A-Z_0-9]+)\s*:\s*(.*?)\s*$")
 
 
@@ -56,16 +65,24 @@ class Instance:
 
     def distances(self) -> np.ndarray:
         """``(n, n)`` float64 TSPLIB distance matrix (whole numbers, zero diagonal)."""
-        return distance_matrix(self.coords, self.edge_weight_type)
+        return distance_matrix(self.coords, self.edge_weight_type, str(self.path or self.name))
 
 
-def distance_matrix(coords: np.ndarray, edge_weight_type: str) -> np.ndarray:
-    """``(n, n)`` float64 TSPLIB distances between ``(n, 2)`` coordinates."""
+def distance_matrix(
+    coords: np.ndarray, edge_weight_type: str, where: str = "coordinates"
+) -> np.ndarray:
+    """``(n, n)`` float64 TSPLIB distances between ``(n, 2)`` coordinates.
+
+    Raises:
+        MapError: (naming ``where``) coordinates outside the GEO ranges, or so far apart that
+            tour lengths would not be exact (see the module docstring).
+    """
     if edge_weight_type not in EDGE_WEIGHT_TYPES:
         raise MapError(
             f"EDGE_WEIGHT_TYPE must be one of {', '.join(EDGE_WEIGHT_TYPES)}: {edge_weight_type!r}"
         )
     coords = np.asarray(coords, dtype=np.float64)
+    check_coords(coords, edge_weight_type, where)
     if edge_weight_type == "GEO":
         d = _geo(coords)
     else:
@@ -84,10 +101,40 @@ def distance_matrix(coords: np.ndarray, edge_weight_type: str) -> np.ndarray:
     return d
 
 
-def _geo_radians(values: np.ndarray) -> np.ndarray:
+def check_coords(coords: np.ndarray, edge_weight_type: str, where: str = "coordinates") -> None:
+    """Raise MapError unless ``(n, 2)`` coordinates are finite and suit ``edge_weight_type``."""
+    if not np.isfinite(coords).all():
+        raise MapError(f"{where}: coordinates must be finite numbers")
+    if edge_weight_type == "GEO":
+        for axis, (name, (low, high)) in enumerate(zip(("latitude", "longitude"), GEO_BOUNDS,
+                                                        strict=True)):  # fmt: skip
+            degrees = _geo_degrees(coords[:, axis])
+            bad = np.flatnonzero((degrees < low) | (degrees > high))
+            if bad.size:
+                raise MapError(
+                    f"{where}: GEO {name} of city {bad[0] + 1} must be in {low:g}..{high:g} "
+                    f"degrees (DDD.MM): {coords[bad[0], axis]:g}"
+                )
+        return
+    n = coords.shape[0]
+    span = np.ptp(coords, axis=0) if n else np.zeros(2)
+    diagonal = math.hypot(float(span[0]), float(span[1]))
+    if n * (diagonal + 1.0) >= EXACT_LIMIT:
+        raise MapError(
+            f"{where}: coordinates too far apart for exact tour lengths: the cities span "
+            f"{diagonal:.3g}, and {n} cities x the largest distance must stay below 2^53, "
+            f"so at most {EXACT_LIMIT / n - 1:.3g}"
+        )
+
+
+def _geo_degrees(values: np.ndarray) -> np.ndarray:
+    """DDD.MM -> degrees, the integer part truncated as TSPLIB does."""
     deg = np.trunc(values)
-    minutes = values - deg
-    return GEO_PI * (deg + 5.0 * minutes / 3.0) / 180.0
+    return deg + 5.0 * (values - deg) / 3.0
+
+
+def _geo_radians(values: np.ndarray) -> np.ndarray:
+    return GEO_PI * _geo_degrees(values) / 180.0
 
 
 def _geo(coords: np.ndarray) -> np.ndarray:
@@ -126,6 +173,7 @@ def read_tsp(path: str | Path) -> Instance:
     if body is None:
         raise MapError(f"{path}: no NODE_COORD_SECTION")
     coords = _coords(path, lines, start, n)
+    check_coords(coords, ewt, str(path))
     return Instance(
         name=header.get("NAME", path.stem) or path.stem,
         edge_weight_type=ewt,
