@@ -52,7 +52,7 @@ def test_unreachable_goal_is_reported_not_raised(monkeypatch, capsys, tmp_path):
     path = tmp_path / "split.map"
     path.write_text(".@.\n.@.\n")
     code, out, _ = run_cli(monkeypatch, capsys, "solve", path, "--start", "0,0", "--goal", "2,1", "--json")
-    assert code == 0
+    assert code == 1  # grep's convention: nothing found is 1, an error 2
     data = json.loads(out)
     assert data["success"] is False and "unreachable" in data["reason"]
 

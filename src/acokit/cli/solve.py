@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from functools import partial
 
 import click
@@ -13,10 +14,21 @@ from acokit.limits import MAX_ITERATIONS
 from acokit.progress import IterationProgress
 
 
+#: Exit status of ``acokit solve`` when it finds no path (the result is printed all the same).
+EXIT_NO_PATH = 1
+
+
 def _point(ctx, param, value):
     from acokit.cli import parse_point
 
     return parse_point(ctx, param, value)
+
+
+def _iterations(ctx, param, value):
+    if not 1 <= value <= MAX_ITERATIONS:
+        raise click.BadParameter(f"'iterations' must be a whole number in 1..{MAX_ITERATIONS}: "
+                                 f"{value}")  # fmt: skip
+    return value
 
 
 def _params(ctx, param, value):
@@ -31,10 +43,9 @@ def _params(ctx, param, value):
 @click.option("--goal", callback=_point, help="Goal point X,Y (column,row); grid maps only.")
 @click.option("--variant", default=None,
               help="Variant name or TOML file [default: pfaco; mmas-2opt for a .tsp file].")
-@click.option("--ants", default=30, show_default=True, type=click.IntRange(min=1),
-              help="Ants per iteration (M).")
-@click.option("--iterations", default=20, show_default=True,
-              type=click.IntRange(1, MAX_ITERATIONS), help="Iterations (K).")
+@click.option("--ants", default=30, show_default=True, type=int, help="Ants per iteration (M).")
+@click.option("--iterations", default=20, show_default=True, type=int, callback=_iterations,
+              help=f"Iterations (K), at most {MAX_ITERATIONS}.")
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
 @click.option("--param", "params", multiple=True, callback=_params, metavar="KEY=VALUE",
               help="Override a parameter: 'rho=0.3' (every plugin that has it), 'ltos.depth=1'.")
@@ -48,7 +59,15 @@ def _params(ctx, param, value):
 def solve(map_file, start, goal, variant, ants, iterations, seed, params, corner, time_limit,
           optimum, as_json, quiet):  # fmt: skip
     """Plan a path on MAP (Moving AI .map or ASCII rows) from --start to --goal,
-    or find a short tour of a TSPLIB .tsp file."""
+    or find a short tour of a TSPLIB .tsp file.
+
+    \b
+    Exit status (as grep's, for scripts):
+      0  a path (or tour) was found;
+      1  no path was found: the goal is unreachable, or no ant reached it
+         (the result is still printed, with its reason);
+      2  a mistake in the command or its input (one line on stderr).
+    """
     if map_file.lower().endswith(".tsp"):
         if start is not None or goal is not None:
             raise click.UsageError("--start/--goal apply to grid maps, not to a .tsp file")
@@ -69,10 +88,9 @@ def solve(map_file, start, goal, variant, ants, iterations, seed, params, corner
         map_file, start, goal, variant=variant, ants=ants, iterations=iterations, seed=seed,
         params=params, corner=corner, time_limit=time_limit, on_iteration=ticker,
     )  # fmt: skip
-    if as_json:
-        click.echo(json.dumps(result.to_dict()))
-        return
-    click.echo(_summary(result, start, goal))
+    click.echo(json.dumps(result.to_dict()) if as_json else _summary(result, start, goal))
+    if not result.success:
+        sys.exit(EXIT_NO_PATH)
 
 
 def _summary(r: acokit.Result, start, goal) -> str:

@@ -6,6 +6,7 @@ of the file. ``Grid.free[y, x]`` is True on a passable cell.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import attrs
@@ -93,6 +94,9 @@ def _parse_rows(rows: list[str], name: str, first_line: int) -> np.ndarray:
     if not rows or not rows[0]:
         raise MapError(f"map '{name}' has no rows")
     width = len(rows[0])
+    if width > MAX_SIDE or len(rows) > MAX_SIDE or width * len(rows) > MAX_CELLS:
+        raise MapError(f"map '{name}' size must be 1..{MAX_SIDE} per side and at most "
+                       f"{MAX_CELLS} cells: {width}x{len(rows)}")  # fmt: skip
     for i, row in enumerate(rows):
         if len(row) != width:
             raise MapError(
@@ -104,19 +108,30 @@ def _parse_rows(rows: list[str], name: str, first_line: int) -> np.ndarray:
                 f"map '{name}' line {first_line + i} has unknown character {sorted(bad)[0]!r} "
                 f"(passable: . G S; blocked: @ O T W #)"
             )
-    chars = np.array([list(r) for r in rows])
-    return np.isin(chars, list(PASSABLE))
+    cells = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(len(rows), width)
+    return np.isin(cells, np.frombuffer("".join(sorted(PASSABLE)).encode(), dtype=np.uint8))
+
+
+def _read_text(path: Path, what: str) -> str:
+    """The file as text: UTF-8, a leading byte-order mark dropped (editors on Windows write
+    one); a missing, unreadable or undecodable file is one MapError."""
+    try:
+        return path.read_bytes().decode("utf-8-sig")
+    except FileNotFoundError:
+        raise MapError(f"{what} file not found: {path}") from None
+    except IsADirectoryError:
+        raise MapError(f"{what} path is a directory, not a file: {path}") from None
+    except OSError as exc:
+        raise MapError(f"{what} file {path} cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise MapError(f"{what} file {path} is not UTF-8 text (byte {exc.start}): "
+                       f"{exc.reason}") from None  # fmt: skip
 
 
 def read_map(path: str | Path) -> Grid:
     """Read a Moving AI ``.map`` file; a file without the header is read as ASCII rows."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise MapError(f"map file not found: {path}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MapError(f"map file {path} cannot be read: {exc}") from None
+    text = _read_text(path, "map")
     lines = text.split("\n")
     if not lines[0].startswith("type"):
         return Grid.from_ascii(text, name=path.name)
@@ -170,10 +185,7 @@ class Scenario:
 def read_scenarios(path: str | Path) -> list[Scenario]:
     """Read a Moving AI ``.scen`` file (``version 1`` then tab-separated lines)."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except FileNotFoundError:
-        raise MapError(f"scenario file not found: {path}") from None
+    lines = _read_text(path, "scenario").splitlines()
     if not lines or not lines[0].startswith("version"):
         raise MapError(f"scenario file {path} must start with a 'version' line")
     scenarios = []
@@ -188,5 +200,8 @@ def read_scenarios(path: str | Path) -> list[Scenario]:
             opt = float(fields[8])
         except ValueError:
             raise MapError(f"scenario file {path} line {number} has a non-numeric field") from None
+        if not (math.isfinite(opt) and opt >= 0):
+            raise MapError(f"scenario file {path} line {number}: optimal length must be a "
+                           f"finite number >= 0: {fields[8]!r}")  # fmt: skip
         scenarios.append(Scenario(fields[1], w, h, (sx, sy), (gx, gy), opt, b))
     return scenarios
