@@ -84,7 +84,10 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
 def table_cmd(results, fmt, layout, output):
     """Render the table of a results store (Markdown, LaTeX or CSV)."""
     from acokit.experiments import results_table
+    from acokit.experiments.store import check_output
 
+    if output:
+        check_output(output, [results])  # never write a table over the store
     text = results_table(results, fmt, layout)
     if output:
         Path(output).write_text(text)
@@ -102,8 +105,10 @@ def runs_cmd(results, output):
     import json
 
     from acokit.experiments import load_results
-    from acokit.experiments.store import _jsonable
+    from acokit.experiments.store import _jsonable, check_output
 
+    if output:
+        check_output(output, [results])  # never write a table over the store
     df = load_results(results)
     for col in ("path", "history_best"):
         df[col] = [json.dumps(_jsonable(v)) for v in df[col]]

@@ -13,7 +13,6 @@ from acokit.catalogue import catalogue
 from acokit.limits import MAX_ITERATIONS
 from acokit.progress import IterationProgress
 
-
 #: Exit status of ``acokit solve`` when it finds no path (the result is printed all the same).
 EXIT_NO_PATH = 1
 

@@ -4,6 +4,11 @@ it arrives.
 
 Results do not depend on the executor or the worker count: a run's seed comes from
 (master seed, variant, instance, repetition) only (:func:`acokit.experiments.spec.run_seed`).
+
+A run is claimed in the store just before it is handed to a worker (:meth:`Store.claim`), so
+several sweeps of one spec on one store, started at once, share the runs instead of each doing
+all of them; a sweep whose own runs are done waits for the runs others hold, and redoes those
+of a sweep that died. Pool workers exit when their parent process dies (even by ``kill -9``).
 """
 
 from __future__ import annotations
@@ -16,7 +21,9 @@ import math
 import multiprocessing
 import os
 import signal
+import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -28,7 +35,7 @@ import pandas as pd
 from acokit.errors import ConfigError
 from acokit.experiments.datasets import Dataset, Instance
 from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
-from acokit.experiments.store import Store
+from acokit.experiments.store import BUSY, CLAIMED, Store
 from acokit.grid import Grid, GridProblem, astar
 from acokit.variant import Variant
 
@@ -166,46 +173,114 @@ def references(datasets: list[Dataset], corner: str = "strict") -> list[dict[str
     return out
 
 
-def _ignore_sigint() -> None:
+#: How often a pool worker checks that its parent is alive, and how often a sweep waiting
+#: for runs claimed by another process looks at the store again (seconds).
+PARENT_CHECK_S = 0.5
+POLL_S = 0.25
+
+
+def _init_worker(parent: int) -> None:
+    """Pool worker set-up: Ctrl-C is the parent's to handle, and the worker exits as soon as
+    its parent dies (a killed parent cannot shut its pool down; without this the workers
+    would wait on their task queue for ever)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with, args=(parent,), daemon=True, name="acokit-parent").start()
 
 
-def _run_local(tasks: list[RunTask], workers: int) -> Iterator[dict[str, Any]]:
-    """Runs on a process pool; all tasks are submitted before the first result is awaited (so
-    the workers fork from a parent whose plugin catalogue is already loaded)."""
-    if workers <= 1:
-        return (execute(t) for t in tasks)
-    from acokit.catalogue import catalogue
-
-    catalogue()  # load once here; forked workers inherit it
-    for definition, corner in {(t.definition, t.corner) for t in tasks}:
-        warm_up(definition, corner)
-    methods = multiprocessing.get_all_start_methods()
-    ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
-    futures = [pool.submit(execute, t) for t in tasks]
-
-    def results() -> Iterator[dict[str, Any]]:
-        try:
-            for fut in cf.as_completed(futures):
-                yield fut.result()
-        finally:
-            for fut in futures:
-                fut.cancel()
-            pool.shutdown(wait=True, cancel_futures=True)
-
-    return results()
+def _exit_with(parent: int) -> None:
+    while os.getppid() == parent:  # an orphan is re-parented (to init or a subreaper)
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
 
 
-def _run_dask(tasks: list[RunTask], client: Any) -> Iterator[dict[str, Any]]:
-    from distributed import as_completed
+class _Inline:
+    """An executor that runs each task at once in this process (``workers=1``)."""
 
-    futures = client.map(execute, tasks, pure=False)
+    capacity = 1
+
+    def submit(self, task: RunTask) -> cf.Future:
+        fut: cf.Future = cf.Future()
+        fut.set_result(execute(task))
+        return fut
+
+    @staticmethod
+    def wait_first(futures: list) -> set:
+        return cf.wait(futures, return_when=cf.FIRST_COMPLETED).done
+
+    def close(self) -> None:
+        pass
+
+
+class _Pool(_Inline):
+    """A local process pool; workers fork from a parent whose plugin catalogue is loaded."""
+
+    def __init__(self, tasks: list[RunTask], workers: int) -> None:
+        from acokit.catalogue import catalogue
+
+        catalogue()  # load once here; forked workers inherit it
+        for definition, corner in {(t.definition, t.corner) for t in tasks}:
+            warm_up(definition, corner)
+        methods = multiprocessing.get_all_start_methods()
+        ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
+        self.pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                           initializer=_init_worker, initargs=(os.getpid(),))  # fmt: skip
+        self.capacity = 2 * workers  # one running and one queued per worker
+
+    def submit(self, task: RunTask) -> cf.Future:
+        return self.pool.submit(execute, task)
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Dask(_Inline):
+    """A Dask distributed client."""
+
+    def __init__(self, client: Any) -> None:
+        self.client = client
+
+    @property
+    def capacity(self) -> int:
+        return 2 * max(1, sum(self.client.nthreads().values()))
+
+    def submit(self, task: RunTask) -> Any:
+        return self.client.submit(execute, task, pure=False)
+
+    @staticmethod
+    def wait_first(futures: list) -> set:
+        from distributed import wait
+
+        return wait(futures, return_when="FIRST_COMPLETED").done
+
+    def close(self) -> None:
+        pass
+
+
+def _shared_runs(db: Store, todo: list[RunTask], executor: _Inline) -> Iterator[dict[str, Any]]:
+    """Rows of the runs of ``todo`` that this process claims, as they finish. Runs claimed by
+    a live process are left to it; once ours are done, wait until those are finished too (so
+    that the store holds every run on return), taking over any whose process died."""
+    pending, others = deque(todo), []
+    in_flight: dict[Any, RunTask] = {}
     try:
-        for fut in as_completed(futures):
-            yield fut.result()
+        while pending or others or in_flight:
+            while pending and len(in_flight) < executor.capacity:
+                task = pending.popleft()
+                state = db.claim(task.key)
+                if state == CLAIMED:
+                    in_flight[executor.submit(task)] = task
+                elif state == BUSY:
+                    others.append(task)
+            if in_flight:
+                for fut in executor.wait_first(list(in_flight)):
+                    del in_flight[fut]
+                    yield fut.result()
+            elif not pending:  # only runs held by other processes are left
+                time.sleep(POLL_S)
+                pending, others = deque(others), []
     finally:
-        client.cancel(futures)
+        for fut in in_flight:
+            fut.cancel()
 
 
 def run_experiment(
@@ -261,6 +336,7 @@ def run_experiment(
 def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on_result) -> None:
     bar = None
     cluster = own_client = None
+    executor: _Inline | None = None
     try:
         if scheduler is not None or local_dask is not None:
             from distributed import Client, LocalCluster
@@ -274,21 +350,24 @@ def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on
                 cluster = LocalCluster(n_workers=local_dask, threads_per_worker=1,
                                        processes=True, dashboard_address=None)  # fmt: skip
                 own_client = Client(cluster)
-            results = _run_dask(todo, own_client)
+            executor = _Dask(own_client)
         elif client is not None:
-            results = _run_dask(todo, client)
+            executor = _Dask(client)
         else:
-            n = workers or os.cpu_count() or 1
-            results = _run_local(todo, min(n, len(todo)))
+            n = min(workers or os.cpu_count() or 1, len(todo))
+            executor = _Pool(todo, n) if n > 1 else _Inline()
         if progress:
             bar = _Progress(total, total - len(todo))
-        for row in results:
+        for row in _shared_runs(db, todo, executor):
             db.add(row)
             if on_result is not None:
                 on_result(row)
             if bar is not None:
                 bar.advance()
     finally:
+        db.release_claims()
+        if executor is not None:
+            executor.close()
         if bar is not None:
             bar.stop()
         if own_client is not None:

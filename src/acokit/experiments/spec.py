@@ -39,6 +39,8 @@ SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetiti
 DATASET_KEYS = ("name", "path", "limit", "instances", "seed")
 LAYOUTS = ("metrics", "repetitions")
 _BUDGET = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
+#: A spec name: usable as a file name in the current folder on any system.
+_FILE_NAME = re.compile(r'[^./\\:*?"<>|\x00-\x1f][^/\\:*?"<>|\x00-\x1f]{0,199}')
 
 
 @attrs.frozen(order=True)
@@ -263,8 +265,12 @@ class ExperimentSpec:
             raise ConfigError(f"experiment spec key 'layout' must be one of {', '.join(LAYOUTS)}: "
                               f"{layout!r}")  # fmt: skip
         name = data.get("name", "experiment")
-        if not isinstance(name, str) or not name:
-            raise ConfigError(f"experiment spec key 'name' must be a non-empty string: {name!r}")
+        if not isinstance(name, str) or not _FILE_NAME.fullmatch(name):
+            raise ConfigError(
+                f"experiment spec key 'name' must be a plain file name (it names the default "
+                f"store NAME.sqlite in the current folder): 1-200 characters, no folder "
+                f"separator, no leading '.', none of : * ? \" < > |: {name!r}"
+            )
         return cls(name, variants, datasets, budgets, reps, seed, tl, corner,
                    str(data.get("description", "")), layout)  # fmt: skip
 

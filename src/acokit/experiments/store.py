@@ -4,14 +4,24 @@ A run's row is keyed by ``(variant, instance, seed, budget)`` and committed as s
 finishes, so an interrupted sweep (Ctrl-C, kill -9, power loss) loses at most the runs in
 flight. The ``meta`` table records the hash of the spec that made the store and the acokit
 version; opening the store for another spec or version is refused, never mixed.
+
+A user's files come first: reading a store (``experiment table``, ``experiment runs``) opens it
+read-only and never writes a byte; an SQLite file that is not an acokit store is refused before
+anything touches it; and :func:`check_output` refuses to write a table over a store or over the
+command's input. Several processes may run the same spec on one store at once: the ``claims``
+table says which runs are under way and by whom (:meth:`Store.claim`), so they share the work.
 """
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import json
 import math
+import os
+import socket
 import sqlite3
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +44,14 @@ _JSON = {"path", "history_best"}
 _TEXT = {"variant", "dataset", "instance", "map", "budget", "reason"}
 
 
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+#: Tables (and their columns) that make an SQLite file an acokit store.
+_SCHEMA = {"meta": ("key", "value"), "runs": RUN_COLUMNS, "reference": REFERENCE_COLUMNS}
+_KEY = ("variant", "instance", "seed", "budget")
+#: What :meth:`Store.claim` found.
+CLAIMED, DONE, BUSY = "claimed", "done", "busy"
+
+
 class StoreError(AcokitError):
     """A results store belongs to another spec or acokit version, or is not a store."""
 
@@ -54,8 +72,8 @@ class Store:
 
     @classmethod
     def _connect(cls, path: str | Path) -> sqlite3.Connection:
-        try:
-            conn = sqlite3.connect(str(path), timeout=30.0)
+        try:  # autocommit: transactions are explicit (BEGIN IMMEDIATE where it matters)
+            conn = sqlite3.connect(str(path), timeout=30.0, isolation_level=None)
             conn.execute("PRAGMA journal_mode=WAL")
             conn.execute("PRAGMA synchronous=NORMAL")
         except sqlite3.DatabaseError as exc:
@@ -64,17 +82,17 @@ class Store:
 
     @classmethod
     def open(cls, path: str | Path, spec_hash: str, version: str, spec_json: str) -> Store:
-        """Open (or create) the store of one experiment; refuse another's."""
+        """Open (or create) the store of one experiment; refuse another's, and refuse an
+        SQLite file that is not an acokit store without writing to it."""
+        if str(path) != ":memory:" and Path(path).is_file() and Path(path).stat().st_size:
+            with contextlib.closing(_connect_read_only(Path(path))) as probe:
+                if _tables(probe, path):  # an SQLite file with tables: must be a store
+                    _check_schema(probe, path)
         conn = cls._connect(path)
         try:
-            cols = ", ".join(f"{c} {_sqltype(c)}" for c in RUN_COLUMNS)
-            refs = ", ".join(f"{c} {_sqltype(c)}" for c in REFERENCE_COLUMNS)
-            with conn:
-                conn.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
-                conn.execute(f"CREATE TABLE IF NOT EXISTS runs ({cols}, "
-                             "PRIMARY KEY (variant, instance, seed, budget))")  # fmt: skip
-                conn.execute(f"CREATE TABLE IF NOT EXISTS reference ({refs}, "
-                             "PRIMARY KEY (dataset, instance))")  # fmt: skip
+            with _immediate(conn):  # one process creates the tables and the meta rows
+                for table, columns in {**_SCHEMA, "claims": _CLAIM_COLUMNS}.items():
+                    conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({_columns_sql(table, columns)})")
                 meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
                 if not meta:
                     conn.executemany("INSERT INTO meta VALUES (?, ?)", [
@@ -86,7 +104,7 @@ class Store:
         if meta:
             if meta.get("spec_hash") != spec_hash:
                 conn.close()
-                name = json.loads(meta.get("spec", "{}")).get("name", "?")
+                name = _spec_name(meta.get("spec"))
                 raise StoreError(
                     f"results store {path} was made by another experiment spec ('{name}', hash "
                     f"{str(meta.get('spec_hash'))[:12]}; this spec's hash is {spec_hash[:12]}); "
@@ -102,55 +120,90 @@ class Store:
 
     @classmethod
     def read(cls, path: str | Path) -> Store:
-        """Open an existing store for reading its results (any spec)."""
+        """Open an existing store for reading its results (any spec), read-only: the file is
+        never written, not even its header."""
         path = Path(path)
         if not path.is_file():
             raise StoreError(f"results store not found: {path}")
-        conn = cls._connect(path)
+        if path.stat().st_size == 0:
+            raise StoreError(f"results store {path} is empty (0 bytes), not an acokit store")
+        conn = _connect_read_only(path)
         try:
-            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master")}
-        except sqlite3.DatabaseError as exc:
+            _check_schema(conn, path)
+        except StoreError:
             conn.close()
-            raise StoreError(f"results store {path} is not an SQLite file: {exc}") from None
-        if not {"meta", "runs"} <= tables:
-            conn.close()
-            raise StoreError(f"results store {path} is not an acokit store (no runs table)")
+            raise
         return cls(conn, str(path))
 
+    def _query(self, sql: str, *args: Any) -> list[tuple]:
+        """All rows of one query; a damaged file is one StoreError, not sqlite's exception."""
+        try:
+            return self.conn.execute(sql, *args).fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(f"results store {self.path} cannot be read: {exc}") from None
+
     def meta(self) -> dict[str, str]:
-        return dict(self.conn.execute("SELECT key, value FROM meta").fetchall())
+        return dict(self._query("SELECT key, value FROM meta"))
 
     def spec(self) -> dict[str, Any]:
-        return json.loads(self.meta().get("spec", "{}"))
+        try:
+            spec = json.loads(self.meta().get("spec") or "{}")
+        except json.JSONDecodeError:
+            raise StoreError(f"results store {self.path}: its spec (table meta) is not JSON") from None
+        return spec if isinstance(spec, dict) else {}
 
     def done(self) -> set[tuple[str, str, int, str]]:
         """Keys ``(variant, instance, seed, budget)`` of the finished runs."""
-        rows = self.conn.execute("SELECT variant, instance, seed, budget FROM runs")
-        return {tuple(r) for r in rows}
+        return {tuple(r) for r in self._query(f"SELECT {', '.join(_KEY)} FROM runs")}
 
     def add(self, row: Mapping[str, Any]) -> None:
-        """Write one finished run and commit it."""
+        """Write one finished run and release its claim, in one commit."""
         values = [_to_sql(c, row.get(c)) for c in RUN_COLUMNS]
         marks = ", ".join("?" for _ in RUN_COLUMNS)
-        with self.conn:
+        with _immediate(self.conn):
             self.conn.execute(f"INSERT OR REPLACE INTO runs VALUES ({marks})", values)
+            self.conn.execute(f"DELETE FROM claims WHERE {_WHERE_KEY}",
+                              [_to_sql(c, row.get(c)) for c in _KEY])  # fmt: skip
+
+    def claim(self, key: tuple[str, str, int, str]) -> str:
+        """Claim the run ``key`` for this process: :data:`CLAIMED`, or :data:`DONE` when it is
+        finished, or :data:`BUSY` when a live process holds it (a dead one's claim is taken
+        over: its run is redone here)."""
+        with _immediate(self.conn):
+            if self.conn.execute(f"SELECT 1 FROM runs WHERE {_WHERE_KEY}", key).fetchone():
+                return DONE
+            held = self.conn.execute(f"SELECT owner FROM claims WHERE {_WHERE_KEY}", key).fetchone()
+            if held is not None and held[0] != owner() and _owner_alive(held[0]):
+                return BUSY
+            self.conn.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?)",
+                              (*key, owner()))  # fmt: skip
+            return CLAIMED
+
+    def release_claims(self) -> None:
+        """Drop this process's claims on runs it did not finish (an interrupted sweep)."""
+        with _immediate(self.conn):
+            self.conn.execute("DELETE FROM claims WHERE owner = ?", (owner(),))
 
     def add_references(self, rows: Iterable[Mapping[str, Any]]) -> None:
         marks = ", ".join("?" for _ in REFERENCE_COLUMNS)
-        with self.conn:
+        with _immediate(self.conn):
             self.conn.executemany(
                 f"INSERT OR REPLACE INTO reference VALUES ({marks})",
                 [[_to_sql(c, r.get(c)) for c in REFERENCE_COLUMNS] for r in rows],
             )
 
     def references(self) -> pd.DataFrame:
-        rows = self.conn.execute(f"SELECT {', '.join(REFERENCE_COLUMNS)} FROM reference")
-        return pd.DataFrame(rows.fetchall(), columns=list(REFERENCE_COLUMNS))
+        rows = self._query(f"SELECT {', '.join(REFERENCE_COLUMNS)} FROM reference")
+        return pd.DataFrame(rows, columns=list(REFERENCE_COLUMNS))
 
     def frame(self) -> pd.DataFrame:
         """Every run, one row each, in task order."""
-        rows = self.conn.execute(f"SELECT {', '.join(RUN_COLUMNS)} FROM runs ORDER BY task")
-        frame = frame_from_rows([dict(zip(RUN_COLUMNS, r, strict=True)) for r in rows], sql=True)
+        rows = self._query(f"SELECT {', '.join(RUN_COLUMNS)} FROM runs ORDER BY task")
+        try:
+            rows = [dict(zip(RUN_COLUMNS, r, strict=True)) for r in rows]
+            frame = frame_from_rows(rows, sql=True)
+        except (ValueError, TypeError) as exc:  # a value of the wrong kind in a column
+            raise StoreError(f"results store {self.path} holds a malformed run: {exc}") from None
         frame.attrs["reference"] = self.references().to_dict("list")
         return frame
 
@@ -162,6 +215,132 @@ class Store:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+_CLAIM_COLUMNS = (*_KEY, "owner")
+_WHERE_KEY = " AND ".join(f"{c} = ?" for c in _KEY)
+
+
+@functools.cache
+def _owner_token(pid: int) -> str:
+    """Who process ``pid`` is, in the claims table: host, pid and the process's start time
+    (so that a pid reused by a later process is not mistaken for the owner)."""
+    import psutil
+
+    return f"{socket.gethostname()}:{pid}:{psutil.Process(pid).create_time():.3f}"
+
+
+def owner() -> str:
+    """This process's claim token."""
+    return _owner_token(os.getpid())
+
+
+def _owner_alive(token: str) -> bool:
+    """Whether the process that wrote a claim still runs. A store is used from one host (SQLite
+    over a network file system is not safe), so a claim from another host counts as alive."""
+    import psutil
+
+    try:
+        host, pid, started = token.rsplit(":", 2)
+    except ValueError:
+        return False
+    if host != socket.gethostname():
+        return True
+    try:
+        return f"{psutil.Process(int(pid)).create_time():.3f}" == started
+    except (psutil.Error, ValueError):
+        return False
+
+
+@contextlib.contextmanager
+def _immediate(conn: sqlite3.Connection) -> Iterator[None]:
+    """A write transaction that takes the lock at once (so check-then-write is atomic)."""
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        yield
+    except BaseException:
+        conn.execute("ROLLBACK")
+        raise
+    conn.execute("COMMIT")
+
+
+def _connect_read_only(path: Path) -> sqlite3.Connection:
+    """A connection that cannot write the file (SQLite's URI ``mode=ro``)."""
+    try:
+        return sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"results store {path} cannot be opened: {exc}") from None
+
+
+def _tables(conn: sqlite3.Connection, path: str | Path) -> dict[str, set[str]]:
+    """Each table of the file and its columns."""
+    try:
+        names = [r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
+        return {t: {r[1] for r in conn.execute(f"PRAGMA table_info('{t}')")} for t in names
+                if "'" not in t}  # fmt: skip
+    except sqlite3.DatabaseError as exc:
+        raise StoreError(f"results store {path} is not an SQLite file or is damaged: {exc}") from None
+
+
+def _check_schema(conn: sqlite3.Connection, path: str | Path) -> None:
+    """Raise StoreError unless the file has acokit's tables with acokit's columns."""
+    tables = _tables(conn, path)
+    for table, columns in _SCHEMA.items():
+        if table not in tables:
+            found = ", ".join(sorted(tables)) or "none"
+            raise StoreError(f"results store {path} is not an acokit store: no '{table}' table "
+                             f"(tables: {found})")  # fmt: skip
+        missing = [c for c in columns if c not in tables[table]]
+        if missing:
+            raise StoreError(f"results store {path} is not an acokit store: table '{table}' "
+                             f"lacks column(s) {', '.join(missing[:5])}")  # fmt: skip
+
+
+def _columns_sql(table: str, columns: tuple[str, ...]) -> str:
+    if table == "meta":
+        return "key TEXT PRIMARY KEY, value TEXT"
+    key = {"runs": _KEY, "claims": _KEY, "reference": ("dataset", "instance")}[table]
+    typed = ", ".join(f"{c} {'TEXT' if c == 'owner' else _sqltype(c)}" for c in columns)
+    return f"{typed}, PRIMARY KEY ({', '.join(key)})"
+
+
+def _spec_name(spec_json: str | None) -> str:
+    try:
+        return str(json.loads(spec_json or "{}").get("name", "?"))
+    except (json.JSONDecodeError, AttributeError):
+        return "?"
+
+
+def check_output(output: str | Path, inputs: Iterable[str | Path] = ()) -> None:
+    """Refuse to write a command's output over one of its inputs (or an input's SQLite side
+    files) or over any SQLite file: a results table never replaces the results.
+
+    Raises:
+        StoreError: naming the output and what it would destroy.
+    """
+    out = Path(output)
+    for src in map(Path, inputs):
+        if _same_file(out, src) or any(_same_file(out, Path(f"{src}{side}"))
+                                       for side in ("-wal", "-shm", "-journal")):  # fmt: skip
+            raise StoreError(f"refusing to write the output over the input {src}: "
+                             f"choose another --output file")  # fmt: skip
+    if out.is_file() and _is_sqlite(out):
+        raise StoreError(f"refusing to overwrite {out}: it is an SQLite file (a results "
+                         f"store?); choose another --output file")  # fmt: skip
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    if a.exists() and b.exists():
+        return os.path.samefile(a, b)
+    return a.resolve() == b.resolve()
+
+
+def _is_sqlite(path: Path) -> bool:
+    try:
+        with path.open("rb") as f:
+            return f.read(len(_SQLITE_MAGIC)) == _SQLITE_MAGIC
+    except OSError:
+        return False
 
 
 def _to_sql(col: str, value: Any) -> Any:
