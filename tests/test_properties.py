@@ -1,11 +1,17 @@
-"""Invariants over random maps: legal paths, never shorter than the optimum, determinism."""
+"""Invariants over random maps: legal paths, never shorter than the optimum (both checked by
+the independent oracle in tests/oracle.py), determinism."""
+
+import math
+from collections import Counter
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+import pytest
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+from oracle import check_path, dijkstra
 
 import acokit
-from acokit.grid import Grid, GridProblem, astar
+from acokit.grid import Grid
 
 
 @st.composite
@@ -43,27 +49,66 @@ def backtracks(variant: str) -> bool:
     return all(s.kwargs.get("dead_end", reg.plugin_class(s.name).defaults().get("dead_end")) == "backtrack" for s in rules)
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(instances(), st.sampled_from(grid_variants()), st.integers(0, 2**32 - 1))
-def test_paths_are_legal_and_never_shorter_than_the_optimum(instance, variant, seed):
-    grid, start, goal, corner = instance
-    result = acokit.solve(grid, start, goal, variant, ants=5, iterations=3, seed=seed, corner=corner)
-    problem = GridProblem(grid, start, goal, corner)
-    optimum, _ = astar(problem)
-    if not np.isfinite(optimum):
-        assert not result.success and "unreachable" in result.reason
-        return
-    if backtracks(variant):
-        assert result.success, "backtracking walks always reach a reachable goal"
-    if not result.success:
-        return
-    assert problem.is_legal(result.route)
-    assert result.path[0] == list(start) and result.path[-1] == list(goal)
-    assert result.length >= optimum - 1e-9
-    assert result.length == np.float64(problem.route_length(result.route))
-    assert result.turns == problem.route_turns(result.route)
-    assert result.gap >= -1e-12
-    assert np.isfinite(result.pheromone).all() and (result.pheromone >= 0).all()
+#: Examples of the property test, and how many of them must be real path checks (start !=
+#: goal, goal reachable, a path found); the strategy draws reachable pairs most of the time.
+EXAMPLES, MIN_CHECKED = 80, 40
+
+
+@st.composite
+def oracle_instances(draw):
+    """A random map as the oracle sees it (``free[y][x]``) and as acokit gets it, a start, and a
+    goal that is usually in the start's component (sometimes anywhere, to reach unreachable)."""
+    width, height = draw(st.integers(2, 12)), draw(st.integers(2, 12))
+    density = draw(st.floats(0, 0.45))
+    rng = np.random.default_rng(draw(st.integers(0, 2**16)))
+    blocked = rng.random((height, width)) < density
+    blocked[0, 0] = False
+    free = (~blocked).tolist()
+    corner = draw(st.sampled_from(acokit.grid.CORNER_POLICIES))
+    cells = [(x, y) for y in range(height) for x in range(width) if free[y][x]]
+    start = draw(st.sampled_from(cells))
+    reachable = [c for c in cells if dijkstra(free, start, c, corner) < math.inf]
+    pool = reachable if draw(st.integers(0, 9)) else cells
+    goal = draw(st.sampled_from([c for c in pool if c != start] or pool))
+    return blocked, free, start, goal, corner
+
+
+def test_paths_are_legal_and_never_shorter_than_an_independent_optimum():
+    """Legality, length, turns and optimality checked by tests/oracle.py (not acokit's A*,
+    move table or is_legal), over enough real path checks."""
+    kinds = Counter()
+
+    @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(oracle_instances(), st.sampled_from(grid_variants()), st.integers(0, 2**32 - 1))
+    def check(instance, variant, seed):
+        blocked, free, start, goal, corner = instance
+        result = acokit.solve(Grid.from_array(blocked), start, goal, variant, ants=5, iterations=3,
+                              seed=seed, corner=corner)  # fmt: skip
+        optimum = dijkstra(free, start, goal, corner)
+        kind = _kind(start, goal, optimum, result.success)
+        kinds[kind] += 1
+        event(kind)
+        if optimum == math.inf:
+            assert not result.success and "unreachable" in result.reason
+            return
+        if backtracks(variant):
+            assert result.success, "backtracking walks always reach a reachable goal"
+        if result.success:
+            check_path(free, result.path, start, goal, corner, result.length, result.turns)
+            assert result.optimum == pytest.approx(optimum, rel=1e-12)
+            assert result.gap >= -1e-12
+            assert np.isfinite(result.pheromone).all() and (result.pheromone >= 0).all()
+
+    check()
+    assert kinds["path checked"] >= MIN_CHECKED, dict(kinds)
+
+
+def _kind(start, goal, optimum, success) -> str:
+    if start == goal:
+        return "start == goal"
+    if optimum == math.inf:
+        return "unreachable"
+    return "path checked" if success else "no path found"
 
 
 @settings(max_examples=15, deadline=None)

@@ -265,9 +265,12 @@ def _immediate(conn: sqlite3.Connection) -> Iterator[None]:
 
 
 def _connect_read_only(path: Path) -> sqlite3.Connection:
-    """A connection that cannot write the file (SQLite's URI ``mode=ro``)."""
+    """A connection that cannot write the file (SQLite's URI ``mode=ro``). A store at rest (no
+    ``-wal`` file: no process has it open) is read as immutable, so that reading creates no
+    ``-wal``/``-shm`` files beside it either; a store in use is read through them."""
+    query = "mode=ro" if Path(f"{path}-wal").exists() else "mode=ro&immutable=1"
     try:
-        return sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+        return sqlite3.connect(f"{path.resolve().as_uri()}?{query}", uri=True, timeout=30.0)
     except sqlite3.DatabaseError as exc:
         raise StoreError(f"results store {path} cannot be opened: {exc}") from None
 
