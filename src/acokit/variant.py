@@ -96,6 +96,9 @@ class Variant:
                 f"variant spec has unknown key {', '.join(map(repr, unknown))}; "
                 f"allowed: {', '.join(sorted(allowed))}"
             )
+        for key in ("name", "base", "description"):
+            if not isinstance(data.get(key, ""), str):
+                raise ConfigError(f"variant spec key '{key}' must be a string: {data[key]!r}")
         name = data.get("name", name)
         if "base" in data and "plugins" in data:
             raise ConfigError("variant spec takes 'base' or 'plugins', not both")
