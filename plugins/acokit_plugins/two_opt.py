@@ -17,10 +17,8 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.errors import ConfigError
 from acokit.plugin import flag, one_of, positive_int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
-from acokit.tsp.tsplib import EXACT_LIMIT
 
 _GAIN_EPS = 1e-9
 
@@ -245,9 +243,11 @@ class TwoOpt(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_initialize(self, colony):
+        from acokit.tsp.tsplib import EXACT_LIMIT
+
         dist = colony.problem.dist
         if not (np.isfinite(dist).all() and dist.max() * dist.shape[0] < EXACT_LIMIT):
-            raise ConfigError(  # rounded gains could undo each other and never stop
+            raise acokit.ConfigError(  # rounded gains could undo each other and never stop
                 f"two-opt needs finite distances with n x max below 2^53: max {dist.max():g}"
             )
         self._nn = candidate_lists(dist, min(self.neighbours, dist.shape[0] - 1))
