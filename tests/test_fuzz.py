@@ -28,7 +28,8 @@ from acokit.tsp.tsplib import read_tour, read_tsp
 from acokit.variant import Variant
 
 #: Examples per reader: 150 in the suite; ACOKIT_FUZZ_EXAMPLES=5000 for a deeper search.
-FUZZ = settings(max_examples=int(os.environ.get("ACOKIT_FUZZ_EXAMPLES", 150)), deadline=timedelta(seconds=5), database=None,
+FUZZ = settings(max_examples=int(os.environ.get("ACOKIT_FUZZ_EXAMPLES", 150)),
+                deadline=timedelta(seconds=5), database=None,
                 suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
 WORK = Path(tempfile.mkdtemp(prefix="acokit-fuzz-"))
 
@@ -39,11 +40,15 @@ TSP = (b"NAME : five\nTYPE : TSP\nCOMMENT : fuzz seed\nDIMENSION : 5\nEDGE_WEIGH
        b"NODE_COORD_SECTION\n1 0 0\n2 10 0\n3 10 10\n4 0 10\n5 5 5\nEOF\n")  # fmt: skip
 GEO = TSP.replace(b"EUC_2D", b"GEO").replace(b"10 10", b"38.24 20.42")
 TOUR = b"NAME : five.opt.tour\nTYPE : TOUR\nDIMENSION : 5\nTOUR_SECTION\n1\n2\n5\n3\n4\n-1\nEOF\n"
-VARIANT = b'base = "pfaco"\nremove = ["ltos"]\nadd = [{ name = "ltos", depth = 2 }]\nparams = { rho = 0.3 }\n'
-PLUGINS = b'plugins = ["uniform-init", "edge-heuristic", "random-proportional", "evaporation", "all-ants", "inverse-length"]\n'
-SPEC = (b'name = "fuzz"\nvariants = ["as", { name = "p3", base = "pfaco", params = { rho = 0.3 } }]\n'
+VARIANT = (b'base = "pfaco"\nremove = ["ltos"]\nadd = [{ name = "ltos", depth = 2 }]\n'
+           b"params = { rho = 0.3 }\n")  # fmt: skip
+PLUGINS = (b'plugins = ["uniform-init", "edge-heuristic", "random-proportional", "evaporation",'
+           b' "all-ants", "inverse-length"]\n')  # fmt: skip
+SPEC = (b'name = "fuzz"\nvariants = ["as", { name = "p3", base = "pfaco", '
+        b"params = { rho = 0.3 } }]\n"
         b'datasets = [{ name = "ten", path = "10x10", limit = 2 }]\nbudgets = ["5-3", [4, 2]]\n'
-        b'repetitions = 2\nseed = 7\ntime_limit = 1.5\ncorner = "one-side"\nlayout = "metrics"\n')  # fmt: skip
+        b'repetitions = 2\nseed = 7\ntime_limit = 1.5\ncorner = "one-side"\n'
+        b'layout = "metrics"\n')  # fmt: skip
 PROBE = GridProblem(Grid.from_ascii("....\n.@..\n...."), (0, 0), (3, 2))
 
 
@@ -71,9 +76,9 @@ def any_bytes(*seeds: bytes):
 toml_scalars = (st.booleans() | st.integers(-(2**63), 2**63 - 1) | st.floats()
                 | st.text(max_size=12) | st.sampled_from(["pfaco", "as", "10x10", "5-3", "ltos",
                                                            "two-opt", "rho", "../x"]))  # fmt: skip
-toml_values = st.recursive(toml_scalars, lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
-    st.sampled_from(["name", "base", "path", "limit", "rho", "depth", "instances", "x"]), inner,
-    max_size=4), max_leaves=12)  # fmt: skip
+KEYS = st.sampled_from(["name", "base", "path", "limit", "rho", "depth", "instances", "x"])
+toml_values = st.recursive(toml_scalars, lambda inner: st.lists(inner, max_size=4)
+                           | st.dictionaries(KEYS, inner, max_size=4), max_leaves=12)  # fmt: skip
 
 
 def toml(value) -> str:

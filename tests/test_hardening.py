@@ -99,7 +99,8 @@ def test_a_map_with_a_byte_order_mark_is_read(tmp_path):
     for name in ("bom.map", "rows.map"):
         grid = acokit.read_map(tmp_path / name)
         assert grid.free.tolist() == [[True, True, True], [True, False, True]]
-    (tmp_path / "s.scen").write_bytes(b"\xef\xbb\xbfversion 1\n0\tbom.map\t3\t2\t0\t0\t2\t1\t2.41421356\n")
+    scen = b"\xef\xbb\xbfversion 1\n0\tbom.map\t3\t2\t0\t0\t2\t1\t2.41421356\n"
+    (tmp_path / "s.scen").write_bytes(scen)
     assert acokit.read_scenarios(tmp_path / "s.scen")[0].goal == (2, 1)
     (tmp_path / "latin1.map").write_bytes(b"..\xe9\n...\n")
     with pytest.raises(MapError, match="not UTF-8 text"):
@@ -109,9 +110,11 @@ def test_a_map_with_a_byte_order_mark_is_read(tmp_path):
 def test_geo_coordinates_outside_their_ranges_are_refused(tmp_path):
     ok = tsp_file(tmp_path / "ok.tsp", [(38.24, 20.42), (39.57, 26.15), (40.56, 25.32)], "GEO")
     assert read_tsp(ok).distances().max() > 0
-    for coords, what in [([(90.5, 0), (0, 0), (1, 1)], "latitude of city 1 must be in -90..90"),
-                         ([(0, 0), (1, -180.3), (1, 1)], "longitude of city 2 must be in -180..180"),
-                         ([(0, 0), (1, 1), (-91, 1)], "latitude of city 3")]:  # fmt: skip
+    for coords, what in [
+        ([(90.5, 0), (0, 0), (1, 1)], "latitude of city 1 must be in -90..90"),
+        ([(0, 0), (1, -180.3), (1, 1)], "longitude of city 2 must be in -180..180"),
+        ([(0, 0), (1, 1), (-91, 1)], "latitude of city 3"),
+    ]:
         with pytest.raises(MapError, match=what):
             read_tsp(tsp_file(tmp_path / "bad.tsp", coords, "GEO"))
     with pytest.raises(MapError, match="GEO latitude"):
@@ -219,8 +222,8 @@ def test_a_spec_name_cannot_leave_the_current_folder(tmp_path, monkeypatch, caps
     work = tmp_path / "work"
     work.mkdir()
     monkeypatch.chdir(work)
-    (work / "spec.toml").write_text('name = "../escaped"\nvariants = ["as"]\n'
-                                    'datasets = ["10x10"]\nbudgets = ["5-3"]\nlimit = 1\n')  # fmt: skip
+    spec = 'name = "../escaped"\nvariants = ["as"]\ndatasets = ["10x10"]\nbudgets = ["5-3"]\n'
+    (work / "spec.toml").write_text(spec)
     code, _, err = run_cli(monkeypatch, capsys, "experiment", "run", "spec.toml", "-q")
     one_line_error(code, err, "'name' must be a plain file name", "'../escaped'")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["work"]

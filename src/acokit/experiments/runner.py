@@ -222,8 +222,9 @@ class _Pool(_Inline):
             warm_up(definition, corner)
         methods = multiprocessing.get_all_start_methods()
         ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
-        self.pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                           initializer=_init_worker, initargs=(os.getpid(),))  # fmt: skip
+        self.pool = cf.ProcessPoolExecutor(
+            max_workers=workers, mp_context=ctx, initializer=_init_worker, initargs=(os.getpid(),)
+        )
         self.capacity = 2 * workers  # one running and one queued per worker
 
     def submit(self, task: RunTask) -> cf.Future:

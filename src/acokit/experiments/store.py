@@ -92,7 +92,8 @@ class Store:
         try:
             with _immediate(conn):  # one process creates the tables and the meta rows
                 for table, columns in {**_SCHEMA, "claims": _CLAIM_COLUMNS}.items():
-                    conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({_columns_sql(table, columns)})")
+                    typed = _columns_sql(table, columns)
+                    conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({typed})")
                 meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
                 if not meta:
                     conn.executemany("INSERT INTO meta VALUES (?, ?)", [
@@ -149,7 +150,7 @@ class Store:
         try:
             spec = json.loads(self.meta().get("spec") or "{}")
         except json.JSONDecodeError:
-            raise StoreError(f"results store {self.path}: its spec (table meta) is not JSON") from None
+            raise StoreError(f"results store {self.path}: its spec (in meta) is not JSON") from None
         return spec if isinstance(spec, dict) else {}
 
     def done(self) -> set[tuple[str, str, int, str]]:
@@ -282,7 +283,8 @@ def _tables(conn: sqlite3.Connection, path: str | Path) -> dict[str, set[str]]:
         return {t: {r[1] for r in conn.execute(f"PRAGMA table_info('{t}')")} for t in names
                 if "'" not in t}  # fmt: skip
     except sqlite3.DatabaseError as exc:
-        raise StoreError(f"results store {path} is not an SQLite file or is damaged: {exc}") from None
+        raise StoreError(f"results store {path} is not an SQLite file or is damaged: "
+                         f"{exc}") from None  # fmt: skip
 
 
 def _check_schema(conn: sqlite3.Connection, path: str | Path) -> None:
