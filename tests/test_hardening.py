@@ -160,6 +160,10 @@ def test_table_and_runs_never_write_over_the_store(monkeypatch, capsys, store, t
     one_line_error(code, err, "refusing to overwrite", "SQLite file")
     code, _, _ = run_cli(monkeypatch, capsys, "experiment", "table", store, "-o", tmp_path / "t.md")
     assert code == 0 and (tmp_path / "t.md").read_text().startswith("| 10x10")
+    code, _, err = run_cli(monkeypatch, capsys, "experiment", "runs", store, "-o",
+                           tmp_path / "no-such-folder" / "runs.csv")  # fmt: skip
+    one_line_error(code, err, "cannot write", "No such file or directory")
+    assert not any(p.name.endswith(".tmp") for p in tmp_path.rglob("*"))
     assert digest(store) == before
     with pytest.raises(StoreError, match="input"):
         check_output(store.parent / "." / store.name, [store])

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import functools
 import time
-from pathlib import Path
 
 import click
 
@@ -84,13 +83,11 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
 def table_cmd(results, fmt, layout, output):
     """Render the table of a results store (Markdown, LaTeX or CSV)."""
     from acokit.experiments import results_table
-    from acokit.experiments.store import check_output
+    from acokit.experiments.store import write_output
 
-    if output:
-        check_output(output, [results])  # never write a table over the store
     text = results_table(results, fmt, layout)
     if output:
-        Path(output).write_text(text)
+        write_output(output, text, inputs=[results])  # never over the store
     else:
         click.echo(text, nl=False)
 
@@ -105,16 +102,14 @@ def runs_cmd(results, output):
     import json
 
     from acokit.experiments import load_results
-    from acokit.experiments.store import _jsonable, check_output
+    from acokit.experiments.store import _jsonable, write_output
 
-    if output:
-        check_output(output, [results])  # never write a table over the store
     df = load_results(results)
     for col in ("path", "history_best"):
         df[col] = [json.dumps(_jsonable(v)) for v in df[col]]
     text = df.to_csv(index=False)
     if output:
-        Path(output).write_text(text)
+        write_output(output, text, inputs=[results])  # never over the store
     else:
         click.echo(text, nl=False)
 

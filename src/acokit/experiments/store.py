@@ -19,6 +19,7 @@ import functools
 import json
 import math
 import os
+import shutil
 import socket
 import sqlite3
 from collections.abc import Iterable, Iterator, Mapping
@@ -332,6 +333,28 @@ def check_output(output: str | Path, inputs: Iterable[str | Path] = ()) -> None:
     if out.is_file() and _is_sqlite(out):
         raise StoreError(f"refusing to overwrite {out}: it is an SQLite file (a results "
                          f"store?); choose another --output file")  # fmt: skip
+
+
+def write_output(output: str | Path, text: str, inputs: Iterable[str | Path] = ()) -> None:
+    """Write ``text`` to ``output`` after :func:`check_output`, atomically (a temporary file
+    beside it, then a rename): a failed write leaves the old file as it was.
+
+    Raises:
+        StoreError: the output would destroy an input or a store, or cannot be written.
+    """
+    out = Path(output)
+    check_output(out, inputs)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+    try:
+        with tmp.open("x", encoding="utf-8") as f:  # the umask's permissions, as a new file
+            f.write(text)
+        if out.exists():
+            shutil.copymode(out, tmp)
+        os.replace(tmp, out)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise StoreError(f"cannot write {out}: {exc.strerror or exc}") from None
 
 
 def _same_file(a: Path, b: Path) -> bool:
