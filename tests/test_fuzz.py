@@ -75,7 +75,9 @@ def any_bytes(*seeds: bytes):
 
 toml_scalars = (st.booleans() | st.integers(-(2**63), 2**63 - 1) | st.floats()
                 | st.text(max_size=12) | st.sampled_from(["pfaco", "as", "10x10", "5-3", "ltos",
-                                                           "two-opt", "rho", "../x"]))  # fmt: skip
+                                                           "two-opt", "rho", "../x"])
+                | st.sampled_from(["a\x00b", "x" * 300, "/dev/null", ".", "x.toml", "\x00.toml",
+                                   "x" * 300 + ".toml", "/"]))  # paths no system can open
 KEYS = st.sampled_from(["name", "base", "path", "limit", "rho", "depth", "instances", "x"])
 toml_values = st.recursive(toml_scalars, lambda inner: st.lists(inner, max_size=4)
                            | st.dictionaries(KEYS, inner, max_size=4), max_leaves=12)  # fmt: skip

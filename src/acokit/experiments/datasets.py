@@ -293,6 +293,15 @@ def generate(out: Path = DATA_DIR, seed: int = SEED) -> list[Path]:
 # --------------------------------------------------------------------------- loaders
 
 
+def path_exists(path: str | Path) -> bool:
+    """Whether ``path`` exists; False (not an exception) for a name the system cannot hold,
+    too long or with a NUL byte (a TOML string may carry one)."""
+    try:
+        return Path(path).exists()
+    except (OSError, ValueError):
+        return False
+
+
 def builtin_datasets() -> dict[str, Path]:
     """Names of the shipped datasets and their directories."""
     if not DATA_DIR.is_dir():
@@ -329,7 +338,7 @@ def load_dataset(
         path = builtins[ref]
     else:
         path = Path(ref)
-        if not path.exists():
+        if not path_exists(path):
             raise ConfigError(f"unknown dataset '{ref}'; {_allowed_text()}")
     name = name or (path.stem if path.is_file() else path.name)
     if path.is_dir() and (path / "scen").is_dir():

@@ -29,7 +29,13 @@ import numpy as np
 
 from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
-from acokit.experiments.datasets import Dataset, _allowed_text, builtin_datasets, load_dataset
+from acokit.experiments.datasets import (
+    Dataset,
+    _allowed_text,
+    builtin_datasets,
+    load_dataset,
+    path_exists,
+)
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
 from acokit.limits import MAX_ITERATIONS
 from acokit.variant import Variant, read_toml
@@ -157,7 +163,7 @@ class DatasetRef:
         if not isinstance(path, str | Path):
             raise ConfigError(f"experiment spec key 'datasets': entry needs 'path': {dict(item)!r}")
         path = str(path)
-        if path not in builtin_datasets() and not Path(path).exists():
+        if path not in builtin_datasets() and not path_exists(path):
             raise ConfigError(f"experiment spec key 'datasets': unknown dataset '{path}'; "
                               f"{_allowed_text()}")  # fmt: skip
         name = item.get("name") or (path if path in builtin_datasets() else Path(path).stem)
@@ -301,7 +307,7 @@ def _rebase(item: Any, base: str | Path | None, suffix: str | None = None) -> An
         return item
     if suffix is not None and not str(item).endswith(suffix):
         return item
-    if Path(item).is_absolute() or not (Path(base) / item).exists():
+    if Path(item).is_absolute() or not path_exists(Path(base) / item):
         return item
     return str(Path(base) / item)
 

@@ -161,7 +161,7 @@ def read_tsp(path: str | Path) -> Instance:
     path = Path(path)
     lines = _lines(path)
     header, body, start = _header(path, lines, sections=("NODE_COORD_SECTION",))
-    kind = header.get("TYPE", "TSP").split()[0]
+    kind = (header.get("TYPE", "TSP").split() or [""])[0]
     if kind != "TSP":
         raise MapError(f"{path}: TYPE must be TSP (symmetric), got {kind!r}")
     ewt = header.get("EDGE_WEIGHT_TYPE")
@@ -233,6 +233,10 @@ def _lines(path: Path) -> list[str]:
         raise MapError(f"TSPLIB file not found: {path}") from None
     except IsADirectoryError:
         raise MapError(f"TSPLIB path is a directory, not a file: {path}") from None
+    except OSError as exc:
+        raise MapError(f"TSPLIB file {path} cannot be read: {exc.strerror or exc}") from None
+    except ValueError as exc:  # a NUL byte in the name
+        raise MapError(f"TSPLIB file name {str(path)!r} cannot be used: {exc}") from None
     if not any(line.strip() for line in lines):
         raise MapError(f"{path}: file is empty")
     return lines
