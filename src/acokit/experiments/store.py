@@ -78,7 +78,8 @@ class Store:
             conn.execute("PRAGMA journal_mode=WAL")
             conn.execute("PRAGMA synchronous=NORMAL")
         except sqlite3.DatabaseError as exc:
-            raise StoreError(f"results store {path} is not an SQLite file: {exc}") from None
+            raise StoreError(f"results store {path} cannot be opened as an SQLite file: "
+                             f"{exc}") from None  # fmt: skip
         return conn
 
     @classmethod
