@@ -324,3 +324,10 @@ def test_two_sweeps_on_one_store_share_the_runs_and_give_identical_rows(tmp_path
     alone = run_experiment(ExperimentSpec.from_toml(spec), workers=1)
     pd.testing.assert_frame_equal(comparable(shared), comparable(alone))
     assert not math.isnan(shared["length"].iloc[0])
+
+
+def test_an_error_quoting_a_line_break_is_still_one_line(monkeypatch, capsys):
+    assert str(ConfigError("unknown variant 'a\nb'")) == "unknown variant 'a\\nb'"
+    code, _, err = run_cli(monkeypatch, capsys, "solve", "examples/maps/grid20.map", "--start",
+                           "0,0", "--goal", "19,19", "--variant", "two\nlines")  # fmt: skip
+    one_line_error(code, err, "unknown variant 'two\\nlines'")

@@ -3,7 +3,12 @@ that names the thing, the rule and the value."""
 
 
 class AcokitError(Exception):
-    """Base of every error acokit raises on purpose."""
+    """Base of every error acokit raises on purpose. Its message is one line whatever the
+    values quoted in it (a name read from a file may hold a line break): breaks print as
+    ``\\n``."""
+
+    def __str__(self) -> str:
+        return super().__str__().replace("\r", "\\r").replace("\n", "\\n")
 
 
 class ConfigError(AcokitError, ValueError):

@@ -123,11 +123,11 @@ def _read_text(path: Path, what: str) -> str:
         raise MapError(f"{what} path is a directory, not a file: {path}") from None
     except OSError as exc:
         raise MapError(f"{what} file {path} cannot be read: {exc.strerror or exc}") from None
-    except ValueError as exc:  # a NUL byte in the name
-        raise MapError(f"{what} file name {str(path)!r} cannot be used: {exc}") from None
     except UnicodeDecodeError as exc:
         raise MapError(f"{what} file {path} is not UTF-8 text (byte {exc.start}): "
                        f"{exc.reason}") from None  # fmt: skip
+    except ValueError as exc:  # a NUL byte in the name
+        raise MapError(f"{what} file name {str(path)!r} cannot be used: {exc}") from None
 
 
 def read_map(path: str | Path) -> Grid:
