@@ -75,6 +75,13 @@ def test_overflowing_tsp_distances_are_one_line_not_a_hang(monkeypatch, capsys, 
         TSPProblem.from_coords(np.array([(1e300, 5), *SQUARE[1:]], dtype=float))
 
 
+def test_two_opt_refuses_distances_it_could_loop_on():
+    problem = TSPProblem.from_coords(np.array(SQUARE, dtype=float))
+    problem.dist[0, 3] = problem.dist[3, 0] = np.inf  # as a hand-made problem might hold
+    with pytest.raises(ConfigError, match="two-opt needs finite distances"):
+        solve_tsp(problem, variant="mmas-2opt", ants=3, iterations=2)
+
+
 def test_large_but_exact_coordinates_give_the_hand_computed_tour(tmp_path):
     side = 1e12  # n x the diagonal stays below 2^53: every length is an exact whole number
     path = tsp_file(tmp_path / "wide.tsp", [(0, 0), (side, 0), (side, side), (0, side)])
