@@ -338,3 +338,21 @@ def test_an_error_quoting_a_line_break_is_still_one_line(monkeypatch, capsys):
     code, _, err = run_cli(monkeypatch, capsys, "solve", "examples/maps/grid20.map", "--start",
                            "0,0", "--goal", "19,19", "--variant", "two\nlines")  # fmt: skip
     one_line_error(code, err, "unknown variant 'two\\nlines'")
+
+
+def test_a_transaction_cut_by_ctrl_c_leaves_the_store_usable(tmp_path):
+    """Ctrl-C between BEGIN and the statements after it (seen once in CI): the next write and
+    the release of the claims must still work, and an interrupted write is rolled back."""
+    db = Store.open(tmp_path / "s.sqlite", "hash", "0", "{}")
+    key = ("as", "i:0", 1, "5-3")
+    assert db.claim(key) == "claimed"
+    db.conn.execute("BEGIN IMMEDIATE")  # what an interrupt right after BEGIN leaves behind
+    db.add({"task": 0, "variant": "as", "instance": "i:0", "seed": 1, "budget": "5-3"})
+    with pytest.raises(KeyboardInterrupt), acokit.experiments.store._immediate(db.conn):
+        db.conn.execute("DELETE FROM runs")
+        raise KeyboardInterrupt
+    assert db.done() == {key} and not db.conn.in_transaction
+    db.conn.execute("BEGIN IMMEDIATE")
+    db.release_claims()
+    assert db.claim(key) == "done"
+    db.close()

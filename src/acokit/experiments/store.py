@@ -183,8 +183,9 @@ class Store:
             return CLAIMED
 
     def release_claims(self) -> None:
-        """Drop this process's claims on runs it did not finish (an interrupted sweep)."""
-        with _immediate(self.conn):
+        """Drop this process's claims on runs it did not finish (an interrupted sweep). Best
+        effort: a claim left behind is taken over once this process has exited."""
+        with contextlib.suppress(sqlite3.Error), _immediate(self.conn):
             self.conn.execute("DELETE FROM claims WHERE owner = ?", (owner(),))
 
     def add_references(self, rows: Iterable[Mapping[str, Any]]) -> None:
@@ -257,14 +258,18 @@ def _owner_alive(token: str) -> bool:
 
 @contextlib.contextmanager
 def _immediate(conn: sqlite3.Connection) -> Iterator[None]:
-    """A write transaction that takes the lock at once (so check-then-write is atomic)."""
-    conn.execute("BEGIN IMMEDIATE")
-    try:
-        yield
-    except BaseException:
+    """A write transaction that takes the lock at once (so check-then-write is atomic). An
+    interrupt (Ctrl-C) at any point leaves no transaction open: the connection stays usable."""
+    if conn.in_transaction:  # left open by an interrupt that came between two statements
         conn.execute("ROLLBACK")
+    try:
+        conn.execute("BEGIN IMMEDIATE")
+        yield
+        conn.execute("COMMIT")
+    except BaseException:
+        if conn.in_transaction:
+            conn.execute("ROLLBACK")
         raise
-    conn.execute("COMMIT")
 
 
 def _connect_read_only(path: Path) -> sqlite3.Connection:
