@@ -20,10 +20,10 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
         return tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise ConfigError(f"{what} file not found: {path}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{what} file {path} cannot be read: {exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{what} file {path} is not valid TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:  # ValueError: a NUL in the name
+        raise ConfigError(f"{what} file {path} cannot be read: {exc}") from None
 
 
 def _list(data: Mapping[str, Any], key: str) -> list[Any]:
@@ -143,6 +143,9 @@ class Variant:
                 f"variant spec has unknown key {', '.join(map(repr, unknown))}; "
                 f"allowed: {', '.join(sorted(allowed))}"
             )
+        for key in ("name", "base", "description"):
+            if not isinstance(data.get(key, ""), str):
+                raise ConfigError(f"variant spec key '{key}' must be a string: {data[key]!r}")
         name = data.get("name", name)
         if "base" in data and "plugins" in data:
             raise ConfigError("variant spec takes 'base' or 'plugins', not both")

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import functools
 import time
-from pathlib import Path
 
 import click
 
@@ -91,10 +90,11 @@ def table_cmd(results, fmt, layout, output, paper, verdicts):
     """Render the table of a results store (Markdown, LaTeX or CSV): the metrics, paired
     comparisons against the best configuration, and the Friedman test."""
     from acokit.experiments import results_table
+    from acokit.experiments.store import write_output
 
     text = results_table(results, fmt, layout, paper=paper, ablation=verdicts)
     if output:
-        Path(output).write_text(text)
+        write_output(output, text, inputs=[results])  # never over the store
     else:
         click.echo(text, nl=False)
 
@@ -109,14 +109,14 @@ def runs_cmd(results, output):
     import json
 
     from acokit.experiments import load_results
-    from acokit.experiments.store import _jsonable
+    from acokit.experiments.store import _jsonable, write_output
 
     df = load_results(results)
     for col in ("path", "history_best"):
         df[col] = [json.dumps(_jsonable(v)) for v in df[col]]
     text = df.to_csv(index=False)
     if output:
-        Path(output).write_text(text)
+        write_output(output, text, inputs=[results])  # never over the store
     else:
         click.echo(text, nl=False)
 

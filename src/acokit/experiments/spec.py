@@ -29,8 +29,15 @@ import numpy as np
 
 from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
-from acokit.experiments.datasets import Dataset, _allowed_text, builtin_datasets, load_dataset
+from acokit.experiments.datasets import (
+    Dataset,
+    _allowed_text,
+    builtin_datasets,
+    load_dataset,
+    path_exists,
+)
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
+from acokit.limits import MAX_ITERATIONS
 from acokit.variant import Variant, read_toml
 
 SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
@@ -38,6 +45,8 @@ SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetiti
 DATASET_KEYS = ("name", "path", "limit", "instances", "seed")
 LAYOUTS = ("metrics", "repetitions")
 _BUDGET = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
+#: A spec name: usable as a file name in the current folder on any system.
+_FILE_NAME = re.compile(r'[^./\\:*?"<>|\x00-\x1f][^/\\:*?"<>|\x00-\x1f]{0,199}')
 
 
 @attrs.frozen(order=True)
@@ -70,6 +79,9 @@ class Budget:
                 f"experiment spec key 'budgets': budget {value!r} needs ants >= 1 and "
                 f"iterations >= 1 (e.g. '15-10' or '30-20')"
             )
+        if iterations > MAX_ITERATIONS:
+            raise ConfigError(f"experiment spec key 'budgets': budget {value!r} has more than "
+                              f"{MAX_ITERATIONS} iterations")  # fmt: skip
         return cls(ants, iterations)
 
 
@@ -151,7 +163,7 @@ class DatasetRef:
         if not isinstance(path, str | Path):
             raise ConfigError(f"experiment spec key 'datasets': entry needs 'path': {dict(item)!r}")
         path = str(path)
-        if path not in builtin_datasets() and not Path(path).exists():
+        if path not in builtin_datasets() and not path_exists(path):
             raise ConfigError(f"experiment spec key 'datasets': unknown dataset '{path}'; "
                               f"{_allowed_text()}")  # fmt: skip
         name = item.get("name") or (path if path in builtin_datasets() else Path(path).stem)
@@ -259,8 +271,12 @@ class ExperimentSpec:
             raise ConfigError(f"experiment spec key 'layout' must be one of {', '.join(LAYOUTS)}: "
                               f"{layout!r}")  # fmt: skip
         name = data.get("name", "experiment")
-        if not isinstance(name, str) or not name:
-            raise ConfigError(f"experiment spec key 'name' must be a non-empty string: {name!r}")
+        if not isinstance(name, str) or not _FILE_NAME.fullmatch(name):
+            raise ConfigError(
+                f"experiment spec key 'name' must be a plain file name (it names the default "
+                f"store NAME.sqlite in the current folder): 1-200 characters, no folder "
+                f"separator, no leading '.', none of : * ? \" < > |: {name!r}"
+            )
         return cls(name, variants, datasets, budgets, reps, seed, tl, corner,
                    str(data.get("description", "")), layout)  # fmt: skip
 
@@ -291,7 +307,7 @@ def _rebase(item: Any, base: str | Path | None, suffix: str | None = None) -> An
         return item
     if suffix is not None and not str(item).endswith(suffix):
         return item
-    if Path(item).is_absolute() or not (Path(base) / item).exists():
+    if Path(item).is_absolute() or not path_exists(Path(base) / item):
         return item
     return str(Path(base) / item)
 
