@@ -36,12 +36,7 @@ def test_shortcuts_keep_routes_legal_and_never_longer():
     variant = acokit.catalogue().get_variant("as")  # no refinement: long, wiggly walks
     colony = acokit.Colony.build(problem, variant, 20, 1, seed=5)
     colony.initialize()
-    rule = colony.hooks.transition_rule(colony)
-    from acokit.kernels import combine_factors
-
-    edge, turn = combine_factors([], problem.n_nodes, problem.n_slots)
-    walks = problem.construct(colony, rule, edge, turn)
-    problem.measure(walks)
+    walks = colony.step()  # the variant has no post-walk: these are the walks as built
     before = walks.lengths.copy()
     originals = [walks.routes[k, : walks.sizes[k]].copy() for k in range(20)]
     taken = shortcut_routes(walks.routes, walks.sizes, walks.success, problem.neighbors,

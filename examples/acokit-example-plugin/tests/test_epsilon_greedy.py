@@ -1,0 +1,229 @@
+"""epsilon-greedy: acokit's conformance checks, the distribution of its choices, and its use
+by name from a TOML composition on the command line."""
+
+import json
+import subprocess
+import sys
+from collections import namedtuple
+from pathlib import Path
+
+import numpy as np
+import pytest
+from acokit_example import EpsilonGreedy
+from acokit_example.epsilon_greedy import epsilon_choice
+from scipy.stats import chisquare
+
+import acokit
+from acokit.grid import Grid, GridProblem
+from acokit.sampling import rng_pointers
+from acokit.testing import TRAP_MAP, PluginConformance
+
+PACKAGE = Path(__file__).resolve().parents[1]
+VARIANT_TOML = PACKAGE / "variants" / "pfaco-epsilon.toml"
+GRID20 = PACKAGE.parents[0] / "maps" / "grid20.map"
+
+#: A wall west of the start, so that some of its 8 moves are illegal.
+OPEN_MAP = """\
+.......
+.......
+..@....
+..@....
+.......
+......."""
+START, GOAL = (3, 2), (6, 5)
+
+
+class TestEpsilonGreedy(PluginConformance):
+    plugin_class = EpsilonGreedy
+    params = {"epsilon": 0.3}  # noqa: RUF012 (PluginConformance reads it)
+
+
+class TestEpsilonGreedyInAS(PluginConformance):
+    plugin_class = EpsilonGreedy
+    base_variant = "as"
+    params = {"epsilon": 1.0}  # noqa: RUF012
+
+
+def test_registered_through_the_entry_point():
+    reg = acokit.catalogue()
+    assert reg.plugins["epsilon-greedy"].origin.startswith("acokit-example-plugin")
+    assert "construction" in EpsilonGreedy.claims
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), "0.1", True])
+def test_epsilon_outside_zero_one_is_refused_in_one_line(bad):
+    with pytest.raises(acokit.ConfigError, match=r"^'epsilon' of plugin 'epsilon-greedy' must be"):
+        EpsilonGreedy.from_params({"epsilon": bad})
+
+
+# --- the step function alone, on a hand-made walk state --------------------------------
+
+Ctx = namedtuple("Ctx", "node_of neighbors visited pad rng")
+P = namedtuple("P", "epsilon")
+
+
+def choices(epsilon, weights, n, seed, plain=False):
+    """``n`` choices of ant 0 at node 0, whose slots lead to nodes 1..6 or nowhere (-1);
+    node 4 is visited already (pad 1, as on a grid: node v is ``visited[k, v + 1]``)."""
+    generator = np.random.default_rng(seed)
+    ctx = Ctx(
+        node_of=np.zeros(1, dtype=np.int64),
+        neighbors=np.array([[1, -1, 2, 4, -1, 5]], dtype=np.int32),
+        visited=np.zeros((1, 8), dtype=np.bool_),
+        pad=1,
+        rng=rng_pointers(generator),
+    )
+    ctx.visited[0, 0 + 1] = ctx.visited[0, 4 + 1] = True
+    weights = np.asarray(weights, dtype=np.float64)
+    cum = np.cumsum(weights)
+    choose = epsilon_choice.py_func if plain else epsilon_choice
+    A = np.zeros(1)
+    return np.array([choose(ctx, P(epsilon), A, 0, weights, cum, cum[-1]) for _ in range(n)])
+
+
+LEGAL = [0, 2, 5]  # slot 1 and 4 lead nowhere, slot 3 to a visited node
+WEIGHTS = [1.0, 0.0, 0.0, 0.0, 0.0, 3.0]  # slot 2 is legal but weighs 0
+
+
+@pytest.mark.parametrize("plain", [False, True])
+def test_epsilon_one_is_uniform_over_legal_moves_zero_weights_included(plain):
+    n = 30_000 if not plain else 6_000
+    picks = choices(1.0, WEIGHTS, n, seed=1, plain=plain)
+    assert set(picks.tolist()) <= set(LEGAL)
+    counts = np.array([(picks == s).sum() for s in LEGAL])
+    assert chisquare(counts).pvalue > 1e-3, counts
+
+
+def test_epsilon_zero_is_the_roulette():
+    picks = choices(0.0, WEIGHTS, 20_000, seed=2)
+    assert set(picks.tolist()) == {0, 5}  # a weight of 0 is never drawn
+    counts = np.array([(picks == 0).sum(), (picks == 5).sum()])
+    assert chisquare(counts, f_exp=counts.sum() * np.array([0.25, 0.75])).pvalue > 1e-3
+
+
+def test_compiled_and_plain_python_choose_alike():
+    for epsilon in (0.0, 0.4, 1.0):
+        compiled = choices(epsilon, WEIGHTS, 500, seed=3)
+        plain = choices(epsilon, WEIGHTS, 500, seed=3, plain=True)
+        assert np.array_equal(compiled, plain)
+
+
+# --- in the walk: the first move of many one-step ants ----------------------------------
+
+#: START's legal moves on OPEN_MAP, by hand: the wall takes W and SW, and NW would cut the
+#: wall's corner (acokit's default corner rule, "strict"). Targets and AS weights
+#: (uniform tau, eta = 1 / d, beta = 3: a diagonal weighs 2 ** -1.5 of a straight move).
+FIRST_MOVES = {(4, 2): 1.0, (4, 3): 2**-1.5, (3, 3): 1.0, (3, 1): 1.0, (4, 1): 2**-1.5}
+
+
+def first_move_counts(epsilon, n_ants=20_000, seed=4):
+    """How many of ``n_ants`` one-step ants from START take each move of FIRST_MOVES."""
+    problem = GridProblem(Grid.from_ascii(OPEN_MAP), START, GOAL)
+    legal = problem.neighbors[problem.start]
+    assert sorted(legal[legal >= 0]) == sorted(problem.node(xy) for xy in FIRST_MOVES)
+    variant = acokit.catalogue().get_variant("as").with_plugin(
+        ("epsilon-greedy", {"epsilon": epsilon, "max_steps": 1})
+    )
+    colony = acokit.Colony.build(problem, variant, n_ants, 1, seed=seed)
+    colony.initialize()
+    firsts = colony.step().routes[:, 1]
+    targets = [problem.node(xy) for xy in FIRST_MOVES]
+    assert np.isin(firsts, targets).all(), "a first move that is not legal"
+    return np.array([(firsts == t).sum() for t in targets])
+
+
+def proportional():
+    w = np.array(list(FIRST_MOVES.values()))
+    return w / w.sum()
+
+
+@pytest.mark.parametrize("epsilon", [1.0, 0.5, 0.0])
+def test_first_moves_follow_the_mixture(epsilon):
+    """p(move) = epsilon / n_legal + (1 - epsilon) * w / sum(w), chi-square over 20000 ants."""
+    counts = first_move_counts(epsilon)
+    expected = epsilon / len(FIRST_MOVES) + (1 - epsilon) * proportional()
+    assert chisquare(counts, f_exp=counts.sum() * expected).pvalue > 1e-3, counts
+
+
+def test_the_walk_test_tells_uniform_from_proportional():
+    """The test above can fail: at epsilon 0 the moves are far from uniform."""
+    assert chisquare(first_move_counts(0.0)).pvalue < 1e-9
+
+
+# --- epsilon = 0 is random-proportional, bit for bit ------------------------------------
+
+
+def walks_of(variant, iterations=4, seed=7):
+    problem = GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+    colony = acokit.Colony.build(problem, variant, 12, iterations, seed=seed)
+    colony.initialize()
+    out = []
+    for iteration in range(iterations):
+        colony.iteration = iteration
+        walks = colony.step()
+        out.append((walks.routes.copy(), walks.sizes.copy(), walks.success.copy()))
+    return out, colony.tau.copy()
+
+
+def same_walks(a, b):
+    return all(
+        np.array_equal(x, y) for wa, wb in zip(a[0], b[0], strict=True)
+        for x, y in zip(wa, wb, strict=True)
+    ) and np.array_equal(a[1], b[1])  # fmt: skip
+
+
+@pytest.mark.parametrize("base", ["pfaco", "as"])
+def test_epsilon_zero_walks_like_random_proportional(base):
+    reference = acokit.catalogue().get_variant(base)
+    assert "random-proportional" in reference.names()
+    zero = reference.with_plugin(("epsilon-greedy", {"epsilon": 0.0}))
+    assert "random-proportional" not in zero.names()
+    assert same_walks(walks_of(reference), walks_of(zero))
+    some = reference.with_plugin(("epsilon-greedy", {"epsilon": 0.2}))
+    assert not same_walks(walks_of(reference), walks_of(some))  # the comparison can fail
+
+
+def test_runs_on_the_tsp():
+    """The rule reads only fields every problem's walk has: on the TSP, tours stay tours."""
+    rng = np.random.default_rng(0)
+    problem = acokit.tsp.TSPProblem.from_coords(rng.uniform(0, 100, (30, 2)), candidates=8)
+    variant = acokit.catalogue().get_variant("as-2opt").without("two-opt")
+    variant = variant.with_plugin(("epsilon-greedy", {"epsilon": 1.0}))
+    colony = acokit.Colony.build(problem, variant, 10, 1, seed=0)
+    colony.initialize()
+    walks = colony.step()
+    for k in range(10):
+        assert sorted(walks.routes[k].tolist()) == list(range(30))
+
+
+# --- the TOML composition on the command line -------------------------------------------
+
+
+def acokit_solve(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "acokit", "solve", str(GRID20), "--start", "0,0", "--goal",
+         "19,19", "--variant", str(VARIANT_TOML), "--ants", "10", "--iterations", "5", *args],
+        capture_output=True, text=True, timeout=300, check=False,
+    )  # fmt: skip
+
+
+def test_the_toml_composition_solves_from_the_command_line():
+    done = acokit_solve("--json")
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["variant"] == "pfaco-epsilon" and result["success"]
+    problem = GridProblem(acokit.read_map(GRID20), (0, 0), (19, 19))
+    assert problem.is_legal(np.array([problem.node(tuple(xy)) for xy in result["path"]]))
+    variant = acokit.Variant.from_toml(VARIANT_TOML)
+    assert "epsilon-greedy" in variant.names() and "random-proportional" not in variant.names()
+    assert dict(variant.plugins[variant.names().index("epsilon-greedy")].params) == {
+        "epsilon": 0.05
+    }
+
+
+def test_a_bad_epsilon_on_the_command_line_is_one_line():
+    done = acokit_solve("--param", "epsilon=2")
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "acokit: error: 'epsilon' of plugin 'epsilon-greedy' must be in [0, 1]: 2"
+    ]
