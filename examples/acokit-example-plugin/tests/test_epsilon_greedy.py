@@ -2,11 +2,13 @@
 by name from a TOML composition on the command line."""
 
 import json
+import re
 import subprocess
 import sys
 from collections import namedtuple
 from pathlib import Path
 
+import attrs
 import numpy as np
 import pytest
 from acokit_example import EpsilonGreedy
@@ -183,6 +185,27 @@ def test_epsilon_zero_walks_like_random_proportional(base):
     assert not same_walks(walks_of(reference), walks_of(some))  # the comparison can fail
 
 
+def first_walks(problem, variant, python, seed=11):
+    """One iteration's walks (and the generator's next draw) of a fresh colony, the rule's
+    steps compiled or run as plain Python."""
+    colony = acokit.Colony.build(problem, variant, 8, 1, seed=seed)
+    colony.initialize()
+    rule, *others = [colony.hooks.construction(colony), *colony.hooks.walk_steps(colony)]
+    rule = attrs.evolve(rule, steps=rule.steps.replace(python=python))
+    walks = problem.construct(colony, [rule, *others], None, None)  # pfaco has no factors
+    return walks.routes, walks.sizes, walks.success, colony.rng.random()
+
+
+def test_the_plain_python_path_walks_as_the_compiled_one():
+    problem = GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+    variant = acokit.catalogue().get_variant("pfaco").with_plugin(
+        ("epsilon-greedy", {"epsilon": 0.3})
+    )
+    compiled, plain = first_walks(problem, variant, False), first_walks(problem, variant, True)
+    for a, b in zip(compiled, plain, strict=True):
+        assert np.array_equal(a, b)
+
+
 def test_runs_on_the_tsp():
     """The rule reads only fields every problem's walk has: on the TSP, tours stay tours."""
     rng = np.random.default_rng(0)
@@ -227,3 +250,21 @@ def test_a_bad_epsilon_on_the_command_line_is_one_line():
     assert done.stderr.strip().splitlines() == [
         "acokit: error: 'epsilon' of plugin 'epsilon-greedy' must be in [0, 1]: 2"
     ]
+
+
+# --- the plugin guide shows these files as they are -------------------------------------
+
+
+def test_the_plugin_guide_shows_the_example_files_as_they_are():
+    """Every code block of docs/plugins.md titled with a file of this package is a verbatim
+    stretch of that file (the walk-through must not drift from the code)."""
+    guide = PACKAGE.parents[1] / "docs" / "plugins.md"
+    if not guide.exists():
+        pytest.skip("docs/plugins.md is not beside this package (installed outside acokit's repo)")
+    blocks = re.findall(r'^```\w+ title="examples/acokit-example-plugin/([^"]+)"\n(.*?)^```$',
+                        guide.read_text(), flags=re.MULTILINE | re.DOTALL)  # fmt: skip
+    shown = {path for path, _ in blocks}
+    assert {"pyproject.toml", "src/acokit_example/epsilon_greedy.py",
+            "variants/pfaco-epsilon.toml", "tests/test_epsilon_greedy.py"} <= shown  # fmt: skip
+    for path, text in blocks:
+        assert text in (PACKAGE / path).read_text(), f"docs/plugins.md's copy of {path} differs"

@@ -10,10 +10,11 @@ from acokit.validators import in_range
 
 @njit(inline="always")
 def is_free(ctx, k, node, s):
-    """1 where slot ``s`` of ``node`` is a legal move to a cell ant k has not visited, else
-    0. Read from the walk's state, not from the weights: a legal move may weigh 0."""
+    """1 where slot ``s`` of ``node`` is a legal move to a cell that is not tabu for ant k
+    (``visited`` 0: neither visited nor dropped from its route), else 0. Read from the
+    walk's state, not from the weights: a legal move may weigh 0."""
     target = ctx.neighbors[node, s]
-    return (target >= 0) & (1 - ctx.visited[k, target + ctx.pad])
+    return (target >= 0) & (ctx.visited[k, target + ctx.pad] == 0)
 
 
 @njit(inline="always")
