@@ -44,13 +44,13 @@ RECORDED = [
 # pin them, composed with ``ltos-post-walk`` (the LTOS they were recorded with); these pin
 # the variants as they are now.
 RECORDED_IN_WALK = [
-    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 0, "f2a1f8f6148e91e7", 45, 47.31370849898475, 59256, "5e86efa9a0283b5d"),
-    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 1, "0abebdeb581f7960", 45, 47.31370849898475, 59200, "fddb50661ac26bc4"),
-    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 2, "28b3eabcc56f07d7", 45, 47.31370849898475, 55880, "135665426aaf9ae2"),
-    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 0, "f1c2e0de962d1447", 90, 103.49747468305826, 28906, "9d9042a282acf39a"),
-    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 1, "261d3f3332a15846", 92, 106.32590180780444, 23295, "2b0ccdfce47013f0"),
-    ("bench/rand100.map", (0, 0), (99, 99), "pfaco-large", 10, 3, 0, "4ea756fe6bda5ab7", 143, 165.1959594928934, 5560, "de4e9e5cde2d9b9d"),
-    ("bench/rand50.map", (0, 0), (49, 49), "pfaco-large", 10, 3, 1, "3a32180f005216a1", 72, 82.18376618407352, 3128, "f3c58719b1f66076"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 0, "5c6749492faca4da", 45, 47.31370849898475, 119172, "279e592e2258ca68"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 1, "3365d1696d8e2e1a", 45, 47.31370849898475, 119957, "3992d96ca701ce34"),
+    ("bench/grid20.map", (0, 0), (19, 19), "pfaco", 30, 20, 2, "8559cc73e0ee72de", 45, 47.31370849898475, 118931, "9aed827f4de450d1"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 0, "add222e0d00e2eec", 111, 128.22539674441612, 55508, "0801c002ff6d40ca"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco", 10, 3, 1, "661a6ad396f5e902", 104, 118.32590180780446, 50263, "d081cd9c7802b64a"),
+    ("bench/rand100.map", (0, 0), (99, 99), "pfaco-large", 10, 3, 0, "691bac4fa5d2999d", 144, 165.78174593052032, 21317, "48a2395c76e48316"),
+    ("bench/rand50.map", (0, 0), (49, 49), "pfaco-large", 10, 3, 1, "fef21ac634352a0f", 72, 82.18376618407353, 3139, "353d6a0090754b82"),
 ]  # fmt: skip
 
 # Kernel cases on TRAP_MAP covering every branch of the walk kernel: alpha != 1, q0 rule,

@@ -5,6 +5,7 @@ import numpy as np
 from numba import njit
 
 import acokit
+from acokit.construction import DROPPED
 from acokit.validators import flag, positive, positive_int
 
 
@@ -23,12 +24,16 @@ def _slot_between(ctx, u, v):
 def reparent_step(ctx, P, A, k, node, slot, target):
     """LTOS in the walk: ant k has just reached ``target``; the earliest of the ``depth``
     route nodes before its parent that reaches it in one legal move becomes its parent,
-    and the nodes in between leave the route (they stay tabu). Later moves, turns and
-    backtracks see the re-parented route."""
+    and the nodes in between leave the route. They stay tabu (so that, until an ant
+    backtracks, its walk is the one post-walk re-parenting would have shortened), and are
+    freed when the ant backs into a cell beside them (so that no way on is lost). Later
+    moves, turns and backtracks see the re-parented route."""
     size = ctx.sizes[k]
     for back in range(min(int(P.depth), size - 2), 0, -1):
         s = _slot_between(ctx, ctx.routes[k, size - 2 - back], target)
         if s >= 0:
+            for i in range(size - 1 - back, size - 1):  # tabu until the ant backs in beside it
+                ctx.visited[k, ctx.routes[k, i] + ctx.pad] = DROPPED
             size -= back
             ctx.routes[k, size - 1] = target
             ctx.slots[k, size - 1] = s
@@ -83,9 +88,12 @@ class LTOS(acokit.Plugin):
     (a) Re-parenting, during the walk as the paper describes: each time an ant reaches a
     node v, it looks back ``depth`` (the paper's T, 2 or 1) nodes beyond v's parent; the
     earliest of them that reaches v in one legal move becomes v's parent, and the nodes in
-    between leave the route (they stay tabu). The ant walks on from the re-parented route:
-    its next turn factor sees the new last move, and a backtrack from v returns to the new
-    parent. Set ``reparent = false`` to keep only (b); ``ltos-post-walk`` re-parents the
+    between leave the route; they stay tabu until the ant backtracks into a cell beside
+    them (a dead end), which frees them again, so that no way on is lost to a shortcut
+    (kept tabu for good, an ant in a maze can lose the only way to the goal). The ant walks
+    on from the re-parented route: its next turn factor sees the new last move, and a
+    backtrack from v returns to the new parent. Until an ant backtracks, its walk is exactly
+    the one that ``ltos-post-walk`` shortens after the walk. Set ``reparent = false`` to keep only (b); ``ltos-post-walk`` re-parents the
     finished walks instead.
 
     (b) Deposit amount ``Q / (L_k + turn_weight * Turn_k)`` (paper eq. 7 has weight 1).

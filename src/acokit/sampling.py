@@ -132,3 +132,4 @@ def pseudo_random(weights, cum, total, q0, rng):
 def local_update(tau, node, slot, xi, tau0):
     """ACS's local update on one move: ``tau <- (1 - xi) tau + xi tau0``."""
     tau[node, slot] = (1.0 - xi) * tau[node, slot] + xi * tau0
+

@@ -11,7 +11,7 @@ and :mod:`acokit.construction.steps`.
 """
 
 from acokit.construction.parts import Steps, WalkPart
-from acokit.construction.points import BACKTRACK, KILL
+from acokit.construction.points import BACKTRACK, DROPPED, KILL
 from acokit.construction.rule import Rule
 from acokit.construction.steps import (
     ACS,
@@ -30,6 +30,7 @@ from acokit.construction.steps import (
 __all__ = [
     "ACS",
     "BACKTRACK",
+    "DROPPED",
     "KILL",
     "PROPORTIONAL",
     "PSEUDO_RANDOM",

@@ -34,7 +34,7 @@ from numba.core.registry import CPUDispatcher
 
 import acokit
 from acokit.construction import points
-from acokit.construction.params import params_class
+from acokit.construction.params import class_name
 from acokit.construction.parts import POINTS, SHARED_POINTS, Steps
 from acokit.errors import AcokitError, PluginError
 
@@ -69,40 +69,47 @@ def bindings(key: str) -> dict[str, Any]:
     return _BINDINGS[key]
 
 
-def kernel(template: types.ModuleType, parts: list[Steps], python: bool = False) -> Callable:
+def kernel(
+    template: types.ModuleType, parts: list[Steps], params: list[tuple[str, ...]],
+    python: bool = False,
+) -> Callable:
     """The walk kernel of ``template`` (the last function of its ``KERNEL``) composed with
-    ``parts`` (the rule's first).
+    ``parts`` (the rule's first), whose ``P`` have the fields ``params``.
 
-    Compiled (numba, cached on disk) unless ``python``: then the same source runs as plain
-    Python, each step function as plain Python (a numba function's ``py_func``).
+    The kernel takes the template's arguments but ``Ps`` and ``As``, plus one float64 array
+    of every part's parameter values in order; it returns the template's outputs and each
+    part's per-ant state. Compiled (numba, cached on disk) unless ``python``: then the same
+    source runs as plain Python, each step function as plain Python (``py_func``).
     """
-    key = (template.__name__, tuple(map(id, parts)), python)
+    key = (template.__name__, tuple(map(id, parts)), tuple(params), python)
     found = _KERNELS.get(key)
     if found is None:
-        found = _KERNELS[key] = _build(template, parts, python)
+        found = _KERNELS[key] = _build(template, parts, params, python)
     return found
 
 
-def _build(template: types.ModuleType, parts: list[Steps], python: bool) -> Callable:
-    text, names = _source(template, parts)
+def _build(template, parts: list[Steps], params: list[tuple[str, ...]], python: bool) -> Callable:
+    text, names = _source(template, parts, params)
     functions = {name: _plain(f) if python else _compiled(f) for name, f in names.items()}
-    digest = _digest(text, names.values())
-    key = f"{template.__name__.replace('.', '_')}_{digest}"
-    _BINDINGS[key + ("_py" if python else "")] = {
+    key = f"{template.__name__.replace('.', '_')}_{_digest(text, names.values())}"
+    key += "_py" if python else ""
+    _BINDINGS[key] = {
         **functions,
+        "ants_": _recarray if python else _ants,
         "U": int if python else np.uintp,
-        "SEQUENTIAL": parts[0].sequential,
         "COMPILE": not python,
     }
-    text = text.replace("__KEY__", key + ("_py" if python else ""))
+    text = text.replace("__KEY__", key)
     if python:
-        namespace: dict[str, Any] = {"__name__": f"acokit_walk_{key}_py"}
+        namespace: dict[str, Any] = {"__name__": f"acokit_walk_{key}"}
         exec(compile(text, f"<acokit walk {key}, plain Python>", "exec"), namespace)
-        return namespace[template.KERNEL[-1].__name__]
-    return getattr(_import(key, text), template.KERNEL[-1].__name__)
+        return namespace["entry"]
+    return _import(key, text).entry
 
 
-def _source(template: types.ModuleType, parts: list[Steps]) -> tuple[str, dict[str, Callable]]:
+def _source(
+    template: types.ModuleType, parts: list[Steps], params: list[tuple[str, ...]]
+) -> tuple[str, dict[str, Callable]]:
     """The composed module's text and the step functions it binds, by their bound names."""
     names: dict[str, Callable] = {}
     composites = []
@@ -121,26 +128,37 @@ def _source(template: types.ModuleType, parts: list[Steps]) -> tuple[str, dict[s
         else:
             body = [f"return {calls[0]}" if calls else f"return {_DEFAULTS[point]}"]
         composites.append("\n    ".join([head, *body]))
+    entry = template.KERNEL[-1]
     kernel_source = "\n\n".join(textwrap.dedent(inspect.getsource(f)) for f in template.KERNEL)
     used = sorted({n for f in template.KERNEL for n in f.__code__.co_names} & set(vars(template)))
     own = {f.__name__ for f in template.KERNEL} | {"np", "njit", "SEQUENTIAL"}
     imports = sorted(n for n in used if n not in vars(points) and n not in own)
-    bound = [*names, "U", "SEQUENTIAL"]
+    bound = [*names, "ants_", "U"]
+    # Everything that decides the compiled code is spelt out in the text, which names the
+    # file: numba's cache keys a kernel on its source and argument types only, not on the
+    # values of the globals it froze (two P layouts must not share a file).
+    layout = [
+        f"SEQUENTIAL = {bool(parts[0].sequential)}",
+        *(f"_P{i} = params.{class_name(f or ('_',))}" for i, f in enumerate(params)),
+        *(f"_A{i} = np.dtype({[(f, 'f8') for f in (p.ant_fields or ('_',))]}, align=True)"
+          for i, p in enumerate(parts)),
+    ]  # fmt: skip
     jitted = [f"{p}_" for p in POINTS] + [f.__name__ for f in template.KERNEL[:-1]]
-    entry = template.KERNEL[-1].__name__
     text = "\n".join([
-        f'"""acokit walk kernel: {template.__name__}.{entry} composed with '
+        f'"""acokit walk kernel: {template.__name__}.{entry.__name__} composed with '
         f'{", ".join(_label(f) for f in names.values())} (generated; do not edit)."""',
         "",
         "import numpy as np",
         "from numba import njit",
         "",
+        "from acokit.construction import params",
         "from acokit.construction.compose import bindings",
-        "from acokit.construction.points import BACKTRACK, KILL",
+        "from acokit.construction.points import BACKTRACK, DROPPED, KILL",
         f"from {template.__name__} import {', '.join(imports)}",
         "",
         '_b = bindings("__KEY__")',
         *[f'{n} = _b["{n}"]' for n in bound],
+        *layout,
         "",
         "",
         "\n\n\n".join(composites),
@@ -148,12 +166,35 @@ def _source(template: types.ModuleType, parts: list[Steps]) -> tuple[str, dict[s
         "",
         kernel_source,
         "",
+        "",
+        _entry_source(entry, params),
+        "",
         'if _b["COMPILE"]:',
         *[f'    {n} = njit(inline="always")({n})' for n in jitted],
-        f"    {entry} = njit(cache=True, nogil=True)({entry})",
+        f"    {entry.__name__} = njit(nogil=True)({entry.__name__})",
+        "    entry = njit(cache=True, nogil=True)(entry)",
         "",
     ])  # fmt: skip
     return text, names
+
+
+def _entry_source(entry: Callable, params: list[tuple[str, ...]]) -> str:
+    """``entry``: the kernel's arguments but Ps and As, plus all parameter values in one
+    array (one array costs numba's dispatcher about a microsecond; a tuple of named
+    tuples and record arrays cost it 80 us per call), building each P and A inside."""
+    args = [a for a in inspect.signature(entry).parameters if a not in ("Ps", "As")]
+    ps, at = [], 0
+    for i, fields in enumerate(params):
+        n = max(len(fields), 1)
+        ps.append(f"_P{i}({', '.join(f'values[{at + j}]' for j in range(n))})")
+        at += n
+    parts = range(len(params))
+    return "\n".join([
+        f"def entry({', '.join(args)}, values):",
+        f"    Ps = ({', '.join(ps)},)",
+        f"    As = ({', '.join(f'ants_(np.zeros(n_ants, dtype=_A{i}))' for i in parts)},)",
+        f"    return {entry.__name__}({', '.join(args)}, Ps, As), As",
+    ])  # fmt: skip
 
 
 def _label(f: Callable) -> str:
@@ -225,23 +266,13 @@ def _write(name: str, text: str) -> Path:
     raise OSError("no writable folder for acokit's compiled kernels (set ACOKIT_CACHE_DIR)")
 
 
-def _params(values: dict[str, float]) -> tuple:
-    """``P``: a named tuple of floats (see acokit.construction.params)."""
-    return params_class(tuple(values) or ("_",))(*(values.values() or (0.0,)))
+@njit(inline="always")
+def _ants(state):
+    return state
 
 
-def _ant_state(fields: tuple[str, ...], n_ants: int) -> np.recarray:
-    return np.rec.array(np.zeros(n_ants, dtype=_dtype(fields or ("_",))))
-
-
-_DTYPES: dict[tuple[str, ...], np.dtype] = {}
-
-
-def _dtype(fields: tuple[str, ...]) -> np.dtype:
-    found = _DTYPES.get(fields)
-    if found is None:
-        found = _DTYPES[fields] = np.dtype([(f, np.float64) for f in fields], align=True)
-    return found
+def _recarray(state: np.ndarray) -> np.recarray:
+    return state.view(np.recarray)  # A[k].alpha in plain Python too
 
 
 def walk(template: types.ModuleType, parts: list, n_ants: int, *args: Any) -> tuple[Any, dict]:
@@ -253,11 +284,11 @@ def walk(template: types.ModuleType, parts: list, n_ants: int, *args: Any) -> tu
             illegal choice) or raised; the message names the plugin.
     """
     steps = [p.steps for p in parts]
-    run = kernel(template, steps, python=any(s.python for s in steps))
-    Ps = tuple(_params({k: float(v) for k, v in p.params.items()}) for p in parts)
-    As = tuple(_ant_state(s.ant_fields, n_ants) for s in steps)
+    fields = [tuple(p.params) for p in parts]
+    run = kernel(template, steps, fields, python=any(s.python for s in steps))
+    values = np.array([v for p in parts for v in (p.params.values() or (0.0,))], dtype=np.float64)
     try:
-        out = run(*args, Ps, As)
+        out, As = run(*args, values)
     except AcokitError:
         raise
     except ValueError as exc:
@@ -270,4 +301,6 @@ def walk(template: types.ModuleType, parts: list, n_ants: int, *args: Any) -> tu
         raise PluginError(
             f"a walk step of {names} raised {type(exc).__name__}: {exc}"
         ) from exc
-    return out, {p.plugin: A for p, A in zip(parts, As, strict=True) if p.steps.ant_fields}
+    return out, {
+        p.plugin: A.view(np.recarray) for p, A in zip(parts, As, strict=True) if p.steps.ant_fields
+    }

@@ -27,6 +27,11 @@ from __future__ import annotations
 #: or end the walk unsuccessfully.
 BACKTRACK, KILL = 0, 1
 
+#: The grid's ``ctx.visited`` value of a cell that a step took off the route (LTOS's
+#: re-parenting): tabu like a visited cell, until the ant backs into one of its neighbours
+#: (a dead end), which frees it again, so that no way on is lost to a shortcut.
+DROPPED = 2
+
 #: Index type of the kernels' hot loops: ``np.uintp`` when compiled (no wrap-around test on
 #: negative indices), ``int`` on the plain-Python path.
 U = int
@@ -49,9 +54,10 @@ begin_ = _unbound("begin")
 weight_ = _unbound("weight")
 """``weight(ctx, P, A, k, node, prev, s) -> float``: the weight of slot ``s`` from ``node``
 after a move in slot ``prev`` (``n_slots`` for none). Evaluated for every slot of the node,
-so that the kernel's loop has no branch; only the values of legal, unvisited slots count,
-and those must be finite and ``>= 0``. So a weight that looks beyond the move must check
-that the slot is legal first (``ctx.neighbors[node, s] >= 0``)."""
+so that the kernel's loop has no branch, and multiplied by 0 where the move is illegal or
+its target visited; it must be finite and ``>= 0`` on every slot. A weight that looks
+beyond the move checks that the slot is legal first (``ctx.neighbors[node, s] >= 0``)
+and returns 0 where it is not."""
 
 choose_ = _unbound("choose")
 """``choose(ctx, P, A, k, weights, cum, total) -> slot``: the move among the candidates;

@@ -16,6 +16,7 @@ from numba import njit
 
 from acokit.construction.points import (  # the kernel's step points; BACKTRACK re-exported
     BACKTRACK,  # noqa: F401
+    DROPPED,
     KILL,
     U,
     begin_,
@@ -87,7 +88,8 @@ class GridWalk(NamedTuple):
         moves: (N,) uint8 legal-move bits (bit s: slot s is legal); neighbors: (N, 8) int32
             target of each slot, -1 where illegal; offsets: (8,) node-id change of each slot.
         width, start, goal: the grid's width and the start and goal nodes.
-        visited: (M, N + 2 * pad) bool tabu; node v of ant k is ``visited[k, v + pad]``.
+        visited: (M, N + 2 * pad) uint8 tabu of node v of ant k at ``visited[k, v + pad]``: 0
+            free, 1 visited, DROPPED (a step took it off the route; see points.DROPPED).
         routes: (M, capacity) int32 each ant's route so far, ``sizes[k]`` nodes;
             slots: (M, capacity) int8 the slot of the move into each route node (8 at start).
         node_of, last_slot: (M,) each ant's cell and the slot of its last move (8: none).
@@ -167,12 +169,11 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
                 legal = 0
                 sane = True
                 for s in range(8):
-                    f = ((bits >> s) & 1) & (1 - visited[k, U(base + offsets[s])])
+                    f = ((bits >> s) & 1) & (visited[k, U(base + offsets[s])] == 0)
                     free[s] = f
                     legal += f
-                    w = weight_(ctx, Ps, As, k, node, prev, s)  # every slot, kept where free
-                    sane &= (w >= 0.0) | (f == 0)  # False for NaN too
-                    w = w if f else 0.0
+                    w = weight_(ctx, Ps, As, k, node, prev, s) * f  # every slot: no branch
+                    sane &= w >= 0.0  # False for NaN (and for inf on a closed slot: inf * 0)
                     weights[s] = w
                     total += w
                     cum[s] = total
@@ -185,8 +186,16 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
                         end_(ctx, Ps, As, k)
                         continue
                     sizes[k] = top
-                    node_of[k] = routes[k, top - U(1)]
+                    back = routes[k, top - U(1)]
+                    node_of[k] = back
                     last_slot[k] = slots[k, top - U(1)]
+                    for s in range(8):  # cells dropped beside the dead cell or the cell
+                        i = U(base + offsets[s])  # backed into are free again
+                        if visited[k, i] == DROPPED:
+                            visited[k, i] = 0
+                        i = U(back + pad + offsets[s])
+                        if visited[k, i] == DROPPED:
+                            visited[k, i] = 0
                     order[n] = k
                     n += 1
                     continue
@@ -204,7 +213,7 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
                 sizes[k] = top + U(2)
                 node_of[k] = t
                 last_slot[k] = choice
-                visited[k, U(t + pad)] = True
+                visited[k, U(t + pad)] = 1
                 moved_(ctx, Ps, As, k, node, choice, t)
                 if t == goal:
                     ctx.success[k] = True
@@ -238,11 +247,11 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
     slots = np.empty((n_ants, capacity), dtype=np.int8)
     dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
-    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.bool_)
+    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.uint8)
     for k in range(n_ants):
         routes[k, 0] = start
         slots[k, 0] = 8
-        visited[k, start + pad] = True
+        visited[k, start + pad] = 1
     ctx = GridWalk(
         tau, eta, eta_beta, turn, np.empty((n_nodes, 8)), mirror, moves, neighbors, offsets,
         width, start, goal, visited, pad, routes, slots, np.ones(n_ants, dtype=np.int32),

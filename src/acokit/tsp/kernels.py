@@ -95,10 +95,8 @@ def _tour_step(ctx, Ps, As, a, weights, cum, free):
         f = 1 - ctx.visited[a, ctx.neighbors[city, s]]
         free[s] = f
         legal += f
-        w = 0.0
-        if f:
-            w = weight_(ctx, Ps, As, a, city, k, s)
-            sane &= w >= 0.0  # False for NaN too
+        w = weight_(ctx, Ps, As, a, city, k, s) * f  # every slot, as on the grid
+        sane &= w >= 0.0  # False for NaN (and for inf on a closed slot: inf * 0)
         weights[s] = w
         total += w
         cum[s] = total
