@@ -12,8 +12,8 @@ import attrs
 import numpy as np
 import pytest
 from acokit_example import EpsilonGreedy
-from acokit_example.epsilon_greedy import epsilon_choice
-from scipy.stats import chisquare
+from acokit_example.epsilon_greedy import epsilon_weight
+from scipy.stats import binomtest, chisquare
 
 import acokit
 from acokit.grid import Grid, GridProblem
@@ -60,62 +60,57 @@ def test_epsilon_outside_zero_one_is_refused_in_one_line(bad):
 
 # --- the step function alone, on a hand-made walk state --------------------------------
 
-Ctx = namedtuple("Ctx", "node_of neighbors visited pad rng")
+Ctx = namedtuple("Ctx", "table turn rng")
 P = namedtuple("P", "epsilon")
+TABLE = np.array([[2.0, 0.0, 1.0, 4.0, 0.5]])
 
 
-def choices(epsilon, weights, n, seed, plain=False):
-    """``n`` choices of ant 0 at node 0, whose slots lead to nodes 1..6 or nowhere (-1);
-    node 4 is visited already (pad 1, as on a grid: node v is ``visited[k, v + 1]``)."""
+def step_weights(epsilon, n_steps, seed, plain=False):
+    """The weights of node 0's five slots (after no move: turn row 5) in ``n_steps`` steps
+    of ant 0, and the generator's next draw afterwards."""
     generator = np.random.default_rng(seed)
-    ctx = Ctx(
-        node_of=np.zeros(1, dtype=np.int64),
-        neighbors=np.array([[1, -1, 2, 4, -1, 5]], dtype=np.int32),
-        visited=np.zeros((1, 8), dtype=np.bool_),
-        pad=1,
-        rng=rng_pointers(generator),
-    )
-    ctx.visited[0, 0 + 1] = ctx.visited[0, 4 + 1] = True
-    weights = np.asarray(weights, dtype=np.float64)
-    cum = np.cumsum(weights)
-    choose = epsilon_choice.py_func if plain else epsilon_choice
-    A = np.zeros(1)
-    return np.array([choose(ctx, P(epsilon), A, 0, weights, cum, cum[-1]) for _ in range(n)])
+    ctx = Ctx(table=TABLE, turn=np.ones((6, 5)), rng=rng_pointers(generator))
+    A = np.rec.array(np.zeros(1, dtype=[("explore", np.float64)]))
+    weight = epsilon_weight.py_func if plain else epsilon_weight
+    out = np.array([
+        [weight(ctx, P(epsilon), A, 0, 0, 5, s) for s in range(5)] for _ in range(n_steps)
+    ])  # fmt: skip
+    return out, generator.random()
 
 
-LEGAL = [0, 2, 5]  # slot 1 and 4 lead nowhere, slot 3 to a visited node
-WEIGHTS = [1.0, 0.0, 0.0, 0.0, 0.0, 3.0]  # slot 2 is legal but weighs 0
+def test_exploring_steps_weigh_every_slot_one_and_toss_one_coin_each():
+    weights, after = step_weights(1.0, 3, seed=1)
+    assert (weights == 1.0).all()
+    draws = np.random.default_rng(1).random(4)
+    assert after == draws[3]  # exactly one draw per step
 
 
-@pytest.mark.parametrize("plain", [False, True])
-def test_epsilon_one_is_uniform_over_legal_moves_zero_weights_included(plain):
-    n = 30_000 if not plain else 6_000
-    picks = choices(1.0, WEIGHTS, n, seed=1, plain=plain)
-    assert set(picks.tolist()) <= set(LEGAL)
-    counts = np.array([(picks == s).sum() for s in LEGAL])
-    assert chisquare(counts).pvalue > 1e-3, counts
+def test_epsilon_zero_gives_the_as_weights_and_draws_nothing():
+    weights, after = step_weights(0.0, 3, seed=2)
+    assert (weights == TABLE).all()
+    assert after == np.random.default_rng(2).random()
 
 
-def test_epsilon_zero_is_the_roulette():
-    picks = choices(0.0, WEIGHTS, 20_000, seed=2)
-    assert set(picks.tolist()) == {0, 5}  # a weight of 0 is never drawn
-    counts = np.array([(picks == 0).sum(), (picks == 5).sum()])
-    assert chisquare(counts, f_exp=counts.sum() * np.array([0.25, 0.75])).pvalue > 1e-3
+def test_steps_explore_with_probability_epsilon():
+    weights, _ = step_weights(0.3, 4000, seed=3)
+    exploring = (weights == 1.0).all(axis=1)
+    assert ((weights == TABLE) | exploring[:, None]).all()  # each step all 1 or all AS
+    assert binomtest(int(exploring.sum()), exploring.size, 0.3).pvalue > 1e-3
 
 
-def test_compiled_and_plain_python_choose_alike():
+def test_compiled_and_plain_python_weigh_alike():
     for epsilon in (0.0, 0.4, 1.0):
-        compiled = choices(epsilon, WEIGHTS, 500, seed=3)
-        plain = choices(epsilon, WEIGHTS, 500, seed=3, plain=True)
-        assert np.array_equal(compiled, plain)
+        compiled, plain = step_weights(epsilon, 300, 4), step_weights(epsilon, 300, 4, plain=True)
+        assert np.array_equal(compiled[0], plain[0]) and compiled[1] == plain[1]
 
 
 # --- in the walk: the first move of many one-step ants ----------------------------------
 
 #: START's legal moves on OPEN_MAP, by hand: the wall takes W and SW, and NW would cut the
-#: wall's corner (acokit's default corner rule, "strict"). Targets and AS weights
-#: (uniform tau, eta = 1 / d, beta = 3: a diagonal weighs 2 ** -1.5 of a straight move).
-FIRST_MOVES = {(4, 2): 1.0, (4, 3): 2**-1.5, (3, 3): 1.0, (3, 1): 1.0, (4, 1): 2**-1.5}
+#: wall's corner (acokit's default corner rule, "strict"). Targets and AS weights (uniform
+#: tau, eta = 1 / d, beta = 3: a diagonal weighs 2 ** -1.5 of a straight move), but the
+#: move to (3, 1), whose pheromone the test sets to 0: legal, yet of weight 0.
+FIRST_MOVES = {(4, 2): 1.0, (4, 3): 2**-1.5, (3, 3): 1.0, (3, 1): 0.0, (4, 1): 2**-1.5}
 
 
 def first_move_counts(epsilon, n_ants=20_000, seed=4):
@@ -128,6 +123,7 @@ def first_move_counts(epsilon, n_ants=20_000, seed=4):
     )
     colony = acokit.Colony.build(problem, variant, n_ants, 1, seed=seed)
     colony.initialize()
+    colony.tau[problem.start, legal == problem.node((3, 1))] = 0.0
     firsts = colony.step().routes[:, 1]
     targets = [problem.node(xy) for xy in FIRST_MOVES]
     assert np.isin(firsts, targets).all(), "a first move that is not legal"
@@ -144,7 +140,9 @@ def test_first_moves_follow_the_mixture(epsilon):
     """p(move) = epsilon / n_legal + (1 - epsilon) * w / sum(w), chi-square over 20000 ants."""
     counts = first_move_counts(epsilon)
     expected = epsilon / len(FIRST_MOVES) + (1 - epsilon) * proportional()
-    assert chisquare(counts, f_exp=counts.sum() * expected).pvalue > 1e-3, counts
+    seen = expected > 0
+    assert (counts[~seen] == 0).all()  # at epsilon 0 the zero-weight move is never taken
+    assert chisquare(counts[seen], f_exp=counts.sum() * expected[seen]).pvalue > 1e-3, counts
 
 
 def test_the_walk_test_tells_uniform_from_proportional():
@@ -206,17 +204,29 @@ def test_the_plain_python_path_walks_as_the_compiled_one():
         assert np.array_equal(a, b)
 
 
-def test_runs_on_the_tsp():
-    """The rule reads only fields every problem's walk has: on the TSP, tours stay tours."""
+def tsp_first_slots(epsilon, n_ants=4000):
+    """Candidate slot of every ant's first move on a random 30-city TSP (8 candidates)."""
     rng = np.random.default_rng(0)
     problem = acokit.tsp.TSPProblem.from_coords(rng.uniform(0, 100, (30, 2)), candidates=8)
     variant = acokit.catalogue().get_variant("as-2opt").without("two-opt")
-    variant = variant.with_plugin(("epsilon-greedy", {"epsilon": 1.0}))
-    colony = acokit.Colony.build(problem, variant, 10, 1, seed=0)
+    variant = variant.with_plugin(("epsilon-greedy", {"epsilon": epsilon}))
+    colony = acokit.Colony.build(problem, variant, n_ants, 1, seed=0)
     colony.initialize()
-    walks = colony.step()
-    for k in range(10):
-        assert sorted(walks.routes[k].tolist()) == list(range(30))
+    routes = colony.step().routes
+    for k in range(0, n_ants, 97):
+        assert sorted(routes[k].tolist()) == list(range(30))  # tours stay tours
+    hits = problem.neighbors[routes[:, 0]] == routes[:, 1:2]
+    assert hits.any(axis=1).all()  # the first move is always to an (unvisited) candidate
+    return hits.argmax(axis=1)
+
+
+def test_on_the_tsp_exploring_ants_choose_uniformly_among_candidates():
+    """The rule reads only what every problem's walk has: on the TSP, epsilon = 1 spreads
+    the first moves evenly over the 8 candidates, epsilon = 0 favours the nearest."""
+    uniform = np.bincount(tsp_first_slots(1.0), minlength=8)
+    assert chisquare(uniform).pvalue > 1e-3, uniform
+    nearest_first = np.bincount(tsp_first_slots(0.0), minlength=8)
+    assert chisquare(nearest_first).pvalue < 1e-9 and nearest_first[0] > nearest_first[7]
 
 
 # --- the TOML composition on the command line -------------------------------------------

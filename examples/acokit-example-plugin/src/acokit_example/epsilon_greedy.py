@@ -4,55 +4,30 @@ import attrs
 from numba import njit
 
 import acokit
-from acokit.sampling import draw, roulette
+from acokit.construction import table_weight
+from acokit.sampling import draw
 from acokit.validators import in_range
 
 
 @njit(inline="always")
-def is_free(ctx, k, node, s):
-    """1 where slot ``s`` of ``node`` is a legal move to a cell that is not tabu for ant k
-    (``visited`` 0: neither visited nor dropped from its route), else 0. Read from the
-    walk's state, not from the weights: a legal move may weigh 0."""
-    target = ctx.neighbors[node, s]
-    return (target >= 0) & (ctx.visited[k, target + ctx.pad] == 0)
+def epsilon_weight(ctx, P, A, k, node, prev, s):
+    """The AS weight of slot ``s``, or 1 on every slot in a step where ant k explores.
 
-
-@njit(inline="always")
-def uniform_free(ctx, k, n_slots):
-    """One of ant k's legal unvisited moves, uniformly (the convention of
-    :func:`acokit.sampling.uniform`: the ``int(u * count)``-th free slot).
-
-    Written without an early return and without a scratch array: either, inlined into the
-    walk, made the whole kernel 3-4x slower, even when this branch was never taken.
+    The coin is tossed once per step, at its first slot: the kernel evaluates the weight
+    of every slot in slot order. Exploring, every slot weighs 1 and the kernel zeroes the
+    illegal and tabu ones, so the roulette draws uniformly among the legal moves, those
+    whose AS weight is 0 included. No coin is tossed when epsilon is 0: the walks are then
+    those of the random-proportional rule, bit for bit.
     """
-    node = ctx.node_of[k]
-    count = 0
-    for s in range(n_slots):
-        count += is_free(ctx, k, node, s)
-    pick = min(int(draw(ctx.rng) * count), count - 1)
-    choice = -1
-    for s in range(n_slots):
-        free = is_free(ctx, k, node, s)
-        if free and pick == 0:
-            choice = s
-        pick -= free
-    return choice
+    if s == 0:
+        A[k].explore = 1.0 if P.epsilon > 0.0 and draw(ctx.rng) < P.epsilon else 0.0
+    if A[k].explore > 0.0:
+        return 1.0
+    return table_weight(ctx, P, A, k, node, prev, s)
 
 
-@njit(inline="always")
-def epsilon_choice(ctx, P, A, k, weights, cum, total):
-    """With probability ``P.epsilon`` a legal move uniformly at random, else the roulette.
-
-    No draw is spent on the coin when epsilon is 0, so the walks are then those of the
-    random-proportional rule, bit for bit. (The kernel asks only when some move is free.)
-    """
-    if P.epsilon > 0.0 and draw(ctx.rng) < P.epsilon:
-        return uniform_free(ctx, k, weights.shape[0])
-    return roulette(weights, cum, total, ctx.rng)
-
-
-#: The standard steps of Ant System with the choice replaced.
-EPSILON_GREEDY_STEPS = acokit.PROPORTIONAL.replace(choose=epsilon_choice)
+#: Ant System's steps (table, roulette, dead-end policy) with the weight replaced.
+EPSILON_GREEDY_STEPS = acokit.PROPORTIONAL.replace(weight=epsilon_weight, ant_fields=("explore",))
 
 
 @attrs.define(kw_only=True)
@@ -62,7 +37,8 @@ class EpsilonGreedy(acokit.Rule):
 
     Named after the epsilon-greedy exploration of reinforcement learning; its "greedy" half
     here is the random-proportional rule, not the argmax. ``alpha``, ``beta``, ``dead_end``
-    and ``max_steps`` are those of every :class:`acokit.Rule`.
+    and ``max_steps`` are those of every :class:`acokit.Rule`. Whether ant k explored in its
+    last step is ``walks.ant_state["epsilon-greedy"].explore[k]``.
     """
 
     name = "epsilon-greedy"
