@@ -4,14 +4,14 @@ import attrs
 from numba import njit
 
 import acokit
-from acokit.construction import table_weight
 from acokit.sampling import draw
 from acokit.validators import in_range
 
 
 @njit(inline="always")
 def epsilon_weight(ctx, P, A, k, node, prev, s):
-    """The AS weight of slot ``s``, or 1 on every slot in a step where ant k explores.
+    """The AS weight of slot ``s`` (as :func:`acokit.construction.table_weight`), or 1 on
+    every slot in a step where ant k explores.
 
     The coin is tossed once per step, at its first slot: the kernel evaluates the weight
     of every slot in slot order. Exploring, every slot weighs 1 and the kernel zeroes the
@@ -23,7 +23,7 @@ def epsilon_weight(ctx, P, A, k, node, prev, s):
         A[k].explore = 1.0 if P.epsilon > 0.0 and draw(ctx.rng) < P.epsilon else 0.0
     if A[k].explore > 0.0:
         return 1.0
-    return table_weight(ctx, P, A, k, node, prev, s)
+    return ctx.table[node, s] * ctx.turn[prev, s]  # tau^alpha eta^beta (tabulated) * turn
 
 
 #: Ant System's steps (table, roulette, dead-end policy) with the weight replaced.
