@@ -34,6 +34,7 @@ from numba.core.registry import CPUDispatcher
 
 import acokit
 from acokit.construction import points
+from acokit.construction.arrays import borrowed
 from acokit.construction.params import class_name
 from acokit.construction.parts import POINTS, SHARED_POINTS, Steps
 from acokit.errors import AcokitError, PluginError
@@ -96,6 +97,7 @@ def _build(template, parts: list[Steps], params: list[tuple[str, ...]], python: 
     _BINDINGS[key] = {
         **functions,
         "ants_": _recarray if python else _ants,
+        "borrowed": points.borrowed if python else borrowed,
         "U": int if python else np.uintp,
         "COMPILE": not python,
     }
@@ -133,7 +135,7 @@ def _source(
     used = sorted({n for f in template.KERNEL for n in f.__code__.co_names} & set(vars(template)))
     own = {f.__name__ for f in template.KERNEL} | {"np", "njit", "SEQUENTIAL"}
     imports = sorted(n for n in used if n not in vars(points) and n not in own)
-    bound = [*names, "ants_", "U"]
+    bound = [*names, "ants_", "borrowed", "U"]
     # Everything that decides the compiled code is spelt out in the text, which names the
     # file: numba's cache keys a kernel on its source and argument types only, not on the
     # values of the globals it froze (two P layouts must not share a file).

@@ -32,6 +32,12 @@ BACKTRACK, KILL = 0, 1
 #: (a dead end), which frees it again, so that no way on is lost to a shortcut.
 DROPPED = 2
 
+def borrowed(array):
+    """An array as the walk's ``ctx`` holds it: itself on the plain-Python path; compiled,
+    a view numba does not reference-count (:mod:`acokit.construction.arrays`)."""
+    return array
+
+
 #: Index type of the kernels' hot loops: ``np.uintp`` when compiled (no wrap-around test on
 #: negative indices), ``int`` on the plain-Python path.
 U = int

@@ -35,7 +35,7 @@ def table2(**overrides: Any) -> ExperimentSpec:
 
 def ablation_variants() -> list[dict[str, Any]]:
     """The 8 compositions of PFACO with each of ADPI, PSPRS, LTOS on or off, as variant tables
-    (``base = "pfaco"`` plus the replacements): ``pfaco``, ``pfaco-no-adpi``, ...,
+    (``base = "pfaco"``, the components removed and their replacements added): ``pfaco``, ``pfaco-no-adpi``, ...,
     ``pfaco-no-adpi-psprs-ltos``. no-ADPI uses uniform-init, no-PSPRS all-ants, no-LTOS
     inverse-length (Q/L deposit, no re-parenting)."""
     out = []
@@ -44,7 +44,7 @@ def ablation_variants() -> list[dict[str, Any]]:
         off = [name for (name, _), o in zip(ABLATION, mask, strict=True) if o]
         label = "pfaco" + ("-no-" + "-".join(off) if off else "")
         add = [rep for (_, rep), o in zip(ABLATION, mask, strict=True) if o]
-        out.append({"name": label, "base": "pfaco", "add": add} if add else
+        out.append({"name": label, "base": "pfaco", "remove": off, "add": add} if add else
                    {"name": label, "base": "pfaco"})  # fmt: skip
     return out
 

@@ -20,6 +20,7 @@ from acokit.construction.points import (  # the kernel's step points; BACKTRACK 
     KILL,
     U,
     begin_,
+    borrowed,
     choose_,
     dead_end_,
     end_,
@@ -252,25 +253,32 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
         routes[k, 0] = start
         slots[k, 0] = 8
         visited[k, start + pad] = 1
+    table = np.empty((n_nodes, 8))
+    sizes = np.ones(n_ants, dtype=np.int32)
+    node_of = np.full(n_ants, start, dtype=np.int64)
+    last_slot = np.full(n_ants, 8, dtype=np.int64)
+    success = np.zeros(n_ants, dtype=np.bool_)
+    owned = (offsets, visited, routes, slots, table, sizes, node_of, last_slot, success)
+    b = borrowed  # `owned` (used again below) and the arguments keep the memory alive
     ctx = GridWalk(
-        tau, eta, eta_beta, turn, np.empty((n_nodes, 8)), mirror, moves, neighbors, offsets,
-        width, start, goal, visited, pad, routes, slots, np.ones(n_ants, dtype=np.int32),
-        np.full(n_ants, start, dtype=np.int64), np.full(n_ants, 8, dtype=np.int64),
-        np.zeros(n_ants, dtype=np.bool_), rng,
+        b(tau), b(eta), b(eta_beta), b(turn), b(table), b(mirror), b(moves), b(neighbors),
+        b(offsets), width, start, goal, b(visited), pad, b(routes), b(slots), b(sizes),
+        b(node_of), b(last_slot), b(success), b(rng),
     )  # fmt: skip
     steps = 0
     if start == goal:
-        ctx.success[:] = True
+        success[:] = True
     else:
         prepare_(ctx, Ps, As)
         steps = _walks(ctx, Ps, As, n_ants, max_steps, dead_ends)
     longest = 0
     for k in range(n_ants):
-        longest = max(longest, ctx.sizes[k])
+        longest = max(longest, sizes[k])
     out = np.full((n_ants, longest), -1, dtype=np.int32)
     for k in range(n_ants):
-        out[k, : ctx.sizes[k]] = routes[k, : ctx.sizes[k]]
-    return out, ctx.sizes, ctx.success, steps, dead_ends
+        out[k, : sizes[k]] = routes[k, : sizes[k]]
+    assert len(owned) == 9  # the last use of `owned`: its arrays live until here
+    return out, sizes, success, steps, dead_ends
 
 
 #: The kernel's source, in the order compose.py writes it (the last is the entry point).

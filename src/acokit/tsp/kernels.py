@@ -13,6 +13,7 @@ from numba import njit
 
 from acokit.construction.points import (  # the kernel's step points
     begin_,
+    borrowed,
     choose_,
     end_,
     moved_,
@@ -136,31 +137,31 @@ def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, Ps, As
         routes[a, 0] = first
         visited[a, first] = True
         node_of[a] = first
+    table = np.empty((n, k))
+    sizes = np.ones(n_ants, dtype=np.int32)
+    last_slot = np.full(n_ants, k, dtype=np.int64)
+    success = np.zeros(n_ants, dtype=np.bool_)
+    owned = (visited, routes, node_of, table, sizes, last_slot, success)
+    b = borrowed  # `owned` (used again below) and the arguments keep the memory alive
     ctx = TourWalk(
-        tau, eta, eta_beta, turn, np.empty((n, k)), mirror, neighbors, dist, visited, 0,
-        routes, np.ones(n_ants, dtype=np.int32), node_of, np.full(n_ants, k, dtype=np.int64),
-        np.zeros(n_ants, dtype=np.bool_), rng,
+        b(tau), b(eta), b(eta_beta), b(turn), b(table), b(mirror), b(neighbors), b(dist),
+        b(visited), 0, b(routes), b(sizes), b(node_of), b(last_slot), b(success), b(rng),
     )  # fmt: skip
     weights = np.empty(k)
     cum = np.empty(k)
     free = np.zeros(k, dtype=np.uint8)
     prepare_(ctx, Ps, As)
-    if SEQUENTIAL:
-        for a in range(n_ants):
+    batch = 1 if SEQUENTIAL else n_ants  # lockstep: one batch of all ants
+    for first in range(0, n_ants, batch):
+        for a in range(first, first + batch):
             begin_(ctx, Ps, As, a)
-            for _ in range(1, n):
+        for _ in range(1, n):
+            for a in range(first, first + batch):
                 _tour_step(ctx, Ps, As, a, weights, cum, free)
-            ctx.success[a] = True
+        for a in range(first, first + batch):
+            success[a] = True
             end_(ctx, Ps, As, a)
-        return routes
-    for a in range(n_ants):
-        begin_(ctx, Ps, As, a)
-    for _ in range(1, n):
-        for a in range(n_ants):
-            _tour_step(ctx, Ps, As, a, weights, cum, free)
-    for a in range(n_ants):
-        ctx.success[a] = True
-        end_(ctx, Ps, As, a)
+    assert len(owned) == 7  # the last use of `owned`: its arrays live until here
     return routes
 
 
