@@ -16,9 +16,9 @@ import attrs
 import pluggy
 
 from acokit import hookspecs
+from acokit import variant as variant_module
 from acokit.errors import ConfigError, PluginError
 from acokit.plugin import Plugin
-from acokit import variant as variant_module
 from acokit.variant import PluginSpec, Variant
 
 ENTRY_POINT_GROUP = "acokit"

@@ -20,13 +20,13 @@ import pluggy
 from acokit import hookspecs
 from acokit.catalogue import Registry, catalogue
 from acokit.construction.parts import WalkPart, check_composition
+from acokit.construction.steps import local_update_step
 from acokit.errors import AcokitError, ConfigError, PluginError
 from acokit.kernels import TransitionFactors, combine_factors, deposit
 from acokit.plugin import ROLES, Plugin
 from acokit.problem import Problem
 from acokit.variant import Variant
 from acokit.walks import Solution, Walks
-
 
 #: Per (plugin class, attribute name): its hookimpl options, None when it is not a hook.
 _HOOKIMPL_OPTS: dict[tuple[type, str], Any] = {}
@@ -240,6 +240,7 @@ class Colony:
     iteration_best: Solution | None = None
     best_iteration: int = -1
     steps: int = 0
+    _reshaped: bool = attrs.field(default=False, init=False, repr=False)
 
     registry: Registry | None = None
 
@@ -281,13 +282,19 @@ class Colony:
         other plugins, over the product of every transition factor."""
         parts = [self.hooks.construction(self), *self.hooks.walk_steps(self)]
         check_composition(parts[0], parts[1:])
+        # the kernel checks every move it makes; only a step that rewrites routes can break one
+        self._reshaped = any(p.steps.moved is not None for p in parts[1:]) or (
+            parts[0].steps.moved not in (None, local_update_step)
+        )
         factors = self.hooks.transition_factors(self)
         edge, turn = combine_factors(factors, self.problem.n_nodes, self.problem.n_slots)
         return self.problem.construct(self, parts, edge, turn)
 
     def _check_routes(self, walks: Walks) -> None:
         """Every route legal before anything deposits on it (a plugin's bug stops the run
-        with its name, instead of laying pheromone on moves that do not exist)."""
+        with its name, instead of laying pheromone on moves that do not exist). Called
+        when a walk step or a post-walk plugin may have rewritten routes; the kernel checks
+        each move it makes itself."""
         problem = self.problem
         bad = problem.illegal_route(walks)
         if bad is not None:
@@ -312,7 +319,8 @@ class Colony:
         walks = self.walk()
         self.steps += walks.steps
         self.hooks.post_walk(self, walks)
-        self._check_routes(walks)
+        if self._reshaped or any(hasattr(p, "acokit_post_walk") for p in self.plugins.values()):
+            self._check_routes(walks)
         self.problem.measure(walks)
         self._record(walks)
         self.hooks.evaporate(self)

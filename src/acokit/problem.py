@@ -37,7 +37,7 @@ class Problem(Protocol):
         ...
 
     def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
-        """The first walk that is not a legal (partial) solution and why, or None."""
+        """The first successful walk that is not a legal solution and why, or None."""
         ...
 
     def measure(self, walks: Walks) -> None:

@@ -13,11 +13,11 @@ import numpy as np
 
 from acokit.catalogue import Registry, catalogue
 from acokit.colony import Colony
-from acokit.walks import Walks
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem, astar, read_map
 from acokit.problem import Problem
 from acokit.variant import Variant
+from acokit.walks import Walks
 
 
 @attrs.frozen(eq=False)

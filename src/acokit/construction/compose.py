@@ -16,8 +16,8 @@ path (``python=True``): slow, but it needs no compiler and gives the same walks.
 from __future__ import annotations
 
 import hashlib
-import inspect
 import importlib.util
+import inspect
 import os
 import sys
 import tempfile

@@ -191,8 +191,8 @@ class GridProblem:
         return route_edges(nodes, starts, self.width, self._steps, _DX, self.n_slots)
 
     def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
-        """The first walk that is not a chain of legal moves from start (ending at goal if
-        it succeeded), with why; None when every walk is legal."""
+        """The first successful walk (those deposit) that is not a chain of legal moves from
+        start to goal, with why; None when every one is legal."""
         k, i = first_illegal_step(walks.routes, walks.sizes, walks.success, self.moves,
                                   self.width, self.start, self.goal)  # fmt: skip
         if k < 0:

@@ -331,24 +331,32 @@ def walk_colony(
 
 @njit(cache=True, nogil=True)
 def first_illegal_step(routes, sizes, success, moves, width, start, goal):
-    """``(k, i)``: walk k's node i is not reached from node i - 1 by a legal move (i = 0:
-    the walk does not begin at start; i = size: it succeeded without ending at goal), or
-    ``(-1, -1)`` when every walk is legal. ``moves``: the legal-move bits of move_bits."""
-    n_nodes = moves.shape[0]
+    """``(k, i)``: successful walk k's node i is not reached from node i - 1 by a legal
+    move (i = 0: it does not begin at start; i = size: it does not end at goal), or
+    ``(-1, -1)`` when every successful walk (all that deposit) is a legal route.
+    ``moves``: the legal-move bits of move_bits.
+
+    A step is legal when a slot whose node-id change it is has its bit set (legal moves
+    never wrap a row), so no step costs a division.
+    """
+    offsets = np.empty(8, dtype=np.int64)
+    for s in range(8):
+        offsets[s] = DIRS[s, 1] * width + DIRS[s, 0]
     for k in range(routes.shape[0]):
         n = sizes[k]
+        if not success[k]:
+            continue
         if n < 1 or routes[k, 0] != start:
             return k, 0
         for i in range(1, n):
             a, b = np.int64(routes[k, i - 1]), np.int64(routes[k, i])
-            if b < 0 or b >= n_nodes:
+            bits = moves[a]
+            legal = False
+            for s in range(8):
+                legal |= (offsets[s] == b - a) & ((bits >> s) & 1 == 1)
+            if not legal:
                 return k, i
-            dx, dy = b % width - a % width, b // width - a // width
-            if dx < -1 or dx > 1 or dy < -1 or dy > 1 or (dx == 0 and dy == 0):
-                return k, i
-            if not (moves[a] >> SLOT_OF[dy + 1, dx + 1]) & 1:
-                return k, i
-        if success[k] and routes[k, n - 1] != goal:
+        if routes[k, n - 1] != goal:
             return k, n
     return -1, -1
 

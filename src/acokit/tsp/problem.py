@@ -31,7 +31,6 @@ from acokit.tsp.kernels import (
     tour_lengths,
 )
 from acokit.tsp.tsplib import EDGE_WEIGHT_TYPES, Instance, read_tsp, tour_length
-
 from acokit.walks import Walks
 
 if TYPE_CHECKING:
