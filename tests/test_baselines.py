@@ -4,10 +4,10 @@ and every variant through the CLI."""
 from __future__ import annotations
 
 import json
-import attrs
 import math
 from typing import ClassVar
 
+import attrs
 import numpy as np
 import pytest
 from click.testing import CliRunner

@@ -17,8 +17,8 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.validators import flag, one_of, positive_int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
+from acokit.validators import flag, one_of, positive_int
 
 _GAIN_EPS = 1e-9
 

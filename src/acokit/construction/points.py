@@ -59,9 +59,10 @@ begin_ = _unbound("begin")
 
 weight_ = _unbound("weight")
 """``weight(ctx, P, A, k, node, prev, s) -> float``: the weight of slot ``s`` from ``node``
-after a move in slot ``prev`` (``n_slots`` for none). Evaluated for every slot of the node,
-so that the kernel's loop has no branch, and multiplied by 0 where the move is illegal or
-its target visited; it must be finite and ``>= 0`` on every slot. A weight that looks
+after a move in slot ``prev`` (``n_slots`` for none). Evaluated once per step for every
+slot of the node, in slot order (0 first), so that the kernel's loop has no branch (and a
+step function may draw at slot 0 for the whole step, as ``epsilon-greedy`` does), and
+multiplied by 0 where the move is illegal or its target visited; it must be finite and ``>= 0`` on every slot. A weight that looks
 beyond the move checks that the slot is legal first (``ctx.neighbors[node, s] >= 0``)
 and returns 0 where it is not."""
 
