@@ -48,7 +48,7 @@ class PseudoRandomProportional(acokit.Rule):
         self._target = mean_initial_pheromone(colony) if given is None else float(given)
 
     def walk_steps(self, colony):
-        return acokit.construction.standard_steps(self.q0, self.xi)
+        return acokit.construction.standard_steps(self.q0, self.xi, self.alpha)
 
     def walk_params(self, colony):
         return {**super().walk_params(colony), "q0": self.q0, "xi": self.xi,

@@ -88,23 +88,21 @@ def greedy(weights, rng):
     """A slot of largest weight; ties broken uniformly at random (a draw only on a tie)."""
     n = weights.shape[0]
     best = weights[0]
-    ties = 1
+    for s in range(1, n):  # branch-free passes: the walk inlines this into its hot loop
+        best = max(best, weights[s])
+    ties = 0
     choice = 0
-    for s in range(1, n):
-        w = weights[s]
-        if w > best:
-            best = w
-            ties = 1
-            choice = s
-        elif w == best:
-            ties += 1
-    if ties > 1:
+    for s in range(n - 1, -1, -1):
+        hit = weights[s] == best
+        ties += hit
+        choice = s if hit else choice
+    if ties > 1:  # the pick-th maximum
         pick = min(int(draw(rng) * ties), ties - 1)
+        seen = -1
         for s in range(n):
-            if weights[s] == best:
-                if pick == 0:
-                    return s
-                pick -= 1
+            hit = weights[s] == best
+            seen += hit
+            choice = s if hit and seen == pick else choice
     return choice
 
 
@@ -112,20 +110,24 @@ def greedy(weights, rng):
 def uniform(free, n_free, rng):
     """One of the ``n_free`` slots where ``free`` is set, uniformly (``n_free >= 1``)."""
     pick = min(int(draw(rng) * n_free), n_free - 1)
+    seen = -1
+    choice = -1
     for s in range(free.shape[0]):
-        if free[s]:
-            if pick == 0:
-                return s
-            pick -= 1
-    return -1
+        hit = free[s] != 0
+        seen += hit
+        if hit and seen == pick:
+            choice = s
+    return choice
 
 
 @njit(inline="always")
 def pseudo_random(weights, cum, total, q0, rng):
     """ACS's rule: with probability ``q0`` the greedy slot, else the roulette."""
     if q0 > 0.0 and draw(rng) < q0:
-        return greedy(weights, rng)
-    return roulette(weights, cum, total, rng)
+        choice = greedy(weights, rng)
+    else:
+        choice = roulette(weights, cum, total, rng)
+    return choice
 
 
 @njit(inline="always")

@@ -15,9 +15,11 @@ from acokit.construction.points import BACKTRACK, DROPPED, KILL
 from acokit.construction.rule import Rule
 from acokit.construction.steps import (
     ACS,
+    ACS_ALPHA,
     PROPORTIONAL,
     PSEUDO_RANDOM,
     dead_end_policy,
+    live_linear_weight,
     live_weight,
     local_update_step,
     pseudo_random_choice,
@@ -29,6 +31,7 @@ from acokit.construction.steps import (
 
 __all__ = [
     "ACS",
+    "ACS_ALPHA",
     "BACKTRACK",
     "DROPPED",
     "KILL",
@@ -38,6 +41,7 @@ __all__ = [
     "Steps",
     "WalkPart",
     "dead_end_policy",
+    "live_linear_weight",
     "live_weight",
     "local_update_step",
     "pseudo_random_choice",

@@ -43,9 +43,14 @@ def table_weight(ctx, P, A, k, node, prev, s):
 @njit(inline="always")
 def live_weight(ctx, P, A, k, node, prev, s):
     """The same weight, from tau as it is now (for rules whose steps change tau)."""
-    tau = ctx.tau[node, s]
-    p = tau if P.alpha == 1.0 else tau**P.alpha
-    return p * ctx.eta_beta[node, s] * ctx.turn[prev, s]
+    return ctx.tau[node, s] ** P.alpha * ctx.eta_beta[node, s] * ctx.turn[prev, s]
+
+
+@njit(inline="always")
+def live_linear_weight(ctx, P, A, k, node, prev, s):
+    """:func:`live_weight` for alpha = 1 (a separate step: with the power behind a branch on
+    alpha, the compiler evaluated it for every slot anyway, 3x slower)."""
+    return ctx.tau[node, s] * ctx.eta_beta[node, s] * ctx.turn[prev, s]
 
 
 @njit(inline="always")
@@ -83,15 +88,17 @@ PROPORTIONAL = Steps(
 )
 #: ACS's transition without the local update (q0 > 0, xi = 0).
 PSEUDO_RANDOM = PROPORTIONAL.replace(choose=pseudo_random_choice)
-#: ACS's transition with the local update (tau changes during the walk).
+#: ACS's transition with the local update (tau changes during the walk), for alpha = 1.
 ACS = Steps(
-    weight=live_weight, choose=pseudo_random_choice, moved=local_update_step,
+    weight=live_linear_weight, choose=pseudo_random_choice, moved=local_update_step,
     dead_end=dead_end_policy,
 )  # fmt: skip
+#: The same for any alpha.
+ACS_ALPHA = ACS.replace(weight=live_weight)
 
 
-def standard_steps(q0: float, xi: float) -> Steps:
+def standard_steps(q0: float, xi: float, alpha: float = 1.0) -> Steps:
     """The standard rule's steps for these values (the fewest steps that do the job)."""
     if xi > 0.0:
-        return ACS
+        return ACS if alpha == 1.0 else ACS_ALPHA
     return PSEUDO_RANDOM if q0 > 0.0 else PROPORTIONAL

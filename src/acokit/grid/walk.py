@@ -317,7 +317,7 @@ def walk_colony(
         if array.shape != shape:
             raise ValueError(f"{name} must have shape {shape}: {array.shape}")
     params = {"alpha": alpha, "q0": q0, "xi": xi, "tau0_local": tau0, "kill": float(dead_end == KILL)}
-    part = WalkPart("walk_colony", standard_steps(q0, xi), params)
+    part = WalkPart("walk_colony", standard_steps(q0, xi, alpha), params)
     node = np.arange(n)[:, None]
     targets = node + DIRS[:, 1] * width + DIRS[:, 0]
     neighbors = np.where((moves[:, None] >> np.arange(8)) & 1, targets, -1).astype(np.int32)

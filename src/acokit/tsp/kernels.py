@@ -276,7 +276,7 @@ def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_
     from acokit.sampling import rng_pointers
 
     params = {"alpha": alpha, "kill": 0.0, "q0": q0, "xi": xi, "tau0_local": tau0}
-    part = WalkPart("build_tours", standard_steps(q0, xi), params)
+    part = WalkPart("build_tours", standard_steps(q0, xi, alpha), params)
     turn = np.ones((neighbors.shape[1] + 1, neighbors.shape[1]))
     routes, _ = compose.walk(
         sys.modules[__name__], [part], n_ants, neighbors, reverse, dist, tau, eta_beta,
