@@ -64,9 +64,10 @@ def _draw_exponents(ctx, P, A, k):
 
 @njit(inline="always")
 def _own_weight(ctx, P, A, k, node, prev, s):
-    """``tau^alpha_k * eta^beta_k * edge * turn`` with ant k's own exponents (legal slots
-    only: the powers are the expensive part)."""
-    if ctx.neighbors[node, s] < 0:
+    """``tau^alpha_k * eta^beta_k * edge * turn`` with ant k's own exponents, on legal
+    moves to unvisited cells only (0 elsewhere): the two powers are the expensive part."""
+    t = ctx.neighbors[node, s]
+    if t < 0 or ctx.visited[k, t + ctx.pad]:
         return 0.0
     return ctx.tau[node, s] ** A[k].alpha * ctx.eta[node, s] ** A[k].beta * (
         ctx.eta_beta[node, s] * ctx.turn[prev, s]
