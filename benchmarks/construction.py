@@ -160,7 +160,7 @@ def main() -> int:
     ]
     out = HERE / "results" / "construction.md"
     out.write_text("\n".join(lines) + "\n")
-    print("\n".join(lines[-5:]))
+    print("\n".join(lines[-4:]))
     print(f"wrote {out}")
     return 0
 
