@@ -82,32 +82,43 @@ def reparent_routes(routes, sizes, success, neighbors, depth):
 
 
 @attrs.define(kw_only=True)
-class LTOS(acokit.Plugin):
+class _Ltos(acokit.Plugin):
+    """What both LTOS plugins share: look-back depth and the deposit (not registered)."""
+
+    claims = frozenset({"deposit_amount"})
+    problems = frozenset({"grid"})
+
+    Q: float = attrs.field(default=2.0, validator=positive)
+    depth: int = attrs.field(default=2, validator=positive_int)
+    turn_weight: float = attrs.field(default=1.0, validator=positive)
+
+    @acokit.hookimpl
+    def acokit_deposit_amount(self, colony, lengths, turns):
+        return self.Q / np.maximum(lengths + self.turn_weight * turns, 1e-12)
+
+
+@attrs.define(kw_only=True)
+class LTOS(_Ltos):
     """Walk re-parenting with short-term memory plus the deposit ``Q / (L_k + Turn_k)``.
 
     (a) Re-parenting, during the walk as the paper describes: each time an ant reaches a
     node v, it looks back ``depth`` (the paper's T, 2 or 1) nodes beyond v's parent; the
     earliest of them that reaches v in one legal move becomes v's parent, and the nodes in
-    between leave the route; they stay tabu until the ant backtracks into a cell beside
+    between leave the route. They stay tabu until the ant backtracks into a cell beside
     them (a dead end), which frees them again, so that no way on is lost to a shortcut
     (kept tabu for good, an ant in a maze can lose the only way to the goal). The ant walks
     on from the re-parented route: its next turn factor sees the new last move, and a
     backtrack from v returns to the new parent. Until an ant backtracks, its walk is exactly
-    the one that ``ltos-post-walk`` shortens after the walk. Set ``reparent = false`` to keep only (b); ``ltos-post-walk`` re-parents the
-    finished walks instead.
+    the one that ``ltos-post-walk`` shortens after the walk. ``reparent = false`` keeps
+    only (b).
 
     (b) Deposit amount ``Q / (L_k + turn_weight * Turn_k)`` (paper eq. 7 has weight 1).
     """
 
     name = "ltos"
-    claims = frozenset({"deposit_amount"})
-    problems = frozenset({"grid"})
     summary = "PFACO's look-back re-parenting during the walk and Q/(L+Turn) deposit"
     source = "Liu et al., PFACO, section III-C, eq. (7)"
 
-    Q: float = attrs.field(default=2.0, validator=positive)
-    depth: int = attrs.field(default=2, validator=positive_int)
-    turn_weight: float = attrs.field(default=1.0, validator=positive)
     reparent: bool = attrs.field(default=True, validator=flag)
 
     @acokit.hookimpl
@@ -116,15 +127,12 @@ class LTOS(acokit.Plugin):
             return acokit.WalkPart(self.name, LTOS_STEPS, {"depth": self.depth})
         return None
 
-    @acokit.hookimpl
-    def acokit_deposit_amount(self, colony, lengths, turns):
-        return self.Q / np.maximum(lengths + self.turn_weight * turns, 1e-12)
-
 
 @attrs.define(kw_only=True)
-class LTOSPostWalk(acokit.Plugin):
+class LTOSPostWalk(_Ltos):
     """LTOS with re-parenting after the walk: the finished walks of each iteration are
-    re-parented node by node with the same rule (:func:`reparent_routes`).
+    re-parented node by node with the same rule (:func:`reparent_routes`), and the deposit
+    ``Q / (L_k + turn_weight * Turn_k)``.
 
     That gives the same routes as ``ltos`` when no ant backtracks (dropped nodes stay tabu
     in both, and a turn-free rule does not depend on the heading); after a backtrack the
@@ -133,24 +141,14 @@ class LTOSPostWalk(acokit.Plugin):
     """
 
     name = "ltos-post-walk"
-    claims = frozenset({"deposit_amount"})
-    problems = frozenset({"grid"})
     summary = "LTOS re-parenting of the finished walks (post-walk) and Q/(L+Turn) deposit"
     source = "Liu et al., PFACO, section III-C, eq. (7); re-parenting moved after the walk"
-
-    Q: float = attrs.field(default=2.0, validator=positive)
-    depth: int = attrs.field(default=2, validator=positive_int)
-    turn_weight: float = attrs.field(default=1.0, validator=positive)
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
         reparent_routes(
             walks.routes, walks.sizes, walks.success, colony.problem.neighbors, self.depth
         )
-
-    @acokit.hookimpl
-    def acokit_deposit_amount(self, colony, lengths, turns):
-        return self.Q / np.maximum(lengths + self.turn_weight * turns, 1e-12)
 
 
 PLUGINS = [LTOS, LTOSPostWalk]
