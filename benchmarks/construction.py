@@ -81,9 +81,9 @@ def replay(call, python: bool = False) -> tuple[int, int]:
 
 
 def throughput(recorded: dict[str, list], repeats: int) -> dict[str, list[float]]:
-    """M ant-steps/s per rule per repeat, the rules alternating walk by walk."""
+    """M ant-steps/s per rule per repeat, the rules taking turns within each repeat."""
     rates: dict[str, list[float]] = {label: [] for label in recorded}
-    for label, calls in recorded.items():  # compile (or load) each kernel first
+    for calls in recorded.values():  # compile (or load) each kernel first
         replay(calls[0])
     for _ in range(repeats):
         for label, calls in recorded.items():
@@ -136,8 +136,8 @@ def main() -> int:
         "# The construction role: walk throughput, the plain-Python path, compile time",
         "",
         f"`python benchmarks/construction.py` on {MAP.name} (30 ants, the walks of a 20-iteration "
-        "solve replayed), this 2-core machine, thread CPU time, median of 9 repeats; rules "
-        "alternate walk by walk.",
+        "solve replayed), this 2-core machine, thread CPU time, median of 9 repeats; the rules "
+        "take turns within each repeat.",
         "",
         "| rule | M ant-steps/s | vs default | compile cold (s) | cached (s) |",
         "|---|---|---|---|---|",

@@ -37,7 +37,7 @@ from acokit.construction import points
 from acokit.construction.arrays import borrowed
 from acokit.construction.params import class_name
 from acokit.construction.parts import POINTS, SHARED_POINTS, Steps
-from acokit.errors import AcokitError, PluginError
+from acokit.errors import AcokitError, ConfigError, PluginError
 
 #: Arguments of each point after ``(ctx, P, A)``.
 SIGNATURES = {
@@ -265,7 +265,7 @@ def _write(name: str, text: str) -> Path:
             return path
         except OSError:
             continue
-    raise OSError("no writable folder for acokit's compiled kernels (set ACOKIT_CACHE_DIR)")
+    raise ConfigError("no writable folder for acokit's compiled kernels: set ACOKIT_CACHE_DIR")
 
 
 @njit(inline="always")
