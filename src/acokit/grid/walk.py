@@ -121,7 +121,7 @@ class GridWalk(NamedTuple):
 
 
 # The grid's walk kernel, as plain Python over the step points of acokit.construction.points.
-# compose.py copies these three functions into one module per composition, binds the points,
+# compose.py copies _walks and walk into one module per composition, binds the points,
 # and compiles it (numba, cached per machine); the plain-Python path runs the same text.
 # Speed without changing a bit of the result:
 # * a move's target is node + offsets[slot], legality a per-node bit mask, and each ant's
@@ -129,7 +129,8 @@ class GridWalk(NamedTuple):
 #   branches or a load of the move table;
 # * tabu cells are read as visited[k, i], never through a row view (whose reference
 #   counting costs more than the rest of a step);
-# * loops have 8 literal iterations and hot indices are unsigned (U: no wrap-around test);
+# * loops have 8 literal iterations, weights are multiplied by the free mask (no branch),
+#   and hot indices are unsigned (U: no wrap-around test);
 # * routes are built in an uninitialised (n_ants, capacity) buffer, whose untouched pages
 #   cost nothing, and only the longest route's width is returned;
 # * lockstep rounds visit only the ants still walking (same order, so the same draws), and
