@@ -86,6 +86,11 @@ def _hooks(cls: type) -> set[str]:
     return {n for n in dir(cls) if n.startswith("acokit_") and hasattr(getattr(cls, n), "acokit_impl")}
 
 
+def _approximate(registry: Any, spec: PluginSpec) -> bool:
+    """Whether a plugin says it approximates an unpublished rule (its source starts so)."""
+    return registry.plugin_class(spec.name).source.lower().startswith("approximation")
+
+
 def _warn_dropped(variant: Variant, item: Any, registry: Any) -> None:
     """Warn when adding ``item`` replaces a plugin that also did more than the roles taken
     over (replacing ``ltos`` by ``inverse-length`` drops LTOS's re-parenting)."""
@@ -112,6 +117,11 @@ class Variant:
     ``registry`` is the :class:`acokit.Registry` the variant's plugin names come from (set
     by the registry that made it); the methods that look plugins up use it unless given
     another.
+
+    A variant changed by :meth:`with_plugin`, :meth:`without` or :meth:`with_params` keeps
+    its ``base`` (the unchanged variant it came from) and the list of ``changes``, and takes
+    its own description and source from them ("pfaco modified: + epsilon-greedy, - ltos";
+    "composed from pfaco (Liu et al., ...)"), so that it is never labelled as its base.
     """
 
     name: str
@@ -120,6 +130,8 @@ class Variant:
     source: str = ""
     approximation: bool = False
     registry: Any = attrs.field(default=None, eq=False, repr=False)
+    base: Variant | None = attrs.field(default=None, eq=False, repr=False)
+    changes: tuple[str, ...] = attrs.field(default=(), eq=False)
 
     @classmethod
     def compose(cls, plugins: Iterable[Any], name: str = "custom", registry: Any = None) -> Variant:
@@ -151,7 +163,8 @@ class Variant:
             raise ConfigError("variant spec takes 'base' or 'plugins', not both")
         if "base" in data:
             base = _registry(None, registry).get_variant(data["base"])
-            variant = attrs.evolve(base, name=name, registry=registry or base.registry)
+            variant = attrs.evolve(base, name=name, registry=registry or base.registry,
+                                   base=base.base or base)
         elif "plugins" in data:
             variant = cls.compose(_list(data, "plugins"), name, registry)
         else:
@@ -181,7 +194,8 @@ class Variant:
             raise ConfigError(
                 f"variant '{self.name}' has no plugin '{name}'; it has {', '.join(self.names())}"
             )
-        return attrs.evolve(self, plugins=tuple(p for p in self.plugins if p.name != name))
+        kept = tuple(p for p in self.plugins if p.name != name)
+        return self._changed(f"- {name}", plugins=kept)
 
     def with_plugin(self, item: Any, registry: Any = None) -> Variant:
         """Add a plugin, replacing those that claim any of the same roles (``as + adpi``)."""
@@ -199,7 +213,8 @@ class Variant:
                 kept.append(p)
         if not placed:
             kept.append(spec)
-        return attrs.evolve(self, plugins=tuple(kept), registry=registry)
+        return self._changed(f"+ {spec}", plugins=tuple(kept), registry=registry,
+                             approximation=self.approximation or _approximate(registry, spec))
 
     def with_params(self, overrides: Mapping[str, Any], registry: Any = None) -> Variant:
         """Override parameters: ``"plugin.param"`` targets one plugin, a bare ``"param"``
@@ -226,7 +241,18 @@ class Variant:
                 )
             for i in hits:
                 specs[i] = specs[i].updated(**{param: value})
-        return attrs.evolve(self, plugins=tuple(specs), registry=registry)
+        changed = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
+        return self._changed(changed, plugins=tuple(specs), registry=registry)
+
+    def _changed(self, change: str, **fields: Any) -> Variant:
+        """This variant with ``fields`` replaced, described as its base plus its changes."""
+        base = self.base or self
+        changes = (*self.changes, change)
+        source = f"composed from {base.name}" + (f" ({base.source})" if base.source else "")
+        return attrs.evolve(
+            self, **fields, base=base, changes=changes, source=source,
+            description=f"{base.name} modified: {'; '.join(changes)}",
+        )  # fmt: skip
 
     def describe(self) -> str:
         return " + ".join(str(p) for p in self.plugins)

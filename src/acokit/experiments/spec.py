@@ -99,11 +99,27 @@ class VariantRef:
     @classmethod
     def of(cls, item: Any) -> VariantRef:
         ref = cls._resolve(item)
+        ref._refuse_a_borrowed_name()
         try:  # every plugin parameter and role is checked before any run starts
             assemble(ref.variant, _PROBE)
         except AcokitError as exc:
             raise ConfigError(f"experiment spec key 'variants': variant '{ref.label}': {exc}") from None
         return ref
+
+    def _refuse_a_borrowed_name(self) -> None:
+        """A composed variant labelled with a catalogue variant's name would be printed in
+        the tables as that (published) variant: refuse it."""
+        from acokit.catalogue import catalogue
+
+        named = catalogue().variants.get(self.label)
+        same = named is not None and sorted(map(str, named.plugins)) == sorted(
+            map(str, self.variant.plugins))  # the same plugins and parameters, in any order
+        if named is not None and not same:
+            what = self.variant.description or self.variant.describe()
+            raise ConfigError(
+                f"experiment spec key 'variants': variant '{self.label}' ({what}) differs from "
+                f"the catalogue's '{self.label}'; give it a name of its own"
+            )
 
     @classmethod
     def _resolve(cls, item: Any) -> VariantRef:
