@@ -67,7 +67,8 @@ def _spec(variant):
 
 def test_an_experiment_refuses_a_changed_variant_under_the_catalogue_name():
     with pytest.raises(ConfigError, match="'pfaco'.*differs from the catalogue's 'pfaco'") as e:
-        ExperimentSpec.from_mapping(_spec({"name": "pfaco", "base": "pfaco", "params": {"rho": 0.3}}))
+        changed = {"name": "pfaco", "base": "pfaco", "params": {"rho": 0.3}}
+        ExperimentSpec.from_mapping(_spec(changed))
     assert "\n" not in str(e.value)
     with pytest.raises(ConfigError, match="'mmas'"):
         ExperimentSpec.from_mapping(_spec({"name": "mmas", "base": "pfaco"}))

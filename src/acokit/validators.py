@@ -1,5 +1,8 @@
 """Validators for plugin parameters (attrs fields): one clear line naming the parameter,
-the plugin, the rule and the value, e.g. ``'rho' of plugin 'evaporation' must be in (0, 1): 1.5``."""
+the plugin, the rule and the value, e.g. ``'rho' of plugin 'evaporation' must be in (0, 1): 1.5``.
+
+Each validator carries its rule as ``rule`` (``"(0, 1)"``, ``">= 1"``), which ``acokit plugins
+NAME`` shows; :func:`rule_of` reads it from any field's validator."""
 
 from __future__ import annotations
 
@@ -32,6 +35,7 @@ def in_range(low: float, high: float, *, low_open: bool = True, high_open: bool 
         if v < low or v > high or (low_open and v == low) or (high_open and v == high):
             _fail(instance, attribute, f"in {text}", value)
 
+    validate.rule = text
     return validate
 
 
@@ -66,6 +70,8 @@ def optional(validator):
         if value is not None:
             validator(instance, attribute, value)
 
+    inner = rule_of(validator)
+    validate.rule = f"{inner} or None" if inner else ""
     return validate
 
 
@@ -76,4 +82,22 @@ def one_of(*choices: str):
         if value not in choices:
             _fail(instance, attribute, f"one of {', '.join(choices)}", value)
 
+    validate.rule = f"one of {', '.join(choices)}"
     return validate
+
+
+positive.rule = "> 0"
+non_negative.rule = ">= 0"
+positive_int.rule = "whole number >= 1"
+flag.rule = "true or false"
+
+
+def rule_of(validator: Any) -> str:
+    """The readable rule of an attrs field's validator ("" when it has none we know);
+    the rules of ``attrs.validators.and_`` (a list of validators) joined by "and"."""
+    if validator is None:
+        return ""
+    parts = getattr(validator, "_validators", None)  # attrs' and_ keeps its members here
+    if parts is not None:
+        return " and ".join(filter(None, map(rule_of, parts)))
+    return getattr(validator, "rule", "")

@@ -57,7 +57,7 @@ def experiment():
     """Run experiment specs and render their tables."""
 
 
-@experiment.command("run")
+@experiment.command("run", short_help="Run (or resume) an experiment spec.")
 @click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
 @_execution_options
 def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
@@ -72,10 +72,10 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
 
 
-@experiment.command("table")
+@experiment.command("table", short_help="Render the table of a results store.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
-              show_default=True)
+              show_default=True, help="Table format.")
 @click.option("--layout", type=click.Choice(("metrics", "repetitions")), default=None,
               help="Table I metrics or Table II repetitions [default: the spec's].")
 @click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
@@ -99,7 +99,7 @@ def table_cmd(results, fmt, layout, output, paper, verdicts):
         click.echo(text, nl=False)
 
 
-@experiment.command("runs")
+@experiment.command("runs", short_help="Export every run of a store as CSV.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
 @click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
               help="Write the CSV to this file instead of stdout.")
@@ -121,7 +121,7 @@ def runs_cmd(results, output):
         click.echo(text, nl=False)
 
 
-@experiment.command("ioh")
+@experiment.command("ioh", short_help="Export histories for IOHanalyzer.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
 @click.option("--output", "-o", required=True, type=click.Path(file_okay=False),
               help="Folder to write (one sub-folder per configuration).")
@@ -166,7 +166,7 @@ def _t_suffix(time_limit: float) -> str:
     return "" if time_limit == 120.0 else f"-t{time_limit:g}"
 
 
-@reproduce.command("table1")
+@reproduce.command("table1", short_help="Table I: 3 datasets x 6 algorithms.")
 @_execution_options
 @_limit_option
 @_time_limit_option
@@ -180,10 +180,11 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
 
 
-@reproduce.command("table2")
+@reproduce.command("table2", short_help="Table II: Instance 1, 10 repetitions.")
 @_execution_options
 @_time_limit_option
-@click.option("--repetitions", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option("--repetitions", type=click.IntRange(min=1), default=10, show_default=True,
+              help="Runs of each algorithm on Instance 1.")
 def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, repetitions):
     """Table II: Instance 1, 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*."""
     from acokit.experiments import table2
@@ -193,7 +194,7 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
 
 
-@click.command()
+@click.command(short_help="PFACO ablation: ADPI, PSPRS, LTOS on/off.")
 @_execution_options
 @_limit_option
 @_time_limit_option
@@ -201,7 +202,8 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
               show_default=True, help="Dataset name or path (repeatable).")
 @click.option("--budget", "budgets", multiple=True, default=("15-10", "30-20"),
               show_default=True, help="ANTS-ITERATIONS (repeatable).")
-@click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True)
+@click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Runs of each variant on each instance and budget.")
 def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit, datasets,
            budgets, repetitions):  # fmt: skip
     """PFACO with each of ADPI, PSPRS and LTOS on/off: 8 variants (off = uniform-init,

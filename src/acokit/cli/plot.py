@@ -14,6 +14,7 @@ import click
 
 import acokit
 from acokit.catalogue import catalogue
+from acokit.cli.listing import complete_variant
 from acokit.limits import MAX_ITERATIONS
 
 
@@ -90,15 +91,16 @@ def _variants(names: tuple[str, ...]) -> list[str]:
     return [v for v in PAPER_VARIANTS if v in known]
 
 
-@click.group()
+@click.group(short_help="Draw figures of runs and results.")
 def plot() -> None:
     """Draw figures: paths, pheromone maps, convergence, initial pheromone, ablations."""
 
 
-@plot.command()
+@plot.command(short_help="The best path of one run on its map.")
 @_instance
 @_budget
-@click.option("--variant", default="pfaco", show_default=True, help="Variant name or TOML file.")
+@click.option("--variant", default="pfaco", show_default=True, shell_complete=complete_variant,
+              help="Variant name or TOML file.")
 @click.option("--walks", "walks_of", type=click.IntRange(min=1), default=None, metavar="K",
               help="Also draw every ant's walk of iteration K (1 = first).")
 @_output
@@ -121,10 +123,11 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
     _write(plotting.path_figure(grid, result, start, goal, walks=recorder), output, quiet)
 
 
-@plot.command()
+@plot.command(short_help="Paths and pheromone heat maps of variants.")
 @_instance
 @_budget
 @click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
+              shell_complete=complete_variant,
               help="Variants side by side (default: the paper's six that are installed).")
 @click.option("--reduce", default="max", show_default=True,
               type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
@@ -146,10 +149,11 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
     _write(fig, output, quiet)
 
 
-@plot.command()
+@plot.command(short_help="Best-so-far and mean length per iteration.")
 @_instance
 @_budget
 @click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
+              shell_complete=complete_variant,
               help="Variants to compare (default: the paper's six that are installed).")
 @click.option("--repetitions", "-r", default=10, show_default=True, type=click.IntRange(min=1),
               help="Runs per variant, seeds seed..seed+r-1.")
@@ -167,12 +171,14 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
     _write(plotting.convergence_figure(runs, spread=spread), output, quiet)
 
 
-@plot.command()
+@plot.command(short_help="A TSP instance's best tour.")
 @click.argument("tsp_file", metavar="FILE.tsp", type=click.Path(dir_okay=False, exists=True))
-@click.option("--variant", default=None, help="Variant name or TOML file [default: the TSP's].")
+@click.option("--variant", default=None, shell_complete=complete_variant,
+              help="Variant name or TOML file [default: the TSP's].")
 @click.option("--ants", default=30, show_default=True, type=int, help="Ants (M).")
 @click.option("--iterations", default=100, show_default=True, type=int, help="Iterations (K).")
-@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
+              help="Seed of the run's random numbers.")
 @click.option("--optimal-tour", type=click.Path(dir_okay=False, exists=True), default=None,
               help="Draw this .opt.tour dashed beneath [default: NAME.opt.tour beside the "
                    "file, if any].")  # fmt: skip
@@ -197,7 +203,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, output, quiet)
     _write(plotting.tour_figure(problem, result, optimal=optimal), output, quiet)
 
 
-@plot.command()
+@plot.command(short_help="Best-so-far per iteration from a store.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
 @click.option("--instance", default=None, help="Only the runs of this instance.")
@@ -218,14 +224,15 @@ def history(results, budget, instance, spread, relative, title, output, quiet):
     _write(fig, output, quiet)
 
 
-@plot.command(name="init")
+@plot.command(name="init", short_help="Initial pheromone of each strategy.")
 @_instance
 @click.option("--strategy", "strategies", multiple=True, metavar="NAME[,NAME...]",
               help="Initial-pheromone plugins or variants (default: every installed plugin "
                    "claiming initial_pheromone).")  # fmt: skip
 @click.option("--reduce", default="max", show_default=True,
               type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
-@click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]))
+@click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
+              help="Reduce over moves into the cell or out of it.")
 @_output
 def init_(map_file, start, goal, corner, strategies, reduce, direction, output, quiet):
     """Initial pheromone of each strategy side by side, normalised to [0, 1] (Fig. 4)."""
@@ -238,7 +245,7 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, output, 
     _write(fig, output, quiet)
 
 
-@plot.command()
+@plot.command(short_help="PFACO components on/off vs gap and time.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--title", default=None, help="Figure title.")
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
@@ -267,7 +274,7 @@ def _targets(ctx, param, value: str) -> tuple[float, ...]:
         raise click.BadParameter(str(exc)) from None
 
 
-@plot.command()
+@plot.command(short_help="Critical-difference diagram from a store.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--dataset", default=None, help="Only this dataset [default: all instances].")
 @click.option("--budget", default=None, help="Only this budget, e.g. 30-20 [default: all].")
@@ -286,7 +293,7 @@ def cd(results, dataset, budget, alpha, title, output, quiet):
     _write(fig, output, quiet)
 
 
-@plot.command()
+@plot.command(short_help="Anytime performance (ECDF) from a store.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--targets", default="0.2,0.1,0.05,0.02,0.01,0", show_default=True,
               callback=_targets, help="Target gaps to the optimum (0.01 = 1%).")

@@ -1,4 +1,4 @@
-"""``acokit solve``, ``acokit variants``, ``acokit plugins``."""
+"""``acokit solve`` (``acokit variants`` and ``acokit plugins``: :mod:`acokit.cli.listing`)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from functools import partial
 import click
 
 import acokit
-from acokit.catalogue import catalogue
+from acokit.cli.listing import complete_variant
 from acokit.limits import MAX_ITERATIONS
 from acokit.progress import IterationProgress
 
@@ -36,16 +36,17 @@ def _params(ctx, param, value):
     return parse_params(ctx, param, value)
 
 
-@click.command()
+@click.command(short_help="Plan a path on a grid map, or a TSP tour.")
 @click.argument("map_file", metavar="MAP", type=click.Path(dir_okay=False))
 @click.option("--start", callback=_point, help="Start point X,Y (column,row); grid maps only.")
 @click.option("--goal", callback=_point, help="Goal point X,Y (column,row); grid maps only.")
-@click.option("--variant", default=None,
+@click.option("--variant", default=None, shell_complete=complete_variant,
               help="Variant name or TOML file [default: pfaco; mmas-2opt for a .tsp file].")
 @click.option("--ants", default=30, show_default=True, type=int, help="Ants per iteration (M).")
 @click.option("--iterations", default=20, show_default=True, type=int, callback=_iterations,
               help=f"Iterations (K), at most {MAX_ITERATIONS}.")
-@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0))
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
+              help="Seed of the run's random numbers.")
 @click.option("--param", "params", multiple=True, callback=_params, metavar="KEY=VALUE",
               help="Override a parameter: 'rho=0.3' (every plugin that has it), 'ltos.depth=1'.")
 @click.option("--corner", default="strict", show_default=True,
@@ -103,33 +104,4 @@ def _summary(r: acokit.Result, start, goal) -> str:
     )
 
 
-@click.command()
-@click.option("--verbose", "-v", is_flag=True, help="Show each variant's plugins and parameters.")
-def variants(verbose):
-    """List the named variants."""
-    reg = catalogue()
-    for name in sorted(reg.variants):
-        v = reg.variants[name]
-        mark = " [approximation]" if v.approximation else ""
-        click.echo(f"{name:<18} {v.description}{mark}")
-        if verbose:
-            for spec in v.plugins:
-                cls = reg.plugin_class(spec.name)
-                values = {**cls.defaults(), **spec.kwargs}
-                shown = ", ".join(f"{k}={values[k]!r}" for k in cls.parameter_names())
-                click.echo(f"    {spec.name}({shown})")
-            if v.source:
-                click.echo(f"    source: {v.source}")
-
-
-@click.command()
-def plugins():
-    """List installed strategy plugins, their roles and where each came from."""
-    reg = catalogue()
-    for name in sorted(reg.plugins):
-        info = reg.plugins[name]
-        roles = ", ".join(sorted(info.cls.claims)) or "-"
-        click.echo(f"{name:<22} {roles:<34} {info.origin:<16} {info.cls.summary}")
-
-
-COMMANDS = [solve, variants, plugins]
+COMMANDS = [solve]
