@@ -12,6 +12,7 @@ import click
 from click.shell_completion import CompletionItem
 
 from acokit.catalogue import Registry, catalogue
+from acokit.errors import AcokitError
 from acokit.validators import rule_of
 
 
@@ -32,23 +33,26 @@ def _dumps(data: Any) -> str:
 # --------------------------------------------------------------------------- shell completion
 
 
-def _matching(names: Iterable[str], incomplete: str) -> list[CompletionItem]:
-    return [CompletionItem(n) for n in sorted(names) if n.startswith(incomplete)]
+def _names(kind: str) -> list[str]:
+    """Installed variant or plugin names; none when the catalogue cannot load (a broken
+    plugin package: completing must not print a traceback into the shell)."""
+    try:
+        return sorted(getattr(catalogue(), kind))
+    except AcokitError:
+        return []
 
 
 def complete_variant(ctx: click.Context, param: click.Parameter, incomplete: str):
     """Complete a variant name (after the last comma of ``as,mm``); with no name matching,
     a file name (a variant TOML file)."""
     head, comma, last = incomplete.rpartition(",")
-    prefix = head + comma
-    found = [CompletionItem(prefix + item.value)
-             for item in _matching(catalogue().variants, last)]  # fmt: skip
+    found = [CompletionItem(head + comma + n) for n in _names("variants") if n.startswith(last)]
     return found or [CompletionItem(incomplete, type="file")]
 
 
 def complete_plugin(ctx: click.Context, param: click.Parameter, incomplete: str):
     """Complete an installed plugin's name."""
-    return _matching(catalogue().plugins, incomplete)
+    return [CompletionItem(n) for n in _names("plugins") if n.startswith(incomplete)]
 
 
 # --------------------------------------------------------------------------- acokit variants
