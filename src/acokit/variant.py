@@ -120,7 +120,7 @@ class Variant:
 
     A variant changed by :meth:`with_plugin`, :meth:`without` or :meth:`with_params` keeps
     its ``base`` (the unchanged variant it came from) and the list of ``changes``, and takes
-    its own description and source from them ("pfaco modified: + epsilon-greedy, - ltos";
+    its own description and source from them ("pfaco modified: + epsilon-greedy; - ltos";
     "composed from pfaco (Liu et al., ...)"), so that it is never labelled as its base.
     """
 
