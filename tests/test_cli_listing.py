@@ -63,9 +63,9 @@ def starts(line: str, cells: list[str]) -> list[int]:
 def assert_aligned(lines: list[str], rows: list[list[str]]) -> None:
     assert len(lines) == len(rows)
     full = [c for c, r in enumerate(rows[0]) if all(row[c] for row in rows)]  # empty: no start
-    columns = {tuple(starts(line, row)[c] for c in full) for line, row in zip(lines, rows)}
+    columns = {tuple(starts(line, row)[c] for c in full) for line, row in zip(lines, rows, strict=True)}
     assert len(columns) == 1, f"column starts differ between rows: {sorted(columns)[:3]}"
-    for line, row in zip(lines, rows):
+    for line, row in zip(lines, rows, strict=True):
         at = starts(line, row)
         for c in range(1, len(row)):
             assert at[c] >= at[c - 1] + len(row[c - 1]) + 2, line  # two spaces at least
