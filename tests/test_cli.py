@@ -5,21 +5,9 @@ import subprocess
 import sys
 
 import pytest
-
-from acokit.cli import main
+from cli_runner import run_cli
 
 MAP = "....\n.@@.\n....\n"
-
-
-def run_cli(monkeypatch, capsys, *args):
-    monkeypatch.setattr(sys, "argv", ["acokit", *map(str, args)])
-    code = 0
-    try:
-        main()
-    except SystemExit as exc:
-        code = exc.code or 0
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture

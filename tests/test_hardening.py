@@ -16,9 +16,9 @@ import numpy as np
 import pandas as pd
 import psutil
 import pytest
+from cli_runner import run_cli
 
 import acokit
-from acokit.cli import main
 from acokit.errors import ConfigError, MapError
 from acokit.experiments import ExperimentSpec, StoreError, run_experiment
 from acokit.experiments.store import Store, check_output
@@ -28,17 +28,6 @@ from acokit.tsp.tsplib import read_tsp
 
 pytestmark = pytest.mark.timeout(120)
 SQUARE = [(0, 0), (10, 0), (10, 10), (0, 10), (5, 5)]
-
-
-def run_cli(monkeypatch, capsys, *args):
-    monkeypatch.setattr(sys, "argv", ["acokit", *map(str, args)])
-    code = 0
-    try:
-        main()
-    except SystemExit as exc:
-        code = exc.code or 0
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def one_line_error(code, err, *needles):

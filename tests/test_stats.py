@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import io
 import math
-import sys
 
 import numpy as np
 import pandas as pd
 import pytest
+from cli_runner import run_cli
 from scipy import stats as sps
 
 from acokit.experiments import (
@@ -325,15 +325,9 @@ def ablation_store(tmp_path_factory):
 
 
 def _cli(monkeypatch, capsys, *args) -> tuple[str, str]:
-    from acokit.cli import main
-
-    monkeypatch.setattr(sys, "argv", ["acokit", *map(str, args)])
-    try:
-        main()
-    except SystemExit as exc:
-        assert exc.code in (0, None), capsys.readouterr().err
-    out = capsys.readouterr()
-    return out.out, out.err
+    code, out, err = run_cli(monkeypatch, capsys, *args)
+    assert code == 0, err
+    return out, err
 
 
 def test_experiment_table_of_a_real_ablation(ablation_store, monkeypatch, capsys):
@@ -386,14 +380,9 @@ def test_cli_ioh_export_and_bad_input(ablation_store, tmp_path, monkeypatch, cap
     _cli(monkeypatch, capsys, "experiment", "ioh", ablation_store, "-o", tmp_path / "ioh")
     infos = sorted((tmp_path / "ioh").rglob("*.info"))
     assert len(infos) == 8 and "DIM = 100" in infos[0].read_text()
-    from acokit.cli import main
-
-    monkeypatch.setattr(sys, "argv", ["acokit", "plot", "cd", str(ablation_store), "-o",
-                                      str(tmp_path / "x.png"), "--dataset", "nope"])  # fmt: skip
-    with pytest.raises(SystemExit) as exc:
-        main()
-    assert exc.value.code == 2
-    err = capsys.readouterr().err
+    code, _, err = run_cli(monkeypatch, capsys, "plot", "cd", ablation_store, "-o",
+                           tmp_path / "x.png", "--dataset", "nope")  # fmt: skip
+    assert code == 2
     assert err.count("\n") == 1 and "no runs with dataset 'nope'; datasets: 10x10" in err
 
 

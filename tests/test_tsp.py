@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_runner import run_cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -576,17 +576,7 @@ class TestTwoOpt(PluginConformance):
 # ---- the command line ----------------------------------------------------------------------
 
 
-def _cli(monkeypatch, capsys, *args: str) -> tuple[int, str, str]:
-    from acokit.cli import main
-
-    monkeypatch.setattr(sys, "argv", ["acokit", *args])
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
+_cli = run_cli
 
 
 def test_cli_solves_a_tsp_file_with_json(monkeypatch, capsys, shared_data):

@@ -240,7 +240,6 @@ class Colony:
     iteration_best: Solution | None = None
     best_iteration: int = -1
     steps: int = 0
-    _reshaped: bool = attrs.field(default=False, init=False, repr=False)
 
     registry: Registry | None = None
 
@@ -280,30 +279,34 @@ class Colony:
         """This iteration's walks, as built (before post-walk, measuring and deposits): the
         problem's kernel composed with the walk steps of the construction rule and of the
         other plugins, over the product of every transition factor."""
+        return self._walk(self._walk_parts())
+
+    def _walk_parts(self) -> list[WalkPart]:
         parts = [self.hooks.construction(self), *self.hooks.walk_steps(self)]
         check_composition(parts[0], parts[1:])
-        # the kernel checks every move it makes; only a step that rewrites routes can break one
-        self._reshaped = any(p.steps.moved is not None for p in parts[1:]) or (
-            parts[0].steps.moved not in (None, local_update_step)
-        )
+        return parts
+
+    def _walk(self, parts: list[WalkPart]) -> Walks:
         factors = self.hooks.transition_factors(self)
         edge, turn = combine_factors(factors, self.problem.n_nodes, self.problem.n_slots)
         return self.problem.construct(self, parts, edge, turn)
 
-    def _check_routes(self, walks: Walks) -> None:
+    def _route_shapers(self, parts: list[WalkPart]) -> list[str]:
+        """Plugins that may rewrite routes after the kernel made them: a ``moved`` step
+        (other than ACS's local update, which leaves the route alone) or a post-walk hook.
+        The kernel checks every move it makes itself."""
+        moving = {p.plugin for p in parts if p.steps.moved not in (None, local_update_step)}
+        return [
+            p.name for p in self.plugins.values()
+            if p.name in moving or hasattr(p, "acokit_post_walk")
+        ]  # fmt: skip
+
+    def _check_routes(self, walks: Walks, shapers: list[str]) -> None:
         """Every route legal before anything deposits on it (a plugin's bug stops the run
-        with its name, instead of laying pheromone on moves that do not exist). Called
-        when a walk step or a post-walk plugin may have rewritten routes; the kernel checks
-        each move it makes itself."""
-        problem = self.problem
-        bad = problem.illegal_route(walks)
+        with its name, instead of laying pheromone on moves that do not exist)."""
+        bad = self.problem.illegal_route(walks)
         if bad is not None:
             k, why = bad
-            shapers = [
-                p.name for p in self.plugins.values()
-                if "construction" in p.claims or hasattr(p, "acokit_walk_steps")
-                or hasattr(p, "acokit_post_walk")
-            ]  # fmt: skip
             raise PluginError(
                 f"walk {k} is not a legal route after the walk steps and post-walk of "
                 f"{', '.join(shapers)}: {why}"
@@ -316,11 +319,13 @@ class Colony:
 
     def step(self) -> Walks:
         """One iteration: walks, post-walk, checks, measure, deposit."""
-        walks = self.walk()
+        parts = self._walk_parts()
+        walks = self._walk(parts)
         self.steps += walks.steps
         self.hooks.post_walk(self, walks)
-        if self._reshaped or any(hasattr(p, "acokit_post_walk") for p in self.plugins.values()):
-            self._check_routes(walks)
+        shapers = self._route_shapers(parts)
+        if shapers:
+            self._check_routes(walks, shapers)
         self.problem.measure(walks)
         self._record(walks)
         self.hooks.evaporate(self)

@@ -82,7 +82,7 @@ def kernel(
     part's per-ant state. Compiled (numba, cached on disk) unless ``python``: then the same
     source runs as plain Python, each step function as plain Python (``py_func``).
     """
-    key = (template.__name__, tuple(map(id, parts)), tuple(params), python)
+    key = (template.__name__, tuple(parts), tuple(params), python)  # Steps compare by value
     found = _KERNELS.get(key)
     if found is None:
         found = _KERNELS[key] = _build(template, parts, params, python)

@@ -27,7 +27,7 @@ def _fields(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
         raise PluginError(f"ant_fields must be a tuple of identifiers: {value!r}")
 
 
-@attrs.frozen(eq=False)
+@attrs.frozen
 class Steps:
     """The step functions a plugin contributes to every walk (see
     :mod:`acokit.construction.points` for what each receives and returns).

@@ -107,7 +107,8 @@ class GridProblem:
         tau = np.ones((self.n_nodes, self.n_slots))
         params = {"alpha": 1.0, "kill": 0.0}
         parts = [WalkPart("warm-up", PROPORTIONAL, params, max_steps=1)]
-        (routes, sizes, success, _, _), _ = self.walk(parts, tau, tau, tau, None, 1, np.random.default_rng(0))
+        rng = np.random.default_rng(0)
+        (routes, sizes, success, _, _), _ = self.walk(parts, tau, tau, tau, None, 1, rng)
         measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)
         edges, _ = self.edges_of_routes([routes[0, : sizes[0]]])
         deposit(tau, edges, np.ones(edges.size))
