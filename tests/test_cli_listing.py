@@ -107,7 +107,8 @@ def test_plugins_json():
     assert adpi["problems"] == ["grid"] and adpi["origin"].startswith("acokit ")
     assert "pfaco" in adpi["variants"] and adpi["source"]
     evaporation = {p["name"]: p for p in by_name["evaporation"]["parameters"]}
-    assert evaporation["rho"] == {"name": "rho", "default": 0.2, "range": "(0, 1)"}
+    assert evaporation["rho"] == {"name": "rho", "default": 0.2, "range": "(0, 1)",
+                                  "search": "[0.01, 0.99]"}
     assert by_name["line-of-sight"]["origin"].startswith("acokit-example-plugin")
     assert json.loads(invoke("plugins", "ltos", "--json")) == by_name["ltos"]
 
@@ -119,9 +120,10 @@ def test_one_plugin_page():
                  "hooks:     acokit_deposit_amount, acokit_walk_steps"):  # fmt: skip
         assert f"\n  {line}\n" in out
     assert "source:    Liu et al." in out
-    params = out.split("  parameters:\n", 1)[1].splitlines()
-    rows = [["NAME", "DEFAULT", "RANGE"], ["Q", "2.0", "> 0"], ["depth", "2", "whole number >= 1"],
-            ["turn_weight", "1.0", "> 0"], ["reparent", "True", "true or false"]]
+    params = out.split("TUNED: what acokit tune searches):\n", 1)[1].splitlines()
+    rows = [["NAME", "DEFAULT", "VALID", "TUNED"], ["Q", "2.0", "> 0", "[0.1, 10] log"],
+            ["depth", "2", "whole number >= 1", "[1, 4] whole"],
+            ["turn_weight", "1.0", "> 0", "[0.1, 5] log"], ["reparent", "True", "true or false", "-"]]
     assert_aligned(params, rows)
 
 

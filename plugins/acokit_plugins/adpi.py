@@ -4,6 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
+from acokit.ranges import Float
 from acokit.validators import positive
 
 
@@ -25,8 +26,10 @@ class ADPI(acokit.Plugin):
     summary = "PFACO's adaptive distance pheromone initialization"
     source = "Liu et al., PFACO, section III-A, eq. (5)-(6)"
 
-    gain: float = attrs.field(default=2.0, validator=positive)
-    base: float = attrs.field(default=1.0, validator=positive)
+    gain: float = attrs.field(default=2.0, validator=positive,
+        metadata={"range": Float(0.5, 8.0, log=True)})
+    base: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.1, 10.0, log=True)})
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

@@ -9,6 +9,7 @@ import attrs
 import numpy as np
 
 import acokit
+from acokit.ranges import Float
 from acokit.validators import flag, in_range, non_negative
 
 #: Floor of mutated pheromone (ACOTSP sets non-positive trails to a tiny epsilon).
@@ -43,11 +44,13 @@ class BestWorst(acokit.Plugin):
     summary = "BWAS: best-so-far deposits, worst ant's edges evaporate, mutation, restart"
     source = "Cordon, Fernandez de Viana & Herrera 2002; ACOTSP bwas_update"
 
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1))
+    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
+        metadata={"range": Float(0.01, 0.99)})
     restart_distance: float = attrs.field(
         default=0.05, validator=in_range(0, 1, low_open=False, high_open=False)
     )
-    mutation_rate: float = attrs.field(default=0.3, validator=non_negative)
+    mutation_rate: float = attrs.field(default=0.3, validator=non_negative,
+        metadata={"range": Float(0.0, 1.0)})
     mutate_before_restart: bool = attrs.field(default=False, validator=flag)
     restarts: list = attrs.field(init=False, factory=list)
     _initial: np.ndarray = attrs.field(init=False, factory=lambda: np.empty((0, 0)))

@@ -27,6 +27,7 @@ from numba import njit
 
 import acokit
 from acokit.grid import DIRS, SLOT_OF, SQRT2
+from acokit.ranges import Float
 from acokit.sampling import pseudo_random
 from acokit.validators import in_range, non_negative, positive
 
@@ -110,7 +111,8 @@ class IhmacoTransition(acokit.Rule):
     q0_base: float = attrs.field(default=0.1, validator=non_negative)
     q0_gain: float = attrs.field(default=2.0, validator=non_negative)
     q0_center: float = attrs.field(default=0.45, validator=non_negative)
-    epsilon_q: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False))
+    epsilon_q: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False),
+        metadata={"range": Float(0.01, 1.0)})
 
     def q0(self, colony) -> float:
         """This iteration's exploitation probability before any shrink (may exceed 1:
@@ -202,9 +204,11 @@ class IhmacoFitness(acokit.Plugin):
     summary = "IHMACO deposit Q / (w1 L + w2 Turns)"
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py fitness [code-derived]"
 
-    Q: float = attrs.field(default=2.0, validator=positive)
-    w1: float = attrs.field(default=0.5, validator=positive)
-    w2: float = attrs.field(default=1.0, validator=non_negative)
+    Q: float = attrs.field(default=2.0, validator=positive,
+        metadata={"range": Float(0.1, 10.0, log=True)})
+    w1: float = attrs.field(default=0.5, validator=positive, metadata={"range": Float(0.1, 2.0)})
+    w2: float = attrs.field(default=1.0, validator=non_negative,
+        metadata={"range": Float(0.0, 2.0)})
 
     @acokit.hookimpl
     def acokit_deposit_amount(self, colony, lengths, turns):
@@ -221,8 +225,10 @@ class IhmacoEvaporation(acokit.Plugin):
     summary = "IHMACO evaporation rho(t) = rho (1 + 0.2 t / NC), growing over the run"
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py global_update [code-derived]"
 
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1))
-    growth: float = attrs.field(default=0.2, validator=non_negative)
+    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
+        metadata={"range": Float(0.01, 0.99)})
+    growth: float = attrs.field(default=0.2, validator=non_negative,
+        metadata={"range": Float(0.0, 1.0)})
 
     def rate(self, colony) -> float:
         t = colony.iteration + 1

@@ -17,6 +17,7 @@ import attrs
 import numpy as np
 
 import acokit
+from acokit.ranges import Float
 from acokit.validators import one_of, positive
 
 
@@ -65,7 +66,8 @@ class InverseDistanceInit(acokit.Plugin):
     summary = "tau0 / d(j, goal): inverse goal distance of the move's target (Fig. 4b)"
     source = "PFACO paper, Fig. 4(b) (formula read from its description)"
 
-    tau0: float = attrs.field(default=1.0, validator=positive)
+    tau0: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.01, 10.0, log=True)})
     min_distance: float = attrs.field(default=0.5, validator=positive)
 
     @acokit.hookimpl
@@ -93,7 +95,8 @@ class MsaacoInit(acokit.Plugin):
     summary = "APPROXIMATION of MsAACO's init: MAACO ratio tau0*d(S,E)/(d(S,i)+d(i,E)) (Fig. 4e)"
     source = "approximation: MAACO rule (Wu et al. 2023) via rps/aco/maaco.py; MsAACO's is unknown"
 
-    tau0: float = attrs.field(default=1.0, validator=positive)
+    tau0: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.01, 10.0, log=True)})
     mapping: str = attrs.field(default="tail", validator=one_of("tail", "head"))
 
     @acokit.hookimpl
@@ -122,8 +125,10 @@ class NcaacoInit(acokit.Plugin):
     )
     source = "approximation (NCAACO, Luo et al. 2020, unread): sharpened MAACO ratio rule"
 
-    tau0: float = attrs.field(default=1.0, validator=positive)
-    focus: float = attrs.field(default=2.0, validator=positive)
+    tau0: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.01, 10.0, log=True)})
+    focus: float = attrs.field(default=2.0, validator=positive,
+        metadata={"range": Float(0.5, 8.0, log=True)})
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):
@@ -146,7 +151,8 @@ class IhmacoInit(acokit.Plugin):
     summary = "IHMACO's directional init a_ij*(ratio(i)+ratio(j))*tau0 (code-derived)"
     source = "IHMACO (Liu et al., KBS 271, 2023) as in rps/aco/ihmaco.py [code-derived]"
 
-    tau0: float = attrs.field(default=1.0, validator=positive)
+    tau0: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.01, 10.0, log=True)})
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):
@@ -168,7 +174,8 @@ class IacoSflaInit(acokit.Plugin):
     summary = "APPROXIMATION of IACO-SFLA's init: IHMACO's directional rule (Fig. 4d)"
     source = "approximation (IACO-SFLA, Pu et al. 2024, unread): IHMACO rule, rps/aco/ihmaco.py"
 
-    tau0: float = attrs.field(default=1.0, validator=positive)
+    tau0: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.01, 10.0, log=True)})
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

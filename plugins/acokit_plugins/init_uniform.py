@@ -4,6 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
+from acokit.ranges import Float
 from acokit.validators import positive
 
 
@@ -19,7 +20,8 @@ class UniformInit(acokit.Plugin):
     summary = "the same initial pheromone tau0 on every move"
     source = "Dorigo et al. 1996 (constant left open; 1 here)"
 
-    tau0: float = attrs.field(default=1.0, validator=positive)
+    tau0: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.01, 10.0, log=True)})
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

@@ -6,6 +6,7 @@ from numba import njit
 
 import acokit
 from acokit.construction import DROPPED
+from acokit.ranges import Float, Int
 from acokit.validators import flag, positive, positive_int
 
 
@@ -88,9 +89,11 @@ class _Ltos(acokit.Plugin):
     claims = frozenset({"deposit_amount"})
     problems = frozenset({"grid"})
 
-    Q: float = attrs.field(default=2.0, validator=positive)
-    depth: int = attrs.field(default=2, validator=positive_int)
-    turn_weight: float = attrs.field(default=1.0, validator=positive)
+    Q: float = attrs.field(default=2.0, validator=positive,
+        metadata={"range": Float(0.1, 10.0, log=True)})
+    depth: int = attrs.field(default=2, validator=positive_int, metadata={"range": Int(1, 4)})
+    turn_weight: float = attrs.field(default=1.0, validator=positive,
+        metadata={"range": Float(0.1, 5.0, log=True)})
 
     @acokit.hookimpl
     def acokit_deposit_amount(self, colony, lengths, turns):

@@ -13,6 +13,7 @@ import attrs
 import numpy as np
 
 import acokit
+from acokit.ranges import Choice, Float, Int
 from acokit.validators import in_range, non_negative, one_of, optional, positive, positive_int
 from acokit_plugins.estimates import length_estimate
 
@@ -84,7 +85,7 @@ class MMASDeposit(acokit.Plugin):
     summary = "MMAS: iteration-best deposits, restart-best every u_gb-th iteration"
     source = "Stuetzle & Hoos 2000, FGCS 16(8); ACOTSP mmas_update"
 
-    u_gb: int = attrs.field(default=25, validator=positive_int)
+    u_gb: int = attrs.field(default=25, validator=positive_int, metadata={"range": Int(1, 50)})
     schedule: str = attrs.field(default="fixed", validator=one_of("fixed", "ls"))
     restart_best: acokit.Solution | None = attrs.field(init=False, default=None)
     _found_at: int = attrs.field(init=False, default=0)
@@ -147,14 +148,18 @@ class MMASBounds(acokit.Plugin):
     summary = "MMAS trail limits tau_min..tau_max (tau_max = Q/(rho L_bs)), restart or PTS"
     source = "Stuetzle & Hoos 2000, FGCS 16(8); ACOTSP; grid adaptation of tau_min is ours"
 
-    Q: float = attrs.field(default=2.0, validator=positive)
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1))
-    p_best: float = attrs.field(default=0.05, validator=in_range(0, 1))
+    Q: float = attrs.field(default=2.0, validator=positive,
+        metadata={"range": Float(0.1, 10.0, log=True)})
+    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
+        metadata={"range": Float(0.01, 0.99, log=True)})
+    p_best: float = attrs.field(default=0.05, validator=in_range(0, 1),
+        metadata={"range": Float(0.001, 0.5, log=True)})
     avg: float | None = attrs.field(default=None, validator=optional(positive))
     tau_min_ratio: float | None = attrs.field(
         default=None, validator=optional(in_range(0, 1, high_open=False))
     )
-    restart: str = attrs.field(default="reinit", validator=one_of("reinit", "smooth", "off"))
+    restart: str = attrs.field(default="reinit", validator=one_of("reinit", "smooth", "off"),
+        metadata={"range": Choice(("reinit", "smooth", "off"))})
     check_every: int = attrs.field(default=100, validator=positive_int)
     branching_limit: float = attrs.field(default=1.00001, validator=non_negative)
     stagnation: int = attrs.field(default=250, validator=non_negative)

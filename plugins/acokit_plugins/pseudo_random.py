@@ -12,6 +12,7 @@ from __future__ import annotations
 import attrs
 
 import acokit
+from acokit.ranges import Float
 from acokit.validators import in_range, non_negative, optional
 
 
@@ -37,8 +38,10 @@ class PseudoRandomProportional(acokit.Rule):
     summary = "ACS rule: exploit argmax with prob. q0, else AS rule; local update xi"
     source = "Dorigo & Gambardella 1997, IEEE TEC 1(1); ACOTSP"
 
-    q0: float = attrs.field(default=0.9, validator=in_range(0, 1, low_open=False, high_open=False))
-    xi: float = attrs.field(default=0.1, validator=in_range(0, 1, low_open=False))
+    q0: float = attrs.field(default=0.9, validator=in_range(0, 1, low_open=False, high_open=False),
+        metadata={"range": Float(0.0, 1.0)})
+    xi: float = attrs.field(default=0.1, validator=in_range(0, 1, low_open=False),
+        metadata={"range": Float(0.0, 0.5)})
     tau0_local: float | None = attrs.field(default=None, validator=optional(non_negative))
     _target: float = attrs.field(init=False, default=0.0)
 

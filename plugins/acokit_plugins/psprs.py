@@ -5,6 +5,7 @@ import math
 import attrs
 
 import acokit
+from acokit.ranges import Float, Int
 from acokit.validators import in_range, positive_int
 
 
@@ -25,9 +26,11 @@ class PSPRS(acokit.Plugin):
     summary = "PFACO's elite reinforcement: top half + 5 x global elites deposit"
     source = "Liu et al., PFACO, section III-B and Algorithm 1"
 
-    elite_fraction: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False))
-    top_fraction: float = attrs.field(default=0.5, validator=in_range(0, 1, high_open=False))
-    copies: int = attrs.field(default=5, validator=positive_int)
+    elite_fraction: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False),
+        metadata={"range": Float(0.02, 0.5)})
+    top_fraction: float = attrs.field(default=0.5, validator=in_range(0, 1, high_open=False),
+        metadata={"range": Float(0.1, 1.0)})
+    copies: int = attrs.field(default=5, validator=positive_int, metadata={"range": Int(1, 10)})
     elites: list = attrs.field(init=False, factory=list)
 
     @acokit.hookimpl

@@ -5,6 +5,7 @@ from __future__ import annotations
 import attrs
 
 import acokit
+from acokit.ranges import Int
 from acokit.validators import positive_int
 
 
@@ -22,7 +23,7 @@ class RankBased(acokit.Plugin):
     summary = "ASrank: best w-1 ants deposit with weight w-r, best-so-far with weight w"
     source = "Bullnheimer, Hartl & Strauss 1999, CEJOR 7(1); ACOTSP ras_update"
 
-    w: int = attrs.field(default=6, validator=positive_int)
+    w: int = attrs.field(default=6, validator=positive_int, metadata={"range": Int(2, 20)})
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):

@@ -21,6 +21,7 @@ from numba import njit
 
 import acokit
 from acokit.grid.walk import SLOT_OF
+from acokit.ranges import Float
 from acokit.validators import non_negative, positive_int
 
 SOURCE = "acokit extension (not in the PFACO paper)"
@@ -176,7 +177,8 @@ class ProgressHeuristic(acokit.Plugin):
     summary = "eta = exp(kappa * progress to goal) / d_ij (acokit extension)"
     source = SOURCE
 
-    kappa: float = attrs.field(default=1.0, validator=non_negative)
+    kappa: float = attrs.field(default=1.0, validator=non_negative,
+        metadata={"range": Float(0.0, 5.0)})
 
     @acokit.hookimpl
     def acokit_heuristic(self, colony):

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 import acokit
+from acokit.ranges import Choice, Int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
 from acokit.validators import flag, one_of, positive_int
 
@@ -235,9 +236,11 @@ class TwoOpt(acokit.Plugin):
         "Croes 1958; Or 1976; Bentley 1992 (neighbour lists, don't-look bits); ACOTSP two_opt_first"
     )
 
-    neighbours: int = attrs.field(default=20, validator=positive_int)
+    neighbours: int = attrs.field(default=20, validator=positive_int,
+        metadata={"range": Int(5, 40)})
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
-    or_opt: bool = attrs.field(default=False, validator=flag)
+    or_opt: bool = attrs.field(default=False, validator=flag,
+        metadata={"range": Choice((False, True))})
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 

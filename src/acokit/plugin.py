@@ -14,6 +14,7 @@ import attrs
 import pluggy
 
 from acokit.errors import ConfigError, PluginError
+from acokit.ranges import check_ranges
 
 hookimpl = pluggy.HookimplMarker("acokit")
 
@@ -74,7 +75,8 @@ class Plugin:
 
     @classmethod
     def check(cls) -> None:
-        """Refuse a plugin class that fills a role's hook without claiming the role."""
+        """Refuse a plugin class that fills a role's hook without claiming the role, or that
+        declares a search range its validator refuses (:mod:`acokit.ranges`)."""
         for role, hook in ROLES.items():
             if hasattr(cls, hook) and role not in cls.claims:
                 raise PluginError(
@@ -83,4 +85,5 @@ class Plugin:
         unknown = set(cls.claims) - set(ROLES)
         if unknown:
             raise PluginError(f"plugin '{cls.name}' claims unknown roles {sorted(unknown)}")
+        check_ranges(cls)
 

@@ -13,6 +13,7 @@ from click.shell_completion import CompletionItem
 
 from acokit.catalogue import Registry, catalogue
 from acokit.errors import AcokitError
+from acokit.ranges import range_of
 from acokit.validators import rule_of
 
 
@@ -120,7 +121,8 @@ def _hooks(cls: type) -> list[str]:
 def _plugin_dict(reg: Registry, name: str) -> dict[str, Any]:
     info = reg.plugins[name]
     cls = info.cls
-    params = [{"name": a.name, "default": _default(a), "range": rule_of(a.validator) or None}
+    params = [{"name": a.name, "default": _default(a), "range": rule_of(a.validator) or None,
+               "search": None if range_of(a) is None else str(range_of(a))}
               for a in attrs.fields(cls) if a.init]  # fmt: skip
     return {"name": name, "roles": sorted(cls.claims),
             "problems": None if cls.problems is None else sorted(cls.problems),
@@ -139,9 +141,11 @@ def _plugin_page(data: dict[str, Any]) -> list[str]:
     lines += [f"  {line}" for line in table((f"{k}:", v) for k, v in fields)]
     if not data["parameters"]:
         return [*lines, "  parameters: (none)"]
-    params = [(p["name"], repr(p["default"]), p["range"] or "-") for p in data["parameters"]]
-    lines.append("  parameters:")
-    return lines + [f"    {line}" for line in table([("NAME", "DEFAULT", "RANGE"), *params])]
+    params = [(p["name"], repr(p["default"]), p["range"] or "-", p["search"] or "-")
+              for p in data["parameters"]]  # fmt: skip
+    lines.append("  parameters (VALID: what the plugin accepts; TUNED: what acokit tune searches):")
+    header = ("NAME", "DEFAULT", "VALID", "TUNED")
+    return lines + [f"    {line}" for line in table([header, *params])]
 
 
 @click.command(short_help="List installed plugins, or show one.")

@@ -9,6 +9,7 @@ import attrs
 from acokit.construction.parts import Steps, WalkPart
 from acokit.construction.steps import PROPORTIONAL
 from acokit.plugin import Plugin, hookimpl
+from acokit.ranges import Choice, Float
 from acokit.validators import non_negative, one_of, optional, positive_int
 
 
@@ -32,9 +33,12 @@ class Rule(Plugin):
     claims: ClassVar[frozenset[str]] = frozenset({"construction"})
     steps: ClassVar[Steps] = PROPORTIONAL
 
-    alpha: float = attrs.field(default=1.0, validator=non_negative)
-    beta: float = attrs.field(default=3.0, validator=non_negative)
-    dead_end: str = attrs.field(default="backtrack", validator=one_of("backtrack", "kill"))
+    alpha: float = attrs.field(default=1.0, validator=non_negative,
+        metadata={"range": Float(0.0, 5.0)})
+    beta: float = attrs.field(default=3.0, validator=non_negative,
+        metadata={"range": Float(0.0, 10.0)})
+    dead_end: str = attrs.field(default="backtrack", validator=one_of("backtrack", "kill"),
+        metadata={"range": Choice(("backtrack", "kill"))})
     max_steps: int | None = attrs.field(default=None, validator=optional(positive_int))
 
     def walk_params(self, colony: Any) -> dict[str, float]:

@@ -4,6 +4,7 @@ import attrs
 from numba import njit
 
 import acokit
+from acokit.ranges import Float
 from acokit.sampling import draw
 from acokit.validators import in_range
 
@@ -47,7 +48,8 @@ class EpsilonGreedy(acokit.Rule):
     steps = EPSILON_GREEDY_STEPS
 
     epsilon: float = attrs.field(
-        default=0.1, validator=in_range(0, 1, low_open=False, high_open=False)
+        default=0.1, validator=in_range(0, 1, low_open=False, high_open=False),
+        metadata={"range": Float(0.0, 0.5)},
     )
 
     def walk_params(self, colony):
