@@ -194,7 +194,13 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
 
 
-@click.command(short_help="PFACO ablation: ADPI, PSPRS, LTOS on/off.")
+def _plot_file(ctx, param, value):
+    from acokit.cli.plot import _figure_file
+
+    return None if value is None else _figure_file(ctx, param, value)
+
+
+@click.command(short_help="PFACO ablation, or an ablation path from one variant to another.")
 @_execution_options
 @_limit_option
 @_time_limit_option
@@ -204,12 +210,32 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
               show_default=True, help="ANTS-ITERATIONS (repeatable).")
 @click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True,
               help="Runs of each variant on each instance and budget.")
+@click.option("--from", "source", metavar="VARIANT", default=None,
+              help="Ablation path: the source configuration (a variant name or TOML file).")
+@click.option("--to", "target", metavar="VARIANT", default=None,
+              help="Ablation path: the target configuration (a variant name or TOML file).")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None, callback=_plot_file,
+              help="Ablation path: also draw the path to this PNG, SVG or PDF file.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Ablation path: the master seed of the runs.")
 def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit, datasets,
-           budgets, repetitions):  # fmt: skip
+           budgets, repetitions, source, target, plot, seed):  # fmt: skip
     """PFACO with each of ADPI, PSPRS and LTOS on/off: 8 variants (off = uniform-init,
     all-ants, inverse-length without re-parenting). Prints the table with paired tests, the
     Friedman test, and each component's main effect and two-way interactions with CIs and
-    p-values."""
+    p-values.
+
+    With --from A --to B: the ablation path from A to B (irace-style). Each step applies the
+    one remaining difference (a role's plugin, an extra plugin, a parameter) that gives the
+    lowest mean gap on the instances of --dataset (grid datasets or .tsp files) at one
+    --budget, until B is reached; prints the path as a table, and draws it with --plot."""
+    if (source is None) != (target is None):
+        raise click.UsageError("an ablation path needs both --from and --to")
+    if source is not None:
+        default = tuple(budgets) == ("15-10", "30-20")
+        _ablation_path(source, target, datasets, "15-10" if default else budgets, limit,
+                       time_limit, seed, plot, workers, scheduler, local_dask, quiet)  # fmt: skip
+        return
     from acokit.experiments import ablation
 
     spec = ablation(time_limit=time_limit, datasets=list(datasets), budgets=list(budgets),
@@ -222,6 +248,31 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
 
         spec = attrs.evolve(spec, name=f"ablation-{spec_hash(spec, load_datasets(spec))[:8]}")
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, ablation=True)
+
+
+def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, workers,
+                   scheduler, local_dask, quiet) -> None:  # fmt: skip
+    from acokit.catalogue import catalogue
+    from acokit.plotting import save
+    from acokit.tune import ablation_path
+    from acokit.tune.ablation import path_figure, path_markdown
+    from acokit.tune.instances import budget_of, load_instances
+    from acokit.tune.spec import _variant
+
+    if isinstance(budgets, tuple) and len(budgets) != 1:
+        raise click.UsageError("an ablation path runs at one --budget")
+    budget, seconds = budget_of(budgets if isinstance(budgets, str) else budgets[0], "--budget")
+    a, b = (_variant(v, catalogue(), k, None) for v, k in ((source, "--from"), (target, "--to")))
+    entries = [d if d.endswith(".tsp") else {"path": d, **({"limit": limit} if limit else {})}
+               for d in datasets]  # fmt: skip
+    instances = load_instances(entries, "--dataset")
+    say = None if quiet else (lambda line: click.echo(f"acokit: {line}", err=True))
+    path = ablation_path(a, b, instances, budget, seed, seconds or time_limit, progress=say,
+                         workers=workers, scheduler=scheduler, local_dask=local_dask)  # fmt: skip
+    click.echo(path_markdown(path, len(instances), budget.label), nl=False)
+    if plot is not None:
+        save(path_figure(path, f"Ablation path {a.name} -> {b.name}, {len(instances)} instances, "
+                               f"budget {budget.label}"), plot)  # fmt: skip
 
 
 COMMANDS = [experiment, reproduce, ablate]

@@ -14,6 +14,7 @@ of a sweep that died. Pool workers exit when their parent process dies (even by 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import hashlib
 import importlib.metadata
 import json
@@ -194,13 +195,16 @@ def _exit_with(parent: int) -> None:
 
 
 class _Inline:
-    """An executor that runs each task at once in this process (``workers=1``)."""
+    """Runs each task in this process when it is submitted."""
 
     capacity = 1
 
-    def submit(self, task: RunTask) -> cf.Future:
+    def __init__(self, fn: Callable[[Any], Any] = None) -> None:
+        self.fn = fn or execute
+
+    def submit(self, task: Any) -> cf.Future:
         fut: cf.Future = cf.Future()
-        fut.set_result(execute(task))
+        fut.set_result(self.fn(task))
         return fut
 
     @staticmethod
@@ -214,12 +218,11 @@ class _Inline:
 class _Pool(_Inline):
     """A local process pool; workers fork from a parent whose plugin catalogue is loaded."""
 
-    def __init__(self, tasks: list[RunTask], workers: int) -> None:
+    def __init__(self, workers: int, fn: Callable[[Any], Any] = None) -> None:
         from acokit.catalogue import catalogue
 
+        super().__init__(fn)
         catalogue()  # load once here; forked workers inherit it
-        for definition, corner in {(t.definition, t.corner) for t in tasks}:
-            warm_up(definition, corner)
         methods = multiprocessing.get_all_start_methods()
         ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
         self.pool = cf.ProcessPoolExecutor(
@@ -227,8 +230,8 @@ class _Pool(_Inline):
         )
         self.capacity = 2 * workers  # one running and one queued per worker
 
-    def submit(self, task: RunTask) -> cf.Future:
-        return self.pool.submit(execute, task)
+    def submit(self, task: Any) -> cf.Future:
+        return self.pool.submit(self.fn, task)
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -237,15 +240,16 @@ class _Pool(_Inline):
 class _Dask(_Inline):
     """A Dask distributed client."""
 
-    def __init__(self, client: Any) -> None:
+    def __init__(self, client: Any, fn: Callable[[Any], Any] = None) -> None:
+        super().__init__(fn)
         self.client = client
 
     @property
     def capacity(self) -> int:
         return 2 * max(1, sum(self.client.nthreads().values()))
 
-    def submit(self, task: RunTask) -> Any:
-        return self.client.submit(execute, task, pure=False)
+    def submit(self, task: Any) -> Any:
+        return self.client.submit(self.fn, task, pure=False)
 
     @staticmethod
     def wait_first(futures: list) -> set:
@@ -253,8 +257,46 @@ class _Dask(_Inline):
 
         return wait(futures, return_when="FIRST_COMPLETED").done
 
-    def close(self) -> None:
-        pass
+
+@contextlib.contextmanager
+def executor(workers: int | None = None, scheduler: str | None = None,
+             local_dask: int | None = None, client: Any = None, tasks: int | None = None,
+             fn: Callable[[Any], Any] = None, warm: Callable[[], None] | None = None
+             ) -> Iterator[_Inline]:  # fmt: skip
+    """Where tasks run: a Dask scheduler, a local Dask cluster, a client, a local process pool
+    of ``workers`` (default: all cores, at most ``tasks``), or this process (1 worker).
+    ``warm`` runs here first (compiling kernels once, before pool workers fork)."""
+    cluster = own_client = None
+    try:
+        if scheduler is not None or local_dask is not None:
+            from distributed import Client, LocalCluster
+
+            if scheduler is not None:
+                try:
+                    own_client = Client(scheduler, timeout="10s")
+                except (OSError, ValueError, TypeError) as exc:
+                    raise ConfigError(f"cannot reach Dask scheduler {scheduler!r}: {exc}") from None
+            else:
+                cluster = LocalCluster(n_workers=local_dask, threads_per_worker=1,
+                                       processes=True, dashboard_address=None)  # fmt: skip
+                own_client = Client(cluster)
+            yield _Dask(own_client, fn)
+        elif client is not None:
+            yield _Dask(client, fn)
+        else:
+            n = min(workers or os.cpu_count() or 1, tasks or os.cpu_count() or 1)
+            if warm is not None:
+                warm()
+            pool = _Pool(n, fn) if n > 1 else _Inline(fn)
+            try:
+                yield pool
+            finally:
+                pool.close()
+    finally:
+        if own_client is not None:
+            own_client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def _shared_runs(db: Store, todo: list[RunTask], executor: _Inline) -> Iterator[dict[str, Any]]:
@@ -335,46 +377,23 @@ def run_experiment(
 
 
 def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on_result) -> None:
-    bar = None
-    cluster = own_client = None
-    executor: _Inline | None = None
-    try:
-        if scheduler is not None or local_dask is not None:
-            from distributed import Client, LocalCluster
+    def warm() -> None:
+        for definition, corner in {(t.definition, t.corner) for t in todo}:
+            warm_up(definition, corner)
 
-            if scheduler is not None:
-                try:
-                    own_client = Client(scheduler, timeout="10s")
-                except (OSError, ValueError, TypeError) as exc:
-                    raise ConfigError(f"cannot reach Dask scheduler {scheduler!r}: {exc}") from None
-            else:
-                cluster = LocalCluster(n_workers=local_dask, threads_per_worker=1,
-                                       processes=True, dashboard_address=None)  # fmt: skip
-                own_client = Client(cluster)
-            executor = _Dask(own_client)
-        elif client is not None:
-            executor = _Dask(client)
-        else:
-            n = min(workers or os.cpu_count() or 1, len(todo))
-            executor = _Pool(todo, n) if n > 1 else _Inline()
-        if progress:
-            bar = _Progress(total, total - len(todo))
-        for row in _shared_runs(db, todo, executor):
-            db.add(row)
-            if on_result is not None:
-                on_result(row)
-            if bar is not None:
-                bar.advance()
+    bar = _Progress(total, total - len(todo)) if progress else None
+    try:
+        with executor(workers, scheduler, local_dask, client, len(todo), execute, warm) as ex:
+            for row in _shared_runs(db, todo, ex):
+                db.add(row)
+                if on_result is not None:
+                    on_result(row)
+                if bar is not None:
+                    bar.advance()
     finally:
         db.release_claims()
-        if executor is not None:
-            executor.close()
         if bar is not None:
             bar.stop()
-        if own_client is not None:
-            own_client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 class _Progress:

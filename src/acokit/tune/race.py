@@ -1,0 +1,311 @@
+"""Run a tune: optuna proposes configurations, acokit races them over the training instances.
+
+Each configuration (an optuna trial) runs on the training instances one at a time, in one
+fixed random order, with the same run seed on an instance for every configuration (common
+random numbers, as irace does). After each instance it reports its cost, and optuna's
+`WilcoxonPruner` stops it as soon as a Wilcoxon signed-rank test over the instances seen so far
+says it is worse than the incumbent (the best completed trial). A configuration that runs on
+every instance completes with its mean cost.
+
+Trials are raced in batches of as many as there are workers. Within a batch the results are
+taken in each trial's instance order and completed trials are told to optuna only when the
+batch ends; and the sampler is seeded by trial number. So the trials, pruned or not, depend
+on the spec and the batch size alone: not on which worker finishes first, nor on a kill -9
+and a resume (a trial left running is continued from the instance it had reached).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+import optuna
+from scipy import stats
+
+from acokit.colony import assemble
+from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.runner import executor
+from acokit.experiments.spec import run_seed
+from acokit.experiments.store import _owner_alive, owner
+from acokit.tune.ablation import spec_text
+from acokit.tune.instances import Run, evaluate, problem_of, registry_for_runs
+from acokit.tune.spec import TuneSpec
+from acokit.variant import Variant
+
+ATTR = "acokit"  # prefix of the study's user attributes
+MAX_FAILED_IN_A_ROW = 100
+
+
+@attrs.define(eq=False)
+class Racer:
+    """One trial in a batch: its configuration and the costs it has reported so far."""
+
+    trial: Any
+    variant: Variant
+    costs: list[float]
+    buffer: dict[int, float] = attrs.field(factory=dict)
+    submitted: int = attrs.field(default=0)
+    alive: bool = attrs.field(default=True)
+
+
+def storage_url(store: str | Path) -> str:
+    return f"sqlite:///{Path(store).resolve()}"
+
+
+def open_study(spec: TuneSpec, store: str | Path):
+    """The spec's study in `store`, created or resumed; refuses a store of another spec, or
+    one another live process is tuning."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    pruner = RacingPruner(spec.p_threshold, spec.first_test)
+    try:
+        study = optuna.create_study(storage=storage_url(store), study_name=spec.name,
+                                    direction="minimize", pruner=pruner, load_if_exists=True)  # fmt: skip
+    except Exception as exc:  # sqlalchemy's errors: a file that is no SQLite store
+        raise ConfigError(f"tune store {store} cannot be opened: {exc.__class__.__name__}: "
+                          f"{str(exc).splitlines()[0]}") from None  # fmt: skip
+    attrs_ = study.user_attrs
+    if f"{ATTR}.digest" not in attrs_:
+        study.set_user_attr(f"{ATTR}.digest", spec.digest())
+        study.set_user_attr(f"{ATTR}.spec", spec.data)
+        study.set_user_attr(f"{ATTR}.order", [i.id for i in race_order(spec)])
+    elif attrs_[f"{ATTR}.digest"] != spec.digest():
+        raise ConfigError(f"tune store {store} holds study '{spec.name}' of another spec; use "
+                          "another --store, or give the spec another name")  # fmt: skip
+    holder = attrs_.get(f"{ATTR}.owner")
+    if holder and holder != owner() and _owner_alive(holder):
+        raise ConfigError(f"tune store {store} is being tuned by another process ({holder})")
+    study.set_user_attr(f"{ATTR}.owner", owner())
+    return study
+
+
+class RacingPruner(optuna.pruners.BasePruner):
+    """optuna's `WilcoxonPruner` rule (prune when a one-sided Wilcoxon signed-rank test over
+    the steps both have says the trial is worse than the best completed one, unless its mean
+    so far is no worse), with the normal approximation's p-value where the differences hold
+    ties or zeros. There scipy's default, an exact permutation test, costs tenths of a second
+    a call, and racing calls it after every instance of every trial."""
+
+    def __init__(self, p_threshold: float, n_startup_steps: int) -> None:
+        self.p_threshold, self.n_startup_steps = p_threshold, n_startup_steps
+
+    def prune(self, study: Any, trial: Any) -> bool:
+        try:
+            best = study.best_trial
+        except ValueError:  # no completed trial yet
+            return False
+        mine, theirs = trial.intermediate_values, best.intermediate_values
+        steps = sorted(set(mine) & set(theirs))
+        if len(steps) < max(2, self.n_startup_steps):
+            return False
+        d = np.array([mine[s] - theirs[s] for s in steps])
+        if not np.isfinite(d).all():
+            return False
+        if np.mean(list(theirs.values())) >= np.mean(list(mine.values())):
+            return False  # the trial's mean so far is no worse than the best's: keep racing
+        exact = len(d) <= 50 and np.all(d != 0) and len(np.unique(np.abs(d))) == len(d)
+        p = stats.wilcoxon(d, alternative="greater", zero_method="zsplit",
+                           method="exact" if exact else "approx").pvalue  # fmt: skip
+        return bool(p < self.p_threshold)
+
+
+def race_order(spec: TuneSpec) -> list:
+    """The training instances in the order every configuration meets them."""
+    perm = np.random.default_rng(spec.seed).permutation(len(spec.train))
+    return [spec.train[i] for i in perm]
+
+
+def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
+             scheduler: str | None = None, local_dask: int | None = None, client: Any = None,
+             progress: bool = False) -> Any:  # fmt: skip
+    """Tune (or resume) `spec` into the optuna SQLite file `store`; returns the study."""
+    import optuna
+
+    study = open_study(spec, store)
+    order = race_order(spec)
+    t0 = time.perf_counter()
+    spent = float(study.user_attrs.get(f"{ATTR}.elapsed_s", 0.0))
+    bar = _Bar(spec.trials) if progress else None
+    try:
+        with executor(workers, scheduler, local_dask, client, None, evaluate) as ex:
+            batch_size = max(1, ex.capacity // 2)
+            batch = _adopt(study, spec)
+            failed = 0
+            while True:
+                while len(batch) < batch_size and _budget_left(study, spec, spent + time.perf_counter() - t0):
+                    racer = _ask(study, spec)
+                    if racer is None:
+                        failed += 1
+                        if failed >= MAX_FAILED_IN_A_ROW:
+                            raise ConfigError(f"tune: {failed} configurations in a row cannot be "
+                                              "assembled; narrow the roles")  # fmt: skip
+                        continue
+                    failed = 0
+                    batch.append(racer)
+                if not batch:
+                    break
+                _race(study, spec, order, batch, ex)
+                batch = []
+                study.set_user_attr(f"{ATTR}.elapsed_s", spent + time.perf_counter() - t0)
+                if bar is not None:
+                    bar.update(study)
+    finally:
+        study.set_user_attr(f"{ATTR}.elapsed_s", spent + time.perf_counter() - t0)
+        study.set_user_attr(f"{ATTR}.owner", "")
+        if bar is not None:
+            bar.stop()
+    if not [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]:
+        raise AcokitError("tune: no configuration completed; raise the tuning budget")
+    return study
+
+
+def runs_done(study: Any) -> int:
+    return sum(len(t.intermediate_values) for t in study.trials)
+
+
+def _budget_left(study: Any, spec: TuneSpec, elapsed: float) -> bool:
+    if spec.trials is not None and len(study.trials) >= spec.trials:
+        return False
+    if spec.runs is not None and runs_done(study) >= spec.runs:
+        return False
+    return spec.seconds is None or elapsed < spec.seconds
+
+
+def _sampler(spec: TuneSpec, number: int):
+    import optuna
+
+    seed = int(np.random.SeedSequence([spec.seed, number]).generate_state(1)[0])
+    if spec.sampler == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    return optuna.samplers.TPESampler(seed=seed)
+
+
+def _ask(study: Any, spec: TuneSpec) -> Racer | None:
+    """A new trial and its configuration; None (the trial told failed) when the proposed
+    composition cannot be assembled."""
+    import optuna
+
+    study.sampler = _sampler(spec, len(study.trials))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        trial = study.ask()
+    variant = spec.space.suggest(trial)
+    try:
+        assemble(variant, problem_of(spec.train[0]), spec.space.registry)
+    except AcokitError as exc:
+        trial.set_user_attr(f"{ATTR}.reason", str(exc))
+        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        return None
+    trial.set_user_attr(f"{ATTR}.variant", [spec_text(p) for p in variant.plugins])
+    return Racer(trial, variant, [])
+
+
+def _adopt(study: Any, spec: TuneSpec) -> list[Racer]:
+    """Trials a killed tune left running, to continue from the instance each had reached."""
+    import optuna
+
+    out = []
+    for frozen in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        trial = optuna.trial.Trial(study, frozen._trial_id)
+        costs = [frozen.intermediate_values[s] for s in sorted(frozen.intermediate_values)]
+        out.append(Racer(trial, spec.space.variant(frozen.params), costs,
+                         submitted=len(costs)))  # fmt: skip
+    return out
+
+
+def _race(study: Any, spec: TuneSpec, order: list, batch: list[Racer], ex: Any) -> None:
+    """Race a batch over the instances; tell optuna each pruned trial at once and the
+    completed ones, in trial order, at the end."""
+    import optuna
+
+    in_flight: dict[Any, tuple[Racer, int]] = {}
+    while any(r.alive and len(r.costs) < len(order) for r in batch):
+        for racer in _round_robin(batch, len(order)):
+            if len(in_flight) >= ex.capacity:
+                break
+            step = racer.submitted
+            racer_run = _run(spec, racer.variant, order[step], step)
+            in_flight[ex.submit(racer_run)] = (racer, step)
+            racer.submitted = step + 1
+        for fut in ex.wait_first(list(in_flight)):
+            racer, step = in_flight.pop(fut)
+            if not racer.alive:
+                continue
+            racer.buffer[step] = fut.result()["cost"]
+            while len(racer.costs) in racer.buffer:
+                s = len(racer.costs)
+                racer.costs.append(racer.buffer.pop(s))
+                racer.trial.report(racer.costs[-1], step=s)
+                if len(racer.costs) < len(order) and racer.trial.should_prune():
+                    study.tell(racer.trial, state=optuna.trial.TrialState.PRUNED)
+                    racer.alive = False
+                    break
+    for fut in in_flight:
+        fut.cancel()
+    for racer in sorted(batch, key=lambda r: r.trial.number):
+        if racer.alive:
+            study.tell(racer.trial, float(np.mean(racer.costs)))
+
+
+def _round_robin(batch: list[Racer], n: int) -> Iterator[Racer]:
+    """Alive racers with instances left to submit, fewest submitted first."""
+    ready = [r for r in batch if r.alive and r.submitted < n]
+    yield from sorted(ready, key=lambda r: (r.submitted - len(r.costs), r.trial.number))
+
+
+def _run(spec: TuneSpec, variant: Variant, instance: Any, step: int) -> Run:
+    return Run(variant.plugins, instance, spec.budget, run_seed(spec.seed, "tune", instance.id, 0),
+               spec.time_limit, spec.failure_cost, registry_for_runs(spec.space.registry),
+               tag=step)  # fmt: skip
+
+
+class _Bar:
+    """A rich progress bar on stderr: trials told of the trial budget, and the best cost."""
+
+    def __init__(self, total: int | None) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
+        self.progress = Progress(TextColumn("trials"), BarColumn(), MofNCompleteColumn(),
+                                 TextColumn("{task.fields[best]}"), TimeElapsedColumn(),
+                                 console=Console(stderr=True))  # fmt: skip
+        self.progress.start()
+        self.task = self.progress.add_task("trials", total=total, best="")
+
+    def update(self, study: Any) -> None:
+        import optuna
+
+        done = [t for t in study.trials if t.state.is_finished()]
+        complete = [t.value for t in done if t.state == optuna.trial.TrialState.COMPLETE]
+        best = f"best mean gap {100 * min(complete):.2f}%" if complete else ""
+        self.progress.update(self.task, completed=len(done), best=best)
+
+    def stop(self) -> None:
+        self.progress.stop()
+
+
+def best_variant(spec: TuneSpec, study: Any) -> Variant:
+    """The configuration of the best completed trial, named after the spec."""
+    import optuna
+
+    complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    if not complete:
+        raise AcokitError(f"tune '{spec.name}' has no completed trial yet")
+    best = min(complete, key=lambda t: (t.value, t.number))
+    variant = spec.space.variant(best.params)
+    return attrs.evolve(variant, name=f"{spec.name}-best",
+                        description=f"tuned by acokit tune '{spec.name}' (trial {best.number}, "
+                                    f"mean training gap {100 * best.value:.2f}%) from "
+                                    f"{spec.space.base.name}")  # fmt: skip

@@ -1,0 +1,218 @@
+"""The configuration space of a tune, read from the plugins themselves.
+
+- Each *role* of :data:`acokit.plugin.ROLES` is fixed (the base variant's plugin) or open:
+  its candidates are the installed plugins that claim it and support the problem. A plugin
+  that claims several roles (`acs-global-update`: evaporation and deposit selection) is a
+  candidate of the first of them, and fills the others when chosen.
+- Each *extra* (a plugin that fills no role, such as `two-opt` or `shortcut`) may be switched
+  on or off.
+- Each parameter with a declared search range (`acokit.ranges`) of a chosen plugin is tuned,
+  conditional on its plugin being chosen, unless the spec fixes it.
+
+Optuna names the dimensions: a role by its name (`construction`), an extra as `use:NAME`, a
+parameter as `PLUGIN.PARAM`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import attrs
+
+from acokit.errors import ConfigError, PluginError
+from acokit.plugin import ROLES
+from acokit.ranges import Choice, Float, Int, Range, check_range, check_value, range_of
+from acokit.variant import PluginSpec, Variant
+
+
+@attrs.frozen(eq=False)
+class Space:
+    """What a tune searches: open roles with their candidates, switchable extras, and the
+    parameter ranges, around a base variant."""
+
+    base: Variant
+    kind: str
+    registry: Any
+    roles: dict[str, tuple[str, ...]]
+    extras: tuple[str, ...]
+    ranges: dict[str, Range]
+    fixed: dict[str, Any]
+
+    @classmethod
+    def build(cls, base: Variant, kind: str, registry: Any, roles: Mapping[str, Any] | None = None,
+              extras: list[str] | None = None, ranges: Mapping[str, Any] | None = None,
+              fixed: Mapping[str, Any] | None = None) -> Space:  # fmt: skip
+        """A space, or one ConfigError line naming the key, the rule and the value."""
+        roles, extras, ranges, fixed = dict(roles or {}), list(extras or []), dict(ranges or {}), dict(fixed or {})
+        plugin_class = registry.plugin_class
+        for name in base.names():
+            _supports(plugin_class(name), kind, f"base variant '{base.name}'")
+        unknown = sorted(set(roles) - set(ROLES))
+        if unknown:
+            raise ConfigError(f"tune spec key 'roles': unknown role '{unknown[0]}'; roles: "
+                              f"{', '.join(ROLES)}")  # fmt: skip
+        open_roles = [r for r in ROLES if r in roles and roles[r] != "fixed"]
+        fixed_roles = set(ROLES) - set(open_roles)
+        for name in base.names():
+            claims = plugin_class(name).claims
+            if claims & set(open_roles) and claims & fixed_roles:
+                raise ConfigError(
+                    f"tune spec key 'roles': base plugin '{name}' fills "
+                    f"{', '.join(sorted(claims))}; open all of them or none")  # fmt: skip
+        candidates = {r: _candidates(r, roles[r], open_roles, fixed_roles, kind, registry)
+                      for r in open_roles}  # fmt: skip
+        for name in extras:
+            e = plugin_class(name)
+            if e.claims:
+                raise ConfigError(f"tune spec key 'extras': '{name}' fills role "
+                                  f"{', '.join(sorted(e.claims))}; list it under 'roles'")  # fmt: skip
+            _supports(e, kind, "tune spec key 'extras'")
+        if len(set(extras)) != len(extras):
+            raise ConfigError(f"tune spec key 'extras' lists a plugin twice: {extras!r}")
+        space = cls(base, kind, registry, candidates, tuple(extras), {}, {})
+        possible = space.possible_plugins()
+        declared = {f"{p}.{a.name}": (plugin_class(p), a) for p in possible
+                    for a in attrs.fields(plugin_class(p)) if a.init}  # fmt: skip
+        for key, value in fixed.items():
+            if key not in declared:
+                raise ConfigError(f"tune spec key 'fixed': no plugin of the space takes '{key}'; "
+                                  f"parameters: {', '.join(sorted(declared))}")  # fmt: skip
+            why = check_value(*declared[key], value)
+            if why:
+                raise ConfigError(f"tune spec key 'fixed': {why}")
+        tuned = {k: range_of(a) for k, (_, a) in declared.items() if range_of(a) is not None}
+        for key, value in ranges.items():
+            if key in fixed:
+                raise ConfigError(f"tune spec: '{key}' is both fixed and given a range")
+            if key not in declared:
+                raise ConfigError(f"tune spec key 'ranges': no plugin of the space takes '{key}'; "
+                                  f"tunable: {', '.join(sorted(tuned))}")  # fmt: skip
+            if key not in tuned:
+                raise ConfigError(f"tune spec key 'ranges': '{key}' declares no search range, so "
+                                  "it is not tuned; give it a value under 'fixed' instead")  # fmt: skip
+            tuned[key] = _narrow(tuned[key], value, *declared[key], key)
+        tuned = {k: r for k, r in tuned.items() if k not in fixed}
+        return attrs.evolve(space, ranges=tuned, fixed=fixed)
+
+    def possible_plugins(self) -> list[str]:
+        """Every plugin a configuration of this space may hold."""
+        names = list(self.base.names())
+        for cands in self.roles.values():
+            names += cands
+        names += self.extras
+        return list(dict.fromkeys(names))
+
+    def suggest(self, trial: Any) -> Variant:
+        """The configuration an optuna trial proposes (define-by-run: a parameter is asked for
+        only when its plugin is chosen)."""
+        chosen: dict[str, str] = {}
+        for role in ROLES:
+            if role in self.roles and role not in chosen:
+                name = trial.suggest_categorical(role, list(self.roles[role]))
+                chosen.update(dict.fromkeys(self.registry.plugin_class(name).claims, name))
+        extras_on = {e for e in self.extras if trial.suggest_categorical(f"use:{e}", [False, True])}
+        specs = []
+        for name in self._order(chosen, extras_on):
+            values = {**self._base_params(name), **self._fixed_of(name)}
+            for key, r in self.ranges.items():
+                plugin, _, param = key.rpartition(".")
+                if plugin == name:
+                    values[param] = _suggest(trial, key, r)
+            specs.append(PluginSpec(name, tuple(sorted(values.items()))))
+        return Variant(f"{self.base.name}-tuned", tuple(specs), registry=self.base.registry)
+
+    def variant(self, params: Mapping[str, Any]) -> Variant:
+        """The configuration of a trial's `params` (as optuna stores them)."""
+        import optuna
+
+        return self.suggest(optuna.trial.FixedTrial(dict(params)))
+
+    def _order(self, chosen: dict[str, str], extras_on: set[str]) -> list[str]:
+        """Plugins in the base's order, each open role's choice in the place of the base
+        plugin it replaces; new ones after."""
+        out: list[str] = []
+        for name in self.base.names():
+            claims = self.registry.plugin_class(name).claims
+            if not claims:
+                if name not in self.extras or name in extras_on:
+                    out.append(name)
+                continue
+            first = next(r for r in ROLES if r in claims)
+            out.append(chosen.get(first, name))
+        out += [n for n in chosen.values() if n not in out]
+        out += [e for e in self.extras if e in extras_on and e not in out]
+        return list(dict.fromkeys(out))
+
+    def _base_params(self, name: str) -> dict[str, Any]:
+        return next((p.kwargs for p in self.base.plugins if p.name == name), {})
+
+    def _fixed_of(self, name: str) -> dict[str, Any]:
+        return {k.rpartition(".")[2]: v for k, v in self.fixed.items() if k.rpartition(".")[0] == name}
+
+    def describe(self) -> list[str]:
+        """One line per dimension, for `acokit tune` to print before it starts."""
+        lines = [f"role {r}: {', '.join(c)}" for r, c in self.roles.items()]
+        lines += [f"extra {e}: on/off" for e in self.extras]
+        lines += [f"{k}: {r}" for k, r in self.ranges.items()]
+        return lines
+
+
+def _supports(cls: type, kind: str, what: str) -> None:
+    if cls.problems is not None and kind not in cls.problems:
+        raise ConfigError(f"{what}: plugin '{cls.name}' works on {', '.join(sorted(cls.problems))} "
+                          f"problems, not on {kind}")  # fmt: skip
+
+
+def _candidates(role: str, value: Any, open_roles: list[str], fixed_roles: set[str], kind: str,
+                registry: Any) -> tuple[str, ...]:  # fmt: skip
+    """The plugins an open role may take: claiming it (first among the open roles), on this
+    problem, and claiming no fixed role."""
+
+    def fits(cls: type) -> bool:
+        return (role in cls.claims and not (cls.claims & fixed_roles)
+                and next(r for r in open_roles if r in cls.claims) == role
+                and (cls.problems is None or kind in cls.problems))  # fmt: skip
+
+    if value == "open":
+        names = tuple(n for n, info in sorted(registry.plugins.items()) if fits(info.cls))
+    elif isinstance(value, list) and value and all(isinstance(v, str) for v in value):
+        for name in value:
+            cls = registry.plugin_class(name)
+            if not fits(cls):
+                why = (f"does not claim it (claims: {', '.join(sorted(cls.claims)) or 'none'})"
+                       if role not in cls.claims else "also fills a role that is fixed or listed "
+                       "earlier" if cls.problems is None or kind in cls.problems
+                       else f"works on {', '.join(sorted(cls.problems))} problems, not on {kind}")  # fmt: skip
+                raise ConfigError(f"tune spec key 'roles.{role}': plugin '{name}' {why}")
+        if len(set(value)) != len(value):
+            raise ConfigError(f"tune spec key 'roles.{role}' lists a plugin twice: {value!r}")
+        names = tuple(value)
+    else:
+        raise ConfigError(f"tune spec key 'roles.{role}' must be \"open\", \"fixed\" or a "
+                          f"non-empty list of plugin names: {value!r}")  # fmt: skip
+    if not names:
+        raise ConfigError(f"tune spec key 'roles.{role}': no installed plugin can fill it on {kind}")
+    return names
+
+
+def _narrow(declared: Range, value: Any, cls: type, field: attrs.Attribute, key: str) -> Range:
+    what = f"tune spec key 'ranges.{key}'"
+    r = declared.narrowed(value, what)
+    try:
+        check_range(cls, field, r)
+    except PluginError as exc:
+        raise ConfigError(f"{what}: {str(exc).split(': ', 2)[-1]}") from None
+    inside = (set(r.options) <= set(declared.options) if isinstance(r, Choice)
+              else declared.low <= r.low and r.high <= declared.high)  # fmt: skip
+    if not inside:
+        raise ConfigError(f"{what}: {r} is outside the declared range {declared}")
+    return r
+
+
+def _suggest(trial: Any, key: str, r: Range) -> Any:
+    if isinstance(r, Float):
+        return trial.suggest_float(key, r.low, r.high, log=r.log)
+    if isinstance(r, Int):
+        return trial.suggest_int(key, r.low, r.high, log=r.log)
+    return trial.suggest_categorical(key, list(r.options))

@@ -1,0 +1,216 @@
+"""Tune specs: what to search, on which instances, within what budget.
+
+Example `tune.toml`:
+
+    name = "pfaco-small"
+    base = "pfaco"                   # the starting configuration; roles not opened stay its own
+    train = ["10x10", "15x15"]       # datasets (as in experiment specs) or .tsp files
+    test = ["20x20"]                 # held out: never seen while tuning
+    budget = "15-10"                 # one run: ANTS-ITERATIONS, or { ants = 15, seconds = 0.5 }
+    trials = 100                     # tuning budget: trials, runs and/or seconds (first reached)
+    seed = 0
+    compare = ["pfaco", "as"]        # variants the tuned one is compared with on the test set
+
+    [roles]                          # "open" (every candidate), a list of plugins, or "fixed"
+    construction = ["random-proportional", "pseudo-random-proportional"]
+
+    [ranges]                         # narrow declared ranges: [low, high] or a list of choices
+    "adpi.gain" = [1.0, 4.0]
+
+    [fixed]                          # parameters held at a value
+    "ltos.depth" = 2
+
+Every key is checked before any run: a bad spec is one line naming the key, the rule and the
+value.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.spec import Budget
+from acokit.tune.instances import TuneInstance, budget_of, load_instances
+from acokit.tune.space import Space
+from acokit.variant import Variant, read_toml
+
+KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
+        "sampler", "first_test", "p_threshold", "failure_cost", "compare", "test_repetitions",
+        "time_limit", "roles", "extras", "ranges", "fixed")  # fmt: skip
+SAMPLERS = ("tpe", "random")
+
+
+@attrs.frozen(eq=False)
+class TuneSpec:
+    """A validated tune spec: its space, its instances and its budgets."""
+
+    name: str
+    space: Space
+    train: tuple[TuneInstance, ...]
+    test: tuple[TuneInstance, ...]
+    budget: Budget
+    run_seconds: float | None
+    trials: int | None
+    runs: int | None
+    seconds: float | None
+    seed: int
+    sampler: str
+    first_test: int
+    p_threshold: float
+    failure_cost: float
+    compare: tuple[Variant, ...]
+    test_repetitions: int
+    time_limit: float | None
+    data: dict[str, Any] = attrs.field(factory=dict)
+
+    @classmethod
+    def from_toml(cls, path: str | Path, registry: Any = None) -> TuneSpec:
+        path = Path(path)
+        data = read_toml(path, "tune spec")
+        data.setdefault("name", path.stem)
+        return cls.from_mapping(data, registry, base=path.parent)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], registry: Any = None,
+                     base: Path | None = None) -> TuneSpec:  # fmt: skip
+        from acokit.catalogue import catalogue
+
+        registry = registry or catalogue()
+        unknown = sorted(set(data) - set(KEYS))
+        if unknown:
+            raise ConfigError(f"tune spec has unknown key '{unknown[0]}'; allowed keys: "
+                              f"{', '.join(KEYS)}")  # fmt: skip
+        for key in ("base", "train", "budget"):
+            if key not in data:
+                raise ConfigError(f"tune spec needs key '{key}'")
+        train = load_instances(_rebased(data["train"], base), "train")
+        test = load_instances(_rebased(data.get("test", []), base), "test") if data.get("test") else []
+        _disjoint(train, test)
+        kind = train[0].kind
+        if test and test[0].kind != kind:
+            raise ConfigError(f"tune spec: train instances are {kind}, test instances {test[0].kind}")
+        base_variant = _variant(data["base"], registry, "base", base)
+        space = Space.build(base_variant, kind, registry, _table(data, "roles"),
+                            _list(data, "extras"), _table(data, "ranges"), _table(data, "fixed"))  # fmt: skip
+        budget, run_seconds = budget_of(data["budget"])
+        trials, runs = _count(data, "trials"), _count(data, "runs")
+        seconds = _number(data, "seconds", None)
+        if trials is None and runs is None and seconds is None:
+            raise ConfigError("tune spec needs a tuning budget: 'trials', 'runs' or 'seconds'")
+        sampler = data.get("sampler", "tpe")
+        if sampler not in SAMPLERS:
+            raise ConfigError(f"tune spec key 'sampler' must be one of {', '.join(SAMPLERS)}: "
+                              f"{sampler!r}")  # fmt: skip
+        first_test = _count(data, "first_test") or 5
+        if first_test > len(train):
+            raise ConfigError(f"tune spec key 'first_test' ({first_test}) exceeds the {len(train)} "
+                              "training instances")  # fmt: skip
+        p = _number(data, "p_threshold", 0.1)
+        if not 0 < p < 1:
+            raise ConfigError(f"tune spec key 'p_threshold' must be in (0, 1): {p!r}")
+        compare = tuple(_variant(v, registry, "compare", base)
+                        for v in _list(data, "compare") or [data["base"]])  # fmt: skip
+        name = data.get("name", "tune")
+        if not isinstance(name, str) or not name:
+            raise ConfigError(f"tune spec key 'name' must be a non-empty string: {name!r}")
+        return cls(
+            name=name, space=space, train=tuple(train), test=tuple(test), budget=budget,
+            run_seconds=run_seconds, trials=trials, runs=runs, seconds=seconds,
+            seed=_seed(data), sampler=sampler, first_test=first_test, p_threshold=p,
+            failure_cost=_number(data, "failure_cost", 10.0),
+            compare=compare, test_repetitions=_count(data, "test_repetitions") or 1,
+            time_limit=run_seconds or _number(data, "time_limit", 120.0),
+            data=json.loads(json.dumps(dict(data), default=str)),
+        )  # fmt: skip
+
+    def digest(self) -> str:
+        """Hash of what decides the trials (the budgets of the tune itself excluded, so that
+        a tune can be resumed with more trials)."""
+        keep = {k: v for k, v in self.data.items() if k not in ("trials", "runs", "seconds", "name")}
+        h = hashlib.sha256(json.dumps(keep, sort_keys=True).encode())
+        for inst in (*self.train, *self.test):
+            h.update(repr(inst.fingerprint()).encode())
+        return h.hexdigest()
+
+
+def _rebased(entries: Any, base: Path | None) -> Any:
+    """Relative .tsp paths and dataset paths found beside the spec file."""
+    if base is None or not isinstance(entries, list):
+        return entries
+    out = []
+    for e in entries:
+        if isinstance(e, str) and not Path(e).is_absolute() and (base / e).exists():
+            e = str(base / e)
+        out.append(e)
+    return out
+
+
+def _disjoint(train: list[TuneInstance], test: list[TuneInstance]) -> None:
+    seen = {inst.fingerprint(): inst.id for inst in train}
+    for inst in test:
+        if inst.fingerprint() in seen:
+            raise ConfigError(f"tune spec: test instance '{inst.id}' is also a training instance "
+                              f"('{seen[inst.fingerprint()]}'); keep the sets apart")  # fmt: skip
+
+
+def _variant(value: Any, registry: Any, key: str, base: Path | None) -> Variant:
+    try:
+        if isinstance(value, str) and value.endswith(".toml"):
+            path = base / value if base is not None and (base / value).exists() else Path(value)
+            return Variant.from_toml(path, registry)
+        if isinstance(value, str):
+            return registry.get_variant(value)
+        if isinstance(value, Mapping):
+            return Variant.from_mapping(value, str(value.get("name", "custom")), registry)
+    except AcokitError as exc:
+        raise ConfigError(f"tune spec key '{key}': {exc}") from None
+    raise ConfigError(f"tune spec key '{key}' must be a variant name, a .toml file or a table: "
+                      f"{value!r}")  # fmt: skip
+
+
+def _table(data: Mapping[str, Any], key: str) -> dict[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"tune spec key '{key}' must be a table: {value!r}")
+    return dict(value)
+
+
+def _list(data: Mapping[str, Any], key: str) -> list[Any]:
+    value = data.get(key, [])
+    if not isinstance(value, list):
+        raise ConfigError(f"tune spec key '{key}' must be a list: {value!r}")
+    return value
+
+
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _count(data: Mapping[str, Any], key: str) -> int | None:
+    value = data.get(key)
+    if value is not None and (not _whole(value) or value < 1):
+        raise ConfigError(f"tune spec key '{key}' must be a whole number >= 1: {value!r}")
+    return value
+
+
+def _number(data: Mapping[str, Any], key: str, default: float | None) -> float | None:
+    value = data.get(key, default)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (0 < value < math.inf):
+        raise ConfigError(f"tune spec key '{key}' must be a number > 0: {value!r}")
+    return float(value)
+
+
+def _seed(data: Mapping[str, Any]) -> int:
+    seed = data.get("seed", 0)
+    if not _whole(seed) or seed < 0:
+        raise ConfigError(f"tune spec key 'seed' must be a whole number >= 0: {seed!r}")
+    return seed
