@@ -45,9 +45,9 @@ class Float:
         return Float(float(low), float(high), log)
 
     def values(self) -> tuple[Any, ...]:
-        """Values to check against the validator: both ends and the middle."""
+        """Values to check against the validator: both ends, then the middle."""
         mid = math.sqrt(self.low * self.high) if self.log else (self.low + self.high) / 2
-        return (self.low, mid, self.high)
+        return (self.low, self.high, mid)
 
     def __str__(self) -> str:
         return f"[{self.low:g}, {self.high:g}]{' log' if self.log else ''}"
@@ -71,7 +71,7 @@ class Int:
         return Int(low, high, log)
 
     def values(self) -> tuple[Any, ...]:
-        return (self.low, (self.low + self.high) // 2, self.high)
+        return (self.low, self.high, (self.low + self.high) // 2)
 
     def __str__(self) -> str:
         return f"[{self.low}, {self.high}] whole{' log' if self.log else ''}"

@@ -42,7 +42,8 @@ class Space:
     @classmethod
     def build(cls, base: Variant, kind: str, registry: Any, roles: Mapping[str, Any] | None = None,
               extras: list[str] | None = None, ranges: Mapping[str, Any] | None = None,
-              fixed: Mapping[str, Any] | None = None) -> Space:  # fmt: skip
+              fixed: Mapping[str, Any] | None = None, params: list[str] | None = None
+              ) -> Space:  # fmt: skip
         """A space, or one ConfigError line naming the key, the rule and the value."""
         roles, extras, ranges, fixed = dict(roles or {}), list(extras or []), dict(ranges or {}), dict(fixed or {})
         plugin_class = registry.plugin_class
@@ -92,6 +93,12 @@ class Space:
                 raise ConfigError(f"tune spec key 'ranges': '{key}' declares no search range, so "
                                   "it is not tuned; give it a value under 'fixed' instead")  # fmt: skip
             tuned[key] = _narrow(tuned[key], value, *declared[key], key)
+        if params is not None:
+            for key in params:
+                if key not in tuned:
+                    raise ConfigError(f"tune spec key 'params': '{key}' is no tunable parameter of "
+                                      f"the space; tunable: {', '.join(sorted(tuned))}")  # fmt: skip
+            tuned = {k: r for k, r in tuned.items() if k in params}
         tuned = {k: r for k, r in tuned.items() if k not in fixed}
         return attrs.evolve(space, ranges=tuned, fixed=fixed)
 

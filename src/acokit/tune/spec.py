@@ -10,6 +10,8 @@ Example `tune.toml`:
     trials = 100                     # tuning budget: trials, runs and/or seconds (first reached)
     seed = 0
     compare = ["pfaco", "as"]        # variants the tuned one is compared with on the test set
+    params = ["adpi.gain", "evaporation.rho"]  # the parameters to tune [default: every one
+                                     # with a declared range, of the plugins chosen]
 
     [roles]                          # "open" (every candidate), a list of plugins, or "fixed"
     construction = ["random-proportional", "pseudo-random-proportional"]
@@ -43,7 +45,7 @@ from acokit.variant import Variant, read_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
         "sampler", "first_test", "p_threshold", "failure_cost", "compare", "test_repetitions",
-        "time_limit", "roles", "extras", "ranges", "fixed")  # fmt: skip
+        "time_limit", "roles", "extras", "params", "ranges", "fixed")  # fmt: skip
 SAMPLERS = ("tpe", "random")
 
 
@@ -98,7 +100,8 @@ class TuneSpec:
             raise ConfigError(f"tune spec: train instances are {kind}, test instances {test[0].kind}")
         base_variant = _variant(data["base"], registry, "base", base)
         space = Space.build(base_variant, kind, registry, _table(data, "roles"),
-                            _list(data, "extras"), _table(data, "ranges"), _table(data, "fixed"))  # fmt: skip
+                            _list(data, "extras"), _table(data, "ranges"), _table(data, "fixed"),
+                            _list(data, "params") if "params" in data else None)  # fmt: skip
         budget, run_seconds = budget_of(data["budget"])
         trials, runs = _count(data, "trials"), _count(data, "runs")
         seconds = _number(data, "seconds", None)
