@@ -21,7 +21,7 @@ import pytest
 import acokit
 from acokit.catalogue import catalogue
 from acokit.ranges import Float
-from acokit.tune import TuneSpec, ablation_path, load_study, trials_table, tune
+from acokit.tune import TuneSpec, ablation_path, load_study, tune
 from acokit.tune.ablation import differences
 from acokit.tune.instances import budget_of, load_instances
 from acokit.tune.race import RacingPruner
@@ -116,11 +116,14 @@ def test_a_multi_role_plugin_is_a_candidate_of_its_first_role_and_fills_both():
 def test_the_example_in_the_spec_docstring_is_a_valid_spec():
     import acokit.tune.spec as module
 
-    text = textwrap.dedent(module.__doc__.split("Example `tune.toml`:\n", 1)[1].split("\n\n\n")[0])
-    text = text.split("Every key is checked")[0]
-    spec = TuneSpec.from_mapping(tomllib.loads(text))
+    text = module.__doc__.split("Example `tune.toml`", 1)[1].split(":\n", 1)[1]
+    text = textwrap.dedent(text.split("Every key is checked")[0])
+    data = tomllib.loads(text)
+    assert set(data) == set(module.KEYS)  # the example shows every key
+    spec = TuneSpec.from_mapping(data)
     assert len(spec.train) == 200 and len(spec.test) == 100
-    assert set(spec.space.ranges) == {"adpi.gain", "evaporation.rho"}
+    assert set(spec.space.ranges) == {"adpi.gain", "evaporation.rho", "shortcut.passes"}
+    assert spec.space.extras == ("shortcut",) and spec.test_repetitions == 3
 
 
 @pytest.mark.parametrize("change, message", [

@@ -21,7 +21,7 @@ from numba import njit
 
 import acokit
 from acokit.grid.walk import SLOT_OF
-from acokit.ranges import Float
+from acokit.ranges import Float, Int
 from acokit.validators import non_negative, positive_int
 
 SOURCE = "acokit extension (not in the PFACO paper)"
@@ -149,9 +149,10 @@ class Shortcut(acokit.Plugin):
     summary = "post-walk line-of-sight shortcuts + loop removal (acokit extension)"
     source = SOURCE
 
-    window: int = attrs.field(default=64, validator=positive_int)
+    window: int = attrs.field(default=64, validator=positive_int,
+                              metadata={"range": Int(8, 128, log=True)})  # fmt: skip
     patience: int = attrs.field(default=16, validator=positive_int)
-    passes: int = attrs.field(default=3, validator=positive_int)
+    passes: int = attrs.field(default=3, validator=positive_int, metadata={"range": Int(1, 5)})
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):

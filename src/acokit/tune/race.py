@@ -33,7 +33,7 @@ from acokit.experiments.runner import executor
 from acokit.experiments.spec import run_seed
 from acokit.experiments.store import _owner_alive, owner
 from acokit.tune.ablation import spec_text
-from acokit.tune.instances import Run, evaluate, problem_of, registry_for_runs
+from acokit.tune.instances import Run, TuneInstance, evaluate, problem_of, registry_for_runs
 from acokit.tune.spec import TuneSpec
 from acokit.variant import Variant
 
@@ -74,7 +74,7 @@ def open_study(spec: TuneSpec, store: str | Path):
     if f"{ATTR}.digest" not in attrs_:
         study.set_user_attr(f"{ATTR}.digest", spec.digest())
         study.set_user_attr(f"{ATTR}.spec", spec.data)
-        study.set_user_attr(f"{ATTR}.order", [i.id for i in race_order(spec)])
+        study.set_user_attr(f"{ATTR}.order", [f"{i.id}#{rep}" for i, rep in race_order(spec)])
     elif attrs_[f"{ATTR}.digest"] != spec.digest():
         raise ConfigError(f"tune store {store} holds study '{spec.name}' of another spec; use "
                           "another --store, or give the spec another name")  # fmt: skip
@@ -115,10 +115,12 @@ class RacingPruner(optuna.pruners.BasePruner):
         return bool(p < self.p_threshold)
 
 
-def race_order(spec: TuneSpec) -> list:
-    """The training instances in the order every configuration meets them."""
-    perm = np.random.default_rng(spec.seed).permutation(len(spec.train))
-    return [spec.train[i] for i in perm]
+def race_order(spec: TuneSpec) -> list[tuple[TuneInstance, int]]:
+    """The (training instance, repetition) pairs in the one random order every configuration
+    meets them (a repetition is the same instance with another run seed)."""
+    pairs = [(inst, rep) for rep in range(spec.train_repetitions) for inst in spec.train]
+    perm = np.random.default_rng(spec.seed).permutation(len(pairs))
+    return [pairs[i] for i in perm]
 
 
 def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
@@ -259,8 +261,9 @@ def _round_robin(batch: list[Racer], n: int) -> Iterator[Racer]:
     yield from sorted(ready, key=lambda r: (r.submitted - len(r.costs), r.trial.number))
 
 
-def _run(spec: TuneSpec, variant: Variant, instance: Any, step: int) -> Run:
-    return Run(variant.plugins, instance, spec.budget, run_seed(spec.seed, "tune", instance.id, 0),
+def _run(spec: TuneSpec, variant: Variant, pair: tuple[TuneInstance, int], step: int) -> Run:
+    instance, rep = pair
+    return Run(variant.plugins, instance, spec.budget, run_seed(spec.seed, "tune", instance.id, rep),
                spec.time_limit, spec.failure_cost, registry_for_runs(spec.space.registry),
                tag=step)  # fmt: skip
 

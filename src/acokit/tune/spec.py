@@ -1,17 +1,27 @@
 """Tune specs: what to search, on which instances, within what budget.
 
-Example `tune.toml`:
+Example `tune.toml` (every key; `base`, `train`, `budget` and one tuning budget are required):
 
-    name = "pfaco-small"
+    name = "pfaco-small"             # names the study [default: the file's stem]
     base = "pfaco"                   # the starting configuration; roles not opened stay its own
     train = ["10x10", "15x15"]       # datasets (as in experiment specs) or .tsp files
-    test = ["20x20"]                 # held out: never seen while tuning
+    test = ["20x20"]                 # held out: never seen while tuning [default: none]
     budget = "15-10"                 # one run: ANTS-ITERATIONS, or { ants = 15, seconds = 0.5 }
     trials = 100                     # tuning budget: trials, runs and/or seconds (first reached)
-    seed = 0
-    compare = ["pfaco", "as"]        # variants the tuned one is compared with on the test set
-    params = ["adpi.gain", "evaporation.rho"]  # the parameters to tune [default: every one
-                                     # with a declared range, of the plugins chosen]
+    runs = 20000
+    seconds = 3600
+    seed = 0                         # master seed: sampler and run seeds [default: 0]
+    sampler = "tpe"                  # "tpe" or "random" [default: "tpe"]
+    train_repetitions = 1            # runs of a configuration on each training instance
+    test_repetitions = 3             # ... and on each test instance [default: 1]
+    first_test = 5                   # training runs before the racing test may prune [5]
+    p_threshold = 0.1                # prune when the one-sided Wilcoxon p is below this [0.1]
+    failure_cost = 10.0              # the cost of a run that finds no solution [10.0]
+    time_limit = 120.0               # seconds a run may take [120]
+    compare = ["pfaco", "as"]        # compared with the tuned one on the test set [base]
+    extras = ["shortcut"]            # plugins that fill no role, to switch on or off
+    params = ["adpi.gain", "evaporation.rho", "shortcut.passes"]  # the parameters to tune
+                                     # [default: every one with a declared range]
 
     [roles]                          # "open" (every candidate), a list of plugins, or "fixed"
     construction = ["random-proportional", "pseudo-random-proportional"]
@@ -44,8 +54,9 @@ from acokit.tune.space import Space
 from acokit.variant import Variant, read_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
-        "sampler", "first_test", "p_threshold", "failure_cost", "compare", "test_repetitions",
-        "time_limit", "roles", "extras", "params", "ranges", "fixed")  # fmt: skip
+        "sampler", "train_repetitions", "test_repetitions", "first_test", "p_threshold",
+        "failure_cost", "time_limit", "compare", "extras", "params", "roles", "ranges",
+        "fixed")  # fmt: skip
 SAMPLERS = ("tpe", "random")
 
 
@@ -69,6 +80,7 @@ class TuneSpec:
     failure_cost: float
     compare: tuple[Variant, ...]
     test_repetitions: int
+    train_repetitions: int
     time_limit: float | None
     data: dict[str, Any] = attrs.field(factory=dict)
 
@@ -111,10 +123,12 @@ class TuneSpec:
         if sampler not in SAMPLERS:
             raise ConfigError(f"tune spec key 'sampler' must be one of {', '.join(SAMPLERS)}: "
                               f"{sampler!r}")  # fmt: skip
+        train_reps = _count(data, "train_repetitions") or 1
         first_test = _count(data, "first_test") or 5
-        if first_test > len(train):
-            raise ConfigError(f"tune spec key 'first_test' ({first_test}) exceeds the {len(train)} "
-                              "training instances")  # fmt: skip
+        if first_test > len(train) * train_reps:
+            raise ConfigError(f"tune spec key 'first_test' ({first_test}) exceeds the "
+                              f"{len(train) * train_reps} training runs of a configuration "
+                              "(instances x train_repetitions)")  # fmt: skip
         p = _number(data, "p_threshold", 0.1)
         if not 0 < p < 1:
             raise ConfigError(f"tune spec key 'p_threshold' must be in (0, 1): {p!r}")
@@ -129,6 +143,7 @@ class TuneSpec:
             seed=_seed(data), sampler=sampler, first_test=first_test, p_threshold=p,
             failure_cost=_number(data, "failure_cost", 10.0),
             compare=compare, test_repetitions=_count(data, "test_repetitions") or 1,
+            train_repetitions=train_reps,
             time_limit=run_seconds or _number(data, "time_limit", 120.0),
             data=json.loads(json.dumps(dict(data), default=str)),
         )  # fmt: skip
