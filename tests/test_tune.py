@@ -105,6 +105,20 @@ def test_space_roles_candidates_and_conditional_parameters():
     acokit.solve("examples/maps/grid20.map", (0, 0), (19, 19), variant=v, ants=5, iterations=2)
 
 
+def test_a_parameter_several_plugins_take_is_one_dimension():
+    """MMAS reads one evaporation rate in three plugins: tuned as one `rho`, unless the spec
+    names `PLUGIN.rho` dimensions one by one."""
+    spec = spec_of(base="mmas-2opt", train=[str(TSP / "eil51.tsp")], first_test=1, params=None)
+    assert {"rho", "Q"} <= set(spec.space.ranges) and "evaporation.rho" not in spec.space.ranges
+    v = spec.space.variant({k: r.values()[1] for k, r in spec.space.ranges.items()})
+    rhos = {p.name: p.kwargs["rho"] for p in v.plugins if "rho" in p.kwargs}
+    assert set(rhos) == {"length-estimate-init", "evaporation", "mmas-bounds"}
+    assert set(rhos.values()) == {0.99}
+    apart = spec_of(base="mmas-2opt", train=[str(TSP / "eil51.tsp")], first_test=1,
+                    params=["evaporation.rho"])  # fmt: skip
+    assert list(apart.space.ranges) == ["evaporation.rho"]
+
+
 def test_a_multi_role_plugin_is_a_candidate_of_its_first_role_and_fills_both():
     spec = spec_of(base="acs", roles={"evaporation": "open", "deposit_selection": "open"})
     assert "acs-global-update" in spec.space.roles["evaporation"]

@@ -72,34 +72,24 @@ class Space:
         if len(set(extras)) != len(extras):
             raise ConfigError(f"tune spec key 'extras' lists a plugin twice: {extras!r}")
         space = cls(base, kind, registry, candidates, tuple(extras), {}, {})
-        possible = space.possible_plugins()
-        declared = {f"{p}.{a.name}": (plugin_class(p), a) for p in possible
+        declared = {f"{p}.{a.name}": (plugin_class(p), a) for p in space.possible_plugins()
                     for a in attrs.fields(plugin_class(p)) if a.init}  # fmt: skip
+        fields = _Fields(declared)
         for key, value in fixed.items():
-            if key not in declared:
-                raise ConfigError(f"tune spec key 'fixed': no plugin of the space takes '{key}'; "
-                                  f"parameters: {', '.join(sorted(declared))}")  # fmt: skip
-            why = check_value(*declared[key], value)
-            if why:
-                raise ConfigError(f"tune spec key 'fixed': {why}")
-        tuned = {k: range_of(a) for k, (_, a) in declared.items() if range_of(a) is not None}
+            for cls_, field in fields.targets(key, "fixed"):
+                why = check_value(cls_, field, value)
+                if why:
+                    raise ConfigError(f"tune spec key 'fixed': {why}")
+        keys = fields.default_keys() if params is None else params
+        tuned = {key: fields.range(key, "params") for key in keys if key not in fixed}
         for key, value in ranges.items():
             if key in fixed:
                 raise ConfigError(f"tune spec: '{key}' is both fixed and given a range")
-            if key not in declared:
-                raise ConfigError(f"tune spec key 'ranges': no plugin of the space takes '{key}'; "
-                                  f"tunable: {', '.join(sorted(tuned))}")  # fmt: skip
+            fields.targets(key, "ranges")  # an unknown parameter: one line listing them
             if key not in tuned:
-                raise ConfigError(f"tune spec key 'ranges': '{key}' declares no search range, so "
-                                  "it is not tuned; give it a value under 'fixed' instead")  # fmt: skip
-            tuned[key] = _narrow(tuned[key], value, *declared[key], key)
-        if params is not None:
-            for key in params:
-                if key not in tuned:
-                    raise ConfigError(f"tune spec key 'params': '{key}' is no tunable parameter of "
-                                      f"the space; tunable: {', '.join(sorted(tuned))}")  # fmt: skip
-            tuned = {k: r for k, r in tuned.items() if k in params}
-        tuned = {k: r for k, r in tuned.items() if k not in fixed}
+                raise ConfigError(f"tune spec key 'ranges': '{key}' is not tuned; tuned: "
+                                  f"{', '.join(tuned) or '(none)'}")  # fmt: skip
+            tuned[key] = _narrow(tuned[key], value, fields.targets(key, "ranges"), key)
         return attrs.evolve(space, ranges=tuned, fixed=fixed)
 
     def possible_plugins(self) -> list[str]:
@@ -119,15 +109,24 @@ class Space:
                 name = trial.suggest_categorical(role, list(self.roles[role]))
                 chosen.update(dict.fromkeys(self.registry.plugin_class(name).claims, name))
         extras_on = {e for e in self.extras if trial.suggest_categorical(f"use:{e}", [False, True])}
-        specs = []
-        for name in self._order(chosen, extras_on):
-            values = {**self._base_params(name), **self._fixed_of(name)}
-            for key, r in self.ranges.items():
-                plugin, _, param = key.rpartition(".")
-                if plugin == name:
-                    values[param] = _suggest(trial, key, r)
-            specs.append(PluginSpec(name, tuple(sorted(values.items()))))
-        return Variant(f"{self.base.name}-tuned", tuple(specs), registry=self.base.registry)
+        names = self._order(chosen, extras_on)
+        values = {n: {**self._base_params(n)} for n in names}
+        for settings, suggest in ((self.fixed, False), (self.ranges, True)):
+            for key, setting in settings.items():
+                hits = self._hits(key, names)
+                if hits:
+                    value = _suggest(trial, key, setting) if suggest else setting
+                    for name, param in hits:
+                        values[name][param] = value
+        specs = tuple(PluginSpec(n, tuple(sorted(values[n].items()))) for n in names)
+        return Variant(f"{self.base.name}-tuned", specs, registry=self.base.registry)
+
+    def _hits(self, key: str, names: list[str]) -> list[tuple[str, str]]:
+        """The (plugin, parameter) pairs of `names` that `key` sets: `PLUGIN.PARAM` one,
+        a bare `PARAM` every plugin that takes it."""
+        plugin, _, param = key.rpartition(".")
+        return [(n, param) for n in names if (not plugin or n == plugin)
+                and param in self.registry.plugin_class(n).parameter_names()]  # fmt: skip
 
     def variant(self, params: Mapping[str, Any]) -> Variant:
         """The configuration of a trial's `params` (as optuna stores them)."""
@@ -153,9 +152,6 @@ class Space:
 
     def _base_params(self, name: str) -> dict[str, Any]:
         return next((p.kwargs for p in self.base.plugins if p.name == name), {})
-
-    def _fixed_of(self, name: str) -> dict[str, Any]:
-        return {k.rpartition(".")[2]: v for k, v in self.fixed.items() if k.rpartition(".")[0] == name}
 
     def describe(self) -> list[str]:
         """One line per dimension, for `acokit tune` to print before it starts."""
@@ -203,13 +199,66 @@ def _candidates(role: str, value: Any, open_roles: list[str], fixed_roles: set[s
     return names
 
 
-def _narrow(declared: Range, value: Any, cls: type, field: attrs.Attribute, key: str) -> Range:
+@attrs.frozen
+class _Fields:
+    """The parameters of a space's plugins, by `PLUGIN.PARAM`; a bare `PARAM` stands for
+    every plugin that takes it (one shared dimension, as `Variant.with_params` routes it)."""
+
+    declared: dict[str, tuple[type, attrs.Attribute]]
+
+    def targets(self, key: str, what: str) -> list[tuple[type, attrs.Attribute]]:
+        found = [v for k, v in self.declared.items() if k == key or k.rpartition(".")[2] == key]
+        if not found:
+            raise ConfigError(f"tune spec key '{what}': no plugin of the space takes '{key}'; "
+                              f"parameters: {', '.join(sorted(self.declared))}")  # fmt: skip
+        return found
+
+    def default_keys(self) -> list[str]:
+        """Every parameter with a declared range: by its bare name when several plugins take
+        it (MMAS's `rho` is one rate, wherever it is read), else as `PLUGIN.PARAM`."""
+        ranged = [k for k, (_, a) in self.declared.items() if range_of(a) is not None]
+        counts: dict[str, int] = {}
+        for k in self.declared:
+            counts[k.rpartition(".")[2]] = counts.get(k.rpartition(".")[2], 0) + 1
+        keys = [k.rpartition(".")[2] if counts[k.rpartition(".")[2]] > 1 else k for k in ranged]
+        return list(dict.fromkeys(keys))
+
+    def range(self, key: str, what: str) -> Range:
+        """The declared range of a key; of a bare key, the overlap of its plugins' ranges."""
+        ranges = [range_of(a) for _, a in self.targets(key, what)]
+        if any(r is None for r in ranges):
+            raise ConfigError(f"tune spec key '{what}': '{key}' is no tunable parameter (a plugin "
+                              "taking it declares no search range); fix it under 'fixed'")  # fmt: skip
+        out = ranges[0]
+        for r in ranges[1:]:
+            out = _overlap(out, r, key)
+        return out
+
+
+def _overlap(a: Range, b: Range, key: str) -> Range:
+    if type(a) is not type(b):
+        raise ConfigError(f"tune spec: the plugins taking '{key}' declare ranges of different kinds "
+                          f"({a}, {b}); tune them one by one as PLUGIN.{key}")  # fmt: skip
+    if isinstance(a, Choice):
+        both = [v for v in a.options if v in b.options]
+        if not both:
+            raise ConfigError(f"tune spec: the plugins taking '{key}' share no choice ({a}, {b})")
+        return Choice(both)
+    low, high = max(a.low, b.low), min(a.high, b.high)
+    if low > high:
+        raise ConfigError(f"tune spec: the ranges of the plugins taking '{key}' do not overlap "
+                          f"({a}, {b}); tune them one by one as PLUGIN.{key}")  # fmt: skip
+    return type(a)(low, high, a.log and b.log)
+
+
+def _narrow(declared: Range, value: Any, targets: list, key: str) -> Range:
     what = f"tune spec key 'ranges.{key}'"
     r = declared.narrowed(value, what)
-    try:
-        check_range(cls, field, r)
-    except PluginError as exc:
-        raise ConfigError(f"{what}: {str(exc).split(': ', 2)[-1]}") from None
+    for cls, field in targets:
+        try:
+            check_range(cls, field, r)
+        except PluginError as exc:
+            raise ConfigError(f"{what}: {str(exc).split(': ', 2)[-1]}") from None
     inside = (set(r.options) <= set(declared.options) if isinstance(r, Choice)
               else declared.low <= r.low and r.high <= declared.high)  # fmt: skip
     if not inside:
