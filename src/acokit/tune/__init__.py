@@ -62,7 +62,11 @@ def tune(spec: TuneSpec | str | Path, store: str | Path, best: str | Path | None
     if not spec.test:
         return TuneResult(study, winner, best_file)
     configs = [(winner.name, winner), *[(v.name, v) for v in spec.compare]]
-    rows = test_runs(spec, configs, **where)
+    rows = study.user_attrs.get(f"{ATTR}.test_rows")
+    if rows is None or study.user_attrs.get(f"{ATTR}.test_of") != winner.describe():
+        rows = test_runs(spec, configs, **where)  # not yet run for this winner
+        study.set_user_attr(f"{ATTR}.test_rows", rows)
+        study.set_user_attr(f"{ATTR}.test_of", winner.describe())
     table = comparison(rows, winner.name)
     text = comparison_markdown(table, winner.name, len(spec.test), spec.budget.label)
     study.set_user_attr(f"{ATTR}.test", text)

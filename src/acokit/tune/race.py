@@ -17,7 +17,6 @@ and a resume (a trial left running is continued from the instance it had reached
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -60,8 +59,6 @@ def storage_url(store: str | Path) -> str:
 def open_study(spec: TuneSpec, store: str | Path):
     """The spec's study in `store`, created or resumed; refuses a store of another spec, or
     one another live process is tuning."""
-    import optuna
-
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     pruner = RacingPruner(spec.p_threshold, spec.first_test)
     try:
@@ -127,44 +124,48 @@ def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
              scheduler: str | None = None, local_dask: int | None = None, client: Any = None,
              progress: bool = False) -> Any:  # fmt: skip
     """Tune (or resume) `spec` into the optuna SQLite file `store`; returns the study."""
-    import optuna
-
     study = open_study(spec, store)
     order = race_order(spec)
     t0 = time.perf_counter()
     spent = float(study.user_attrs.get(f"{ATTR}.elapsed_s", 0.0))
+    elapsed = lambda: spent + time.perf_counter() - t0  # noqa: E731
     bar = _Bar(spec.trials) if progress else None
     try:
         with executor(workers, scheduler, local_dask, client, None, evaluate) as ex:
-            batch_size = max(1, ex.capacity // 2)
             batch = _adopt(study, spec)
-            failed = 0
             while True:
-                while len(batch) < batch_size and _budget_left(study, spec, spent + time.perf_counter() - t0):
-                    racer = _ask(study, spec)
-                    if racer is None:
-                        failed += 1
-                        if failed >= MAX_FAILED_IN_A_ROW:
-                            raise ConfigError(f"tune: {failed} configurations in a row cannot be "
-                                              "assembled; narrow the roles")  # fmt: skip
-                        continue
-                    failed = 0
-                    batch.append(racer)
+                batch += _new_racers(study, spec, max(1, ex.capacity // 2) - len(batch), elapsed)
                 if not batch:
                     break
                 _race(study, spec, order, batch, ex)
                 batch = []
-                study.set_user_attr(f"{ATTR}.elapsed_s", spent + time.perf_counter() - t0)
+                study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
                 if bar is not None:
                     bar.update(study)
     finally:
-        study.set_user_attr(f"{ATTR}.elapsed_s", spent + time.perf_counter() - t0)
+        study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
         study.set_user_attr(f"{ATTR}.owner", "")
         if bar is not None:
             bar.stop()
-    if not [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]:
+    if not study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
         raise AcokitError("tune: no configuration completed; raise the tuning budget")
     return study
+
+
+def _new_racers(study: Any, spec: TuneSpec, n: int, elapsed: Any) -> list[Racer]:
+    """Up to `n` new trials while the tuning budget lasts; proposals that cannot be assembled
+    are told failed and replaced."""
+    out: list[Racer] = []
+    failed = 0
+    while len(out) < n and _budget_left(study, spec, elapsed()):
+        racer = _ask(study, spec)
+        if racer is not None:
+            out.append(racer)
+            failed = 0
+        elif (failed := failed + 1) >= MAX_FAILED_IN_A_ROW:
+            raise ConfigError(f"tune: {failed} proposed configurations in a row cannot be "
+                              "assembled; narrow the roles")  # fmt: skip
+    return out
 
 
 def runs_done(study: Any) -> int:
@@ -180,8 +181,6 @@ def _budget_left(study: Any, spec: TuneSpec, elapsed: float) -> bool:
 
 
 def _sampler(spec: TuneSpec, number: int):
-    import optuna
-
     seed = int(np.random.SeedSequence([spec.seed, number]).generate_state(1)[0])
     if spec.sampler == "random":
         return optuna.samplers.RandomSampler(seed=seed)
@@ -191,12 +190,8 @@ def _sampler(spec: TuneSpec, number: int):
 def _ask(study: Any, spec: TuneSpec) -> Racer | None:
     """A new trial and its configuration; None (the trial told failed) when the proposed
     composition cannot be assembled."""
-    import optuna
-
     study.sampler = _sampler(spec, len(study.trials))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        trial = study.ask()
+    trial = study.ask()
     variant = spec.space.suggest(trial)
     try:
         assemble(variant, problem_of(spec.train[0]), spec.space.registry)
@@ -210,8 +205,6 @@ def _ask(study: Any, spec: TuneSpec) -> Racer | None:
 
 def _adopt(study: Any, spec: TuneSpec) -> list[Racer]:
     """Trials a killed tune left running, to continue from the instance each had reached."""
-    import optuna
-
     out = []
     for frozen in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
         trial = optuna.trial.Trial(study, frozen._trial_id)
@@ -224,8 +217,6 @@ def _adopt(study: Any, spec: TuneSpec) -> list[Racer]:
 def _race(study: Any, spec: TuneSpec, order: list, batch: list[Racer], ex: Any) -> None:
     """Race a batch over the instances; tell optuna each pruned trial at once and the
     completed ones, in trial order, at the end."""
-    import optuna
-
     in_flight: dict[Any, tuple[Racer, int]] = {}
     while any(r.alive and len(r.costs) < len(order) for r in batch):
         for racer in _round_robin(batch, len(order)):
@@ -288,8 +279,6 @@ class _Bar:
         self.task = self.progress.add_task("trials", total=total, best="")
 
     def update(self, study: Any) -> None:
-        import optuna
-
         done = [t for t in study.trials if t.state.is_finished()]
         complete = [t.value for t in done if t.state == optuna.trial.TrialState.COMPLETE]
         best = f"best mean gap {100 * min(complete):.2f}%" if complete else ""
@@ -301,8 +290,6 @@ class _Bar:
 
 def best_variant(spec: TuneSpec, study: Any) -> Variant:
     """The configuration of the best completed trial, named after the spec."""
-    import optuna
-
     complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     if not complete:
         raise AcokitError(f"tune '{spec.name}' has no completed trial yet")

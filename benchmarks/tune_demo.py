@@ -1,0 +1,134 @@
+"""Demonstration of `acokit tune`: tune on small instances, test on held-out larger ones.
+
+Two studies, each written to `benchmarks/results/tune_<study>.md` with its tuned variant
+TOML, its ablation-path figure and its optuna store (`tune_<study>.sqlite`, which
+optuna-dashboard opens):
+
+- `grid`: the PFACO family on the bundled 10x10 and 15x15 sets (200 instances) at 15-10,
+  tested on the 100 held-out 20x20 instances against `pfaco` and `mmas`.
+- `tsp`: the MMAS + 2-opt family on eil51, berlin52, st70 and kroA100 (5 seeds each) at
+  ACOTSP's budget (30 ants x 100 iterations), tested on d198, lin318 and pcb442 against
+  `mmas-2opt`. The test instances come from the ACOTSP source archive in `../shared/peers`
+  (unpacked into a scratch folder, with TSPLIB's published optima beside them); with no such
+  archive the TSP study is skipped.
+
+Each study also walks the ablation path from the default variant to the tuned one on the
+training instances. Run from the repository root:
+
+    python benchmarks/tune_demo.py grid tsp [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shutil
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+import tomli_w
+
+from acokit.plotting import save
+from acokit.tune import TuneSpec, ablation_path, trials_table, tune, variant_toml
+from acokit.tune.ablation import path_figure, path_markdown
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+RESULTS = HERE / "results"
+PEERS = ROOT.parent / "shared" / "peers" / "ACOTSPQAP-17c40f4.tar.gz"
+TSP_TRAIN = ["eil51", "berlin52", "st70", "kroA100"]
+TSP_TEST = ["d198", "lin318", "pcb442"]
+
+GRID = {
+    "name": "grid", "base": "pfaco", "train": ["10x10", "15x15"], "test": ["20x20"],
+    "budget": "15-10", "trials": 150, "seed": 2026, "test_repetitions": 3,
+    "compare": ["pfaco", "mmas"], "extras": ["shortcut"],
+    "roles": {
+        "initial_pheromone": ["adpi", "uniform-init", "inverse-distance-init"],
+        "heuristic": ["edge-heuristic", "goal-heuristic", "progress-heuristic"],
+        "construction": ["random-proportional", "pseudo-random-proportional", "heterogeneous"],
+        "deposit_selection": ["psprs", "all-ants", "elitist", "rank-based", "mmas-deposit"],
+    },
+}  # fmt: skip
+
+TSP = {
+    "name": "tsp", "base": "mmas-2opt", "budget": "30-100", "trials": 60, "seed": 2026,
+    "train_repetitions": 5, "test_repetitions": 5, "compare": ["mmas-2opt"],
+    "roles": {"construction": ["random-proportional", "pseudo-random-proportional"]},
+}  # fmt: skip
+
+
+def tsp_files(scratch: Path) -> tuple[list[str], list[str]] | None:
+    """Training files from tests/data; test files unpacked from the ACOTSP archive."""
+    if not PEERS.is_file():
+        return None
+    with tarfile.open(PEERS) as tar:
+        for name in TSP_TEST:
+            member = tar.getmember(f"ACOTSPQAP/tsp/{name}.tsp")
+            member.name = f"{name}.tsp"
+            tar.extract(member, scratch, filter="data")
+    bundled = ROOT / "tests" / "data" / "tsplib"
+    shutil.copy(bundled / "bestSolutions.txt", scratch)  # TSPLIB's published optima
+    return ([str(bundled / f"{n}.tsp") for n in TSP_TRAIN], [str(scratch / f"{n}.tsp") for n in TSP_TEST])
+
+
+def study(data: dict, workers: int | None) -> str:
+    name = data["name"]
+    store = RESULTS / f"tune_{name}.sqlite"
+    store.unlink(missing_ok=True)
+    spec = TuneSpec.from_mapping(data)
+    t0 = time.perf_counter()
+    result = tune(spec, store, best=RESULTS / f"tune_{name}-best.toml", workers=workers,
+                  progress=True)  # fmt: skip
+    wall = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    path = ablation_path(spec.compare[0], result.best, list(spec.train), spec.budget, spec.seed,
+                         spec.time_limit, workers=workers)  # fmt: skip
+    ablation_wall = time.perf_counter() - t1
+    save(path_figure(path, f"Ablation path {spec.compare[0].name} -> tuned ({name}), "
+                           f"{len(spec.train)} training instances, budget {spec.budget.label}"),
+         RESULTS / f"tune_{name}-ablation.png")  # fmt: skip
+    return "\n".join([
+        f"## Study `{name}`", "",
+        f"Tuning: {wall:.0f} s wall with {workers or os.cpu_count()} workers (tune and test "
+        f"set together); ablation path: {ablation_wall:.0f} s.", "",
+        "The spec:", "", "```toml", tomli_w.dumps(data).strip(), "```", "",
+        trials_table(result.study).strip(), "",
+        "The tuned configuration (`acokit solve --variant "
+        f"benchmarks/results/tune_{name}-best.toml`):", "",
+        "```toml", variant_toml(result.best).strip(), "```", "",
+        path_markdown(path, len(spec.train), spec.budget.label).strip(), "",
+        f"![ablation path](tune_{name}-ablation.png)", "",
+    ])  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("studies", nargs="+", choices=("grid", "tsp"))
+    parser.add_argument("--workers", type=int, default=None)
+    args = parser.parse_args()
+    RESULTS.mkdir(exist_ok=True)
+    for name in args.studies:
+        data = dict(GRID if name == "grid" else TSP)
+        with tempfile.TemporaryDirectory() as scratch:
+            if name == "tsp":
+                files = tsp_files(Path(scratch))
+                if files is None:
+                    print(f"tune_demo: no {PEERS}: the TSP study needs its test instances")
+                    continue
+                data["train"], data["test"] = files
+            text = study(data, args.workers)
+        header = (f"# `acokit tune` demonstration: {name}\n\nMeasured with `python "
+                  f"benchmarks/tune_demo.py {name}` on {platform.node()} ({os.cpu_count()} "
+                  f"cores, Python {sys.version.split()[0]}), {time.strftime('%Y-%m-%d')}; the "
+                  f"machine is shared, so times are indicative.\n\n")  # fmt: skip
+        (RESULTS / f"tune_{name}.md").write_text(header + text)
+        print(header + text)
+
+
+if __name__ == "__main__":
+    main()
