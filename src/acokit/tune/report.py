@@ -93,7 +93,7 @@ def load_study(store: str | Path):
     """The (only) acokit study of a tune store."""
     import optuna
 
-    from acokit.tune.race import storage_url
+    from acokit.tune.race import storage, storage_url
 
     if not Path(store).is_file():
         raise ConfigError(f"tune store not found: {store}")
@@ -104,7 +104,7 @@ def load_study(store: str | Path):
         raise ConfigError(f"{store} is not a tune store: {exc.__class__.__name__}") from None
     if len(names) != 1:
         raise ConfigError(f"tune store {store} holds {len(names)} studies; expected one")
-    return optuna.load_study(study_name=names[0], storage=storage_url(store))
+    return optuna.load_study(study_name=names[0], storage=storage(store))
 
 
 def trials_table(study: Any, top: int = 10) -> str:
