@@ -21,6 +21,7 @@ nav:
       - Experiments: experiments.md
       - Reading the tables: tables.md
       - Comparing variants: comparing.md
+      - Tuning variants: tuning.md
       - Figures: figures.md
   - Extending acokit:
       - Writing a plugin: plugins.md
