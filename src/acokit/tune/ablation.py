@@ -12,6 +12,7 @@ shows which differences matter, and in which order.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Callable
 from typing import Any
 
@@ -186,17 +187,19 @@ def path_figure(path: list[AblationStep], title: str = ""):
     means = np.array([100 * s.mean for s in path])
     cis = np.array([[100 * v for v in mean_ci(s.costs)] for s in path])
     y = np.arange(len(path))
-    fig = Figure(figsize=(7.16, 0.9 + 0.24 * len(path)), layout="constrained")
+    lines = sum(len(textwrap.wrap(s.change, 45)) for s in path)
+    fig = Figure(figsize=(7.16, 1.0 + 0.17 * lines + 0.08 * len(path)), layout="constrained")
     ax = fig.add_subplot()
     ax.errorbar(means, y, xerr=[means - cis[:, 0], cis[:, 1] - means], fmt="o", color="black",
                 ecolor="0.45", capsize=2, markersize=4)  # fmt: skip
     ax.plot(means, y, color="0.6", linewidth=0.8, zorder=0)
-    ax.set_yticks(y, [f"{s.step}. {s.change}" for s in path], fontsize=7)
+    labels = [textwrap.fill(f"{s.step}. {s.change}", 48, subsequent_indent="   ") for s in path]
+    ax.set_yticks(y, labels, fontsize=7)
     ax.invert_yaxis()
-    ax.set_xlabel("gap to optimum (%): mean over instances (dot), 95% bootstrap CI (bar)",
-                  fontsize=8)  # fmt: skip
+    ax.set_xlabel("gap to optimum (%): mean over instances, 95% bootstrap CI", fontsize=8)
     ax.tick_params(axis="x", labelsize=7)
     ax.set_xlim(left=0.0)
     ax.grid(axis="x", color="0.9")
-    ax.set_title(title or f"Ablation path over {len(path[0].costs)} instances", fontsize=8)
+    fig.suptitle(textwrap.fill(title or f"Ablation path over {len(path[0].costs)} instances", 100),
+                 fontsize=8)  # fmt: skip
     return fig

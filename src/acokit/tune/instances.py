@@ -130,6 +130,8 @@ def evaluate(run: Run) -> dict[str, Any]:
                   run.seed, None, run.time_limit, run.instance.optimum, None,
                   run.registry)  # fmt: skip
     gap = float(r.length) / run.instance.optimum - 1.0 if r.success else math.inf
+    if abs(gap) < 1e-9:
+        gap = 0.0  # the optimum's length summed in another order
     return {"tag": run.tag, "instance": run.instance.id, "success": bool(r.success),
             "length": float(r.length), "gap": gap,
             "cost": gap if r.success else run.failure_cost, "time_s": float(r.time_s)}  # fmt: skip
