@@ -185,7 +185,7 @@ def test_heat_map_options_and_normalisation(grid, problem, runs):
     assert np.nanmax(shown) == 1.0
 
 
-# ----------------------------------------------------------------------- (c) convergence, Fig. 3
+# ----------------------------------------------------------------------- (c) convergence, Fig. 4
 
 
 def test_convergence_lines_are_means_over_repetitions(runs):
@@ -243,12 +243,15 @@ def test_long_runs_report_progress_every_few_seconds():
     assert calls == [1, 2]
 
 
-# ----------------------------------------------------------------------- (d) initial, Fig. 4
+# ----------------------------------------------------------------------- (d) initial, Fig. 3
 
 
 def test_initial_pheromone_panels_are_normalised_initialisations(grid, problem):
-    strategies = plotting.init_strategies()
-    assert strategies[0] == "uniform-init" and strategies[-1] == "adpi"
+    assert plotting.init_strategies()[0] == "uniform-init"
+    assert plotting.init_strategies()[-1] == "adpi"
+    # the paper's Fig. 3 panels (a)-(f), in its order, are the default
+    strategies = ["uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init",
+                  "msaaco-init", "adpi"]  # fmt: skip
     fig = plotting.initial_pheromone_figure(grid, START, GOAL)
     heats = images(fig)
     assert len(heats) == len(strategies)
@@ -330,9 +333,11 @@ def test_ablation_chart_shows_the_table(ablation_results):
     fig = plotting.ablation_figure(ablation_results)
     gap_ax, time_ax = fig.axes[1], fig.axes[2]
     assert np.allclose([b.get_width() for b in gap_ax.patches], table["gap_mean"])
-    assert np.allclose([b.get_width() for b in time_ax.patches], table["time_mean"])
+    assert "(ms)" in time_ax.get_xlabel()  # these runs take about a millisecond
+    assert np.allclose([b.get_width() for b in time_ax.patches], 1000 * table["time_mean"])
     labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
-    assert labels == list(table.index)
+    assert labels == [plotting.display_name(v) for v in table.index]
+    assert "PFACO w/o PSPRS" in labels and "AS" in labels
 
 
 def test_ablation_components_from_names():

@@ -1,31 +1,46 @@
 """Figures of acokit runs: the PFACO paper's Fig. 2, 3 and 4, paths and ablation charts.
 
-Every figure function returns a :class:`matplotlib.figure.Figure` built without pyplot (no
-global state, no display needed); :func:`save` writes it as PNG, SVG or PDF by the file's
-suffix. Coordinates follow the grid convention: a point is ``(x, y)`` = (column, row), row 0
-at the top, so a plotted line's x data are columns and its y data rows.
+Every figure function returns a `matplotlib.figure.Figure` built without pyplot (no global
+state, no display needed); [save][acokit.plotting.save] writes it as PNG, SVG or PDF by the
+file's suffix. Coordinates follow the grid convention: a point is ``(x, y)`` = (column, row),
+row 0 at the top, so a plotted line's x data are columns and its y data rows.
+
+The defaults are those of a journal figure: a width preset (`size="column"`, 3.5 in, or
+`size="page"`, 7.16 in, the IEEE one- and two-column widths; see `SIZES`) with 7-8 pt fonts,
+the perceptually uniform colormap `viridis`, obstacles drawn dark *and hatched* so that they
+stay distinct from any pheromone value in greyscale, the paper's algorithm names in titles
+([display_name][acokit.plotting.display_name]), and line styles as well as colours telling
+lines apart.
 
 Pheromone lives on directed edges ``(node, slot)``; a heat map needs one value per cell.
-:func:`cell_pheromone` defines that reduction: by default a cell's value is the **largest
-pheromone on any legal move into the cell** (``reduce="max", direction="in"``); ``"sum"`` and
-``"mean"``, and moves ``"out"`` of the cell, are options. Blocked cells are NaN.
+[cell_pheromone][acokit.plotting.cell_pheromone] defines that reduction: by default a cell's
+value is the **largest pheromone on any legal move into the cell** (``reduce="max",
+direction="in"``); ``"sum"`` and ``"mean"``, and moves ``"out"`` of the cell, are options.
+Blocked cells are NaN.
 
-Artists carry a ``gid`` so tests and scripts can find them: ``"obstacles"``, ``"pheromone"``
-(heat-map image), ``"best-path"``, ``"walk"`` (one per ant), ``"start"``, ``"goal"``.
+Artists carry a ``gid`` so tests and scripts can find them: ``"obstacles"`` (image) and
+``"obstacle-hatch"``, ``"pheromone"`` (heat-map image), ``"colorbar"`` (colour-bar axes),
+``"best-path"``, ``"walk"`` (one per ant), ``"start"``, ``"goal"``, ``"optimum"``,
+``"band:FIELD:NAME"`` (a convergence band).
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
+from matplotlib import patheffects
 from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.patches import Patch, PathPatch
+from matplotlib.path import Path as MplPath
 from matplotlib.ticker import MaxNLocator
 
 from acokit.catalogue import catalogue
@@ -42,15 +57,123 @@ DIRECTIONS = ("in", "out")
 COMPONENTS = ("adpi", "psprs", "ltos")
 #: Paper order of Fig. 2's algorithms; the ones installed are the default of the CLI.
 PAPER_VARIANTS = ("as", "eas", "mmas", "ncaaco", "ihmaco", "pfaco")
-#: Paper order of Fig. 4's initialisations: (a) constant ... (f) ADPI.
+#: Paper order of Fig. 3's initialisations, panels (a) constant ... (f) ADPI.
 PAPER_INITS = ("uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init",
                "msaaco-init", "adpi")  # fmt: skip
+#: Display names: the names the PFACO paper prints in its figures and tables (Table I/II,
+#: the text of Fig. 2), and the usual short names of the other algorithms.
+ALGORITHM_NAMES = {
+    "as": "AS", "eas": "EliteACO", "mmas": "MMACO", "ncaaco": "NCAACO", "ihmaco": "IHMACO",
+    "pfaco": "PFACO", "acs": "ACS", "asrank": "ASrank", "bwas": "BWAS", "pfaco-large": "PFACO-large",
+    "uniform-init": "constant", "inverse-distance-init": "inverse distance",
+    "ncaaco-init": "NCAACO", "iaco-sfla-init": "IACO-SFLA", "msaaco-init": "MsAACO",
+    "ihmaco-init": "IHMACO", "adpi": "ADPI", "psprs": "PSPRS", "ltos": "LTOS",
+}  # fmt: skip
+#: Strategies acokit reconstructs from the paper's words although their plugin's source does
+#: not start with "approximation": Fig. 3(b)'s formula is read from its description.
+RECONSTRUCTED = frozenset({"inverse-distance-init"})
+#: Figure widths in inches: one column and two columns of a journal page (IEEE).
+SIZES = {"column": 3.5, "page": 7.16}
+#: Confidence level of the ablation chart's intervals.
+CONFIDENCE = 0.95
+#: matplotlib's perceptually uniform sequential colormaps; heat maps use the first.
+UNIFORM_CMAPS = ("viridis", "cividis", "plasma", "inferno", "magma")
+#: Font sizes (pt) and line widths of every figure: readable when printed at `SIZES`.
+STYLE = {
+    "font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "figure.titlesize": 8,
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "legend.fontsize": 7,
+    "axes.linewidth": 0.6, "lines.linewidth": 1.2, "patch.linewidth": 0.6,
+    "xtick.major.width": 0.6, "ytick.major.width": 0.6,
+    "xtick.major.size": 2.5, "ytick.major.size": 2.5, "legend.frameon": False,
+    "figure.constrained_layout.h_pad": 0.02, "figure.constrained_layout.w_pad": 0.02,
+}  # fmt: skip
+#: Okabe & Ito's colour-blind-safe palette, paired with line styles and markers so that
+#: lines stay apart in greyscale and where they coincide.
+LINE_STYLES = (
+    ("#0072B2", "-", "o"), ("#D55E00", "--", "s"), ("#009E73", "-.", "^"),
+    ("#CC79A7", ":", "D"), ("#E69F00", (0, (5, 1, 1, 1, 1, 1)), "v"),
+    ("#56B4E9", (0, (1, 1)), "P"), ("#000000", (0, (3, 1)), "X"),
+)  # fmt: skip
 
-_OBSTACLE_CMAP = ListedColormap(["#3a3a3a"])
-_PATH_STYLE = {"color": "#d62728", "linewidth": 2.2, "zorder": 5}
-_WALK_STYLE = {"color": "#1f77b4", "linewidth": 0.8, "alpha": 0.35, "zorder": 3}
+_OBSTACLE_CMAP = ListedColormap(["#262626"])
+_PATH_STYLE = {"color": "#D55E00", "linewidth": 1.5, "zorder": 5}
+_HEAT_PATH_STYLE = {"color": "white", "linewidth": 1.2, "zorder": 5,
+                    "path_effects": [patheffects.Stroke(linewidth=2.4, foreground="black"),
+                                     patheffects.Normal()]}  # fmt: skip
+_WALK_STYLE = {"color": "#0072B2", "linewidth": 0.6, "alpha": 0.35, "zorder": 3}
+_HATCH_MAX_SIDE = 64  # beyond this, cells are too small for a hatch to read
 
 Progress = Callable[[str], None]
+
+
+# --------------------------------------------------------------------------- names and sizes
+
+
+def display_name(name: str) -> str:
+    """The name a figure prints for a variant or strategy: the paper's (`ALGORITHM_NAMES`),
+    ``"PFACO w/o ADPI"`` for an ablation ``pfaco-no-adpi``, marked ``"(approx.)"`` when acokit
+    reconstructs it (a variant flagged `approximation`, a plugin whose source says so).
+
+    Args:
+        name: a variant or plugin name; an unknown name is returned unchanged.
+
+    Returns:
+        The display name, e.g. ``"EliteACO"`` for ``"eas"``, ``"NCAACO (approx.)"``.
+    """
+    shown = ALGORITHM_NAMES.get(name)
+    if shown is None and name.startswith("pfaco-no-"):
+        parts = name.removeprefix("pfaco-no-").replace("-no-", "-").split("-")
+        shown = "PFACO w/o " + ", ".join(p.upper() for p in parts)
+    shown = shown or name
+    return f"{shown} (approx.)" if is_approximation(name) else shown
+
+
+def is_approximation(name: str) -> bool:
+    """Whether acokit's version of a variant or plugin is a reconstruction, not the published
+    rule: its variant is flagged `approximation`, its plugin's source starts with
+    "approximation", or it is in `RECONSTRUCTED`."""
+    reg = catalogue()
+    if name in RECONSTRUCTED:
+        return True
+    if name in reg.variants:
+        return bool(reg.variants[name].approximation)
+    if name in reg.plugins:
+        return reg.plugin_class(name).source.lower().startswith("approximation")
+    return False
+
+
+def figure_width(size: str | float) -> float:
+    """The width in inches of a size preset (`SIZES`: ``"column"``, ``"page"``) or a number."""
+    if isinstance(size, str):
+        if size not in SIZES:
+            raise ConfigError(f"'size' must be one of {', '.join(SIZES)} or a width in "
+                              f"inches: {size!r}")  # fmt: skip
+        return SIZES[size]
+    if not (isinstance(size, int | float) and math.isfinite(size) and 1.0 <= size <= 30.0):
+        raise ConfigError(f"'size' must be one of {', '.join(SIZES)} or a width in inches "
+                          f"in [1, 30]: {size!r}")  # fmt: skip
+    return float(size)
+
+
+def _styled(build: Callable[..., Figure]) -> Callable[..., Figure]:
+    """Build a figure under `STYLE`; ticks are made lazily, so their sizes are set here too."""
+
+    @functools.wraps(build)
+    def styled(*args: Any, **kwargs: Any) -> Figure:
+        with mpl.rc_context(STYLE):
+            fig = build(*args, **kwargs)
+            for ax in fig.axes:
+                ax.tick_params(labelsize=STYLE["xtick.labelsize"], width=STYLE["axes.linewidth"],
+                               length=STYLE["xtick.major.size"])  # fmt: skip
+        return fig
+
+    return styled
+
+
+def _check_cmap(cmap: str) -> str:
+    if cmap not in mpl.colormaps:
+        raise ConfigError(f"'cmap' must be a matplotlib colormap, e.g. viridis: {cmap!r}")
+    return cmap
 
 
 # --------------------------------------------------------------------------- data reductions
@@ -115,8 +238,17 @@ def initial_pheromone(
 ) -> np.ndarray:
     """The ``(n_nodes, n_slots)`` pheromone a strategy gives before the first iteration.
 
-    ``strategy`` is a plugin claiming ``initial_pheromone`` (inserted into ``pfaco`` in place
-    of ADPI) or a variant name (its whole composition is initialised).
+    Args:
+        grid: the map (Grid, map file or obstacle array).
+        start: the start ``(x, y)``.
+        goal: the goal ``(x, y)``.
+        strategy: a plugin claiming ``initial_pheromone`` (inserted into ``pfaco`` in place
+            of ADPI) or a variant name (its whole composition is initialised).
+        corner: the diagonal-move rule.
+        seed: the colony's seed (a strategy may draw random numbers).
+
+    Returns:
+        ``(n_nodes, n_slots)`` float64, the colony's pheromone right after ``initialize``.
     """
     problem = GridProblem(load_grid(grid), start, goal, corner=corner)
     reg = catalogue()
@@ -132,8 +264,8 @@ def initial_pheromone(
 
 
 def init_strategies() -> list[str]:
-    """Installed plugins that claim ``initial_pheromone``: the paper's Fig. 4 order
-    (:data:`PAPER_INITS`, ADPI last), any others before ADPI."""
+    """Installed plugins that claim ``initial_pheromone``: the paper's Fig. 3 order
+    (`PAPER_INITS`, ADPI last), any others before ADPI."""
     names = sorted(n for n, i in catalogue().plugins.items() if "initial_pheromone" in i.cls.claims)
     first = [n for n in PAPER_INITS[:-1] if n in names]
     last = [n for n in PAPER_INITS[-1:] if n in names]
@@ -194,8 +326,21 @@ def run_variants(
 ) -> dict[str, list[Result]]:
     """Solve one instance with each variant, ``repetitions`` times (seeds ``seed + r``).
 
-    ``progress`` (e.g. ``print``) receives one line per finished run, and a line every few
-    seconds during a long run (:class:`IterationProgress`).
+    Args:
+        grid: the map (Grid, map file or obstacle array).
+        start: the start ``(x, y)``.
+        goal: the goal ``(x, y)``.
+        variants: variant names or TOML files.
+        ants: ants per iteration (M).
+        iterations: iterations (K).
+        seed: the first repetition's seed.
+        repetitions: runs per variant.
+        corner: the diagonal-move rule.
+        progress: receives (e.g. ``print``) one line per finished run, and a line every few
+            seconds during a long run (`IterationProgress`).
+
+    Returns:
+        ``{variant: [Result, ...]}`` in the order given.
     """
     if repetitions < 1:
         raise ConfigError(f"'repetitions' must be a whole number >= 1: {repetitions!r}")
@@ -220,21 +365,45 @@ def run_variants(
 # --------------------------------------------------------------------------- drawing pieces
 
 
-def draw_map(ax: Axes, grid: Grid) -> None:
-    """Obstacles as dark cells (free cells transparent); cell (x, y) centred on (x, y)."""
+def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None) -> None:
+    """Obstacles as dark, hatched cells (free cells transparent); cell (x, y) centred on (x, y).
+
+    Args:
+        ax: the axes to draw on.
+        grid: the map.
+        hatch: hatch the obstacles so they stay distinct from dark heat-map cells in
+            greyscale; by default on maps up to 64 cells a side (on larger ones a cell is too
+            small for a hatch to read).
+    """
     blocked = np.ma.masked_where(grid.free, np.ones(grid.free.shape))
     ax.imshow(blocked, cmap=_OBSTACLE_CMAP, vmin=0, vmax=1, interpolation="nearest",
               origin="upper", gid="obstacles", zorder=2)  # fmt: skip
+    if hatch if hatch is not None else max(grid.width, grid.height) <= _HATCH_MAX_SIDE:
+        _hatch_obstacles(ax, grid)
     ax.set_xlim(-0.5, grid.width - 0.5)
     ax.set_ylim(grid.height - 0.5, -0.5)
     ax.set_aspect("equal")
     if max(grid.width, grid.height) <= 40:
         ax.set_xticks(np.arange(-0.5, grid.width, 1), minor=True)
         ax.set_yticks(np.arange(-0.5, grid.height, 1), minor=True)
-        ax.grid(which="minor", color="#cccccc", linewidth=0.4)
+        ax.grid(which="minor", color="#cccccc", linewidth=0.3)
         ax.tick_params(which="minor", length=0)
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
     ax.set_xlabel("x")
     ax.set_ylabel("y")
+
+
+def _hatch_obstacles(ax: Axes, grid: Grid) -> None:
+    """One compound path of every blocked cell's square, hatched in light grey."""
+    rows, cols = np.nonzero(~grid.free)
+    if rows.size == 0:
+        return
+    corners = np.array([(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5), (-0.5, -0.5)])
+    verts = (np.stack([cols, rows], axis=1)[:, None, :] + corners[None]).reshape(-1, 2)
+    codes = np.tile([MplPath.MOVETO] + [MplPath.LINETO] * 3 + [MplPath.CLOSEPOLY], rows.size)
+    ax.add_patch(PathPatch(MplPath(verts, codes), facecolor="none", edgecolor="#b0b0b0",
+                           linewidth=0, hatch="/////", gid="obstacle-hatch", zorder=2.5))  # fmt: skip
 
 
 def draw_path(ax: Axes, path: Any, gid: str = "best-path", **style: Any) -> None:
@@ -244,41 +413,73 @@ def draw_path(ax: Axes, path: Any, gid: str = "best-path", **style: Any) -> None
         ax.plot(xy[:, 0], xy[:, 1], gid=gid, **{**_PATH_STYLE, **style})
 
 
-def draw_endpoints(ax: Axes, start: tuple[int, int], goal: tuple[int, int]) -> None:
-    """Start as a green circle, goal as a gold star."""
-    ax.plot([start[0]], [start[1]], "o", color="#2ca02c", markersize=10, markeredgecolor="k",
-            gid="start", zorder=6, label="start")  # fmt: skip
-    ax.plot([goal[0]], [goal[1]], "*", color="#ffbf00", markersize=15, markeredgecolor="k",
-            gid="goal", zorder=6, label="goal")  # fmt: skip
+def draw_endpoints(ax: Axes, start: tuple[int, int], goal: tuple[int, int],
+                   scale: float = 1.0) -> None:  # fmt: skip
+    """Start as a green circle, goal as a gold star (black edges: shapes tell them apart in
+    greyscale); ``scale`` multiplies the marker sizes."""
+    ax.plot([start[0]], [start[1]], "o", color="#009E73", markersize=6 * scale,
+            markeredgecolor="k", markeredgewidth=0.6, gid="start", zorder=6,
+            label="start")  # fmt: skip
+    ax.plot([goal[0]], [goal[1]], "*", color="#F0E442", markersize=9 * scale,
+            markeredgecolor="k", markeredgewidth=0.6, gid="goal", zorder=6,
+            label="goal")  # fmt: skip
 
 
-def draw_heat(ax: Axes, values: np.ndarray, cmap: str = "YlOrRd", vmin: float | None = None,
+def draw_heat(ax: Axes, values: np.ndarray, cmap: str = "viridis", vmin: float | None = None,
               vmax: float | None = None) -> Any:  # fmt: skip
     """A ``(height, width)`` cell array as an image (NaN cells masked); returns the image."""
-    image = ax.imshow(np.ma.masked_invalid(values), cmap=cmap, vmin=vmin, vmax=vmax,
+    image = ax.imshow(np.ma.masked_invalid(values), cmap=_check_cmap(cmap), vmin=vmin, vmax=vmax,
                       interpolation="nearest", origin="upper", gid="pheromone", zorder=1)  # fmt: skip
     return image
+
+
+def _colorbar(fig: Figure, image: Any, axes: Any, label: str, **kwargs: Any) -> Any:
+    bar = fig.colorbar(image, ax=axes, label=label, **kwargs)
+    bar.ax.set_gid("colorbar")
+    bar.outline.set_linewidth(STYLE["axes.linewidth"])
+    return bar
 
 
 def _path_of(item: Result | Any) -> Any:
     return item.path if isinstance(item, Result) else item
 
 
-def _title(name: str, res: Result) -> str:
+def _title(name: str, res: Result, sep: str = ": ") -> str:
     if not res.success:
-        return f"{name}: no path"
-    return f"{name}: L = {res.length:.3f}, {res.turns} turns"
+        return f"{display_name(name)}{sep}no path"
+    return f"{display_name(name)}{sep}L = {res.length:.2f}, {res.turns} turns"
 
 
-def _figure(n_rows: int, n_cols: int, cell: float = 3.6) -> tuple[Figure, np.ndarray]:
-    fig = Figure(figsize=(cell * n_cols + 0.6, cell * n_rows), layout="constrained")
-    axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
-    return fig, axes
+def _outer_labels(axes: np.ndarray) -> None:
+    """Tick labels and axis labels only on the left column and the bottom row."""
+    n_rows, n_cols = axes.shape
+    for (r, c), ax in np.ndenumerate(axes):
+        if r < n_rows - 1:
+            ax.tick_params(labelbottom=False)
+            ax.set_xlabel("")
+        if c > 0:
+            ax.tick_params(labelleft=False)
+            ax.set_ylabel("")
+
+
+def _map_figure(grid: Grid, n_rows: int, n_cols: int, size: str | float, title_lines: int,
+                colorbar: float = 0.0, titled_rows: int | None = None) -> tuple[Figure, np.ndarray]:  # fmt: skip
+    """A grid of map panels at the preset width; the height follows the map's aspect, the
+    title lines of the titled rows (default all) and the colour bars' width (inches), so
+    that constrained layout leaves no empty band."""
+    width = figure_width(size)
+    panel = (width - 0.4 - colorbar - 0.06 * (n_cols - 1)) / n_cols
+    title = title_lines * STYLE["axes.titlesize"] * 1.25 / 72
+    titled = n_rows if titled_rows is None else titled_rows
+    height = n_rows * (panel * grid.height / grid.width + 0.05) + titled * title + 0.4
+    fig = Figure(figsize=(width, height), layout="constrained")
+    return fig, np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
 
 
 # --------------------------------------------------------------------------- figures
 
 
+@_styled
 def path_figure(
     grid: Grid | str | Path | np.ndarray,
     result: Result | Any,
@@ -286,29 +487,35 @@ def path_figure(
     goal: tuple[int, int],
     walks: Iterable[Any] | WalkRecorder | None = None,
     title: str | None = None,
+    size: str | float = "column",
 ) -> Figure:
     """The map with the best path, start and goal; optionally every ant's walk.
 
     Args:
         grid: the map (Grid, map file or obstacle array).
-        result: a :class:`acokit.Result` or a path (sequence of ``(x, y)``).
-        walks: walks to draw under the path: a :class:`WalkRecorder` or paths of ``(x, y)``.
-        title: defaults to the variant and the path's length.
+        result: a `acokit.Result` or a path (sequence of ``(x, y)``).
+        start: the start ``(x, y)``.
+        goal: the goal ``(x, y)``.
+        walks: walks to draw under the path: a `WalkRecorder` or paths of ``(x, y)``.
+        title: defaults to the variant's display name and the path's length.
+        size: ``"column"`` (3.5 in wide), ``"page"`` (7.16 in) or a width in inches.
     """
     grid = load_grid(grid)
-    fig, axes = _figure(1, 1, cell=5.0)
-    ax = axes[0, 0]
+    width = min(figure_width(size), 3.5 * max(1.0, grid.width / grid.height))
+    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.3), layout="constrained")
+    ax = fig.subplots()
     draw_map(ax, grid)
     for walk in (walks.paths if isinstance(walks, WalkRecorder) else walks or ()):
         draw_path(ax, walk, gid="walk", **_WALK_STYLE)
     draw_path(ax, _path_of(result))
-    draw_endpoints(ax, start, goal)
+    draw_endpoints(ax, start, goal, scale=1.3)
     if title is None and isinstance(result, Result):
         title = _title(result.variant, result)
     ax.set_title(title or "")
     return fig
 
 
+@_styled
 def pheromone_figure(
     grid: Grid | str | Path | np.ndarray,
     start: tuple[int, int],
@@ -318,14 +525,35 @@ def pheromone_figure(
     reduce: str = "max",
     direction: str = "in",
     normalise: bool = False,
-    cmap: str = "YlOrRd",
+    cmap: str = "viridis",
+    colorbar: str = "each",
+    size: str | float = "page",
+    title: str | None = None,
 ) -> Figure:
     """The paper's Fig. 2: per variant, its path on the map (top) and its final pheromone
     as a heat map under the path (bottom), side by side.
 
-    The heat map of a panel is :func:`cell_pheromone` of ``result.pheromone`` (divided by its
-    maximum when ``normalise``), each panel with its own colour bar.
+    The heat map of a panel is [cell_pheromone][acokit.plotting.cell_pheromone] of
+    ``result.pheromone`` (divided by its maximum when ``normalise``).
+
+    Args:
+        grid: the map (Grid, map file or obstacle array).
+        start: the start ``(x, y)``.
+        goal: the goal ``(x, y)``.
+        results: ``{name: Result}`` or Results (each titled by its variant).
+        corner: the diagonal-move rule the runs used.
+        reduce: edge pheromone to cell value: ``"max"``, ``"sum"`` or ``"mean"``.
+        direction: over moves ``"in"`` to the cell or ``"out"`` of it.
+        normalise: divide each panel by its own maximum (shape, not level, is compared).
+        cmap: a matplotlib colormap; the default, viridis, is perceptually uniform.
+        colorbar: ``"each"`` (a colour bar per panel, each scaled to its own maximum) or
+            ``"shared"`` (one scale from 0 to the largest value of all panels and one
+            labelled colour bar, so that levels can be compared between algorithms).
+        size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+        title: a figure title (suptitle), e.g. the map and the budget; none by default.
     """
+    if colorbar not in ("each", "shared"):
+        raise ConfigError(f"'colorbar' must be each or shared: {colorbar!r}")
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
     items = list(results.items()) if isinstance(results, Mapping) else [
@@ -333,26 +561,38 @@ def pheromone_figure(
     ]
     if not items:
         raise ConfigError("pheromone_figure needs at least one result")
-    fig, axes = _figure(2, len(items))
-    for col, (name, res) in enumerate(items):
+    values = [cell_pheromone(problem, res.pheromone, reduce, direction) for _, res in items]
+    if normalise:
+        values = [normalised(v) for v in values]
+    where = {"in": "into", "out": "out of"}[direction]
+    label = f"pheromone{' / panel max' if normalise else ''} ({reduce} {where} cell)"
+    bars = 0.75 if colorbar == "shared" else 0.3 * len(items)
+    fig, axes = _map_figure(grid, 2, len(items), size, 2, colorbar=bars, titled_rows=1)
+    top_all = max((np.nanmax(v) for v in values if np.isfinite(v).any()), default=1.0) or 1.0
+    for col, ((name, res), cells) in enumerate(zip(items, values, strict=True)):
         top, bottom = axes[0, col], axes[1, col]
         draw_map(top, grid)
         draw_path(top, res.path)
         draw_endpoints(top, start, goal)
-        top.set_title(_title(name, res), fontsize=10)
-        values = cell_pheromone(problem, res.pheromone, reduce, direction)
-        if normalise:
-            values = normalised(values)
-        image = draw_heat(bottom, values, cmap=cmap)
+        top.set_title(_title(name, res, sep="\n"), fontsize=STYLE["xtick.labelsize"])
+        vmax = top_all if colorbar == "shared" else None
+        image = draw_heat(bottom, cells, cmap=cmap, vmin=0.0, vmax=vmax)
         draw_map(bottom, grid)
         bottom.grid(False, which="both")
-        draw_path(bottom, res.path, color="#1f4eff", linewidth=1.6)
+        draw_path(bottom, res.path, **_HEAT_PATH_STYLE)
         draw_endpoints(bottom, start, goal)
-        bottom.set_title(f"{name}: pheromone ({reduce} {direction})", fontsize=10)
-        fig.colorbar(image, ax=bottom, shrink=0.8)
+        if colorbar == "each":
+            _colorbar(fig, image, bottom, label if col == len(items) - 1 else "",
+                      shrink=0.9, pad=0.02)  # fmt: skip
+    _outer_labels(axes)
+    if colorbar == "shared":
+        _colorbar(fig, image, list(axes[1]), label, shrink=0.9, pad=0.02)
+    if title:
+        fig.suptitle(title)
     return fig
 
 
+@_styled
 def convergence_figure(
     runs: Mapping[str, Sequence[Result]] | Any,
     spread: str = "minmax",
@@ -360,52 +600,109 @@ def convergence_figure(
     budget: str | None = None,
     instance: str | None = None,
     relative: bool | None = None,
+    optimum: float | bool | None = None,
+    size: str | float = "column",
 ) -> Figure:
-    """The paper's Fig. 3: best-so-far and iteration-mean length per iteration, per variant.
+    """The paper's Fig. 4: best-so-far and iteration-mean length per iteration, per variant.
 
     Each line is the mean over the variant's repetitions (NaN entries, iterations before any
-    success, are left out of the mean); the band is the ``"minmax"`` range or ``"std"``
-    (mean +- one standard deviation) over repetitions.
+    success, are left out of the mean); the shaded band is the ``"minmax"`` range or
+    ``"std"`` (mean +- one standard deviation) over repetitions, clipped at 0 (lengths and
+    gaps are never negative), and the legend says which and over how many runs. A thin grey
+    line marks the optimum. Lines differ in colour, dash pattern and marker.
 
     Args:
-        runs: ``{variant: [Result, ...]}`` (e.g. from :func:`run_variants`), or experiment
-            results (a DataFrame with ``variant`` and ``history_best`` columns, or a results
-            store file); these hold no iteration means, so only the best-so-far panel is drawn.
-        budget, instance: with experiment results, keep only these runs.
+        runs: ``{variant: [Result, ...]}`` (e.g. from
+            [run_variants][acokit.plotting.run_variants]), or experiment results (a DataFrame
+            with ``variant`` and ``history_best`` columns, or a results store file); these
+            hold no iteration means, so only the best-so-far panel is drawn.
+        spread: the band: ``"minmax"`` or ``"std"``.
+        title: a figure title (suptitle).
+        budget: with experiment results, keep only the runs of this budget.
+        instance: with experiment results, keep only the runs of this instance.
         relative: with experiment results, plot each run's gap to its instance's optimum
             (%), ``100 * (length / optimum - 1)``, instead of the length; by default when
             the runs span several instances (whose lengths are not comparable).
+        optimum: the optimum line's value; None finds it (the runs' common ``optimum``, 0
+            for gaps), False draws none.
+        size: ``"column"`` (3.5 in wide; panels stacked), ``"page"`` (7.16 in; panels side
+            by side) or a width in inches.
     """
     if spread not in ("minmax", "std"):
         raise ConfigError(f"'spread' must be minmax or std: {spread!r}")
     ylabel = "path length"
+    found: float | None = _common_optimum(runs) if isinstance(runs, Mapping) else None
     if not isinstance(runs, Mapping):
         frame = load_results(runs)
         if relative is None:
             relative = "instance" in frame.columns and frame["instance"].nunique() > 1
-        runs = _histories(frame, budget, instance, bool(relative))
+        runs, found = _histories(frame, budget, instance, bool(relative))
         ylabel = "gap to optimum (%)" if relative else ylabel
     if not runs:
         raise ConfigError("convergence_figure needs at least one variant's results")
+    line_at = found if optimum is None else (None if optimum is False else float(optimum))
     fields = [("history_best", "best so far"), ("history_mean", "iteration mean")]
     if not all(hasattr(r, "history_mean") for rs in runs.values() for r in rs):
         fields = fields[:1]
-    fig, axes = _figure(1, len(fields), cell=4.6)
-    for ax, (field, label) in zip(axes[0], fields, strict=True):
-        for name, results in runs.items():
-            stats = convergence_stats(results, field, spread)
-            line = ax.plot(stats["iteration"], stats["mean"], label=name, gid=f"{field}:{name}")[0]
-            ax.fill_between(stats["iteration"], stats["low"], stats["high"],
-                            color=line.get_color(), alpha=0.2, linewidth=0)  # fmt: skip
-        ax.set_xlabel("iteration")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    width = figure_width(size)
+    stacked = width < 5.0 and len(fields) > 1
+    shape = (len(fields), 1) if stacked else (1, len(fields))
+    height = (2.0 if stacked else 2.3) * shape[0] + 0.15 * math.ceil(len(runs) / 3) + 0.5
+    fig = Figure(figsize=(width, height), layout="constrained")
+    axes = fig.subplots(*shape, squeeze=False, sharex=True).ravel()
+    for ax, (field, label) in zip(axes, fields, strict=True):
+        for k, (name, results) in enumerate(runs.items()):
+            _convergence_line(ax, k, name, convergence_stats(results, field, spread, floor=0.0),
+                              field)  # fmt: skip
+        if line_at is not None:
+            ax.axhline(line_at, color="#444444", linewidth=0.7, zorder=1, gid="optimum",
+                       label=f"optimum ({_number(line_at)})")  # fmt: skip
         ax.set_ylabel(ylabel)
         ax.set_title(label)
-        ax.grid(True, alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
+        ax.grid(True, alpha=0.3, linewidth=0.4)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    for ax in axes[-1:] if stacked else axes:
+        ax.set_xlabel("iteration")
+    handles, labels = axes[0].get_legend_handles_labels()
+    handles.append(Patch(facecolor="#888888", alpha=0.3, linewidth=0))
+    labels.append(f"band: {_band_meaning(spread, runs)}")
+    fig.legend(handles, labels, loc="outside lower center", ncols=2 if width < 5.0 else 4,
+               handlelength=2.4, columnspacing=1.0)  # fmt: skip
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _convergence_line(ax: Axes, k: int, name: str, stats: dict[str, np.ndarray],
+                      field: str) -> None:  # fmt: skip
+    color, dashes, marker = LINE_STYLES[k % len(LINE_STYLES)]
+    x = stats["iteration"]
+    every = max(1, len(x) // 6)
+    ax.plot(x, stats["mean"], color=color, linestyle=dashes, marker=marker, markersize=3.5,
+            markevery=((k * max(1, every // 3)) % every, every), label=display_name(name),
+            gid=f"{field}:{name}")  # fmt: skip
+    ax.fill_between(x, stats["low"], stats["high"], color=color, alpha=0.15, linewidth=0,
+                    gid=f"band:{field}:{name}")  # fmt: skip
+
+
+def _band_meaning(spread: str, runs: Mapping[str, Sequence[Any]]) -> str:
+    sizes = sorted({len(rs) for rs in runs.values()})
+    n = str(sizes[0]) if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
+    what = "min-max" if spread == "minmax" else "mean ± 1 SD"
+    return f"{what} over {n} runs" + ("" if n != "1" else " (no spread)")
+
+
+def _number(value: float) -> str:
+    return f"{value:.2f}" if value != 0 else "gap 0"
+
+
+def _common_optimum(runs: Mapping[str, Sequence[Any]]) -> float | None:
+    """The optimum every run shares (they solved one instance), else None."""
+    optima = {getattr(r, "optimum", None) for rs in runs.values() for r in rs}
+    if len(optima) != 1 or None in optima:
+        return None
+    (value,) = optima
+    return float(value) if value is not None and math.isfinite(value) else None
 
 
 class _History:
@@ -421,7 +718,9 @@ class _History:
 
 
 def _histories(df: Any, budget: str | None, instance: str | None,
-               relative: bool = False) -> dict[str, list[_History]]:  # fmt: skip
+               relative: bool = False) -> tuple[dict[str, list[_History]], float | None]:  # fmt: skip
+    """The runs' histories by variant, and the optimum line: 0 for gaps, else the one
+    optimum of the runs' instance (None when there are several or none)."""
     need = ["variant", "history_best"] + (["optimum"] if relative else [])
     missing = [c for c in need if c not in df.columns]
     if missing:
@@ -435,12 +734,22 @@ def _histories(df: Any, budget: str | None, instance: str | None,
     out: dict[str, list[_History]] = {}
     for name, history, opt in zip(df["variant"], df["history_best"], optima, strict=True):
         out.setdefault(str(name), []).append(_History(history, opt))
-    return out
+    if relative:
+        return out, 0.0
+    known = df["optimum"].dropna().unique() if "optimum" in df.columns else []
+    return out, float(known[0]) if len(known) == 1 else None
 
 
 def convergence_stats(results: Sequence[Result], field: str = "history_best",
-                      spread: str = "minmax") -> dict[str, np.ndarray]:  # fmt: skip
-    """Mean and band over repetitions of a per-iteration history (what Fig. 3 plots).
+                      spread: str = "minmax", floor: float | None = None) -> dict[str, np.ndarray]:  # fmt: skip
+    """Mean and band over repetitions of a per-iteration history (what Fig. 4 plots).
+
+    Args:
+        results: runs (anything with the ``field`` attribute, a ``(K,)`` array).
+        field: ``"history_best"`` or ``"history_mean"``.
+        spread: the band: ``"minmax"`` (min and max over runs) or ``"std"`` (mean -+ the
+            population SD).
+        floor: clip the band's lower edge at this value (0 for lengths and gaps).
 
     Returns:
         dict of ``(K,)`` arrays: ``iteration`` (1-based), ``mean``, ``low``, ``high``.
@@ -452,20 +761,28 @@ def convergence_stats(results: Sequence[Result], field: str = "history_best",
     for i, r in enumerate(results):
         h = np.asarray(getattr(r, field), dtype=np.float64)
         stack[i, : h.size] = h
-    seen = np.isfinite(stack).any(axis=0)
-    safe = stack
     mean = np.full(size, np.nan)
     low, high = mean.copy(), mean.copy()
-    cols = np.flatnonzero(seen)
-    mean[cols] = np.nanmean(safe[:, cols], axis=0)
+    cols = np.flatnonzero(np.isfinite(stack).any(axis=0))
+    mean[cols] = np.nanmean(stack[:, cols], axis=0)
     if spread == "minmax":
-        low[cols], high[cols] = np.nanmin(safe[:, cols], axis=0), np.nanmax(safe[:, cols], axis=0)
+        low[cols], high[cols] = np.nanmin(stack[:, cols], axis=0), np.nanmax(stack[:, cols], axis=0)
     else:
-        sd = np.nanstd(safe[:, cols], axis=0)
+        sd = np.nanstd(stack[:, cols], axis=0)
         low[cols], high[cols] = mean[cols] - sd, mean[cols] + sd
+    if floor is not None:
+        low = np.where(np.isnan(low), low, np.maximum(low, floor))
     return {"iteration": np.arange(1, size + 1), "mean": mean, "low": low, "high": high}
 
 
+def init_panel_title(name: str, letter: str) -> str:
+    """A Fig. 3 panel's title: its letter and the paper's name, with ``"(approx.)"`` on a
+    second line when acokit reconstructs the strategy (``"(d) IACO-SFLA\n(approx.)"``)."""
+    shown = display_name(name).removesuffix(" (approx.)")
+    return f"({letter}) {shown}" + ("\n(approx.)" if is_approximation(name) else "\n")
+
+
+@_styled
 def initial_pheromone_figure(
     grid: Grid | str | Path | np.ndarray,
     start: tuple[int, int],
@@ -474,73 +791,102 @@ def initial_pheromone_figure(
     corner: str = "strict",
     reduce: str = "max",
     direction: str = "in",
-    cmap: str = "jet",
+    cmap: str = "viridis",
+    size: str | float = "column",
+    title: str | None = None,
 ) -> Figure:
-    """The paper's Fig. 4: each strategy's initial pheromone per cell, normalised to [0, 1].
+    """The paper's Fig. 3: each strategy's initial pheromone per cell, normalised to [0, 1].
 
-    A panel shows ``normalised(cell_pheromone(initial_pheromone(...)))``; ``strategies``
-    defaults to every installed plugin claiming ``initial_pheromone`` (:func:`init_strategies`).
+    A panel shows ``normalised(cell_pheromone(initial_pheromone(...)))``, titled
+    ``"(a) constant"`` ... ``"(f) ADPI"``; a strategy acokit reconstructs rather than takes
+    from a published rule is marked ``"(approx.)"``. One colour bar serves every panel.
+
+    Args:
+        grid: the map (Grid, map file or obstacle array).
+        start: the start ``(x, y)``.
+        goal: the goal ``(x, y)``.
+        strategies: plugins claiming ``initial_pheromone`` or variant names; by default the
+            paper's six (`PAPER_INITS`, those installed) in the paper's order.
+        corner: the diagonal-move rule.
+        reduce: edge pheromone to cell value: ``"max"``, ``"sum"`` or ``"mean"``.
+        direction: over moves ``"in"`` to the cell or ``"out"`` of it.
+        cmap: a matplotlib colormap; the default, viridis, is perceptually uniform.
+        size: ``"column"`` (3.5 in wide, as in the paper), ``"page"`` (7.16 in) or inches.
+        title: a figure title (suptitle); none by default.
     """
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
-    names = list(strategies) if strategies else init_strategies()
+    installed = set(catalogue().plugins)
+    names = list(strategies) if strategies else [s for s in PAPER_INITS if s in installed]
     if not names:
         raise ConfigError("no initial-pheromone strategy to draw")
-    n_cols = min(len(names), max(3, math.ceil(len(names) / 3)))
+    n_cols = min(len(names), 3)
     n_rows = math.ceil(len(names) / n_cols)
-    fig, axes = _figure(n_rows, n_cols, cell=3.4)
+    fig, axes = _map_figure(grid, n_rows, n_cols, size, 2, colorbar=0.55)
     for ax in axes.flat[len(names) :]:
         ax.set_axis_off()
-    for col, name in enumerate(names):
-        ax = axes.flat[col]
+    for k, name in enumerate(names):
+        ax = axes.flat[k]
         tau = initial_pheromone(grid, start, goal, name, corner=corner)
         values = normalised(cell_pheromone(problem, tau, reduce, direction))
         image = draw_heat(ax, values, cmap=cmap, vmin=0.0, vmax=1.0)
         draw_map(ax, grid)
         ax.grid(False, which="both")
-        draw_endpoints(ax, start, goal)
-        ax.set_title(f"({chr(97 + col)}) {name}", fontsize=10)
-    fig.colorbar(image, ax=list(axes.flat), shrink=0.8, label="normalised pheromone")
+        draw_endpoints(ax, start, goal, scale=0.8)
+        ax.set_title(init_panel_title(name, chr(97 + k)), fontsize=STYLE["xtick.labelsize"])
+    _outer_labels(axes)
+    for k in range(len(names), axes.size):  # an empty slot: its column's last panel is bottom
+        above = axes.flat[k - n_cols]
+        above.tick_params(labelbottom=True)
+        above.set_xlabel("x")
+    _colorbar(fig, image, list(axes.flat), "initial pheromone / max", shrink=0.9, pad=0.02)
+    if title:
+        fig.suptitle(title)
     return fig
 
 
+@_styled
 def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
-                title: str | None = None) -> Figure:  # fmt: skip
+                title: str | None = None, size: str | float = "column") -> Figure:  # fmt: skip
     """A TSP tour over the cities: the closed best tour, city 1 marked, optionally the
     optimal tour dashed beneath.
 
     Args:
-        problem: an :class:`acokit.tsp.TSPProblem` or a ``.tsp`` path.
-        result: a :class:`acokit.Result` of ``acokit.tsp.solve_tsp`` (its ``route``: 0-based
-            cities) or a sequence of 0-based city ids.
+        problem: an `acokit.tsp.TSPProblem` or a ``.tsp`` path.
+        result: a `acokit.Result` of ``acokit.tsp.solve_tsp`` (its ``route``:
+            0-based cities) or a sequence of 0-based city ids.
         optimal: 0-based city ids of a reference tour, or a ``.opt.tour`` path, or None.
+        title: defaults to the variant, the instance and the gap.
+        size: ``"column"`` (3.5 in wide), ``"page"`` (7.16 in) or a width in inches.
     """
     from acokit.tsp import load_problem, read_tour
 
     problem = load_problem(problem)
     coords = problem.instance.coords
-    fig, axes = _figure(1, 1, cell=5.5)
-    ax = axes[0, 0]
+    width = figure_width(size)
+    fig = Figure(figsize=(width, width * 0.95), layout="constrained")
+    ax = fig.subplots()
     if optimal is not None:
         if isinstance(optimal, str | Path):
             optimal = read_tour(optimal, problem.n_nodes)
         ref = np.asarray(optimal, dtype=np.int64)
         closed = np.r_[ref, ref[:1]]
-        ax.plot(coords[closed, 0], coords[closed, 1], "--", color="#999999", linewidth=1.0,
+        ax.plot(coords[closed, 0], coords[closed, 1], "--", color="#777777", linewidth=0.8,
                 gid="optimal-tour", zorder=2, label="optimal")  # fmt: skip
     route = np.asarray(result.route if isinstance(result, Result) else result, dtype=np.int64)
     if route.size:
         closed = np.r_[route, route[:1]]
         ax.plot(coords[closed, 0], coords[closed, 1], gid="best-path", label="tour",
-                **{**_PATH_STYLE, "linewidth": 1.6})  # fmt: skip
-    ax.scatter(coords[:, 0], coords[:, 1], s=14, color="#222222", zorder=6, gid="cities")
-    ax.plot([coords[0, 0]], [coords[0, 1]], "o", color="#2ca02c", markersize=9,
-            markeredgecolor="k", gid="start", zorder=7, label="city 1")  # fmt: skip
+                **{**_PATH_STYLE, "linewidth": 1.1})  # fmt: skip
+    ax.scatter(coords[:, 0], coords[:, 1], s=6, color="#222222", zorder=6, gid="cities")
+    ax.plot([coords[0, 0]], [coords[0, 1]], "o", color="#009E73", markersize=6,
+            markeredgecolor="k", markeredgewidth=0.6, gid="start", zorder=7,
+            label="city 1")  # fmt: skip
     ax.set_aspect("equal")
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(loc="best")
     if title is None and isinstance(result, Result):
         gap = f" (gap {100 * result.gap:+.2f}%)" if result.gap is not None else ""
-        title = f"{result.variant} on {problem.name}: {result.length:g}{gap}"
+        title = f"{display_name(result.variant)} on {problem.name}: {result.length:g}{gap}"
     ax.set_title(title or problem.name)
     return fig
 
@@ -550,7 +896,14 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
 
 def components_of(variant: str) -> dict[str, bool]:
     """Which of ADPI, PSPRS, LTOS a variant uses: from its plugins when it is registered,
-    else from its name (``pfaco`` minus each ``-no-X``; another name lists what it has)."""
+    else from its name (``pfaco`` minus each ``-no-X``; another name lists what it has).
+
+    Args:
+        variant: a variant name.
+
+    Returns:
+        ``{"adpi": bool, "psprs": bool, "ltos": bool}``.
+    """
     reg = catalogue()
     if variant in reg.variants:
         names = set(reg.variants[variant].names())
@@ -562,23 +915,77 @@ def components_of(variant: str) -> dict[str, bool]:
     return {c: c in tokens for c in COMPONENTS}
 
 
-def ablation_table(results: Any, budget: str | None = None, dataset: str | None = None) -> Any:
-    """Per variant: components on/off, mean and SD of gap (%) and time (s), success rate (%).
+def ablation_table(results: Any, budget: str | None = None, dataset: str | None = None,
+                   confidence: float = CONFIDENCE) -> Any:  # fmt: skip
+    """Per variant: components on/off; mean, SD and confidence interval of the gap (%) and
+    of the time (s); success rate (%).
+
+    The interval is Student's t interval of the mean, ``mean -+ t(1 - a/2, n - 1) s / sqrt(n)``
+    with the sample SD ``s`` (ddof 1) over the variant's ``n`` runs (successful runs for
+    the gap); NaN when ``n < 2``.
 
     Args:
         results: a pandas DataFrame with at least ``variant``, ``gap``, ``time_s`` (and
             optionally ``success``, and boolean ``adpi``/``psprs``/``ltos`` columns that then
-            override :func:`components_of`), one row per run; or anything
-            :func:`load_results` reads.
-        budget, dataset: keep only the runs of this budget (``"30-20"``) / dataset.
+            override [components_of][acokit.plotting.components_of]), one row per run; or
+            anything [load_results][acokit.plotting.load_results] reads.
+        budget: keep only the runs of this budget (``"30-20"``: ants-iterations).
+        dataset: keep only the runs of this dataset.
+        confidence: the intervals' confidence level, in (0, 1).
 
     Returns:
-        a DataFrame indexed by variant, sorted by mean gap (best first). The gap is taken over
-        successful runs only.
+        A DataFrame indexed by variant, sorted by mean gap (best first), with columns
+        ``gap_mean``, ``gap_sd`` (population SD), ``gap_ci_low``, ``gap_ci_high``,
+        ``gap_n``, the same for ``time``, ``success_rate``, ``runs`` and the components.
     """
     import pandas as pd
 
-    df = load_results(results)
+    if not 0 < confidence < 1:
+        raise ConfigError(f"'confidence' must be in (0, 1): {confidence!r}")
+    df = _ablation_runs(load_results(results), budget, dataset)
+    df["gap_pct"] = pd.to_numeric(df["gap"], errors="coerce") * 100.0
+    df.loc[~df["success"].astype(bool), "gap_pct"] = np.nan
+    grouped = df.groupby("variant", sort=False)
+    columns: dict[str, Any] = {}
+    for key, column in (("gap", "gap_pct"), ("time", "time_s")):
+        values = grouped[column]
+        columns[f"{key}_mean"] = values.mean()
+        columns[f"{key}_sd"] = values.std(ddof=0)
+        low, high = t_interval(values.mean(), values.std(ddof=1), values.count(), confidence)
+        columns.update({f"{key}_ci_low": low, f"{key}_ci_high": high, f"{key}_n": values.count()})
+    columns["success_rate"] = grouped["success"].mean() * 100.0
+    columns["runs"] = grouped.size()
+    table = pd.DataFrame(columns)
+    for c in COMPONENTS:
+        if c in df.columns:
+            table[c] = grouped[c].first().astype(bool)
+        else:
+            table[c] = [components_of(str(v))[c] for v in table.index]
+    table.attrs.update(_ablation_scope(df, confidence))
+    return table.sort_values(["gap_mean", "time_mean"], na_position="last")
+
+
+def t_interval(mean: Any, sd: Any, n: Any, confidence: float = CONFIDENCE) -> tuple[Any, Any]:
+    """Student's t confidence interval of a mean: ``mean -+ t(1 - a/2, n - 1) sd / sqrt(n)``.
+
+    Args:
+        mean: sample means (scalars or arrays, broadcast together).
+        sd: sample standard deviations (ddof 1).
+        n: sample sizes; the interval is NaN where ``n < 2``.
+        confidence: the level, e.g. 0.95.
+
+    Returns:
+        ``(low, high)``.
+    """
+    from scipy import stats
+
+    n = np.asarray(n, dtype=np.float64)
+    dof = np.where(n >= 2, n - 1, np.nan)
+    half = stats.t.ppf(0.5 + confidence / 2, dof) * np.asarray(sd, dtype=np.float64) / np.sqrt(n)
+    return mean - half, mean + half
+
+
+def _ablation_runs(df: Any, budget: str | None, dataset: str | None) -> Any:
     missing = [c for c in ("variant", "gap", "time_s") if c not in df.columns]
     if missing:
         raise ConfigError(f"ablation results need columns {', '.join(missing)}; "
@@ -593,29 +1000,32 @@ def ablation_table(results: Any, budget: str | None = None, dataset: str | None 
     df = df.copy()
     if "success" not in df.columns:
         df["success"] = df["gap"].notna()
-    df["gap_pct"] = pd.to_numeric(df["gap"], errors="coerce") * 100.0
-    df.loc[~df["success"].astype(bool), "gap_pct"] = np.nan
-    grouped = df.groupby("variant", sort=False)
-    table = pd.DataFrame({
-        "gap_mean": grouped["gap_pct"].mean(),
-        "gap_sd": grouped["gap_pct"].std(ddof=0),
-        "time_mean": grouped["time_s"].mean(),
-        "time_sd": grouped["time_s"].std(ddof=0),
-        "success_rate": grouped["success"].mean() * 100.0,
-        "runs": grouped.size(),
-    })  # fmt: skip
-    for c in COMPONENTS:
-        if c in df.columns:
-            table[c] = grouped[c].first().astype(bool)
-        else:
-            table[c] = [components_of(str(v))[c] for v in table.index]
-    return table.sort_values(["gap_mean", "time_mean"], na_position="last")
+    return df
+
+
+def _ablation_scope(df: Any, confidence: float) -> dict[str, str]:
+    """What the table covers, in words: dataset, budget, runs per variant, interval."""
+
+    def values(column: str) -> str:
+        if column not in df.columns:
+            return "not recorded"
+        return ", ".join(sorted(map(str, df[column].dropna().unique()))) or "not recorded"
+
+    sizes = sorted(set(df.groupby("variant", sort=False).size()))
+    n = str(sizes[0]) if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
+    return {"dataset": values("dataset"), "budget": values("budget"), "n": n,
+            "interval": f"{100 * confidence:g}% t interval of the mean"}  # fmt: skip
 
 
 def load_results(results: Any) -> Any:
     """A results DataFrame from a DataFrame, a CSV file, or an experiment results store.
 
-    A path that is not ``.csv`` is handed to ``acokit.experiments`` (when installed) to read.
+    Args:
+        results: a DataFrame, a ``.csv`` path, or another path, which is handed to
+            ``acokit.experiments`` (when installed) to read as a results store.
+
+    Returns:
+        The runs as a pandas DataFrame, one row per run.
     """
     import pandas as pd
 
@@ -654,54 +1064,85 @@ def _experiment_results(path: Path) -> Any:
     raise ConfigError(f"cannot read {path}: acokit.experiments has no results reader")
 
 
+@_styled
 def ablation_figure(results: Any, title: str | None = None, budget: str | None = None,
-                    dataset: str | None = None) -> Figure:  # fmt: skip
-    """Each PFACO component on/off (left) against mean gap to the optimum (%) and mean time
-    (s) per run, with one-SD error bars; rows sorted by gap, best at the top.
+                    dataset: str | None = None, confidence: float = CONFIDENCE,
+                    size: str | float = "page") -> Figure:  # fmt: skip
+    """Each PFACO component on/off (left) against the mean gap to the optimum (%) and the
+    mean time per run (s, or ms when every run is short), with confidence intervals of the
+    means; rows sorted by gap, best at the top.
 
-    ``results`` and the filters are those of :func:`ablation_table`."""
-    table = ablation_table(results, budget=budget, dataset=dataset)
+    The title names the dataset, the budget (ants-iterations), the runs per variant ``n``
+    and the interval (Student's t, see [ablation_table][acokit.plotting.ablation_table]).
+    An interval's lower end is drawn clipped at 0 (gaps and times are not negative).
+
+    Args:
+        results: the runs, as for [ablation_table][acokit.plotting.ablation_table].
+        title: replaces the default title (the scope of the runs).
+        budget: keep only the runs of this budget (``"30-20"``).
+        dataset: keep only the runs of this dataset.
+        confidence: the intervals' level.
+        size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+    """
+    table = ablation_table(results, budget=budget, dataset=dataset, confidence=confidence)
+    scope = table.attrs
     n = len(table)
-    fig = Figure(figsize=(10.5, 0.5 * n + 1.8), layout="constrained")
+    fig = Figure(figsize=(figure_width(size), 0.22 * n + 1.1), layout="constrained")
     grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,
-                                            gridspec_kw={"width_ratios": [1, 2.4, 2.4]})  # fmt: skip
+                                            gridspec_kw={"width_ratios": [1, 2.2, 2.2]})  # fmt: skip
     y = np.arange(n)
     for j, comp in enumerate(COMPONENTS):
         on = table[comp].to_numpy(bool)
-        grid_ax.scatter(np.full(on.sum(), j), y[on], s=90, color="#222222", gid=f"on:{comp}")
-        grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=90, facecolor="white",
-                        edgecolor="#999999", gid=f"off:{comp}")  # fmt: skip
+        grid_ax.scatter(np.full(on.sum(), j), y[on], s=22, color="#222222", gid=f"on:{comp}")
+        grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=22, facecolor="white",
+                        edgecolor="#777777", linewidth=0.6, gid=f"off:{comp}")  # fmt: skip
     grid_ax.set_xticks(range(len(COMPONENTS)), [c.upper() for c in COMPONENTS])
     grid_ax.set_xlim(-0.6, len(COMPONENTS) - 0.4)
-    grid_ax.set_yticks(y, [str(v) for v in table.index])
+    grid_ax.set_yticks(y, [display_name(str(v)) for v in table.index])
     grid_ax.set_ylim(n - 0.5, -0.5)
-    grid_ax.set_title("components")
-    bars = (
-        (gap_ax, "gap_mean", "gap_sd", "gap to optimum (%)", "#d62728"),
-        (time_ax, "time_mean", "time_sd", "time per run (s)", "#1f77b4"),
-    )
-    for ax, mean, sd, label, color in bars:
-        values = np.nan_to_num(table[mean].to_numpy(float))
-        errors = np.nan_to_num(table[sd].to_numpy(float))
-        xerr = np.vstack([np.minimum(errors, values), errors])  # gaps and times are >= 0
-        ax.barh(y, values, xerr=xerr, color=color, alpha=0.8, gid=mean,
-                error_kw={"elinewidth": 1, "capsize": 3})  # fmt: skip
+    grid_ax.set_title("components (filled: on)")
+    level = f"{100 * confidence:g}% CI"
+    bars = ((gap_ax, "gap", f"gap to optimum (%), mean, {level}", "#D55E00"),
+            (time_ax, "time", f"time per run (s), mean, {level}", "#0072B2"))  # fmt: skip
+    for ax, key, label, color in bars:
+        scale = 1000.0 if key == "time" and table["time_ci_high"].max() < 1 else 1.0
+        if scale != 1.0:
+            label = label.replace("(s)", "(ms)")
+        values = table[f"{key}_mean"].to_numpy(float) * scale
+        low = np.maximum(table[f"{key}_ci_low"].to_numpy(float) * scale, 0.0)
+        high = table[f"{key}_ci_high"].to_numpy(float) * scale
+        xerr = np.nan_to_num(np.vstack([values - low, high - values]))
+        ax.barh(y, np.nan_to_num(values), xerr=xerr, height=0.6, color=color, alpha=0.85,
+                gid=f"{key}_mean", error_kw={"elinewidth": 0.8, "capsize": 2,
+                                             "capthick": 0.8, "gid": f"{key}_ci"})  # fmt: skip
         ax.set_xlabel(label)
-        ax.grid(True, axis="x", alpha=0.3)
+        ax.set_xlim(left=0)
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=5))
+        ax.grid(True, axis="x", alpha=0.3, linewidth=0.4)
     for yi, rate in zip(y, table["success_rate"], strict=True):
         if rate < 100:
-            gap_ax.annotate(f"{rate:.0f}% success", (0, yi), fontsize=7, va="center",
-                            xytext=(3, 0), textcoords="offset points")  # fmt: skip
-    if title:
-        fig.suptitle(title)
+            gap_ax.annotate(f"{rate:.0f}% success", (0, yi), fontsize=6, va="center",
+                            xytext=(2, 0), textcoords="offset points")  # fmt: skip
+    fig.suptitle(title or (f"Ablation on {scope['dataset']}, budget {scope['budget']} "
+                           f"(ants-iterations), n = {scope['n']} runs per variant; "
+                           f"error bars: {scope['interval']}"))  # fmt: skip
     return fig
 
 
 # --------------------------------------------------------------------------- output
 
 
-def save(fig: Figure, path: str | Path, dpi: int = 150) -> Path:
-    """Write ``fig`` as PNG, SVG or PDF, chosen by the suffix; parent folders are made."""
+def save(fig: Figure, path: str | Path, dpi: int = 300) -> Path:
+    """Write ``fig`` as PNG, SVG or PDF, chosen by the suffix; parent folders are made.
+
+    Args:
+        fig: the figure.
+        path: the file; its suffix (``.png``, ``.svg``, ``.pdf``) picks the format.
+        dpi: resolution of a PNG (300, a journal's usual minimum for raster figures).
+
+    Returns:
+        The path written.
+    """
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
