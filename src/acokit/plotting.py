@@ -93,7 +93,18 @@ LINE_STYLES = (
     ("#0072B2", "-", "o"), ("#D55E00", "--", "s"), ("#009E73", "-.", "^"),
     ("#CC79A7", ":", "D"), ("#E69F00", (0, (5, 1, 1, 1, 1, 1)), "v"),
     ("#56B4E9", (0, (1, 1)), "P"), ("#000000", (0, (3, 1)), "X"),
+    ("#888888", (0, (6, 2)), "*"),
 )  # fmt: skip
+
+
+
+def line_style(k: int) -> tuple[str, Any, str]:
+    """Line ``k``'s ``(colour, dashes, marker)``: `LINE_STYLES` in turn; past its end the
+    marker shifts, so that up to 64 lines differ."""
+    n = len(LINE_STYLES)
+    color, dashes, _ = LINE_STYLES[k % n]
+    return color, dashes, LINE_STYLES[(k + k // n) % n][2]
+
 
 _OBSTACLE_CMAP = ListedColormap(["#262626"])
 _PATH_STYLE = {"color": "#D55E00", "linewidth": 1.5, "zorder": 5}
@@ -501,7 +512,7 @@ def path_figure(
         size: ``"column"`` (3.5 in wide), ``"page"`` (7.16 in) or a width in inches.
     """
     grid = load_grid(grid)
-    width = min(figure_width(size), 3.5 * max(1.0, grid.width / grid.height))
+    width = figure_width(size)
     fig = Figure(figsize=(width, width * grid.height / grid.width + 0.3), layout="constrained")
     ax = fig.subplots()
     draw_map(ax, grid)
@@ -652,8 +663,8 @@ def convergence_figure(
     axes = fig.subplots(*shape, squeeze=False, sharex=True).ravel()
     for ax, (field, label) in zip(axes, fields, strict=True):
         for k, (name, results) in enumerate(runs.items()):
-            _convergence_line(ax, k, name, convergence_stats(results, field, spread, floor=0.0),
-                              field)  # fmt: skip
+            stats = convergence_stats(results, field, spread, floor=0.0)
+            _convergence_line(ax, k / len(runs), k, name, stats, field)
         if line_at is not None:
             ax.axhline(line_at, color="#444444", linewidth=0.7, zorder=1, gid="optimum",
                        label=f"optimum ({_number(line_at)})")  # fmt: skip
@@ -673,13 +684,14 @@ def convergence_figure(
     return fig
 
 
-def _convergence_line(ax: Axes, k: int, name: str, stats: dict[str, np.ndarray],
+def _convergence_line(ax: Axes, phase: float, k: int, name: str, stats: dict[str, np.ndarray],
                       field: str) -> None:  # fmt: skip
-    color, dashes, marker = LINE_STYLES[k % len(LINE_STYLES)]
+    """Line ``k`` in its colour, dashes and marker; markers every 0.16 of the axes' diagonal,
+    shifted by ``phase`` of that step, so that coinciding lines still show every marker."""
+    color, dashes, marker = line_style(k)
     x = stats["iteration"]
-    every = max(1, len(x) // 6)
     ax.plot(x, stats["mean"], color=color, linestyle=dashes, marker=marker, markersize=3.5,
-            markevery=((k * max(1, every // 3)) % every, every), label=display_name(name),
+            markevery=(0.16 * phase, 0.16), label=display_name(name),
             gid=f"{field}:{name}")  # fmt: skip
     ax.fill_between(x, stats["low"], stats["high"], color=color, alpha=0.15, linewidth=0,
                     gid=f"band:{field}:{name}")  # fmt: skip

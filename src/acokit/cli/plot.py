@@ -1,12 +1,16 @@
-"""``acokit plot ...``: the figures of :mod:`acokit.plotting` from the command line.
+"""``acokit plot ...``: the figures of `acokit.plotting` from the command line.
 
-Every subcommand writes one file, PNG, SVG or PDF by the suffix of ``--output``. Commands that
-solve print one progress line per finished run on stderr; ``--quiet`` silences them.
+Every subcommand writes one file, PNG, SVG or PDF by the suffix of ``--output``, at a journal
+width chosen by ``--size`` (``column`` 3.5 in, ``page`` 7.16 in). Commands that solve print
+one progress line per finished run on stderr; ``--quiet`` silences them. Figure numbers are
+the PFACO paper's: Fig. 2 paths and final pheromone, Fig. 3 initial pheromone, Fig. 4
+convergence.
 """
 
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -61,6 +65,35 @@ def _figure_file(ctx, param, value: str) -> str:
     return value
 
 
+def _size(default: str) -> Callable[[Callable], Callable]:
+    """--size: a journal width preset (or a width in inches)."""
+
+    def parse(ctx, param, value: str) -> str | float:
+        from acokit.plotting import SIZES
+
+        if value in SIZES:
+            return value
+        try:
+            inches = float(value)
+        except ValueError:
+            inches = math.nan
+        if not (math.isfinite(inches) and 1.0 <= inches <= 30.0):
+            raise click.BadParameter(f"must be {' or '.join(SIZES)} or a width in inches "
+                                     f"in [1, 30]: {value!r}")  # fmt: skip
+        return inches
+
+    return click.option("--size", default=default, show_default=True, callback=parse,
+                        metavar="column|page|INCHES",
+                        help="Figure width: one column (3.5 in), a page's two columns "
+                             "(7.16 in) or inches; fonts stay 7-8 pt.")  # fmt: skip
+
+
+def _title_option(func: Callable) -> Callable:
+    return click.option("--title", default=None,
+                        help="Figure title, e.g. the map and budget [default: none; a "
+                             "caption says it].")(func)  # fmt: skip
+
+
 def _output(func: Callable) -> Callable:
     """--output, --quiet."""
     func = click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr.")(func)
@@ -103,8 +136,10 @@ def plot() -> None:
               help="Variant name or TOML file.")
 @click.option("--walks", "walks_of", type=click.IntRange(min=1), default=None, metavar="K",
               help="Also draw every ant's walk of iteration K (1 = first).")
+@_size("column")
 @_output
-def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, output, quiet):
+def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, size, output,
+         quiet):  # fmt: skip
     """The map with the best path of one run, start and goal marked."""
     from acokit import plotting
 
@@ -120,7 +155,8 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
     if progress:
         progress(f"{result.variant} seed {seed}: "
                  f"{f'{result.length:.3f}' if result.success else 'no path'}")  # fmt: skip
-    _write(plotting.path_figure(grid, result, start, goal, walks=recorder), output, quiet)
+    fig = plotting.path_figure(grid, result, start, goal, walks=recorder, size=size)
+    _write(fig, output, quiet)
 
 
 @plot.command(short_help="Paths and pheromone heat maps of variants.")
@@ -134,10 +170,17 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
 @click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
               help="Reduce over moves into the cell or out of it.")
 @click.option("--normalise", is_flag=True, help="Divide each panel by its maximum.")
+@click.option("--colorbar", default="each", show_default=True,
+              type=click.Choice(["each", "shared"]),
+              help="A colour bar per panel, or one scale shared by all panels so that "
+                   "pheromone levels compare between algorithms.")  # fmt: skip
+@_size("page")
+@_title_option
 @_output
 def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_names, reduce,
-              direction, normalise, output, quiet):  # fmt: skip
-    """Paths (top) and final pheromone heat maps (bottom) of several variants (Fig. 2)."""
+              direction, normalise, colorbar, size, title, output, quiet):  # fmt: skip
+    """Paths (top) and final pheromone heat maps (bottom) of several variants: the paper's
+    Fig. 2."""
     from acokit import plotting
 
     grid = acokit.read_map(map_file)
@@ -145,7 +188,8 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
                                  seed, 1, corner, _progress(quiet))  # fmt: skip
     results = {name: rs[0] for name, rs in runs.items()}
     fig = plotting.pheromone_figure(grid, start, goal, results, corner=corner, reduce=reduce,
-                                    direction=direction, normalise=normalise)  # fmt: skip
+                                    direction=direction, normalise=normalise,
+                                    colorbar=colorbar, size=size, title=title)  # fmt: skip
     _write(fig, output, quiet)
 
 
@@ -158,17 +202,22 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
 @click.option("--repetitions", "-r", default=10, show_default=True, type=click.IntRange(min=1),
               help="Runs per variant, seeds seed..seed+r-1.")
 @click.option("--spread", default="minmax", show_default=True,
-              type=click.Choice(["minmax", "std"]), help="Band over repetitions.")
+              type=click.Choice(["minmax", "std"]),
+              help="Band over repetitions: min-max, or mean +- 1 SD (clipped at 0).")
+@_size("column")
+@_title_option
 @_output
 def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_names,
-                repetitions, spread, output, quiet):  # fmt: skip
-    """Best-so-far and mean path length per iteration, mean and spread over runs (Fig. 3)."""
+                repetitions, spread, size, title, output, quiet):  # fmt: skip
+    """Best-so-far and mean path length per iteration, mean and band over runs, with the
+    optimum: the paper's Fig. 4."""
     from acokit import plotting
 
     grid = acokit.read_map(map_file)
     runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
                                  seed, repetitions, corner, _progress(quiet))  # fmt: skip
-    _write(plotting.convergence_figure(runs, spread=spread), output, quiet)
+    _write(plotting.convergence_figure(runs, spread=spread, size=size, title=title), output,
+           quiet)  # fmt: skip
 
 
 @plot.command(short_help="A TSP instance's best tour.")
@@ -182,8 +231,9 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
 @click.option("--optimal-tour", type=click.Path(dir_okay=False, exists=True), default=None,
               help="Draw this .opt.tour dashed beneath [default: NAME.opt.tour beside the "
                    "file, if any].")  # fmt: skip
+@_size("column")
 @_output
-def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, output, quiet):
+def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, quiet):
     """A TSP instance's best tour (TSPLIB .tsp file), optionally over the optimal one."""
     from pathlib import Path
 
@@ -200,7 +250,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, output, quiet)
         progress(f"{result.variant} seed {seed}: {result.length:g}")
     beside = Path(tsp_file).with_suffix(".opt.tour")
     optimal = optimal_tour or (beside if beside.is_file() else None)
-    _write(plotting.tour_figure(problem, result, optimal=optimal), output, quiet)
+    _write(plotting.tour_figure(problem, result, optimal=optimal, size=size), output, quiet)
 
 
 @plot.command(short_help="Best-so-far per iteration from a store.")
@@ -208,40 +258,48 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, output, quiet)
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
 @click.option("--instance", default=None, help="Only the runs of this instance.")
 @click.option("--spread", default="minmax", show_default=True,
-              type=click.Choice(["minmax", "std"]), help="Band over runs.")
+              type=click.Choice(["minmax", "std"]),
+              help="Band over runs: min-max, or mean +- 1 SD (clipped at 0).")
 @click.option("--relative/--absolute", default=None,
               help="Gap to each instance's optimum (%) or raw length [default: gap when the "
                    "runs span several instances].")  # fmt: skip
 @click.option("--title", default=None, help="Figure title.")
+@_size("column")
 @_output
-def history(results, budget, instance, spread, relative, title, output, quiet):
+def history(results, budget, instance, spread, relative, title, size, output, quiet):
     """Best-so-far length (or gap) per iteration of each variant, from RESULTS (an experiment
     store or CSV with a history_best column): mean and spread over its runs."""
     from acokit import plotting
 
     fig = plotting.convergence_figure(results, spread=spread, title=title, budget=budget,
-                                      instance=instance, relative=relative)  # fmt: skip
+                                      instance=instance, relative=relative,
+                                      size=size)  # fmt: skip
     _write(fig, output, quiet)
 
 
 @plot.command(name="init", short_help="Initial pheromone of each strategy.")
 @_instance
 @click.option("--strategy", "strategies", multiple=True, metavar="NAME[,NAME...]",
-              help="Initial-pheromone plugins or variants (default: every installed plugin "
-                   "claiming initial_pheromone).")  # fmt: skip
+              help="Initial-pheromone plugins or variants (default: the paper's six, "
+                   "uniform-init ... adpi, those installed).")  # fmt: skip
 @click.option("--reduce", default="max", show_default=True,
               type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
 @click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
               help="Reduce over moves into the cell or out of it.")
+@_size("column")
+@_title_option
 @_output
-def init_(map_file, start, goal, corner, strategies, reduce, direction, output, quiet):
-    """Initial pheromone of each strategy side by side, normalised to [0, 1] (Fig. 4)."""
+def init_(map_file, start, goal, corner, strategies, reduce, direction, size, title, output,
+          quiet):  # fmt: skip
+    """Initial pheromone of each strategy, normalised to [0, 1]: the paper's Fig. 3, panels
+    (a)-(f) in its order, reconstructed strategies marked (approx.)."""
     from acokit import plotting
 
     names = [n for item in strategies for n in item.split(",") if n] or None
     fig = plotting.initial_pheromone_figure(acokit.read_map(map_file), start, goal, names,
                                             corner=corner, reduce=reduce,
-                                            direction=direction)  # fmt: skip
+                                            direction=direction, size=size,
+                                            title=title)  # fmt: skip
     _write(fig, output, quiet)
 
 
@@ -250,12 +308,18 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, output, 
 @click.option("--title", default=None, help="Figure title.")
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
 @click.option("--dataset", default=None, help="Only the runs of this dataset, e.g. 10x10.")
+@click.option("--confidence", default=0.95, show_default=True,
+              type=click.FloatRange(0, 1, min_open=True, max_open=True),
+              help="Level of the t intervals of the means.")  # fmt: skip
+@_size("page")
 @_output
-def ablation(results, title, budget, dataset, output, quiet):
-    """PFACO components on/off vs gap and time, from RESULTS (CSV or an experiment store)."""
+def ablation(results, title, budget, dataset, confidence, size, output, quiet):
+    """PFACO components on/off vs mean gap and time with t confidence intervals, from
+    RESULTS (CSV or an experiment store); the title names dataset, budget and n."""
     from acokit import plotting
 
-    fig = plotting.ablation_figure(results, title=title, budget=budget, dataset=dataset)
+    fig = plotting.ablation_figure(results, title=title, budget=budget, dataset=dataset,
+                                   confidence=confidence, size=size)  # fmt: skip
     _write(fig, output, quiet)
 
 
@@ -281,15 +345,16 @@ def _targets(ctx, param, value: str) -> tuple[float, ...]:
 @click.option("--alpha", default=0.05, show_default=True, type=click.FloatRange(0, 1,
               min_open=True, max_open=True), help="Significance level of the bars.")  # fmt: skip
 @click.option("--title", default=None, help="Figure title.")
+@_size("page")
 @_output
-def cd(results, dataset, budget, alpha, title, output, quiet):
+def cd(results, dataset, budget, alpha, title, size, output, quiet):
     """Critical-difference diagram from RESULTS (an experiment store or its runs CSV): mean
     rank per instance of each configuration, bars joining those not significantly different
     (pairwise Wilcoxon signed-rank, Holm), with the Friedman test in the title."""
     from acokit import stats_plots
 
     fig = stats_plots.cd_figure(results, dataset=dataset, budget=budget, alpha=alpha,
-                                title=title)  # fmt: skip
+                                title=title, size=size)  # fmt: skip
     _write(fig, output, quiet)
 
 
@@ -300,14 +365,15 @@ def cd(results, dataset, budget, alpha, title, output, quiet):
 @click.option("--dataset", default=None, help="Only this dataset.")
 @click.option("--budget", default=None, help="Only this budget, e.g. 30-20.")
 @click.option("--title", default=None, help="Figure title.")
+@_size("page")
 @_output
-def ecdf(results, targets, dataset, budget, title, output, quiet):
+def ecdf(results, targets, dataset, budget, title, size, output, quiet):
     """Anytime performance from RESULTS' best-so-far histories: the ECDF of (run, target)
     pairs reached per iteration, and the expected running time per target."""
     from acokit import stats_plots
 
     fig = stats_plots.ecdf_figure(results, targets=targets, dataset=dataset, budget=budget,
-                                  title=title)  # fmt: skip
+                                  title=title, size=size)  # fmt: skip
     _write(fig, output, quiet)
 
 
