@@ -2,6 +2,8 @@ site_name: acokit
 site_description: Build, run and compare Ant Colony Optimization variants from plugins; PFACO for grid path planning.
 docs_dir: docs
 strict: true
+hooks:
+  - docs/hooks/figures.py
 
 theme:
   name: material

@@ -316,3 +316,41 @@ def test_ablation_interval_of_one_run_is_not_drawn():
     assert "n = 1" in fig.get_suptitle() and "not recorded" in fig.get_suptitle()
     with pytest.raises(acokit.ConfigError, match="confidence"):
         plotting.ablation_table(frame, confidence=95)
+
+
+# ----------------------------------------------------------------------- the CLI and the docs
+
+
+def test_cli_size_and_shared_colorbar(tmp_path, monkeypatch, capsys):
+    from PIL import Image
+
+    from cli_runner import run_cli
+
+    out = tmp_path / "fig2.png"
+    code, _, err = run_cli(monkeypatch, capsys, "plot", "pheromone", INSTANCE1_MAP, "--start",
+                           "0,0", "--goal", "9,9", "--ants", "4", "--iterations", "2",
+                           "--variant", "as,pfaco", "--colorbar", "shared", "--size", "column",
+                           "--title", "Instance 1 (reconstruction)", "-q", "-o", out)  # fmt: skip
+    assert code == 0, err
+    with Image.open(out) as image:  # 3.5 in at the default 300 dpi
+        assert image.size[0] == 1050 and image.info["dpi"][0] == pytest.approx(300, abs=0.1)
+    code, _, err = run_cli(monkeypatch, capsys, "plot", "init", INSTANCE1_MAP, "--start", "0,0",
+                           "--goal", "9,9", "--size", "a4", "-o", tmp_path / "x.png")  # fmt: skip
+    assert code == 2 and "Traceback" not in err
+    assert "must be column or page or a width in inches in [1, 30]: 'a4'" in err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_every_image_on_the_figures_page_is_drawn_by_the_docs_hook():
+    import importlib.util
+    import re
+
+    root = INSTANCE1_MAP.parents[2]
+    spec = importlib.util.spec_from_file_location("figures_hook",
+                                                  root / "docs" / "hooks" / "figures.py")  # fmt: skip
+    hook = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hook)
+    page = (root / "docs" / "figures.md").read_text()
+    shown = re.findall(r"!\[[^\]]*\]\(img/figures/([\w-]+)\.png\)", page)
+    assert sorted(shown) == sorted(hook.FIGURE_NAMES)
+    assert "docs/hooks/figures.py" in (root / "mkdocs.yml").read_text()

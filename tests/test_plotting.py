@@ -462,7 +462,7 @@ def test_paper_figures_script(tmp_path, capsys):
     spec.loader.exec_module(script)
     assert script.main(["--out", str(tmp_path), "--ants", "4", "--iterations", "2",
                         "--repetitions", "2", "--variant", "as", "--variant", "pfaco"]) == 0  # fmt: skip
-    for name in ("fig2-pheromone", "fig3-convergence", "fig4-initial-pheromone"):
+    for name in ("fig2-pheromone", "fig3-initial-pheromone", "fig4-convergence"):
         assert (tmp_path / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
     assert "wrote" in capsys.readouterr().err
 

@@ -65,6 +65,7 @@ PAPER_INITS = ("uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfl
 ALGORITHM_NAMES = {
     "as": "AS", "eas": "EliteACO", "mmas": "MMACO", "ncaaco": "NCAACO", "ihmaco": "IHMACO",
     "pfaco": "PFACO", "acs": "ACS", "asrank": "ASrank", "bwas": "BWAS", "pfaco-large": "PFACO-large",
+    "acs-2opt": "ACS + 2-opt", "mmas-2opt": "MMAS + 2-opt", "as-2opt": "AS + 2-opt",
     "uniform-init": "constant", "inverse-distance-init": "inverse distance",
     "ncaaco-init": "NCAACO", "iaco-sfla-init": "IACO-SFLA", "msaaco-init": "MsAACO",
     "ihmaco-init": "IHMACO", "adpi": "ADPI", "psprs": "PSPRS", "ltos": "LTOS",
@@ -376,7 +377,7 @@ def run_variants(
 # --------------------------------------------------------------------------- drawing pieces
 
 
-def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None) -> None:
+def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None, cells: bool = True) -> None:
     """Obstacles as dark, hatched cells (free cells transparent); cell (x, y) centred on (x, y).
 
     Args:
@@ -385,6 +386,7 @@ def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None) -> None:
         hatch: hatch the obstacles so they stay distinct from dark heat-map cells in
             greyscale; by default on maps up to 64 cells a side (on larger ones a cell is too
             small for a hatch to read).
+        cells: thin grey lines between the cells, on maps up to 40 cells a side.
     """
     blocked = np.ma.masked_where(grid.free, np.ones(grid.free.shape))
     ax.imshow(blocked, cmap=_OBSTACLE_CMAP, vmin=0, vmax=1, interpolation="nearest",
@@ -394,11 +396,11 @@ def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None) -> None:
     ax.set_xlim(-0.5, grid.width - 0.5)
     ax.set_ylim(grid.height - 0.5, -0.5)
     ax.set_aspect("equal")
-    if max(grid.width, grid.height) <= 40:
-        ax.set_xticks(np.arange(-0.5, grid.width, 1), minor=True)
-        ax.set_yticks(np.arange(-0.5, grid.height, 1), minor=True)
-        ax.grid(which="minor", color="#cccccc", linewidth=0.3)
-        ax.tick_params(which="minor", length=0)
+    if cells and max(grid.width, grid.height) <= 40:  # lines, not minor ticks: far cheaper
+        ax.vlines(np.arange(0.5, grid.width - 1), -0.5, grid.height - 0.5, color="#cccccc",
+                  linewidth=0.3, zorder=0.5, gid="cells")  # fmt: skip
+        ax.hlines(np.arange(0.5, grid.height - 1), -0.5, grid.width - 0.5, color="#cccccc",
+                  linewidth=0.3, zorder=0.5, gid="cells")  # fmt: skip
     ax.xaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
     ax.yaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
     ax.set_xlabel("x")
@@ -588,8 +590,7 @@ def pheromone_figure(
         top.set_title(_title(name, res, sep="\n"), fontsize=STYLE["xtick.labelsize"])
         vmax = top_all if colorbar == "shared" else None
         image = draw_heat(bottom, cells, cmap=cmap, vmin=0.0, vmax=vmax)
-        draw_map(bottom, grid)
-        bottom.grid(False, which="both")
+        draw_map(bottom, grid, cells=False)
         draw_path(bottom, res.path, **_HEAT_PATH_STYLE)
         draw_endpoints(bottom, start, goal)
         if colorbar == "each":
@@ -599,7 +600,7 @@ def pheromone_figure(
     if colorbar == "shared":
         _colorbar(fig, image, list(axes[1]), label, shrink=0.9, pad=0.02)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, wrap=True)
     return fig
 
 
@@ -680,7 +681,7 @@ def convergence_figure(
     fig.legend(handles, labels, loc="outside lower center", ncols=2 if width < 5.0 else 4,
                handlelength=2.4, columnspacing=1.0)  # fmt: skip
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, wrap=True)
     return fig
 
 
@@ -842,8 +843,7 @@ def initial_pheromone_figure(
         tau = initial_pheromone(grid, start, goal, name, corner=corner)
         values = normalised(cell_pheromone(problem, tau, reduce, direction))
         image = draw_heat(ax, values, cmap=cmap, vmin=0.0, vmax=1.0)
-        draw_map(ax, grid)
-        ax.grid(False, which="both")
+        draw_map(ax, grid, cells=False)
         draw_endpoints(ax, start, goal, scale=0.8)
         ax.set_title(init_panel_title(name, chr(97 + k)), fontsize=STYLE["xtick.labelsize"])
     _outer_labels(axes)
@@ -853,7 +853,7 @@ def initial_pheromone_figure(
         above.set_xlabel("x")
     _colorbar(fig, image, list(axes.flat), "initial pheromone / max", shrink=0.9, pad=0.02)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, wrap=True)
     return fig
 
 
@@ -1137,7 +1137,7 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
                             xytext=(2, 0), textcoords="offset points")  # fmt: skip
     fig.suptitle(title or (f"Ablation on {scope['dataset']}, budget {scope['budget']} "
                            f"(ants-iterations), n = {scope['n']} runs per variant; "
-                           f"error bars: {scope['interval']}"))  # fmt: skip
+                           f"error bars: {scope['interval']}"), wrap=True)  # fmt: skip
     return fig
 
 

@@ -93,7 +93,8 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
                    f"p = {test.p:.1e}")  # fmt: skip
     where = ", ".join(x for x in (dataset, budget) if x) or "all runs"
     fig.suptitle(title or f"Mean rank over {len(matrix)} instances ({where}); bars: no "
-                 f"significant difference (Wilcoxon-Holm, alpha {alpha:g})\n{verdict}")  # fmt: skip
+                 f"significant difference (Wilcoxon-Holm, alpha {alpha:g})\n{verdict}",
+                 wrap=True)  # fmt: skip
     return fig
 
 
@@ -152,5 +153,6 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     fig.legend(*right.get_legend_handles_labels(), loc="outside lower center",
                ncols=2 if stacked else 3)  # fmt: skip
     where = ", ".join(x for x in (dataset, budget) if x)
-    fig.suptitle(title or f"Anytime performance ({len(runs)} runs{', ' + where if where else ''})")
+    fig.suptitle(title or f"Anytime performance ({len(runs)} runs{', ' + where if where else ''})",
+                 wrap=True)  # fmt: skip
     return fig
