@@ -14,14 +14,13 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
 from matplotlib.text import Text
+from oracle import dijkstra, read_free
 from scipy import stats
 
 import acokit
 from acokit import plotting
 from acokit.experiments.datasets import INSTANCE1
 from acokit.grid import GridProblem
-
-from oracle import dijkstra, read_free
 
 START, GOAL = (0, 0), (9, 9)
 INSTANCE1_MAP = Path(__file__).resolve().parents[1] / "examples" / "maps" / "instance1.map"
@@ -322,9 +321,8 @@ def test_ablation_interval_of_one_run_is_not_drawn():
 
 
 def test_cli_size_and_shared_colorbar(tmp_path, monkeypatch, capsys):
-    from PIL import Image
-
     from cli_runner import run_cli
+    from PIL import Image
 
     out = tmp_path / "fig2.png"
     code, _, err = run_cli(monkeypatch, capsys, "plot", "pheromone", INSTANCE1_MAP, "--start",

@@ -1131,9 +1131,11 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
         ax.set_xlim(left=0)
         ax.xaxis.set_major_locator(MaxNLocator(nbins=5))
         ax.grid(True, axis="x", alpha=0.3, linewidth=0.4)
-    for yi, rate in zip(y, table["success_rate"], strict=True):
-        if rate < 100:
-            gap_ax.annotate(f"{rate:.0f}% success", (0, yi), fontsize=6, va="center",
+    for yi, rate, gap in zip(y, table["success_rate"], table["gap_mean"], strict=True):
+        notes = (["mean gap 0"] if gap == 0 else []) + (
+            [f"{rate:.0f}% success"] if rate < 100 else [])  # fmt: skip
+        if notes:  # a zero bar would look like a missing one
+            gap_ax.annotate(", ".join(notes), (0, yi), fontsize=6, va="center",
                             xytext=(2, 0), textcoords="offset points")  # fmt: skip
     fig.suptitle(title or (f"Ablation on {scope['dataset']}, budget {scope['budget']} "
                            f"(ants-iterations), n = {scope['n']} runs per variant; "
