@@ -167,7 +167,7 @@ def test_default_sizes_follow_the_paper(grid, runs, finals):
     assert plotting.convergence_figure(runs).get_size_inches()[0] == 3.5
 
 
-@pytest.mark.parametrize("bad", ["a4", 0, -3.5, float("nan"), 100])
+@pytest.mark.parametrize("bad", ["a4", 0, -3.5, float("nan"), 100, True])
 def test_bad_size_is_refused(grid, finals, bad):
     with pytest.raises(acokit.ConfigError, match="'size' must be one of column, page"):
         plotting.path_figure(grid, finals["pfaco"], START, GOAL, size=bad)

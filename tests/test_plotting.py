@@ -467,7 +467,7 @@ def test_paper_figures_script(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().err
 
 
-def test_example_map_is_instance1():
+def test_example_map_is_the_reconstruction_of_instance1():
     shipped = acokit.read_map(ROOT / "examples" / "maps" / "instance1.map")
     assert shipped == acokit.Grid.from_ascii(INSTANCE1)
     dataset = ROOT / "src" / "acokit" / "data" / "datasets" / "instance1" / "maps"

@@ -107,13 +107,13 @@ def line_style(k: int) -> tuple[str, Any, str]:
     return color, dashes, LINE_STYLES[(k + k // n) % n][2]
 
 
-_OBSTACLE_CMAP = ListedColormap(["#262626"])
+_OBSTACLE_CMAP = ListedColormap(["#141414"])  # darker than viridis at 0 (L* 8 vs 16)
 _PATH_STYLE = {"color": "#D55E00", "linewidth": 1.5, "zorder": 5}
 _HEAT_PATH_STYLE = {"color": "white", "linewidth": 1.2, "zorder": 5,
                     "path_effects": [patheffects.Stroke(linewidth=2.4, foreground="black"),
                                      patheffects.Normal()]}  # fmt: skip
 _WALK_STYLE = {"color": "#0072B2", "linewidth": 0.6, "alpha": 0.35, "zorder": 3}
-_HATCH_MAX_SIDE = 64  # beyond this, cells are too small for a hatch to read
+_HATCH_MAX_SIDE = 32  # beyond this, cells are too small for a hatch to read
 
 Progress = Callable[[str], None]
 
@@ -161,7 +161,8 @@ def figure_width(size: str | float) -> float:
             raise ConfigError(f"'size' must be one of {', '.join(SIZES)} or a width in "
                               f"inches: {size!r}")  # fmt: skip
         return SIZES[size]
-    if not (isinstance(size, int | float) and math.isfinite(size) and 1.0 <= size <= 30.0):
+    number = isinstance(size, int | float) and not isinstance(size, bool)
+    if not (number and math.isfinite(size) and 1.0 <= size <= 30.0):
         raise ConfigError(f"'size' must be one of {', '.join(SIZES)} or a width in inches "
                           f"in [1, 30]: {size!r}")  # fmt: skip
     return float(size)
@@ -384,7 +385,7 @@ def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None, cells: bool = True
         ax: the axes to draw on.
         grid: the map.
         hatch: hatch the obstacles so they stay distinct from dark heat-map cells in
-            greyscale; by default on maps up to 64 cells a side (on larger ones a cell is too
+            greyscale; by default on maps up to 32 cells a side (on larger ones a cell is too
             small for a hatch to read).
         cells: thin grey lines between the cells, on maps up to 40 cells a side.
     """
