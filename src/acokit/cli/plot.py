@@ -159,7 +159,7 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
     _write(fig, output, quiet)
 
 
-@plot.command(short_help="Paths and pheromone heat maps of variants.")
+@plot.command(short_help="Paths and final pheromone of variants (Fig. 2).")
 @_instance
 @_budget
 @click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
@@ -193,7 +193,7 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
     _write(fig, output, quiet)
 
 
-@plot.command(short_help="Best-so-far and mean length per iteration.")
+@plot.command(short_help="Length per iteration over runs (Fig. 4).")
 @_instance
 @_budget
 @click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
@@ -277,7 +277,7 @@ def history(results, budget, instance, spread, relative, title, size, output, qu
     _write(fig, output, quiet)
 
 
-@plot.command(name="init", short_help="Initial pheromone of each strategy.")
+@plot.command(name="init", short_help="Initial pheromone of each strategy (Fig. 3).")
 @_instance
 @click.option("--strategy", "strategies", multiple=True, metavar="NAME[,NAME...]",
               help="Initial-pheromone plugins or variants (default: the paper's six, "
