@@ -48,6 +48,7 @@ plugins:
             docstring_style: google
             show_source: false
             show_root_heading: true
+            separate_signature: true
             heading_level: 3
             members_order: source
             docstring_options:

@@ -45,7 +45,7 @@ class DeadEndPenalty(acokit.Plugin):
     iteration found a dead end right after it (so a trap that catches many ants fades
     faster). Works with either dead-end rule: the grid kernel reports every dead end it
     backs out of or kills at (``walks.dead_ends``); for a kernel that does not, the last
-    moves of failed walks that end in a dead end are used (:func:`dead_end_moves`).
+    moves of failed walks that end in a dead end are used (`dead_end_moves`).
     The policy is attributed to NCAACO's "dynamic punishment" [RECOLL]; its form here is
     ours. Generic: uses ``problem.neighbors`` and ``problem.edges_of``.
     """

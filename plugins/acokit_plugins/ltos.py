@@ -131,7 +131,7 @@ class LTOS(_Ltos):
 @attrs.define(kw_only=True)
 class LTOSPostWalk(_Ltos):
     """LTOS with re-parenting after the walk: the finished walks of each iteration are
-    re-parented node by node with the same rule (:func:`reparent_routes`), and the deposit
+    re-parented node by node with the same rule (`reparent_routes`), and the deposit
     ``Q / (L_k + turn_weight * Turn_k)``.
 
     That gives the same routes as ``ltos`` when no ant backtracks (dropped nodes stay tabu

@@ -4,7 +4,7 @@ re-initialisation or trail smoothing on stagnation.
 Two plugins, each switchable on its own: ``mmas-deposit`` (who deposits) and
 ``mmas-bounds`` (limits and restarts). Both are problem-generic: they use only
 ``problem.neighbors``, ``problem.edges_of`` and the length estimate of
-:mod:`acokit_plugins.estimates`.
+`acokit_plugins.estimates`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 With probability ``q0`` an ant takes the move of largest ``tau^alpha eta^beta`` (times any
 transition factors; ties broken uniformly at random), otherwise it samples in proportion to
-it (the AS rule). The standard steps (:data:`acokit.construction.PROPORTIONAL`) do the
+it (the AS rule). The standard steps (`acokit.construction.PROPORTIONAL`) do the
 sampling; these plugins only say which ``q0`` (and, for ACS, which local update) holds in
 the current iteration.
 """

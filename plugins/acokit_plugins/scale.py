@@ -45,7 +45,7 @@ def _line_is_clear(a, b, width, moves, slot_of):
 
     Cell t of the line (t = 0..n, n = max(|dx|, |dy|)) is
     ``(x0 + floor((2 t dx + n) / 2n), y0 + floor((2 t dy + n) / 2n))``; the floors are
-    carried from one cell to the next (:func:`_carry`), so no cell costs a division.
+    carried from one cell to the next (`_carry`), so no cell costs a division.
     """
     x0, y0 = a % width, a // width
     dx, dy = b % width - x0, b // width - y0
@@ -140,7 +140,7 @@ class Shortcut(acokit.Plugin):
 
     acokit's own extension for large maps (not in the PFACO paper). Uses only whether the
     cells on a straight line between two cells of the walk are free (and the problem's
-    corner rule); it never searches the map. See :func:`shortcut_routes`.
+    corner rule); it never searches the map. See `shortcut_routes`.
     """
 
     name = "shortcut"

@@ -9,7 +9,7 @@ final sweep with all bits cleared confirms that no move is left. A segment rever
 the shorter side of the tour. Only strictly improving moves are applied, so a tour never
 gets longer and stays a permutation. The search ends because every applied move shortens
 the tour by a whole number (TSPLIB distances are whole numbers small enough that sums of them
-are exact, see :mod:`acokit.tsp.tsplib`); distances that are not finite are refused.
+are exact, see `acokit.tsp.tsplib`); distances that are not finite are refused.
 """
 
 import attrs
@@ -95,7 +95,7 @@ def or_opt(tour, dist, nn):
     orientation, between two neighbouring cities elsewhere, one of which is in the list
     ``nn`` of a segment end that the segment then touches. Only cities nearer to that end
     than the removal gain are tried (the gain criterion), nearest first. Arguments and
-    return as :func:`two_opt`.
+    return as `two_opt`.
     """
     return _local_search(tour, dist, nn, OR_OPT)
 
@@ -212,7 +212,7 @@ def local_search(tour, dist, nn, with_or_opt):
 
 @njit(cache=True, nogil=True)
 def local_search_all(routes, which, dist, nn, with_or_opt):
-    """:func:`local_search` on every row ``which`` of ``routes`` (M, n); moves applied."""
+    """`local_search` on every row ``which`` of ``routes`` (M, n); moves applied."""
     moves = 0
     for a in which:
         moves += local_search(routes[a], dist, nn, with_or_opt)

@@ -2,7 +2,7 @@
 
 Built-in strategies (the ``acokit_plugins`` package) arrive on the same path as a third-party
 package: an entry point in group ``acokit`` names a module (or object) that implements
-:func:`acokit.hookspecs.acokit_register`.
+`acokit.hookspecs.acokit_register`.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ class PluginInfo:
 
 
 class Registry:
-    """Named plugin classes and variants; what :func:`acokit_register` hooks fill."""
+    """Named plugin classes and variants; what `acokit_register` hooks fill."""
 
     def __init__(self) -> None:
         self.plugins: dict[str, PluginInfo] = {}

@@ -1,6 +1,6 @@
 """The generic colony engine: assembles a variant's plugins and runs the phases.
 
-The engine knows problems only through :class:`acokit.problem.Problem` and strategies only
+The engine knows problems only through `acokit.problem.Problem` and strategies only
 through hooks; it imports no strategy.
 """
 
@@ -216,14 +216,25 @@ class Colony:
 
     Attributes:
         problem: the problem being solved.
-        n_ants, n_iterations: the budget (``M-K``).
+        variant: the variant being run.
+        n_ants: ants per iteration (``M`` of ``M-K``).
+        n_iterations: the iteration budget (``K``).
         rng: the run's only random generator.
         tau: ``(n_nodes, n_slots)`` float64 pheromone.
         eta: ``(n_nodes, n_slots)`` float64 heuristic.
         iteration: 0-based index of the current iteration.
-        best: best solution so far (None until one succeeds).
+        best: the best [`Solution`][acokit.Solution] so far, None until an ant succeeds.
+            Updated once per iteration, after the walks are measured and before evaporation
+            and deposits, so every deposit hook sees this iteration's improvement. "Best"
+            is [`Solution.better_than`][acokit.Solution.better_than]: shorter, ties (to
+            1e-9) broken by fewer turns; a later equal solution does not replace it.
+            Plugins read it (elitist and MMAS deposits, restarts) and must not modify it.
         iteration_best: best solution of the current iteration (None if none succeeded).
+        best_iteration: the iteration that found ``best`` (-1 until one succeeds).
+        steps: ant-steps taken so far (moves plus backtracks).
         plugins: the variant's plugin instances by name.
+        hooks: the typed wrapper through which the engine calls the plugins' hooks.
+        registry: the [`Registry`][acokit.Registry] the plugins came from.
     """
 
     problem: Problem

@@ -2,7 +2,7 @@
 
 Two plugin managers use these specs:
 
-* the **catalogue** (one per process) calls :func:`acokit_register` on every module found
+* the **catalogue** (one per process) calls `acokit_register` on every module found
   in the ``acokit`` entry-point group, so that built-in and third-party packages declare
   their strategy plugins and named variants the same way;
 * a **colony** (one per run) holds exactly the plugins of its variant and calls the phase
@@ -62,7 +62,7 @@ def acokit_register(registry: Registry) -> None:
 def acokit_initial_pheromone(colony: Colony) -> np.ndarray:
     """Role ``initial_pheromone``: the pheromone before the first iteration.
 
-    Called once per run, before :func:`acokit_heuristic`.
+    Called once per run, before `acokit_heuristic`.
 
     Returns:
         float64 array ``(n_nodes, n_slots)``, finite and ``>= 0``; entries of missing moves
@@ -74,7 +74,7 @@ def acokit_initial_pheromone(colony: Colony) -> np.ndarray:
 def acokit_heuristic(colony: Colony) -> np.ndarray:
     """Role ``heuristic``: the desirability ``eta`` of every move.
 
-    Called once per run, after :func:`acokit_initial_pheromone`.
+    Called once per run, after `acokit_initial_pheromone`.
 
     Returns:
         float64 array ``(n_nodes, n_slots)``, finite and ``> 0`` on existing moves.
@@ -94,10 +94,10 @@ def acokit_initialize(colony: Colony) -> None:
 def acokit_construction(colony: Colony) -> WalkPart:
     """Role ``construction``: the rule every ant follows at every step of its walk.
 
-    Called once per iteration, before the walks (usually through :class:`acokit.Rule`).
+    Called once per iteration, before the walks (usually through [`acokit.Rule`][acokit.Rule]).
 
     Returns:
-        an :class:`acokit.WalkPart`: the rule's compiled step functions (``steps``: the
+        an [`acokit.WalkPart`][acokit.WalkPart]: the rule's compiled step functions (``steps``: the
         weight of each candidate move, the choice among them, what happens at a dead end,
         optionally per-ant state, steps at the start and end of a walk and after each move),
         this iteration's ``params`` (read as ``P.name`` in the steps), the heuristic's
@@ -115,7 +115,7 @@ def acokit_walk_steps(colony: Colony) -> WalkPart | None:
     they may keep per-ant state. The weight, choice and dead-end steps are the rule's alone.
 
     Returns:
-        an :class:`acokit.WalkPart`, or None to add nothing this iteration.
+        an [`acokit.WalkPart`][acokit.WalkPart], or None to add nothing this iteration.
     """
 
 
@@ -129,7 +129,7 @@ def acokit_transition_factors(colony: Colony) -> TransitionFactors | None:
     move in slot ``p`` is ``tau[i, s]**alpha * eta_beta[i, s] * turn[p, s]``.
 
     Returns:
-        a :class:`acokit.TransitionFactors` with ``edge`` (``(n_nodes, n_slots)``) and/or
+        a [`acokit.TransitionFactors`][acokit.TransitionFactors] with ``edge`` (``(n_nodes, n_slots)``) and/or
         ``turn`` (``(n_slots + 1, n_slots)``, row ``n_slots`` for the first move), or None.
     """
 
@@ -157,7 +157,7 @@ def acokit_evaporate(colony: Colony) -> None:
 def acokit_deposit_selection(colony: Colony, walks: Walks) -> list[tuple[Solution, float]]:
     """Role ``deposit_selection``: which solutions deposit, each with a weight.
 
-    Called once per iteration, after :func:`acokit_evaporate`. ``colony.best`` is already
+    Called once per iteration, after `acokit_evaporate`. ``colony.best`` is already
     updated with this iteration's walks.
 
     Returns:

@@ -1,4 +1,4 @@
-"""The base class of strategy plugins (validators for their parameters: :mod:`acokit.validators`).
+"""The base class of strategy plugins (validators for their parameters: [`acokit.validators`][acokit.validators]).
 
 A strategy plugin is an attrs class whose fields are its parameters and whose methods marked
 ``@acokit.hookimpl`` implement phase hooks. A colony makes a fresh instance per run, so an
@@ -33,7 +33,7 @@ class Plugin:
 
     Class attributes a subclass sets:
         name: the name variants use (``"adpi"``).
-        claims: roles of :data:`ROLES` this plugin fills; two plugins of a variant may not
+        claims: roles of `ROLES` this plugin fills; two plugins of a variant may not
             claim the same role.
         problems: problem kinds it works on (``{"grid"}``), or None for any problem.
         summary: one line for ``acokit plugins``.

@@ -16,8 +16,14 @@ class Problem(Protocol):
     """A problem on which ants walk over numbered candidate moves (slots).
 
     Attributes:
-        kind: ``"grid"``, ``"tsp"``, ...; plugins declare which kinds they support.
-        n_nodes, n_slots: shape of every per-edge array.
+        kind: the problem's kind, ``"grid"`` ([`GridProblem`][acokit.GridProblem]) or
+            ``"tsp"`` ([`TSPProblem`][acokit.tsp.TSPProblem]) for the built-in ones; a new
+            problem class names its own. A plugin lists the kinds it works on in
+            [`Plugin.problems`][acokit.Plugin].
+        n_nodes: number of nodes (grid cells, cities): the first dimension of every per-edge
+            array.
+        n_slots: candidate moves per node (8 on a grid, the candidate-list size on a TSP):
+            the second dimension.
         neighbors: ``(n_nodes, n_slots)`` int32 target node of each move, -1 where none.
         costs: ``(n_nodes, n_slots)`` float64 cost of each move (inf where none).
     """

@@ -22,18 +22,30 @@ from acokit.walks import Walks
 
 @attrs.frozen(eq=False)
 class Result:
-    """The outcome of one run.
+    """The outcome of one run: the best solution found (the colony's
+    [`best`][acokit.Colony] at the end) and the run's history.
 
     Attributes:
+        variant: name of the variant that ran.
         success: a walk reached the goal (within the time limit).
-        route: best route as node ids (empty when no success); path: the same in the
-            problem's terms (``[x, y]`` points on a grid).
-        length, turns: of the best route (inf / 0 when no success).
-        history_best, history_mean: ``(K,)`` best-so-far and mean successful length per
-            iteration (NaN where none); success_rate: ``(K,)`` fraction of ants that succeeded.
+        route: best route as node ids (empty when no success).
+        path: the best route in the problem's terms: ``[x, y]`` points on a grid, TSPLIB
+            city ids on a TSP (empty when no success).
+        length: length of the best route (inf when no success).
+        turns: turns of the best route (0 when no success).
+        time_s: wall-clock seconds of the run (kernel compilation excluded).
+        iterations_run: iterations completed (fewer than asked when the time limit hit).
+        history_best: ``(K,)`` best-so-far length after each iteration (NaN until a success).
+        history_mean: ``(K,)`` mean length of the iteration's successful walks (NaN where none).
+        success_rate: ``(K,)`` fraction of the iteration's ants that reached the goal.
         convergence_iteration: last iteration at which the best-so-far improved (-1 if none).
-        optimum, gap: exact optimum and relative gap ``length / optimum - 1`` when known.
-        pheromone: final ``(n_nodes, n_slots)`` pheromone; steps: ant-steps taken.
+        pheromone: final ``(n_nodes, n_slots)`` pheromone.
+        steps: ant-steps taken (moves plus backtracks), for throughput.
+        seed: the seed the run was given.
+        optimum: exact optimum when known (A* on a grid, the published optimum on TSPLIB).
+        gap: relative gap ``length / optimum - 1`` when the optimum is known, else None.
+        reason: why there is no solution (empty on success).
+        timed_out: the time limit stopped the run.
     """
 
     variant: str
@@ -85,7 +97,7 @@ class Result:
 def resolve_variant(
     variant: Any, params: Mapping[str, Any] | None = None, registry: Registry | None = None
 ) -> Variant:
-    """A :class:`Variant` from a name, a TOML path, a list of plugins, or a Variant, with
+    """A [`Variant`][acokit.Variant] from a name, a TOML path, a list of plugins, or a Variant, with
     plugin names looked up in ``registry`` (default: the catalogue)."""
     registry = registry or catalogue()
     if isinstance(variant, Variant):
@@ -186,8 +198,21 @@ def solve(
     With ``reference`` the exact optimum (A*) is computed first, for the gap; an unreachable
     goal then returns at once with ``success=False`` and the reason.
 
-    Example:
-        >>> r = acokit.solve("map.map", (0, 0), (9, 9), variant="pfaco", ants=30, seed=0)
+    Examples:
+        PFACO with 30 ants and 20 iterations on the bundled Instance 1 (a reconstruction
+        of the paper's map), then a variant of your own:
+
+        ```python
+        import acokit
+
+        r = acokit.solve("examples/maps/instance1.map", (0, 0), (9, 9),
+                         variant="pfaco", ants=30, iterations=20, seed=0)
+        print(r.success, r.length, r.optimum, r.gap, r.turns)
+        print(r.path[:3])  # [x, y] points: (column, row)
+
+        mine = acokit.catalogue().get_variant("pfaco").with_params({"rho": 0.3})
+        r = acokit.solve("examples/maps/instance1.map", (0, 0), (9, 9), variant=mine)
+        ```
     """
     problem = GridProblem(load_grid(grid), start, goal, corner=corner)
     optimum = None

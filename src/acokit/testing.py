@@ -1,6 +1,6 @@
 """Test helpers for plugin authors (also a pytest plugin, registered as ``acokit``).
 
-Subclass :class:`PluginConformance` in your tests and set ``plugin_class``::
+Subclass [`PluginConformance`][acokit.testing.PluginConformance] in your tests and set ``plugin_class``::
 
     from acokit.testing import PluginConformance
 
@@ -42,7 +42,8 @@ class PluginConformance:
         plugin_class: the plugin under test.
         base_variant: the variant it is inserted into (roles it claims are replaced).
         params: parameters for the plugin in the run tests.
-        ants, iterations: budget of the run tests.
+        ants: ants of the run tests.
+        iterations: iterations of the run tests.
         expect_success: the run test requires a solution (set False for plugins that may
             end every walk unsuccessfully, e.g. ones that kill ants at dead ends).
     """

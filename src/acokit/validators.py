@@ -2,7 +2,7 @@
 the plugin, the rule and the value, e.g. ``'rho' of plugin 'evaporation' must be in (0, 1): 1.5``.
 
 Each validator carries its rule as ``rule`` (``"(0, 1)"``, ``">= 1"``), which ``acokit plugins
-NAME`` shows; :func:`rule_of` reads it from any field's validator."""
+NAME`` shows; [`rule_of`][acokit.validators.rule_of] reads it from any field's validator."""
 
 from __future__ import annotations
 

@@ -66,7 +66,7 @@ class PluginSpec:
         return f"{self.name}({inner})" if inner else self.name
 
 
-#: Returns the registry of installed plugins; set by :mod:`acokit.catalogue` (which imports
+#: Returns the registry of installed plugins; set by `acokit.catalogue` (which imports
 #: this module, so this one never imports it).
 default_registry: Callable[[], Any] | None = None
 
@@ -114,14 +114,40 @@ def _warn_dropped(variant: Variant, item: Any, registry: Any) -> None:
 class Variant:
     """A named composition of plugins; a colony's plugin manager holds exactly these.
 
-    ``registry`` is the :class:`acokit.Registry` the variant's plugin names come from (set
-    by the registry that made it); the methods that look plugins up use it unless given
-    another.
+    ``registry`` is the [`acokit.Registry`][acokit.Registry] the variant's plugin names
+    come from (set by the registry that made it); the methods that look plugins up use it
+    unless given another.
 
-    A variant changed by :meth:`with_plugin`, :meth:`without` or :meth:`with_params` keeps
+    A variant changed by [`with_plugin`][acokit.Variant.with_plugin],
+    [`without`][acokit.Variant.without] or [`with_params`][acokit.Variant.with_params] keeps
     its ``base`` (the unchanged variant it came from) and the list of ``changes``, and takes
     its own description and source from them ("pfaco modified: + epsilon-greedy; - ltos";
     "composed from pfaco (Liu et al., ...)"), so that it is never labelled as its base.
+    The keys of a variant TOML file are those of
+    [`from_mapping`][acokit.Variant.from_mapping] ([the schema](variants.md#the-variant-toml-schema)).
+
+    Examples:
+        Three ways to the same composition: changes to a named variant, a list of plugins,
+        and a TOML file's keys:
+
+        ```python
+        import acokit
+
+        pfaco = acokit.catalogue().get_variant("pfaco")
+        mine = pfaco.without("psprs").with_plugin("all-ants").with_params({"rho": 0.3})
+        print(mine.describe())
+        print(mine.description)  # pfaco modified: - psprs; + all-ants; rho=0.3
+
+        listed = acokit.Variant.compose(
+            ["adpi", "edge-heuristic", "random-proportional", "ltos",
+             ("evaporation", {"rho": 0.3}), "all-ants"],
+            registry=acokit.catalogue(),
+        )
+        from_toml = acokit.Variant.from_mapping(
+            {"base": "pfaco", "remove": ["psprs"], "add": ["all-ants"], "params": {"rho": 0.3}}
+        )
+        assert listed.plugins == mine.plugins == from_toml.plugins
+        ```
     """
 
     name: str
@@ -182,7 +208,7 @@ class Variant:
 
     @classmethod
     def from_toml(cls, path: str | Path, registry: Any = None) -> Variant:
-        """From a TOML file holding the keys of :meth:`from_mapping`."""
+        """From a TOML file holding the keys of [`from_mapping`][acokit.variant.Variant.from_mapping]."""
         return cls.from_mapping(read_toml(path, "variant"), Path(path).stem, registry)
 
     def names(self) -> list[str]:

@@ -10,7 +10,20 @@ import numpy as np
 
 @attrs.frozen(eq=False)
 class Solution:
-    """A finished walk: its node sequence, length and number of turns."""
+    """A finished, successful walk: its node sequence, length and number of turns.
+
+    What the colony keeps as [`Colony.best`][acokit.Colony] and ``iteration_best``, what
+    deposit selection returns (``(solution, weight)`` pairs) and what elite lists hold.
+    Frozen: a kept solution is never changed; ``route`` is a copy (or a view of a block
+    copied from the iteration's routes), not the walk kernel's own array.
+
+    Attributes:
+        route: ``(n,)`` int32 node ids from the start to the goal (grid cells as
+            ``y * width + x``; on a TSP the ``n + 1`` cities of the closed tour).
+        length: the route's length, as the problem measures it (octile moves on a grid,
+            TSPLIB distances on a TSP).
+        turns: the number of changes of direction along the route (0 on a TSP).
+    """
 
     route: np.ndarray
     length: float

@@ -1,6 +1,6 @@
 """The ``acokit`` command line. Each module of this package contributes ``COMMANDS``.
 
-A user's mistake (any :class:`acokit.AcokitError`) prints one line on stderr and exits 2;
+A user's mistake (any [`acokit.AcokitError`][acokit.AcokitError]) prints one line on stderr and exits 2;
 never a traceback.
 """
 

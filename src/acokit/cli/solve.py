@@ -1,4 +1,4 @@
-"""``acokit solve`` (``acokit variants`` and ``acokit plugins``: :mod:`acokit.cli.listing`)."""
+"""``acokit solve`` (``acokit variants`` and ``acokit plugins``: `acokit.cli.listing`)."""
 
 from __future__ import annotations
 

@@ -30,7 +30,7 @@ def _fields(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
 @attrs.frozen
 class Steps:
     """The step functions a plugin contributes to every walk (see
-    :mod:`acokit.construction.points` for what each receives and returns).
+    [`acokit.construction.points`][acokit.construction.points] for what each receives and returns).
 
     Define one instance per plugin class, at module level, from module-level functions:
     the engine composes one kernel per combination of ``Steps`` objects and caches it on
@@ -39,8 +39,13 @@ class Steps:
     compiles and the plain-Python path runs as they are.
 
     Attributes:
-        prepare, begin, weight, choose, moved, dead_end, end: the step functions; None
-            where the plugin has nothing to do at that point.
+        prepare: once per call of the kernel, before any ant moves; None: nothing to do.
+        begin: when an ant starts (e.g. draw its own parameters into ``A[k]``).
+        weight: the weight of one candidate move (rule only).
+        choose: the choice among the weighted moves (rule only).
+        moved: after each move (rewrite the route, update pheromone).
+        dead_end: what an ant does when it has no legal move (rule only).
+        end: when an ant stops.
         ant_fields: names of the per-ant float64 fields of ``A``.
         sequential: ants walk one after another instead of one move each per round (for
             rules whose ant k depends on the finished walks of ants 0..k-1). Rule only.

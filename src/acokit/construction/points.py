@@ -1,17 +1,17 @@
 """The points of a walk at which a plugin's compiled step functions run: their contracts.
 
-A walk kernel (one per problem: the grid's in :mod:`acokit.grid.walk`, the TSP's in
-:mod:`acokit.tsp.kernels`) is written against the names below. For each composition of
-plugins, :mod:`acokit.construction.compose` binds them to functions that call every
+A walk kernel (one per problem: the grid's in `acokit.grid.walk`, the TSP's in
+`acokit.tsp.kernels`) is written against the names below. For each composition of
+plugins, `acokit.construction.compose` binds them to functions that call every
 contributing plugin's step function in variant order, and compiles the kernel once per
 machine. The stubs here only document each point and keep the kernel sources readable.
 
 Every step function receives ``(ctx, P, A, k, ...)``:
 
 * ``ctx``: the walk's state, a named tuple of arrays shared by all ants (see
-  :class:`acokit.grid.walk.GridWalk` and :class:`acokit.tsp.kernels.TourWalk`);
+  `acokit.grid.walk.GridWalk` and `acokit.tsp.kernels.TourWalk`);
 * ``P``: the plugin's parameters for this iteration, a record with one float64 field per
-  key of its :class:`~acokit.construction.WalkPart` ``params`` (``P.alpha``);
+  key of its [`WalkPart`][acokit.construction.WalkPart] ``params`` (``P.alpha``);
 * ``A``: the plugin's per-ant state, a record array of ``n_ants`` rows with the fields it
   declares in ``Steps.ant_fields`` (``A[k].alpha``), zeroed at the start of every call;
 * ``k``: the ant.
@@ -34,7 +34,7 @@ DROPPED = 2
 
 def borrowed(array):
     """An array as the walk's ``ctx`` holds it: itself on the plain-Python path; compiled,
-    a view numba does not reference-count (:mod:`acokit.construction.arrays`)."""
+    a view numba does not reference-count (`acokit.construction.arrays`)."""
     return array
 
 

@@ -19,9 +19,9 @@ class Rule(Plugin):
     A subclass sets ``name`` (and ``summary``, ``source``), adds its parameters as attrs
     fields, and changes what it needs of:
 
-    * ``steps``: the compiled step functions (default: :data:`~acokit.construction.steps.PROPORTIONAL`,
+    * ``steps``: the compiled step functions (default: `PROPORTIONAL`,
       the Ant System / ACS rule); ``PROPORTIONAL.replace(choose=my_choose)`` keeps the rest;
-    * :meth:`walk_params`: the values its step functions read as ``P.name``, per iteration.
+    * [`walk_params`][acokit.construction.rule.Rule.walk_params]: the values its step functions read as ``P.name``, per iteration.
 
     Fields shared by every rule: ``alpha`` and ``beta`` (exponents of pheromone and
     heuristic), ``dead_end`` (``"backtrack"``: pop the dead cell, which stays tabu, and

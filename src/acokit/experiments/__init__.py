@@ -25,14 +25,14 @@ from acokit.experiments.store import RUN_COLUMNS, Store, StoreError
 
 
 def load_results(path):
-    """The runs DataFrame of a results store file (one row per run, :data:`RUN_COLUMNS`)."""
+    """The runs DataFrame of a results store file (one row per run, `RUN_COLUMNS`)."""
     with Store.read(path) as store:
         return store.frame()
 
 
 def results_table(path, fmt: str = "markdown", layout: str | None = None,
                   paper: bool | None = None, ablation: bool | None = None) -> str:
-    """Render the tables of a results store (:func:`acokit.experiments.metrics.report`):
+    """Render the tables of a results store ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]):
     ``layout`` "metrics" (Table I) or "repetitions" (Table II), by default the one its spec
     asks for; ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the
     ``reproduce table1`` presets), ``ablation`` the factorial verdicts (default: for an

@@ -7,7 +7,7 @@ The shipped sets live in ``acokit/data/datasets/<name>/`` in the Moving AI layou
 
     python -m acokit.experiments.datasets [--out DIR]
 
-which is deterministic (fixed seed :data:`SEED`): running it again rewrites the same bytes.
+which is deterministic (fixed seed `SEED`): running it again rewrites the same bytes.
 
 The paper (PFACO, section IV-A) builds three datasets of 10 maps each, 10x10, 15x15 and 20x20:
 one obstacle-free map, five maps with distinct obstacle configurations and four with mixed

@@ -22,7 +22,7 @@ repetitions), as the PFACO paper defines them (section IV-B):
   the paper. The A* row is tested against the same best configuration. Unpaired over
   instances whose optima differ far more than the algorithms do, it misses most real effects.
 
-Paired by instance against the same best configuration (:mod:`acokit.experiments.stats`; per
+Paired by instance against the same best configuration ([`acokit.experiments.stats`][acokit.experiments.stats]; per
 instance the median over repetitions): ``p (Wilcoxon, Holm)`` two-sided Wilcoxon signed-rank
 (Pratt's zero handling), Holm-corrected over every comparison of the table: all datasets,
 and every pair of configurations, not only those against the best (the best is chosen from
@@ -93,8 +93,8 @@ def _mean(x: np.ndarray) -> float:
 
 def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
               paper: bool = False) -> pd.DataFrame:  # fmt: skip
-    """One row per (dataset, configuration) with :data:`METRICS` and :data:`PAIRED_DATA`
-    (and the paper's unpaired :data:`PAPER_P` when ``paper``); A* rows first per dataset.
+    """One row per (dataset, configuration) with `METRICS` and `PAIRED_DATA`
+    (and the paper's unpaired `PAPER_P` when ``paper``); A* rows first per dataset.
 
     Columns ``dataset``, ``config`` (``"PFACO-30-20"``), ``variant``, ``budget``, ``runs``
     come before the metrics.
@@ -311,7 +311,7 @@ def _bold_cells(table: pd.DataFrame, cols, better) -> set[tuple[int, str]]:
 
 
 def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
-    """Render a :func:`summarize` (or :func:`summarize_repetitions`) table.
+    """Render a [`summarize`][acokit.experiments.metrics.summarize] (or [`summarize_repetitions`][acokit.experiments.metrics.summarize_repetitions]) table.
 
     Markdown and LaTeX: one block per dataset, the best ACO value of each column in bold, p-values
     above 0.05 in bold (no significant difference, as in the paper). CSV: the raw numbers.
@@ -448,7 +448,7 @@ def ablation_verdicts(runs: pd.DataFrame) -> pd.DataFrame:
     """Main effects of ADPI, PSPRS, LTOS and their two-way interactions over the 2^3 on/off
     design, per (dataset, budget), in path length (negative: the component shortens paths):
     mean per-instance contrast, bootstrap 95% CI, Wilcoxon p Holm-corrected over the table.
-    Which components a variant has comes from :func:`acokit.plotting.components_of`."""
+    Which components a variant has comes from [`acokit.plotting.components_of`][acokit.plotting.components_of]."""
     from acokit.plotting import COMPONENTS, components_of
 
     rows = []
@@ -533,8 +533,8 @@ def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str =
     """Everything a sweep prints: the table (Table I metrics with the paired comparisons, and
     the paper's unpaired p-value when ``paper``; or the Table II layout), then in Markdown and
     LaTeX the Friedman test per dataset and, for an ablation, the factorial verdicts. CSV is
-    the table only (machine-readable; the other tables are :func:`friedman_summary` and
-    :func:`ablation_verdicts`)."""
+    the table only (machine-readable; the other tables are [`friedman_summary`][acokit.experiments.metrics.friedman_summary] and
+    [`ablation_verdicts`][acokit.experiments.metrics.ablation_verdicts])."""
     if layout == "repetitions":
         return render(summarize_repetitions(runs, reference), fmt)
     parts = [render(summarize(runs, reference, paper=paper), fmt)]

@@ -11,7 +11,7 @@ Example ``experiment.toml``::
     time_limit = 120.0                 # seconds per run; a run that finds nothing by then fails
 
 A bad spec (unknown key, variant or dataset, a budget of 0, a time limit <= 0, ...) raises one
-:class:`acokit.ConfigError` naming the key and the allowed values, before any run starts.
+[`acokit.ConfigError`][acokit.ConfigError] naming the key and the allowed values, before any run starts.
 """
 
 from __future__ import annotations
@@ -210,8 +210,8 @@ def _whole(value: Any) -> bool:
 
 @attrs.frozen
 class ExperimentSpec:
-    """What to run. Build with :meth:`from_toml`, :meth:`from_mapping` or the constructor
-    through :meth:`create` (which validates like the TOML path)."""
+    """What to run. Build with `from_toml`, [`from_mapping`][acokit.experiments.spec.ExperimentSpec.from_mapping] or the constructor
+    through `create` (which validates like the TOML path)."""
 
     name: str
     variants: tuple[VariantRef, ...]

@@ -7,9 +7,9 @@ version; opening the store for another spec or version is refused, never mixed.
 
 A user's files come first: reading a store (``experiment table``, ``experiment runs``) opens it
 read-only and never writes a byte; an SQLite file that is not an acokit store is refused before
-anything touches it; and :func:`check_output` refuses to write a table over a store or over the
+anything touches it; and `check_output` refuses to write a table over a store or over the
 command's input. Several processes may run the same spec on one store at once: the ``claims``
-table says which runs are under way and by whom (:meth:`Store.claim`), so they share the work.
+table says which runs are under way and by whom ([`Store.claim`][acokit.experiments.store.Store.claim]), so they share the work.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ _SQLITE_MAGIC = b"SQLite format 3\x00"
 #: Tables (and their columns) that make an SQLite file an acokit store.
 _SCHEMA = {"meta": ("key", "value"), "runs": RUN_COLUMNS, "reference": REFERENCE_COLUMNS}
 _KEY = ("variant", "instance", "seed", "budget")
-#: What :meth:`Store.claim` found.
+#: What [`Store.claim`][acokit.experiments.store.Store.claim] found.
 CLAIMED, DONE, BUSY = "claimed", "done", "busy"
 
 
@@ -66,7 +66,7 @@ def _sqltype(col: str) -> str:
 
 
 class Store:
-    """A results store file (``":memory:"`` for none). Use :meth:`open` or :meth:`read`."""
+    """A results store file (``":memory:"`` for none). Use [`open`][acokit.experiments.store.Store.open] or [`read`][acokit.experiments.store.Store.read]."""
 
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self.conn, self.path = conn, path
@@ -169,8 +169,8 @@ class Store:
                               [_to_sql(c, row.get(c)) for c in _KEY])  # fmt: skip
 
     def claim(self, key: tuple[str, str, int, str]) -> str:
-        """Claim the run ``key`` for this process: :data:`CLAIMED`, or :data:`DONE` when it is
-        finished, or :data:`BUSY` when a live process holds it (a dead one's claim is taken
+        """Claim the run ``key`` for this process: `CLAIMED`, or `DONE` when it is
+        finished, or `BUSY` when a live process holds it (a dead one's claim is taken
         over: its run is redone here)."""
         with _immediate(self.conn):
             if self.conn.execute(f"SELECT 1 FROM runs WHERE {_WHERE_KEY}", key).fetchone():
@@ -342,7 +342,7 @@ def check_output(output: str | Path, inputs: Iterable[str | Path] = ()) -> None:
 
 
 def write_output(output: str | Path, text: str, inputs: Iterable[str | Path] = ()) -> None:
-    """Write ``text`` to ``output`` after :func:`check_output`, atomically (a temporary file
+    """Write ``text`` to ``output`` after `check_output`, atomically (a temporary file
     beside it, then a rename): a failed write leaves the old file as it was.
 
     Raises:
@@ -406,7 +406,7 @@ def _jsonable(value: Any) -> Any:
 
 
 def frame_from_rows(rows: list[dict[str, Any]], sql: bool = False) -> pd.DataFrame:
-    """The runs DataFrame (columns :data:`RUN_COLUMNS`): ``length`` is inf and ``gap`` NaN where
+    """The runs DataFrame (columns `RUN_COLUMNS`): ``length`` is inf and ``gap`` NaN where
     a run failed; ``history_best`` is a list of floats (NaN before the first success)."""
     df = pd.DataFrame(rows, columns=list(RUN_COLUMNS))
     if sql:

@@ -128,7 +128,7 @@ class GridProblem:
         return Walks(routes, sizes, success, steps=int(steps), dead_ends=dead_ends, ant_state=state)
 
     def walk(self, parts, tau, eta, eta_beta, turn, n_ants, rng):
-        """One call of the composed walk kernel (:func:`acokit.grid.walk.walk`); the kernel's
+        """One call of the composed walk kernel (`acokit.grid.walk.walk`); the kernel's
         outputs and the per-ant state."""
         turn = np.ones((9, 8)) if turn is None else turn
         for name, array, shape in (("tau", tau, (self.n_nodes, 8)), ("eta_beta", eta_beta,
@@ -181,7 +181,7 @@ class GridProblem:
     def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """The edges of many routes at once: ``(edges, counts)``.
 
-        ``edges`` holds every route's :meth:`edges_of` one after the other and ``counts``
+        ``edges`` holds every route's [`edges_of`][acokit.grid.problem.GridProblem.edges_of] one after the other and ``counts``
         how many belong to each route; one compiled call instead of one per route (the
         engine's deposit uses it when a problem offers it).
         """

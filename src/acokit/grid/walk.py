@@ -2,8 +2,8 @@
 
 One implementation of each kernel. Randomness comes only from the run's
 ``np.random.Generator``, passed in, so the same seed gives the same walks bit for bit. The
-walk is written over the step points of :mod:`acokit.construction.points` and compiled per
-composition of plugins by :mod:`acokit.construction.compose`.
+walk is written over the step points of [`acokit.construction.points`][acokit.construction.points] and compiled per
+composition of plugins by `acokit.construction.compose`.
 """
 
 from __future__ import annotations
@@ -94,7 +94,7 @@ class GridWalk(NamedTuple):
         routes: (M, capacity) int32 each ant's route so far, ``sizes[k]`` nodes;
             slots: (M, capacity) int8 the slot of the move into each route node (8 at start).
         node_of, last_slot: (M,) each ant's cell and the slot of its last move (8: none).
-        success: (M,) bool; rng: the generator's pointers, for :func:`acokit.sampling.draw`.
+        success: (M,) bool; rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
     """
 
     tau: np.ndarray
@@ -231,7 +231,7 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
 
 def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants, max_steps,
          capacity, rng, width, Ps, As):  # fmt: skip
-    """Build ``n_ants`` walks from ``start``; see :meth:`GridProblem.construct`.
+    """Build ``n_ants`` walks from ``start``; see [`GridProblem.construct`][acokit.GridProblem.construct].
 
     Returns:
         routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
@@ -290,10 +290,10 @@ def walk_colony(
     moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
     dead_end, capacity, rng, width,
 ):  # fmt: skip
-    """The standard rule's walks (:func:`acokit.construction.standard_steps`) on raw arrays.
+    """The standard rule's walks ([`acokit.construction.standard_steps`][acokit.construction.standard_steps]) on raw arrays.
 
     Args:
-        moves: (N,) uint8 legal-move bits per node, from :func:`move_bits`.
+        moves: (N,) uint8 legal-move bits per node, from `move_bits`.
         tau: (N, 8) float64 pheromone; updated in place when ``xi > 0`` (ACS local update).
         eta_beta: (N, 8) float64 ``eta**beta`` times the edge factors.
         turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8 = none.
@@ -303,7 +303,7 @@ def walk_colony(
         rng: the run's numpy Generator; width: the grid's width.
 
     Returns:
-        what :func:`walk` returns.
+        what `walk` returns.
     """
     from acokit.construction import compose
     from acokit.construction.parts import WalkPart

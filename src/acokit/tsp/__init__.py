@@ -7,7 +7,7 @@
 Variants made for the TSP: ``mmas-2opt`` (the default), ``acs-2opt``, ``as-2opt``; every
 generic variant (``as``, ``eas``, ``asrank``, ``mmas``, ``acs``, ``bwas`` and their
 ``-classic`` forms) runs too. ``params={"or_opt": True}`` adds Or-opt to the local search.
-See :mod:`acokit.tsp.problem` for how candidate lists map the TSP onto ``(n, k)`` arrays.
+See `acokit.tsp.problem` for how candidate lists map the TSP onto ``(n, k)`` arrays.
 """
 
 from acokit.tsp.problem import DEFAULT_CANDIDATES, TSPProblem

@@ -1,4 +1,4 @@
-"""What ``acokit solve FILE.tsp`` prints (the command itself lives in :mod:`acokit.cli.solve`)."""
+"""What ``acokit solve FILE.tsp`` prints (the command itself lives in `acokit.cli.solve`)."""
 
 from __future__ import annotations
 

@@ -59,7 +59,7 @@ class TourWalk(NamedTuple):
         visited: (M, n) bool tabu; pad: 0 (city v of ant k is ``visited[k, v + pad]``).
         routes: (M, n) int32 tours so far, ``sizes[k]`` cities; node_of: (M,) each ant's
             city; last_slot: (M,) k (no heading); success: (M,) bool (True once the tour is
-            complete); rng: the generator's pointers, for :func:`acokit.sampling.draw`.
+            complete); rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
     """
 
     tau: np.ndarray
@@ -123,7 +123,7 @@ def _tour_step(ctx, Ps, As, a, weights, cum, free):
 
 def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, Ps, As):
     """Build ``n_ants`` tours from random cities, each ant one city per step (all ants in
-    lockstep, or one after another when SEQUENTIAL); see :meth:`TSPProblem.construct`.
+    lockstep, or one after another when SEQUENTIAL); see `TSPProblem.construct`.
 
     Returns:
         routes (n_ants, n) int32, each row a permutation of ``0..n-1``.
@@ -260,7 +260,7 @@ def nearest_neighbour_tour(dist, start):
 
 
 def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
-    """The standard rule's tours (:func:`acokit.construction.standard_steps`) on raw arrays:
+    """The standard rule's tours ([`acokit.construction.standard_steps`][acokit.construction.standard_steps]) on raw arrays:
     candidate lists ``neighbors`` (n, k) with their ``reverse`` slots, distances, pheromone
     (updated in place on both directions when ``xi > 0``), ``eta**beta`` per candidate,
     alpha, q0, the local update's xi and target, the number of ants and the Generator.

@@ -79,11 +79,18 @@ def solve_tsp(
 
     ``Result.route`` is the best tour as 0-based city ids, ``Result.path`` the same tour as
     TSPLIB ids (1-based) starting at city 1. ``optimum`` defaults to the known optimum found
-    beside the file (see :func:`known_optimum`), for the gap.
+    beside the file (see `known_optimum`), for the gap.
 
-    Example:
-        >>> r = acokit.tsp.solve_tsp("eil51.tsp", variant="mmas-2opt", ants=30, seed=0)
-        >>> r.length, r.gap
+    Examples:
+        MMAS with 2-opt on eil51 (optimum 426, read from ``bestSolutions.txt`` beside it):
+
+        ```python
+        import acokit
+
+        r = acokit.tsp.solve_tsp("tests/data/tsplib/eil51.tsp", variant="mmas-2opt",
+                                 ants=30, iterations=100, seed=0)
+        print(r.length, r.gap, r.path[:5])  # path: TSPLIB city ids from city 1
+        ```
     """
     problem = load_problem(problem, candidates)
     if optimum is None:

@@ -47,7 +47,7 @@ class Instance:
 
     Attributes:
         name: the instance's NAME (or the file stem).
-        edge_weight_type: one of :data:`EDGE_WEIGHT_TYPES`.
+        edge_weight_type: one of `EDGE_WEIGHT_TYPES`.
         coords: ``(n, 2)`` float64 coordinates of cities 1..n (row i is TSPLIB city i + 1).
         comment: the COMMENT line, if any.
         path: the file it came from, if any.
