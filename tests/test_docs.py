@@ -106,3 +106,27 @@ def test_every_cli_command_is_documented():
         assert f"acokit {name}" in text, f"docs never show 'acokit {name}'"
         for sub in getattr(command, "commands", {}):
             assert f"acokit {name} {sub}" in text, f"docs never show 'acokit {name} {sub}'"
+
+
+def schema_section() -> str:
+    text = (DOCS / "variants.md").read_text()
+    return text.split("## The variant TOML schema\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_the_variant_schema_lists_exactly_the_keys_acokit_takes():
+    """The keys of the schema table against those the parser names when it refuses one."""
+    documented = re.findall(r"^\| `(\w+)` \|", schema_section(), flags=re.MULTILINE)
+    with pytest.raises(acokit.ConfigError, match="allowed: ") as refused:
+        acokit.Variant.from_mapping({"no_such_key": 1})
+    allowed = str(refused.value).split("allowed: ", 1)[1].split(", ")
+    assert sorted(documented) == sorted(allowed)
+
+
+def test_the_schema_examples_make_the_same_variant():
+    import tomllib
+
+    blocks = re.findall(r"```toml\n(.*?)```", schema_section(), flags=re.DOTALL)
+    assert len(blocks) == 2
+    a, b = (acokit.Variant.from_mapping(tomllib.loads(block)) for block in blocks)
+    assert a.plugins == b.plugins
+    assert a.description == "pfaco modified: - psprs; + all-ants; rho=0.3"

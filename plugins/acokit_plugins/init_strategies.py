@@ -1,6 +1,6 @@
-"""Initial-pheromone strategies of the PFACO paper's Fig. 4 (besides uniform-init and adpi).
+"""Initial-pheromone strategies of the PFACO paper's Fig. 3 (besides uniform-init and adpi).
 
-Fig. 4 compares (a) a constant, (b) inverse distance, (c) NCAACO's, (d) IACO-SFLA's,
+Fig. 3 compares (a) a constant, (b) inverse distance, (c) NCAACO's, (d) IACO-SFLA's,
 (e) MsAACO's initialisation and (f) ADPI. The rules of (c), (d) and (e) were not available
 (see reference/ACO_VARIANTS.md, section 4): the plugins for them implement the closest rule
 that *is* sourced and say so in their names' summaries ("approximation"). IHMACO's own
@@ -50,7 +50,7 @@ def ihmaco_directional(p, tau0: float) -> np.ndarray:
 
 @attrs.define(kw_only=True)
 class InverseDistanceInit(acokit.Plugin):
-    """Fig. 4(b): ``tau0_ij = tau0 / max(d(j, E), min_distance)``.
+    """Fig. 3(b): ``tau0_ij = tau0 / max(d(j, E), min_distance)``.
 
     The paper names this "inverse-distance-based (eta_ij)" and says it gives "a vague
     directional bias toward the goal", which fits the goal-distance form, not ``1/d_ij``
@@ -62,8 +62,8 @@ class InverseDistanceInit(acokit.Plugin):
     name = "inverse-distance-init"
     claims = frozenset({"initial_pheromone"})
     problems = frozenset({"grid"})
-    summary = "tau0 / d(j, goal): inverse goal distance of the move's target (Fig. 4b)"
-    source = "PFACO paper, Fig. 4(b) (formula read from its description)"
+    summary = "tau0 / d(j, goal): inverse goal distance of the move's target (Fig. 3b)"
+    source = "PFACO paper, Fig. 3(b) (formula read from its description)"
 
     tau0: float = attrs.field(default=1.0, validator=positive)
     min_distance: float = attrs.field(default=0.5, validator=positive)
@@ -77,7 +77,7 @@ class InverseDistanceInit(acokit.Plugin):
 
 @attrs.define(kw_only=True)
 class MsaacoInit(acokit.Plugin):
-    """Fig. 4(e), APPROXIMATION: MAACO's ratio rule ``tau(i) = tau0 * r(i)`` stands in for
+    """Fig. 3(e), APPROXIMATION: MAACO's ratio rule ``tau(i) = tau0 * r(i)`` stands in for
     MsAACO's unknown rule.
 
     Unknown: MsAACO's (Cui et al., KBS 288, 2024) initialisation. Used instead: the node
@@ -90,7 +90,7 @@ class MsaacoInit(acokit.Plugin):
     name = "msaaco-init"
     claims = frozenset({"initial_pheromone"})
     problems = frozenset({"grid"})
-    summary = "APPROXIMATION of MsAACO's init: MAACO ratio tau0*d(S,E)/(d(S,i)+d(i,E)) (Fig. 4e)"
+    summary = "APPROXIMATION of MsAACO's init: MAACO ratio tau0*d(S,E)/(d(S,i)+d(i,E)) (Fig. 3e)"
     source = "approximation: MAACO rule (Wu et al. 2023) via rps/aco/maaco.py; MsAACO's is unknown"
 
     tau0: float = attrs.field(default=1.0, validator=positive)
@@ -104,11 +104,11 @@ class MsaacoInit(acokit.Plugin):
 
 @attrs.define(kw_only=True)
 class NcaacoInit(acokit.Plugin):
-    """Fig. 4(c), APPROXIMATION of NCAACO's "unequal" initial pheromone:
+    """Fig. 3(c), APPROXIMATION of NCAACO's "unequal" initial pheromone:
     ``tau0_ij = tau0 * r(j) ** focus``.
 
     Unknown: NCAACO's (Luo et al., NCA 2020) rule; the paper could not be read. Known only
-    from the PFACO paper's Fig. 4 discussion: NCAACO's distribution is highest along the
+    from the PFACO paper's Fig. 3 discussion: NCAACO's distribution is highest along the
     direct start-goal path and covers a narrower region than panel (d). The ratio rule of
     MAACO [CODE] raised to ``focus`` (2, a guess that narrows it) and put on moves into j
     is our stand-in; every constant is exposed.
@@ -118,7 +118,7 @@ class NcaacoInit(acokit.Plugin):
     claims = frozenset({"initial_pheromone"})
     problems = frozenset({"grid"})
     summary = (
-        "APPROXIMATION of NCAACO's init: tau0 * ratio(j)^focus, focused on segment S-E (Fig. 4c)"
+        "APPROXIMATION of NCAACO's init: tau0 * ratio(j)^focus, focused on segment S-E (Fig. 3c)"
     )
     source = "approximation (NCAACO, Luo et al. 2020, unread): sharpened MAACO ratio rule"
 
@@ -155,7 +155,7 @@ class IhmacoInit(acokit.Plugin):
 
 @attrs.define(kw_only=True)
 class IacoSflaInit(acokit.Plugin):
-    """Fig. 4(d), APPROXIMATION of IACO-SFLA's initial pheromone: IHMACO's directional rule.
+    """Fig. 3(d), APPROXIMATION of IACO-SFLA's initial pheromone: IHMACO's directional rule.
 
     Unknown: IACO-SFLA's (Pu et al. 2024) rule; nothing about it could be read. The PFACO
     paper's own text calls panel (d) "IHMACO" and says it covers a broader region than
@@ -165,7 +165,7 @@ class IacoSflaInit(acokit.Plugin):
     name = "iaco-sfla-init"
     claims = frozenset({"initial_pheromone"})
     problems = frozenset({"grid"})
-    summary = "APPROXIMATION of IACO-SFLA's init: IHMACO's directional rule (Fig. 4d)"
+    summary = "APPROXIMATION of IACO-SFLA's init: IHMACO's directional rule (Fig. 3d)"
     source = "approximation (IACO-SFLA, Pu et al. 2024, unread): IHMACO rule, rps/aco/ihmaco.py"
 
     tau0: float = attrs.field(default=1.0, validator=positive)
@@ -175,7 +175,7 @@ class IacoSflaInit(acokit.Plugin):
         return ihmaco_directional(colony.problem, self.tau0)
 
 
-#: Plugin names of the paper's Fig. 4 panels (a)-(f), in order.
+#: Plugin names of the paper's Fig. 3 panels (a)-(f), in order.
 FIG4_PANELS = (
     "uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init", "msaaco-init", "adpi",
 )  # fmt: skip

@@ -180,13 +180,16 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
 
 
-@reproduce.command("table2", short_help="Table II: Instance 1, 10 repetitions.")
+@reproduce.command("table2", short_help="Table II: Instance 1 (reconstructed), 10 repetitions.")
 @_execution_options
 @_time_limit_option
 @click.option("--repetitions", type=click.IntRange(min=1), default=10, show_default=True,
-              help="Runs of each algorithm on Instance 1.")
+              help="Runs of each algorithm on Instance 1 (a reconstruction).")
 def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, repetitions):
-    """Table II: Instance 1, 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*."""
+    """Table II: 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*, on Instance 1.
+
+    Instance 1 is acokit's reconstruction of the paper's map from its text (the map is not
+    published): its optimum is 16.83, where the paper's A* reports 19.657."""
     from acokit.experiments import table2
 
     name = "table2" + (f"-r{repetitions}" if repetitions != 10 else "") + _t_suffix(time_limit)

@@ -25,8 +25,9 @@ def table1(**overrides: Any) -> ExperimentSpec:
 
 
 def table2(**overrides: Any) -> ExperimentSpec:
-    """Table II: Instance 1, 10 repetitions of AS, EAS, MMAS, IHMACO and PFACO (30-20; the
-    paper does not state the budget of this table), plus the A* row."""
+    """Table II: 10 repetitions of AS, EAS, MMAS, IHMACO and PFACO (30-20; the paper does not
+    state the budget of this table), plus the A* row, on Instance 1 (acokit's reconstruction
+    of the paper's map: optimum 16.83, the paper's A* 19.657)."""
     data = {"name": "table2", "variants": list(TABLE2_VARIANTS), "datasets": ["instance1"],
             "budgets": ["30-20"], "repetitions": 10, "seed": PRESET_SEED, "time_limit": 120.0,
             "layout": "repetitions"}  # fmt: skip
