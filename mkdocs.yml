@@ -5,6 +5,7 @@ strict: true
 
 theme:
   name: material
+  font: false  # system fonts: the site makes no third-party requests
   features:
     - navigation.sections
     - content.code.copy

@@ -1,0 +1,197 @@
+"""The built documentation, as a reader's browser shows it: every page of the site is loaded in
+headless chromium (Debian's, driven by playwright) from a local HTTP server, and fails on a
+missing image, a broken internal link or anchor, an empty or unrendered mkdocstrings block,
+markup left as text, or a console error.
+
+Marked ``docs``: deselected by default (``-m "not docs"`` in pyproject.toml), run with
+``python -m pytest -q -m docs`` (``.ci/run`` installs chromium and runs it).
+"""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import os
+import re
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from urllib.parse import unquote, urlsplit
+
+import pytest
+
+pytestmark = pytest.mark.docs
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = os.environ.get("ACOKIT_CHROMIUM", "/usr/bin/chromium")
+#: Chromium's flags for a sandboxed, offline machine (no GPU, no background requests).
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync"]  # fmt: skip
+
+#: What each page reports, computed in the page: broken images, links, ids, doc blocks, text.
+INSPECT = """async () => {
+  const article = document.querySelector("article") || document.body;
+  const images = await Promise.all([...document.images].map(async (img) => {
+    const probe = new Image();
+    probe.src = img.currentSrc || img.src;
+    try { await probe.decode(); } catch (e) { return img.getAttribute("src"); }
+    return probe.naturalWidth > 0 ? null : img.getAttribute("src");
+  }));
+  const emptyDocs = [...document.querySelectorAll("div.doc-object")].filter((obj) => {
+    const contents = [...obj.children].find((c) => c.classList.contains("doc-contents"));
+    const own = contents ? [...contents.children].filter(
+      (c) => !c.classList.contains("doc-children") && c.textContent.trim()) : [];
+    return own.length === 0;
+  }).map((obj) => obj.querySelector(".doc-heading")?.id || "?");
+  const walker = document.createTreeWalker(article, NodeFilter.SHOW_TEXT, {
+    acceptNode: (n) => n.parentElement.closest("pre, code, script, style")
+      ? NodeFilter.FILTER_REJECT : NodeFilter.FILTER_ACCEPT });
+  const text = [];
+  while (walker.nextNode()) text.push(walker.currentNode.textContent);
+  return {
+    images: images.filter((s) => s !== null),
+    links: [...document.querySelectorAll("a[href]")].map((a) => a.href),
+    ids: [...document.querySelectorAll("[id]")].map((e) => e.id),
+    emptyDocs,
+    paragraphs: [...article.querySelectorAll("p")].map((p) => p.textContent.trim()),
+    text: text.join(" "),
+  };
+}"""
+
+
+class QuietHandler(http.server.SimpleHTTPRequestHandler):
+    """Serves the site; remembers every path it answered with an error."""
+
+    errors: list[str]
+
+    def log_message(self, format: str, *args) -> None:  # noqa: A002 (the base's name)
+        pass
+
+    def send_error(self, code: int, *args, **kwargs) -> None:
+        self.errors.append(f"{code} {self.path}")
+        super().send_error(code, *args, **kwargs)
+
+
+def chromium_or_fail():
+    """playwright's sync API, or one clear line saying what is missing (never a skip)."""
+    if not Path(CHROMIUM).is_file():
+        pytest.fail(f"docs tests need chromium at {CHROMIUM} (apt-get install -y chromium, or set "
+                    "ACOKIT_CHROMIUM)", pytrace=False)  # fmt: skip
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.fail("docs tests need playwright (pip install -e '.[docs]')", pytrace=False)
+    return sync_playwright
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The site as ``mkdocs build --strict`` makes it (a warning fails the build)."""
+    out = tmp_path_factory.mktemp("site")
+    done = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(out)],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+        env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    return out
+
+
+def file_of(site: Path, url_path: str) -> Path:
+    path = site / unquote(url_path).lstrip("/")
+    return path / "index.html" if url_path.endswith("/") or path.is_dir() else path
+
+
+@pytest.fixture(scope="module")
+def pages(site):
+    """Per page URL path: what INSPECT found, the console errors and failed requests."""
+    sync_playwright = chromium_or_fail()
+    handler = type("Handler", (QuietHandler,), {"errors": []})
+    server = http.server.ThreadingHTTPServer(
+        ("127.0.0.1", 0), functools.partial(handler, directory=str(site))
+    )
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    base = f"http://127.0.0.1:{server.server_port}"
+    folders = sorted(p.parent.relative_to(site).as_posix() for p in site.rglob("index.html"))
+    paths = ["/" if folder == "." else f"/{folder}/" for folder in folders]
+    found = {}
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            for path in paths:
+                page = browser.new_page()
+                problems: list[str] = []
+                page.on("console", lambda m, out=problems: out.append(f"console {m.type}: {m.text}")
+                        if m.type == "error" else None)  # fmt: skip
+                page.on("pageerror", lambda e, out=problems: out.append(f"page error: {e}"))
+                page.on("requestfailed", lambda r, out=problems: out.append(
+                    f"request failed: {r.url} ({r.failure})"))  # fmt: skip
+                page.on("response", lambda r, out=problems: out.append(
+                    f"HTTP {r.status}: {r.url}") if r.status >= 400 else None)  # fmt: skip
+                page.goto(base + path, wait_until="load")
+                report = page.evaluate(INSPECT)
+                page.wait_for_load_state("networkidle")
+                report["problems"] = problems
+                found[path] = report
+                page.close()
+            browser.close()
+    finally:
+        server.shutdown()
+        server.server_close()
+    return base, found
+
+
+def test_the_site_has_its_pages(pages):
+    _, found = pages
+    for page in ("/", "/api/", "/plugins/", "/variants/", "/figures/"):
+        assert page in found, f"the site has no page {page}"
+
+
+def test_no_console_error_and_no_failed_request(pages):
+    _, found = pages
+    bad = {path: r["problems"] for path, r in found.items() if r["problems"]}
+    assert not bad, bad
+
+
+def test_every_image_loads(pages):
+    _, found = pages
+    bad = {path: r["images"] for path, r in found.items() if r["images"]}
+    assert not bad, f"images that do not load: {bad}"
+
+
+def test_every_internal_link_and_anchor_exists(pages, site):
+    base, found = pages
+    broken = []
+    for path, report in found.items():
+        for link in report["links"]:
+            if not link.startswith(base):
+                continue  # external: not this test's business (the machine may be offline)
+            url = urlsplit(link)
+            target = url.path
+            if not file_of(site, target).is_file():
+                broken.append(f"{path} -> {target} (no such file)")
+            elif url.fragment and target in found and unquote(url.fragment) not in found[target]["ids"]:
+                broken.append(f"{path} -> {target}#{url.fragment} (no such anchor)")
+    assert not broken, "\n".join(broken)
+
+
+def test_every_mkdocstrings_block_has_content(pages):
+    _, found = pages
+    empty = {path: r["emptyDocs"] for path, r in found.items() if r["emptyDocs"]}
+    assert not empty, f"object headings with no docstring: {empty}"
+
+
+def test_no_markup_left_as_text(pages):
+    """Outside code: no ':::' directive, Sphinx role or '[text][id]' cross-reference left
+    unrendered, and no paragraph that is a list Markdown did not see as one."""
+    leftovers = re.compile(r":::|:(class|func|mod|meth|attr|data|exc):(\s|`|$)|\]\[[\w.]+\]")
+    bad = []
+    _, found = pages
+    for path, report in found.items():
+        for match in leftovers.finditer(report["text"]):
+            start = max(match.start() - 40, 0)
+            bad.append(f"{path}: ...{report['text'][start:match.end() + 40]}...")
+        bad += [f"{path}: paragraph {p[:60]!r}" for p in report["paragraphs"] if p.startswith("- ")]
+    assert not bad, "\n".join(bad)
