@@ -87,6 +87,11 @@ def chromium_or_fail():
 
 
 @pytest.fixture(scope="module")
+def sync_playwright():
+    return chromium_or_fail()
+
+
+@pytest.fixture(scope="module")
 def site(tmp_path_factory) -> Path:
     """The site as ``mkdocs build --strict`` makes it (a warning fails the build)."""
     out = tmp_path_factory.mktemp("site")
@@ -105,9 +110,9 @@ def file_of(site: Path, url_path: str) -> Path:
 
 
 @pytest.fixture(scope="module")
-def pages(site):
-    """Per page URL path: what INSPECT found, the console errors and failed requests."""
-    sync_playwright = chromium_or_fail()
+def pages(sync_playwright, site):
+    """Per page URL path: what INSPECT found, the console errors and failed requests (the
+    browser is looked for first, so that a missing one fails before the build)."""
     handler = type("Handler", (QuietHandler,), {"errors": []})
     server = http.server.ThreadingHTTPServer(
         ("127.0.0.1", 0), functools.partial(handler, directory=str(site))
