@@ -130,3 +130,17 @@ def test_the_schema_examples_make_the_same_variant():
     a, b = (acokit.Variant.from_mapping(tomllib.loads(block)) for block in blocks)
     assert a.plugins == b.plugins
     assert a.description == "pfaco modified: - psprs; + all-ants; rho=0.3"
+
+
+@pytest.mark.parametrize("obj", [acokit.solve, acokit.Variant, acokit.tsp.solve_tsp],
+                         ids=lambda o: o.__qualname__)  # fmt: skip
+def test_docstring_examples_run(obj, monkeypatch, capsys):
+    """The code blocks of an object's Examples section run as printed, from the repository."""
+    doc = inspect.getdoc(obj)
+    examples = doc.split("Examples:\n", 1)[1]
+    blocks = re.findall(r"```python\n(.*?)```", examples, flags=re.DOTALL)
+    assert blocks, f"{obj.__qualname__}: no code block under Examples"
+    monkeypatch.chdir(ROOT)
+    for block in blocks:
+        exec(compile(inspect.cleandoc(block), f"<{obj.__qualname__} example>", "exec"), {})
+    assert capsys.readouterr().out.strip()

@@ -1,11 +1,17 @@
 """Experiments: datasets, specs, a resumable results store, parallel and distributed sweeps,
 and the PFACO paper's Table I metrics and statistics.
 
-Example:
-    >>> from acokit.experiments import ExperimentSpec, run_experiment, summarize, render
-    >>> spec = ExperimentSpec.from_toml("experiment.toml")
-    >>> runs = run_experiment(spec, store="results.sqlite")   # one row per run
-    >>> print(render(summarize(runs), "markdown"))
+Examples:
+    Run a spec (the keys are in the Experiments guide), resuming from its store, and print
+    the Table I metrics:
+
+    ```python
+    from acokit.experiments import ExperimentSpec, render, run_experiment, summarize
+
+    spec = ExperimentSpec.from_toml("experiment.toml")
+    runs = run_experiment(spec, store="results.sqlite")  # one row per run
+    print(render(summarize(runs), "markdown"))
+    ```
 """
 
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset

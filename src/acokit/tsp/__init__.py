@@ -1,8 +1,11 @@
 """The symmetric travelling salesman problem (TSPLIB) on acokit's generic engine.
 
-    >>> from acokit.tsp import solve_tsp
-    >>> r = solve_tsp("eil51.tsp", variant="mmas-2opt", ants=30, iterations=100, seed=0)
-    >>> r.length, r.gap, r.path[:5]        # path: TSPLIB city ids from city 1
+```python
+from acokit.tsp import solve_tsp
+
+r = solve_tsp("tests/data/tsplib/eil51.tsp", variant="mmas-2opt", ants=30, iterations=100)
+print(r.length, r.gap, r.path[:5])  # path: TSPLIB city ids from city 1
+```
 
 Variants made for the TSP: ``mmas-2opt`` (the default), ``acs-2opt``, ``as-2opt``; every
 generic variant (``as``, ``eas``, ``asrank``, ``mmas``, ``acs``, ``bwas`` and their
