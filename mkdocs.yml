@@ -13,6 +13,9 @@ theme:
     - scheme: default
       primary: deep orange
 
+extra_css:
+  - stylesheets/extra.css
+
 nav:
   - Home: index.md
   - Getting started: getting-started.md
