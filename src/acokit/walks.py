@@ -18,8 +18,9 @@ class Solution:
     copied from the iteration's routes), not the walk kernel's own array.
 
     Attributes:
-        route: ``(n,)`` int32 node ids from the start to the goal (grid cells as
-            ``y * width + x``; on a TSP the ``n + 1`` cities of the closed tour).
+        route: int32 node ids in walking order: on a grid the cells (``y * width + x``)
+            from the start to the goal; on a TSP every city once, the return to the first
+            implied.
         length: the route's length, as the problem measures it (octile moves on a grid,
             TSPLIB distances on a TSP).
         turns: the number of changes of direction along the route (0 on a TSP).
