@@ -76,9 +76,13 @@ def shortcut_routes(routes, sizes, success, moves, width, window, patience, slot
     more ground), so up to ``passes`` passes run per route, stopping when one changes nothing.
 
     Args:
-        routes: (M, L) int32 padded with -1; sizes: (M,) int32; success: (M,) bool.
-        moves: (N,) uint8 legal-move bits (``GridProblem.moves``); width: grid width;
-            window, patience: as above.
+        routes: (M, L) int32 padded with -1.
+        sizes: (M,) int32 the number of nodes of each route.
+        success: (M,) bool, the walk reached the goal.
+        moves: (N,) uint8 legal-move bits (``GridProblem.moves``).
+        width: the grid's width.
+        window: as above.
+        patience: as above.
         passes: most passes per route (>= 1).
     """
     n_nodes = moves.shape[0]

@@ -81,20 +81,28 @@ class GridWalk(NamedTuple):
 
     Attributes:
         tau: (N, 8) float64 pheromone (the ACS local update edits it during the walk).
-        eta: (N, 8) float64 heuristic; eta_beta: (N, 8) ``eta**beta`` times the edge factors.
+        eta: (N, 8) float64 heuristic.
+        eta_beta: (N, 8) ``eta**beta`` times the edge factors.
         turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8: none.
         table: (N, 8) float64 scratch a rule may fill in ``prepare`` (e.g. tau^alpha eta^beta).
         mirror: (N, 8) int32 slot of the reverse move whose pheromone mirrors a move's
             (-1 everywhere on the grid: pheromone is directed).
-        moves: (N,) uint8 legal-move bits (bit s: slot s is legal); neighbors: (N, 8) int32
-            target of each slot, -1 where illegal; offsets: (8,) node-id change of each slot.
-        width, start, goal: the grid's width and the start and goal nodes.
+        moves: (N,) uint8 legal-move bits (bit s: slot s is legal).
+        neighbors: (N, 8) int32 target of each slot, -1 where illegal.
+        offsets: (8,) node-id change of each slot.
+        width: the grid's width.
+        start: the start node.
+        goal: the goal node.
         visited: (M, N + 2 * pad) uint8 tabu of node v of ant k at ``visited[k, v + pad]``: 0
             free, 1 visited, DROPPED (a step took it off the route; see points.DROPPED).
-        routes: (M, capacity) int32 each ant's route so far, ``sizes[k]`` nodes;
-            slots: (M, capacity) int8 the slot of the move into each route node (8 at start).
-        node_of, last_slot: (M,) each ant's cell and the slot of its last move (8: none).
-        success: (M,) bool; rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
+        pad: the offset of node 0 in each row of ``visited``.
+        routes: (M, capacity) int32 each ant's route so far, ``sizes[k]`` nodes.
+        slots: (M, capacity) int8 the slot of the move into each route node (8 at start).
+        sizes: (M,) int32 the number of nodes of each ant's route so far.
+        node_of: (M,) each ant's cell.
+        last_slot: (M,) the slot of each ant's last move (8: none).
+        success: (M,) bool, the ant reached the goal.
+        rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
     """
 
     tau: np.ndarray
@@ -297,10 +305,18 @@ def walk_colony(
         tau: (N, 8) float64 pheromone; updated in place when ``xi > 0`` (ACS local update).
         eta_beta: (N, 8) float64 ``eta**beta`` times the edge factors.
         turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8 = none.
-        alpha, q0, xi, tau0: exponent, exploitation probability, local-update rate and target.
-        start, goal: node ids; n_ants; max_steps: moves plus backtracks allowed per ant.
-        dead_end: BACKTRACK or KILL; capacity: longest route possible (free cells).
-        rng: the run's numpy Generator; width: the grid's width.
+        alpha: the pheromone exponent.
+        q0: the exploitation probability (ACS; 0: always the proportional rule).
+        xi: the local-update rate (0: none).
+        tau0: the local update's target.
+        start: the start node.
+        goal: the goal node.
+        n_ants: the number of ants.
+        max_steps: moves plus backtracks allowed per ant.
+        dead_end: BACKTRACK or KILL.
+        capacity: the longest route possible (free cells).
+        rng: the run's numpy Generator.
+        width: the grid's width.
 
     Returns:
         what `walk` returns.

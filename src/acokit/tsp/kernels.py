@@ -50,16 +50,23 @@ class TourWalk(NamedTuple):
     """The state of one call of the TSP's tour kernel, as step functions see it (``ctx``).
 
     Attributes:
-        tau, eta, eta_beta: (n, k) float64 over each city's candidate slots (eta_beta =
-            eta**beta times the edge factors); turn: (k + 1, k) ones (tours have no heading).
+        tau: (n, k) float64 pheromone over each city's candidate slots.
+        eta: (n, k) float64 heuristic.
+        eta_beta: (n, k) float64 ``eta**beta`` times the edge factors.
+        turn: (k + 1, k) ones (tours have no heading).
         table: (n, k) float64 scratch a rule may fill in ``prepare``.
         mirror: (n, k) int32 slot of city i in the list of ``neighbors[i, s]`` (-1 if
             absent): pheromone is symmetric, so updates apply to both directions.
-        neighbors: (n, k) int32 candidate cities; dist: (n, n) float64 distances.
-        visited: (M, n) bool tabu; pad: 0 (city v of ant k is ``visited[k, v + pad]``).
-        routes: (M, n) int32 tours so far, ``sizes[k]`` cities; node_of: (M,) each ant's
-            city; last_slot: (M,) k (no heading); success: (M,) bool (True once the tour is
-            complete); rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
+        neighbors: (n, k) int32 candidate cities.
+        dist: (n, n) float64 distances.
+        visited: (M, n) bool tabu.
+        pad: 0 (city v of ant k is ``visited[k, v + pad]``).
+        routes: (M, n) int32 tours so far, ``sizes[k]`` cities.
+        sizes: (M,) int32 the number of cities of each tour so far.
+        node_of: (M,) each ant's city.
+        last_slot: (M,) k (no heading).
+        success: (M,) bool, True once the tour is complete.
+        rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
     """
 
     tau: np.ndarray
