@@ -31,11 +31,18 @@ ROLES: dict[str, str] = {
 class Plugin:
     """Base of every strategy plugin.
 
-    Class attributes a subclass sets:
-        name: the name variants use (``"adpi"``).
+    A subclass sets the class attributes below; its attrs fields are its parameters.
+
+    Attributes:
+        name: the name variants use (``"adpi"``); unique among installed plugins.
         claims: roles of `ROLES` this plugin fills; two plugins of a variant may not
             claim the same role.
-        problems: problem kinds it works on (``{"grid"}``), or None for any problem.
+        problems: the problem kinds it works on, or None (the default) for any problem:
+            the values of [`Problem.kind`][acokit.problem.Problem], ``"grid"``
+            ([`GridProblem`][acokit.GridProblem]) and ``"tsp"``
+            ([`TSPProblem`][acokit.tsp.TSPProblem]) for acokit's own, or the kind of a
+            problem class of your own. A variant with a plugin that does not work on the
+            problem is refused when the colony is built.
         summary: one line for ``acokit plugins``.
         source: where the rule comes from; say "approximation" when it is not the published
             algorithm.
