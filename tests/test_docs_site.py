@@ -21,7 +21,8 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
-pytestmark = pytest.mark.docs
+# The first test also builds the site (the Figures page's images come from real runs).
+pytestmark = [pytest.mark.docs, pytest.mark.timeout(900)]
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("ACOKIT_CHROMIUM", "/usr/bin/chromium")
@@ -97,7 +98,7 @@ def site(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("site")
     done = subprocess.run(
         [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(out)],
-        cwd=ROOT, capture_output=True, text=True, timeout=600,
+        cwd=ROOT, capture_output=True, text=True, timeout=840,
         env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
