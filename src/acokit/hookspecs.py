@@ -6,17 +6,19 @@ Two plugin managers use these specs:
   in the ``acokit`` entry-point group, so that built-in and third-party packages declare
   their strategy plugins and named variants the same way;
 * a **colony** (one per run) holds exactly the plugins of its variant and calls the phase
-  hooks below.  Phases run in this order::
+  hooks below.  Phases run in this order:
 
-      initialize   acokit_initial_pheromone, acokit_heuristic, acokit_initialize   once per run
-      for each iteration:
-        transition acokit_construction, acokit_walk_steps,
-                   acokit_transition_factors                                  once per iteration
-        (the problem's walk kernel, composed with the plugins' compiled step functions,
-        builds all M walks)
-        post-walk  acokit_post_walk                                           once per iteration
-        deposit    acokit_evaporate, acokit_deposit_selection,
-                   acokit_deposit_amount, acokit_after_deposit                once per iteration
+```text
+initialize   acokit_initial_pheromone, acokit_heuristic, acokit_initialize   once per run
+for each iteration:
+  transition acokit_construction, acokit_walk_steps,
+             acokit_transition_factors                                  once per iteration
+  (the problem's walk kernel, composed with the plugins' compiled step functions,
+  builds all M walks)
+  post-walk  acokit_post_walk                                           once per iteration
+  deposit    acokit_evaporate, acokit_deposit_selection,
+             acokit_deposit_amount, acokit_after_deposit                once per iteration
+```
 
 Hooks are called per phase on whole-colony arrays, never per ant or per step. Arrays over
 edges have shape ``(n_nodes, n_slots)``: row ``i`` is node ``i``, column ``s`` its ``s``-th

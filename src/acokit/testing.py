@@ -1,12 +1,14 @@
 """Test helpers for plugin authors (also a pytest plugin, registered as ``acokit``).
 
-Subclass [`PluginConformance`][acokit.testing.PluginConformance] in your tests and set ``plugin_class``::
+Subclass [`PluginConformance`][acokit.testing.PluginConformance] in your tests and set ``plugin_class``:
 
-    from acokit.testing import PluginConformance
+```python
+from acokit.testing import PluginConformance
 
-    class TestMyInit(PluginConformance):
-        plugin_class = MyInit
-        base_variant = "pfaco"      # the plugin replaces whatever claims the same roles
+class TestMyInit(PluginConformance):
+    plugin_class = MyInit
+    base_variant = "pfaco"      # the plugin replaces whatever claims the same roles
+```
 
 Every built-in plugin's tests subclass it too.
 """

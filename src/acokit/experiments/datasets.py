@@ -3,9 +3,11 @@ description: its maps are not published), and loaders for any Moving AI
 scenario set or directory of maps.
 
 The shipped sets live in ``acokit/data/datasets/<name>/`` in the Moving AI layout
-(``maps/*.map`` + ``scen/<name>.scen``); they were written by this module's generator::
+(``maps/*.map`` + ``scen/<name>.scen``); they were written by this module's generator:
 
-    python -m acokit.experiments.datasets [--out DIR]
+```bash
+python -m acokit.experiments.datasets [--out DIR]
+```
 
 which is deterministic (fixed seed `SEED`): running it again rewrites the same bytes.
 

@@ -1,14 +1,16 @@
 """Experiment specs: variants x datasets x budgets x repetitions, from TOML or Python.
 
-Example ``experiment.toml``::
+Example ``experiment.toml``:
 
-    name = "small"
-    variants = ["as", "pfaco", { name = "pfaco-rho3", base = "pfaco", params = { rho = 0.3 } }]
-    datasets = ["10x10", { name = "mai", path = "../shared/data/movingai", limit = 50 }]
-    budgets = ["15-10", "30-20"]        # ANTS-ITERATIONS
-    repetitions = 1
-    seed = 2025                        # master seed
-    time_limit = 120.0                 # seconds per run; a run that finds nothing by then fails
+```toml
+name = "small"
+variants = ["as", "pfaco", { name = "pfaco-rho3", base = "pfaco", params = { rho = 0.3 } }]
+datasets = ["10x10", { name = "mai", path = "../shared/data/movingai", limit = 50 }]
+budgets = ["15-10", "30-20"]        # ANTS-ITERATIONS
+repetitions = 1
+seed = 2025                        # master seed
+time_limit = 120.0                 # seconds per run; a run that finds nothing by then fails
+```
 
 A bad spec (unknown key, variant or dataset, a budget of 0, a time limit <= 0, ...) raises one
 [`acokit.ConfigError`][acokit.ConfigError] naming the key and the allowed values, before any run starts.
