@@ -12,7 +12,8 @@ class RandomProportional(acokit.Rule):
     Allowed = not yet visited by this ant (tabu). Dead ends: ``backtrack`` (default; the ant
     steps back, the dead cell stays tabu, so every walk ends within twice the free cells)
     or ``kill``. ``max_steps`` caps moves plus backtracks (default: 2 x free cells + 2).
-    This is [`acokit.Rule`][acokit.Rule] as it is: the standard steps with q0 = 0 and no local update.
+    This is [`acokit.Rule`][acokit.Rule] as it is: the standard steps with q0 = 0 and no local
+    update.
     """
 
     name = "random-proportional"

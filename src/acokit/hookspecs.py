@@ -131,8 +131,9 @@ def acokit_transition_factors(colony: Colony) -> TransitionFactors | None:
     move in slot ``p`` is ``tau[i, s]**alpha * eta_beta[i, s] * turn[p, s]``.
 
     Returns:
-        a [`acokit.TransitionFactors`][acokit.TransitionFactors] with ``edge`` (``(n_nodes, n_slots)``) and/or
-        ``turn`` (``(n_slots + 1, n_slots)``, row ``n_slots`` for the first move), or None.
+        a [`acokit.TransitionFactors`][acokit.TransitionFactors] with ``edge``
+        (``(n_nodes, n_slots)``) and/or ``turn`` (``(n_slots + 1, n_slots)``, row
+        ``n_slots`` for the first move), or None.
     """
 
 

@@ -1,4 +1,5 @@
-"""The base class of strategy plugins (validators for their parameters: [`acokit.validators`][acokit.validators]).
+"""The base class of strategy plugins (validators for their parameters:
+[`acokit.validators`][acokit.validators]).
 
 A strategy plugin is an attrs class whose fields are its parameters and whose methods marked
 ``@acokit.hookimpl`` implement phase hooks. A colony makes a fresh instance per run, so an

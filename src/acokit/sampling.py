@@ -1,10 +1,10 @@
 """How every walk kernel draws: one implementation of each sampling rule, for every problem.
 
-All draws come from the run's ``np.random.Generator`` through [`draw`][acokit.sampling.draw], which calls the
-generator's own C routine, so a kernel's draws are bit for bit those of ``rng.random()``.
-The functions are compiled (numba) and inlined into the kernels that call them; called from
-plain Python (the prototyping path of `acokit.construction`) they run compiled on their
-own, with the same results.
+All draws come from the run's ``np.random.Generator`` through [`draw`][acokit.sampling.draw],
+which calls the generator's own C routine, so a kernel's draws are bit for bit those of
+``rng.random()``. The functions are compiled (numba) and inlined into the kernels that call
+them; called from plain Python (the prototyping path of `acokit.construction`) they run compiled
+on their own, with the same results.
 
 The conventions, stated once:
 
@@ -13,9 +13,11 @@ The conventions, stated once:
   rounding lifts ``r`` to the total, the last slot of positive weight;
 * greedy: a slot of largest weight, ties broken uniformly at random among the equal maxima
   (one extra draw, only when there is a tie);
-* all-zero weights: the kernel chooses uniformly among the legal candidates ([`uniform`][acokit.sampling.uniform]);
+* all-zero weights: the kernel chooses uniformly among the legal candidates
+  ([`uniform`][acokit.sampling.uniform]);
   rules are only asked to choose when the total weight is positive;
-* the ACS local update ``tau <- (1 - xi) tau + xi tau0`` ([`local_update`][acokit.sampling.local_update]).
+* the ACS local update ``tau <- (1 - xi) tau + xi tau0``
+  ([`local_update`][acokit.sampling.local_update]).
 """
 
 from __future__ import annotations
@@ -60,8 +62,8 @@ def rng_pointers(rng: np.random.Generator) -> np.ndarray:
     """``(2,)`` uintp array: address of ``rng``'s ``next_double`` and of its state.
 
     Passing a ``Generator`` object into a numba kernel costs about 30 us per call (its
-    unboxing); these two addresses cost nothing, and [`draw`][acokit.sampling.draw] draws exactly what
-    ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
+    unboxing); these two addresses cost nothing, and [`draw`][acokit.sampling.draw] draws
+    exactly what ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
     """
     ct = rng.bit_generator.ctypes
     fn = ctypes.cast(ct.next_double, ctypes.c_void_p).value

@@ -1,6 +1,7 @@
 """Test helpers for plugin authors (also a pytest plugin, registered as ``acokit``).
 
-Subclass [`PluginConformance`][acokit.testing.PluginConformance] in your tests and set ``plugin_class``:
+Subclass [`PluginConformance`][acokit.testing.PluginConformance] in your tests and set
+``plugin_class``:
 
 ```python
 from acokit.testing import PluginConformance

@@ -123,8 +123,8 @@ class Variant:
     its ``base`` (the unchanged variant it came from) and the list of ``changes``, and takes
     its own description and source from them ("pfaco modified: + epsilon-greedy; - ltos";
     "composed from pfaco (Liu et al., ...)"), so that it is never labelled as its base.
-    The keys of a variant TOML file are those of
-    [`from_mapping`][acokit.Variant.from_mapping] ([the schema](variants.md#the-variant-toml-schema)).
+    A variant TOML file holds the keys of [`from_mapping`][acokit.Variant.from_mapping]
+    ([the schema](variants.md#the-variant-toml-schema)).
 
     Examples:
         Three ways to the same composition: changes to a named variant, a list of plugins,
@@ -208,7 +208,8 @@ class Variant:
 
     @classmethod
     def from_toml(cls, path: str | Path, registry: Any = None) -> Variant:
-        """From a TOML file holding the keys of [`from_mapping`][acokit.variant.Variant.from_mapping]."""
+        """From a TOML file holding the keys of
+        [`from_mapping`][acokit.variant.Variant.from_mapping]."""
         return cls.from_mapping(read_toml(path, "variant"), Path(path).stem, registry)
 
     def names(self) -> list[str]:

@@ -1,7 +1,7 @@
 """The ``acokit`` command line. Each module of this package contributes ``COMMANDS``.
 
-A user's mistake (any [`acokit.AcokitError`][acokit.AcokitError]) prints one line on stderr and exits 2;
-never a traceback.
+A user's mistake (any [`acokit.AcokitError`][acokit.AcokitError]) prints one line on stderr and
+exits 2; never a traceback.
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
 """Compose one walk kernel per combination of plugins' step functions, compiled once per machine.
 
 A problem's kernel is plain Python written against the step points of
-[`acokit.construction.points`][acokit.construction.points] (the grid's in `acokit.grid.walk`). For a composition
-(the construction rule's [`Steps`][acokit.Steps] and those of any walk extensions, in variant
-order), `kernel` writes one module: the kernel's source, preceded by small functions
-that call each contributor's step function at each point. The module is named by a hash of
-its text and of the source of every step function's module, and lives in a cache folder
-(``ACOKIT_CACHE_DIR``, else ``~/.cache/acokit``), so numba's own file cache finds the
+[`acokit.construction.points`][acokit.construction.points] (the grid's in `acokit.grid.walk`).
+For a composition (the construction rule's [`Steps`][acokit.Steps] and those of any walk
+extensions, in variant order), `kernel` writes one module: the kernel's source, preceded by
+small functions that call each contributor's step function at each point. The module is named by
+a hash of its text and of the source of every step function's module, and lives in a cache
+folder (``ACOKIT_CACHE_DIR``, else ``~/.cache/acokit``), so numba's own file cache finds the
 compiled kernel in every later process and run: a composition compiles once per machine.
 
 The same text, run as plain Python with the plain-Python step functions, is the prototyping

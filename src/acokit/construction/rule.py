@@ -21,7 +21,8 @@ class Rule(Plugin):
 
     * ``steps``: the compiled step functions (default: `PROPORTIONAL`,
       the Ant System / ACS rule); ``PROPORTIONAL.replace(choose=my_choose)`` keeps the rest;
-    * [`walk_params`][acokit.construction.rule.Rule.walk_params]: the values its step functions read as ``P.name``, per iteration.
+    * [`walk_params`][acokit.Rule.walk_params]: the values its step functions read as
+      ``P.name``, per iteration.
 
     Fields shared by every rule: ``alpha`` and ``beta`` (exponents of pheromone and
     heuristic), ``dead_end`` (``"backtrack"``: pop the dead cell, which stays tabu, and

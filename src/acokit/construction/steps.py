@@ -3,9 +3,9 @@ pseudo-random-proportional rule with its local update, as building blocks for ne
 
 ``P`` holds ``alpha`` and ``kill`` (1 = end the walk at a dead end, 0 = backtrack), and for
 the pseudo-random rule ``q0``, for the local update ``xi`` and ``tau0_local``; see
-[`acokit.construction.Rule`][acokit.construction.Rule]. Each rule's steps hold only what it does: a step that
-the rule never takes (a local update with ``xi = 0``) would still cost the compiled walk
-a third of its speed.
+[`acokit.construction.Rule`][acokit.construction.Rule]. Each rule's steps hold only what it
+does: a step that the rule never takes (a local update with ``xi = 0``) would still cost the
+compiled walk a third of its speed.
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ from acokit.sampling import local_update, pseudo_random, roulette
 @njit(inline="always")
 def tabulate(ctx, P, A):
     """``ctx.table = tau**alpha * eta_beta``, once per call (tau does not change during
-    the walk unless a step changes it: then use [`live_weight`][acokit.construction.steps.live_weight])."""
+    the walk unless a step changes it: then use
+    [`live_weight`][acokit.construction.steps.live_weight])."""
     tau, eta_beta, table = ctx.tau, ctx.eta_beta, ctx.table
     n, m = table.shape
     if P.alpha == 1.0:
@@ -36,7 +37,8 @@ def tabulate(ctx, P, A):
 
 @njit(inline="always")
 def table_weight(ctx, P, A, k, node, prev, s):
-    """``tau^alpha * eta^beta * edge factors * turn[prev, s]`` from [`tabulate`][acokit.construction.steps.tabulate]'s table."""
+    """``tau^alpha * eta^beta * edge factors * turn[prev, s]`` from
+    [`tabulate`][acokit.construction.steps.tabulate]'s table."""
     return ctx.table[node, s] * ctx.turn[prev, s]
 
 
@@ -48,8 +50,9 @@ def live_weight(ctx, P, A, k, node, prev, s):
 
 @njit(inline="always")
 def live_linear_weight(ctx, P, A, k, node, prev, s):
-    """[`live_weight`][acokit.construction.steps.live_weight] for alpha = 1 (a separate step: with the power behind a branch on
-    alpha, the compiler evaluated it for every slot anyway, 3x slower)."""
+    """[`live_weight`][acokit.construction.steps.live_weight] for alpha = 1 (a separate step:
+    with the power behind a branch on alpha, the compiler evaluated it for every slot anyway, 3x
+    slower)."""
     return ctx.tau[node, s] * ctx.eta_beta[node, s] * ctx.turn[prev, s]
 
 
@@ -82,7 +85,8 @@ def dead_end_policy(ctx, P, A, k):
     return KILL if P.kill > 0.0 else BACKTRACK
 
 
-#: Ant System's rule: what [`acokit.construction.Rule`][acokit.construction.Rule] supplies by default.
+#: Ant System's rule: what [`acokit.construction.Rule`][acokit.construction.Rule] supplies by
+#: default.
 PROPORTIONAL = Steps(
     prepare=tabulate, weight=table_weight, choose=roulette_choice, dead_end=dead_end_policy
 )

@@ -38,11 +38,11 @@ def load_results(path):
 
 def results_table(path, fmt: str = "markdown", layout: str | None = None,
                   paper: bool | None = None, ablation: bool | None = None) -> str:
-    """Render the tables of a results store ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]):
-    ``layout`` "metrics" (Table I) or "repetitions" (Table II), by default the one its spec
-    asks for; ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the
-    ``reproduce table1`` presets), ``ablation`` the factorial verdicts (default: for an
-    ``ablate`` store)."""
+    """Render the tables of a results store
+    ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]): ``layout``
+    "metrics" (Table I) or "repetitions" (Table II), by default the one its spec asks for;
+    ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the ``reproduce
+    table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store)."""
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
         spec = store.spec()

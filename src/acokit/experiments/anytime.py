@@ -3,16 +3,18 @@
 A final-length table says how good a configuration is at the end of its budget; these say how
 fast it gets there:
 
-- [`hitting_times`][acokit.experiments.anytime.hitting_times]: per run and target gap tau, the first iteration (1-based) at which
-  the best-so-far length is within ``(1 + tau)`` of the instance's optimum (inf if never).
-- [`ecdf`][acokit.experiments.anytime.ecdf]: per configuration, the fraction of (run, target) pairs reached by iteration t,
-  the empirical run-time distribution over several targets at once (COCO and IOHprofiler
-  draw the same curve, Hansen et al. 2016).
-- [`ert`][acokit.experiments.anytime.ert]: expected running time (Auger and Hansen 2005) per target, in iterations:
-  the iterations spent by all runs (a run that misses the target spent all it ran) divided by
-  the number of runs that reached it; inf when none did.
-- [`write_ioh`][acokit.experiments.anytime.write_ioh]: the runs in IOHprofiler's text format (``.info`` + ``.dat``) for
-  IOHanalyzer, one function per dataset, minimising the relative gap to the optimum.
+- [`hitting_times`][acokit.experiments.anytime.hitting_times]: per run and target gap tau,
+  the first iteration (1-based) at which the best-so-far length is within ``(1 + tau)`` of
+  the instance's optimum (inf if never).
+- [`ecdf`][acokit.experiments.anytime.ecdf]: per configuration, the fraction of (run, target)
+  pairs reached by iteration t, the empirical run-time distribution over several targets at once
+  (COCO and IOHprofiler draw the same curve, Hansen et al. 2016).
+- [`ert`][acokit.experiments.anytime.ert]: expected running time (Auger and Hansen 2005) per
+  target, in iterations: the iterations spent by all runs (a run that misses the target spent
+  all it ran) divided by the number of runs that reached it; inf when none did.
+- [`write_ioh`][acokit.experiments.anytime.write_ioh]: the runs in IOHprofiler's text format
+  (``.info`` + ``.dat``) for IOHanalyzer, one function per dataset, minimising the relative gap
+  to the optimum.
 """
 
 from __future__ import annotations

@@ -22,15 +22,16 @@ repetitions), as the PFACO paper defines them (section IV-B):
   the paper. The A* row is tested against the same best configuration. Unpaired over
   instances whose optima differ far more than the algorithms do, it misses most real effects.
 
-Paired by instance against the same best configuration ([`acokit.experiments.stats`][acokit.experiments.stats]; per
-instance the median over repetitions): ``p (Wilcoxon, Holm)`` two-sided Wilcoxon signed-rank
-(Pratt's zero handling), Holm-corrected over every comparison of the table: all datasets,
-and every pair of configurations, not only those against the best (the best is chosen from
-the same data; correcting only the shown tests let A/A tables through 6-7% of the time);
-``A12`` Vargha-Delaney, the probability that the row gives a longer path than the best on an
-instance (mean over instances of A12 over the repetitions; 0.5 = no difference); ``median
-diff [95% CI]`` median over instances of (row - best), seeded bootstrap CI. A cell that
-cannot be tested says why (``n/a: 3 pairs``).
+Paired by instance against the same best configuration
+([`acokit.experiments.stats`][acokit.experiments.stats]; per instance the median over
+repetitions): ``p (Wilcoxon, Holm)`` two-sided Wilcoxon signed-rank (Pratt's zero handling),
+Holm-corrected over every comparison of the table: all datasets, and every pair of
+configurations, not only those against the best (the best is chosen from the same data;
+correcting only the shown tests let A/A tables through 6-7% of the time); ``A12``
+Vargha-Delaney, the probability that the row gives a longer path than the best on an instance
+(mean over instances of A12 over the repetitions; 0.5 = no difference); ``median diff [95% CI]``
+median over instances of (row - best), seeded bootstrap CI. A cell that cannot be tested says
+why (``n/a: 3 pairs``).
 
 Added (not in the paper): ``Gap(%)`` mean relative gap to the exact optimum; ``SD-rep``
 mean over instances of the standard deviation of length across repetitions (NaN with one
@@ -311,7 +312,8 @@ def _bold_cells(table: pd.DataFrame, cols, better) -> set[tuple[int, str]]:
 
 
 def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
-    """Render a [`summarize`][acokit.experiments.metrics.summarize] (or [`summarize_repetitions`][acokit.experiments.metrics.summarize_repetitions]) table.
+    """Render a [`summarize`][acokit.experiments.metrics.summarize] (or
+    [`summarize_repetitions`][acokit.experiments.metrics.summarize_repetitions]) table.
 
     Markdown and LaTeX: one block per dataset, the best ACO value of each column in bold, p-values
     above 0.05 in bold (no significant difference, as in the paper). CSV: the raw numbers.
@@ -448,7 +450,8 @@ def ablation_verdicts(runs: pd.DataFrame) -> pd.DataFrame:
     """Main effects of ADPI, PSPRS, LTOS and their two-way interactions over the 2^3 on/off
     design, per (dataset, budget), in path length (negative: the component shortens paths):
     mean per-instance contrast, bootstrap 95% CI, Wilcoxon p Holm-corrected over the table.
-    Which components a variant has comes from [`acokit.plotting.components_of`][acokit.plotting.components_of]."""
+    Which components a variant has comes from
+    [`acokit.plotting.components_of`][acokit.plotting.components_of]."""
     from acokit.plotting import COMPONENTS, components_of
 
     rows = []
@@ -533,7 +536,8 @@ def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str =
     """Everything a sweep prints: the table (Table I metrics with the paired comparisons, and
     the paper's unpaired p-value when ``paper``; or the Table II layout), then in Markdown and
     LaTeX the Friedman test per dataset and, for an ablation, the factorial verdicts. CSV is
-    the table only (machine-readable; the other tables are [`friedman_summary`][acokit.experiments.metrics.friedman_summary] and
+    the table only (machine-readable; the other tables are
+    [`friedman_summary`][acokit.experiments.metrics.friedman_summary] and
     [`ablation_verdicts`][acokit.experiments.metrics.ablation_verdicts])."""
     if layout == "repetitions":
         return render(summarize_repetitions(runs, reference), fmt)

@@ -5,10 +5,11 @@ it arrives.
 Results do not depend on the executor or the worker count: a run's seed comes from
 (master seed, variant, instance, repetition) only (`acokit.experiments.spec.run_seed`).
 
-A run is claimed in the store just before it is handed to a worker ([`Store.claim`][acokit.experiments.store.Store.claim]), so
-several sweeps of one spec on one store, started at once, share the runs instead of each doing
-all of them; a sweep whose own runs are done waits for the runs others hold, and redoes those
-of a sweep that died. Pool workers exit when their parent process dies (even by ``kill -9``).
+A run is claimed in the store just before it is handed to a worker
+([`Store.claim`][acokit.experiments.store.Store.claim]), so several sweeps of one spec on one
+store, started at once, share the runs instead of each doing all of them; a sweep whose own runs
+are done waits for the runs others hold, and redoes those of a sweep that died. Pool workers
+exit when their parent process dies (even by ``kill -9``).
 """
 
 from __future__ import annotations
@@ -297,7 +298,8 @@ def run_experiment(
     """Run (or resume) an experiment; returns every run of the spec as a DataFrame.
 
     Args:
-        spec: an [`ExperimentSpec`][acokit.experiments.spec.ExperimentSpec] or the path of its TOML file.
+        spec: an [`ExperimentSpec`][acokit.experiments.spec.ExperimentSpec] or the path of its
+            TOML file.
         store: SQLite results file; finished runs in it are skipped. None keeps results in memory.
         workers: local processes (default: all cores; 1 runs in this process).
         scheduler: address of a Dask scheduler (``tcp://HOST:PORT``) to run on instead.

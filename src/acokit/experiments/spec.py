@@ -13,7 +13,8 @@ time_limit = 120.0                 # seconds per run; a run that finds nothing b
 ```
 
 A bad spec (unknown key, variant or dataset, a budget of 0, a time limit <= 0, ...) raises one
-[`acokit.ConfigError`][acokit.ConfigError] naming the key and the allowed values, before any run starts.
+[`acokit.ConfigError`][acokit.ConfigError] naming the key and the allowed values, before any run
+starts.
 """
 
 from __future__ import annotations
@@ -212,7 +213,8 @@ def _whole(value: Any) -> bool:
 
 @attrs.frozen
 class ExperimentSpec:
-    """What to run. Build with `from_toml`, [`from_mapping`][acokit.experiments.spec.ExperimentSpec.from_mapping] or the constructor
+    """What to run. Build with `from_toml`,
+    [`from_mapping`][acokit.experiments.spec.ExperimentSpec.from_mapping] or the constructor
     through `create` (which validates like the TOML path)."""
 
     name: str

@@ -4,26 +4,30 @@ Path lengths differ far more between instances than between algorithms, so every
 here is **paired by instance**: per (configuration, instance) the median over repetitions (a
 failed run counts as longer than any path), then one difference per instance.
 
-- [`compare`][acokit.experiments.stats.compare]: two-sided Wilcoxon signed-rank test of the per-instance differences
-  (``scipy.stats.wilcoxon``, ``zero_method="pratt"``: instances where both configurations
-  give the same length stay in the ranking, then their ranks are dropped -- Pratt 1959; with
-  grid paths many instances tie at the optimum, and the "wilcox" rule, which discards them
-  before ranking, throws that information away), the Vargha-Delaney A12 effect size, and
-  the median paired difference with a seeded percentile-bootstrap 95% CI
+- [`compare`][acokit.experiments.stats.compare]: two-sided Wilcoxon signed-rank test of the
+  per-instance differences (``scipy.stats.wilcoxon``, ``zero_method="pratt"``: instances where
+  both configurations give the same length stay in the ranking, then their ranks are dropped --
+  Pratt 1959; with grid paths many instances tie at the optimum, and the "wilcox" rule, which
+  discards them before ranking, throws that information away), the Vargha-Delaney A12 effect
+  size, and the median paired difference with a seeded percentile-bootstrap 95% CI
   (``scipy.stats.bootstrap``).
-- [`holm`][acokit.experiments.stats.holm]: Holm's step-down correction over a family of p-values. scipy has none;
-  statsmodels' ``multipletests`` has, but it is only an indirect dependency (through
-  scikit-posthocs) and the correction is five lines; the tests check ours against it.
-- [`friedman`][acokit.experiments.stats.friedman]: Friedman's test over k configurations x N instances
-  (``scipy.stats.friedmanchisquare``) with the Iman-Davenport F correction, and mean ranks.
-- [`posthoc`][acokit.experiments.stats.posthoc]: pairwise Wilcoxon signed-rank tests with Holm's correction, as aeon and
-  Benavoli et al. (JMLR 2016) recommend: unlike Nemenyi's mean-rank test, whether A and B
-  differ does not depend on which other configurations are in the table. scikit-posthocs'
-  ``posthoc_wilcoxon`` computes the same (the tests check it); ours shares the tables' rules
-  for failures, float-noise ties and n/a pairs. autorank was looked at too: it runs its
-  own choice of tests (for non-normal data Friedman then Nemenyi) on its own data layout.
-- [`factorial_effects`][acokit.experiments.stats.factorial_effects]: main effects and two-way interactions of a 2^k on/off design
-  (the PFACO ablation) from per-instance contrasts, each with a bootstrap CI and a Wilcoxon p.
+- [`holm`][acokit.experiments.stats.holm]: Holm's step-down correction over a family of
+  p-values. scipy has none; statsmodels' ``multipletests`` has, but it is only an indirect
+  dependency (through scikit-posthocs) and the correction is five lines; the tests check ours
+  against it.
+- [`friedman`][acokit.experiments.stats.friedman]: Friedman's test over k configurations x N
+  instances (``scipy.stats.friedmanchisquare``) with the Iman-Davenport F correction, and mean
+  ranks.
+- [`posthoc`][acokit.experiments.stats.posthoc]: pairwise Wilcoxon signed-rank tests with Holm's
+  correction, as aeon and Benavoli et al. (JMLR 2016) recommend: unlike Nemenyi's mean-rank
+  test, whether A and B differ does not depend on which other configurations are in the table.
+  scikit-posthocs' ``posthoc_wilcoxon`` computes the same (the tests check it); ours shares the
+  tables' rules for failures, float-noise ties and n/a pairs. autorank was looked at too: it
+  runs its own choice of tests (for non-normal data Friedman then Nemenyi) on its own data
+  layout.
+- [`factorial_effects`][acokit.experiments.stats.factorial_effects]: main effects and two-way
+  interactions of a 2^k on/off design (the PFACO ablation) from per-instance contrasts, each
+  with a bootstrap CI and a Wilcoxon p.
 
 A test needs at least `MIN_PAIRS` paired instances (with 5 or fewer the two-sided
 Wilcoxon test cannot reach p < 0.05) on the same instance set, and some non-zero difference;
@@ -57,7 +61,8 @@ class Paired:
     ``diff`` is the median over instances of ``X - Y`` (per-instance medians over
     repetitions), ``ci`` its bootstrap 95% CI; ``a12`` the probability that X gives a longer
     path than Y on an instance (ties count half); ``p`` the raw two-sided Wilcoxon p-value
-    (correct a family of them with [`holm`][acokit.experiments.stats.holm]). ``note`` says why a test was not done.
+    (correct a family of them with [`holm`][acokit.experiments.stats.holm]). ``note`` says why a
+    test was not done.
     """
 
     pairs: int
@@ -174,7 +179,8 @@ def _runs_of(lengths: pd.Series) -> dict[str, np.ndarray]:
 
 
 def pvalue(x: pd.Series, y: pd.Series) -> float:
-    """The raw two-sided Wilcoxon p-value of [`compare`][acokit.experiments.stats.compare], NaN where it is n/a."""
+    """The raw two-sided Wilcoxon p-value of [`compare`][acokit.experiments.stats.compare], NaN
+    where it is n/a."""
     d, _, _ = _paired(x, y)
     return math.nan if d is None else _wilcoxon(d)[0]
 

@@ -9,7 +9,8 @@ A user's files come first: reading a store (``experiment table``, ``experiment r
 read-only and never writes a byte; an SQLite file that is not an acokit store is refused before
 anything touches it; and `check_output` refuses to write a table over a store or over the
 command's input. Several processes may run the same spec on one store at once: the ``claims``
-table says which runs are under way and by whom ([`Store.claim`][acokit.experiments.store.Store.claim]), so they share the work.
+table says which runs are under way and by whom
+([`Store.claim`][acokit.experiments.store.Store.claim]), so they share the work.
 """
 
 from __future__ import annotations
@@ -66,7 +67,9 @@ def _sqltype(col: str) -> str:
 
 
 class Store:
-    """A results store file (``":memory:"`` for none). Use [`open`][acokit.experiments.store.Store.open] or [`read`][acokit.experiments.store.Store.read]."""
+    """A results store file (``":memory:"`` for none). Use
+    [`open`][acokit.experiments.store.Store.open] or
+    [`read`][acokit.experiments.store.Store.read]."""
 
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self.conn, self.path = conn, path

@@ -181,9 +181,9 @@ class GridProblem:
     def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """The edges of many routes at once: ``(edges, counts)``.
 
-        ``edges`` holds every route's [`edges_of`][acokit.grid.problem.GridProblem.edges_of] one after the other and ``counts``
-        how many belong to each route; one compiled call instead of one per route (the
-        engine's deposit uses it when a problem offers it).
+        ``edges`` holds every route's [`edges_of`][acokit.grid.problem.GridProblem.edges_of] one
+        after the other and ``counts`` how many belong to each route; one compiled call instead
+        of one per route (the engine's deposit uses it when a problem offers it).
         """
         starts = np.array([0, *accumulate([len(r) for r in routes])], dtype=np.int64)
         nodes = np.concatenate(routes) if routes else np.empty(0, dtype=np.int32)

@@ -2,8 +2,9 @@
 
 One implementation of each kernel. Randomness comes only from the run's
 ``np.random.Generator``, passed in, so the same seed gives the same walks bit for bit. The
-walk is written over the step points of [`acokit.construction.points`][acokit.construction.points] and compiled per
-composition of plugins by `acokit.construction.compose`.
+walk is written over the step points of
+[`acokit.construction.points`][acokit.construction.points] and compiled per composition of
+plugins by `acokit.construction.compose`.
 """
 
 from __future__ import annotations
@@ -239,7 +240,8 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
 
 def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants, max_steps,
          capacity, rng, width, Ps, As):  # fmt: skip
-    """Build ``n_ants`` walks from ``start``; see [`GridProblem.construct`][acokit.GridProblem.construct].
+    """Build ``n_ants`` walks from ``start``; see
+    [`GridProblem.construct`][acokit.GridProblem.construct].
 
     Returns:
         routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
@@ -298,7 +300,8 @@ def walk_colony(
     moves, tau, eta_beta, turn, alpha, q0, xi, tau0, start, goal, n_ants, max_steps,
     dead_end, capacity, rng, width,
 ):  # fmt: skip
-    """The standard rule's walks ([`acokit.construction.standard_steps`][acokit.construction.standard_steps]) on raw arrays.
+    """The standard rule's walks
+    ([`acokit.construction.standard_steps`][acokit.construction.standard_steps]) on raw arrays.
 
     Args:
         moves: (N,) uint8 legal-move bits per node, from `move_bits`.

@@ -267,10 +267,11 @@ def nearest_neighbour_tour(dist, start):
 
 
 def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_ants, rng):
-    """The standard rule's tours ([`acokit.construction.standard_steps`][acokit.construction.standard_steps]) on raw arrays:
+    """The standard rule's tours
+    ([`acokit.construction.standard_steps`][acokit.construction.standard_steps]) on raw arrays:
     candidate lists ``neighbors`` (n, k) with their ``reverse`` slots, distances, pheromone
-    (updated in place on both directions when ``xi > 0``), ``eta**beta`` per candidate,
-    alpha, q0, the local update's xi and target, the number of ants and the Generator.
+    (updated in place on both directions when ``xi > 0``), ``eta**beta`` per candidate, alpha,
+    q0, the local update's xi and target, the number of ants and the Generator.
 
     Returns:
         routes (n_ants, n) int32, each row a permutation of ``0..n-1``.

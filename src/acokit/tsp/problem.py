@@ -121,7 +121,8 @@ class TSPProblem:
         return self.edges_of_routes([route])[0]
 
     def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """[`edges_of`][acokit.tsp.problem.TSPProblem.edges_of] of several tours in one call: all indices, and a count per tour."""
+        """[`edges_of`][acokit.tsp.problem.TSPProblem.edges_of] of several tours in one call:
+        all indices, and a count per tour."""
         stacked = np.ascontiguousarray(np.stack(routes), dtype=np.int32)
         return tour_edges(stacked, self.neighbors)
 
