@@ -2,6 +2,12 @@ site_name: acokit
 site_description: Build, run and compare Ant Colony Optimization variants from plugins; PFACO for grid path planning.
 docs_dir: docs
 strict: true
+# Broken links and anchors between pages are warnings, which strict turns into errors.
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 
 theme:
   name: material
