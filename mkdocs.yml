@@ -4,15 +4,25 @@ docs_dir: docs
 strict: true
 hooks:
   - docs/hooks/figures.py
+# Broken links and anchors between pages are warnings, which strict turns into errors.
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 
 theme:
   name: material
+  font: false  # system fonts: the site makes no third-party requests
   features:
     - navigation.sections
     - content.code.copy
   palette:
     - scheme: default
       primary: deep orange
+
+extra_css:
+  - stylesheets/extra.css
 
 nav:
   - Home: index.md
@@ -51,6 +61,7 @@ plugins:
             docstring_style: google
             show_source: false
             show_root_heading: true
+            separate_signature: true
             heading_level: 3
             members_order: source
             docstring_options:

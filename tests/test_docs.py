@@ -106,3 +106,41 @@ def test_every_cli_command_is_documented():
         assert f"acokit {name}" in text, f"docs never show 'acokit {name}'"
         for sub in getattr(command, "commands", {}):
             assert f"acokit {name} {sub}" in text, f"docs never show 'acokit {name} {sub}'"
+
+
+def schema_section() -> str:
+    text = (DOCS / "variants.md").read_text()
+    return text.split("## The variant TOML schema\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_the_variant_schema_lists_exactly_the_keys_acokit_takes():
+    """The keys of the schema table against those the parser names when it refuses one."""
+    documented = re.findall(r"^\| `(\w+)` \|", schema_section(), flags=re.MULTILINE)
+    with pytest.raises(acokit.ConfigError, match="allowed: ") as refused:
+        acokit.Variant.from_mapping({"no_such_key": 1})
+    allowed = str(refused.value).split("allowed: ", 1)[1].split(", ")
+    assert sorted(documented) == sorted(allowed)
+
+
+def test_the_schema_examples_make_the_same_variant():
+    import tomllib
+
+    blocks = re.findall(r"```toml\n(.*?)```", schema_section(), flags=re.DOTALL)
+    assert len(blocks) == 2
+    a, b = (acokit.Variant.from_mapping(tomllib.loads(block)) for block in blocks)
+    assert a.plugins == b.plugins
+    assert a.description == "pfaco modified: - psprs; + all-ants; rho=0.3"
+
+
+@pytest.mark.parametrize("obj", [acokit.solve, acokit.Variant, acokit.tsp.solve_tsp],
+                         ids=lambda o: o.__qualname__)  # fmt: skip
+def test_docstring_examples_run(obj, monkeypatch, capsys):
+    """The code blocks of an object's Examples section run as printed, from the repository."""
+    doc = inspect.getdoc(obj)
+    examples = doc.split("Examples:\n", 1)[1]
+    blocks = re.findall(r"```python\n(.*?)```", examples, flags=re.DOTALL)
+    assert blocks, f"{obj.__qualname__}: no code block under Examples"
+    monkeypatch.chdir(ROOT)
+    for block in blocks:
+        exec(compile(inspect.cleandoc(block), f"<{obj.__qualname__} example>", "exec"), {})
+    assert capsys.readouterr().out.strip()

@@ -1,11 +1,17 @@
 """Experiments: datasets, specs, a resumable results store, parallel and distributed sweeps,
 and the PFACO paper's Table I metrics and statistics.
 
-Example:
-    >>> from acokit.experiments import ExperimentSpec, run_experiment, summarize, render
-    >>> spec = ExperimentSpec.from_toml("experiment.toml")
-    >>> runs = run_experiment(spec, store="results.sqlite")   # one row per run
-    >>> print(render(summarize(runs), "markdown"))
+Examples:
+    Run a spec (the keys are in the Experiments guide), resuming from its store, and print
+    the Table I metrics:
+
+    ```python
+    from acokit.experiments import ExperimentSpec, render, run_experiment, summarize
+
+    spec = ExperimentSpec.from_toml("experiment.toml")
+    runs = run_experiment(spec, store="results.sqlite")  # one row per run
+    print(render(summarize(runs), "markdown"))
+    ```
 """
 
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset
@@ -25,18 +31,18 @@ from acokit.experiments.store import RUN_COLUMNS, Store, StoreError
 
 
 def load_results(path):
-    """The runs DataFrame of a results store file (one row per run, :data:`RUN_COLUMNS`)."""
+    """The runs DataFrame of a results store file (one row per run, `RUN_COLUMNS`)."""
     with Store.read(path) as store:
         return store.frame()
 
 
 def results_table(path, fmt: str = "markdown", layout: str | None = None,
                   paper: bool | None = None, ablation: bool | None = None) -> str:
-    """Render the tables of a results store (:func:`acokit.experiments.metrics.report`):
-    ``layout`` "metrics" (Table I) or "repetitions" (Table II), by default the one its spec
-    asks for; ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the
-    ``reproduce table1`` presets), ``ablation`` the factorial verdicts (default: for an
-    ``ablate`` store)."""
+    """Render the tables of a results store
+    ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]): ``layout``
+    "metrics" (Table I) or "repetitions" (Table II), by default the one its spec asks for;
+    ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the ``reproduce
+    table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store)."""
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
         spec = store.spec()

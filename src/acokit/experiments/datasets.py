@@ -3,11 +3,13 @@ description: its maps are not published), and loaders for any Moving AI
 scenario set or directory of maps.
 
 The shipped sets live in ``acokit/data/datasets/<name>/`` in the Moving AI layout
-(``maps/*.map`` + ``scen/<name>.scen``); they were written by this module's generator::
+(``maps/*.map`` + ``scen/<name>.scen``); they were written by this module's generator:
 
-    python -m acokit.experiments.datasets [--out DIR]
+```bash
+python -m acokit.experiments.datasets [--out DIR]
+```
 
-which is deterministic (fixed seed :data:`SEED`): running it again rewrites the same bytes.
+which is deterministic (fixed seed `SEED`): running it again rewrites the same bytes.
 
 The paper (PFACO, section IV-A) builds three datasets of 10 maps each, 10x10, 15x15 and 20x20:
 one obstacle-free map, five maps with distinct obstacle configurations and four with mixed

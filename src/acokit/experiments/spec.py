@@ -1,17 +1,20 @@
 """Experiment specs: variants x datasets x budgets x repetitions, from TOML or Python.
 
-Example ``experiment.toml``::
+Example ``experiment.toml``:
 
-    name = "small"
-    variants = ["as", "pfaco", { name = "pfaco-rho3", base = "pfaco", params = { rho = 0.3 } }]
-    datasets = ["10x10", { name = "mai", path = "../shared/data/movingai", limit = 50 }]
-    budgets = ["15-10", "30-20"]        # ANTS-ITERATIONS
-    repetitions = 1
-    seed = 2025                        # master seed
-    time_limit = 120.0                 # seconds per run; a run that finds nothing by then fails
+```toml
+name = "small"
+variants = ["as", "pfaco", { name = "pfaco-rho3", base = "pfaco", params = { rho = 0.3 } }]
+datasets = ["10x10", { name = "mai", path = "../shared/data/movingai", limit = 50 }]
+budgets = ["15-10", "30-20"]        # ANTS-ITERATIONS
+repetitions = 1
+seed = 2025                        # master seed
+time_limit = 120.0                 # seconds per run; a run that finds nothing by then fails
+```
 
 A bad spec (unknown key, variant or dataset, a budget of 0, a time limit <= 0, ...) raises one
-:class:`acokit.ConfigError` naming the key and the allowed values, before any run starts.
+[`acokit.ConfigError`][acokit.ConfigError] naming the key and the allowed values, before any run
+starts.
 """
 
 from __future__ import annotations
@@ -210,8 +213,9 @@ def _whole(value: Any) -> bool:
 
 @attrs.frozen
 class ExperimentSpec:
-    """What to run. Build with :meth:`from_toml`, :meth:`from_mapping` or the constructor
-    through :meth:`create` (which validates like the TOML path)."""
+    """What to run. Build with `from_toml`,
+    [`from_mapping`][acokit.experiments.spec.ExperimentSpec.from_mapping] or the constructor
+    through `create` (which validates like the TOML path)."""
 
     name: str
     variants: tuple[VariantRef, ...]
