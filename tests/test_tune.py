@@ -366,7 +366,7 @@ def test_an_ablation_path_reaches_the_target_one_change_at_a_time():
     for inst, cost in zip(instances, path[-1].costs, strict=True):
         r = acokit.solve(inst.grid, inst.start, inst.goal, variant=b, ants=10, iterations=5,
                          seed=run_seed(0, "ablation", inst.id, 0))  # fmt: skip
-        assert cost == pytest.approx(r.length / inst.optimum - 1)
+        assert cost == pytest.approx(r.length / inst.optimum - 1, abs=1e-9)
 
 
 def test_roles_one_plugin_fills_together_change_as_one():

@@ -84,7 +84,7 @@ class Plugin:
     @classmethod
     def check(cls) -> None:
         """Refuse a plugin class that fills a role's hook without claiming the role, or that
-        declares a search range its validator refuses (:mod:`acokit.ranges`)."""
+        declares a search range its validator refuses (`acokit.ranges`)."""
         for role, hook in ROLES.items():
             if hasattr(cls, hook) and role not in cls.claims:
                 raise PluginError(

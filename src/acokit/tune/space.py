@@ -1,6 +1,6 @@
 """The configuration space of a tune, read from the plugins themselves.
 
-- Each *role* of :data:`acokit.plugin.ROLES` is fixed (the base variant's plugin) or open:
+- Each *role* of `acokit.plugin.ROLES` is fixed (the base variant's plugin) or open:
   its candidates are the installed plugins that claim it and support the problem. A plugin
   that claims several roles (`acs-global-update`: evaporation and deposit selection) is a
   candidate of the first of them, and fills the others when chosen.

@@ -1,7 +1,7 @@
 """acokit-example-plugin: three strategies acokit does not ship, installed with pip.
 
 acokit finds this package through the ``acokit`` entry-point group (see ``pyproject.toml``)
-and calls :func:`acokit_register` once per process; nothing in acokit names this package.
+and calls `acokit_register` once per process; nothing in acokit names this package.
 """
 
 import acokit

@@ -11,7 +11,7 @@ from acokit.validators import in_range
 
 @njit(inline="always")
 def epsilon_weight(ctx, P, A, k, node, prev, s):
-    """The AS weight of slot ``s`` (as :func:`acokit.construction.table_weight`), or 1 on
+    """The AS weight of slot ``s`` (as `acokit.construction.table_weight`), or 1 on
     every slot in a step where ant k explores.
 
     The coin is tossed once per step, at its first slot: the kernel evaluates the weight
@@ -38,7 +38,7 @@ class EpsilonGreedy(acokit.Rule):
 
     Named after the epsilon-greedy exploration of reinforcement learning; its "greedy" half
     here is the random-proportional rule, not the argmax. ``alpha``, ``beta``, ``dead_end``
-    and ``max_steps`` are those of every :class:`acokit.Rule`. Whether ant k explored in its
+    and ``max_steps`` are those of every `acokit.Rule`. Whether ant k explored in its
     last step is ``walks.ant_state["epsilon-greedy"].explore[k]``.
     """
 
