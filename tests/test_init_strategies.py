@@ -1,4 +1,4 @@
-"""Initial-pheromone strategies of the PFACO paper's Fig. 4 and IHMACO's."""
+"""Initial-pheromone strategies of the PFACO paper's Fig. 3 and IHMACO's."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from acokit.colony import Colony
 from acokit.grid import Grid, GridProblem
 from acokit.testing import PluginConformance
 from acokit_plugins.init_strategies import (
-    FIG4_PANELS,
+    FIG3_PANELS,
     IacoSflaInit,
     IhmacoInit,
     InverseDistanceInit,
@@ -144,7 +144,7 @@ def test_ihmaco_directional_rule_doubles_moves_that_approach_the_goal(p):
 
 
 def test_ncaaco_approximation_is_more_focused_than_the_plain_ratio_after_normalising():
-    # Fig. 4 shows each strategy normalised to [0, 1]; r^focus (focus > 1) then lies at or
+    # Fig. 3 shows each strategy normalised to [0, 1]; r^focus (focus > 1) then lies at or
     # below r everywhere: the same ridge along segment S-E, falling off faster.
     p = GridProblem(Grid.from_ascii("\n".join(["." * 20] * 20)), (0, 0), (19, 19))
     moves = p.neighbors >= 0
@@ -159,10 +159,10 @@ def test_ncaaco_approximation_is_more_focused_than_the_plain_ratio_after_normali
     assert (focused < plain - 1e-3).mean() > 0.5
 
 
-def test_fig4_panels_are_installed_initial_pheromone_plugins():
+def test_fig3_panels_are_installed_initial_pheromone_plugins():
     reg = acokit.catalogue()
-    assert len(FIG4_PANELS) == 6
-    for name in FIG4_PANELS:
+    assert len(FIG3_PANELS) == 6
+    for name in FIG3_PANELS:
         assert reg.plugin_class(name).claims == frozenset({"initial_pheromone"})
     for name in ("ncaaco-init", "iaco-sfla-init", "msaaco-init"):
         cls = reg.plugin_class(name)
@@ -170,7 +170,7 @@ def test_fig4_panels_are_installed_initial_pheromone_plugins():
         assert "Unknown" in cls.__doc__
 
 
-@pytest.mark.parametrize("init", [*FIG4_PANELS, "ihmaco-init", "length-estimate-init"])
+@pytest.mark.parametrize("init", [*FIG3_PANELS, "ihmaco-init", "length-estimate-init"])
 @pytest.mark.parametrize("heuristic", ["edge-heuristic", "goal-heuristic"])
 def test_every_initializer_runs_with_every_heuristic(init, heuristic):
     from acokit.testing import TRAP_MAP

@@ -183,7 +183,7 @@ class IacoSflaInit(acokit.Plugin):
 
 
 #: Plugin names of the paper's Fig. 3 panels (a)-(f), in order.
-FIG4_PANELS = (
+FIG3_PANELS = (
     "uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init", "msaaco-init", "adpi",
 )  # fmt: skip
 
