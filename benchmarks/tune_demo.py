@@ -6,16 +6,18 @@ optuna-dashboard opens):
 
 - `grid`: the PFACO family on the bundled 10x10 and 15x15 sets (200 instances) at 15-10,
   tested on the 100 held-out 20x20 instances against `pfaco` and `mmas`.
-- `tsp`: the MMAS + 2-opt family on eil51, berlin52, st70 and kroA100 (5 seeds each) at
-  ACOTSP's budget (30 ants x 100 iterations), tested on d198, lin318 and pcb442 against
-  `mmas-2opt`. The test instances come from the ACOTSP source archive in `../shared/peers`
+- `grid-core`: the same without extras (no `shortcut`, acokit's line-of-sight extension):
+  what the PFACO family's own plugins and parameters give.
+- `tsp`: the MMAS + 2-opt family on eil51, berlin52, st70 and kroA100 (10 seeds each) at
+  10 ants x 25 iterations (see `TSP` for why not ACOTSP's 30 x 100), tested on d198, lin318,
+  att532, pcb442, rat783 and pcb1173 against `mmas-2opt`. The test instances come from the ACOTSP source archive in `../shared/peers`
   (unpacked into a scratch folder, with TSPLIB's published optima beside them); with no such
   archive the TSP study is skipped.
 
 Each study also walks the ablation path from the default variant to the tuned one on the
 training instances. Run from the repository root:
 
-    python benchmarks/tune_demo.py grid tsp [--workers 2]
+    python benchmarks/tune_demo.py grid grid-core tsp [--workers 2]
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ ROOT = HERE.parent
 RESULTS = HERE / "results"
 PEERS = ROOT.parent / "shared" / "peers" / "ACOTSPQAP-17c40f4.tar.gz"
 TSP_TRAIN = ["eil51", "berlin52", "st70", "kroA100"]
-TSP_TEST = ["d198", "lin318", "pcb442"]
+TSP_TEST = ["d198", "lin318", "att532", "pcb442", "rat783", "pcb1173"]
 
 GRID = {
     "name": "grid", "base": "pfaco", "train": ["10x10", "15x15"], "test": ["20x20"],
@@ -55,9 +57,15 @@ GRID = {
     },
 }  # fmt: skip
 
+#: The same without extras: the PFACO family's own plugins and parameters only.
+GRID_CORE = {**{k: v for k, v in GRID.items() if k != "extras"}, "name": "grid-core"}
+
+#: At ACOTSP's own budget (30 ants x 100 iterations) MMAS + 2-opt solves all four training
+#: instances on nearly every run (50 of 60 trials at a 0.00% mean gap in a first try), which
+#: leaves a tuner nothing to tell configurations apart by; 10 ants x 25 iterations does not.
 TSP = {
-    "name": "tsp", "base": "mmas-2opt", "budget": "30-100", "trials": 60, "seed": 2026,
-    "train_repetitions": 5, "test_repetitions": 5, "compare": ["mmas-2opt"],
+    "name": "tsp", "base": "mmas-2opt", "budget": "10-25", "trials": 100, "seed": 2026,
+    "train_repetitions": 10, "test_repetitions": 5, "compare": ["mmas-2opt"],
     "roles": {"construction": ["random-proportional", "pseudo-random-proportional"]},
 }  # fmt: skip
 
@@ -87,7 +95,8 @@ def study(data: dict, workers: int | None) -> str:
     wall = time.perf_counter() - t0
     t1 = time.perf_counter()
     path = ablation_path(spec.compare[0], result.best, list(spec.train), spec.budget, spec.seed,
-                         spec.time_limit, workers=workers)  # fmt: skip
+                         spec.time_limit, repetitions=spec.train_repetitions,
+                         workers=workers)  # fmt: skip
     ablation_wall = time.perf_counter() - t1
     save(path_figure(path, f"Ablation path {spec.compare[0].name} -> tuned ({name}), "
                            f"{len(spec.train)} training instances, budget {spec.budget.label}"),
@@ -101,19 +110,20 @@ def study(data: dict, workers: int | None) -> str:
         "The tuned configuration (`acokit solve --variant "
         f"benchmarks/results/tune_{name}-best.toml`):", "",
         "```toml", variant_toml(result.best).strip(), "```", "",
-        path_markdown(path, len(spec.train), spec.budget.label).strip(), "",
+        path_markdown(path, len(spec.train), spec.budget.label, spec.train_repetitions).strip(),
+        "",
         f"![ablation path](tune_{name}-ablation.png)", "",
     ])  # fmt: skip
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("studies", nargs="+", choices=("grid", "tsp"))
+    parser.add_argument("studies", nargs="+", choices=("grid", "grid-core", "tsp"))
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args()
     RESULTS.mkdir(exist_ok=True)
     for name in args.studies:
-        data = dict(GRID if name == "grid" else TSP)
+        data = dict({"grid": GRID, "grid-core": GRID_CORE, "tsp": TSP}[name])
         with tempfile.TemporaryDirectory() as scratch:
             if name == "tsp":
                 files = tsp_files(Path(scratch))

@@ -369,6 +369,15 @@ def test_an_ablation_path_reaches_the_target_one_change_at_a_time():
         assert cost == pytest.approx(r.length / inst.optimum - 1, abs=1e-9)
 
 
+def test_a_rate_several_plugins_read_changes_in_all_at_once():
+    reg = catalogue()
+    a = reg.get_variant("mmas-2opt")
+    b = a.with_params({"rho": 0.5, "two-opt.neighbours": 10})
+    labels = sorted(c.label for c in differences(a, b, reg))
+    assert labels == ["rho of length-estimate-init, evaporation, mmas-bounds: 0.2 -> 0.5",
+                      "two-opt.neighbours: 20 -> 10"]  # fmt: skip
+
+
 def test_roles_one_plugin_fills_together_change_as_one():
     reg = catalogue()
     labels = [c.label for c in differences(reg.get_variant("acs"), reg.get_variant("as"), reg)]

@@ -230,14 +230,16 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
 
     With --from A --to B: the ablation path from A to B (irace-style). Each step applies the
     one remaining difference (a role's plugin, an extra plugin, a parameter) that gives the
-    lowest mean gap on the instances of --dataset (grid datasets or .tsp files) at one
+    lowest mean gap on the instances of --dataset (grid datasets or .tsp files), each run
+    --repetitions times, at one
     --budget, until B is reached; prints the path as a table, and draws it with --plot."""
     if (source is None) != (target is None):
         raise click.UsageError("an ablation path needs both --from and --to")
     if source is not None:
         default = tuple(budgets) == ("15-10", "30-20")
         _ablation_path(source, target, datasets, "15-10" if default else budgets, limit,
-                       time_limit, seed, plot, workers, scheduler, local_dask, quiet)  # fmt: skip
+                       time_limit, seed, plot, repetitions, workers, scheduler, local_dask,
+                       quiet)  # fmt: skip
         return
     from acokit.experiments import ablation
 
@@ -253,8 +255,8 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, ablation=True)
 
 
-def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, workers,
-                   scheduler, local_dask, quiet) -> None:  # fmt: skip
+def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, repetitions,
+                   workers, scheduler, local_dask, quiet) -> None:  # fmt: skip
     from acokit.catalogue import catalogue
     from acokit.plotting import save
     from acokit.tune import ablation_path
@@ -271,8 +273,9 @@ def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, p
     instances = load_instances(entries, "--dataset")
     say = None if quiet else (lambda line: click.echo(f"acokit: {line}", err=True))
     path = ablation_path(a, b, instances, budget, seed, seconds or time_limit, progress=say,
-                         workers=workers, scheduler=scheduler, local_dask=local_dask)  # fmt: skip
-    click.echo(path_markdown(path, len(instances), budget.label), nl=False)
+                         repetitions=repetitions, workers=workers, scheduler=scheduler,
+                         local_dask=local_dask)  # fmt: skip
+    click.echo(path_markdown(path, len(instances), budget.label, repetitions), nl=False)
     if plot is not None:
         save(path_figure(path, f"Ablation path {a.name} -> {b.name}, {len(instances)} instances, "
                                f"budget {budget.label}"), plot)  # fmt: skip

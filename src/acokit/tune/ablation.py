@@ -4,7 +4,9 @@
 The differences between a source configuration A and a target B are listed as single
 changes: a role whose plugin differs (the roles that one plugin fills together change as one:
 `evaporation` and `deposit_selection` when either side uses `acs-global-update`), an extra
-plugin added or removed, or one parameter of a plugin both share. Starting from A, each step
+plugin added or removed, or one parameter of a plugin both share (a parameter that changes
+from the same value to the same value in several plugins, such as MMAS's `rho`, changes in
+all of them at once: it is one rate, as a tune's shared dimension is). Starting from A, each step
 evaluates every remaining change applied to the current configuration on the same instances
 and seeds, keeps the one with the lowest mean cost, and goes on until B is reached. The path
 shows which differences matter, and in which order.
@@ -52,17 +54,20 @@ class AblationStep:
 def ablation_path(source: Variant, target: Variant, instances: list[TuneInstance], budget: Budget,
                   seed: int = 0, time_limit: float | None = 120.0, failure_cost: float = 10.0,
                   registry: Any = None, progress: Callable[[str], None] | None = None,
-                  **where: Any) -> list[AblationStep]:  # fmt: skip
-    """The greedy path from `source` to `target`. `where`: where runs go (`workers`,
-    `scheduler`, `local_dask`, `client`), as for experiments."""
+                  repetitions: int = 1, **where: Any) -> list[AblationStep]:  # fmt: skip
+    """The greedy path from `source` to `target`, each configuration run `repetitions` times
+    on each instance (the same seeds for every configuration). `where`: where runs go
+    (`workers`, `scheduler`, `local_dask`, `client`), as for experiments."""
     registry = _registry(source, registry)
     changes = differences(source, target, registry)
+    pairs = [(inst, rep) for inst in instances for rep in range(repetitions)]
 
     def costs(variants: list[Variant]) -> list[np.ndarray]:
-        runs = [Run(v.plugins, inst, budget, run_seed(seed, "ablation", inst.id, 0), time_limit,
-                    failure_cost, registry_for_runs(registry)) for v in variants for inst in instances]  # fmt: skip
+        runs = [Run(v.plugins, inst, budget, run_seed(seed, "ablation", inst.id, rep), time_limit,
+                    failure_cost, registry_for_runs(registry))
+                for v in variants for inst, rep in pairs]  # fmt: skip
         flat = np.array([r["cost"] for r in run_all(runs, **where)])
-        return list(flat.reshape(len(variants), len(instances)))
+        return list(flat.reshape(len(variants), len(pairs)))
 
     path = [AblationStep(0, "source", source, costs([source])[0], 1)]
     current = source
@@ -97,15 +102,21 @@ def differences(source: Variant, target: Variant, registry: Any) -> list[Change]
     for name in b:
         if not cls(name).claims and name not in a:
             changes.append(Change(f"+ {spec_text(b[name])}", _add(b[name])))
+    tied: dict[tuple[str, str, str], list[str]] = {}  # (param, old, new) -> plugins
     for name in a:
         if name in b:
             full_a = {**cls(name).defaults(), **a[name].kwargs}
             full_b = {**cls(name).defaults(), **b[name].kwargs}
             for param in cls(name).parameter_names():
                 if full_a[param] != full_b[param]:
-                    changes.append(Change(f"{name}.{param}: {short(full_a[param])} -> "
-                                          f"{short(full_b[param])}",
-                                          _set(name, param, full_b[param])))  # fmt: skip
+                    key = (param, repr(full_a[param]), repr(full_b[param]))
+                    tied.setdefault(key, []).append(name)
+    for (param, _, _), names in tied.items():
+        value = {**cls(names[0]).defaults(), **b[names[0]].kwargs}[param]
+        before = {**cls(names[0]).defaults(), **a[names[0]].kwargs}[param]
+        label = f"{names[0]}.{param}" if len(names) == 1 else f"{param} of {', '.join(names)}"
+        changes.append(Change(f"{label}: {short(before)} -> {short(value)}",
+                              _set(names, param, value)))  # fmt: skip
     return changes
 
 
@@ -155,18 +166,20 @@ def _add(spec: PluginSpec) -> Callable[[Variant], Variant]:
     return lambda v: _evolve(v, [*v.plugins, spec])
 
 
-def _set(name: str, param: str, value: Any) -> Callable[[Variant], Variant]:
-    return lambda v: _evolve(v, [p.updated(**{param: value}) if p.name == name else p for p in v.plugins])
+def _set(names: list[str], param: str, value: Any) -> Callable[[Variant], Variant]:
+    return lambda v: _evolve(v, [p.updated(**{param: value}) if p.name in names else p
+                                 for p in v.plugins])  # fmt: skip
 
 
-def path_markdown(path: list[AblationStep], instances: int, budget: str) -> str:
+def path_markdown(path: list[AblationStep], instances: int, budget: str, repetitions: int = 1) -> str:
     """The path as a Markdown table: each step's change and mean gap, with the paired
     Wilcoxon p-value of the step against the configuration before it."""
     from scipy import stats
 
-    lines = [f"Ablation path: {instances} instances, budget {budget}; gap to the optimum in %, "
-             "p: two-sided Wilcoxon signed-rank of the step against the one before, over "
-             "instances (n/a when no instance changed).", "",
+    runs = f"{instances} instances" + (f" x {repetitions} seeds" if repetitions > 1 else "")
+    lines = [f"Ablation path: {runs}, budget {budget}; gap to the optimum in %, p: two-sided "
+             "Wilcoxon signed-rank of the step against the one before, over the paired runs "
+             "(n/a when no run changed).", "",
              "| step | change | mean gap | tried | p vs previous |", "|---|---|---|---|---|"]  # fmt: skip
     for prev, step in zip([None, *path[:-1]], path, strict=True):
         p = "-"

@@ -68,8 +68,9 @@ def comparison(rows: list[dict[str, Any]], tuned: str) -> pd.DataFrame:
 def comparison_markdown(table: pd.DataFrame, tuned: str, n_instances: int, budget: str) -> str:
     lines = [f"Test set: {n_instances} instances, budget {budget}; gaps to the optimum in %. "
              f"p: two-sided Wilcoxon signed-rank of {tuned} against each row over instances, "
-             f"Holm-adjusted over the {max(len(table) - 1, 0)} comparisons; A12 < 0.5: "
-             f"{tuned} finds shorter paths.", "",
+             f"Holm-adjusted over the {max(len(table) - 1, 0)} comparisons; median diff: "
+             f"median over instances of {tuned}'s gap minus the row's (negative favours "
+             f"{tuned}); A12 < 0.5: {tuned}'s runs are shorter more often.", "",
              "| configuration | success | mean gap | median gap | median diff | p (Holm) | A12 |",
              "|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in table.to_dict("records"):
