@@ -231,8 +231,8 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
     With --from A --to B: the ablation path from A to B (irace-style). Each step applies the
     one remaining difference (a role's plugin, an extra plugin, a parameter) that gives the
     lowest mean gap on the instances of --dataset (grid datasets or .tsp files), each run
-    --repetitions times, at one
-    --budget, until B is reached; prints the path as a table, and draws it with --plot."""
+    --repetitions times, at one --budget, until B is reached; prints the path as a table,
+    and draws it with --plot."""
     if (source is None) != (target is None):
         raise click.UsageError("an ablation path needs both --from and --to")
     if source is not None:
