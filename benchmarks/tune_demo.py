@@ -98,8 +98,10 @@ def study(data: dict, workers: int | None) -> str:
                          spec.time_limit, repetitions=spec.train_repetitions,
                          workers=workers)  # fmt: skip
     ablation_wall = time.perf_counter() - t1
+    seeds = f" x {spec.train_repetitions} seeds" if spec.train_repetitions > 1 else ""
     save(path_figure(path, f"Ablation path {spec.compare[0].name} -> tuned ({name}), "
-                           f"{len(spec.train)} training instances, budget {spec.budget.label}"),
+                           f"{len(spec.train)} training instances{seeds}, budget "
+                           f"{spec.budget.label}"),
          RESULTS / f"tune_{name}-ablation.png")  # fmt: skip
     return "\n".join([
         f"## Study `{name}`", "",

@@ -209,7 +209,7 @@ def path_figure(path: list[AblationStep], title: str = ""):
     labels = [textwrap.fill(f"{s.step}. {s.change}", 48, subsequent_indent="   ") for s in path]
     ax.set_yticks(y, labels, fontsize=7)
     ax.invert_yaxis()
-    ax.set_xlabel("gap to optimum (%): mean over instances, 95% bootstrap CI", fontsize=8)
+    ax.set_xlabel("gap to optimum (%): mean over the runs, 95% bootstrap CI", fontsize=8)
     ax.tick_params(axis="x", labelsize=7)
     ax.set_xlim(left=0.0)
     ax.grid(axis="x", color="0.9")
