@@ -335,6 +335,16 @@ def test_outputs_best_toml_table_and_dashboard(tmp_path, monkeypatch, capsys):
     assert status.startswith("200") and len(detail["trials"]) == 4
 
 
+def test_a_budget_in_seconds_runs_each_configuration_for_that_long(tmp_path):
+    spec = spec_of(budget={"ants": 5, "seconds": 0.2}, trials=1, train=[{"path": "10x10", "limit": 3}],
+                   first_test=2)  # fmt: skip
+    t0 = time.perf_counter()
+    result = tune(spec, tmp_path / "s.sqlite", workers=1)
+    assert time.perf_counter() - t0 < 10
+    (trial,) = result.study.trials
+    assert len(trial.intermediate_values) == 3 and trial.value == 0.0  # 0.2 s solves a 10x10
+
+
 def test_a_tsp_tune_runs_on_tsplib_files(tmp_path):
     spec = TuneSpec.from_mapping({
         "base": "mmas-2opt", "train": [str(TSP / "eil51.tsp"), str(TSP / "berlin52.tsp")],
@@ -366,7 +376,7 @@ def test_an_ablation_path_reaches_the_target_one_change_at_a_time():
     for inst, cost in zip(instances, path[-1].costs, strict=True):
         r = acokit.solve(inst.grid, inst.start, inst.goal, variant=b, ants=10, iterations=5,
                          seed=run_seed(0, "ablation", inst.id, 0))  # fmt: skip
-        assert cost == pytest.approx(r.length / inst.optimum - 1, abs=1e-9)
+        assert cost == pytest.approx(r.length / inst.optimum - 1, abs=1e-7)
 
 
 def test_a_rate_several_plugins_read_changes_in_all_at_once():

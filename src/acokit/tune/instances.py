@@ -20,6 +20,13 @@ from acokit.experiments.spec import Budget, DatasetRef
 from acokit.grid import Grid, GridProblem, astar
 from acokit.variant import PluginSpec, Variant
 
+#: Lengths closer than this to the optimum are optimal. Distinct grid path lengths a + b*sqrt(2)
+#: under 1000 differ by far more; a .scen file gives optima to 8 decimals.
+LENGTH_TOLERANCE = 1e-6
+#: Iterations of a run whose budget is in seconds: enough never to be the limit in practice,
+#: few enough that the per-iteration history arrays stay small.
+SECONDS_BUDGET_ITERATIONS = 100_000
+
 
 @attrs.frozen(eq=False)
 class TuneInstance:
@@ -130,8 +137,8 @@ def evaluate(run: Run) -> dict[str, Any]:
                   run.seed, None, run.time_limit, run.instance.optimum, None,
                   run.registry)  # fmt: skip
     gap = float(r.length) / run.instance.optimum - 1.0 if r.success else math.inf
-    if abs(gap) < 1e-9:
-        gap = 0.0  # the optimum's length summed in another order
+    if abs(float(r.length) - run.instance.optimum) <= LENGTH_TOLERANCE:
+        gap = 0.0  # an optimal path: summed in another order, or a .scen optimum's 8 decimals
     return {"tag": run.tag, "instance": run.instance.id, "success": bool(r.success),
             "length": float(r.length), "gap": gap,
             "cost": gap if r.success else run.failure_cost, "time_s": float(r.time_s)}  # fmt: skip
@@ -139,22 +146,21 @@ def evaluate(run: Run) -> dict[str, Any]:
 
 def budget_of(value: Any, key: str = "budget") -> tuple[Budget, float | None]:
     """A run's budget: `"ANTS-ITERATIONS"` or `{ ants = N, seconds = S }` (as many iterations
-    as fit in S seconds; the result then depends on the machine's speed)."""
+    as fit in S seconds, at most `SECONDS_BUDGET_ITERATIONS`; the result then depends on the
+    machine's speed)."""
     if isinstance(value, Mapping):
         unknown = sorted(set(value) - {"ants", "seconds"})
         if unknown or "ants" not in value or "seconds" not in value:
             raise ConfigError(f"tune spec key '{key}' is 'ANTS-ITERATIONS' or "
                               f"{{ ants = N, seconds = S }}: {dict(value)!r}")  # fmt: skip
-        from acokit.limits import MAX_ITERATIONS
-
         seconds = value["seconds"]
         if isinstance(seconds, bool) or not isinstance(seconds, int | float) or not 0 < seconds < math.inf:
             raise ConfigError(f"tune spec key '{key}.seconds' must be a number > 0: {seconds!r}")
-        ants = Budget.parse(f"{value['ants']}-1").ants if isinstance(value["ants"], int) else None
-        if ants is None:
+        ants = value["ants"]
+        if isinstance(ants, bool) or not isinstance(ants, int) or ants < 1:
             raise ConfigError(f"tune spec key '{key}.ants' must be a whole number >= 1: "
                               f"{value['ants']!r}")  # fmt: skip
-        return Budget(ants, MAX_ITERATIONS), float(seconds)
+        return Budget(ants, SECONDS_BUDGET_ITERATIONS), float(seconds)
     try:
         return Budget.parse(value), None
     except ConfigError as exc:
