@@ -11,18 +11,31 @@ import click
 FORMATS = ("markdown", "latex", "csv")
 
 
-def _execution_options(func):
-    """--store, --workers, --scheduler / --local-dask, --quiet, --format."""
+def where_options(func):
+    """--workers, --scheduler / --local-dask: where runs go (experiments, ablations, tunes)."""
 
-    @click.option("--store", type=click.Path(dir_okay=False), default=None,
-                  help="SQLite results file; finished runs in it are skipped "
-                       "[default: NAME.sqlite in the current directory].")
     @click.option("--workers", type=click.IntRange(min=1), default=None,
                   help="Local worker processes [default: all cores].")
     @click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
                   help="Run on this Dask distributed scheduler.")
     @click.option("--local-dask", type=click.IntRange(min=1), default=None, metavar="N",
                   help="Run on a local Dask cluster of N worker processes.")
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        if kwargs.get("scheduler") is not None and kwargs.get("local_dask") is not None:
+            raise click.UsageError("give --scheduler or --local-dask, not both")
+        return func(*args, **kwargs)
+
+    return wrapper
+
+
+def _execution_options(func):
+    """--store, --workers, --scheduler / --local-dask, --quiet, --format."""
+
+    @click.option("--store", type=click.Path(dir_okay=False), default=None,
+                  help="SQLite results file; finished runs in it are skipped "
+                       "[default: NAME.sqlite in the current directory].")
+    @where_options
     @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
     @click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
                   show_default=True, help="Format of the table printed at the end.")
@@ -37,8 +50,6 @@ def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, pape
                    ablation=False) -> None:  # fmt: skip
     from acokit.experiments import report, run_experiment
 
-    if scheduler is not None and local_dask is not None:
-        raise click.UsageError("give --scheduler or --local-dask, not both")
     store = store or f"{spec.name}.sqlite"
     t0 = time.perf_counter()
     new = []

@@ -6,6 +6,8 @@ import time
 
 import click
 
+from acokit.cli.experiment import where_options
+
 
 class _SpecOrCommand(click.Group):
     """``acokit tune SPEC.toml ...`` runs a tune; ``acokit tune table FILE`` is a command."""
@@ -38,20 +40,14 @@ def tune():
 @click.option("--best", "best", type=click.Path(dir_okay=False), default=None,
               help="Write the best configuration to this variant TOML "
                    "[default: NAME-best.toml in the current directory].")  # fmt: skip
-@click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="Local worker processes; as many trials race at once [default: all cores].")
-@click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
-              help="Run on this Dask distributed scheduler.")
-@click.option("--local-dask", type=click.IntRange(min=1), default=None, metavar="N",
-              help="Run on a local Dask cluster of N worker processes.")
+@where_options
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar or summary lines.")
 def run_cmd(spec, store, best, workers, scheduler, local_dask, quiet):
     """Run (or resume) the tune of SPEC.toml; print its best trials and the test-set
-    comparison, and write the best configuration as a variant TOML."""
+    comparison, and write the best configuration as a variant TOML. As many trials race at
+    once as there are workers."""
     from acokit.tune import TuneSpec, trials_table, tune
 
-    if scheduler is not None and local_dask is not None:
-        raise click.UsageError("give --scheduler or --local-dask, not both")
     parsed = TuneSpec.from_toml(spec)
     store = store or f"{parsed.name}.sqlite"
     best = best or f"{parsed.name}-best.toml"
