@@ -9,7 +9,6 @@ import numpy as np
 
 from acokit.construction import compose
 from acokit.construction.parts import WalkPart
-from acokit.construction.steps import PROPORTIONAL
 from acokit.errors import ConfigError
 from acokit.grid import walk as grid_walk
 from acokit.grid.maps import Grid
@@ -99,16 +98,17 @@ class GridProblem:
     _warm = False
 
     def warm_up(self) -> None:
-        """Load the grid's compiled kernels (the standard walk, measure, edges, deposit) once
-        per process; the engine calls this before a run's clock starts, whether or not an
-        ant of its throwaway warm-up iteration reaches the goal."""
+        """Load the grid's compiled kernels that every variant runs (measure, edges, deposit)
+        once per process; the engine calls this before a run's clock starts, whether or not an
+        ant of its throwaway warm-up iteration reaches the goal. The walk kernel is the
+        variant's own, which that iteration compiles (compiling the standard walk here as
+        well cost a cold start 3-4 s for every variant that does not run it)."""
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
-        params = {"alpha": 1.0, "kill": 0.0}
-        parts = [WalkPart("warm-up", PROPORTIONAL, params, max_steps=1)]
-        rng = np.random.default_rng(0)
-        (routes, sizes, success, _, _), _ = self.walk(parts, tau, tau, tau, None, 1, rng)
+        routes = np.full((1, 1), self.start, dtype=np.int32)  # the walk kernel's output types
+        sizes = np.ones(1, dtype=np.int32)
+        success = np.zeros(1, dtype=np.bool_)
         measure_routes(routes, sizes, success, self.width, SLOT_OF, SLOT_COSTS)
         edges, _ = self.edges_of_routes([routes[0, : sizes[0]]])
         deposit(tau, edges, np.ones(edges.size))

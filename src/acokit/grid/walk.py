@@ -286,8 +286,9 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     for k in range(n_ants):
         longest = max(longest, sizes[k])
     out = np.full((n_ants, longest), -1, dtype=np.int32)
-    for k in range(n_ants):
-        out[k, : sizes[k]] = routes[k, : sizes[k]]
+    for k in range(n_ants):  # element by element: a slice copy compiles a shape check's
+        for i in range(sizes[k]):  # error message, a second of a cold start
+            out[k, i] = routes[k, i]
     assert len(owned) == 9  # the last use of `owned`: its arrays live until here
     return out, sizes, success, steps, dead_ends
 
