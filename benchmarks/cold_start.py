@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
 import shutil
 import statistics
 import subprocess
@@ -81,6 +82,11 @@ def timed(args: list[str], env: dict[str, str]) -> tuple[float, str]:
     return wall, done.stdout.strip()
 
 
+def untimed(line: str) -> str:
+    """The command's line without the run's time, which varies."""
+    return re.sub(r"[0-9.]+ s, ", "", line)
+
+
 def measure(tree: Path | None, scratch: Path, solves: int) -> tuple[float, float, float, str]:
     """Cold and warm wall seconds of the command, then ms per solve in a warm process (the
     same caches), and what the command printed."""
@@ -89,7 +95,7 @@ def measure(tree: Path | None, scratch: Path, solves: int) -> tuple[float, float
     try:
         cold, out = timed([str(ACOKIT), *COMMAND], env)
         warm, again = timed([str(ACOKIT), *COMMAND], env)
-        if again != out:
+        if untimed(again) != untimed(out):
             sys.exit(f"the warm run printed something else:\n{out}\n{again}")
         _, ms = timed([sys.executable, "-c", RUN_TIME.format(solves=solves)], env)
     finally:
@@ -147,7 +153,7 @@ def main() -> None:
         load.append(os.getloadavg())
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
-    if len(set(outputs.values())) > 1:
+    if len({untimed(o) for o in outputs.values()}) > 1:
         print("note: the trees printed different results:", *outputs.values(), sep="\n")
     rows = [
         f"| {name} | {statistics.median(cold[name]):.2f} | {statistics.median(warm[name]):.2f} | "
@@ -179,7 +185,7 @@ def main() -> None:
         *table,
         "",
         f"Output: `{next(iter(outputs.values()))}`"
-        + ("" if len(set(outputs.values())) == 1 else " (the trees differ: see the log)"),
+        + ("" if len({untimed(o) for o in outputs.values()}) == 1 else " (the trees differ: see the log)"),
         "",
     ])  # fmt: skip
     args.out.parent.mkdir(parents=True, exist_ok=True)
