@@ -15,6 +15,7 @@ path (``python=True``): slow, but it needs no compiler and gives the same walks.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib.util
 import inspect
@@ -131,7 +132,7 @@ def _source(
             body = [f"return {calls[0]}" if calls else f"return {_DEFAULTS[point]}"]
         composites.append("\n    ".join([head, *body]))
     entry = template.KERNEL[-1]
-    kernel_source = "\n\n".join(textwrap.dedent(inspect.getsource(f)) for f in template.KERNEL)
+    kernel_source = "\n\n".join(textwrap.dedent(inspect.getsource(f)) for f in template.KERNEL[:-1])
     used = sorted({n for f in template.KERNEL for n in f.__code__.co_names} & set(vars(template)))
     own = {f.__name__ for f in template.KERNEL} | {"np", "njit", "SEQUENTIAL"}
     imports = sorted(n for n in used if n not in vars(points) and n not in own)
@@ -173,7 +174,6 @@ def _source(
         "",
         'if _b["COMPILE"]:',
         *[f'    {n} = njit(inline="always")({n})' for n in jitted],
-        f"    {entry.__name__} = njit(nogil=True)({entry.__name__})",
         "    entry = njit(cache=True, nogil=True)(entry)",
         "",
     ])  # fmt: skip
@@ -181,22 +181,34 @@ def _source(
 
 
 def _entry_source(entry: Callable, params: list[tuple[str, ...]]) -> str:
-    """``entry``: the kernel's arguments but Ps and As, plus all parameter values in one
-    array (one array costs numba's dispatcher about a microsecond; a tuple of named
-    tuples and record arrays cost it 80 us per call), building each P and A inside."""
-    args = [a for a in inspect.signature(entry).parameters if a not in ("Ps", "As")]
+    """``entry``: the kernel's last function, renamed, taking its arguments but Ps and As plus
+    all parameter values in one array (one array costs numba's dispatcher about a
+    microsecond; a tuple of named tuples and record arrays cost it 80 us per call). It
+    builds each P and A first and returns what the kernel returns and ``As``. The kernel
+    itself is the compiled entry: a wrapper calling it would compile and optimise the whole
+    kernel a second time (about half a second of a cold start)."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(entry)))
+    kernel = tree.body[0]
     ps, at = [], 0
     for i, fields in enumerate(params):
         n = max(len(fields), 1)
         ps.append(f"_P{i}({', '.join(f'values[{at + j}]' for j in range(n))})")
         at += n
     parts = range(len(params))
-    return "\n".join([
-        f"def entry({', '.join(args)}, values):",
-        f"    Ps = ({', '.join(ps)},)",
-        f"    As = ({', '.join(f'ants_(np.zeros(n_ants, dtype=_A{i}))' for i in parts)},)",
-        f"    return {entry.__name__}({', '.join(args)}, Ps, As), As",
-    ])  # fmt: skip
+    prologue = ast.parse("\n".join([
+        f"Ps = ({', '.join(ps)},)",
+        f"As = ({', '.join(f'ants_(np.zeros(n_ants, dtype=_A{i}))' for i in parts)},)",
+    ])).body  # fmt: skip
+    for node in ast.walk(kernel):
+        if isinstance(node, ast.Return):
+            node.value = ast.Tuple([node.value or ast.Constant(None), ast.Name("As")], ast.Load())
+    kernel.name = "entry"
+    kernel.args.args = [a for a in kernel.args.args if a.arg not in ("Ps", "As")]
+    kernel.args.args.append(ast.arg("values"))
+    body = kernel.body
+    docstring = body[:1] if body and isinstance(body[0], ast.Expr) else []
+    kernel.body = [*docstring, *prologue, *body[len(docstring):]]
+    return ast.unparse(ast.fix_missing_locations(tree))
 
 
 def _label(f: Callable) -> str:
