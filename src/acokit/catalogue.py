@@ -26,10 +26,15 @@ ENTRY_POINT_GROUP = "acokit"
 
 @attrs.frozen
 class PluginInfo:
-    """A registered plugin class and where it came from (``"acokit 0.1.0"``)."""
+    """A registered plugin class."""
 
     cls: type[Plugin]
-    origin: str
+
+    @property
+    def origin(self) -> str:
+        """Where the class came from (``"acokit 0.1.0"``), looked up when asked: it scans every
+        installed package's files once, a third of a second that a solve does not need."""
+        return _origin(self.cls)
 
 
 class Registry:
@@ -49,7 +54,7 @@ class Registry:
                 f"plugin name '{cls.name}' is registered twice "
                 f"({self.plugins[cls.name].origin} and {_origin(cls)})"
             )
-        self.plugins[cls.name] = PluginInfo(cls, _origin(cls))
+        self.plugins[cls.name] = PluginInfo(cls)
 
     def variant(
         self,
