@@ -31,7 +31,7 @@ from acokit.construction.points import (  # the kernel's step points; BACKTRACK 
 )
 from acokit.sampling import uniform
 
-#: Compile-time option of a composition: ants walk one after another (see _walks).
+#: Compile-time option of a composition: ants walk one after another (see walk).
 SEQUENTIAL = False
 
 #: Slot k moves by ``DIRS[k] = (dx, dy)``; odd slots are diagonal. y grows downwards.
@@ -130,8 +130,10 @@ class GridWalk(NamedTuple):
 
 
 # The grid's walk kernel, as plain Python over the step points of acokit.construction.points.
-# compose.py copies _walks and walk into one module per composition, binds the points,
-# and compiles it (numba, cached per machine); the plain-Python path runs the same text.
+# compose.py copies walk into one module per composition, binds the points, and compiles
+# it (numba, cached per machine); the plain-Python path runs the same text. One function:
+# numba inlines a helper by copying its code, which for the walk loop cost a cold start
+# a third of a second.
 # Speed without changing a bit of the result:
 # * a move's target is node + offsets[slot], legality a per-node bit mask, and each ant's
 #   tabu row is padded by width + 1 cells on both sides, so the 8 slots are read without
@@ -146,19 +148,57 @@ class GridWalk(NamedTuple):
 #   every one of them uses one of its max_steps per round, so one counter serves all.
 
 
-def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
-    """Every ant's walk; the number of ant-steps taken. Ants walk in lockstep, one move each
-    per round, or (SEQUENTIAL) one after another: batches of all ants or of one."""
+def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants, max_steps,
+         capacity, rng, width, Ps, As):  # fmt: skip
+    """Build ``n_ants`` walks from ``start``; see
+    [`GridProblem.construct`][acokit.GridProblem.construct].
+
+    Returns:
+        routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
+        success (n_ants,) bool, steps (total moves plus backtracks) int, and
+        dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
+        that had made it found no legal move after it (backtracked or killed).
+    """
+    n_nodes = moves.shape[0]
+    pad = width + 1
+    offsets = np.empty(8, dtype=np.int64)
+    dxs = (1, 1, 0, -1, -1, -1, 0, 1)
+    dys = (0, 1, 1, 1, 0, -1, -1, -1)
+    for s in range(8):
+        offsets[s] = dys[s] * width + dxs[s]
+    routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
+    slots = np.empty((n_ants, capacity), dtype=np.int8)
+    dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
+    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.uint8)
+    for k in range(n_ants):
+        routes[k, 0] = start
+        slots[k, 0] = 8
+        visited[k, start + pad] = 1
+    table = np.empty((n_nodes, 8))
+    sizes = np.ones(n_ants, dtype=np.int32)
+    node_of = np.full(n_ants, start, dtype=np.int64)
+    last_slot = np.full(n_ants, 8, dtype=np.int64)
+    success = np.zeros(n_ants, dtype=np.bool_)
+    owned = (offsets, visited, routes, slots, table, sizes, node_of, last_slot, success)
+    b = borrowed  # `owned` (used again below) and the arguments keep the memory alive
+    ctx = GridWalk(
+        b(tau), b(eta), b(eta_beta), b(turn), b(table), b(mirror), b(moves), b(neighbors),
+        b(offsets), width, start, goal, b(visited), pad, b(routes), b(slots), b(sizes),
+        b(node_of), b(last_slot), b(success), b(rng),
+    )  # fmt: skip
+    if start == goal:
+        success[:] = True
+    else:
+        prepare_(ctx, Ps, As)
+    # Every ant's walk. Ants walk in lockstep, one move each per round, or (SEQUENTIAL) one
+    # after another: batches of all ants or of one.
     weights = np.empty(8)
     cum = np.empty(8)
     free = np.zeros(8, dtype=np.uint8)
-    sizes, node_of, last_slot, routes, slots = ctx.sizes, ctx.node_of, ctx.last_slot, ctx.routes, ctx.slots
-    moves, visited, offsets, pad, goal, rng = ctx.moves, ctx.visited, ctx.offsets, ctx.pad, ctx.goal, ctx.rng
-    n_nodes = moves.shape[0]
     batch = 1 if SEQUENTIAL else n_ants
     order = np.arange(n_ants)  # the ants of the batch still walking, in ant order
     steps = 0
-    for first in range(0, n_ants, batch):
+    for first in range(0, 0 if start == goal else n_ants, batch):  # none at the goal already
         for j in range(batch):
             order[j] = first + j
             begin_(ctx, Ps, As, first + j)
@@ -215,7 +255,7 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
                     if choice < 0 or choice >= 8 or not free[choice]:
                         raise ValueError("choose: the chosen slot is not a legal unvisited move")
                 else:  # legal moves that all weigh 0: choose uniformly among them
-                    choice = uniform(free, legal, rng)
+                    choice = uniform(free, legal, ctx.rng)
                 t = node + offsets[U(choice)]
                 if t < 0 or t >= n_nodes:  # only moves that are not this width's grid get here
                     raise ValueError("a move leaves the grid: moves are not move_bits of this width")
@@ -235,53 +275,6 @@ def _walks(ctx, Ps, As, n_ants, max_steps, dead_ends):
             live = n
         for j in range(live):  # out of steps
             end_(ctx, Ps, As, order[j])
-    return steps
-
-
-def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants, max_steps,
-         capacity, rng, width, Ps, As):  # fmt: skip
-    """Build ``n_ants`` walks from ``start``; see
-    [`GridProblem.construct`][acokit.GridProblem.construct].
-
-    Returns:
-        routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
-        success (n_ants,) bool, steps (total moves plus backtracks) int, and
-        dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
-        that had made it found no legal move after it (backtracked or killed).
-    """
-    n_nodes = moves.shape[0]
-    pad = width + 1
-    offsets = np.empty(8, dtype=np.int64)
-    dxs = (1, 1, 0, -1, -1, -1, 0, 1)
-    dys = (0, 1, 1, 1, 0, -1, -1, -1)
-    for s in range(8):
-        offsets[s] = dys[s] * width + dxs[s]
-    routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
-    slots = np.empty((n_ants, capacity), dtype=np.int8)
-    dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
-    visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.uint8)
-    for k in range(n_ants):
-        routes[k, 0] = start
-        slots[k, 0] = 8
-        visited[k, start + pad] = 1
-    table = np.empty((n_nodes, 8))
-    sizes = np.ones(n_ants, dtype=np.int32)
-    node_of = np.full(n_ants, start, dtype=np.int64)
-    last_slot = np.full(n_ants, 8, dtype=np.int64)
-    success = np.zeros(n_ants, dtype=np.bool_)
-    owned = (offsets, visited, routes, slots, table, sizes, node_of, last_slot, success)
-    b = borrowed  # `owned` (used again below) and the arguments keep the memory alive
-    ctx = GridWalk(
-        b(tau), b(eta), b(eta_beta), b(turn), b(table), b(mirror), b(moves), b(neighbors),
-        b(offsets), width, start, goal, b(visited), pad, b(routes), b(slots), b(sizes),
-        b(node_of), b(last_slot), b(success), b(rng),
-    )  # fmt: skip
-    steps = 0
-    if start == goal:
-        success[:] = True
-    else:
-        prepare_(ctx, Ps, As)
-        steps = _walks(ctx, Ps, As, n_ants, max_steps, dead_ends)
     longest = 0
     for k in range(n_ants):
         longest = max(longest, sizes[k])
@@ -294,7 +287,7 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
 
 
 #: The kernel's source, in the order compose.py writes it (the last is the entry point).
-KERNEL = (_walks, walk)
+KERNEL = (walk,)
 
 
 def walk_colony(
