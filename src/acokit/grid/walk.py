@@ -166,19 +166,25 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     dys = (0, 1, 1, 1, 0, -1, -1, -1)
     for s in range(8):
         offsets[s] = dys[s] * width + dxs[s]
+    # np.empty of few dtypes, filled here: numba compiles each signature of np.zeros, ones,
+    # full and arange on its own, 30-130 ms of a cold start each.
     routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
     slots = np.empty((n_ants, capacity), dtype=np.int8)
     dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
     visited = np.zeros((n_ants, n_nodes + 2 * pad), dtype=np.uint8)
+    table = np.empty((n_nodes, 8))
+    sizes = np.empty(n_ants, dtype=np.int32)
+    node_of = np.empty(n_ants, dtype=np.int64)
+    last_slot = np.empty(n_ants, dtype=np.int64)
+    success = np.empty(n_ants, dtype=np.bool_)
     for k in range(n_ants):
         routes[k, 0] = start
         slots[k, 0] = 8
         visited[k, start + pad] = 1
-    table = np.empty((n_nodes, 8))
-    sizes = np.ones(n_ants, dtype=np.int32)
-    node_of = np.full(n_ants, start, dtype=np.int64)
-    last_slot = np.full(n_ants, 8, dtype=np.int64)
-    success = np.zeros(n_ants, dtype=np.bool_)
+        sizes[k] = 1
+        node_of[k] = start
+        last_slot[k] = 8
+        success[k] = start == goal
     owned = (offsets, visited, routes, slots, table, sizes, node_of, last_slot, success)
     b = borrowed  # `owned` (used again below) and the arguments keep the memory alive
     ctx = GridWalk(
@@ -186,17 +192,15 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
         b(offsets), width, start, goal, b(visited), pad, b(routes), b(slots), b(sizes),
         b(node_of), b(last_slot), b(success), b(rng),
     )  # fmt: skip
-    if start == goal:
-        success[:] = True
-    else:
+    if start != goal:
         prepare_(ctx, Ps, As)
     # Every ant's walk. Ants walk in lockstep, one move each per round, or (SEQUENTIAL) one
     # after another: batches of all ants or of one.
     weights = np.empty(8)
     cum = np.empty(8)
-    free = np.zeros(8, dtype=np.uint8)
+    free = np.empty(8, dtype=np.uint8)  # written for every slot before it is read
     batch = 1 if SEQUENTIAL else n_ants
-    order = np.arange(n_ants)  # the ants of the batch still walking, in ant order
+    order = np.empty(n_ants, dtype=np.int64)  # the ants of the batch still walking, in order
     steps = 0
     for first in range(0, 0 if start == goal else n_ants, batch):  # none at the goal already
         for j in range(batch):
@@ -278,10 +282,12 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     longest = 0
     for k in range(n_ants):
         longest = max(longest, sizes[k])
-    out = np.full((n_ants, longest), -1, dtype=np.int32)
+    out = np.empty((n_ants, longest), dtype=np.int32)
     for k in range(n_ants):  # element by element: a slice copy compiles a shape check's
         for i in range(sizes[k]):  # error message, a second of a cold start
             out[k, i] = routes[k, i]
+        for i in range(sizes[k], longest):
+            out[k, i] = -1
     assert len(owned) == 9  # the last use of `owned`: its arrays live until here
     return out, sizes, success, steps, dead_ends
 
@@ -382,16 +388,21 @@ def measure_routes(routes, sizes, success, width, slot_of, slot_costs):
     Turns = number of changes of move direction along the route (any angle counts 1).
     Routes must be chains of unit moves (as every walk is).
     """
-    # slot of a move from the change of node id (no division per move; width >= 3)
-    step_slot = np.full(2 * width + 3, -1, dtype=np.int64)
+    # slot of a move from the change of node id (no division per move; width >= 3); arrays
+    # from np.empty, as in walk (np.full and np.zeros would compile signatures of their own)
+    step_slot = np.empty(2 * width + 3, dtype=np.int64)
+    for d in range(step_slot.size):
+        step_slot[d] = -1
     for dy in range(-1, 2):
         for dx in range(-1, 2):
             step_slot[dy * width + dx + width + 1] = slot_of[dy + 1, dx + 1]
     n = routes.shape[0]
-    lengths = np.full(n, np.inf)
-    turns = np.zeros(n, dtype=np.int64)
+    lengths = np.empty(n)
+    turns = np.empty(n, dtype=np.int64)
     for k in range(n):
         if not success[k]:
+            lengths[k] = np.inf
+            turns[k] = 0
             continue
         total = 0.0
         count = 0
@@ -439,10 +450,11 @@ def route_edges(nodes, starts, width, steps, dx_of_slot, n_slots):
     for r in range(n_routes):
         total += max(starts[r + 1] - starts[r] - 1, 0)
     edges = np.empty(total, dtype=np.int64)
-    counts = np.zeros(n_routes, dtype=np.int64)
+    counts = np.empty(n_routes, dtype=np.int64)  # np.empty, as in walk
     out = 0
     span = steps.size
     for r in range(n_routes):
+        counts[r] = 0
         if starts[r + 1] - starts[r] < 2:
             continue
         a = np.int64(nodes[starts[r]])
