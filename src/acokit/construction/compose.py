@@ -207,7 +207,7 @@ def _entry_source(entry: Callable, params: list[tuple[str, ...]]) -> str:
     kernel.args.args.append(ast.arg("values"))
     body = kernel.body
     docstring = body[:1] if body and isinstance(body[0], ast.Expr) else []
-    kernel.body = [*docstring, *prologue, *body[len(docstring):]]
+    kernel.body = [*docstring, *prologue, *body[len(docstring) :]]
     return ast.unparse(ast.fix_missing_locations(tree))
 
 
