@@ -98,6 +98,7 @@ def main() -> int:
     a = ap.parse_args()
     spec = importlib.util.spec_from_file_location("reference", a.reference)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # a walk template composes itself by its module's name
     spec.loader.exec_module(module)
     variant = acokit.catalogue().get_variant(a.variant)
     if "ltos" in variant.names():
