@@ -52,8 +52,8 @@ if kind == "tsp":
     t0 = time.perf_counter()
     r = solve_tsp(path, variant, ants=ants, iterations=iterations, seed=0)
 else:
-    acokit.solve(np.zeros((8, 8), bool) == 0, (0, 0), (7, 7), variant=variant, ants=2,
-                 iterations=2, seed=0)  # compile
+    acokit.solve(np.zeros((8, 8), bool), (0, 0), (7, 7), variant=variant, ants=2,
+                 iterations=2, seed=0)  # compile (False: a free cell)
     t0 = time.perf_counter()
     r = acokit.solve(path, tuple(start), tuple(goal), variant=variant, ants=ants,
                      iterations=iterations, seed=0)
@@ -110,7 +110,9 @@ def main() -> None:
             runs = []
             for _ in range(args.repeats):
                 out = subprocess.run([sys.executable, "-c", CHILD, spec, str(small_tsp)],
-                                     capture_output=True, text=True, check=True)  # fmt: skip
+                                     capture_output=True, text=True)  # fmt: skip
+                if out.returncode:
+                    sys.exit(f"scale: {label} failed:\n{out.stderr}")
                 runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
             rows.append((label, runs))
             print(label, runs)
