@@ -253,10 +253,11 @@ def _trials(store):
             for t in load_study(store).trials]  # fmt: skip
 
 
-def test_a_tune_killed_with_sigkill_resumes_to_the_same_trials(tmp_path):
+@pytest.mark.parametrize("workers", ["1", "2"])  # 2: batches of two trials racing at once
+def test_a_tune_killed_with_sigkill_resumes_to_the_same_trials(tmp_path, workers):
     (tmp_path / "spec.toml").write_text(TUNE_SPEC)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
-    cmd = [sys.executable, "-m", "acokit", "tune", "spec.toml", "--workers", "1", "-q"]
+    cmd = [sys.executable, "-m", "acokit", "tune", "spec.toml", "--workers", workers, "-q"]
     subprocess.run([*cmd, "--store", "whole.sqlite"], cwd=tmp_path, env=env, check=True,
                    capture_output=True)  # fmt: skip
     proc = subprocess.Popen([*cmd, "--store", "killed.sqlite"], cwd=tmp_path, env=env,
@@ -277,7 +278,7 @@ def test_a_tune_killed_with_sigkill_resumes_to_the_same_trials(tmp_path):
 
 
 def _mid_trial(store: Path) -> bool:
-    """At least 3 trials finished and one running that has reported an instance."""
+    """At least 3 trials finished and one running that has reported a run."""
     if not store.exists():
         return False
     try:
@@ -289,6 +290,35 @@ def _mid_trial(store: Path) -> bool:
     except sqlite3.Error:
         return False
     return done >= 3 and mid >= 1
+
+
+def test_a_batch_stopped_with_one_trial_pruned_resumes_alone(tmp_path, monkeypatch):
+    """Stopped right after one trial of a batch of two was pruned, while the other still
+    runs: the resumed tune finishes that one alone before it asks for new trials, as the
+    uninterrupted tune did."""
+    spec = spec_of(roles={"heuristic": ["goal-heuristic", "edge-heuristic"]}, trials=16,
+                   params=["adpi.gain", "random-proportional.beta"], budget="10-5", seed=5)  # fmt: skip
+    whole = tune(spec, tmp_path / "whole.sqlite", workers=2).study
+    states = optuna.trial.TrialState
+    real_tell = optuna.study.Study.tell
+    stopped = []
+
+    def tell(self, trial, *args, state=None, **kwargs):
+        told = real_tell(self, trial, *args, state=state, **kwargs)
+        running = self.get_trials(deepcopy=False, states=(states.RUNNING,))
+        if state == states.PRUNED and running and not stopped:
+            stopped.append(trial.number)
+            raise KeyboardInterrupt  # as Ctrl-C or a kill would, mid-batch
+        return told
+
+    monkeypatch.setattr(optuna.study.Study, "tell", tell)
+    with pytest.raises(KeyboardInterrupt):
+        tune(spec, tmp_path / "cut.sqlite", workers=2)
+    monkeypatch.setattr(optuna.study.Study, "tell", real_tell)
+    assert stopped, "no trial was pruned beside a running one: the test saw nothing"
+    resumed = tune(spec, tmp_path / "cut.sqlite", workers=2).study
+    key = lambda s: [(t.number, t.state, t.params, t.intermediate_values) for t in s.trials]  # noqa: E731
+    assert key(resumed) == key(whole)
 
 
 def test_trials_are_the_same_on_a_process_pool_and_on_a_dask_cluster(tmp_path):

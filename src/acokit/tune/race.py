@@ -2,16 +2,17 @@
 
 Each configuration (an optuna trial) runs on the training instances one at a time, in one
 fixed random order, with the same run seed on an instance for every configuration (common
-random numbers, as irace does). After each instance it reports its cost, and optuna's
-`WilcoxonPruner` stops it as soon as a Wilcoxon signed-rank test over the instances seen so far
-says it is worse than the incumbent (the best completed trial). A configuration that runs on
-every instance completes with its mean cost.
+random numbers, as irace does). After each instance it reports its cost, and `RacingPruner`
+(the rule of optuna's `WilcoxonPruner`) stops it as soon as a Wilcoxon signed-rank test over
+the instances seen so far says it is worse than the incumbent (the best completed trial). A
+configuration that runs on every instance completes with its mean cost.
 
 Trials are raced in batches of as many as there are workers. Within a batch the results are
 taken in each trial's instance order and completed trials are told to optuna only when the
 batch ends; and the sampler is seeded by trial number. So the trials, pruned or not, depend
 on the spec and the batch size alone: not on which worker finishes first, nor on a kill -9
-and a resume (a trial left running is continued from the instance it had reached).
+and a resume (the trials a killed batch left running are continued, from the instance each
+had reached, as a batch of their own).
 """
 
 from __future__ import annotations
@@ -151,9 +152,9 @@ def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
     bar = _Bar(spec.trials) if progress else None
     try:
         with executor(workers, scheduler, local_dask, client, None, evaluate) as ex:
-            batch = _adopt(study, spec)
+            batch = _adopt(study, spec)  # a killed tune's batch finishes alone, as it would have
             while True:
-                batch += _new_racers(study, spec, max(1, ex.capacity // 2) - len(batch), elapsed)
+                batch = batch or _new_racers(study, spec, max(1, ex.capacity // 2), elapsed)
                 if not batch:
                     break
                 _race(study, spec, order, batch, ex)
