@@ -115,23 +115,8 @@ class TuneSpec:
                             _list(data, "extras"), _table(data, "ranges"), _table(data, "fixed"),
                             _list(data, "params") if "params" in data else None)  # fmt: skip
         budget, run_seconds = budget_of(data["budget"])
-        trials, runs = _count(data, "trials"), _count(data, "runs")
-        seconds = _number(data, "seconds", None)
-        if trials is None and runs is None and seconds is None:
-            raise ConfigError("tune spec needs a tuning budget: 'trials', 'runs' or 'seconds'")
-        sampler = data.get("sampler", "tpe")
-        if sampler not in SAMPLERS:
-            raise ConfigError(f"tune spec key 'sampler' must be one of {', '.join(SAMPLERS)}: "
-                              f"{sampler!r}")  # fmt: skip
-        train_reps = _count(data, "train_repetitions") or 1
-        first_test = _count(data, "first_test") or 5
-        if first_test > len(train) * train_reps:
-            raise ConfigError(f"tune spec key 'first_test' ({first_test}) exceeds the "
-                              f"{len(train) * train_reps} training runs of a configuration "
-                              "(instances x train_repetitions)")  # fmt: skip
-        p = _number(data, "p_threshold", 0.1)
-        if not 0 < p < 1:
-            raise ConfigError(f"tune spec key 'p_threshold' must be in (0, 1): {p!r}")
+        trials, runs, seconds = _tuning_budget(data)
+        sampler, train_reps, first_test, p = _method(data, len(train))
         compare = tuple(_variant(v, registry, "compare", base)
                         for v in _list(data, "compare") or [data["base"]])  # fmt: skip
         name = data.get("name", "tune")
@@ -156,6 +141,32 @@ class TuneSpec:
         for inst in (*self.train, *self.test):
             h.update(repr(inst.fingerprint()).encode())
         return h.hexdigest()
+
+
+def _tuning_budget(data: Mapping[str, Any]) -> tuple[int | None, int | None, float | None]:
+    trials, runs = _count(data, "trials"), _count(data, "runs")
+    seconds = _number(data, "seconds", None)
+    if trials is None and runs is None and seconds is None:
+        raise ConfigError("tune spec needs a tuning budget: 'trials', 'runs' or 'seconds'")
+    return trials, runs, seconds
+
+
+def _method(data: Mapping[str, Any], n_train: int) -> tuple[str, int, int, float]:
+    """The sampler, the training repetitions, `first_test` and `p_threshold`."""
+    sampler = data.get("sampler", "tpe")
+    if sampler not in SAMPLERS:
+        raise ConfigError(f"tune spec key 'sampler' must be one of {', '.join(SAMPLERS)}: "
+                          f"{sampler!r}")  # fmt: skip
+    train_reps = _count(data, "train_repetitions") or 1
+    first_test = _count(data, "first_test") or 5
+    if first_test > n_train * train_reps:
+        raise ConfigError(f"tune spec key 'first_test' ({first_test}) exceeds the "
+                          f"{n_train * train_reps} training runs of a configuration "
+                          "(instances x train_repetitions)")  # fmt: skip
+    p = _number(data, "p_threshold", 0.1)
+    if not 0 < p < 1:
+        raise ConfigError(f"tune spec key 'p_threshold' must be in (0, 1): {p!r}")
+    return sampler, train_reps, first_test, p
 
 
 def _rebased(entries: Any, base: Path | None) -> Any:
