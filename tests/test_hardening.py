@@ -165,13 +165,19 @@ def test_table_and_runs_never_write_over_the_store(monkeypatch, capsys, store, t
         check_output(store.parent / "." / store.name, [store])
 
 
-def test_a_foreign_sqlite_file_is_refused_untouched(tmp_path):
-    path = tmp_path / "mine.sqlite"
+def sqlite_file(path: Path, *statements: str) -> Path:
+    """An SQLite file that is not an acokit store, made by running `statements`."""
     con = sqlite3.connect(path)
-    con.execute("CREATE TABLE notes (text TEXT)")
-    con.execute("INSERT INTO notes VALUES ('my thesis')")
+    for statement in statements:
+        con.execute(statement)
     con.commit()
     con.close()
+    return path
+
+
+def test_a_foreign_sqlite_file_is_refused_untouched(tmp_path):
+    path = sqlite_file(tmp_path / "mine.sqlite", "CREATE TABLE notes (text TEXT)",
+                       "INSERT INTO notes VALUES ('my thesis')")  # fmt: skip
     before, side = digest(path), sorted(p.name for p in tmp_path.iterdir())
     with pytest.raises(StoreError, match="not an acokit store: no 'meta' table .tables: notes"):
         run_experiment(small_spec(), store=path, workers=1)
@@ -206,12 +212,8 @@ def test_damaged_and_foreign_stores_are_one_line(monkeypatch, capsys, store, tmp
     for start in range(page + 8, len(data), page):  # every b-tree page header after the first
         data[start : start + 400] = b"\x0d\xff\xff\xff" * 100
     damaged.write_bytes(bytes(data))
-    other = tmp_path / "columns.sqlite"
-    con = sqlite3.connect(other)
-    con.execute("CREATE TABLE meta (k, v)")
-    con.execute("CREATE TABLE runs (x)")
-    con.commit()
-    con.close()
+    other = sqlite_file(tmp_path / "columns.sqlite", "CREATE TABLE meta (k, v)",
+                        "CREATE TABLE runs (x)")  # fmt: skip
     for path, needle in ((damaged, "malformed"), (other, "table 'meta' lacks column(s) key")):
         for command in ("table", "runs"):
             code, _, err = run_cli(monkeypatch, capsys, "experiment", command, path)

@@ -200,7 +200,7 @@ class _Inline:
 
     capacity = 1
 
-    def __init__(self, fn: Callable[[Any], Any] = None) -> None:
+    def __init__(self, fn: Callable[[Any], Any] | None = None) -> None:
         self.fn = fn or execute
 
     def submit(self, task: Any) -> cf.Future:
@@ -219,7 +219,7 @@ class _Inline:
 class _Pool(_Inline):
     """A local process pool; workers fork from a parent whose plugin catalogue is loaded."""
 
-    def __init__(self, workers: int, fn: Callable[[Any], Any] = None) -> None:
+    def __init__(self, workers: int, fn: Callable[[Any], Any] | None = None) -> None:
         from acokit.catalogue import catalogue
 
         super().__init__(fn)
@@ -241,7 +241,7 @@ class _Pool(_Inline):
 class _Dask(_Inline):
     """A Dask distributed client."""
 
-    def __init__(self, client: Any, fn: Callable[[Any], Any] = None) -> None:
+    def __init__(self, client: Any, fn: Callable[[Any], Any] | None = None) -> None:
         super().__init__(fn)
         self.client = client
 
@@ -262,7 +262,7 @@ class _Dask(_Inline):
 @contextlib.contextmanager
 def executor(workers: int | None = None, scheduler: str | None = None,
              local_dask: int | None = None, client: Any = None, tasks: int | None = None,
-             fn: Callable[[Any], Any] = None, warm: Callable[[], None] | None = None
+             fn: Callable[[Any], Any] | None = None, warm: Callable[[], None] | None = None
              ) -> Iterator[_Inline]:  # fmt: skip
     """Where tasks run: a Dask scheduler, a local Dask cluster, a client, a local process pool
     of ``workers`` (default: all cores, at most ``tasks``), or this process (1 worker).

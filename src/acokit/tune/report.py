@@ -14,7 +14,7 @@ from acokit.errors import ConfigError
 from acokit.experiments.spec import run_seed
 from acokit.experiments.stats import ALPHA, compare, holm
 from acokit.tune.instances import Run, registry_for_runs, run_all
-from acokit.tune.race import ATTR
+from acokit.tune.race import ATTR, runs_done
 from acokit.tune.spec import TuneSpec
 from acokit.variant import Variant
 
@@ -61,7 +61,7 @@ def comparison(rows: list[dict[str, Any]], tuned: str) -> pd.DataFrame:
         out.append(row)
     table = pd.DataFrame(out)
     if "p" in table:
-        table["p_holm"] = holm(table["p"].fillna(math.nan).to_numpy(float))
+        table["p_holm"] = holm(table["p"].to_numpy(float))
     return table
 
 
@@ -115,7 +115,7 @@ def trials_table(study: Any, top: int = 10) -> str:
     states = optuna.trial.TrialState
     trials = study.trials
     count = {s: sum(t.state == s for t in trials) for s in states}
-    runs = sum(len(t.intermediate_values) for t in trials)
+    runs = runs_done(study)
     elapsed = study.user_attrs.get(f"{ATTR}.elapsed_s", 0.0)
     lines = [f"Tune '{study.study_name}': {len(trials)} trials ({count[states.COMPLETE]} complete, "
              f"{count[states.PRUNED]} pruned by the racing test, {count[states.FAIL]} failed, "
