@@ -7,8 +7,8 @@ A parameter declares the range a tuner may search in its attrs field's metadata:
 
 `Float` and `Int` are closed intervals (`log=True` samples the logarithm uniformly),
 `Choice` a list of values. A range lies inside what the field's validator accepts:
-`check_ranges` (run by `acokit.testing.PluginConformance` and when a tune starts) refuses
-one that does not, so a tuner never proposes a value the plugin would refuse. A parameter
+`check_ranges`, run when a plugin registers (`acokit.Plugin.check`), refuses one that does
+not, so a tuner never proposes a value the plugin would refuse. A parameter
 without a range is never tuned: it keeps its default, or the value the spec fixes.
 """
 

@@ -38,7 +38,8 @@ class Change:
 @attrs.frozen(eq=False)
 class AblationStep:
     """A configuration on the path: the change that led to it (`"source"` for the first),
-    its cost on each instance, and how many changes were tried at this step."""
+    its cost on each run (instance x repetition), and how many changes were tried at this
+    step."""
 
     step: int
     change: str
