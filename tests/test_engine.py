@@ -114,7 +114,8 @@ def test_a_colony_holds_exactly_its_variants_plugins():
     variant = acokit.catalogue().get_variant("as")
     colony = Colony.build(trap_problem(), variant, ants=3, iterations=1, seed=0)
     assert list(colony.plugins) == variant.names()
-    assert [n for n, _ in colony.hooks._pm.list_name_plugin()] == variant.names()[::-1]
+    calls = colony.hooks._calls["acokit_initialize"][1]  # the bound plan: this colony's own
+    assert {id(f.__self__) for f, _ in calls} <= {id(p) for p in colony.plugins.values()}
 
 
 def test_engine_imports_no_builtin_plugin_module():
@@ -346,3 +347,85 @@ def test_adding_a_plugin_that_replaces_one_with_other_work_warns_and_names_it():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # removed first: nothing is dropped by surprise
         acokit.Variant.from_mapping({"base": "pfaco", "remove": ["ltos"], "add": ["inverse-length"]})
+
+
+# ---- the hook plan: later colonies of a composition are called as pluggy would call them
+
+
+def _order_plugins():
+    """Three plugins on one hook, with pluggy's ordering marks, and a decision hook."""
+
+    def make(label, **marks):
+        @attrs.define(kw_only=True)
+        class Marked(acokit.Plugin):
+            name = f"test-order-{label}"
+            summary = "records its calls"
+            log: list = attrs.field(factory=list)
+
+            @acokit.hookimpl(**marks)
+            def acokit_initialize(self, colony):
+                colony.append(label)
+                self.log.append(label)
+
+            @acokit.hookimpl
+            def acokit_walk_steps(self, colony):
+                return None if label == "b" else label
+
+        return Marked
+
+    return [make("a", trylast=True), make("b"), make("c", tryfirst=True), make("d")]
+
+
+def _pluggy_calls(plugins):
+    """The oracle: pluggy's own manager and call loop over the same instances."""
+    import pluggy
+
+    from acokit import hookspecs
+
+    pm = pluggy.PluginManager("acokit")
+    pm.add_hookspecs(hookspecs)
+    for p in reversed(plugins):
+        pm.register(p, name=p.name)
+    order: list = []
+    pm.hook.acokit_initialize(colony=order)
+    return order, pm.hook.acokit_walk_steps(colony=[])
+
+
+def test_a_cached_plan_calls_hooks_in_pluggys_order_with_pluggys_results():
+    from acokit.colony import PhaseHooks
+
+    classes = _order_plugins()
+    for _ in range(3):  # the first builds the plan with pluggy, the others reuse it
+        plugins = [cls() for cls in classes]
+        hooks = PhaseHooks(plugins)
+        order: list = []
+        hooks._call("acokit_initialize", colony=order)
+        steps = hooks._call("acokit_walk_steps", colony=[])
+        expected_order, expected_steps = _pluggy_calls([cls() for cls in classes])
+        assert (order, steps) == (expected_order, expected_steps) == (["c", "b", "d", "a"],
+                                                                      ["a", "c", "d"])
+        assert [p.log for p in plugins] == [["a"], ["b"], ["c"], ["d"]]  # its own instances
+
+
+def test_a_wrapper_composition_is_called_by_pluggy_every_time():
+    from acokit.colony import PhaseHooks
+
+    @attrs.define(kw_only=True)
+    class Wrapping(acokit.Plugin):
+        name = "test-wrapper"
+        summary = "wraps initialize"
+
+        @acokit.hookimpl(wrapper=True)
+        def acokit_initialize(self, colony):
+            colony.append("before")
+            result = yield
+            colony.append("after")
+            return result
+
+    classes = [*_order_plugins(), Wrapping]
+    for _ in range(2):
+        hooks = PhaseHooks([cls() for cls in classes])
+        order: list = []
+        hooks._call("acokit_initialize", colony=order)
+        assert order == ["before", "c", "b", "d", "a", "after"]
+        assert hooks._calls is None

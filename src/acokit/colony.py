@@ -59,25 +59,100 @@ class _PluginManager(pluggy.PluginManager):
         return None if opts is None else dict(opts)
 
 
+#: A hook's call plan: firstresult, then its implementations in call order, each as (index
+#: of the plugin in the composition or -1, function, argument names); a function of a
+#: plugin index is bound to that colony's instance of the plugin.
+_Plan = tuple[bool, list[tuple[int, Callable[..., Any], tuple[str, ...]]]]
+
+#: Per composition (the plugin classes, in order): every hook's plan, or None where an
+#: implementation is a wrapper or takes keyword arguments (pluggy then calls every hook).
+_PLANS: dict[tuple[type, ...], dict[str, _Plan] | None] = {}
+
+
+def _manager(plugins: list[Plugin]) -> _PluginManager:
+    """A pluggy manager holding ``plugins``: pluggy checks each implementation against its
+    spec and orders the implementations."""
+    pm = _PluginManager("acokit")
+    pm.add_hookspecs(hookspecs)
+    for plugin in reversed(plugins):  # pluggy calls last-registered first
+        pm.register(plugin, name=plugin.name)
+    try:
+        pm.check_pending()
+    except pluggy.PluginValidationError as exc:
+        raise PluginError(f"plugin '{exc.plugin_name}': {exc}") from None
+    return pm
+
+
+def _plan(pm: _PluginManager, plugins: list[Plugin]) -> dict[str, _Plan] | None:
+    """What pluggy would call for each hook of ``pm``, in its order, by plugin position."""
+    index = {id(p): i for i, p in enumerate(plugins)}
+    plans: dict[str, _Plan] = {}
+    for name, caller in vars(pm.hook).items():
+        impls = caller.get_hookimpls()
+        if any(i.wrapper or i.hookwrapper or getattr(i, "kwargnames", ()) for i in impls):
+            return None
+        firstresult = bool(caller.spec is not None and caller.spec.opts.get("firstresult"))
+        plans[name] = (firstresult, [_entry(i, index) for i in reversed(impls)])
+    return plans
+
+
+def _entry(impl: Any, index: dict[int, int]) -> tuple[int, Callable[..., Any], tuple[str, ...]]:
+    function = impl.function
+    if getattr(function, "__self__", None) is impl.plugin:  # a method: bound per colony
+        return index[id(impl.plugin)], function.__func__, tuple(impl.argnames)
+    return -1, function, tuple(impl.argnames)  # a static function: the same for every colony
+
+
+def _holds_routines(plugin: Plugin) -> bool:
+    """Whether the instance itself holds callables (a hook its class does not have)."""
+    names = [*getattr(plugin, "__dict__", ()), *_slots(type(plugin))]
+    return any(inspect.isroutine(getattr(plugin, n, None)) for n in names)
+
+
 class PhaseHooks:
-    """The one typed wrapper through which the engine calls phase hooks."""
+    """The one typed wrapper through which the engine calls phase hooks.
+
+    pluggy validates a composition and orders its implementations the first time a process
+    assembles it; later colonies of the same plugin classes bind their own instances to that
+    plan and are called in pluggy's order with pluggy's semantics (``firstresult`` stops at
+    the first non-None result; otherwise the non-None results, as a list). Registering six
+    plugins with pluggy costs about half a millisecond, a tenth of a run on a small map.
+    Compositions with wrappers, and plugins that hold hook functions of their own, are
+    registered with pluggy every time.
+    """
 
     def __init__(self, plugins: list[Plugin]) -> None:
         self._plugins = plugins
         self._owner = {role: p.name for p in plugins for role in p.claims}
-        self._pm = _PluginManager("acokit")
-        self._pm.add_hookspecs(hookspecs)
-        for plugin in reversed(plugins):  # pluggy calls last-registered first
-            self._pm.register(plugin, name=plugin.name)
-        try:
-            self._pm.check_pending()
-        except pluggy.PluginValidationError as exc:
-            raise PluginError(f"plugin '{exc.plugin_name}': {exc}") from None
-        self._hooks = self._pm.hook
+        key = tuple(type(p) for p in plugins)
+        cacheable = not any(_holds_routines(p) for p in plugins)
+        if cacheable and key in _PLANS:
+            plans = _PLANS[key]
+            pm = None if plans is not None else _manager(plugins)
+        else:
+            pm = _manager(plugins)
+            plans = _plan(pm, plugins)
+            if cacheable:
+                _PLANS[key] = plans
+        self._pm = pm  # None when the plan is bound below
+        self._calls = None if plans is None else {
+            name: (first, [(f if i < 0 else f.__get__(plugins[i]), args) for i, f, args in impls])
+            for name, (first, impls) in plans.items()
+        }  # fmt: skip
 
     def _call(self, name: str, **kwargs: Any) -> Any:
         try:
-            return getattr(self._hooks, name)(**kwargs)
+            if self._calls is None:
+                return getattr(self._pm.hook, name)(**kwargs)
+            firstresult, impls = self._calls[name]
+            results = []
+            for function, argnames in impls:
+                result = function(*[kwargs[a] for a in argnames])
+                if result is not None:
+                    if firstresult:
+                        return result
+                    results.append(result)
+            return None if firstresult else results
         except AcokitError:
             raise
         except Exception as exc:

@@ -192,11 +192,14 @@ def solve(
     reference: bool = True,
     on_iteration: Callable[[Colony, Walks], None] | None = None,
     registry: Registry | None = None,
+    optimum: float | None = None,
 ) -> Result:
     """Plan a path on a grid from ``start`` to ``goal`` (points are ``(x, y)``).
 
     With ``reference`` the exact optimum (A*) is computed first, for the gap; an unreachable
-    goal then returns at once with ``success=False`` and the reason.
+    goal then returns at once with ``success=False`` and the reason. A caller that already
+    knows the exact optimum (an experiment computes it once per instance) passes it as
+    ``optimum`` (``inf``: unreachable) and no A* runs.
 
     Examples:
         PFACO with 30 ants and 20 iterations on the bundled Instance 1 (a reconstruction
@@ -215,10 +218,10 @@ def solve(
         ```
     """
     problem = GridProblem(load_grid(grid), start, goal, corner=corner)
-    optimum = None
-    if reference:
+    if reference or optimum is not None:
         t0 = time.perf_counter()
-        optimum, _ = astar(problem)
+        if optimum is None:
+            optimum, _ = astar(problem)
         if not math.isfinite(optimum):
             v = resolve_variant(variant, params, registry)
             shape = (problem.n_nodes, problem.n_slots)

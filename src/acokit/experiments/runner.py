@@ -61,6 +61,8 @@ class RunTask:
     seed: int
     time_limit: float | None
     corner: str
+    #: The instance's exact optimum (A*, this corner rule; inf: unreachable), once known.
+    optimum: float | None = None
 
     @property
     def key(self) -> tuple[str, str, int, str]:
@@ -137,7 +139,7 @@ def execute(task: RunTask) -> dict[str, Any]:
     r = solve(
         task.grid, task.start, task.goal, variant=task.definition, ants=task.budget.ants,
         iterations=task.budget.iterations, seed=task.seed, corner=task.corner,
-        time_limit=task.time_limit,
+        time_limit=task.time_limit, optimum=task.optimum,
     )  # fmt: skip
     return {
         "task": task.task, "variant": task.variant, "dataset": task.dataset,
@@ -367,7 +369,10 @@ def run_experiment(
         if not len(db.references()):
             db.add_references(references(datasets, spec.corner))
         done = db.done()
-        todo = [t for t in tasks if t.key not in done]
+        refs = db.references()  # A* once per instance, not once per run
+        optima = dict(zip(refs["instance"], refs["optimum"].fillna(math.inf), strict=True))
+        todo = [attrs.evolve(t, optimum=optima.get(t.instance)) for t in tasks
+                if t.key not in done]  # fmt: skip
         if todo:
             _sweep(db, todo, len(tasks), workers, scheduler, local_dask, client, progress,
                    on_result)  # fmt: skip
