@@ -459,3 +459,16 @@ def test_spec_paths_are_relative_to_the_spec_file(tmp_path, shared_data, monkeyp
     assert [v.label for v in spec.variants] == ["v", "as"]
     (ds,) = [d.load() for d in spec.datasets]
     assert ds.name == "mine" and len(ds) == 2
+
+
+def test_the_catalogue_travels_to_a_worker_by_reference_and_a_copy_whole():
+    import pickle
+
+    catalogue = acokit.catalogue()
+    assert pickle.loads(pickle.dumps(catalogue)) is catalogue
+    variant = pickle.loads(pickle.dumps(catalogue.get_variant("pfaco")))
+    assert variant.registry is catalogue and variant == catalogue.get_variant("pfaco")
+    mine = catalogue.copy()
+    back = pickle.loads(pickle.dumps(mine))
+    assert back is not catalogue and set(back.plugins) == set(catalogue.plugins)
+    assert back.get_variant("pfaco").registry is back

@@ -94,6 +94,15 @@ class Registry:
         other.variants = {n: attrs.evolve(v, registry=other) for n, v in self.variants.items()}
         return other
 
+    def __reduce_ex__(self, protocol: Any) -> Any:
+        """The catalogue is sent to another process as a call of that process's own
+        `catalogue` (its plugin classes would travel by name anyway): pickled whole, it made
+        each experiment task 13 KB and half a millisecond to send. Other registries (a
+        test's copy) are pickled whole."""
+        if catalogue.cache_info().currsize and catalogue() is self:
+            return catalogue, ()
+        return super().__reduce_ex__(protocol)
+
     def load(self, module: Any) -> None:
         """Register plugins from an object implementing ``acokit_register`` (tests, scripts)."""
         pm = _manager()

@@ -376,9 +376,7 @@ def run_experiment(
         if todo:
             _sweep(db, todo, len(tasks), workers, scheduler, local_dask, client, progress,
                    on_result)  # fmt: skip
-        frame = db.frame()
-        frame.attrs["reference"] = db.references().to_dict("list")
-        return frame
+        return db.frame()
     finally:
         db.close()
 

@@ -66,6 +66,18 @@ def _sqltype(col: str) -> str:
     return "REAL"
 
 
+class ReferenceColumns(dict):
+    """The A* rows of a store, column name -> values, as a runs frame's ``attrs["reference"]``.
+
+    pandas deep-copies ``attrs`` into the result of every operation on a frame; these
+    columns are never changed after the store is read, so a copy is the table itself (a
+    table-I report deep-copied its 300 reference rows about a thousand times: 1 s).
+    """
+
+    def __deepcopy__(self, memo: dict) -> ReferenceColumns:
+        return self
+
+
 class Store:
     """A results store file (``":memory:"`` for none). Use
     [`open`][acokit.experiments.store.Store.open] or
@@ -211,7 +223,7 @@ class Store:
             frame = frame_from_rows(rows, sql=True)
         except (ValueError, TypeError) as exc:  # a value of the wrong kind in a column
             raise StoreError(f"results store {self.path} holds a malformed run: {exc}") from None
-        frame.attrs["reference"] = self.references().to_dict("list")
+        frame.attrs["reference"] = ReferenceColumns(self.references().to_dict("list"))
         return frame
 
     def close(self) -> None:
