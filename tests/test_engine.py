@@ -429,3 +429,22 @@ def test_a_wrapper_composition_is_called_by_pluggy_every_time():
         hooks._call("acokit_initialize", colony=order)
         assert order == ["before", "c", "b", "d", "a", "after"]
         assert hooks._calls is None
+
+
+def test_a_hook_held_by_an_instance_is_called_and_not_cached_for_its_class():
+    from acokit.colony import PhaseHooks
+
+    @attrs.define(kw_only=True)
+    class Holder(acokit.Plugin):
+        name = "test-holder"
+        summary = "may hold an initialize hook of its own"
+        hook: object = None
+
+    def own(colony):
+        colony.append("own")
+
+    marked = acokit.hookimpl(specname="acokit_initialize")(own)
+    for hook, expected in ((marked, ["own"]), (None, []), (marked, ["own"])):
+        order: list = []
+        PhaseHooks([Holder(hook=hook)])._call("acokit_initialize", colony=order)
+        assert order == expected

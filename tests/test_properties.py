@@ -45,7 +45,8 @@ def backtracks(variant: str) -> bool:
     """True when the variant's transition rule backtracks out of dead ends."""
     reg = acokit.catalogue()
     specs = reg.get_variant(variant).plugins
-    rules = [s for s in specs if "transition_rule" in reg.plugin_class(s.name).claims]
+    rules = [s for s in specs if "construction" in reg.plugin_class(s.name).claims]
+    assert len(rules) == 1, f"{variant} has {len(rules)} construction rules"
     return all(s.kwargs.get("dead_end", reg.plugin_class(s.name).defaults().get("dead_end")) == "backtrack" for s in rules)
 
 

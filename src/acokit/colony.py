@@ -103,10 +103,10 @@ def _entry(impl: Any, index: dict[int, int]) -> tuple[int, Callable[..., Any], t
     return -1, function, tuple(impl.argnames)  # a static function: the same for every colony
 
 
-def _holds_routines(plugin: Plugin) -> bool:
-    """Whether the instance itself holds callables (a hook its class does not have)."""
+def _holds_hooks(plugin: Plugin) -> bool:
+    """Whether the instance itself holds a hook function (one its class does not show)."""
     names = [*getattr(plugin, "__dict__", ()), *_slots(type(plugin))]
-    return any(inspect.isroutine(getattr(plugin, n, None)) for n in names)
+    return any(hasattr(getattr(plugin, n, None), "acokit_impl") for n in names)
 
 
 class PhaseHooks:
@@ -125,7 +125,7 @@ class PhaseHooks:
         self._plugins = plugins
         self._owner = {role: p.name for p in plugins for role in p.claims}
         key = tuple(type(p) for p in plugins)
-        cacheable = not any(_holds_routines(p) for p in plugins)
+        cacheable = not any(_holds_hooks(p) for p in plugins)
         if cacheable and key in _PLANS:
             plans = _PLANS[key]
             pm = None if plans is not None else _manager(plugins)

@@ -29,7 +29,6 @@ from pathlib import Path
 
 import attrs
 import numpy as np
-from scipy import ndimage
 
 from acokit.errors import ConfigError, MapError
 from acokit.grid import Grid, GridProblem, astar, read_map, read_scenarios
@@ -138,7 +137,7 @@ def _l_shapes(b: np.ndarray, rng: np.random.Generator) -> None:
         trial = np.zeros_like(b)
         _l_shape(trial, int(rng.integers(1, n - 1)), int(rng.integers(1, n - 1)), a,
                  int(rng.integers(4)))  # fmt: skip
-        if trial.sum() < 2 * a - 1 or (ndimage.binary_dilation(trial, np.ones((3, 3))) & b).any():
+        if trial.sum() < 2 * a - 1 or (_ndimage().binary_dilation(trial, np.ones((3, 3))) & b).any():
             continue
         b |= trial
         placed += 1
@@ -199,8 +198,16 @@ _SHAPES: dict[str, Callable[[np.ndarray, np.random.Generator], None]] = {
 }
 
 
+def _ndimage():
+    """scipy.ndimage, imported when a map is made (a fifth of a second that loading the
+    bundled datasets does not need)."""
+    from scipy import ndimage
+
+    return ndimage
+
+
 def _largest_component_share(free: np.ndarray) -> float:
-    labels, count = ndimage.label(free)  # 4-connected: the strict corner rule's reachability
+    labels, count = _ndimage().label(free)  # 4-connected: the strict corner rule's reachability
     if count == 0:
         return 0.0
     sizes = np.bincount(labels.ravel())[1:]
@@ -226,7 +233,7 @@ def draw_instances(
     out = []
     per_map = [count // len(grids) + (i < count % len(grids)) for i in range(len(grids))]
     for index, (grid, k) in enumerate(zip(grids, per_map, strict=True)):
-        labels, _ = ndimage.label(grid.free)
+        labels, _ = _ndimage().label(grid.free)
         ys, xs = np.nonzero(grid.free)
         seen: set[tuple[tuple[int, int], tuple[int, int]]] = set()
         tries = 0
