@@ -265,7 +265,7 @@ def test_mmas_deposit_is_iteration_best_except_every_u_gb_th_iteration():
     chosen = []
 
     def record(colony, walks):
-        selection = colony.hooks.deposit_selection(colony, walks)
+        selection = colony.hooks.deposit_selection(colony, walks).pairs(walks)
         assert len(selection) == 1 and selection[0][1] == 1.0
         chosen.append((colony.iteration, selection[0][0], colony.iteration_best, colony.best))
 
@@ -314,7 +314,7 @@ def test_acs_global_update_touches_only_the_best_so_far_edges():
 def test_rank_weights_are_w_minus_r_plus_w_for_the_best_so_far(w):
     colony = colony_of("asrank", ants=10, params={"w": w})
     walks = colony.step()
-    selection = colony.hooks.deposit_selection(colony, walks)
+    selection = colony.hooks.deposit_selection(colony, walks).pairs(walks)
     weights = [weight for _, weight in selection]
     assert walks.success.sum() >= w - 1
     assert weights == [float(w - r) for r in range(1, w)] + [float(w)]
@@ -328,7 +328,7 @@ def test_rank_weights_are_w_minus_r_plus_w_for_the_best_so_far(w):
 def test_elitist_weights_sum_to_successes_plus_e(e):
     colony = colony_of("eas", ants=7, params={"e": e})
     walks = colony.step()
-    selection = colony.hooks.deposit_selection(colony, walks)
+    selection = colony.hooks.deposit_selection(colony, walks).pairs(walks)
     e_value = 7.0 if e is None else e
     assert sum(w for _, w in selection) == pytest.approx(walks.success.sum() + e_value)
     if e_value:

@@ -78,7 +78,28 @@ class BadRule(acokit.Plugin):
         return None
 
 
-TEST_PLUGINS = (PhaseSpy, Broken, BadAmount, BadRule)
+@attrs.define(kw_only=True)
+class TopAsPairs(acokit.Plugin):
+    """The iteration's best walks (weights 3, 2, 1) and the best so far (weight 4), as pairs."""
+
+    name = "test-top-pairs"
+    claims = frozenset({"deposit_selection"})
+    summary = "top 3 and the best so far, as (Solution, weight) pairs"
+    mode: str = "pairs"
+
+    @acokit.hookimpl
+    def acokit_deposit_selection(self, colony, walks):
+        top = walks.ranked()[:3]
+        weights = [3.0, 2.0, 1.0][: top.size]
+        kept = [(colony.best, 4.0)]
+        if self.mode == "pairs":
+            return [*zip(walks.solutions(top), weights, strict=True), *kept]
+        if self.mode == "failed-walk":
+            return acokit.Selection(np.flatnonzero(~walks.success)[:1])
+        return acokit.Selection(top, weights, kept)
+
+
+TEST_PLUGINS = (PhaseSpy, Broken, BadAmount, BadRule, TopAsPairs)
 
 
 class _Registration:
@@ -228,7 +249,7 @@ def test_psprs_deposit_set_is_top_half_plus_five_copies_of_each_elite():
     walks = colony.walk()
     problem.measure(walks)
     colony._record(walks)
-    selection = colony.hooks.deposit_selection(colony, walks)
+    selection = colony.hooks.deposit_selection(colony, walks).pairs(walks)
     top = [s for s, w in selection if w == 1.0]
     elites = [s for s, w in selection if w == 5.0]
     assert len(top) == 15 and len(elites) == 3
@@ -448,3 +469,32 @@ def test_a_hook_held_by_an_instance_is_called_and_not_cached_for_its_class():
         order: list = []
         PhaseHooks([Holder(hook=hook)])._call("acokit_initialize", colony=order)
         assert order == expected
+
+
+def test_a_selection_of_walks_deposits_exactly_what_the_same_pairs_do(registry):
+    base = registry.get_variant("as").with_plugin("test-top-pairs")
+    results = [
+        acokit.solve(Grid.from_ascii(acokit.testing.TRAP_MAP), (0, 0), (11, 9),
+                     base.with_params({"test-top-pairs.mode": mode}), ants=12, iterations=6,
+                     seed=3, registry=registry)
+        for mode in ("pairs", "selection")
+    ]  # fmt: skip
+    a, b = results
+    assert a.pheromone.tobytes() == b.pheromone.tobytes()
+    assert a.route.tolist() == b.route.tolist() and a.length == b.length
+
+
+def test_a_selection_of_a_failed_walk_is_refused_with_the_plugins_name(registry):
+    variant = registry.get_variant("as").with_plugin("test-top-pairs").with_params(
+        {"test-top-pairs.mode": "failed-walk", "dead_end": "kill"}
+    )
+    grid = Grid.from_ascii(acokit.testing.TRAP_MAP)
+    with pytest.raises(acokit.PluginError, match="'test-top-pairs' must return indices of succ"):
+        acokit.solve(grid, (0, 0), (11, 9), variant, ants=30, iterations=5, seed=0,
+                     registry=registry)  # fmt: skip
+
+
+def test_a_selection_checks_its_weights():
+    assert acokit.Selection([4, 1], 2.5).weights.tolist() == [2.5, 2.5]
+    with pytest.raises(ValueError):
+        acokit.Selection([4, 1], [1.0, 2.0, 3.0])

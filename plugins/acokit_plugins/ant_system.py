@@ -37,7 +37,7 @@ class AllAnts(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        return [(s, 1.0) for s in walks.solutions(np.flatnonzero(walks.success))]
+        return acokit.Selection(np.flatnonzero(walks.success))
 
 
 @attrs.define(kw_only=True)

@@ -30,10 +30,9 @@ class Elitist(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        chosen = [(s, 1.0) for s in walks.solutions(np.flatnonzero(walks.success))]
-        if colony.best is not None and self.weight(colony) > 0:
-            chosen.append((colony.best, self.weight(colony)))
-        return chosen
+        best = colony.best is not None and self.weight(colony) > 0
+        kept = [(colony.best, self.weight(colony))] if best else []
+        return acokit.Selection(np.flatnonzero(walks.success), solutions=kept)
 
 
 PLUGINS = [Elitist]

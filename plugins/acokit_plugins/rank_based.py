@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import attrs
+import numpy as np
 
 import acokit
 from acokit.ranges import Int
@@ -28,10 +29,8 @@ class RankBased(acokit.Plugin):
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
         ranked = walks.ranked()[: self.w - 1]
-        chosen = [(s, float(self.w - r)) for r, s in enumerate(walks.solutions(ranked), start=1)]
-        if colony.best is not None:
-            chosen.append((colony.best, float(self.w)))
-        return chosen
+        kept = [(colony.best, float(self.w))] if colony.best is not None else []
+        return acokit.Selection(ranked, self.w - np.arange(1.0, ranked.size + 1), kept)
 
 
 PLUGINS = [RankBased]

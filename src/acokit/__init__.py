@@ -10,7 +10,7 @@ from acokit.kernels import TransitionFactors
 from acokit.plugin import Plugin, hookimpl
 from acokit.solve import Result, resolve_variant, run, solve
 from acokit.variant import PluginSpec, Variant
-from acokit.walks import Solution, Walks
+from acokit.walks import Selection, Solution, Walks
 
 __version__ = "0.1.0"
 
@@ -31,6 +31,7 @@ __all__ = [
     "Result",
     "Rule",
     "Scenario",
+    "Selection",
     "Solution",
     "Steps",
     "TransitionFactors",

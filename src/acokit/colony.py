@@ -26,7 +26,7 @@ from acokit.kernels import TransitionFactors, combine_factors, deposit
 from acokit.plugin import ROLES, Plugin
 from acokit.problem import Problem
 from acokit.variant import Variant
-from acokit.walks import Solution, Walks
+from acokit.walks import Selection, Solution, Walks
 
 #: Per (plugin class, attribute name): its hookimpl options, None when it is not a hook.
 _HOOKIMPL_OPTS: dict[tuple[type, str], Any] = {}
@@ -116,7 +116,7 @@ class PhaseHooks:
     assembles it; later colonies of the same plugin classes bind their own instances to that
     plan and are called in pluggy's order with pluggy's semantics (``firstresult`` stops at
     the first non-None result; otherwise the non-None results, as a list). Registering six
-    plugins with pluggy costs about half a millisecond, a tenth of a run on a small map.
+    plugins with pluggy cost about half a millisecond, a seventh of a Table I run.
     Compositions with wrappers, and plugins that hold hook functions of their own, are
     registered with pluggy every time.
     """
@@ -219,16 +219,22 @@ class PhaseHooks:
     def evaporate(self, colony: Colony) -> None:
         self._call("acokit_evaporate", colony=colony)
 
-    def deposit_selection(self, colony: Colony, walks: Walks) -> list[tuple[Solution, float]]:
-        selection = self._call("acokit_deposit_selection", colony=colony, walks=walks) or []
-        for item in selection:
+    def deposit_selection(self, colony: Colony, walks: Walks) -> Selection:
+        hook = "acokit_deposit_selection"
+        selection = self._call(hook, colony=colony, walks=walks)
+        if not isinstance(selection, Selection):
+            selection = Selection(solutions=selection or ())
+        for item in selection.solutions:
             if not (
                 isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Solution)
             ):
-                raise self._wrong(
-                    "deposit_selection", "acokit_deposit_selection",
-                    "a list of (Solution, weight) pairs", item,
-                )  # fmt: skip
+                raise self._wrong("deposit_selection", hook,
+                                  "a Selection or a list of (Solution, weight) pairs", item)  # fmt: skip
+        ants = selection.ants
+        if ants.size and not (
+            ants.min() >= 0 and ants.max() < walks.success.size and walks.success[ants].all()
+        ):  # fmt: skip
+            raise self._wrong("deposit_selection", hook, "indices of successful walks", ants)
         return selection
 
     def deposit_amount(self, colony: Colony, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
@@ -428,20 +434,35 @@ class Colony:
 
     def _deposit(self, walks: Walks) -> None:
         selection = self.hooks.deposit_selection(self, walks)
-        if not selection:
+        ants, kept = selection.ants, selection.solutions
+        if not (ants.size or kept):
             return
-        lengths = np.array([s.length for s, _ in selection])
-        turns = np.array([s.turns for s, _ in selection], dtype=np.int64)
-        weights = np.array([w for _, w in selection])
+        lengths = np.concatenate([walks.lengths[ants], [s.length for s, _ in kept]])
+        turns = np.concatenate([walks.turns[ants], [s.turns for s, _ in kept]]).astype(np.int64)
+        weights = np.concatenate([selection.weights, [w for _, w in kept]])
         amounts = np.asarray(self.hooks.deposit_amount(self, lengths, turns)) * weights
-        routes = [s.route for s, _ in selection]
+        edges, counts = self._edges(walks, ants, [s.route for s, _ in kept])
+        deposit(self.tau, edges, np.repeat(amounts, counts))
+
+    def _edges(self, walks: Walks, ants: np.ndarray, routes: list[np.ndarray]) -> tuple:
+        """The edges of walks ``ants``, then of ``routes``, one after the other, and how many
+        belong to each. A problem's optional batch forms take them all in one call."""
+        if hasattr(self.problem, "edges_of_nodes"):  # rows of walks.routes, then the routes
+            flat = walks.routes.reshape(-1)
+            starts = ants * walks.routes.shape[1]
+            ends = starts + walks.sizes[ants]
+            if routes:
+                bounds = flat.size + np.cumsum([0, *(len(r) for r in routes)])
+                flat = np.concatenate([flat, *routes])
+                starts = np.concatenate([starts, bounds[:-1]])
+                ends = np.concatenate([ends, bounds[1:]])
+            return self.problem.edges_of_nodes(flat, starts, ends)
+        routes = [walks.routes[k, : walks.sizes[k]] for k in ants] + routes
         many = getattr(self.problem, "edges_of_routes", None)
         if many is not None:  # optional batch form of edges_of: one call for all routes
-            edges, counts = many(routes)
-        else:
-            each = [self.problem.edges_of(r) for r in routes]
-            edges, counts = np.concatenate(each), [e.size for e in each]
-        deposit(self.tau, edges, np.repeat(amounts, counts))
+            return many(routes)
+        each = [self.problem.edges_of(r) for r in routes]
+        return np.concatenate(each), [e.size for e in each]
 
     def warm_up(self) -> None:
         """Compile (or load from numba's cache) the kernels of this variant on this kind of

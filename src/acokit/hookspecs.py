@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     from acokit.colony import Colony
     from acokit.construction import WalkPart
     from acokit.kernels import TransitionFactors
-    from acokit.walks import Solution, Walks
+    from acokit.walks import Selection, Solution, Walks
 
 hookspec = pluggy.HookspecMarker("acokit")
 
@@ -157,14 +157,18 @@ def acokit_evaporate(colony: Colony) -> None:
 
 
 @hookspec(firstresult=True)
-def acokit_deposit_selection(colony: Colony, walks: Walks) -> list[tuple[Solution, float]]:
+def acokit_deposit_selection(
+    colony: Colony, walks: Walks
+) -> Selection | list[tuple[Solution, float]]:
     """Role ``deposit_selection``: which solutions deposit, each with a weight.
 
     Called once per iteration, after `acokit_evaporate`. ``colony.best`` is already
     updated with this iteration's walks.
 
     Returns:
-        list of ``(solution, weight)``; a solution may appear several times (copies).
+        a [`Selection`][acokit.Selection]: walks of this iteration by index with their
+        weights, then kept solutions with theirs; or a list of ``(solution, weight)``. A
+        solution may appear several times (copies).
     """
 
 

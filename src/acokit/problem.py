@@ -62,6 +62,9 @@ class Problem(Protocol):
 # Optional, used when a problem has them:
 #   edges_of_routes(routes: list[np.ndarray]) -> (edges, counts): the edges of many routes in
 #       one call (flat indices, concatenated) and how many belong to each; faster deposits.
+#   edges_of_nodes(nodes, starts, ends) -> (edges, counts): the same for routes held in one
+#       array, route i = nodes[starts[i]:ends[i]]; deposits of a Selection's walks read the
+#       rows of walks.routes through it without slicing them apart.
 #   warm_up() -> None: load compiled kernels; called before a run's clock starts.
 #   length_estimate() -> (length, moves): a quick estimate of a solution (e.g. a nearest-
 #       neighbour tour) for length-based initial pheromone (MMAS, ACS).

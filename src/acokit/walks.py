@@ -13,7 +13,7 @@ class Solution:
     """A finished, successful walk: its node sequence, length and number of turns.
 
     What the colony keeps as [`Colony.best`][acokit.Colony] and ``iteration_best``, what
-    deposit selection returns (``(solution, weight)`` pairs) and what elite lists hold.
+    a deposit selection keeps (``(solution, weight)`` pairs) and what elite lists hold.
     Frozen: a kept solution is never changed; ``route`` is a copy (or a view of a block
     copied from the iteration's routes), not the walk kernel's own array.
 
@@ -37,6 +37,42 @@ class Solution:
         if abs(self.length - other.length) > 1e-9:
             return self.length < other.length
         return self.turns < other.turns
+
+
+def _indices(value: object) -> np.ndarray:
+    return np.asarray(value, dtype=np.intp).reshape(-1)
+
+
+@attrs.frozen(eq=False)
+class Selection:
+    """What deposits in one iteration: walks of this iteration by index, each with a weight,
+    then kept solutions (the best so far, elites), each with a weight.
+
+    What [`acokit_deposit_selection`][acokit.hookspecs.acokit_deposit_selection] returns
+    when it chooses among the iteration's walks: a walk that only deposits needs no
+    [`Solution`][acokit.Solution] (making one per selected ant per iteration cost more than
+    a small map's walk). The engine deposits the walks first, in the order given, then the
+    solutions; ``Selection(ants, w)`` deposits exactly what the list
+    ``[(walks.solution(k), w_k) for k in ants]`` does.
+
+    Attributes:
+        ants: ``(n,)`` indices of successful walks of this iteration.
+        weights: ``(n,)`` float64 weight of each (a number: the same for all).
+        solutions: ``(solution, weight)`` pairs deposited after the walks.
+    """
+
+    ants: np.ndarray = attrs.field(factory=lambda: np.empty(0, np.intp), converter=_indices)
+    weights: np.ndarray = attrs.field(default=1.0)
+    solutions: tuple[tuple[Solution, float], ...] = attrs.field(default=(), converter=tuple)
+
+    def __attrs_post_init__(self) -> None:
+        weights = np.asarray(self.weights, dtype=np.float64)
+        object.__setattr__(self, "weights", np.broadcast_to(weights, self.ants.shape))
+
+    def pairs(self, walks: Walks) -> list[tuple[Solution, float]]:
+        """The same selection as ``(solution, weight)`` pairs, in deposit order (to look at)."""
+        return [*zip(walks.solutions(self.ants), self.weights.tolist(), strict=True),
+                *self.solutions]  # fmt: skip
 
 
 @attrs.define(eq=False)

@@ -41,6 +41,7 @@ class Rule(Plugin):
     dead_end: str = attrs.field(default="backtrack", validator=one_of("backtrack", "kill"),
         metadata={"range": Choice(("backtrack", "kill"))})
     max_steps: int | None = attrs.field(default=None, validator=optional(positive_int))
+    _part: WalkPart | None = attrs.field(default=None, init=False, repr=False, eq=False)
 
     def walk_params(self, colony: Any) -> dict[str, float]:
         """``P`` of this iteration: the standard steps read ``alpha`` and ``kill`` (and
@@ -54,7 +55,11 @@ class Rule(Plugin):
 
     @hookimpl
     def acokit_construction(self, colony: Any) -> WalkPart:
-        return WalkPart(
-            self.name, self.walk_steps(colony), self.walk_params(colony), beta=self.beta,
-            max_steps=self.max_steps,
-        )  # fmt: skip
+        steps, params = self.walk_steps(colony), self.walk_params(colony)
+        last = self._part  # the same part again while nothing changed: no re-validation
+        if not (last is not None and last.steps is steps and last.params == params
+                and last.beta == self.beta and last.max_steps == self.max_steps):  # fmt: skip
+            last = self._part = WalkPart(
+                self.name, steps, params, beta=self.beta, max_steps=self.max_steps
+            )
+        return last

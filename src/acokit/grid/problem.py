@@ -185,11 +185,19 @@ class GridProblem:
         after the other and ``counts`` how many belong to each route; one compiled call instead
         of one per route (the engine's deposit uses it when a problem offers it).
         """
-        starts = np.array([0, *accumulate([len(r) for r in routes])], dtype=np.int64)
+        bounds = np.array([0, *accumulate([len(r) for r in routes])], dtype=np.int64)
         nodes = np.concatenate(routes) if routes else np.empty(0, dtype=np.int32)
+        return self.edges_of_nodes(nodes, bounds[:-1], bounds[1:])
+
+    def edges_of_nodes(
+        self, nodes: np.ndarray, starts: np.ndarray, ends: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """[`edges_of_routes`][acokit.grid.problem.GridProblem.edges_of_routes] of routes held in
+        one array: route ``i`` is ``nodes[starts[i] : ends[i]]``."""
         if nodes.dtype != np.int32 and nodes.dtype != np.int64:
             nodes = nodes.astype(np.int64)
-        return route_edges(nodes, starts, self.width, self._steps, _DX, self.n_slots)
+        starts, ends = (np.ascontiguousarray(b, dtype=np.int64) for b in (starts, ends))
+        return route_edges(nodes, starts, ends, self.width, self._steps, _DX, self.n_slots)
 
     def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
         """The first successful walk (those deposit) that is not a chain of legal moves from

@@ -438,28 +438,28 @@ def step_table(width: int) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def route_edges(nodes, starts, width, steps, dx_of_slot, n_slots):
-    """Edge ids (``node * n_slots + slot``) of routes laid end to end in ``nodes``.
+def route_edges(nodes, starts, ends, width, steps, dx_of_slot, n_slots):
+    """Edge ids (``node * n_slots + slot``) of routes held in ``nodes``.
 
-    Route r is ``nodes[starts[r]:starts[r + 1]]``; its ``size - 1`` edges are written in
-    order. ``steps = step_table(width)``; ``dx_of_slot = DIRS[:, 0]``. Raises ValueError on a
+    Route r is ``nodes[starts[r]:ends[r]]`` (laid end to end, or rows of a walks' routes
+    array, flattened); its ``size - 1`` edges are written in order. ``steps = step_table(width)``; ``dx_of_slot = DIRS[:, 0]``. Raises ValueError on a
     step that is not one of the 8 unit moves (including one that wraps around a row end).
     """
-    n_routes = starts.size - 1
+    n_routes = starts.size
     total = 0
     for r in range(n_routes):
-        total += max(starts[r + 1] - starts[r] - 1, 0)
+        total += max(ends[r] - starts[r] - 1, 0)
     edges = np.empty(total, dtype=np.int64)
     counts = np.empty(n_routes, dtype=np.int64)  # np.empty, as in walk
     out = 0
     span = steps.size
     for r in range(n_routes):
         counts[r] = 0
-        if starts[r + 1] - starts[r] < 2:
+        if ends[r] - starts[r] < 2:
             continue
         a = np.int64(nodes[starts[r]])
         x = a % width
-        for i in range(starts[r] + 1, starts[r + 1]):
+        for i in range(starts[r] + 1, ends[r]):
             b = np.int64(nodes[i])
             if width >= 3:
                 d = b - a + width + 1
@@ -478,5 +478,5 @@ def route_edges(nodes, starts, width, steps, dx_of_slot, n_slots):
             edges[out] = a * n_slots + s
             out += 1
             a = b
-        counts[r] = starts[r + 1] - starts[r] - 1
+        counts[r] = ends[r] - starts[r] - 1
     return edges, counts
