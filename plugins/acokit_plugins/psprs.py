@@ -53,9 +53,9 @@ class PSPRS(acokit.Plugin):
         kept: dict[bytes, object] = {}
         for _, item in sorted(pool, key=lambda entry: entry[0]):  # stable: elites first
             walk = isinstance(item, int)
-            route = walks.routes[item, : walks.sizes[item]] if walk else item.route
-            if route.tobytes() not in kept:
-                kept[route.tobytes()] = walks.solution(item) if walk else item
+            route = (walks.routes[item, : walks.sizes[item]] if walk else item.route).tobytes()
+            if route not in kept:
+                kept[route] = walks.solution(item) if walk else item
                 if len(kept) == size:
                     break
         self.elites[:] = kept.values()
