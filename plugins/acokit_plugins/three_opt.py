@@ -24,9 +24,9 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.ranges import Int
+from acokit.ranges import Choice, Int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
-from acokit.validators import one_of, positive_int
+from acokit.validators import flag, one_of, positive_int
 from acokit_plugins.two_opt import _reverse
 
 _GAIN_EPS = 1e-9
@@ -240,6 +240,9 @@ class ThreeOpt(acokit.Plugin):
 
     ``neighbours``: length of each city's search list (its nearest cities; ACOTSP uses 20).
     ``apply_to``: ``"all"`` tours (ACOTSP's practice) or only the iteration's ``"best"``.
+    ``confirm``: end each search with sweeps over every city until one finds nothing, so
+    that each tour is 3-opt optimal over the lists (see `three_opt`); off, the search stops
+    when every don't-look bit is set, as ACOTSP's does.
     """
 
     name = "three-opt"
@@ -250,6 +253,8 @@ class ThreeOpt(acokit.Plugin):
     neighbours: int = attrs.field(default=20, validator=positive_int,
         metadata={"range": Int(5, 40)})
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
+    confirm: bool = attrs.field(default=True, validator=flag,
+        metadata={"range": Choice((False, True))})
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 
@@ -270,7 +275,9 @@ class ThreeOpt(acokit.Plugin):
         if self.apply_to == "best" and which.size:
             best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
             which = which[best : best + 1]
-        self.moves += three_opt_all(walks.routes, which, colony.problem.dist, self._nn)
+        self.moves += three_opt_all(
+            walks.routes, which, colony.problem.dist, self._nn, self.confirm
+        )
 
 
 PLUGINS = [ThreeOpt]
