@@ -175,7 +175,9 @@ def test_bad_parameters_are_one_line_errors(eil51):
 
 @pytest.mark.parametrize("apply_to", ["all", "best"])
 def test_apply_to_chooses_the_tours_searched(eil51, apply_to):
-    variant = acokit.catalogue().get_variant("as").with_plugin(("three-opt", {"apply_to": apply_to}))
+    variant = (
+        acokit.catalogue().get_variant("as").with_plugin(("three-opt", {"apply_to": apply_to}))
+    )
     optimal = []  # per iteration: how many tours no further search improves
 
     def count(colony, walks):

@@ -27,6 +27,7 @@ import acokit
 from acokit.ranges import Choice, Int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
 from acokit.validators import flag, one_of, positive_int
+from acokit_plugins.two_opt import VARIANTS as TWO_OPT_VARIANTS
 from acokit_plugins.two_opt import _reverse
 
 _GAIN_EPS = 1e-9
@@ -247,7 +248,7 @@ class ThreeOpt(acokit.Plugin):
 
     name = "three-opt"
     problems = frozenset({"tsp"})
-    summary = "3-opt local search (sequential, gain criterion) with neighbour lists, don't-look bits"
+    summary = "3-opt local search (2-opt, Or-opt, pure 3-opt) with neighbour lists, don't-look bits"
     source = "Lin 1965; Lin & Kernighan 1973 (gain criterion); Bentley 1992; ACOTSP three_opt_first"
 
     neighbours: int = attrs.field(default=20, validator=positive_int,
@@ -282,20 +283,18 @@ class ThreeOpt(acokit.Plugin):
 
 PLUGINS = [ThreeOpt]
 
-VARIANTS = [
-    {
+def _mmas_3opt() -> dict:
+    """``mmas-2opt`` (ACOTSP's MMAS settings with local search) with this search instead,
+    ending, like ACOTSP's, when every don't-look bit is set: at equal time that leaves
+    about twice the iterations of confirmed local optima (benchmarks/tsp_equal_time.py)."""
+    mmas_2opt = next(v for v in TWO_OPT_VARIANTS if v["name"] == "mmas-2opt")
+    plugins = [p for p in mmas_2opt["plugins"] if p != "two-opt"]
+    return {
         "name": "mmas-3opt",
-        "plugins": [
-            ("length-estimate-init", {"Q": 2.0, "rho": 0.2, "form": "rho"}),
-            "edge-heuristic",
-            ("random-proportional", {"beta": 2.0}),
-            ("evaporation", {"rho": 0.2}),
-            ("mmas-deposit", {"schedule": "ls"}),
-            ("inverse-length", {"Q": 2.0}),
-            ("mmas-bounds", {"Q": 2.0, "rho": 0.2}),
-            "three-opt",
-        ],
+        "plugins": [*plugins, ("three-opt", {"confirm": False})],
         "description": "TSP: MAX-MIN Ant System with 3-opt on every tour (ACOTSP-style)",
-        "source": "Stuetzle & Hoos 2000; ACOTSP (MMAS with 3-opt)",
-    },
-]
+        "source": mmas_2opt["source"],
+    }
+
+
+VARIANTS = [_mmas_3opt()]
