@@ -1,19 +1,21 @@
 """3-opt local search on every tour of the iteration (TSP), as a post-walk plugin.
 
-Sequential 3-opt with neighbour lists, the gain criterion and don't-look bits (the
-neighbourhood of ACOTSP's ``three_opt_first``, searched the Lin-Kernighan way): from a city
+Sequential 3-opt with neighbour lists, the gain criterion and don't-look bits, searched the
+Lin-Kernighan way (ACOTSP's ``three_opt_first`` makes the same kinds of moves, reached from
+other list entries, from each city's successor only): from a city
 ``t1`` and a tour neighbour ``t2`` of it, the search removes edge ``t1 t2``, adds
 ``t2 t3`` for ``t3`` in the list of ``t2``, removes ``t3 t4`` (``t4`` a tour neighbour of
 ``t3``), and either closes the tour with ``t4 t1`` (a 2-opt move) or adds ``t4 t5`` for
 ``t5`` in the list of ``t4``, removes ``t5 t6`` and closes with ``t6 t1``. Every partial
-gain must stay positive (so each list is read nearest first only while it can), which loses
-no improving move: every improving 2- or 3-opt move has a rotation whose partial gains are
-all positive, and every city is tried as ``t1`` in both directions. Segment insertions
-(Or-opt) are among these moves.
+gain must stay positive (so each list is read nearest first only while it can); with lists
+holding every city this loses no improving move, since every improving 2- or 3-opt move has
+a rotation whose partial gains are all positive and every city is tried as ``t1`` in both
+directions. Segment insertions (Or-opt) are among these moves.
 
-A city whose search found nothing is skipped until one of its tour edges changes; a final
-sweep with every bit cleared confirms that nothing is left, so the result is 3-opt optimal
-with respect to the neighbour lists (plainly 3-opt optimal when they hold every city).
+A city whose search found nothing is skipped until one of its tour edges changes. With
+``confirm`` (the default), sweeps with every bit cleared follow until one finds nothing, so
+the result is 3-opt optimal with respect to the neighbour lists (plainly 3-opt optimal when
+they hold every city); without, the search ends when every bit is set, as ACOTSP's does.
 Moves are made of 2-opt exchanges, each reversing the shorter side of the tour. Only
 strictly improving moves are applied, so a tour never gets longer and stays a permutation;
 the search ends because each move shortens the tour by a whole number (TSPLIB distances).
@@ -191,6 +193,8 @@ def three_opt(tour, dist, nn, confirm=True):
 def three_opt_all(routes, which, dist, nn, confirm=True):
     """`three_opt` on every row ``which`` of ``routes`` (M, n); moves applied."""
     n, k = nn.shape
+    if n < 5:  # every tour of 4 cities or fewer is 3-opt optimal
+        return 0
     nd = np.empty((n, k))  # each list's distances, read in order (dist's rows are not)
     for c in range(n):
         for h in range(k):
@@ -202,8 +206,6 @@ def three_opt_all(routes, which, dist, nn, confirm=True):
     moves = 0
     for a in which:
         tour = routes[a]
-        if n < 5:  # every tour of 4 cities or fewer is 3-opt optimal
-            break
         for i in range(n):
             pos[tour[i]] = i
         while True:
