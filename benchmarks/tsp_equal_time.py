@@ -16,6 +16,7 @@ compiled and run. Every acokit tour is checked to be a permutation and re-measur
 
     python benchmarks/tsp_equal_time.py                  # pr1002, seeds 1-5, 10 s each
     python benchmarks/tsp_equal_time.py --seeds 1 2 3 --seconds 5 --variants mmas-3opt
+    python benchmarks/tsp_equal_time.py --variants mmas-3opt mmas-3opt:confirm=true
 
 Writes ``benchmarks/results/tsp_equal_time.json`` (every run) and ``tsp_equal_time.md``.
 """
@@ -84,11 +85,21 @@ def run_acotsp(binary: Path, instance: Path, seed: int, ants: int, seconds: floa
     }
 
 
-def run_acokit(problem, variant: str, seed: int, ants: int, seconds: float, optimum) -> dict:
+def variant_and_params(spec: str) -> tuple[str, dict]:
+    """``NAME`` or ``NAME:param=value,...`` (values in JSON: ``confirm=true``, ``rho=0.1``)."""
+    name, _, rest = spec.partition(":")
+    pairs = (item.split("=", 1) for item in rest.split(",") if item)
+    return name, {key: json.loads(value) for key, value in pairs}
+
+
+def run_acokit(problem, spec: str, seed: int, ants: int, seconds: float, optimum) -> dict:
     from acokit.tsp import solve_tsp, tour_length
 
+    variant, params = variant_and_params(spec)
+    cpu = time.process_time()
     result = solve_tsp(problem, variant, ants=ants, iterations=1_000_000, seed=seed,
-                       time_limit=seconds, optimum=optimum)  # fmt: skip
+                       time_limit=seconds, optimum=optimum, params=params)  # fmt: skip
+    cpu = time.process_time() - cpu
     assert problem.is_legal(result.route), "acokit returned a tour that is no permutation"
     assert tour_length(result.route, problem.dist) == result.length
     return {
@@ -96,6 +107,7 @@ def run_acokit(problem, variant: str, seed: int, ants: int, seconds: float, opti
         "length": result.length,
         "iterations": result.iterations_run,
         "found_at_iteration": result.convergence_iteration + 1,
+        "cpu_s": cpu,  # the whole call's; below wall_s when other jobs share the cores
         "wall_s": result.time_s,
     }
 
@@ -109,6 +121,8 @@ def summarise(runs: list[dict], optimum: float) -> dict:
         "best_gap": min(gaps),
         "worst_gap": max(gaps),
         "median_iterations": statistics.median(r["iterations"] for r in runs),
+        "median_cpu_s": statistics.median(r["cpu_s"] for r in runs),
+        "median_wall_s": statistics.median(r["wall_s"] for r in runs),
     }
 
 
@@ -118,8 +132,9 @@ def main() -> None:
 
     optimum = optimum_of(args.instance.stem)
     problem = TSPProblem(args.instance)
-    for variant in args.variants:  # compile (or load) the kernels outside the timed runs
-        solve_tsp(problem, variant, ants=args.ants, iterations=2, seed=0)
+    for spec in args.variants:  # compile (or load) the kernels outside the timed runs
+        variant, params = variant_and_params(spec)
+        solve_tsp(problem, variant, ants=args.ants, iterations=2, seed=0, params=params)
     binary = None
     if not args.no_acotsp:
         scratch = args.scratch or Path(tempfile.mkdtemp(prefix="acotsp-"))
@@ -168,17 +183,19 @@ def markdown(res: dict) -> str:
         f"cores shared with other jobs, load average {machine['load_average_at_start'][0]:.1f} "
         f"at the start and {machine['load_average_at_end'][0]:.1f} at the end). Optimum "
         f"{res['optimum']:g}; seeds {', '.join(map(str, res['seeds']))}. acokit's limit is wall "
-        "time, ACOTSP's CPU time (its wall time is in the JSON); ACOTSP's iterations are a "
-        "lower bound (it prints every 100th; up to 99 more ran).",
+        "time, ACOTSP's CPU time (user + system); a CPU time below the wall time means other "
+        "jobs took part of the cores. ACOTSP's iterations are a lower bound (it prints every "
+        "100th; up to 99 more ran).",
         "",
-        "| solver | median gap | best / worst gap | median length | median iterations |",
-        "|---|---|---|---|---|",
+        "| solver | median gap | best / worst gap | median length | median iterations "
+        "| median CPU / wall s |",
+        "|---|---|---|---|---|---|",
     ]
     for name, s in res["solvers"].items():
         lines.append(
             f"| {name} | {100 * s['median_gap']:+.2f}% | {100 * s['best_gap']:+.2f}% / "
             f"{100 * s['worst_gap']:+.2f}% | {s['median_length']:g} | "
-            f"{s['median_iterations']:g} |"
+            f"{s['median_iterations']:g} | {s['median_cpu_s']:.1f} / {s['median_wall_s']:.1f} |"
         )
     lines += ["", "Every run (length, iterations, iteration of the best tour):", "",
               "| solver | " + " | ".join(f"seed {s}" for s in res["seeds"]) + " |",
@@ -192,7 +209,8 @@ def markdown(res: dict) -> str:
 def _arguments() -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--instance", type=Path, default=HERE / "data" / "tsplib" / "pr1002.tsp")
-    p.add_argument("--variants", nargs="+", default=["mmas-3opt", "mmas-2opt"])
+    p.add_argument("--variants", nargs="+", default=["mmas-3opt", "mmas-2opt"],
+                   help="NAME or NAME:param=value,... (JSON values)")
     p.add_argument("--ants", type=int, default=25)
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])

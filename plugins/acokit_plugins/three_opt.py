@@ -107,6 +107,24 @@ def _try_three(tour, pos, t, direction, scratch):
 
 
 @njit(cache=True, nogil=True)
+def _neighbour(tour, pos, c, step):
+    """The city ``step`` (+1 or -1) places from ``c`` along the tour array."""
+    i = pos[c] + step
+    if i == tour.size:
+        i = 0
+    elif i < 0:
+        i = tour.size - 1
+    return tour[i]
+
+
+@njit(cache=True, nogil=True)
+def _offset(pos, c, origin, direction, n):
+    """Places from ``origin`` to ``c`` in ``direction`` (0 .. n-1), without a division."""
+    d = (pos[c] - pos[origin]) * direction
+    return d + n if d < 0 else d
+
+
+@njit(cache=True, nogil=True)
 def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
     """Apply the first improving 2- or 3-opt move found from ``t1``; True if one was.
     ``t``: (6,) int64 and ``scratch``: (3, 6) int64 work space."""
@@ -114,7 +132,7 @@ def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
     k = nn.shape[1]
     t[0] = t1
     for direction in (1, -1):
-        t2 = tour[(pos[t1] + direction) % n]
+        t2 = _neighbour(tour, pos, t1, direction)
         t[1] = t2
         d12 = dist[t1, t2]
         for h in range(k):
@@ -126,7 +144,7 @@ def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
                 continue
             t[2] = t3
             for side in (-1, 1):  # t4 before t3 (closes as 2-opt), then after it
-                t4 = tour[(pos[t3] + side * direction) % n]
+                t4 = _neighbour(tour, pos, t3, side * direction)
                 if t4 == t2:
                     continue
                 t[3] = t4
@@ -138,7 +156,7 @@ def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
                 # Which t6 make one tour: with t4 before t3, t6 follows t5 if t5 lies in
                 # t2 .. t4 (the part the 2-opt move reverses), else t6 precedes t5; with t4
                 # after t3, t5 must lie in t2 .. t3 and either neighbour will do.
-                last = ((pos[t4 if side == -1 else t3] - pos[t2]) * direction) % n
+                last = _offset(pos, t4 if side == -1 else t3, t2, direction, n)
                 for g in range(k):
                     t5 = nn[t4, g]
                     g2 = g1b - nd[t4, g]
@@ -146,14 +164,14 @@ def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
                         break
                     if t5 == t3:
                         continue
-                    inside = ((pos[t5] - pos[t2]) * direction) % n <= last
+                    inside = _offset(pos, t5, t2, direction, n) <= last
                     if side == 1 and not inside:
                         continue
                     t[4] = t5
                     for step in (1, -1):  # in the direction's order
                         if side == -1 and (step == 1) != inside:
                             continue
-                        t6 = tour[(pos[t5] + step * direction) % n]
+                        t6 = _neighbour(tour, pos, t5, step * direction)
                         if t6 == t4 or t6 == t1 or g2 + dist[t5, t6] - dist[t6, t1] <= _GAIN_EPS:
                             continue
                         if _same_edge(t5, t6, t1, t2) or _same_edge(t5, t6, t3, t4):
