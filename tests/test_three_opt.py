@@ -159,6 +159,15 @@ def test_mmas_3opt_same_seed_same_result_and_near_the_optimum(eil51):
     assert a.length <= 426 * 1.01
 
 
+def test_mmas_3opt_is_mmas_2opt_with_three_opt_in_place_of_two_opt():
+    catalogue = acokit.catalogue()
+    two, three = catalogue.get_variant("mmas-2opt"), catalogue.get_variant("mmas-3opt")
+    assert [n for n in two.names() if n != "two-opt"] + ["three-opt"] == list(three.names())
+    shared = {s.name: s for s in two.plugins if s.name != "two-opt"}
+    assert all(shared[s.name] == s for s in three.plugins if s.name != "three-opt")
+    assert dict(three.plugins[-1].params) == {"confirm": False}
+
+
 def test_refuses_distances_it_could_loop_on():
     problem = TSPProblem.from_coords(np.array([(0, 0), (3, 0), (3, 4), (0, 4), (1, 1)], float))
     problem.dist[0, 3] = problem.dist[3, 0] = np.inf  # as a hand-made problem might hold

@@ -308,7 +308,8 @@ def _mmas_3opt() -> dict:
     ending, like ACOTSP's, when every don't-look bit is set: at equal time that leaves
     about twice the iterations of confirmed local optima (benchmarks/tsp_equal_time.py)."""
     mmas_2opt = next(v for v in TWO_OPT_VARIANTS if v["name"] == "mmas-2opt")
-    plugins = [p for p in mmas_2opt["plugins"] if p != "two-opt"]
+    named = ((p if isinstance(p, str) else p[0], p) for p in mmas_2opt["plugins"])
+    plugins = [p for name, p in named if name != "two-opt"]
     return {
         "name": "mmas-3opt",
         "plugins": [*plugins, ("three-opt", {"confirm": False})],
