@@ -469,18 +469,73 @@ def _two_opt_gain_exists(tour: np.ndarray, dist: np.ndarray) -> bool:
     n=st.integers(4, 40),
     seed=st.integers(0, 2**32 - 1),
     full=st.booleans(),
+    confirm=st.booleans(),
 )
-def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full):
+def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full, confirm):
     rng = np.random.default_rng(seed)
     problem = TSPProblem.from_coords(rng.integers(0, 200, size=(n, 2)), "EUC_2D")
     nn = candidate_lists(problem.dist, n - 1 if full else min(5, n - 1))
     tour = rng.permutation(n).astype(np.int32)
     before = problem.route_length(tour)
-    two_opt(tour, problem.dist, nn)
+    two_opt(tour, problem.dist, nn, confirm)
     assert problem.is_legal(tour)
     assert problem.route_length(tour) <= before
-    if full:  # with complete neighbour lists the result is 2-opt optimal
+    if full and confirm:  # with complete neighbour lists the result is 2-opt optimal
         assert not _two_opt_gain_exists(tour, problem.dist)
+
+
+def _two_opt_as_acotsp(tour: list[int], dist: np.ndarray, nn: np.ndarray) -> list[int]:
+    """The 2-opt that ``two_opt`` documents, written plainly: passes over the cities in the
+    starting tour's order; from a city whose don't-look bit is clear, the first improving
+    move over its successor, then its predecessor, among candidates nearer than that tour
+    neighbour; the shorter side reversed; the four cities' bits cleared."""
+    n, t = len(tour), list(tour)
+    dlb = [False] * n
+    improved = True
+    while improved:
+        improved = False
+        for c1 in list(tour):
+            if dlb[c1]:
+                continue
+            move = None
+            for step in (1, -1):
+                x = t[(t.index(c1) + step) % n]
+                for c2 in nn[c1]:
+                    if dist[c1, c2] >= dist[c1, x]:
+                        break
+                    y = t[(t.index(c2) + step) % n]
+                    gain = dist[c1, x] + dist[c2, y] - dist[c1, c2] - dist[x, y]
+                    if c2 != x and y != c1 and gain > 1e-9:
+                        move = (x, c2, y) if step == 1 else (c2, x, y)
+                        break
+                if move:
+                    break
+            if move is None:
+                dlb[c1] = True
+                continue
+            i, j = t.index(move[0]), t.index(move[1])
+            span = (j - i) % n + 1
+            if 2 * span > n:
+                i, j, span = (j + 1) % n, (i - 1) % n, n - span
+            cities = [t[(i + s) % n] for s in range(span)]
+            for s, c in enumerate(reversed(cities)):
+                t[(i + s) % n] = c
+            for c in (c1, *move):
+                dlb[c] = False
+            improved = True
+    return t
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(4, 40), seed=st.integers(0, 2**32 - 1), k=st.integers(3, 8))
+def test_two_opt_makes_the_moves_acotsps_rule_makes(n, seed, k):
+    rng = np.random.default_rng(seed)
+    problem = TSPProblem.from_coords(rng.integers(0, 200, size=(n, 2)), "EUC_2D")
+    nn = candidate_lists(problem.dist, min(k, n - 1))
+    tour = rng.permutation(n).astype(np.int32)
+    expected = _two_opt_as_acotsp(tour.tolist(), problem.dist, nn)
+    two_opt(tour, problem.dist, nn)
+    assert tour.tolist() == expected
 
 
 def _cycle(tour) -> list[int]:

@@ -4,12 +4,15 @@ post-walk plugin.
 First-improvement 2-opt with neighbour lists, fixed-radius search and don't-look bits, as in
 ACOTSP's ``two_opt_first``: for a city ``c1`` and each tour neighbour ``x`` of it (successor
 and predecessor), only cities ``c2`` nearer to ``c1`` than ``x`` are tried, nearest first;
-a city whose search found nothing is skipped until one of its tour edges changes, and a
-final sweep with all bits cleared confirms that no move is left. A segment reversal flips
-the shorter side of the tour. Only strictly improving moves are applied, so a tour never
-gets longer and stays a permutation. The search ends because every applied move shortens
-the tour by a whole number (TSPLIB distances are whole numbers small enough that sums of them
-are exact, see `acokit.tsp.tsplib`); distances that are not finite are refused.
+a city whose search found nothing is skipped until one of its tour edges changes, and the
+search ends when a pass over the cities (in the order of the tour it started from) finds
+nothing. Like ACOTSP it stops there; ``confirm`` adds sweeps with every bit cleared until
+one finds nothing, since bits alone can miss a move whose cities kept their own tour edges.
+A segment reversal flips the shorter side of the tour. Only strictly improving moves are
+applied, so a tour never gets longer and stays a permutation. The search ends because
+every applied move shortens the tour by a whole number (TSPLIB distances are whole numbers
+small enough that sums of them are exact, see `acokit.tsp.tsplib`); distances that are not
+finite are refused.
 """
 
 import attrs
@@ -24,6 +27,20 @@ from acokit.validators import flag, one_of, positive_int
 _GAIN_EPS = 1e-9
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _city(c):
+    """A city id as an unsigned number: numba then indexes with it without the check for
+    negative indices (a third of the 2-opt kernel's time)."""
+    return np.uint32(c)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _step(i, direction, n):
+    """Tour position ``i + direction`` (direction 1 or -1), wrapped into ``0..n-1``."""
+    i += direction
+    return 0 if i == n else (n - 1 if i < 0 else i)
+
+
 @njit(cache=True, nogil=True)
 def _reverse(tour, pos, i, j):
     """Reverse tour positions i..j (cyclic, inclusive), or the complement if shorter."""
@@ -32,60 +49,84 @@ def _reverse(tour, pos, i, j):
     if 2 * length > n:
         i, j = (j + 1) % n, (i - 1) % n
         length = n - length
-    for t in range(length // 2):
-        a = (i + t) % n
-        b = (j - t) % n
-        ca, cb = tour[a], tour[b]
-        tour[a], tour[b] = cb, ca
-        pos[cb], pos[ca] = a, b
+    for _ in range(length // 2):
+        ca, cb = _city(tour[i]), _city(tour[j])
+        tour[i], tour[j] = cb, ca
+        pos[cb], pos[ca] = i, j
+        i = i + 1 if i + 1 < n else 0
+        j = j - 1 if j > 0 else n - 1
 
 
 @njit(cache=True, nogil=True)
-def _improve_city(tour, pos, dist, nn, c1, dlb):
-    """Apply the first improving 2-opt move around ``c1``; True if one was found."""
-    n = tour.size
-    for direction in (1, -1):
-        x = tour[(pos[c1] + direction) % n]  # successor, then predecessor of c1
-        radius = dist[c1, x]
-        for h in range(nn.shape[1]):
-            c2 = nn[c1, h]
-            d12 = dist[c1, c2]
-            if d12 >= radius:
-                break
-            y = tour[(pos[c2] + direction) % n]
-            if c2 == x or y == c1:
+def _two_opt_sweep(tour, pos, dist, nn, dlb):
+    """Passes over the cities in tour order, each city's first improving 2-opt move applied,
+    until every don't-look bit is set; moves applied.
+
+    One loop, not a function per city: numba runs it about twice as fast.
+    """
+    n, k = tour.size, nn.shape[1]
+    order = tour.copy()
+    moves = 0
+    improved = True
+    while improved:
+        improved = False
+        for c in order:
+            c1 = _city(c)
+            if dlb[c1]:
                 continue
-            gain = radius + dist[c2, y] - d12 - dist[x, y]
-            if gain > _GAIN_EPS:
-                if direction == 1:  # c1 x ... c2 y  ->  c1 c2 ... x y
-                    _reverse(tour, pos, pos[x], pos[c2])
-                else:  # y c2 ... x c1  ->  y x ... c2 c1
-                    _reverse(tour, pos, pos[c2], pos[x])
-                dlb[c1] = dlb[c2] = dlb[x] = dlb[y] = False
-                return True
-    return False
+            found = False
+            for direction in (1, -1):  # successor, then predecessor of c1
+                x = _city(tour[_step(pos[c1], direction, n)])
+                radius = dist[c1, x]
+                for h in range(k):
+                    c2 = _city(nn[c1, h])
+                    d12 = dist[c1, c2]
+                    if d12 >= radius:
+                        break
+                    y = _city(tour[_step(pos[c2], direction, n)])
+                    if c2 == x or y == c1:
+                        continue
+                    if radius + dist[c2, y] - d12 - dist[x, y] > _GAIN_EPS:
+                        if direction == 1:  # c1 x ... c2 y  ->  c1 c2 ... x y
+                            _reverse(tour, pos, pos[x], pos[c2])
+                        else:  # y c2 ... x c1  ->  y x ... c2 c1
+                            _reverse(tour, pos, pos[c2], pos[x])
+                        dlb[c1] = dlb[c2] = dlb[x] = dlb[y] = False
+                        found = True
+                        break
+                if found:
+                    break
+            if found:
+                moves += 1
+                improved = True
+            else:
+                dlb[c1] = True
+    return moves
 
 
 TWO_OPT, OR_OPT = 0, 1
 
 
 @njit(cache=True, nogil=True)
-def two_opt(tour, dist, nn):
-    """Improve one closed tour in place until no 2-opt move over ``nn`` gains.
+def two_opt(tour, dist, nn, confirm=False):
+    """Improve one closed tour in place by 2-opt moves over ``nn``, as ACOTSP does: until a
+    pass finds no move from any city whose don't-look bit is clear.
 
-    Don't-look bits alone can miss a move whose cities kept their own tour edges, so sweeps
-    repeat, each with cleared bits, until one finds nothing: the result is 2-opt optimal
-    with respect to the neighbour lists (plainly 2-opt optimal when they hold all cities).
+    Bits alone can miss a move whose cities kept their own tour edges; with ``confirm``
+    sweeps repeat, each with cleared bits, until one finds nothing: the result is then
+    2-opt optimal with respect to the neighbour lists (plainly 2-opt optimal when they hold
+    all cities), at about 1.5 times the time.
 
     Args:
         tour: (n,) int32 permutation of the cities, changed in place.
         dist: (n, n) float64 symmetric distances; nn: (n, k) int32 neighbour lists,
             nearest first.
+        confirm: repeat with cleared bits until a sweep finds nothing.
 
     Returns:
         the number of moves applied.
     """
-    return _local_search(tour, dist, nn, TWO_OPT)
+    return _local_search(tour, dist, nn, TWO_OPT, confirm)
 
 
 @njit(cache=True, nogil=True)
@@ -95,14 +136,15 @@ def or_opt(tour, dist, nn):
     A move takes a segment of 1 to 3 consecutive cities out and puts it back, in either
     orientation, between two neighbouring cities elsewhere, one of which is in the list
     ``nn`` of a segment end that the segment then touches. Only cities nearer to that end
-    than the removal gain are tried (the gain criterion), nearest first. Arguments and
+    than the removal gain are tried (the gain criterion), nearest first. Sweeps repeat with
+    cleared don't-look bits until one finds nothing, so no such move is left. Arguments and
     return as `two_opt`.
     """
-    return _local_search(tour, dist, nn, OR_OPT)
+    return _local_search(tour, dist, nn, OR_OPT, True)
 
 
 @njit(cache=True, nogil=True)
-def _local_search(tour, dist, nn, kind):
+def _local_search(tour, dist, nn, kind, confirm):
     n = tour.size
     pos = np.empty(n, dtype=np.int64)
     for i in range(n):
@@ -110,16 +152,19 @@ def _local_search(tour, dist, nn, kind):
     dlb = np.zeros(n, dtype=np.bool_)
     moves = 0
     while True:
-        dlb[:] = False
-        found = _sweep(tour, pos, dist, nn, dlb, kind)
+        if kind == TWO_OPT:
+            found = _two_opt_sweep(tour, pos, dist, nn, dlb)
+        else:
+            found = _or_opt_sweep(tour, pos, dist, nn, dlb)
         moves += found
-        if found == 0:
+        if found == 0 or not confirm:
             return moves
+        dlb[:] = False
 
 
 @njit(cache=True, nogil=True)
-def _sweep(tour, pos, dist, nn, dlb, kind):
-    """Visit cities in tour order until every don't-look bit is set; moves applied."""
+def _or_opt_sweep(tour, pos, dist, nn, dlb):
+    """Visit cities in tour order until every don't-look bit is set; Or-opt moves applied."""
     order = tour.copy()
     moves = 0
     improved = True
@@ -128,11 +173,7 @@ def _sweep(tour, pos, dist, nn, dlb, kind):
         for c1 in order:
             if dlb[c1]:
                 continue
-            if kind == TWO_OPT:
-                found = _improve_city(tour, pos, dist, nn, c1, dlb)
-            else:
-                found = _or_move_city(tour, pos, dist, nn, c1, dlb)
-            if found:
+            if _or_move_city(tour, pos, dist, nn, c1, dlb):
                 moves += 1
                 improved = True
             else:
@@ -200,23 +241,24 @@ def _or_move_city(tour, pos, dist, nn, c1, dlb):
 
 
 @njit(cache=True, nogil=True)
-def local_search(tour, dist, nn, with_or_opt):
-    """2-opt, then (``with_or_opt``) Or-opt and 2-opt again until Or-opt finds nothing."""
-    moves = two_opt(tour, dist, nn)
+def local_search(tour, dist, nn, with_or_opt, confirm=False):
+    """2-opt, then (``with_or_opt``) Or-opt and 2-opt again until Or-opt finds nothing;
+    ``confirm`` as in `two_opt`."""
+    moves = two_opt(tour, dist, nn, confirm)
     while with_or_opt:
         found = or_opt(tour, dist, nn)
         if found == 0:
             break
-        moves += found + two_opt(tour, dist, nn)
+        moves += found + two_opt(tour, dist, nn, confirm)
     return moves
 
 
 @njit(cache=True, nogil=True)
-def local_search_all(routes, which, dist, nn, with_or_opt):
+def local_search_all(routes, which, dist, nn, with_or_opt, confirm=False):
     """`local_search` on every row ``which`` of ``routes`` (M, n); moves applied."""
     moves = 0
     for a in which:
-        moves += local_search(routes[a], dist, nn, with_or_opt)
+        moves += local_search(routes[a], dist, nn, with_or_opt, confirm)
     return moves
 
 
@@ -227,6 +269,8 @@ class TwoOpt(acokit.Plugin):
     ``neighbours``: length of each city's search list (its nearest cities; ACOTSP uses 20).
     ``apply_to``: ``"all"`` tours (ACOTSP's practice) or only the iteration's ``"best"``.
     ``or_opt``: also move segments of 1-3 cities (Or-opt), alternating with 2-opt.
+    ``confirm``: end each 2-opt search with sweeps of cleared don't-look bits until one
+    finds nothing (2-opt optimal over the lists, about 1.5x the time; ACOTSP does not).
     """
 
     name = "two-opt"
@@ -241,6 +285,7 @@ class TwoOpt(acokit.Plugin):
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
     or_opt: bool = attrs.field(default=False, validator=flag,
         metadata={"range": Choice((False, True))})
+    confirm: bool = attrs.field(default=False, validator=flag)
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 
@@ -253,7 +298,10 @@ class TwoOpt(acokit.Plugin):
             raise acokit.ConfigError(  # rounded gains could undo each other and never stop
                 f"two-opt needs finite distances with n x max below 2^53: max {dist.max():g}"
             )
-        self._nn = candidate_lists(dist, min(self.neighbours, dist.shape[0] - 1))
+        k = min(self.neighbours, dist.shape[0] - 1)
+        held = colony.problem.neighbors  # the same lists when as long: reuse, don't sort again
+        enough = held.shape[1] >= k and held.dtype == np.int32
+        self._nn = np.ascontiguousarray(held[:, :k]) if enough else candidate_lists(dist, k)
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
@@ -262,7 +310,9 @@ class TwoOpt(acokit.Plugin):
             best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
             which = which[best : best + 1]
         dist = colony.problem.dist
-        self.moves += local_search_all(walks.routes, which, dist, self._nn, self.or_opt)
+        self.moves += local_search_all(
+            walks.routes, which, dist, self._nn, self.or_opt, self.confirm
+        )
 
 
 PLUGINS = [TwoOpt]
