@@ -203,8 +203,8 @@ class MMASBounds(acokit.Plugin):
 
     def clip(self, colony) -> None:
         """Clip every existing move's pheromone into ``[tau_min, tau_max]``."""
-        existing = colony.problem.neighbors >= 0
-        colony.tau[existing] = np.clip(colony.tau[existing], self.tau_min, self.tau_max)
+        existing = colony.problem.neighbors >= 0  # in place: no copies of the masked values
+        np.clip(colony.tau, self.tau_min, self.tau_max, out=colony.tau, where=existing)
 
     def _track_restart_best(self, colony) -> None:
         if colony.iteration_best is not None and colony.iteration_best.better_than(

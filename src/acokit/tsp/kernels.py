@@ -94,13 +94,13 @@ class TourWalk(NamedTuple):
 def _tour_step(ctx, Ps, As, a, weights, cum, free):
     """Ant a's next city: the rule among its unvisited candidates, else (every candidate
     visited) the nearest unvisited city, as ACOTSP does."""
-    city = ctx.node_of[a]
+    city = np.uint32(ctx.node_of[a])  # unsigned: indexing without negative-index checks
     k = weights.shape[0]
     total = 0.0
     legal = 0
     sane = True
     for s in range(k):
-        f = 1 - ctx.visited[a, ctx.neighbors[city, s]]
+        f = 1 - ctx.visited[a, np.uint32(ctx.neighbors[city, s])]
         free[s] = f
         legal += f
         w = weight_(ctx, Ps, As, a, city, k, s) * f  # every slot, as on the grid
