@@ -1,42 +1,68 @@
-"""acokit on the TSP side by side with acopy, scikit-opt's ACA_TSP and aco-pants, in one run.
+"""acokit on the TSP side by side with other solvers, in one run: ACOTSP (the reference C
+implementation) and LKH (``elkai``) as the quality limit, or acopy, scikit-opt's ACA_TSP and
+aco-pants (Python ACO libraries).
 
 Every solver gets the same budget (30 ants x 100 iterations by default) on the same TSPLIB
-instance and five seeds; each peer keeps its own default parameters. Every returned tour is
-re-measured here under the TSPLIB EUC_2D rule (``nint`` of the Euclidean distance), so the
-gaps to the optimum are comparable whatever distance a peer uses inside. Time per solve is
-the wall time of the solve call only (instance loading excluded); acokit's is taken after a
-warm-up solve, so numba compilation (or loading its cache) is excluded and reported apart
-(``first_solve_s``), as is the one-off start-up (``acokit_startup``: import and catalogue).
+instance and seeds; each peer keeps its own default parameters. Every tour a Python solver
+returns is re-measured here under the TSPLIB EUC_2D rule (``nint`` of the Euclidean
+distance), so the gaps to the optimum are comparable whatever distance a peer uses inside;
+ACOTSP reports the length under the same rule itself. acokit's time per solve is the wall
+time of the solve call (instance loaded), taken after a warm-up solve, so numba compilation
+(or loading its cache) is excluded and reported apart (``first_solve_s``), as is the one-off
+start-up (``acokit_startup``: import and catalogue); ``load_s`` is the time to read the
+instance and compute its distances and candidate lists, which ACOTSP's process time holds.
 The machine's load average is recorded: timings on a shared machine are only comparable
-within one run.
+within one run, which is why the solvers run interleaved, seed by seed.
 
-The peers pin old packages (scikit-opt needs a numpy alias ``np.int`` that numpy 2 removed,
-set here before import; acopy needs tsplib95 0.7 and networkx 2), so they run in their own
-virtual environment, in a subprocess of this script::
+ACOTSP and LKH (no other virtual environment needed; LKH needs ``pip install -e .[bench]``)::
+
+    python benchmarks/tsp_peers.py --peers acotsp lkh \
+        --instances eil76 ch130 a280 d198 lin318 pcb442 rat783 --seeds 1 2 3 4 5 6 7
+
+builds ACOTSP from ``../shared/peers/ACOTSPQAP-17c40f4.tar.gz`` in a scratch folder (GPL; it
+is never copied into the project) and runs it as ``acotsp --mmas -m 30 -l 1 -d 1 -s 3000
+-t 0.001`` (MMAS, 2-opt with don't-look bits, a budget of 3000 tours), once per seed; its
+seeds start at 1 (its generator stays at 0 from seed 0). Instances are read from
+``benchmarks/data/tsplib``, ``tests/data/tsplib`` or that archive's ``tsp/`` folder.
+
+The Python peers pin old packages (scikit-opt needs a numpy alias ``np.int`` that numpy 2
+removed, set here before import; acopy needs tsplib95 0.7 and networkx 2), so they run in
+their own virtual environment, in a subprocess of this script::
 
     python3 -m venv /work/bench-venv-tsp
     /work/bench-venv-tsp/bin/pip install acopy scikit-opt aco-pants
     /work/venv/bin/python benchmarks/tsp_peers.py --peer-python /work/bench-venv-tsp/bin/python
 
-Writes ``benchmarks/results/tsp_peers.json`` and prints a table.
+Writes ``benchmarks/results/tsp_peers.json`` (Python peers) or ``tsp_acotsp.json`` (ACOTSP and
+LKH only) and prints a table.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
+import tarfile
+import tempfile
 import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-DATA = HERE.parent.parent / "shared" / "data" / "tsplib"
+ROOT = HERE.parent
+#: Where instances are looked for, in this order (then in the ACOTSP archive's tsp/ folder).
+DATA = [HERE / "data" / "tsplib", ROOT / "tests" / "data" / "tsplib",
+        ROOT.parent / "shared" / "data" / "tsplib"]  # fmt: skip
+BEST_SOLUTIONS = ROOT / "tests" / "data" / "tsplib" / "bestSolutions.txt"
+ACOTSP_ARCHIVE = ROOT.parent / "shared" / "peers" / "ACOTSPQAP-17c40f4.tar.gz"
 PEERS = ("acopy", "scikit-opt", "aco-pants")
+REFERENCES = ("acotsp", "lkh")
 
 
 # ---- peer side: runs in the peers' virtual environment, imports no acokit -----------------
@@ -137,24 +163,116 @@ def acokit_startup() -> dict:
     return {"import_s": imported - start, "catalogue_s": time.perf_counter() - imported}
 
 
-def acokit_runs(variant: str, path: Path, ants: int, iterations: int, seeds: list[int]) -> dict:
+def acokit_warm_up(variant: str, path: Path, ants: int, iterations: int, seed: int) -> float:
+    """Seconds of a first solve (numba compiling or loading its cache), left out of timings."""
     from acokit.tsp import TSPProblem, solve_tsp
+
+    start = time.perf_counter()
+    solve_tsp(TSPProblem(path), variant, ants=ants, iterations=iterations, seed=seed, optimum=1)
+    return time.perf_counter() - start
+
+
+def acokit_run(variant: str, path: Path, ants: int, iterations: int, seed: int) -> dict:
+    """One solve: ``load_s`` reads the instance (distances, candidate lists), ``time_s`` is
+    the solve call's wall time."""
+    from acokit.tsp import TSPProblem, solve_tsp
+
+    start = time.perf_counter()
+    problem = TSPProblem(path)
+    loaded = time.perf_counter()
+    result = solve_tsp(problem, variant, ants=ants, iterations=iterations, seed=seed, optimum=1)
+    elapsed = time.perf_counter() - loaded
+    assert problem.is_legal(result.route)
+    return {"seed": seed, "length": result.length, "time_s": elapsed, "load_s": loaded - start}
+
+
+# ---- ACOTSP and LKH ---------------------------------------------------------------------------
+
+
+def build_acotsp(scratch: Path) -> Path | None:
+    """ACOTSP's binary, built from the archive in ``scratch``; None without the archive."""
+    if not ACOTSP_ARCHIVE.is_file():
+        return None
+    with tarfile.open(ACOTSP_ARCHIVE) as tar:
+        tar.extractall(scratch, filter="data")
+    source = scratch / "ACOTSPQAP"
+    subprocess.run(["make", "-C", str(source), "acotsp"], check=True, capture_output=True)
+    return source / "acotsp"
+
+
+def acotsp_input(path: Path, scratch: Path) -> Path:
+    """The instance as ACOTSP's reader needs it: ``KEY : VALUE`` headers (it splits words
+    at blanks, so ``NAME:a280`` is not read); the coordinates unchanged."""
+    out = scratch / "acotsp-input" / path.name
+    out.parent.mkdir(exist_ok=True)
+    text = re.sub(r"^([A-Z_]+)\s*:\s*", r"\1 : ", path.read_text(), flags=re.MULTILINE)
+    out.write_text(text)
+    return out
+
+
+def acotsp_run(binary: Path, path: Path, ants: int, iterations: int, seed: int) -> dict:
+    """One ACOTSP process: MMAS + 2-opt (don't-look bits, 20 neighbours), ``ants x
+    iterations`` tours; ``time_s`` is the process's wall time (reading the file, distances
+    and neighbour lists included), ``try_s`` ACOTSP's own time of the try."""
+    if seed < 1:
+        raise SystemExit(f"tsp_peers: ACOTSP needs seeds >= 1 (its generator stays at 0): {seed}")
+    cmd = [str(binary), "-i", str(path), "--mmas", "-m", str(ants), "-l", "1", "-d", "1",
+           "-s", str(ants * iterations), "-t", "0.001", "-r", "1", "--seed", str(seed),
+           "--quiet"]  # fmt: skip
+    start = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=path.parent)
+    elapsed = time.perf_counter() - start
+    length = re.search(r"Best Solution in try 0 is (\d+)", done.stdout)
+    try_s = re.search(r"t_avgtotal = ([0-9.]+)", done.stdout)
+    return {"seed": seed, "length": int(length.group(1)), "time_s": elapsed,
+            "try_s": float(try_s.group(1))}  # fmt: skip
+
+
+def lkh_run(path: Path) -> dict:
+    """One LKH run (``elkai``, its default settings but one run): the quality limit."""
+    import elkai
+    import numpy as np
+
+    from acokit.tsp import TSPProblem
 
     problem = TSPProblem(path)
     start = time.perf_counter()
-    solve_tsp(problem, variant, ants=ants, iterations=iterations, seed=seeds[0])
-    first = time.perf_counter() - start
-    runs = []
-    for seed in seeds:
-        start = time.perf_counter()
-        result = solve_tsp(problem, variant, ants=ants, iterations=iterations, seed=seed)
-        elapsed = time.perf_counter() - start
-        assert problem.is_legal(result.route)
-        runs.append({"seed": seed, "length": result.length, "time_s": elapsed})
-    return {"runs": runs, "first_solve_s": first}
+    if problem.instance.edge_weight_type == "EUC_2D":  # LKH computes TSPLIB's EUC_2D itself
+        cities = {str(i): tuple(map(float, xy)) for i, xy in enumerate(problem.instance.coords)}
+        tour = [int(c) for c in elkai.Coordinates2D(cities).solve_tsp(runs=1)[:-1]]
+    else:
+        tour = elkai.DistanceMatrix(problem.dist.astype(int).tolist()).solve_tsp(runs=1)[:-1]
+    elapsed = time.perf_counter() - start
+    assert problem.is_legal(np.array(tour))
+    return {"length": problem.route_length(np.array(tour)), "time_s": elapsed}
+
+
+# ---- the run ----------------------------------------------------------------------------------
+
+
+def find_instance(name: str, scratch: Path) -> Path:
+    for folder in [*DATA, scratch / "ACOTSPQAP" / "tsp"]:
+        if (folder / f"{name}.tsp").is_file():
+            return folder / f"{name}.tsp"
+    if ACOTSP_ARCHIVE.is_file():
+        with tarfile.open(ACOTSP_ARCHIVE) as tar:
+            member = f"ACOTSPQAP/tsp/{name}.tsp"
+            if member in tar.getnames():
+                tar.extract(member, scratch, filter="data")
+                return scratch / member
+    raise SystemExit(f"tsp_peers: no instance {name}.tsp in {', '.join(map(str, DATA))} or "
+                     f"{ACOTSP_ARCHIVE}")  # fmt: skip
+
+
+def optima() -> dict[str, float]:
+    """Published optima, from bestSolutions.txt (``name : value`` lines)."""
+    found = re.findall(r"^\s*(\w+)\s*:\s*(\d+)", BEST_SOLUTIONS.read_text(), re.MULTILINE)
+    return {name: float(value) for name, value in found}
 
 
 def peer_runs(python: str, name: str, path: Path, ants: int, iterations: int, seeds) -> dict:
+    if not Path(python).is_file():
+        return {"runs": [], "error": f"no peer Python at {python} (see --peer-python)"}
     cmd = [
         python,
         __file__,
@@ -180,12 +298,40 @@ def summarise(entry: dict, optimum: float) -> dict:
     if not runs:
         return entry
     gaps = [r["length"] / optimum - 1 for r in runs]
-    entry.update(
-        median_gap=statistics.median(gaps),
-        best_gap=min(gaps),
-        median_time_s=statistics.median(r["time_s"] for r in runs),
-    )
+    entry.update(median_gap=statistics.median(gaps), best_gap=min(gaps))
+    for key in ("time_s", "load_s", "try_s"):
+        if key in runs[0]:
+            entry[f"median_{key}"] = statistics.median(r[key] for r in runs)
+    if "load_s" in runs[0]:
+        entry["median_with_load_s"] = statistics.median(r["time_s"] + r["load_s"] for r in runs)
     return entry
+
+
+def instance_table(name: str, path: Path, optimum: float, args, acotsp: Path | None) -> dict:
+    """Every solver on one instance; acokit and ACOTSP alternate seed by seed."""
+    table = {f"acokit {v}": {"runs": []} for v in args.variants}
+    for variant in args.variants:
+        table[f"acokit {variant}"]["first_solve_s"] = acokit_warm_up(
+            variant, path, args.ants, args.iterations, args.seeds[0]
+        )
+    if acotsp is not None:
+        table["acotsp mmas 2-opt"] = {"runs": []}
+        acotsp_path = acotsp_input(path, acotsp.parent)
+    for seed in args.seeds:
+        for variant in args.variants:
+            run = acokit_run(variant, path, args.ants, args.iterations, seed)
+            table[f"acokit {variant}"]["runs"].append(run)
+        if acotsp is not None:
+            run = acotsp_run(acotsp, acotsp_path, args.ants, args.iterations, seed)
+            table["acotsp mmas 2-opt"]["runs"].append(run)
+    if "lkh" in args.peers:
+        table["lkh (elkai)"] = {"runs": [lkh_run(path)]}
+    if name in args.peer_instances:
+        for peer in (p for p in args.peers if p in PEERS):
+            table[peer] = peer_runs(
+                args.peer_python, peer, path, args.ants, args.iterations, args.seeds
+            )
+    return {k: summarise(v, optimum) for k, v in table.items()}
 
 
 def main() -> None:
@@ -200,61 +346,75 @@ def main() -> None:
             "cpus": os.cpu_count(),
             "load_average_at_start": os.getloadavg(),
         },
+        "command": " ".join(["python", *sys.argv]),
         "acokit_startup": acokit_startup(),
         "instances": {},
     }
-    for name in args.instances:
-        path = DATA / f"{name}.tsp"
-        optimum = OPTIMA[name]
-        table = {}
-        for variant in args.variants:
-            table[f"acokit {variant}"] = acokit_runs(
-                variant, path, args.ants, args.iterations, args.seeds
-            )
-        if name in args.peer_instances:
-            for peer in PEERS:
-                table[peer] = peer_runs(
-                    args.peer_python, peer, path, args.ants, args.iterations, args.seeds
-                )
-        results["instances"][name] = {
-            "optimum": optimum,
-            "solvers": {k: summarise(v, optimum) for k, v in table.items()},
-        }
+    if "lkh" in args.peers and importlib.util.find_spec("elkai") is None:
+        raise SystemExit("tsp_peers: LKH needs the elkai package: pip install -e '.[bench]'")
+    best = optima()
+    with tempfile.TemporaryDirectory(prefix="acokit-tsp-peers-") as folder:
+        scratch = Path(folder)
+        acotsp = build_acotsp(scratch) if "acotsp" in args.peers else None
+        if "acotsp" in args.peers and acotsp is None:
+            print(f"tsp_peers: no {ACOTSP_ARCHIVE}: ACOTSP left out")
+        for name in args.instances:
+            path = find_instance(name, scratch)
+            results["instances"][name] = {
+                "optimum": best[name],
+                "solvers": instance_table(name, path, best[name], args, acotsp),
+            }
     results["machine"]["load_average_at_end"] = os.getloadavg()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2) + "\n")
     _print_table(results)
 
 
-OPTIMA = {"eil51": 426, "berlin52": 7542, "st70": 675, "kroA100": 21282}
-
-
 def _print_table(results: dict) -> None:
     for name, inst in results["instances"].items():
-        print(f"{name} (optimum {inst['optimum']})")
-        for solver, entry in inst["solvers"].items():
+        print(f"{name} (optimum {inst['optimum']:g})")
+        solvers = inst["solvers"]
+        reference = solvers.get("acotsp mmas 2-opt", {}).get("median_time_s")
+        for solver, entry in solvers.items():
             if "median_gap" not in entry:
                 print(f"  {solver:<22} failed: {entry.get('error')}")
                 continue
-            print(
+            line = (
                 f"  {solver:<22} median gap {100 * entry['median_gap']:+6.2f}%  "
                 f"best {100 * entry['best_gap']:+6.2f}%  median {entry['median_time_s']:.3f} s"
             )
+            if "median_with_load_s" in entry:
+                line += f" ({entry['median_with_load_s']:.3f} s with loading)"
+            if reference and solver.startswith("acokit"):
+                line += f"  {entry['median_time_s'] / reference:.2f}x ACOTSP"
+            print(line)
 
 
 def _arguments() -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--peers", nargs="+", choices=PEERS + REFERENCES, default=list(PEERS))
     p.add_argument("--peer-python", default="/work/bench-venv-tsp/bin/python")
     p.add_argument("--instances", nargs="+", default=["eil51", "kroA100"])
     p.add_argument("--peer-instances", nargs="+", default=["eil51"])
-    p.add_argument("--variants", nargs="+", default=["mmas-2opt", "acs-2opt", "as-2opt"])
+    p.add_argument("--variants", nargs="+", default=None,
+                   help="acokit variants (default: mmas-2opt acs-2opt as-2opt; with ACOTSP "
+                   "or LKH only, mmas-2opt)")  # fmt: skip
     p.add_argument("--ants", type=int, default=30)
     p.add_argument("--iterations", type=int, default=100)
-    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    p.add_argument("--out", type=Path, default=HERE / "results" / "tsp_peers.json")
+    p.add_argument("--seeds", type=int, nargs="+", default=None,
+                   help="default 0-4 (1-5 with ACOTSP, whose seeds start at 1)")  # fmt: skip
+    p.add_argument("--out", type=Path, default=None)
     p.add_argument("--as-peer", choices=PEERS, help=argparse.SUPPRESS)
     p.add_argument("--instance", help=argparse.SUPPRESS)
-    return p.parse_args()
+    args = p.parse_args()
+    python_peers = any(peer in PEERS for peer in args.peers)
+    if args.variants is None:
+        args.variants = ["mmas-2opt", "acs-2opt", "as-2opt"] if python_peers else ["mmas-2opt"]
+    if args.seeds is None:
+        args.seeds = [1, 2, 3, 4, 5] if "acotsp" in args.peers else [0, 1, 2, 3, 4]
+    if args.out is None:
+        args.out = HERE / "results" / ("tsp_peers.json" if python_peers else "tsp_acotsp.json")
+    return args
 
 
 if __name__ == "__main__":
