@@ -101,7 +101,6 @@ def _tour_step(ctx, Ps, As, a, weights, cum, free):
     sane = True
     for s in range(k):
         f = 1 - ctx.visited[a, np.uint32(ctx.neighbors[city, s])]
-        free[s] = f
         legal += f
         w = weight_(ctx, Ps, As, a, city, k, s) * f  # every slot, as on the grid
         sane &= w >= 0.0  # False for NaN (and for inf on a closed slot: inf * 0)
@@ -116,9 +115,11 @@ def _tour_step(ctx, Ps, As, a, weights, cum, free):
     else:
         if total > 0.0:
             slot = choose_(ctx, Ps, As, a, weights, cum, total)
-            if slot < 0 or slot >= k or not free[slot]:
+            if slot < 0 or slot >= k or ctx.visited[a, ctx.neighbors[city, slot]]:
                 raise ValueError("choose: the chosen slot is not an unvisited candidate")
         else:  # unvisited candidates that all weigh 0: choose uniformly among them
+            for s in range(k):  # (the free slots, only here: a store per slot costs)
+                free[s] = 1 - ctx.visited[a, ctx.neighbors[city, s]]
             slot = uniform(free, legal, ctx.rng)
         nxt = ctx.neighbors[city, slot]
     ctx.routes[a, ctx.sizes[a]] = nxt
