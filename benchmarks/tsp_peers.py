@@ -163,16 +163,17 @@ def acokit_startup() -> dict:
     return {"import_s": imported - start, "catalogue_s": time.perf_counter() - imported}
 
 
-def acokit_warm_up(variant: str, path: Path, ants: int, iterations: int, seed: int) -> float:
+def acokit_warm_up(variant: str, path: Path, args: argparse.Namespace) -> float:
     """Seconds of a first solve (numba compiling or loading its cache), left out of timings."""
     from acokit.tsp import TSPProblem, solve_tsp
 
     start = time.perf_counter()
-    solve_tsp(TSPProblem(path), variant, ants=ants, iterations=iterations, seed=seed, optimum=1)
+    solve_tsp(TSPProblem(path), variant, ants=args.ants, iterations=args.iterations,
+              seed=args.seeds[0], params=args.params, optimum=1)  # fmt: skip
     return time.perf_counter() - start
 
 
-def acokit_run(variant: str, path: Path, ants: int, iterations: int, seed: int) -> dict:
+def acokit_run(variant: str, path: Path, args: argparse.Namespace, seed: int) -> dict:
     """One solve: ``load_s`` reads the instance (distances, candidate lists), ``time_s`` is
     the solve call's wall time."""
     from acokit.tsp import TSPProblem, solve_tsp
@@ -180,7 +181,8 @@ def acokit_run(variant: str, path: Path, ants: int, iterations: int, seed: int) 
     start = time.perf_counter()
     problem = TSPProblem(path)
     loaded = time.perf_counter()
-    result = solve_tsp(problem, variant, ants=ants, iterations=iterations, seed=seed, optimum=1)
+    result = solve_tsp(problem, variant, ants=args.ants, iterations=args.iterations, seed=seed,
+                       params=args.params, optimum=1)  # fmt: skip
     elapsed = time.perf_counter() - loaded
     assert problem.is_legal(result.route)
     return {"seed": seed, "length": result.length, "time_s": elapsed, "load_s": loaded - start}
@@ -311,15 +313,13 @@ def instance_table(name: str, path: Path, optimum: float, args, acotsp: Path | N
     """Every solver on one instance; acokit and ACOTSP alternate seed by seed."""
     table = {f"acokit {v}": {"runs": []} for v in args.variants}
     for variant in args.variants:
-        table[f"acokit {variant}"]["first_solve_s"] = acokit_warm_up(
-            variant, path, args.ants, args.iterations, args.seeds[0]
-        )
+        table[f"acokit {variant}"]["first_solve_s"] = acokit_warm_up(variant, path, args)
     if acotsp is not None:
         table["acotsp mmas 2-opt"] = {"runs": []}
         acotsp_path = acotsp_input(path, acotsp.parent)
     for seed in args.seeds:
         for variant in args.variants:
-            run = acokit_run(variant, path, args.ants, args.iterations, seed)
+            run = acokit_run(variant, path, args, seed)
             table[f"acokit {variant}"]["runs"].append(run)
         if acotsp is not None:
             run = acotsp_run(acotsp, acotsp_path, args.ants, args.iterations, seed)
@@ -341,6 +341,7 @@ def main() -> None:
         return
     results = {
         "budget": {"ants": args.ants, "iterations": args.iterations, "seeds": args.seeds},
+        "acokit_params": args.params,
         "machine": {
             "python": platform.python_version(),
             "cpus": os.cpu_count(),
@@ -399,6 +400,13 @@ def _arguments() -> argparse.Namespace:
     p.add_argument("--variants", nargs="+", default=None,
                    help="acokit variants (default: mmas-2opt acs-2opt as-2opt; with ACOTSP "
                    "or LKH only, mmas-2opt)")  # fmt: skip
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a parameter of acokit's variants, e.g. confirm=false (repeatable)",
+    )
     p.add_argument("--ants", type=int, default=30)
     p.add_argument("--iterations", type=int, default=100)
     p.add_argument("--seeds", type=int, nargs="+", default=None,
@@ -408,6 +416,7 @@ def _arguments() -> argparse.Namespace:
     p.add_argument("--instance", help=argparse.SUPPRESS)
     args = p.parse_args()
     python_peers = any(peer in PEERS for peer in args.peers)
+    args.params = dict(_parameter(text, p) for text in args.param)
     if args.variants is None:
         args.variants = ["mmas-2opt", "acs-2opt", "as-2opt"] if python_peers else ["mmas-2opt"]
     if args.seeds is None:
@@ -415,6 +424,17 @@ def _arguments() -> argparse.Namespace:
     if args.out is None:
         args.out = HERE / "results" / ("tsp_peers.json" if python_peers else "tsp_acotsp.json")
     return args
+
+
+def _parameter(text: str, parser: argparse.ArgumentParser) -> tuple[str, object]:
+    """``KEY=VALUE`` with VALUE read as JSON (true, 3, 0.5), else kept as a string."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        parser.error(f"--param must be KEY=VALUE: {text!r}")
+    try:
+        return key, json.loads(value)
+    except json.JSONDecodeError:
+        return key, value
 
 
 if __name__ == "__main__":

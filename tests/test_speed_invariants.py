@@ -186,10 +186,11 @@ def test_batched_edges_equal_per_route_edges():
 
 
 # The TSP, recorded at commit cac2bc6, before the 2-opt kernel was rewritten (one fused
-# loop, no negative-index checks, no modulo per swapped city): with ``confirm`` (sweeps with
-# cleared don't-look bits until one finds nothing, the search as it was) every tour and
-# every pheromone value is still the same. (instance, variant, ants, iterations, seed,
-# params, sha256(route int32)[:16], length, sha256(final pheromone)[:16])
+# loop, no negative-index checks, no modulo per swapped city) and the tour kernel's indices
+# made unsigned: every tour and every pheromone value is still the same (``confirm``, the
+# default: sweeps with cleared don't-look bits until one finds nothing, as before).
+# (instance, variant, ants, iterations, seed, params, sha256(route int32)[:16], length,
+# sha256(final pheromone)[:16])
 TSP_RECORDED_BEFORE = [
     ("eil51", "mmas-2opt", 30, 100, 0, {}, "c6285aecb37ae71c", 426.0, "0f252a80d9a4c930"),
     ("eil51", "mmas-2opt", 30, 100, 1, {}, "55014d9a71cc767a", 426.0, "f61cc77b83e18d30"),
@@ -199,11 +200,9 @@ TSP_RECORDED_BEFORE = [
     ("kroA100", "mmas-2opt", 5, 10, 2, {"or_opt": True}, "3e008ce8737ce7a8", 21305.0, "4c625942860a6623"),
 ]  # fmt: skip
 
-# Changed on purpose (issue 16): the 2-opt now stops, as ACOTSP's does, when a pass finds
-# nothing among the cities whose don't-look bits are clear, without the confirming sweeps
-# (a third of its time). Tours differ wherever those sweeps found a move; over 10 seeds of
-# eil76 to rat783 the median gap stayed the same or got smaller (benchmarks/README-tsp.md).
-# These rows pin the default as it is now; the rows above pin ``confirm``.
+# ``confirm = False`` (new in issue 16): the 2-opt stops, as ACOTSP's does, when a pass finds
+# nothing among the cities whose don't-look bits are clear. Tours differ wherever the
+# confirming sweeps would have found a move. Recorded when it was added.
 TSP_RECORDED = [
     ("eil51", "mmas-2opt", 30, 100, 0, {}, "c6285aecb37ae71c", 426.0, "0f252a80d9a4c930"),
     ("eil51", "mmas-2opt", 30, 100, 1, {}, "751291b1e07ffbec", 427.0, "853049baa44cfd6b"),
@@ -215,19 +214,17 @@ TSP_RECORDED = [
 
 
 @pytest.mark.parametrize(
-    ("case", "confirm"),
-    [(c, True) for c in TSP_RECORDED_BEFORE] + [(c, False) for c in TSP_RECORDED],
-    ids=lambda c: (
-        f"{c[0]}-{c[1]}-{c[2]}x{c[3]}-s{c[4]}" if isinstance(c, tuple) else f"confirm={c}"
-    ),
+    ("case", "extra"),
+    [(c, {}) for c in TSP_RECORDED_BEFORE] + [(c, {"confirm": False}) for c in TSP_RECORDED],
+    ids=lambda c: f"{c[0]}-{c[1]}-{c[2]}x{c[3]}-s{c[4]}" if isinstance(c, tuple) else str(c),
 )
-def test_tsp_solve_matches_the_recorded_results(case, confirm):
+def test_tsp_solve_matches_the_recorded_results(case, extra):
     from acokit.tsp import TSPProblem, solve_tsp
 
     name, variant, ants, iters, seed, params, route_sha, length, tau_sha = case
     problem = TSPProblem(DATA / "tsplib" / f"{name}.tsp")
     r = solve_tsp(problem, variant, ants=ants, iterations=iters, seed=seed,
-                  params={**params, "confirm": confirm})  # fmt: skip
+                  params={**params, **extra})  # fmt: skip
     assert r.length == length
     assert _sha(np.asarray(r.route, dtype=np.int32)) == route_sha
     assert _sha(r.pheromone) == tau_sha

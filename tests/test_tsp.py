@@ -485,7 +485,7 @@ def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full, confirm)
 
 
 def _two_opt_as_acotsp(tour: list[int], dist: np.ndarray, nn: np.ndarray) -> list[int]:
-    """The 2-opt that ``two_opt`` documents, written plainly: passes over the cities in the
+    """The 2-opt that ``two_opt`` documents without ``confirm``, written plainly: passes over the cities in the
     starting tour's order; from a city whose don't-look bit is clear, the first improving
     move over its successor, then its predecessor, among candidates nearer than that tour
     neighbour; the shorter side reversed; the four cities' bits cleared."""
@@ -534,7 +534,7 @@ def test_two_opt_makes_the_moves_acotsps_rule_makes(n, seed, k):
     nn = candidate_lists(problem.dist, min(k, n - 1))
     tour = rng.permutation(n).astype(np.int32)
     expected = _two_opt_as_acotsp(tour.tolist(), problem.dist, nn)
-    two_opt(tour, problem.dist, nn)
+    two_opt(tour, problem.dist, nn, False)
     assert tour.tolist() == expected
 
 

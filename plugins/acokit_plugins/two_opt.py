@@ -4,11 +4,11 @@ post-walk plugin.
 First-improvement 2-opt with neighbour lists, fixed-radius search and don't-look bits, as in
 ACOTSP's ``two_opt_first``: for a city ``c1`` and each tour neighbour ``x`` of it (successor
 and predecessor), only cities ``c2`` nearer to ``c1`` than ``x`` are tried, nearest first;
-a city whose search found nothing is skipped until one of its tour edges changes, and the
-search ends when a pass over the cities (in the order of the tour it started from) finds
-nothing. Like ACOTSP it stops there; ``confirm`` adds sweeps with every bit cleared until
-one finds nothing, since bits alone can miss a move whose cities kept their own tour edges.
-A segment reversal flips the shorter side of the tour. Only strictly improving moves are
+a city whose search found nothing is skipped until one of its tour edges changes, until a
+pass over the cities (in the order of the tour it started from) finds nothing. ACOTSP stops
+there (``confirm = False``); by default sweeps with every bit cleared follow until one finds
+nothing, since bits alone can miss a move whose cities kept their own tour edges. A segment
+reversal flips the shorter side of the tour. Only strictly improving moves are
 applied, so a tour never gets longer and stays a permutation. The search ends because
 every applied move shortens the tour by a whole number (TSPLIB distances are whole numbers
 small enough that sums of them are exact, see `acokit.tsp.tsplib`); distances that are not
@@ -108,20 +108,20 @@ TWO_OPT, OR_OPT = 0, 1
 
 
 @njit(cache=True, nogil=True)
-def two_opt(tour, dist, nn, confirm=False):
-    """Improve one closed tour in place by 2-opt moves over ``nn``, as ACOTSP does: until a
-    pass finds no move from any city whose don't-look bit is clear.
+def two_opt(tour, dist, nn, confirm=True):
+    """Improve one closed tour in place until no 2-opt move over ``nn`` gains.
 
-    Bits alone can miss a move whose cities kept their own tour edges; with ``confirm``
-    sweeps repeat, each with cleared bits, until one finds nothing: the result is then
-    2-opt optimal with respect to the neighbour lists (plainly 2-opt optimal when they hold
-    all cities), at about 1.5 times the time.
+    Don't-look bits alone can miss a move whose cities kept their own tour edges, so sweeps
+    repeat, each with cleared bits, until one finds nothing: the result is 2-opt optimal
+    with respect to the neighbour lists (plainly 2-opt optimal when they hold all cities).
+    Without ``confirm`` the search stops, as ACOTSP's does, after the first sweep: when a
+    pass finds no move from any city whose bit is clear (about 0.7 times the time).
 
     Args:
         tour: (n,) int32 permutation of the cities, changed in place.
         dist: (n, n) float64 symmetric distances; nn: (n, k) int32 neighbour lists,
             nearest first.
-        confirm: repeat with cleared bits until a sweep finds nothing.
+        confirm: repeat with cleared bits until a sweep finds nothing (the default).
 
     Returns:
         the number of moves applied.
@@ -241,7 +241,7 @@ def _or_move_city(tour, pos, dist, nn, c1, dlb):
 
 
 @njit(cache=True, nogil=True)
-def local_search(tour, dist, nn, with_or_opt, confirm=False):
+def local_search(tour, dist, nn, with_or_opt, confirm=True):
     """2-opt, then (``with_or_opt``) Or-opt and 2-opt again until Or-opt finds nothing;
     ``confirm`` as in `two_opt`."""
     moves = two_opt(tour, dist, nn, confirm)
@@ -254,7 +254,7 @@ def local_search(tour, dist, nn, with_or_opt, confirm=False):
 
 
 @njit(cache=True, nogil=True)
-def local_search_all(routes, which, dist, nn, with_or_opt, confirm=False):
+def local_search_all(routes, which, dist, nn, with_or_opt, confirm=True):
     """`local_search` on every row ``which`` of ``routes`` (M, n); moves applied."""
     moves = 0
     for a in which:
@@ -270,7 +270,8 @@ class TwoOpt(acokit.Plugin):
     ``apply_to``: ``"all"`` tours (ACOTSP's practice) or only the iteration's ``"best"``.
     ``or_opt``: also move segments of 1-3 cities (Or-opt), alternating with 2-opt.
     ``confirm``: end each 2-opt search with sweeps of cleared don't-look bits until one
-    finds nothing (2-opt optimal over the lists, about 1.5x the time; ACOTSP does not).
+    finds nothing (2-opt optimal over the lists); false: stop as ACOTSP does, about 0.7x
+    the local search's time.
     """
 
     name = "two-opt"
@@ -285,7 +286,7 @@ class TwoOpt(acokit.Plugin):
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
     or_opt: bool = attrs.field(default=False, validator=flag,
         metadata={"range": Choice((False, True))})
-    confirm: bool = attrs.field(default=False, validator=flag)
+    confirm: bool = attrs.field(default=True, validator=flag)
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 
