@@ -12,7 +12,9 @@ time of the solve call (instance loaded), taken after a warm-up solve, so numba 
 start-up (``acokit_startup``: import and catalogue); ``load_s`` is the time to read the
 instance and compute its distances and candidate lists, which ACOTSP's process time holds.
 The machine's load average is recorded: timings on a shared machine are only comparable
-within one run, which is why the solvers run interleaved, seed by seed.
+within one run, which is why the solvers run interleaved, seed by seed; CPU times (acokit's
+process time of the solve, ACOTSP's user + system time) are recorded too, as they are less
+disturbed by other jobs than wall times.
 
 ACOTSP and LKH (no other virtual environment needed; LKH needs ``pip install -e .[bench]``)::
 
@@ -46,6 +48,7 @@ import math
 import os
 import platform
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -178,14 +181,15 @@ def acokit_run(variant: str, path: Path, args: argparse.Namespace, seed: int) ->
     the solve call's wall time."""
     from acokit.tsp import TSPProblem, solve_tsp
 
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     problem = TSPProblem(path)
-    loaded = time.perf_counter()
+    loaded, cpu_loaded = time.perf_counter(), time.process_time()
     result = solve_tsp(problem, variant, ants=args.ants, iterations=args.iterations, seed=seed,
                        params=args.params, optimum=1)  # fmt: skip
-    elapsed = time.perf_counter() - loaded
+    elapsed, cpu = time.perf_counter() - loaded, time.process_time() - cpu_loaded
     assert problem.is_legal(result.route)
-    return {"seed": seed, "length": result.length, "time_s": elapsed, "load_s": loaded - start}
+    return {"seed": seed, "length": result.length, "time_s": elapsed, "load_s": loaded - start,
+            "cpu_s": cpu, "load_cpu_s": cpu_loaded - cpu_start}  # fmt: skip
 
 
 # ---- ACOTSP and LKH ---------------------------------------------------------------------------
@@ -221,13 +225,19 @@ def acotsp_run(binary: Path, path: Path, ants: int, iterations: int, seed: int) 
     cmd = [str(binary), "-i", str(path), "--mmas", "-m", str(ants), "-l", "1", "-d", "1",
            "-s", str(ants * iterations), "-t", "0.001", "-r", "1", "--seed", str(seed),
            "--quiet"]  # fmt: skip
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), _children_cpu()
     done = subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=path.parent)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, _children_cpu() - cpu_start
     length = re.search(r"Best Solution in try 0 is (\d+)", done.stdout)
     try_s = re.search(r"t_avgtotal = ([0-9.]+)", done.stdout)
-    return {"seed": seed, "length": int(length.group(1)), "time_s": elapsed,
+    return {"seed": seed, "length": int(length.group(1)), "time_s": elapsed, "cpu_s": cpu,
             "try_s": float(try_s.group(1))}  # fmt: skip
+
+
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of this process's finished children."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def lkh_run(path: Path) -> dict:
@@ -301,11 +311,14 @@ def summarise(entry: dict, optimum: float) -> dict:
         return entry
     gaps = [r["length"] / optimum - 1 for r in runs]
     entry.update(median_gap=statistics.median(gaps), best_gap=min(gaps))
-    for key in ("time_s", "load_s", "try_s"):
+    for key in ("time_s", "load_s", "try_s", "cpu_s"):
         if key in runs[0]:
             entry[f"median_{key}"] = statistics.median(r[key] for r in runs)
     if "load_s" in runs[0]:
         entry["median_with_load_s"] = statistics.median(r["time_s"] + r["load_s"] for r in runs)
+        entry["median_cpu_with_load_s"] = statistics.median(
+            r["cpu_s"] + r["load_cpu_s"] for r in runs
+        )
     return entry
 
 
@@ -375,7 +388,7 @@ def _print_table(results: dict) -> None:
     for name, inst in results["instances"].items():
         print(f"{name} (optimum {inst['optimum']:g})")
         solvers = inst["solvers"]
-        reference = solvers.get("acotsp mmas 2-opt", {}).get("median_time_s")
+        reference = solvers.get("acotsp mmas 2-opt", {})
         for solver, entry in solvers.items():
             if "median_gap" not in entry:
                 print(f"  {solver:<22} failed: {entry.get('error')}")
@@ -387,7 +400,9 @@ def _print_table(results: dict) -> None:
             if "median_with_load_s" in entry:
                 line += f" ({entry['median_with_load_s']:.3f} s with loading)"
             if reference and solver.startswith("acokit"):
-                line += f"  {entry['median_time_s'] / reference:.2f}x ACOTSP"
+                wall = entry["median_time_s"] / reference["median_time_s"]
+                cpu = entry["median_cpu_s"] / reference["median_cpu_s"]
+                line += f"  {wall:.2f}x ACOTSP (CPU time {cpu:.2f}x)"
             print(line)
 
 
