@@ -170,9 +170,10 @@ def acokit_warm_up(variant: str, path: Path, args: argparse.Namespace) -> float:
     """Seconds of a first solve (numba compiling or loading its cache), left out of timings."""
     from acokit.tsp import TSPProblem, solve_tsp
 
+    name, params = _variant(variant, args)
     start = time.perf_counter()
-    solve_tsp(TSPProblem(path), variant, ants=args.ants, iterations=args.iterations,
-              seed=args.seeds[0], params=args.params, optimum=1)  # fmt: skip
+    solve_tsp(TSPProblem(path), name, ants=args.ants, iterations=args.iterations,
+              seed=args.seeds[0], params=params, optimum=1)  # fmt: skip
     return time.perf_counter() - start
 
 
@@ -181,15 +182,23 @@ def acokit_run(variant: str, path: Path, args: argparse.Namespace, seed: int) ->
     the solve call's wall time."""
     from acokit.tsp import TSPProblem, solve_tsp
 
+    name, params = _variant(variant, args)
     start, cpu_start = time.perf_counter(), time.process_time()
     problem = TSPProblem(path)
     loaded, cpu_loaded = time.perf_counter(), time.process_time()
-    result = solve_tsp(problem, variant, ants=args.ants, iterations=args.iterations, seed=seed,
-                       params=args.params, optimum=1)  # fmt: skip
+    result = solve_tsp(problem, name, ants=args.ants, iterations=args.iterations, seed=seed,
+                       params=params, optimum=1)  # fmt: skip
     elapsed, cpu = time.perf_counter() - loaded, time.process_time() - cpu_loaded
     assert problem.is_legal(result.route)
     return {"seed": seed, "length": result.length, "time_s": elapsed, "load_s": loaded - start,
             "cpu_s": cpu, "load_cpu_s": cpu_loaded - cpu_start}  # fmt: skip
+
+
+def _variant(label: str, args: argparse.Namespace) -> tuple[str, dict]:
+    """``NAME`` or ``NAME:KEY=VALUE,...``: the variant and its parameters (over --param)."""
+    name, _, own = label.partition(":")
+    pairs = [_parameter(text) for text in own.split(",") if text]
+    return name, {**args.params, **dict(pairs)}
 
 
 # ---- ACOTSP and LKH ---------------------------------------------------------------------------
@@ -391,10 +400,10 @@ def _print_table(results: dict) -> None:
         reference = solvers.get("acotsp mmas 2-opt", {})
         for solver, entry in solvers.items():
             if "median_gap" not in entry:
-                print(f"  {solver:<22} failed: {entry.get('error')}")
+                print(f"  {solver:<30} failed: {entry.get('error')}")
                 continue
             line = (
-                f"  {solver:<22} median gap {100 * entry['median_gap']:+6.2f}%  "
+                f"  {solver:<30} median gap {100 * entry['median_gap']:+6.2f}%  "
                 f"best {100 * entry['best_gap']:+6.2f}%  median {entry['median_time_s']:.3f} s"
             )
             if "median_with_load_s" in entry:
@@ -413,8 +422,8 @@ def _arguments() -> argparse.Namespace:
     p.add_argument("--instances", nargs="+", default=["eil51", "kroA100"])
     p.add_argument("--peer-instances", nargs="+", default=["eil51"])
     p.add_argument("--variants", nargs="+", default=None,
-                   help="acokit variants (default: mmas-2opt acs-2opt as-2opt; with ACOTSP "
-                   "or LKH only, mmas-2opt)")  # fmt: skip
+                   help="acokit variants, NAME or NAME:KEY=VALUE,... (default: mmas-2opt "
+                   "acs-2opt as-2opt; with ACOTSP or LKH only, mmas-2opt)")  # fmt: skip
     p.add_argument(
         "--param",
         action="append",
@@ -431,7 +440,12 @@ def _arguments() -> argparse.Namespace:
     p.add_argument("--instance", help=argparse.SUPPRESS)
     args = p.parse_args()
     python_peers = any(peer in PEERS for peer in args.peers)
-    args.params = dict(_parameter(text, p) for text in args.param)
+    try:
+        args.params = dict(_parameter(text) for text in args.param)
+        for label in args.variants or []:
+            _variant(label, args)
+    except ValueError as exc:
+        p.error(str(exc))
     if args.variants is None:
         args.variants = ["mmas-2opt", "acs-2opt", "as-2opt"] if python_peers else ["mmas-2opt"]
     if args.seeds is None:
@@ -441,11 +455,11 @@ def _arguments() -> argparse.Namespace:
     return args
 
 
-def _parameter(text: str, parser: argparse.ArgumentParser) -> tuple[str, object]:
+def _parameter(text: str) -> tuple[str, object]:
     """``KEY=VALUE`` with VALUE read as JSON (true, 3, 0.5), else kept as a string."""
     key, sep, value = text.partition("=")
     if not sep or not key:
-        parser.error(f"--param must be KEY=VALUE: {text!r}")
+        raise ValueError(f"a parameter must be KEY=VALUE: {text!r}")
     try:
         return key, json.loads(value)
     except json.JSONDecodeError:
