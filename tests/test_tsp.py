@@ -342,6 +342,23 @@ def test_candidate_lists_hold_the_nearest_other_cities(eil51):
     assert TSPProblem.from_coords(np.array(ATT48_COORDS[:5], float), "ATT").n_slots == 4
 
 
+@settings(max_examples=80, deadline=None)
+@given(
+    n=st.integers(3, 60),
+    seed=st.integers(0, 2**32 - 1),
+    spread=st.sampled_from([3, 10, 1000]),
+    whole=st.booleans(),
+    data=st.data(),
+)
+def test_candidate_lists_are_a_stable_sort_of_the_distances(n, seed, spread, whole, data):
+    rng = np.random.default_rng(seed)  # a small spread: many equal distances, ties by id
+    dist = rng.integers(0, spread, (n, n)).astype(float)
+    dist = dist + dist.T if whole else (dist + dist.T) * 0.37
+    k = data.draw(st.integers(1, n - 1))
+    expected = np.argsort(dist + np.diag(np.full(n, np.inf)), axis=1, kind="stable")[:, :k]
+    assert np.array_equal(candidate_lists(dist, k), expected)
+
+
 @pytest.mark.parametrize(
     ("coords", "kind", "message"),
     [

@@ -30,8 +30,23 @@ def candidate_lists(dist: np.ndarray, k: int) -> np.ndarray:
     """``(n, k)`` int32: each city's ``k`` nearest other cities, nearest first (ties by id)."""
     n = dist.shape[0]
     masked = dist + np.diag(np.full(n, np.inf))
-    order = np.argsort(masked, axis=1, kind="stable")[:, :k]
+    if k < n - 1 and _whole(dist) and dist.max() * n + n < _EXACT:
+        # distance x n + id orders cities as (distance, id) with no two keys equal, so the
+        # k smallest keys are the k first of a stable sort: found in linear time, then sorted
+        keys = masked * n + np.arange(n)
+        near = np.argpartition(keys, k - 1, axis=1)[:, :k]
+        order = np.take_along_axis(near, np.argsort(np.take_along_axis(keys, near, 1), 1), 1)
+    else:
+        order = np.argsort(masked, axis=1, kind="stable")[:, :k]
     return np.ascontiguousarray(order, dtype=np.int32)
+
+
+_EXACT = 2.0**53  # float64 holds every whole number below this exactly
+
+
+def _whole(a: np.ndarray) -> bool:
+    """True when every entry is a finite whole number >= 0 (TSPLIB's distances are)."""
+    return bool(np.isfinite(a).all() and (a >= 0).all() and (a == np.floor(a)).all())
 
 
 def reverse_slots(neighbors: np.ndarray) -> np.ndarray:
