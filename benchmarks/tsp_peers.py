@@ -429,7 +429,7 @@ def _arguments() -> argparse.Namespace:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="a parameter of acokit's variants, e.g. confirm=false (repeatable)",
+        help="a parameter of acokit's variants, e.g. confirm=none (repeatable)",
     )
     p.add_argument("--ants", type=int, default=30)
     p.add_argument("--iterations", type=int, default=100)

@@ -187,8 +187,9 @@ def test_batched_edges_equal_per_route_edges():
 
 # The TSP, recorded at commit cac2bc6, before the 2-opt kernel was rewritten (one fused
 # loop, no negative-index checks, no modulo per swapped city) and the tour kernel's indices
-# made unsigned: every tour and every pheromone value is still the same (``confirm``, the
-# default: sweeps with cleared don't-look bits until one finds nothing, as before).
+# made unsigned: every tour and every pheromone value is still the same with ``confirm =
+# "all"`` (sweeps with cleared don't-look bits until one finds nothing on every tour: the
+# search as it was).
 # (instance, variant, ants, iterations, seed, params, sha256(route int32)[:16], length,
 # sha256(final pheromone)[:16])
 TSP_RECORDED_BEFORE = [
@@ -200,7 +201,7 @@ TSP_RECORDED_BEFORE = [
     ("kroA100", "mmas-2opt", 5, 10, 2, {"or_opt": True}, "3e008ce8737ce7a8", 21305.0, "4c625942860a6623"),
 ]  # fmt: skip
 
-# ``confirm = False`` (new in issue 16): the 2-opt stops, as ACOTSP's does, when a pass finds
+# ``confirm = "none"`` (new in issue 16): the 2-opt stops, as ACOTSP's does, when a pass finds
 # nothing among the cities whose don't-look bits are clear. Tours differ wherever the
 # confirming sweeps would have found a move. Recorded when it was added.
 TSP_RECORDED = [
@@ -213,9 +214,22 @@ TSP_RECORDED = [
 ]  # fmt: skip
 
 
+# The default, ``confirm = "best"`` (issue 16): every tour's 2-opt stops as ACOTSP's does, then
+# the iteration's best tour (the one MMAS deposits with) gets the confirming sweeps. Over
+# 10-21 seeds of eil76 to rat783 its median gaps equal those of "all" (benchmarks/README-tsp.md)
+# at nearly the cost of "none". The rows above run alike under it (its sweeps found nothing
+# more on their best tours); these two differ from both. Recorded when it was added.
+TSP_RECORDED_DEFAULT = [
+    ("eil51", "mmas-2opt", 30, 100, 1, {}, "751291b1e07ffbec", 427.0, "853049baa44cfd6b"),
+    ("st70", "mmas-2opt", 10, 30, 0, {}, "c567d33629371028", 676.0, "e017803beed02b92"),
+    ("berlin52", "mmas-2opt", 10, 30, 3, {}, "770855efb1bc1ba0", 7542.0, "b917de60e8ed3696"),
+]  # fmt: skip
+
 @pytest.mark.parametrize(
     ("case", "extra"),
-    [(c, {}) for c in TSP_RECORDED_BEFORE] + [(c, {"confirm": False}) for c in TSP_RECORDED],
+    [(c, {"confirm": "all"}) for c in TSP_RECORDED_BEFORE]
+    + [(c, {"confirm": "none"}) for c in TSP_RECORDED]
+    + [(c, {}) for c in TSP_RECORDED_DEFAULT],
     ids=lambda c: f"{c[0]}-{c[1]}-{c[2]}x{c[3]}-s{c[4]}" if isinstance(c, tuple) else str(c),
 )
 def test_tsp_solve_matches_the_recorded_results(case, extra):

@@ -555,6 +555,23 @@ def test_two_opt_makes_the_moves_acotsps_rule_makes(n, seed, k):
     assert tour.tolist() == expected
 
 
+@pytest.mark.parametrize(("confirm", "left"), [("none", 1), (None, 0)])
+def test_two_opt_confirms_the_iterations_best_tour_by_default(confirm, left):
+    problem = TSPProblem.from_coords(np.random.default_rng(4).integers(0, 500, (40, 2)))
+    best_tours = []
+
+    def keep_best(colony, walks):
+        best_tours.append(walks.routes[np.argmin(walks.lengths)].copy())
+
+    params = {"neighbours": 39, "beta": 0.5}  # complete lists; a weak heuristic: poor tours
+    if confirm:
+        params["confirm"] = confirm
+    solve_tsp(problem, "mmas-2opt", ants=8, iterations=6, seed=1, params=params,
+              on_iteration=keep_best)  # fmt: skip
+    assert len(best_tours) == 6  # ACOTSP's rule leaves a 2-opt move in one of these six
+    assert sum(_two_opt_gain_exists(tour, problem.dist) for tour in best_tours) == left
+
+
 def _cycle(tour) -> list[int]:
     """The tour as a canonical cycle: from city 0, in the direction of its smaller neighbour."""
     t = list(tour)

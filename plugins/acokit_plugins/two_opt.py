@@ -6,8 +6,9 @@ ACOTSP's ``two_opt_first``: for a city ``c1`` and each tour neighbour ``x`` of i
 and predecessor), only cities ``c2`` nearer to ``c1`` than ``x`` are tried, nearest first;
 a city whose search found nothing is skipped until one of its tour edges changes, until a
 pass over the cities (in the order of the tour it started from) finds nothing. ACOTSP stops
-there (``confirm = False``); by default sweeps with every bit cleared follow until one finds
-nothing, since bits alone can miss a move whose cities kept their own tour edges. A segment
+there; sweeps with every bit cleared may follow until one finds nothing, since bits alone can
+miss a move whose cities kept their own tour edges (the plugin's ``confirm``: on the
+iteration's best tour by default, on every tour, or on none as in ACOTSP). A segment
 reversal flips the shorter side of the tour. Only strictly improving moves are
 applied, so a tour never gets longer and stays a permutation. The search ends because
 every applied move shortens the tour by a whole number (TSPLIB distances are whole numbers
@@ -269,9 +270,10 @@ class TwoOpt(acokit.Plugin):
     ``neighbours``: length of each city's search list (its nearest cities; ACOTSP uses 20).
     ``apply_to``: ``"all"`` tours (ACOTSP's practice) or only the iteration's ``"best"``.
     ``or_opt``: also move segments of 1-3 cities (Or-opt), alternating with 2-opt.
-    ``confirm``: end each 2-opt search with sweeps of cleared don't-look bits until one
-    finds nothing (2-opt optimal over the lists); false: stop as ACOTSP does, about 0.7x
-    the local search's time.
+    ``confirm``: which tours' searches end with sweeps of cleared don't-look bits until one
+    finds nothing (2-opt optimal over the lists): the iteration's ``"best"`` (after every
+    tour's search; the only one MMAS deposits with, so its quality for a thirtieth of the
+    cost), ``"all"`` (0.10-0.14 of a solve more) or ``"none"`` (ACOTSP's rule).
     """
 
     name = "two-opt"
@@ -286,7 +288,7 @@ class TwoOpt(acokit.Plugin):
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
     or_opt: bool = attrs.field(default=False, validator=flag,
         metadata={"range": Choice((False, True))})
-    confirm: bool = attrs.field(default=True, validator=flag)
+    confirm: str = attrs.field(default="best", validator=one_of("best", "all", "none"))
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
 
@@ -311,9 +313,11 @@ class TwoOpt(acokit.Plugin):
             best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
             which = which[best : best + 1]
         dist = colony.problem.dist
-        self.moves += local_search_all(
-            walks.routes, which, dist, self._nn, self.or_opt, self.confirm
-        )
+        every = self.confirm == "all"
+        self.moves += local_search_all(walks.routes, which, dist, self._nn, self.or_opt, every)
+        if self.confirm == "best" and which.size:
+            best = which[np.argmin(tour_lengths(walks.routes[which], dist))]
+            self.moves += local_search(walks.routes[best], dist, self._nn, self.or_opt, True)
 
 
 PLUGINS = [TwoOpt]
