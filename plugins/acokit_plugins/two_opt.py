@@ -4,9 +4,9 @@ post-walk plugin.
 First-improvement 2-opt with neighbour lists, fixed-radius search and don't-look bits, as in
 ACOTSP's ``two_opt_first``: for a city ``c1`` and each tour neighbour ``x`` of it (successor
 and predecessor), only cities ``c2`` nearer to ``c1`` than ``x`` are tried, nearest first;
-a city whose search found nothing is skipped until one of its tour edges changes, until a
-pass over the cities (in the order of the tour it started from) finds nothing. ACOTSP stops
-there; sweeps with every bit cleared may follow until one finds nothing, since bits alone can
+a city whose search found nothing is skipped until one of its tour edges changes; passes
+over the cities (in the order of the tour it started from) repeat until one finds nothing.
+ACOTSP stops there; sweeps with every bit cleared may follow until one finds nothing, since bits alone can
 miss a move whose cities kept their own tour edges (the plugin's ``confirm``: on the
 iteration's best tour by default, on every tour, or on none as in ACOTSP). A segment
 reversal flips the shorter side of the tour. Only strictly improving moves are
@@ -272,8 +272,9 @@ class TwoOpt(acokit.Plugin):
     ``or_opt``: also move segments of 1-3 cities (Or-opt), alternating with 2-opt.
     ``confirm``: which tours' searches end with sweeps of cleared don't-look bits until one
     finds nothing (2-opt optimal over the lists): the iteration's ``"best"`` (after every
-    tour's search; the only one MMAS deposits with, so its quality for a thirtieth of the
-    cost), ``"all"`` (0.10-0.14 of a solve more) or ``"none"`` (ACOTSP's rule).
+    tour's search; the tour MMAS deposits with, so MMAS keeps the quality of "all" for a
+    thirtieth of the cost), ``"all"`` (an MMAS solve 8-19 % longer than with "none") or
+    ``"none"`` (ACOTSP's rule).
     """
 
     name = "two-opt"
