@@ -342,6 +342,23 @@ def test_candidate_lists_hold_the_nearest_other_cities(eil51):
     assert TSPProblem.from_coords(np.array(ATT48_COORDS[:5], float), "ATT").n_slots == 4
 
 
+@settings(max_examples=80, deadline=None)
+@given(
+    n=st.integers(3, 60),
+    seed=st.integers(0, 2**32 - 1),
+    spread=st.sampled_from([3, 10, 1000]),
+    whole=st.booleans(),
+    data=st.data(),
+)
+def test_candidate_lists_are_a_stable_sort_of_the_distances(n, seed, spread, whole, data):
+    rng = np.random.default_rng(seed)  # a small spread: many equal distances, ties by id
+    dist = rng.integers(0, spread, (n, n)).astype(float)
+    dist = dist + dist.T if whole else (dist + dist.T) * 0.37
+    k = data.draw(st.integers(1, n - 1))
+    expected = np.argsort(dist + np.diag(np.full(n, np.inf)), axis=1, kind="stable")[:, :k]
+    assert np.array_equal(candidate_lists(dist, k), expected)
+
+
 @pytest.mark.parametrize(
     ("coords", "kind", "message"),
     [
@@ -469,18 +486,90 @@ def _two_opt_gain_exists(tour: np.ndarray, dist: np.ndarray) -> bool:
     n=st.integers(4, 40),
     seed=st.integers(0, 2**32 - 1),
     full=st.booleans(),
+    confirm=st.booleans(),
 )
-def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full):
+def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full, confirm):
     rng = np.random.default_rng(seed)
     problem = TSPProblem.from_coords(rng.integers(0, 200, size=(n, 2)), "EUC_2D")
     nn = candidate_lists(problem.dist, n - 1 if full else min(5, n - 1))
     tour = rng.permutation(n).astype(np.int32)
     before = problem.route_length(tour)
-    two_opt(tour, problem.dist, nn)
+    two_opt(tour, problem.dist, nn, confirm)
     assert problem.is_legal(tour)
     assert problem.route_length(tour) <= before
-    if full:  # with complete neighbour lists the result is 2-opt optimal
+    if full and confirm:  # with complete neighbour lists the result is 2-opt optimal
         assert not _two_opt_gain_exists(tour, problem.dist)
+
+
+def _two_opt_as_acotsp(tour: list[int], dist: np.ndarray, nn: np.ndarray) -> list[int]:
+    """The 2-opt that ``two_opt`` documents without ``confirm``, written plainly: passes over the cities in the
+    starting tour's order; from a city whose don't-look bit is clear, the first improving
+    move over its successor, then its predecessor, among candidates nearer than that tour
+    neighbour; the shorter side reversed; the four cities' bits cleared."""
+    n, t = len(tour), list(tour)
+    dlb = [False] * n
+    improved = True
+    while improved:
+        improved = False
+        for c1 in list(tour):
+            if dlb[c1]:
+                continue
+            move = None
+            for step in (1, -1):
+                x = t[(t.index(c1) + step) % n]
+                for c2 in nn[c1]:
+                    if dist[c1, c2] >= dist[c1, x]:
+                        break
+                    y = t[(t.index(c2) + step) % n]
+                    gain = dist[c1, x] + dist[c2, y] - dist[c1, c2] - dist[x, y]
+                    if c2 != x and y != c1 and gain > 1e-9:
+                        move = (x, c2, y) if step == 1 else (c2, x, y)
+                        break
+                if move:
+                    break
+            if move is None:
+                dlb[c1] = True
+                continue
+            i, j = t.index(move[0]), t.index(move[1])
+            span = (j - i) % n + 1
+            if 2 * span > n:
+                i, j, span = (j + 1) % n, (i - 1) % n, n - span
+            cities = [t[(i + s) % n] for s in range(span)]
+            for s, c in enumerate(reversed(cities)):
+                t[(i + s) % n] = c
+            for c in (c1, *move):
+                dlb[c] = False
+            improved = True
+    return t
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(4, 40), seed=st.integers(0, 2**32 - 1), k=st.integers(3, 8))
+def test_two_opt_makes_the_moves_acotsps_rule_makes(n, seed, k):
+    rng = np.random.default_rng(seed)
+    problem = TSPProblem.from_coords(rng.integers(0, 200, size=(n, 2)), "EUC_2D")
+    nn = candidate_lists(problem.dist, min(k, n - 1))
+    tour = rng.permutation(n).astype(np.int32)
+    expected = _two_opt_as_acotsp(tour.tolist(), problem.dist, nn)
+    two_opt(tour, problem.dist, nn, False)
+    assert tour.tolist() == expected
+
+
+@pytest.mark.parametrize(("confirm", "left"), [("none", 1), (None, 0)])
+def test_two_opt_confirms_the_iterations_best_tour_by_default(confirm, left):
+    problem = TSPProblem.from_coords(np.random.default_rng(4).integers(0, 500, (40, 2)))
+    best_tours = []
+
+    def keep_best(colony, walks):
+        best_tours.append(walks.routes[np.argmin(walks.lengths)].copy())
+
+    params = {"neighbours": 39, "beta": 0.5}  # complete lists; a weak heuristic: poor tours
+    if confirm:
+        params["confirm"] = confirm
+    solve_tsp(problem, "mmas-2opt", ants=8, iterations=6, seed=1, params=params,
+              on_iteration=keep_best)  # fmt: skip
+    assert len(best_tours) == 6  # ACOTSP's rule leaves a 2-opt move in one of these six
+    assert sum(_two_opt_gain_exists(tour, problem.dist) for tour in best_tours) == left
 
 
 def _cycle(tour) -> list[int]:

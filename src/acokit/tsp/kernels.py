@@ -30,8 +30,23 @@ def candidate_lists(dist: np.ndarray, k: int) -> np.ndarray:
     """``(n, k)`` int32: each city's ``k`` nearest other cities, nearest first (ties by id)."""
     n = dist.shape[0]
     masked = dist + np.diag(np.full(n, np.inf))
-    order = np.argsort(masked, axis=1, kind="stable")[:, :k]
+    if k < n - 1 and _whole(dist) and dist.max() * n + n < _EXACT:
+        # distance x n + id orders cities as (distance, id) with no two keys equal, so the
+        # k smallest keys are the k first of a stable sort: found in linear time, then sorted
+        keys = masked * n + np.arange(n)
+        near = np.argpartition(keys, k - 1, axis=1)[:, :k]
+        order = np.take_along_axis(near, np.argsort(np.take_along_axis(keys, near, 1), 1), 1)
+    else:
+        order = np.argsort(masked, axis=1, kind="stable")[:, :k]
     return np.ascontiguousarray(order, dtype=np.int32)
+
+
+_EXACT = 2.0**53  # float64 holds every whole number below this exactly
+
+
+def _whole(a: np.ndarray) -> bool:
+    """True when every entry is a finite whole number >= 0 (TSPLIB's distances are)."""
+    return bool(np.isfinite(a).all() and (a >= 0).all() and (a == np.floor(a)).all())
 
 
 def reverse_slots(neighbors: np.ndarray) -> np.ndarray:
@@ -94,14 +109,13 @@ class TourWalk(NamedTuple):
 def _tour_step(ctx, Ps, As, a, weights, cum, free):
     """Ant a's next city: the rule among its unvisited candidates, else (every candidate
     visited) the nearest unvisited city, as ACOTSP does."""
-    city = ctx.node_of[a]
+    city = np.uint32(ctx.node_of[a])  # unsigned: indexing without negative-index checks
     k = weights.shape[0]
     total = 0.0
     legal = 0
     sane = True
     for s in range(k):
-        f = 1 - ctx.visited[a, ctx.neighbors[city, s]]
-        free[s] = f
+        f = 1 - ctx.visited[a, np.uint32(ctx.neighbors[city, s])]
         legal += f
         w = weight_(ctx, Ps, As, a, city, k, s) * f  # every slot, as on the grid
         sane &= w >= 0.0  # False for NaN (and for inf on a closed slot: inf * 0)
@@ -116,9 +130,11 @@ def _tour_step(ctx, Ps, As, a, weights, cum, free):
     else:
         if total > 0.0:
             slot = choose_(ctx, Ps, As, a, weights, cum, total)
-            if slot < 0 or slot >= k or not free[slot]:
+            if slot < 0 or slot >= k or ctx.visited[a, ctx.neighbors[city, slot]]:
                 raise ValueError("choose: the chosen slot is not an unvisited candidate")
         else:  # unvisited candidates that all weigh 0: choose uniformly among them
+            for s in range(k):  # (the free slots, only here: a store per slot costs)
+                free[s] = 1 - ctx.visited[a, ctx.neighbors[city, s]]
             slot = uniform(free, legal, ctx.rng)
         nxt = ctx.neighbors[city, slot]
     ctx.routes[a, ctx.sizes[a]] = nxt
