@@ -237,6 +237,33 @@ def test_branching_factor_is_one_when_each_reinforced_node_has_one_dominant_move
     assert branching_factor(tau, ok, 0.05) == 1.0
 
 
+def test_a_converged_tour_has_branching_factor_one_as_in_acotsp():
+    """Symmetric pheromone on a tour: two dominant edges per city, counted per pair (ACOTSP
+    divides by 2n), so MMAS's stagnation limit 1.00001 can fire on a converged TSP colony."""
+    n = 6
+    tour = np.arange(n)
+    tau = np.ones((n, n - 1))  # slot s of city i: city (i + s + 1) % n
+    for i in range(n):
+        for j in (tour[(i + 1) % n], tour[(i - 1) % n]):
+            tau[i, (j - i - 1) % n] = 10.0
+    ok = np.ones_like(tau, dtype=bool)
+    assert branching_factor(tau, ok, 0.05) == 2.0
+    assert branching_factor(tau, ok, 0.05, per_node=2) == 1.0
+
+
+def test_mmas_restarts_a_stagnated_tsp_colony():
+    from pathlib import Path
+
+    from acokit.tsp import TSPProblem
+
+    problem = TSPProblem(Path(__file__).parent / "data" / "tsplib" / "eil51.tsp")
+    params = {"mmas-bounds.check_every": 10, "mmas-bounds.stagnation": 20}
+    variant = acokit.catalogue().get_variant("mmas-2opt").with_params(params)
+    colony = Colony.build(problem, variant, ants=10, iterations=120, seed=1)
+    colony.run()
+    assert colony.plugins["mmas-bounds"].restarts  # none fired while a tour counted 2 per city
+
+
 @pytest.mark.parametrize("mode", ["reinit", "smooth"])
 def test_mmas_restart_resets_or_smooths_towards_tau_max(mode):
     params: ClassVar[dict] = {"mmas-bounds.restart": mode, "mmas-bounds.delta": 0.5}

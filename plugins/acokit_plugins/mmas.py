@@ -48,12 +48,17 @@ def options_along(neighbors: np.ndarray, route: np.ndarray) -> float:
     return float(((targets >= 0) & later).sum(axis=1).mean())
 
 
-def branching_factor(tau: np.ndarray, existing: np.ndarray, lam: float) -> float:
+def branching_factor(
+    tau: np.ndarray, existing: np.ndarray, lam: float, per_node: int = 1
+) -> float:
     """Mean lambda-branching factor over nodes whose moves carry different pheromone.
 
-    Per node: the number of moves with ``tau > min + lam (max - min)``. Nodes whose moves
-    are all equal (never reinforced) are left out; 1.0 means every reinforced node has one
-    dominant move (converged); inf when no node is differentiated. Args: ``(N, S)`` arrays.
+    Per node: the number of moves with ``tau > min + lam (max - min)``, over ``per_node``,
+    the dominant moves a converged colony has at a node: 1 where pheromone is directed (a
+    grid path leaves each of its cells by one move), 2 where it is symmetric (a tour
+    reinforces both of a city's edges; ACOTSP's ``node_branching`` divides by 2n for
+    this). Nodes whose moves are all equal (never reinforced) are left out; 1.0 means
+    converged; inf when no node is differentiated. Args: ``(N, S)`` arrays.
     """
     rows = existing.any(axis=1)
     tau, existing = tau[rows], existing[rows]
@@ -64,7 +69,7 @@ def branching_factor(tau: np.ndarray, existing: np.ndarray, lam: float) -> float
         return float("inf")
     cutoff = (lo + lam * (hi - lo))[:, None]
     counts = (existing & (tau > cutoff)).sum(axis=1)
-    return float(counts[differentiated].mean())
+    return float(counts[differentiated].mean()) / per_node
 
 
 @attrs.define(kw_only=True)
@@ -218,7 +223,8 @@ class MMASBounds(acokit.Plugin):
         if colony.iteration - self._improved_at <= self.stagnation:
             return False
         existing = colony.problem.neighbors >= 0
-        return branching_factor(colony.tau, existing, self.lam) < self.branching_limit
+        per_node = 2 if colony.problem.kind == "tsp" else 1  # symmetric pheromone
+        return branching_factor(colony.tau, existing, self.lam, per_node) < self.branching_limit
 
     def restart_trails(self, colony) -> None:
         """Re-initialise (``reinit``) or smooth (``smooth``) every move towards tau_max."""
