@@ -26,23 +26,12 @@ import numpy as np
 from numba import njit
 
 import acokit
-from acokit.ranges import Choice, Int
-from acokit.tsp.kernels import candidate_lists, tour_lengths
-from acokit.validators import flag, one_of, positive_int
+from acokit.ranges import Choice
+from acokit.validators import flag
 from acokit_plugins.two_opt import VARIANTS as TWO_OPT_VARIANTS
-from acokit_plugins.two_opt import _reverse
+from acokit_plugins.two_opt import LocalSearch, _exchange
 
 _GAIN_EPS = 1e-9
-
-
-@njit(cache=True, nogil=True)
-def _exchange(tour, pos, a, b, c, d):
-    """2-opt on tour edges {a, b}, {c, d}, met as a -> b ... c -> d in one direction of the
-    tour: they become {a, c}, {b, d}."""
-    if tour[(pos[a] + 1) % tour.size] == b:
-        _reverse(tour, pos, pos[b], pos[c])
-    else:  # the array runs the other way: d -> c ... b -> a
-        _reverse(tour, pos, pos[c], pos[b])
 
 
 @njit(cache=True, nogil=True)
@@ -255,7 +244,7 @@ def _sweep(tour, pos, dist, nn, nd, dlb, t, scratch):
 
 
 @attrs.define(kw_only=True)
-class ThreeOpt(acokit.Plugin):
+class ThreeOpt(LocalSearch):
     """3-opt local search (2-opt, Or-opt and pure 3-opt moves) with neighbour lists and
     don't-look bits on this iteration's tours.
 
@@ -267,38 +256,18 @@ class ThreeOpt(acokit.Plugin):
     """
 
     name = "three-opt"
-    problems = frozenset({"tsp"})
     summary = "3-opt local search (2-opt, Or-opt, pure 3-opt) with neighbour lists, don't-look bits"
     source = "Lin 1965; Lin & Kernighan 1973 (gain criterion); Bentley 1992; ACOTSP three_opt_first"
 
-    neighbours: int = attrs.field(default=20, validator=positive_int,
-        metadata={"range": Int(5, 40)})
-    apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
     confirm: bool = attrs.field(default=True, validator=flag,
         metadata={"range": Choice((False, True))})
-    moves: int = attrs.field(default=0, init=False)
-    _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
-
-    @acokit.hookimpl
-    def acokit_initialize(self, colony):
-        from acokit.tsp.tsplib import EXACT_LIMIT
-
-        dist = colony.problem.dist
-        if not (np.isfinite(dist).all() and dist.max() * dist.shape[0] < EXACT_LIMIT):
-            raise acokit.ConfigError(  # rounded gains could undo each other and never stop
-                f"three-opt needs finite distances with n x max below 2^53: max {dist.max():g}"
-            )
-        self._nn = candidate_lists(dist, min(self.neighbours, dist.shape[0] - 1))
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
-        which = np.flatnonzero(walks.success)
-        if self.apply_to == "best" and which.size:
-            best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
-            which = which[best : best + 1]
         self.moves += three_opt_all(
-            walks.routes, which, colony.problem.dist, self._nn, self.confirm
-        )
+            walks.routes, self.searched(colony, walks), colony.problem.dist, self._nn,
+            self.confirm,
+        )  # fmt: skip
 
 
 PLUGINS = [ThreeOpt]

@@ -264,7 +264,47 @@ def local_search_all(routes, which, dist, nn, with_or_opt, confirm=True):
 
 
 @attrs.define(kw_only=True)
-class TwoOpt(acokit.Plugin):
+class LocalSearch(acokit.Plugin):
+    """What the TSP's local search plugins share (not registered): the neighbour lists and
+    which of the iteration's tours are searched.
+
+    ``neighbours``: length of each city's search list (its nearest cities; ACOTSP uses 20).
+    ``apply_to``: ``"all"`` tours (ACOTSP's practice) or only the iteration's ``"best"``.
+    """
+
+    problems = frozenset({"tsp"})
+
+    neighbours: int = attrs.field(default=20, validator=positive_int,
+        metadata={"range": Int(5, 40)})
+    apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
+    moves: int = attrs.field(default=0, init=False)
+    _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
+
+    @acokit.hookimpl
+    def acokit_initialize(self, colony):
+        from acokit.tsp.tsplib import EXACT_LIMIT
+
+        dist = colony.problem.dist
+        if not (np.isfinite(dist).all() and dist.max() * dist.shape[0] < EXACT_LIMIT):
+            raise acokit.ConfigError(  # rounded gains could undo each other and never stop
+                f"{self.name} needs finite distances with n x max below 2^53: max {dist.max():g}"
+            )
+        k = min(self.neighbours, dist.shape[0] - 1)
+        held = colony.problem.neighbors  # the same lists when as long: reuse, don't sort again
+        enough = held.shape[1] >= k and held.dtype == np.int32
+        self._nn = np.ascontiguousarray(held[:, :k]) if enough else candidate_lists(dist, k)
+
+    def searched(self, colony, walks) -> np.ndarray:
+        """The tours to search: every complete one, or the shortest (``apply_to``)."""
+        which = np.flatnonzero(walks.success)
+        if self.apply_to == "best" and which.size:
+            best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
+            which = which[best : best + 1]
+        return which
+
+
+@attrs.define(kw_only=True)
+class TwoOpt(LocalSearch):
     """2-opt local search with neighbour lists and don't-look bits on this iteration's tours.
 
     ``neighbours``: length of each city's search list (its nearest cities; ACOTSP uses 20).
@@ -278,41 +318,18 @@ class TwoOpt(acokit.Plugin):
     """
 
     name = "two-opt"
-    problems = frozenset({"tsp"})
     summary = "2-opt (+ optional Or-opt) local search with neighbour lists, don't-look bits"
     source = (
         "Croes 1958; Or 1976; Bentley 1992 (neighbour lists, don't-look bits); ACOTSP two_opt_first"
     )
 
-    neighbours: int = attrs.field(default=20, validator=positive_int,
-        metadata={"range": Int(5, 40)})
-    apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
     or_opt: bool = attrs.field(default=False, validator=flag,
         metadata={"range": Choice((False, True))})
     confirm: str = attrs.field(default="best", validator=one_of("best", "all", "none"))
-    moves: int = attrs.field(default=0, init=False)
-    _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
-
-    @acokit.hookimpl
-    def acokit_initialize(self, colony):
-        from acokit.tsp.tsplib import EXACT_LIMIT
-
-        dist = colony.problem.dist
-        if not (np.isfinite(dist).all() and dist.max() * dist.shape[0] < EXACT_LIMIT):
-            raise acokit.ConfigError(  # rounded gains could undo each other and never stop
-                f"two-opt needs finite distances with n x max below 2^53: max {dist.max():g}"
-            )
-        k = min(self.neighbours, dist.shape[0] - 1)
-        held = colony.problem.neighbors  # the same lists when as long: reuse, don't sort again
-        enough = held.shape[1] >= k and held.dtype == np.int32
-        self._nn = np.ascontiguousarray(held[:, :k]) if enough else candidate_lists(dist, k)
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
-        which = np.flatnonzero(walks.success)
-        if self.apply_to == "best" and which.size:
-            best = np.argmin(tour_lengths(walks.routes[which], colony.problem.dist))
-            which = which[best : best + 1]
+        which = self.searched(colony, walks)
         dist = colony.problem.dist
         every = self.confirm == "all"
         self.moves += local_search_all(walks.routes, which, dist, self._nn, self.or_opt, every)
