@@ -457,6 +457,14 @@ def pct(x: float, digits: int = 2) -> str:
     return f"{0.0 if abs(x) < 1e-9 else x:+.{digits}%}"
 
 
+def _reruns(res: dict) -> dict[tuple[str, str], list[str]]:
+    """Sections rerun after the full run, grouped by the command that reran them."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for section, run in res.get("rerun", {}).items():
+        groups.setdefault((run["command"], run["finished"]), []).append(section)
+    return groups
+
+
 def markdown(res: dict) -> str:
     m = res["machine"]
     lines = [
@@ -469,6 +477,8 @@ def markdown(res: dict) -> str:
         f"{res['calibration_ns_per_dependent_fadd_start']:.2f} ns at the start and "
         f"{res['calibration_ns_per_dependent_fadd_end']:.2f} ns at the end (best of 5; the "
         "latency of one add is a few cycles, so larger means a slower or busier core).",
+        *[f"\nRerun later, on their own: sections {', '.join(sorted(ks))} (`{cmd}`, finished "
+          f"{done})." for (cmd, done), ks in _reruns(res).items()],
         "",
         "## a. Speed, PFACO-30-20",
         "",
@@ -550,6 +560,9 @@ def markdown(res: dict) -> str:
     return "\n".join(lines)
 
 
+SECTIONS = {"speed", "compile", "peer", "scale", "memory", "growth"}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer seeds and points (smoke run)")
@@ -558,8 +571,9 @@ def main() -> int:
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--markdown-only", action="store_true",
                     help="rewrite grid.md from an existing grid.json, run nothing")
-    ap.add_argument("--only", default="speed,compile,peer,scale,memory,growth",
-                    help="comma-separated sections to run (default: all)")
+    ap.add_argument("--only", default=",".join(sorted(SECTIONS)),
+                    help="comma-separated sections to run (default: all); the others keep "
+                         "their results in grid.json")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -624,8 +638,14 @@ def main() -> int:
         plot_growth(res["growth"], out / "cost_growth.png")
     res["calibration_ns_per_dependent_fadd_end"] = calibration()
     res["finished"] = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
+    if not only >= SECTIONS and (out / "grid.json").exists():  # keep the sections not rerun
+        earlier = json.loads((out / "grid.json").read_text())
+        rerun = {k: res[k] for k in SECTIONS & only}
+        res = {**earlier, **rerun, "rerun": {**earlier.get("rerun", {}), **{
+            k: {"command": f"python benchmarks/grid.py --only {a.only}", "finished": res["finished"]}
+            for k in rerun}}}  # fmt: skip
     (out / "grid.json").write_text(json.dumps(res, indent=1, default=float))
-    if only >= {"speed", "compile", "peer", "scale", "memory", "growth"}:
+    if SECTIONS <= set(res):
         (out / "grid.md").write_text(markdown(res))
     print(f"wrote {out / 'grid.json'}, {out / 'grid.md'}, {out / 'cost_growth.png'}")
     return 0
