@@ -472,3 +472,50 @@ def test_the_catalogue_travels_to_a_worker_by_reference_and_a_copy_whole():
     back = pickle.loads(pickle.dumps(mine))
     assert back is not catalogue and set(back.plugins) == set(catalogue.plugins)
     assert back.get_variant("pfaco").registry is back
+
+
+def _run_failing_at_20(task):
+    """A stand-in for a run (module level: a pool worker unpickles it): fails on task 20."""
+    if task.task == 20:
+        raise ValueError("run 20 failed")
+    return {"task": task.task, "time_s": 1e-4}
+
+
+def test_a_failed_run_in_a_batch_keeps_the_runs_before_it(tmp_path):
+    from acokit.experiments import table1
+    from acokit.experiments.runner import _Pool, _shared_runs, expand
+    from acokit.experiments.store import Store
+
+    tasks = expand(table1(limit=2))[:40]
+    db = Store.open(tmp_path / "s.sqlite", "h", "v", "{}")
+    pool = _Pool(1, _run_failing_at_20)  # one worker: batches finish in order
+    got = []
+    try:
+        with pytest.raises(ValueError, match="run 20 failed"):
+            for row in _shared_runs(db, tasks, pool):
+                got.append(row["task"])
+    finally:
+        pool.close()
+        db.close()
+    # every run finished before the failure arrives (the later batch may have finished too)
+    assert got[:20] == list(range(20)) and 20 not in got
+
+
+def test_fast_runs_travel_to_pool_workers_in_batches(tmp_path):
+    from acokit.experiments import table1
+    from acokit.experiments.runner import _Pool, _shared_runs, expand
+    from acokit.experiments.store import Store
+
+    tasks = expand(table1(limit=2))[:60]
+    db = Store.open(tmp_path / "s.sqlite", "h", "v", "{}")
+    pool = _Pool(2, _run_failing_at_20)
+    sizes = []
+    submit = pool.submit_batch
+    pool.submit_batch = lambda batch: (sizes.append(len(batch)), submit(batch))[1]
+    try:
+        got = sorted(row["task"] for row in _shared_runs(db, tasks[21:], pool))
+    finally:
+        pool.close()
+        db.close()
+    assert got == list(range(21, 60))
+    assert sizes[0] == 1 and max(sizes) == pool.max_batch

@@ -197,10 +197,47 @@ def _exit_with(parent: int) -> None:
     os._exit(1)
 
 
+class _PartialBatch(Exception):
+    """A task of a batch raised: the results of the tasks before it, and what it raised."""
+
+    def __init__(self, done: list, error: BaseException) -> None:
+        super().__init__(done, error)
+        self.done, self.error = done, error
+
+
+def _run_all(fn: Callable[[Any], Any], tasks: list) -> list:
+    """``fn`` over ``tasks``, in one call (a batch travels to a worker as one message)."""
+    done = []
+    for task in tasks:
+        try:
+            done.append(fn(task))
+        except Exception as exc:
+            raise _PartialBatch(done, exc) from None
+    return done
+
+
+def _results(futures: list) -> Iterator[Any]:
+    """The results of finished batches, in order; if a task raised, every result finished
+    before it (in its batch and in the others), then its error."""
+    error = None
+    for fut in futures:
+        try:
+            yield from fut.result()
+        except _PartialBatch as partial:
+            yield from partial.done
+            error = error or partial.error
+        except Exception as exc:  # the batch never ran (a worker died, a scheduler failed)
+            error = error or exc
+    if error is not None:
+        raise error from None
+
+
 class _Inline:
     """Runs each task in this process when it is submitted."""
 
     capacity = 1
+    #: Most tasks per batch (see `submit_batch`): one, run by run, here.
+    max_batch = 1
 
     def __init__(self, fn: Callable[[Any], Any] | None = None) -> None:
         self.fn = fn or execute
@@ -208,6 +245,12 @@ class _Inline:
     def submit(self, task: Any) -> cf.Future:
         fut: cf.Future = cf.Future()
         fut.set_result(self.fn(task))
+        return fut
+
+    def submit_batch(self, tasks: list) -> cf.Future:
+        """A future of ``[fn(task) for task in tasks]``."""
+        fut: cf.Future = cf.Future()
+        fut.set_result(_run_all(self.fn, tasks))
         return fut
 
     @staticmethod
@@ -233,8 +276,14 @@ class _Pool(_Inline):
         )
         self.capacity = 2 * workers  # one running and one queued per worker
 
+    #: Runs of a few milliseconds cost the pool about as much to send and return as to do.
+    max_batch = 16
+
     def submit(self, task: Any) -> cf.Future:
         return self.pool.submit(self.fn, task)
+
+    def submit_batch(self, tasks: list) -> cf.Future:
+        return self.pool.submit(_run_all, self.fn, tasks)
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)
@@ -253,6 +302,9 @@ class _Dask(_Inline):
 
     def submit(self, task: Any) -> Any:
         return self.client.submit(self.fn, task, pure=False)
+
+    def submit_batch(self, tasks: list) -> Any:
+        return self.client.submit(_run_all, self.fn, tasks, pure=False)
 
     @staticmethod
     def wait_first(futures: list) -> set:
@@ -302,31 +354,54 @@ def executor(workers: int | None = None, scheduler: str | None = None,
             cluster.close()
 
 
+#: Seconds of runs sent to a worker at once, once the runs' own times are known: the cost of
+#: a message is amortised, and finished runs still reach the store within a fraction of a
+#: second (a run as long as this or longer travels alone).
+BATCH_S = 0.03
+
+
 def _shared_runs(db: Store, todo: list[RunTask], executor: _Inline) -> Iterator[dict[str, Any]]:
     """Rows of the runs of ``todo`` that this process claims, as they finish. Runs claimed by
     a live process are left to it; once ours are done, wait until those are finished too (so
     that the store holds every run on return), taking over any whose process died."""
     pending, others = deque(todo), []
-    in_flight: dict[Any, RunTask] = {}
+    in_flight: dict[Any, list[RunTask]] = {}
+    run_s, runs = 0.0, 0  # the runs' own times so far, for the batch size
     try:
         while pending or others or in_flight:
             while pending and len(in_flight) < executor.capacity:
-                task = pending.popleft()
-                state = db.claim(task.key)
-                if state == CLAIMED:
-                    in_flight[executor.submit(task)] = task
-                elif state == BUSY:
-                    others.append(task)
+                size = 1 if not runs else int(BATCH_S * runs / max(run_s, 1e-9))
+                batch = _claim(db, pending, others, max(1, min(size, executor.max_batch)))
+                if batch:
+                    in_flight[executor.submit_batch(batch)] = batch
             if in_flight:
-                for fut in executor.wait_first(list(in_flight)):
+                done = executor.wait_first(list(in_flight))
+                finished = [fut for fut in in_flight if fut in done]  # in submission order
+                for fut in finished:
                     del in_flight[fut]
-                    yield fut.result()
+                for row in _results(finished):
+                    run_s, runs = run_s + row["time_s"], runs + 1
+                    yield row
             elif not pending:  # only runs held by other processes are left
                 time.sleep(POLL_S)
                 pending, others = deque(others), []
     finally:
         for fut in in_flight:
             fut.cancel()
+
+
+def _claim(db: Store, pending: deque, others: list, size: int) -> list[RunTask]:
+    """Up to ``size`` runs of ``pending`` claimed for this process; the ones a live process
+    holds go to ``others``, finished ones are dropped."""
+    batch: list[RunTask] = []
+    while pending and len(batch) < size:
+        task = pending.popleft()
+        state = db.claim(task.key)
+        if state == CLAIMED:
+            batch.append(task)
+        elif state == BUSY:
+            others.append(task)
+    return batch
 
 
 def run_experiment(
