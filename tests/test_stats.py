@@ -428,3 +428,15 @@ def test_reproduce_table1_keeps_the_papers_column_labelled(tmp_path, monkeypatch
     head = out.splitlines()[0]
     assert "| p (Mann-Whitney, paper) |" in head and f"| {PAIRED_P} |" in head
     assert "n/a: 2 pairs" in out  # two instances: nothing to pair with confidence
+
+
+def test_instance_medians_of_one_run_per_instance_are_the_runs_themselves():
+    import pandas as pd
+
+    from acokit.experiments.stats import instance_medians
+
+    runs = pd.Series([3.0, 1.0, float("inf"), 2.0], index=["i10", "i2", "i3", "i1"])
+    expected = runs.groupby(level=0, sort=True).median()
+    pd.testing.assert_series_equal(instance_medians(runs), expected)
+    twice = pd.concat([runs, runs + 1.0])
+    assert instance_medians(twice)["i10"] == 3.5

@@ -123,6 +123,8 @@ def _snap(values: np.ndarray) -> np.ndarray:
 
 def instance_medians(lengths: pd.Series) -> pd.Series:
     """Median over repetitions per instance of a Series of run lengths indexed by instance."""
+    if lengths.index.is_unique:  # one run per instance: its own median (a report asks ~400x)
+        return lengths.astype(np.float64).sort_index()
     return lengths.groupby(level=0, sort=True).median()
 
 
