@@ -48,10 +48,9 @@ class Selection:
     """What deposits in one iteration: walks of this iteration by index, each with a weight,
     then kept solutions (the best so far, elites), each with a weight.
 
-    What [`acokit_deposit_selection`][acokit.hookspecs.acokit_deposit_selection] returns
-    when it chooses among the iteration's walks: a walk that only deposits needs no
-    [`Solution`][acokit.Solution] (making one per selected ant per iteration cost more than
-    a small map's walk). The engine deposits the walks first, in the order given, then the
+    What the hook ``acokit_deposit_selection`` returns when it chooses among the iteration's
+    walks: a walk that only deposits needs no [`Solution`][acokit.Solution] (making one per
+    selected ant per iteration cost more than a small map's walk). The engine deposits the walks first, in the order given, then the
     solutions; ``Selection(ants, w)`` deposits exactly what the list
     ``[(walks.solution(k), w_k) for k in ants]`` does.
 
