@@ -63,6 +63,16 @@ def extract(ref: str, into: Path) -> Path:
     return into
 
 
+def trees_to_compare(baseline: str | None, scratch: Path) -> dict[str, Path | None]:
+    """The trees a benchmark runs side by side: ``baseline``'s src and plugins extracted
+    under ``scratch`` (when given), then this working tree (None)."""
+    trees: dict[str, Path | None] = {}
+    if baseline:
+        trees[f"baseline ({baseline})"] = extract(baseline, Path(tempfile.mkdtemp(dir=scratch)))
+    trees["this tree"] = None
+    return trees
+
+
 def environment(tree: Path | None, caches: Path) -> dict[str, str]:
     env = dict(os.environ)
     env["ACOKIT_CACHE_DIR"] = str(caches / "acokit")
@@ -128,11 +138,7 @@ def main() -> None:
     args = parser.parse_args()
     scratch = Path(tempfile.mkdtemp(prefix="acokit-cold-"))
     try:
-        trees: dict[str, Path | None] = {}
-        if args.baseline:
-            base = extract(args.baseline, Path(tempfile.mkdtemp(dir=scratch)))
-            trees[f"baseline ({args.baseline})"] = base
-        trees["this tree"] = None
+        trees = trees_to_compare(args.baseline, scratch)
         for tree in trees.values():
             where = tree if tree is not None else ROOT
             subprocess.run([sys.executable, "-m", "compileall", "-q", str(where / "src"),

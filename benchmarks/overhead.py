@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from cold_start import ACOKIT, ROOT, environment, extract, machine
+from cold_start import ACOKIT, ROOT, environment, machine, trees_to_compare
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -117,18 +117,13 @@ def main() -> None:
     args = parser.parse_args()
     scratch = Path(tempfile.mkdtemp(prefix="acokit-overhead-"))
     try:
-        trees: dict[str, Path | None] = {}
-        if args.baseline:
-            base = extract(args.baseline, Path(tempfile.mkdtemp(dir=scratch)))
-            trees[f"baseline ({args.baseline})"] = base
-        trees["this tree"] = None
         envs = {name: environment(tree, Path(tempfile.mkdtemp(dir=scratch)))
-                for name, tree in trees.items()}  # fmt: skip
+                for name, tree in trees_to_compare(args.baseline, scratch).items()}  # fmt: skip
         load = [os.getloadavg()]
         for env in envs.values():  # compile each tree's kernels once, untimed
             run([str(ACOKIT), "reproduce", "table1", "--limit", "1", "--store",
                  str(Path(tempfile.mkdtemp(dir=scratch)) / "warm.sqlite"), "--quiet"], env)  # fmt: skip
-        rows: dict[str, list[dict]] = {name: [] for name in trees}
+        rows: dict[str, list[dict]] = {name: [] for name in envs}
         for i in range(args.runs):  # interleaved: both trees see the same load
             for name, env in envs.items():
                 rows[name].append(measure(env, scratch, args.solves))
