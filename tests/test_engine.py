@@ -495,6 +495,6 @@ def test_a_selection_of_a_failed_walk_is_refused_with_the_plugins_name(registry)
 
 
 def test_a_selection_checks_its_weights():
-    assert acokit.Selection([4, 1], 2.5).weights.tolist() == [2.5, 2.5]
+    assert acokit.Selection([4, 1], 2.5).ant_weights().tolist() == [2.5, 2.5]
     with pytest.raises(ValueError):
-        acokit.Selection([4, 1], [1.0, 2.0, 3.0])
+        acokit.Selection([4, 1], [1.0, 2.0, 3.0]).ant_weights()

@@ -39,30 +39,23 @@ class PSPRS(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        top = walks.ranked()[: math.ceil(self.top_fraction * colony.n_ants)]
-        size = max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5))
-        self._update_elites(walks, top, size)
-        return acokit.Selection(top, solutions=[(e, float(self.copies)) for e in self.elites])
+        ranked = walks.ranked()
+        top = walks.solutions(ranked[: math.ceil(self.top_fraction * colony.n_ants)])
+        self._update_elites(top, max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5)))
+        return [(s, 1.0) for s in top] + [(e, float(self.copies)) for e in self.elites]
 
-    def _update_elites(self, walks, top, size):
-        """The best ``size`` distinct routes of the elites and the walks ``top`` (ranked), the
-        elites first among equals; a Solution is made only of a walk that becomes an elite."""
-        columns = (walks.lengths[top].tolist(), walks.turns[top].tolist(), top.tolist())
-        pool = [(_quality(e.length, e.turns), e) for e in self.elites]
-        pool += [(_quality(length, turns), k) for length, turns, k in zip(*columns, strict=True)]
+    def _update_elites(self, candidates, size):
+        """Merge the sorted elites with the sorted candidates, keeping distinct routes."""
         kept: dict[bytes, object] = {}
-        for _, item in sorted(pool, key=lambda entry: entry[0]):  # stable: elites first
-            walk = isinstance(item, int)
-            route = (walks.routes[item, : walks.sizes[item]] if walk else item.route).tobytes()
-            if route not in kept:
-                kept[route] = walks.solution(item) if walk else item
-                if len(kept) == size:
-                    break
+        for s in sorted(self.elites + candidates, key=_quality):
+            kept.setdefault(s.route.tobytes(), s)
+            if len(kept) == size:
+                break
         self.elites[:] = kept.values()
 
 
-def _quality(length, turns) -> tuple[float, int]:
-    return round(length, 9), turns
+def _quality(s) -> tuple[float, int]:
+    return round(s.length, 9), s.turns
 
 
 PLUGINS = [PSPRS]

@@ -220,22 +220,31 @@ class PhaseHooks:
         self._call("acokit_evaporate", colony=colony)
 
     def deposit_selection(self, colony: Colony, walks: Walks) -> Selection:
+        """The selection, either form, as a Selection of an intp index array, one float64
+        weight per index, and a list of kept (solution, weight) pairs."""
         hook = "acokit_deposit_selection"
         selection = self._call(hook, colony=colony, walks=walks)
-        if not isinstance(selection, Selection):
-            selection = Selection(solutions=selection or ())
-        for item in selection.solutions:
+        if isinstance(selection, Selection):
+            ants = np.asarray(selection.ants, dtype=np.intp).reshape(-1)
+            try:
+                weights = selection.ant_weights()
+            except ValueError:
+                raise self._wrong("deposit_selection", hook, f"{ants.size} weights for "
+                                  f"{ants.size} walks", selection.weights) from None  # fmt: skip
+            kept = list(selection.solutions)
+        else:
+            ants, weights, kept = _NO_ANTS, _NO_WEIGHTS, list(selection or ())
+        for item in kept:
             if not (
                 isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Solution)
             ):
                 raise self._wrong("deposit_selection", hook,
                                   "a Selection or a list of (Solution, weight) pairs", item)  # fmt: skip
-        ants = selection.ants
         if ants.size and not (
             ants.min() >= 0 and ants.max() < walks.success.size and walks.success[ants].all()
         ):  # fmt: skip
             raise self._wrong("deposit_selection", hook, "indices of successful walks", ants)
-        return selection
+        return Selection(ants, weights, kept)
 
     def deposit_amount(self, colony: Colony, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
         hook = "acokit_deposit_amount"
@@ -286,6 +295,9 @@ def assemble(variant: Variant, problem: Problem, registry: Registry | None = Non
         raise ConfigError(f"variant '{variant.name}' has no plugin for role {text}")
     return plugins
 
+
+_NO_ANTS = np.empty(0, dtype=np.intp)
+_NO_WEIGHTS = np.empty(0)
 
 #: Largest ants x nodes a colony may hold: the walk kernel keeps one tabu byte per pair.
 MAX_ANT_CELLS = 1 << 31
@@ -434,12 +446,17 @@ class Colony:
 
     def _deposit(self, walks: Walks) -> None:
         selection = self.hooks.deposit_selection(self, walks)
-        ants, kept = selection.ants, selection.solutions
+        ants, ant_weights, kept = selection.ants, selection.weights, selection.solutions
         if not (ants.size or kept):
             return
-        lengths = np.concatenate([walks.lengths[ants], [s.length for s, _ in kept]])
-        turns = np.concatenate([walks.turns[ants], [s.turns for s, _ in kept]]).astype(np.int64)
-        weights = np.concatenate([selection.weights, [w for _, w in kept]])
+        if ants.size:
+            lengths = np.array([*walks.lengths[ants].tolist(), *(s.length for s, _ in kept)])
+            turns = np.array([*walks.turns[ants].tolist(), *(s.turns for s, _ in kept)], np.int64)
+            weights = np.array([*ant_weights.tolist(), *(w for _, w in kept)])
+        else:  # only kept solutions (the list form)
+            lengths = np.array([s.length for s, _ in kept])
+            turns = np.array([s.turns for s, _ in kept], dtype=np.int64)
+            weights = np.array([w for _, w in kept])
         amounts = np.asarray(self.hooks.deposit_amount(self, lengths, turns)) * weights
         edges, counts = self._edges(walks, ants, [s.route for s, _ in kept])
         deposit(self.tau, edges, np.repeat(amounts, counts))
@@ -447,16 +464,15 @@ class Colony:
     def _edges(self, walks: Walks, ants: np.ndarray, routes: list[np.ndarray]) -> tuple:
         """The edges of walks ``ants``, then of ``routes``, one after the other, and how many
         belong to each. A problem's optional batch forms take them all in one call."""
-        if hasattr(self.problem, "edges_of_nodes"):  # rows of walks.routes, then the routes
-            flat = walks.routes.reshape(-1)
+        if ants.size and hasattr(self.problem, "edges_of_nodes"):  # the rows, read in place
             starts = ants * walks.routes.shape[1]
-            ends = starts + walks.sizes[ants]
+            edges, counts = self.problem.edges_of_nodes(
+                walks.routes.reshape(-1), starts, starts + walks.sizes[ants]
+            )
             if routes:
-                bounds = flat.size + np.cumsum([0, *(len(r) for r in routes)])
-                flat = np.concatenate([flat, *routes])
-                starts = np.concatenate([starts, bounds[:-1]])
-                ends = np.concatenate([ends, bounds[1:]])
-            return self.problem.edges_of_nodes(flat, starts, ends)
+                more, more_counts = self._edges(walks, ants[:0], routes)
+                edges, counts = np.concatenate([edges, more]), np.concatenate([counts, more_counts])
+            return edges, counts
         routes = [walks.routes[k, : walks.sizes[k]] for k in ants] + routes
         many = getattr(self.problem, "edges_of_routes", None)
         if many is not None:  # optional batch form of edges_of: one call for all routes

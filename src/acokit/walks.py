@@ -39,10 +39,6 @@ class Solution:
         return self.turns < other.turns
 
 
-def _indices(value: object) -> np.ndarray:
-    return np.asarray(value, dtype=np.intp).reshape(-1)
-
-
 @attrs.frozen(eq=False)
 class Selection:
     """What deposits in one iteration: walks of this iteration by index, each with a weight,
@@ -50,27 +46,28 @@ class Selection:
 
     What the hook ``acokit_deposit_selection`` returns when it chooses among the iteration's
     walks: a walk that only deposits needs no [`Solution`][acokit.Solution] (making one per
-    selected ant per iteration cost more than a small map's walk). The engine deposits the walks first, in the order given, then the
-    solutions; ``Selection(ants, w)`` deposits exactly what the list
-    ``[(walks.solution(k), w_k) for k in ants]`` does.
+    selected ant per iteration cost more than a small map's walk). The engine deposits the
+    walks first, in the order given, then the solutions; ``Selection(ants, w)`` deposits
+    exactly what the list ``[(walks.solution(k), w_k) for k in ants]`` does.
 
     Attributes:
         ants: ``(n,)`` indices of successful walks of this iteration.
-        weights: ``(n,)`` float64 weight of each (a number: the same for all).
+        weights: ``(n,)`` weight of each, or one number for all.
         solutions: ``(solution, weight)`` pairs deposited after the walks.
     """
 
-    ants: np.ndarray = attrs.field(factory=lambda: np.empty(0, np.intp), converter=_indices)
-    weights: np.ndarray = attrs.field(default=1.0)
-    solutions: tuple[tuple[Solution, float], ...] = attrs.field(default=(), converter=tuple)
+    ants: np.ndarray
+    weights: np.ndarray | float = 1.0
+    solutions: Sequence[tuple[Solution, float]] = ()
 
-    def __attrs_post_init__(self) -> None:
-        weights = np.asarray(self.weights, dtype=np.float64)
-        object.__setattr__(self, "weights", np.broadcast_to(weights, self.ants.shape))
+    def ant_weights(self) -> np.ndarray:
+        """``(n,)`` float64: the weight of each of ``ants``."""
+        ants = np.asarray(self.ants)
+        return np.broadcast_to(np.asarray(self.weights, dtype=np.float64), ants.shape)
 
     def pairs(self, walks: Walks) -> list[tuple[Solution, float]]:
         """The same selection as ``(solution, weight)`` pairs, in deposit order (to look at)."""
-        return [*zip(walks.solutions(self.ants), self.weights.tolist(), strict=True),
+        return [*zip(walks.solutions(self.ants), self.ant_weights().tolist(), strict=True),
                 *self.solutions]  # fmt: skip
 
 
