@@ -481,14 +481,16 @@ def _run_failing_at_20(task):
     return {"task": task.task, "time_s": 1e-4}
 
 
-def test_a_failed_run_in_a_batch_keeps_the_runs_before_it(tmp_path):
+@pytest.mark.parametrize("where", ["pool", "inline"])
+def test_a_failed_run_in_a_batch_keeps_the_runs_before_it(tmp_path, where):
     from acokit.experiments import table1
-    from acokit.experiments.runner import _Pool, _shared_runs, expand
+    from acokit.experiments.runner import _Inline, _Pool, _shared_runs, expand
     from acokit.experiments.store import Store
 
     tasks = expand(table1(limit=2))[:40]
     db = Store.open(tmp_path / "s.sqlite", "h", "v", "{}")
-    pool = _Pool(1, _run_failing_at_20)  # one worker: batches finish in order
+    # one pool worker: batches finish in order; inline: the error is the run's own, not a wrapper
+    pool = _Pool(1, _run_failing_at_20) if where == "pool" else _Inline(_run_failing_at_20)
     got = []
     try:
         with pytest.raises(ValueError, match="run 20 failed"):

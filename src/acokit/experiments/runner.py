@@ -212,7 +212,7 @@ def _run_all(fn: Callable[[Any], Any], tasks: list) -> list:
         try:
             done.append(fn(task))
         except Exception as exc:
-            raise _PartialBatch(done, exc) from None
+            raise _PartialBatch(done, exc) from exc  # a pool shows the worker's traceback
     return done
 
 
@@ -225,11 +225,14 @@ def _results(futures: list) -> Iterator[Any]:
             yield from fut.result()
         except _PartialBatch as partial:
             yield from partial.done
-            error = error or partial.error
+            if error is None:
+                error = partial.error
+                if partial.__cause__ is not error:  # from a pool: the worker's traceback, as text
+                    error.__cause__ = partial.__cause__
         except Exception as exc:  # the batch never ran (a worker died, a scheduler failed)
             error = error or exc
     if error is not None:
-        raise error from None
+        raise error
 
 
 class _Inline:
@@ -250,7 +253,10 @@ class _Inline:
     def submit_batch(self, tasks: list) -> cf.Future:
         """A future of ``[fn(task) for task in tasks]``."""
         fut: cf.Future = cf.Future()
-        fut.set_result(_run_all(self.fn, tasks))
+        try:
+            fut.set_result(_run_all(self.fn, tasks))
+        except _PartialBatch as partial:
+            fut.set_exception(partial)
         return fut
 
     @staticmethod
