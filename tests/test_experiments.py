@@ -358,10 +358,11 @@ def test_kill_9_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
     import time
 
     spec_file = tmp_path / "k.toml"
+    # enough runs that the rest cannot finish between the tenth and the kill (runs of ~1 ms)
     spec_file.write_text('variants = ["as", "pfaco"]\ndatasets = ["10x10"]\nlimit = 10\n'
-                         'budgets = ["10-5", "20-10"]\nrepetitions = 3\nseed = 11\n')
+                         'budgets = ["10-5", "20-10"]\nrepetitions = 20\nseed = 11\n')
     spec = ExperimentSpec.from_toml(spec_file)
-    total = 2 * 10 * 2 * 3
+    total = 2 * 10 * 2 * 20
     store = tmp_path / "k.sqlite"
     proc = subprocess.Popen(
         [sys.executable, "-c", _CLI, "experiment", "run", str(spec_file), "--store", str(store),
@@ -397,8 +398,9 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
     import time
 
     spec_file = tmp_path / "c.toml"
+    # enough runs that the rest cannot finish between the fifth and the interrupt
     spec_file.write_text('variants = ["pfaco"]\ndatasets = ["15x15"]\nlimit = 20\n'
-                         'budgets = ["10-5", "20-10"]\nrepetitions = 3\nseed = 5\n')
+                         'budgets = ["10-5", "20-10"]\nrepetitions = 15\nseed = 5\n')
     store = tmp_path / "c.sqlite"
     # a terminal delivers SIGINT with the default handler, whatever the test runner inherited
     code = "import signal; signal.signal(signal.SIGINT, signal.default_int_handler); " + _CLI
@@ -425,11 +427,11 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
     with pytest.raises(ProcessLookupError):  # no worker left behind
         os.killpg(proc.pid, 0)
     before = _count(store)
-    assert 5 <= before < 120
+    assert 5 <= before < 600
     new = []
     resumed = run_experiment(ExperimentSpec.from_toml(spec_file), store=store, workers=1,
                              on_result=new.append)  # fmt: skip
-    assert len(new) == 120 - before and len(resumed) == 120
+    assert len(new) == 600 - before and len(resumed) == 600
 
 
 def test_cli_refuses_two_executors(tmp_path, capsys, monkeypatch):
