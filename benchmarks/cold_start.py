@@ -113,6 +113,20 @@ def measure(tree: Path | None, scratch: Path, solves: int) -> tuple[float, float
     return cold, warm, float(ms.splitlines()[-1]), out
 
 
+def provenance(load: list) -> str:
+    """The results file's line on how it was made: the command, the machine, the load."""
+    command = " ".join([f"python benchmarks/{Path(sys.argv[0]).name}", *sys.argv[1:]])
+    return (f"Command: `{command}`. Machine: {machine()}; load average "
+            f"{[round(x, 2) for x in load[0]]} at the start, {[round(x, 2) for x in load[1]]} at "
+            "the end.")  # fmt: skip
+
+
+def write(out: Path, text: str) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(f"wrote {out}")
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:
@@ -174,13 +188,10 @@ def main() -> None:
         *rows,
     ]
     print("\n".join(table))
-    command = " ".join(["python benchmarks/cold_start.py", *sys.argv[1:]])
     text = "\n".join([
         "# Cold start of `acokit solve` (issue #16, item 4)",
         "",
-        f"Command: `{command}`. Machine: {machine()}; load average "
-        f"{[round(x, 2) for x in load[0]]} at the start, {[round(x, 2) for x in load[1]]} at "
-        "the end.",
+        provenance(load),
         "",
         f"`acokit {' '.join(COMMAND)}`, wall-clock from process start to exit: cold = "
         "empty `ACOKIT_CACHE_DIR` and `NUMBA_CACHE_DIR` (the first solve after installing), "
@@ -194,9 +205,7 @@ def main() -> None:
         + ("" if len({untimed(o) for o in outputs.values()}) == 1 else " (the trees differ: see the log)"),
         "",
     ])  # fmt: skip
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
-    print(f"wrote {args.out}")
+    write(args.out, text)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from cold_start import ACOKIT, ROOT, environment, machine, trees_to_compare
+from cold_start import ACOKIT, ROOT, environment, provenance, trees_to_compare, write
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -137,14 +137,11 @@ def main() -> None:
         cells = [fmt.format(statistics.median(r[key] for r in runs)) for key, _, fmt in COLUMNS]
         table.append(f"| {name} | " + " | ".join(cells) + " |")
     print("\n".join(table))
-    command = " ".join(["python benchmarks/overhead.py", *sys.argv[1:]])
     text = "\n".join([
         "# Per-solve overhead on small maps (issue #16, item 1)",
         "",
-        f"Command: `{command}`. Machine: {machine()}; load average "
-        f"{[round(x, 2) for x in load[0]]} at the start, {[round(x, 2) for x in load[1]]} at "
-        f"the end. Medians of {args.runs} runs per tree, interleaved; see the script's docstring "
-        "for what each column measures.",
+        f"{provenance(load)} Medians of {args.runs} runs per tree, interleaved; see the "
+        "script's docstring for what each column measures.",
         "",
         *table,
         "",
@@ -154,9 +151,7 @@ def main() -> None:
         ) + " (grid20 ms / solve, `reproduce table1` s).",
         "",
     ])  # fmt: skip
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
-    print(f"wrote {args.out}")
+    write(args.out, text)
 
 
 if __name__ == "__main__":

@@ -464,16 +464,18 @@ class Colony:
     def _edges(self, walks: Walks, ants: np.ndarray, routes: list[np.ndarray]) -> tuple:
         """The edges of walks ``ants``, then of ``routes``, one after the other, and how many
         belong to each. A problem's optional batch forms take them all in one call."""
-        if ants.size and hasattr(self.problem, "edges_of_nodes"):  # the rows, read in place
-            starts = ants * walks.routes.shape[1]
-            edges, counts = self.problem.edges_of_nodes(
-                walks.routes.reshape(-1), starts, starts + walks.sizes[ants]
-            )
-            if routes:
-                more, more_counts = self._edges(walks, ants[:0], routes)
-                edges, counts = np.concatenate([edges, more]), np.concatenate([counts, more_counts])
+        if not (ants.size and hasattr(self.problem, "edges_of_nodes")):
+            return self._route_edges([walks.routes[k, : walks.sizes[k]] for k in ants] + routes)
+        starts = ants * walks.routes.shape[1]  # the walks' rows, read in place
+        edges, counts = self.problem.edges_of_nodes(
+            walks.routes.reshape(-1), starts, starts + walks.sizes[ants]
+        )
+        if not routes:
             return edges, counts
-        routes = [walks.routes[k, : walks.sizes[k]] for k in ants] + routes
+        more, more_counts = self._route_edges(routes)
+        return np.concatenate([edges, more]), np.concatenate([counts, more_counts])
+
+    def _route_edges(self, routes: list[np.ndarray]) -> tuple:
         many = getattr(self.problem, "edges_of_routes", None)
         if many is not None:  # optional batch form of edges_of: one call for all routes
             return many(routes)
