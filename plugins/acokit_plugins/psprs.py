@@ -32,30 +32,39 @@ class PSPRS(acokit.Plugin):
         metadata={"range": Float(0.1, 1.0)})
     copies: int = attrs.field(default=5, validator=positive_int, metadata={"range": Int(1, 10)})
     elites: list = attrs.field(init=False, factory=list)
+    _ranks: list = attrs.field(init=False, factory=list, repr=False)  # per elite: (key, route)
 
     @acokit.hookimpl
     def acokit_initialize(self, colony):
-        self.elites = []
+        self.elites, self._ranks = [], []
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        ranked = walks.ranked()
-        top = walks.solutions(ranked[: math.ceil(self.top_fraction * colony.n_ants)])
-        self._update_elites(top, max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5)))
-        return [(s, 1.0) for s in top] + [(e, float(self.copies)) for e in self.elites]
+        top = walks.ranked()[: math.ceil(self.top_fraction * colony.n_ants)]
+        self._update_elites(walks, top, max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5)))
+        return acokit.Selection(top, 1.0, [(e, float(self.copies)) for e in self.elites])
 
-    def _update_elites(self, candidates, size):
-        """Merge the sorted elites with the sorted candidates, keeping distinct routes."""
-        kept: dict[bytes, object] = {}
-        for s in sorted(self.elites + candidates, key=_quality):
-            kept.setdefault(s.route.tobytes(), s)
-            if len(kept) == size:
-                break
-        self.elites[:] = kept.values()
-
-
-def _quality(s) -> tuple[float, int]:
-    return round(s.length, 9), s.turns
+    def _update_elites(self, walks, top, size):
+        """Merge the elites with the walks ``top``, both sorted by (length to 1e-9, turns)
+        as ``walks.ranked()`` sorts, keeping the best ``size`` distinct routes (an elite
+        before a walk of equal rank). A walk becomes a Solution only when it gets in."""
+        keys = list(zip(walks.lengths[top].round(9).tolist(), walks.turns[top].tolist()))
+        ants, elites, ranks = top.tolist(), self.elites, self._ranks
+        kept, kept_ranks, seen = [], [], set()
+        i = j = 0
+        while len(kept) < size and (i < len(elites) or j < len(ants)):
+            if j == len(ants) or (i < len(elites) and ranks[i][0] <= keys[j]):
+                solution, (key, route) = elites[i], ranks[i]
+                i += 1
+            else:
+                k, key, solution = ants[j], keys[j], None
+                route = walks.routes[k, : walks.sizes[k]].tobytes()
+                j += 1
+            if route not in seen:
+                seen.add(route)
+                kept.append(solution or walks.solution(k))
+                kept_ranks.append((key, route))
+        self.elites, self._ranks = kept, kept_ranks
 
 
 PLUGINS = [PSPRS]

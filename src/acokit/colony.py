@@ -227,7 +227,11 @@ class PhaseHooks:
         if isinstance(selection, Selection):
             ants = np.asarray(selection.ants, dtype=np.intp).reshape(-1)
             try:
-                weights = selection.ant_weights()
+                weights = (
+                    np.full(ants.size, float(selection.weights))  # one for all: a third the time
+                    if isinstance(selection.weights, float | int)
+                    else selection.ant_weights()
+                )
             except ValueError:
                 raise self._wrong("deposit_selection", hook, f"{ants.size} weights for "
                                   f"{ants.size} walks", selection.weights) from None  # fmt: skip
@@ -240,8 +244,9 @@ class PhaseHooks:
             ):
                 raise self._wrong("deposit_selection", hook,
                                   "a Selection or a list of (Solution, weight) pairs", item)  # fmt: skip
-        if ants.size and not (
-            ants.min() >= 0 and ants.max() < walks.success.size and walks.success[ants].all()
+        listed = ants.tolist()  # min and max of a short list: faster in Python than numpy
+        if listed and not (
+            min(listed) >= 0 and max(listed) < walks.success.size and walks.success[ants].all()
         ):  # fmt: skip
             raise self._wrong("deposit_selection", hook, "indices of successful walks", ants)
         return Selection(ants, weights, kept)
@@ -463,17 +468,23 @@ class Colony:
 
     def _edges(self, walks: Walks, ants: np.ndarray, routes: list[np.ndarray]) -> tuple:
         """The edges of walks ``ants``, then of ``routes``, one after the other, and how many
-        belong to each. A problem's optional batch forms take them all in one call."""
-        if not (ants.size and hasattr(self.problem, "edges_of_nodes")):
+        belong to each. A problem's optional batch forms take them all in one call (the
+        walks' rows read in place)."""
+        if not hasattr(self.problem, "edges_of_nodes"):
             return self._route_edges([walks.routes[k, : walks.sizes[k]] for k in ants] + routes)
-        starts = ants * walks.routes.shape[1]  # the walks' rows, read in place
-        edges, counts = self.problem.edges_of_nodes(
-            walks.routes.reshape(-1), starts, starts + walks.sizes[ants]
-        )
-        if not routes:
-            return edges, counts
-        more, more_counts = self._route_edges(routes)
-        return np.concatenate([edges, more]), np.concatenate([counts, more_counts])
+        pieces, starts, ends, base = [], [], [], 0
+        if ants.size:
+            pieces.append(walks.routes.reshape(-1))
+            starts = (ants * walks.routes.shape[1]).tolist()
+            ends = [a + n for a, n in zip(starts, walks.sizes[ants].tolist(), strict=True)]
+            base = walks.routes.size
+        for route in routes:
+            pieces.append(route)
+            starts.append(base)
+            base += len(route)
+            ends.append(base)
+        nodes = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
+        return self.problem.edges_of_nodes(nodes, np.array(starts), np.array(ends))
 
     def _route_edges(self, routes: list[np.ndarray]) -> tuple:
         many = getattr(self.problem, "edges_of_routes", None)
