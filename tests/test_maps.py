@@ -82,6 +82,19 @@ def test_moves_follow_the_corner_rules():
     assert GridProblem(blocked_both, (0, 0), (1, 1), "any").neighbors[0, diagonal] == 3
 
 
+def test_problems_of_one_map_share_its_tables_and_an_edited_map_gets_its_own():
+    grid = Grid.from_ascii("...\n.@.\n...")
+    a, b = GridProblem(grid, (0, 0), (2, 2)), GridProblem(Grid(grid.free.copy()), (2, 2), (0, 0))
+    assert a.neighbors is b.neighbors and a.costs is b.costs  # same content, same tables
+    assert GridProblem(grid, (0, 0), (2, 2), corner="any").neighbors is not a.neighbors
+    with pytest.raises(ValueError, match="read-only"):
+        a.costs[0, 0] = 0.0
+    free = grid.free.copy()
+    free[1, 1] = True  # the obstacle cleared: (0, 0) -> (1, 1) becomes legal
+    c = GridProblem(Grid(free), (0, 0), (2, 2))
+    assert c.neighbors[0, 1] == 4 and a.neighbors[0, 1] == -1
+    assert c.n_free == 9 and a.n_free == 8
+
 
 def test_move_bits_match_the_move_table_and_refuse_one_that_is_not_a_grids():
     p = GridProblem(Grid.from_ascii("...\n.@.\n..."), (0, 0), (2, 2), corner="any")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from itertools import accumulate
 from typing import TYPE_CHECKING
 
@@ -42,10 +43,12 @@ class GridProblem:
     slot k is the move ``DIRS[k]``.
 
     Attributes:
-        neighbors: (N, 8) int32 target node of each slot, -1 where the move is illegal;
-            read-only, since the walk kernel's ``moves`` are derived from it once.
+        neighbors: (N, 8) int32 target node of each slot, -1 where the move is illegal.
         moves: (N,) uint8 the same as bits (bit k set where slot k is legal).
         costs: (N, 8) float64 move lengths (1 or sqrt 2), inf where illegal.
+
+    The three tables are read-only: they are derived once per map (problems of the same
+    map and corner rule share them) and the walk kernel's ``moves`` must match ``neighbors``.
     """
 
     kind = "grid"
@@ -69,14 +72,10 @@ class GridProblem:
         self.n_nodes = grid.width * grid.height
         self.start = self.node(start)
         self.goal = self.node(goal)
-        self.n_free = int(grid.free.sum())
-        self._neighbors = _neighbors(grid.free, corner)
-        self._moves = legal_bits(self._neighbors)  # a grid's own table: nothing to check
-        for table in (self._neighbors, self._moves):  # each kernel reads one of the two
-            table.flags.writeable = False
-        self.costs = np.where(self._neighbors >= 0, SLOT_COSTS[None, :], np.inf)
+        self._neighbors, self._moves, self.costs, self._steps, self.n_free = _tables(
+            grid.free, corner
+        )
         self._eta_cache: tuple | None = None
-        self._steps = step_table(self.width)
         self._mirror = np.full((self.n_nodes, 8), -1, dtype=np.int32)  # directed pheromone
 
     @property
@@ -252,6 +251,38 @@ def _point(what: str, value: object) -> tuple[int, int]:
         return int(x), int(y)
     except (TypeError, ValueError):
         raise ConfigError(f"{what} must be two whole numbers (x, y): {value!r}") from None
+
+
+#: Move tables of recent maps by content (map, corner rule), least recently used dropped
+#: first, up to _TABLE_CELLS cells in all (about 100 bytes of tables each). An experiment
+#: builds a problem per run, and a map's table took 90 µs of a 2.7 ms Table I run.
+_TABLES: OrderedDict[tuple, tuple] = OrderedDict()
+_TABLE_CELLS = 1 << 19
+_table_cells = 0
+
+
+def _tables(free: np.ndarray, corner: str) -> tuple:
+    """``(neighbors, moves, costs, steps, n_free)`` of a map, read-only but ``steps``
+    (the edge kernel's private table)."""
+    key = (free.shape, corner, free.tobytes())
+    found = _TABLES.get(key)
+    if found is not None:
+        _TABLES.move_to_end(key)
+        return found
+    neighbors = _neighbors(free, corner)
+    moves = legal_bits(neighbors)  # a grid's own table: nothing to check
+    costs = np.where(neighbors >= 0, SLOT_COSTS[None, :], np.inf)
+    for table in (neighbors, moves, costs):
+        table.flags.writeable = False
+    found = (neighbors, moves, costs, step_table(free.shape[1]), int(free.sum()))
+    if free.size <= _TABLE_CELLS:
+        _TABLES[key] = found
+        global _table_cells
+        _table_cells += free.size
+        while _table_cells > _TABLE_CELLS:
+            (shape, *_), _ = _TABLES.popitem(last=False)
+            _table_cells -= shape[0] * shape[1]
+    return found
 
 
 def _neighbors(free: np.ndarray, corner: str) -> np.ndarray:
