@@ -451,18 +451,15 @@ class Colony:
 
     def _deposit(self, walks: Walks) -> None:
         selection = self.hooks.deposit_selection(self, walks)
-        ants, ant_weights, kept = selection.ants, selection.weights, selection.solutions
+        ants, weights, kept = selection.ants, selection.weights, selection.solutions
         if not (ants.size or kept):
             return
-        if ants.size:
-            lengths = np.array([*walks.lengths[ants].tolist(), *(s.length for s, _ in kept)])
-            turns = np.array([*walks.turns[ants].tolist(), *(s.turns for s, _ in kept)], np.int64)
-            weights = np.array([*ant_weights.tolist(), *(w for _, w in kept)])
-        else:  # only kept solutions (the list form)
-            lengths = np.array([s.length for s, _ in kept])
-            turns = np.array([s.turns for s, _ in kept], dtype=np.int64)
-            weights = np.array([w for _, w in kept])
-        amounts = np.asarray(self.hooks.deposit_amount(self, lengths, turns)) * weights
+        lengths, turns = walks.lengths[ants], walks.turns[ants]
+        if kept:  # through lists: for a few values, faster than np.concatenate
+            lengths = np.array([*lengths.tolist(), *(s.length for s, _ in kept)])
+            turns = np.array([*turns.tolist(), *(s.turns for s, _ in kept)], np.int64)
+            weights = np.array([*weights.tolist(), *(w for _, w in kept)])
+        amounts = self.hooks.deposit_amount(self, lengths, turns) * weights
         edges, counts = self._edges(walks, ants, [s.route for s, _ in kept])
         deposit(self.tau, edges, np.repeat(amounts, counts))
 
@@ -470,21 +467,20 @@ class Colony:
         """The edges of walks ``ants``, then of ``routes``, one after the other, and how many
         belong to each. A problem's optional batch forms take them all in one call (the
         walks' rows read in place)."""
-        if not hasattr(self.problem, "edges_of_nodes"):
+        if not (ants.size and hasattr(self.problem, "edges_of_nodes")):
             return self._route_edges([walks.routes[k, : walks.sizes[k]] for k in ants] + routes)
-        pieces, starts, ends, base = [], [], [], 0
-        if ants.size:
-            pieces.append(walks.routes.reshape(-1))
-            starts = (ants * walks.routes.shape[1]).tolist()
-            ends = [a + n for a, n in zip(starts, walks.sizes[ants].tolist(), strict=True)]
-            base = walks.routes.size
-        for route in routes:
-            pieces.append(route)
-            starts.append(base)
-            base += len(route)
-            ends.append(base)
-        nodes = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
-        return self.problem.edges_of_nodes(nodes, np.array(starts), np.array(ends))
+        nodes = walks.routes.reshape(-1)
+        starts = ants * walks.routes.shape[1]
+        ends = starts + walks.sizes[ants]
+        if routes:  # laid after the walks' rows (bounds through lists, as above)
+            starts, ends, base = starts.tolist(), ends.tolist(), nodes.size
+            for route in routes:
+                starts.append(base)
+                base += len(route)
+                ends.append(base)
+            nodes = np.concatenate([nodes, *routes])
+            starts, ends = np.array(starts), np.array(ends)
+        return self.problem.edges_of_nodes(nodes, starts, ends)
 
     def _route_edges(self, routes: list[np.ndarray]) -> tuple:
         many = getattr(self.problem, "edges_of_routes", None)
