@@ -123,12 +123,15 @@ class LTOS(_Ltos):
     source = "Liu et al., PFACO, section III-C, eq. (7)"
 
     reparent: bool = attrs.field(default=True, validator=flag)
+    _part: acokit.WalkPart | None = attrs.field(default=None, init=False, repr=False, eq=False)
 
     @acokit.hookimpl
     def acokit_walk_steps(self, colony):
-        if self.reparent:
-            return acokit.WalkPart(self.name, LTOS_STEPS, {"depth": self.depth})
-        return None
+        if not self.reparent:
+            return None
+        if self._part is None or self._part.params["depth"] != self.depth:  # made once
+            self._part = acokit.WalkPart(self.name, LTOS_STEPS, {"depth": self.depth})
+        return self._part
 
 
 @attrs.define(kw_only=True)

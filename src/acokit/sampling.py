@@ -65,9 +65,18 @@ def rng_pointers(rng: np.random.Generator) -> np.ndarray:
     unboxing); these two addresses cost nothing, and [`draw`][acokit.sampling.draw] draws
     exactly what ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
     """
+    global _LAST_POINTERS
+    last = _LAST_POINTERS  # a run asks again every iteration; the cache holds rng alive
+    if last is not None and last[0] is rng:
+        return last[1]
     ct = rng.bit_generator.ctypes
     fn = ctypes.cast(ct.next_double, ctypes.c_void_p).value
-    return np.array([fn, ct.state_address], dtype=np.uintp)
+    pointers = np.array([fn, ct.state_address], dtype=np.uintp)
+    _LAST_POINTERS = (rng, pointers)
+    return pointers
+
+
+_LAST_POINTERS: tuple | None = None
 
 
 @njit(inline="always")
