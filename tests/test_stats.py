@@ -69,6 +69,15 @@ def test_paired_a12_is_the_mean_over_instances_of_a12_over_repetitions():
     assert stats.compare(x, y).a12 == pytest.approx(hand)
 
 
+def test_paired_a12_with_one_run_per_instance_counts_wins_and_ties_by_hand():
+    idx = [f"i{k}" for k in range(6)]
+    x = pd.Series([1.0, 3.0, 2.0, math.inf, math.inf, 5.0], index=idx)
+    y = pd.Series([1.0 + 1e-12, 4.0, math.inf, math.inf, 3.0, 2.0], index=idx)
+    # x longer than y? i0 tie (within 1e-9), i1 no, i2 no (y failed), i3 tie (both failed),
+    # i4 yes (x failed), i5 yes -> (0.5 + 0 + 0 + 0.5 + 1 + 1) / 6
+    assert stats.compare(x, y[::-1]).a12 == pytest.approx(3 / 6)  # aligned by instance
+
+
 def test_holm_against_hand_computed_and_statsmodels():
     # sorted 0.005*4 = 0.02, 0.01*3 = 0.03, 0.03*2 = 0.06, 0.04*1 = 0.04 -> monotone 0.06
     assert stats.holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02])

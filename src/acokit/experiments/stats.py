@@ -193,8 +193,11 @@ def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
     d, n, note = _paired(x, y)
     if d is None:
         return Paired(pairs=n, note=note)
-    xs, ys = _runs_of(x), _runs_of(y)
-    effect = float(np.mean([a12(xs[i], ys[i]) for i in xs]))
+    if x.index.is_unique and y.index.is_unique:  # one run each: an instance's A12 is 1, 0.5
+        effect = float(np.mean((d > 0) + 0.5 * (d == 0)))  # or 0 by the sign of its difference
+    else:
+        xs, ys = _runs_of(x), _runs_of(y)
+        effect = float(np.mean([a12(xs[i], ys[i]) for i in xs]))
     diff, ci = median_with_ci(d, seed)
     p, note = _wilcoxon(d)
     return Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci, note=note)
