@@ -48,7 +48,7 @@ class PSPRS(acokit.Plugin):
         """Merge the elites with the walks ``top``, both sorted by (length to 1e-9, turns)
         as ``walks.ranked()`` sorts, keeping the best ``size`` distinct routes (an elite
         before a walk of equal rank). A walk becomes a Solution only when it gets in."""
-        keys = list(zip(walks.lengths[top].round(9).tolist(), walks.turns[top].tolist()))
+        keys = list(zip(walks.lengths[top].round(9).tolist(), walks.turns[top].tolist(), strict=True))
         ants, elites, ranks = top.tolist(), self.elites, self._ranks
         kept, kept_ranks, seen = [], [], set()
         i = j = 0

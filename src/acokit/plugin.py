@@ -8,6 +8,7 @@ instance may keep per-run state in private fields (``attrs.field(init=False)``).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -58,7 +59,7 @@ class Plugin:
 
     @classmethod
     def parameter_names(cls) -> list[str]:
-        return [a.name for a in attrs.fields(cls) if a.init]
+        return list(_init_fields(cls))
 
     @classmethod
     def defaults(cls) -> dict[str, Any]:
@@ -95,3 +96,8 @@ class Plugin:
             raise PluginError(f"plugin '{cls.name}' claims unknown roles {sorted(unknown)}")
         check_ranges(cls)
 
+
+@functools.cache
+def _init_fields(cls: type) -> tuple[str, ...]:
+    """A plugin class's parameters (its fields set by ``__init__``): asked on every run."""
+    return tuple(a.name for a in attrs.fields(cls) if a.init)

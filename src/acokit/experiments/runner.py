@@ -156,7 +156,7 @@ def execute(task: RunTask) -> dict[str, Any]:
         "iterations_run": int(r.iterations_run),
         "timed_out": r.timed_out,
         "reason": r.reason, "path": r.path,
-        "history_best": [float(x) for x in r.history_best],
+        "history_best": r.history_best.tolist(),  # float64 -> float, as float(x) each
     }  # fmt: skip
 
 
