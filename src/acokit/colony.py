@@ -352,6 +352,10 @@ class Colony:
     steps: int = 0
 
     registry: Registry | None = None
+    #: The last walk parts and the plugins that may reshape their routes: checked again only
+    #: when a plugin hands over other parts (most give the same objects every iteration).
+    _parts: list[WalkPart] = attrs.field(factory=list, init=False, repr=False)
+    _shapers: list[str] = attrs.field(factory=list, init=False, repr=False)
 
     @classmethod
     def build(
@@ -393,7 +397,11 @@ class Colony:
 
     def _walk_parts(self) -> list[WalkPart]:
         parts = [self.hooks.construction(self), *self.hooks.walk_steps(self)]
-        check_composition(parts[0], parts[1:])
+        if len(parts) != len(self._parts) or any(
+            a is not b for a, b in zip(parts, self._parts, strict=True)
+        ):  # fmt: skip
+            check_composition(parts[0], parts[1:])
+            self._parts, self._shapers = parts, self._route_shapers(parts)
         return parts
 
     def _walk(self, parts: list[WalkPart]) -> Walks:
@@ -433,9 +441,8 @@ class Colony:
         walks = self._walk(parts)
         self.steps += walks.steps
         self.hooks.post_walk(self, walks)
-        shapers = self._route_shapers(parts)
-        if shapers:
-            self._check_routes(walks, shapers)
+        if self._shapers:
+            self._check_routes(walks, self._shapers)
         self.problem.measure(walks)
         self._record(walks)
         self.hooks.evaporate(self)
