@@ -496,8 +496,8 @@ def test_a_failed_run_in_a_batch_keeps_the_runs_before_it(tmp_path, where):
     got = []
     try:
         with pytest.raises(ValueError, match="run 20 failed"):
-            for row in _shared_runs(db, tasks, pool):
-                got.append(row["task"])
+            for rows in _shared_runs(db, tasks, pool):
+                got.extend(row["task"] for row in rows)
     finally:
         pool.close()
         db.close()
@@ -517,7 +517,7 @@ def test_fast_runs_travel_to_pool_workers_in_batches(tmp_path):
     submit = pool.submit_batch
     pool.submit_batch = lambda batch: (sizes.append(len(batch)), submit(batch))[1]
     try:
-        got = sorted(row["task"] for row in _shared_runs(db, tasks[21:], pool))
+        got = sorted(row["task"] for rows in _shared_runs(db, tasks[21:], pool) for row in rows)
     finally:
         pool.close()
         db.close()

@@ -366,10 +366,14 @@ def executor(workers: int | None = None, scheduler: str | None = None,
 BATCH_S = 0.03
 
 
-def _shared_runs(db: Store, todo: list[RunTask], executor: _Inline) -> Iterator[dict[str, Any]]:
-    """Rows of the runs of ``todo`` that this process claims, as they finish. Runs claimed by
-    a live process are left to it; once ours are done, wait until those are finished too (so
-    that the store holds every run on return), taking over any whose process died."""
+def _shared_runs(
+    db: Store, todo: list[RunTask], executor: _Inline
+) -> Iterator[list[dict[str, Any]]]:
+    """Rows of the runs of ``todo`` that this process claims, as they finish, a list at a
+    time (those that finished together). Runs claimed by a live process are left to it; once
+    ours are done, wait until those are finished too (so that the store holds every run on
+    return), taking over any whose process died. A run that raised ends it, after the rows
+    of every run that finished before it."""
     pending, others = deque(todo), []
     in_flight: dict[Any, list[RunTask]] = {}
     run_s, runs = 0.0, 0  # the runs' own times so far, for the batch size
@@ -385,9 +389,16 @@ def _shared_runs(db: Store, todo: list[RunTask], executor: _Inline) -> Iterator[
                 finished = [fut for fut in in_flight if fut in done]  # in submission order
                 for fut in finished:
                     del in_flight[fut]
-                for row in _results(finished):
-                    run_s, runs = run_s + row["time_s"], runs + 1
-                    yield row
+                rows, error = [], None
+                try:
+                    rows.extend(_results(finished))
+                except Exception as exc:  # after the rows before it: keep those first
+                    error = exc
+                if rows:
+                    run_s, runs = run_s + sum(r["time_s"] for r in rows), runs + len(rows)
+                    yield rows
+                if error is not None:
+                    raise error
             elif not pending:  # only runs held by other processes are left
                 time.sleep(POLL_S)
                 pending, others = deque(others), []
@@ -400,13 +411,13 @@ def _claim(db: Store, pending: deque, others: list, size: int) -> list[RunTask]:
     """Up to ``size`` runs of ``pending`` claimed for this process; the ones a live process
     holds go to ``others``, finished ones are dropped."""
     batch: list[RunTask] = []
-    while pending and len(batch) < size:
-        task = pending.popleft()
-        state = db.claim(task.key)
-        if state == CLAIMED:
-            batch.append(task)
-        elif state == BUSY:
-            others.append(task)
+    while pending and len(batch) < size:  # one transaction for each try at the rest
+        tasks = [pending.popleft() for _ in range(min(size - len(batch), len(pending)))]
+        for task, state in zip(tasks, db.claim_all([t.key for t in tasks]), strict=True):
+            if state == CLAIMED:
+                batch.append(task)
+            elif state == BUSY:
+                others.append(task)
     return batch
 
 
@@ -470,12 +481,13 @@ def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on
     bar = _Progress(total, total - len(todo)) if progress else None
     try:
         with executor(workers, scheduler, local_dask, client, len(todo), execute, warm) as ex:
-            for row in _shared_runs(db, todo, ex):
-                db.add(row)
-                if on_result is not None:
-                    on_result(row)
-                if bar is not None:
-                    bar.advance()
+            for rows in _shared_runs(db, todo, ex):
+                db.add_all(rows)
+                for row in rows:
+                    if on_result is not None:
+                        on_result(row)
+                    if bar is not None:
+                        bar.advance()
     finally:
         db.release_claims()
         if bar is not None:

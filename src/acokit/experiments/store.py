@@ -23,7 +23,7 @@ import os
 import shutil
 import socket
 import sqlite3
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -176,26 +176,37 @@ class Store:
 
     def add(self, row: Mapping[str, Any]) -> None:
         """Write one finished run and release its claim, in one commit."""
-        values = [_to_sql(c, row.get(c)) for c in RUN_COLUMNS]
+        self.add_all([row])
+
+    def add_all(self, rows: Sequence[Mapping[str, Any]]) -> None:
+        """Write finished runs and release their claims, in one commit (a batch of runs
+        costs one transaction, not one each)."""
         marks = ", ".join("?" for _ in RUN_COLUMNS)
         with _immediate(self.conn):
-            self.conn.execute(f"INSERT OR REPLACE INTO runs VALUES ({marks})", values)
-            self.conn.execute(f"DELETE FROM claims WHERE {_WHERE_KEY}",
-                              [_to_sql(c, row.get(c)) for c in _KEY])  # fmt: skip
+            self.conn.executemany(f"INSERT OR REPLACE INTO runs VALUES ({marks})",
+                                  [[_to_sql(c, r.get(c)) for c in RUN_COLUMNS] for r in rows])
+            self.conn.executemany(f"DELETE FROM claims WHERE {_WHERE_KEY}",
+                                  [[_to_sql(c, r.get(c)) for c in _KEY] for r in rows])  # fmt: skip
 
     def claim(self, key: tuple[str, str, int, str]) -> str:
         """Claim the run ``key`` for this process: `CLAIMED`, or `DONE` when it is
         finished, or `BUSY` when a live process holds it (a dead one's claim is taken
         over: its run is redone here)."""
+        return self.claim_all([key])[0]
+
+    def claim_all(self, keys: Sequence[tuple[str, str, int, str]]) -> list[str]:
+        """[`claim`][acokit.experiments.store.Store.claim] each key, in one commit."""
         with _immediate(self.conn):
-            if self.conn.execute(f"SELECT 1 FROM runs WHERE {_WHERE_KEY}", key).fetchone():
-                return DONE
-            held = self.conn.execute(f"SELECT owner FROM claims WHERE {_WHERE_KEY}", key).fetchone()
-            if held is not None and held[0] != owner() and _owner_alive(held[0]):
-                return BUSY
-            self.conn.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?)",
-                              (*key, owner()))  # fmt: skip
-            return CLAIMED
+            return [self._claim(key) for key in keys]
+
+    def _claim(self, key: tuple[str, str, int, str]) -> str:
+        if self.conn.execute(f"SELECT 1 FROM runs WHERE {_WHERE_KEY}", key).fetchone():
+            return DONE
+        held = self.conn.execute(f"SELECT owner FROM claims WHERE {_WHERE_KEY}", key).fetchone()
+        if held is not None and held[0] != owner() and _owner_alive(held[0]):
+            return BUSY
+        self.conn.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?)", (*key, owner()))
+        return CLAIMED
 
     def release_claims(self) -> None:
         """Drop this process's claims on runs it did not finish (an interrupted sweep). Best
