@@ -78,6 +78,18 @@ def test_paired_a12_with_one_run_per_instance_counts_wins_and_ties_by_hand():
     assert stats.compare(x, y[::-1]).a12 == pytest.approx(3 / 6)  # aligned by instance
 
 
+def test_comparisons_on_threads_equal_one_comparison_at_a_time(monkeypatch):
+    rng = np.random.default_rng(3)
+    idx = [f"i{k}" for k in range(30)]
+    base = pd.Series(rng.integers(10, 20, 30).astype(float), index=idx)
+    pairs = [(base + rng.integers(-2, 3, 30), base) for _ in range(5)]
+    pairs.append((base.iloc[:3], base.iloc[:3]))  # too few pairs: n/a, no bootstrap
+    one_by_one = [stats.compare(x, y) for x, y in pairs]
+    monkeypatch.setattr(stats.os, "cpu_count", lambda: 4)  # threads even on one core
+    assert repr(stats.compare_all(pairs)) == repr(one_by_one)  # repr: nan equals nan
+    assert one_by_one[-1].note.startswith("n/a") and not math.isnan(one_by_one[0].ci[0])
+
+
 def test_holm_against_hand_computed_and_statsmodels():
     # sorted 0.005*4 = 0.02, 0.01*3 = 0.03, 0.03*2 = 0.06, 0.04*1 = 0.04 -> monotone 0.06
     assert stats.holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02])

@@ -147,12 +147,13 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
         all_rows = ([astar_row] if astar_row else []) + rows
         for row in all_rows:
             row.update(dict.fromkeys(PAIRED_DATA, math.nan), note="")
-            if best is None or row is best:
-                continue
+        against = [row for row in all_rows if best is not None and row is not best]
+        results = stats.compare_all([(r["_by_instance"], best["_by_instance"]) for r in against])
+        for row, result in zip(against, results, strict=True):
             x, y = row["_lengths"], best["_lengths"]
             if len(x) and len(y):
                 row[PAPER_P] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
-            _paired_cells(row, stats.compare(row["_by_instance"], best["_by_instance"]))
+            _paired_cells(row, result)
             row["_family"] = len(family)
             family.append(row[PAIRED_P])
         family += _unshown_pairs(rows, best)

@@ -39,7 +39,9 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import attrs
 import numpy as np
@@ -190,17 +192,36 @@ def pvalue(x: pd.Series, y: pd.Series) -> float:
 def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
     """Paired comparison of two configurations' run lengths (Series indexed by instance, one
     entry per run; failed runs ``inf``)."""
-    d, n, note = _paired(x, y)
-    if d is None:
-        return Paired(pairs=n, note=note)
-    if x.index.is_unique and y.index.is_unique:  # one run each: an instance's A12 is 1, 0.5
-        effect = float(np.mean((d > 0) + 0.5 * (d == 0)))  # or 0 by the sign of its difference
+    return compare_all([(x, y)], seed)[0]
+
+
+def compare_all(pairs: Sequence[tuple[pd.Series, pd.Series]],
+                seed: int = BOOTSTRAP_SEED) -> list[Paired]:  # fmt: skip
+    """[`compare`][acokit.experiments.stats.compare] of each pair. The bootstrap CIs, most of
+    a report's time, run on every core: they are numpy work, which releases the GIL, and
+    each is seeded on its own, so the results do not depend on the threads."""
+    prepared = [_paired(x, y) for x, y in pairs]
+    ds = [d for d, _, _ in prepared if d is not None]
+    threads = min(len(ds), os.cpu_count() or 1)
+    if threads > 1:
+        with ThreadPoolExecutor(threads) as pool:
+            cis = iter(list(pool.map(lambda d: median_with_ci(d, seed), ds)))
     else:
-        xs, ys = _runs_of(x), _runs_of(y)
-        effect = float(np.mean([a12(xs[i], ys[i]) for i in xs]))
-    diff, ci = median_with_ci(d, seed)
-    p, note = _wilcoxon(d)
-    return Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci, note=note)
+        cis = (median_with_ci(d, seed) for d in ds)
+    out = []
+    for (x, y), (d, n, note) in zip(pairs, prepared, strict=True):
+        if d is None:
+            out.append(Paired(pairs=n, note=note))
+            continue
+        if x.index.is_unique and y.index.is_unique:  # one run each: an instance's A12 is 1,
+            effect = float(np.mean((d > 0) + 0.5 * (d == 0)))  # 0.5 or 0 by the difference
+        else:
+            xs, ys = _runs_of(x), _runs_of(y)
+            effect = float(np.mean([a12(xs[i], ys[i]) for i in xs]))
+        diff, ci = next(cis)
+        p, note = _wilcoxon(d)
+        out.append(Paired(pairs=n, p=p, a12=effect, diff=diff, ci=ci, note=note))
+    return out
 
 
 # --------------------------------------------------------------------------- Friedman
