@@ -48,8 +48,11 @@ class PSPRS(acokit.Plugin):
         """Merge the elites with the walks ``top``, both sorted by (length to 1e-9, turns)
         as ``walks.ranked()`` sorts, keeping the best ``size`` distinct routes (an elite
         before a walk of equal rank). A walk becomes a Solution only when it gets in."""
-        keys = list(zip(walks.lengths[top].round(9).tolist(), walks.turns[top].tolist(), strict=True))
-        ants, elites, ranks = top.tolist(), self.elites, self._ranks
+        lengths, turns = walks.lengths[top].round(9).tolist(), walks.turns[top].tolist()
+        if len(self.elites) == size and (not lengths or (lengths[0], turns[0]) >= self._ranks[-1][0]):
+            return  # no walk ranks before the last elite (the usual case once converged)
+        keys, ants = list(zip(lengths, turns, strict=True)), top.tolist()
+        elites, ranks = self.elites, self._ranks
         kept, kept_ranks, seen = [], [], set()
         i = j = 0
         while len(kept) < size and (i < len(elites) or j < len(ants)):
@@ -57,12 +60,13 @@ class PSPRS(acokit.Plugin):
                 solution, (key, route) = elites[i], ranks[i]
                 i += 1
             else:
-                k, key, solution = ants[j], keys[j], None
+                k, key = ants[j], keys[j]
                 route = walks.routes[k, : walks.sizes[k]].tobytes()
+                solution = None if route in seen else walks.solution(k)
                 j += 1
             if route not in seen:
                 seen.add(route)
-                kept.append(solution or walks.solution(k))
+                kept.append(solution)
                 kept_ranks.append((key, route))
         self.elites, self._ranks = kept, kept_ranks
 
