@@ -33,7 +33,6 @@ _HOOKIMPL_OPTS: dict[tuple[type, str], Any] = {}
 
 
 @functools.cache
-@functools.cache
 def _slots(cls: type) -> frozenset[str]:
     """Names of the per-instance slots of ``cls`` (attrs classes keep their fields there)."""
     return frozenset(name for c in cls.__mro__ for name in getattr(c, "__slots__", ()))

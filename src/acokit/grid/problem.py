@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from itertools import accumulate
 from typing import TYPE_CHECKING
@@ -258,30 +259,33 @@ def _point(what: str, value: object) -> tuple[int, int]:
 #: builds a problem per run, and a map's table took 90 µs of a 2.7 ms Table I run.
 _TABLES: OrderedDict[tuple, tuple] = OrderedDict()
 _TABLE_CELLS = 1 << 19
+_TABLES_LOCK = threading.Lock()  # problems may be built in threads (a Dask worker's)
 _table_cells = 0
 
 
 def _tables(free: np.ndarray, corner: str) -> tuple:
     """``(neighbors, moves, costs, steps, n_free)`` of a map, read-only but ``steps``
     (the edge kernel's private table)."""
+    global _table_cells
     key = (free.shape, corner, free.tobytes())
-    found = _TABLES.get(key)
-    if found is not None:
-        _TABLES.move_to_end(key)
-        return found
+    with _TABLES_LOCK:
+        found = _TABLES.get(key)
+        if found is not None:
+            _TABLES.move_to_end(key)
+            return found
     neighbors = _neighbors(free, corner)
     moves = legal_bits(neighbors)  # a grid's own table: nothing to check
     costs = np.where(neighbors >= 0, SLOT_COSTS[None, :], np.inf)
     for table in (neighbors, moves, costs):
         table.flags.writeable = False
     found = (neighbors, moves, costs, step_table(free.shape[1]), int(free.sum()))
-    if free.size <= _TABLE_CELLS:
-        _TABLES[key] = found
-        global _table_cells
-        _table_cells += free.size
-        while _table_cells > _TABLE_CELLS:
-            (shape, *_), _ = _TABLES.popitem(last=False)
-            _table_cells -= shape[0] * shape[1]
+    with _TABLES_LOCK:
+        if free.size <= _TABLE_CELLS and key not in _TABLES:
+            _TABLES[key] = found
+            _table_cells += free.size
+            while _table_cells > _TABLE_CELLS:
+                (shape, *_), _ = _TABLES.popitem(last=False)
+                _table_cells -= shape[0] * shape[1]
     return found
 
 
