@@ -9,7 +9,8 @@ Three measurements, each in a fresh process with warm kernel caches:
   kernel) as a multiple of the kernel's time;
 * table-I runs: the 12 configurations of Table I (6 variants x budgets 15-10 and 30-20) on the
   first 15 instances of each of its 3 datasets (540 solves), ms per solve (mean) and the
-  kernel's share;
+  kernel's share; and PFACO-30-20 alone on the 15 maps of its 20x20 dataset, everything but
+  the kernel as a multiple of the kernel (median over maps);
 * ``acokit reproduce table1`` (3,600 runs, 2 workers) into a fresh store: wall seconds of the
   whole command, start-up and report included.
 
@@ -67,6 +68,8 @@ for v in variants:
     solve(instances[0].grid, instances[0].start, instances[0].goal, variant=v)
 table = [solve(i.grid, i.start, i.goal, variant=v, ants=m, iterations=k, seed=n)
          for n, i in enumerate(instances) for v in variants for m, k in ((15, 10), (30, 20))]
+pfaco20 = [solve(i.grid, i.start, i.goal, ants=30, iterations=20, seed=n)
+           for n, i in enumerate(instances[30:])]  # Table I's 20x20 maps, PFACO-30-20
 wall = statistics.median(w for w, _ in grid20)
 share = statistics.median(k / w for w, k in grid20)
 print(json.dumps({{
@@ -74,6 +77,7 @@ print(json.dumps({{
     "grid20_python_per_kernel": statistics.median((w - k) / k for w, k in grid20),
     "table_ms": sum(w for w, _ in table) / len(table) * 1e3,
     "table_kernel_share": sum(k for _, k in table) / sum(w for w, _ in table),
+    "pfaco20_python_per_kernel": statistics.median((w - k) / k for w, k in pfaco20),
 }}))
 """
 
@@ -104,6 +108,7 @@ COLUMNS = (
     ("grid20_python_per_kernel", "grid20 Python / kernel", "{:.2f}"),
     ("table_ms", "table-I runs ms / solve", "{:.2f}"),
     ("table_kernel_share", "table-I kernel share", "{:.0%}"),
+    ("pfaco20_python_per_kernel", "Table I 20x20 PFACO-30-20 Python / kernel", "{:.2f}"),
     ("table1_s", "`reproduce table1` s", "{:.1f}"),
 )
 
