@@ -3,6 +3,7 @@ paired test, resuming after kill -9, Dask, the outputs, and ablation paths."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sqlite3
@@ -260,20 +261,24 @@ def test_a_tune_killed_with_sigkill_resumes_to_the_same_trials(tmp_path, workers
     cmd = [sys.executable, "-m", "acokit", "tune", "spec.toml", "--workers", workers, "-q"]
     subprocess.run([*cmd, "--store", "whole.sqlite"], cwd=tmp_path, env=env, check=True,
                    capture_output=True)  # fmt: skip
-    proc = subprocess.Popen([*cmd, "--store", "killed.sqlite"], cwd=tmp_path, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:  # kill in the middle of a trial, after some are done
-        time.sleep(0.05)
-        if _mid_trial(tmp_path / "killed.sqlite"):
+    for attempt in range(5):  # the kill must land in the middle of a trial: the poll may miss
+        store = tmp_path / f"killed{attempt}.sqlite"  # every window (a busy machine), so retry
+        proc = subprocess.Popen([*cmd, "--store", store.name], cwd=tmp_path, env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < deadline and not _mid_trial(store):
+            time.sleep(0.02)
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+        killed = load_study(store)
+        if any(t.state == optuna.trial.TrialState.RUNNING for t in killed.trials):
             break
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    killed = load_study(tmp_path / "killed.sqlite")
-    assert any(t.state == optuna.trial.TrialState.RUNNING for t in killed.trials)
-    subprocess.run([*cmd, "--store", "killed.sqlite"], cwd=tmp_path, env=env, check=True,
+    else:
+        pytest.fail("in 5 tries, no SIGKILL landed in the middle of a trial")
+    subprocess.run([*cmd, "--store", store.name], cwd=tmp_path, env=env, check=True,
                    capture_output=True)  # fmt: skip
-    assert _trials(tmp_path / "killed.sqlite") == _trials(tmp_path / "whole.sqlite")
+    assert _trials(store) == _trials(tmp_path / "whole.sqlite")
     assert len(_trials(tmp_path / "whole.sqlite")) == 10
 
 
