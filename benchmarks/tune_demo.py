@@ -2,7 +2,7 @@
 
 Two studies, each written to `benchmarks/results/tune_<study>.md` with its tuned variant
 TOML, its ablation-path figure and its optuna store (`tune_<study>.sqlite`, which
-optuna-dashboard opens):
+optuna-dashboard opens; git ignores it, so it stays on the machine that ran the study):
 
 - `grid`: the PFACO family on the bundled 10x10 and 15x15 sets (200 instances) at 15-10,
   tested on the 100 held-out 20x20 instances against `pfaco` and `mmas`.
