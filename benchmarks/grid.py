@@ -508,7 +508,8 @@ def markdown(res: dict) -> str:
             lines.append(f"| {pr['seed']} | {pr['time_s']:.3f} | {pg} | {ours['wall_s'] * 1e3:.1f} | "
                          f"{pct(ours['gap'])} | {ratio:.0f}x |")  # fmt: skip
         lines += ["", f"Median speed-up {p['speedup_median']:.0f}x wall-clock, {p['speedup_cpu_median']:.0f}x "
-                  "in CPU time (target >= 150x, issue #16; >= 50x, issue #6); runs interleaved seed by seed, acokit's time the median of 3 "
+                  "in CPU time (target >= 150x, issue #16; >= 50x, issue #6); runs interleaved "
+                  "seed by seed, acokit's time the median of 3 "
                   f"identical runs; acokit gap median "
                   f"{pct(p['acokit_gap_median'])}, max {pct(p['acokit_gap_max'])} (target <= 2%); peer gap "
                   f"median {p['peer_gap_median']:+.1%}."]  # fmt: skip

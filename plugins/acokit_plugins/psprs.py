@@ -41,7 +41,8 @@ class PSPRS(acokit.Plugin):
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
         top = walks.ranked()[: math.ceil(self.top_fraction * colony.n_ants)]
-        self._update_elites(walks, top, max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5)))
+        size = max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5))
+        self._update_elites(walks, top, size)
         return acokit.Selection(top, 1.0, [(e, float(self.copies)) for e in self.elites])
 
     def _update_elites(self, walks, top, size):
@@ -49,7 +50,8 @@ class PSPRS(acokit.Plugin):
         as ``walks.ranked()`` sorts, keeping the best ``size`` distinct routes (an elite
         before a walk of equal rank). A walk becomes a Solution only when it gets in."""
         lengths, turns = walks.lengths[top].round(9).tolist(), walks.turns[top].tolist()
-        if len(self.elites) == size and (not lengths or (lengths[0], turns[0]) >= self._ranks[-1][0]):
+        full = len(self.elites) == size
+        if full and (not lengths or (lengths[0], turns[0]) >= self._ranks[-1][0]):
             return  # no walk ranks before the last elite (the usual case once converged)
         keys, ants = list(zip(lengths, turns, strict=True)), top.tolist()
         elites, ranks = self.elites, self._ranks
