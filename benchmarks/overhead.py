@@ -26,13 +26,11 @@ import json
 import os
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-from cold_start import ACOKIT, ROOT, environment, provenance, trees_to_compare, write
+from cold_start import ACOKIT, environment, provenance, timed, trees_to_compare, write
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -82,21 +80,12 @@ print(json.dumps({{
 """
 
 
-def run(args: list[str], env: dict[str, str]) -> tuple[float, str]:
-    t0 = time.perf_counter()
-    done = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    if done.returncode != 0:
-        sys.exit(f"{' '.join(args)} failed ({done.returncode}):\n{done.stderr}")
-    return wall, done.stdout.strip()
-
-
 def measure(env: dict[str, str], scratch: Path, solves: int) -> dict[str, float]:
     """One run of the three measurements in the tree that ``env`` points at."""
-    _, out = run([sys.executable, "-c", PROBE.format(solves=solves)], env)
+    _, out = timed([sys.executable, "-c", PROBE.format(solves=solves)], env)
     row = json.loads(out.splitlines()[-1])
     store = Path(tempfile.mkdtemp(dir=scratch)) / "table1.sqlite"
-    row["table1_s"], _ = run([str(ACOKIT), "reproduce", "table1", "--store", str(store),
+    row["table1_s"], _ = timed([str(ACOKIT), "reproduce", "table1", "--store", str(store),
                               "--workers", "2", "--quiet"], env)  # fmt: skip
     shutil.rmtree(store.parent)
     return row
@@ -126,7 +115,7 @@ def main() -> None:
                 for name, tree in trees_to_compare(args.baseline, scratch).items()}  # fmt: skip
         load = [os.getloadavg()]
         for env in envs.values():  # compile each tree's kernels once, untimed
-            run([str(ACOKIT), "reproduce", "table1", "--limit", "1", "--store",
+            timed([str(ACOKIT), "reproduce", "table1", "--limit", "1", "--store",
                  str(Path(tempfile.mkdtemp(dir=scratch)) / "warm.sqlite"), "--quiet"], env)  # fmt: skip
         rows: dict[str, list[dict]] = {name: [] for name in envs}
         for i in range(args.runs):  # interleaved: both trees see the same load

@@ -227,11 +227,7 @@ class PhaseHooks:
         if isinstance(selection, Selection):
             ants = np.asarray(selection.ants, dtype=np.intp).reshape(-1)
             try:
-                weights = (
-                    np.full(ants.size, float(selection.weights))  # one for all: a third the time
-                    if isinstance(selection.weights, float | int)
-                    else selection.ant_weights()
-                )
+                weights = selection.ant_weights().reshape(-1)
             except ValueError:
                 raise self._wrong("deposit_selection", hook, f"{ants.size} weights for "
                                   f"{ants.size} walks", selection.weights) from None  # fmt: skip

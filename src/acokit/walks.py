@@ -63,6 +63,8 @@ class Selection:
     def ant_weights(self) -> np.ndarray:
         """``(n,)`` float64: the weight of each of ``ants``."""
         ants = np.asarray(self.ants)
+        if isinstance(self.weights, float | int):  # one for all: a third of broadcast_to's time
+            return np.full(ants.shape, float(self.weights))
         return np.broadcast_to(np.asarray(self.weights, dtype=np.float64), ants.shape)
 
     def pairs(self, walks: Walks) -> list[tuple[Solution, float]]:
