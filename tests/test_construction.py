@@ -249,9 +249,12 @@ def _bad_rule(steps: acokit.Steps, name: str):
 @pytest.mark.parametrize(
     ("steps", "message"),
     [
-        (acokit.PROPORTIONAL.replace(weight=_negative_weight), "weight step: a weight is negative"),
-        (acokit.PROPORTIONAL.replace(weight=_nan_weight), "weight step: a weight is negative or not finite"),
-        (acokit.PROPORTIONAL.replace(choose=_first_slot), "choose step: the chosen slot is not a legal"),
+        (acokit.PROPORTIONAL.replace(weight=_negative_weight),
+         r"weight step _negative_weight \(tests/test_construction.py:\d+\): a weight is negative"),
+        (acokit.PROPORTIONAL.replace(weight=_nan_weight),
+         r"weight step _nan_weight \(.*\): a weight is negative or not finite"),
+        (acokit.PROPORTIONAL.replace(choose=_first_slot),
+         r"choose step _first_slot \(.*\): the chosen slot is not a legal"),
         (acokit.PROPORTIONAL.replace(moved=_teleport), "not a legal route after the walk steps"),
     ],
 )  # fmt: skip

@@ -1,6 +1,11 @@
 """acokit: build, run and compare Ant Colony Optimization variants from plugins."""
 
-from acokit import construction, sampling, validators
+from acokit import (
+    codecache,  # first: it tells numba where acokit's compiled code is kept
+    construction,
+    sampling,
+    validators,
+)
 from acokit.catalogue import Registry, catalogue
 from acokit.colony import Colony
 from acokit.construction import PROPORTIONAL, Rule, Steps, WalkPart
@@ -40,6 +45,7 @@ __all__ = [
     "Walks",
     "astar",
     "catalogue",
+    "codecache",
     "construction",
     "hookimpl",
     "read_map",

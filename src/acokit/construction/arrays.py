@@ -9,7 +9,7 @@ never counted. The kernel's own arrays keep the memory alive for the whole call.
 
 from __future__ import annotations
 
-from numba import types
+from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
@@ -27,3 +27,10 @@ def borrowed(typingctx, array):
         return view._getvalue()
 
     return array(array), codegen
+
+
+@njit(inline="always")
+def ants(state):
+    """The per-ant state array ``A`` as step functions read it (``A[k].alpha``); the
+    plain-Python path views it as a record array instead."""
+    return state

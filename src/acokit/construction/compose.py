@@ -4,10 +4,12 @@ A problem's kernel is plain Python written against the step points of
 [`acokit.construction.points`][acokit.construction.points] (the grid's in `acokit.grid.walk`).
 For a composition (the construction rule's [`Steps`][acokit.Steps] and those of any walk
 extensions, in variant order), `kernel` writes one module: the kernel's source, preceded by
-small functions that call each contributor's step function at each point. The module is named by
-a hash of its text and of the source of every step function's module, and lives in a cache
-folder (``ACOKIT_CACHE_DIR``, else ``~/.cache/acokit``), so numba's own file cache finds the
-compiled kernel in every later process and run: a composition compiles once per machine.
+small functions that call each contributor's step function at each point. The module is named
+by [`code_digest`][acokit.codecache.code_digest] of its text and of everything its step
+functions and the kernel template execute (their helpers in other modules and packages
+included) and lives in the cache folder ([`acokit.codecache`][acokit.codecache]), so numba's
+own file cache finds the compiled kernel in every later process: a composition compiles once
+per machine, and again after any edit that can change what it runs.
 
 The same text, run as plain Python with the plain-Python step functions, is the prototyping
 path (``python=True``): slow, but it needs no compiler and gives the same walks.
@@ -16,29 +18,30 @@ path (``python=True``): slow, but it needs no compiler and gives the same walks.
 from __future__ import annotations
 
 import ast
-import hashlib
 import importlib.util
 import inspect
+import json
+import linecache
 import os
 import sys
 import tempfile
 import textwrap
+import threading
 import types
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 from numba import njit
 from numba.core.registry import CPUDispatcher
 
-import acokit
-from acokit.construction import points
-from acokit.construction.arrays import borrowed
+from acokit import codecache
+from acokit.construction import arrays, points
+from acokit.construction.arrays import ants, borrowed
 from acokit.construction.params import class_name
 from acokit.construction.parts import POINTS, SHARED_POINTS, Steps
-from acokit.errors import AcokitError, ConfigError, PluginError
+from acokit.construction.report import step_error
 
 #: Arguments of each point after ``(ctx, P, A)``.
 SIGNATURES = {
@@ -53,17 +56,14 @@ SIGNATURES = {
 #: What a rule point returns when the rule leaves it out (only dead_end may be left out).
 _DEFAULTS = {"dead_end": "BACKTRACK"}
 
+#: The field of the ``P`` of a part with no parameters (a named tuple needs one).
+EMPTY = ("unused",)
+
 _BINDINGS: dict[str, dict[str, Any]] = {}
 _KERNELS: dict[tuple, Callable] = {}
-
-
-def cache_dir() -> Path:
-    """Where composed kernels (and numba's compiled copies of them) are kept."""
-    root = os.environ.get("ACOKIT_CACHE_DIR")
-    if root:
-        return Path(root)
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "acokit"
+# One composition at a time in a process: a module must be whole before another thread may
+# import it (Dask workers are threads), and two threads must not compile the same kernel.
+_LOCK = threading.RLock()
 
 
 def bindings(key: str) -> dict[str, Any]:
@@ -73,7 +73,7 @@ def bindings(key: str) -> dict[str, Any]:
 
 def kernel(
     template: types.ModuleType, parts: list[Steps], params: list[tuple[str, ...]],
-    python: bool = False,
+    python: bool = False, plugins: tuple[str, ...] = (),
 ) -> Callable:
     """The walk kernel of ``template`` (the last function of its ``KERNEL``) composed with
     ``parts`` (the rule's first), whose ``P`` have the fields ``params``.
@@ -82,32 +82,41 @@ def kernel(
     of every part's parameter values in order; it returns the template's outputs and each
     part's per-ant state. Compiled (numba, cached on disk) unless ``python``: then the same
     source runs as plain Python, each step function as plain Python (``py_func``).
+    ``plugins`` names the contributors, for ``acokit cache list``.
     """
     key = (template.__name__, tuple(parts), tuple(params), python)  # Steps compare by value
     found = _KERNELS.get(key)
     if found is None:
-        found = _KERNELS[key] = _build(template, parts, params, python)
+        with _LOCK:
+            found = _KERNELS.get(key)
+            if found is None:
+                found = _KERNELS[key] = _build(template, parts, params, python, plugins)
     return found
 
 
-def _build(template, parts: list[Steps], params: list[tuple[str, ...]], python: bool) -> Callable:
+def _build(template, parts, params, python: bool, plugins: tuple[str, ...]) -> Callable:
     text, names = _source(template, parts, params)
     functions = {name: _plain(f) if python else _compiled(f) for name, f in names.items()}
-    key = f"{template.__name__.replace('.', '_')}_{_digest(text, names.values())}"
-    key += "_py" if python else ""
+    digest = codecache.code_digest([*names.values(), template, arrays, params], text)
+    key = f"{template.__name__.replace('.', '_')}_{digest}" + ("_py" if python else "")
     _BINDINGS[key] = {
         **functions,
-        "ants_": _recarray if python else _ants,
+        "ants_": _recarray if python else ants,
         "borrowed": points.borrowed if python else borrowed,
         "U": int if python else np.uintp,
         "COMPILE": not python,
     }
     text = text.replace("__KEY__", key)
-    if python:
-        namespace: dict[str, Any] = {"__name__": f"acokit_walk_{key}"}
-        exec(compile(text, f"<acokit walk {key}, plain Python>", "exec"), namespace)
+    name = f"acokit_walk_{key}"
+    if python:  # run from memory, its lines registered so that a traceback shows them
+        filename = f"<acokit walk {key}, plain Python>"
+        linecache.cache[filename] = (len(text), None, text.splitlines(True), filename)
+        namespace: dict[str, Any] = {"__name__": name}
+        exec(compile(text, filename, "exec"), namespace)
         return namespace["entry"]
-    return _import(key, text).entry
+    module = _import(name, text)
+    _record(name, template, names, plugins)
+    return module.entry
 
 
 def _source(
@@ -142,7 +151,7 @@ def _source(
     # values of the globals it froze (two P layouts must not share a file).
     layout = [
         f"SEQUENTIAL = {bool(parts[0].sequential)}",
-        *(f"_P{i} = params.{class_name(f or ('_',))}" for i, f in enumerate(params)),
+        *(f"_P{i} = params.{class_name(f or EMPTY)}" for i, f in enumerate(params)),
         *(f"_A{i} = np.dtype({[(f, 'f8') for f in (p.ant_fields or ('_',))]}, align=True)"
           for i, p in enumerate(parts)),
     ]  # fmt: skip
@@ -224,24 +233,9 @@ def _compiled(f: Callable) -> Callable:
     return f if isinstance(f, CPUDispatcher) else njit(inline="always")(f)
 
 
-def _digest(text: str, functions) -> str:
-    """Hash of the composed text, of every step function's module source (helpers in the
-    same module count), and of the versions that decide the compiled code."""
-    h = hashlib.sha256(text.encode())
-    h.update(f"{acokit.__version__} {numba.__version__} {sys.version}".encode())
-    for f in functions:
-        py = _plain(f)
-        h.update(_label(py).encode())
-        try:
-            h.update(inspect.getsource(inspect.getmodule(py)).encode())
-        except (OSError, TypeError):  # defined where no source file is (a REPL): its code
-            h.update(py.__code__.co_code + repr(py.__code__.co_consts).encode())
-    return h.hexdigest()[:20]
-
-
-def _import(key: str, text: str) -> types.ModuleType:
-    """Import the composed module from the cache folder, writing it there first if needed."""
-    name = f"acokit_walk_{key}"
+def _import(name: str, text: str) -> types.ModuleType:
+    """Import the composed module from the kernels folder, writing it there first if needed
+    (under the lock: no other thread sees the module before it is whole)."""
     if name in sys.modules:
         return sys.modules[name]
     path = _write(name, text)
@@ -257,32 +251,41 @@ def _import(key: str, text: str) -> types.ModuleType:
 
 
 def _write(name: str, text: str) -> Path:
-    """The module's file; written once, atomically (a rewrite would make numba's cache
-    stale, so a file that is already there is never touched)."""
-    for folder in (cache_dir() / "kernels", Path(tempfile.gettempdir()) / f"acokit-{os.getuid()}"):
-        path = folder / f"{name}.py"
-        if path.exists():
-            return path
+    """The module's file, written once and atomically: processes writing the same module at
+    once race to link it, and the first wins (their texts are the same). A file already there
+    is never touched (a rewrite would make numba's copy look stale)."""
+    folder = codecache.kernels_dir()
+    path = folder / f"{name}.py"
+    if not path.exists():
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
         try:
-            folder.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
             with os.fdopen(fd, "w") as out:
                 out.write(text)
-            try:
-                os.link(tmp, path)  # fails if another process wrote it first: keep theirs
-            except FileExistsError:
-                pass
-            finally:
-                os.unlink(tmp)
-            return path
-        except OSError:
-            continue
-    raise ConfigError("no writable folder for acokit's compiled kernels: set ACOKIT_CACHE_DIR")
+            os.link(tmp, path)
+        except FileExistsError:
+            pass
+        finally:
+            os.unlink(tmp)
+    return path
 
 
-@njit(inline="always")
-def _ants(state):
-    return state
+def _record(name: str, template: types.ModuleType, names: dict, plugins: tuple[str, ...]) -> None:
+    """Note the composition beside its module, for ``acokit cache list``; the note's time is
+    the kernel's last use."""
+    note = codecache.kernels_dir() / f"{name}.json"
+    try:
+        if note.exists():
+            os.utime(note)
+            return
+        about = {"template": template.__name__, "plugins": list(plugins),
+                 "steps": sorted({_label(f) for f in names.values()})}  # fmt: skip
+        fd, tmp = tempfile.mkstemp(dir=note.parent, suffix=".tmp")
+        with os.fdopen(fd, "w") as out:
+            json.dump(about, out)
+        os.replace(tmp, note)
+    except OSError:  # only the listing misses it
+        pass
 
 
 def _recarray(state: np.ndarray) -> np.recarray:
@@ -295,26 +298,21 @@ def walk(template: types.ModuleType, parts: list, n_ants: int, *args: Any) -> tu
 
     Raises:
         PluginError: a step function broke its contract (a negative or non-finite weight, an
-            illegal choice) or raised; the message names the plugin.
+            illegal choice), raised, or does not compile; one line naming the plugin, its
+            file and line (the original error is the cause).
     """
     steps = [p.steps for p in parts]
     fields = [tuple(p.params) for p in parts]
-    run = kernel(template, steps, fields, python=any(s.python for s in steps))
     values = np.array([v for p in parts for v in (p.params.values() or (0.0,))], dtype=np.float64)
-    try:
+    try:  # numba compiles at the first call: a step that does not compile fails here too
+        run = kernel(template, steps, fields, python=any(s.python for s in steps),
+                     plugins=tuple(p.plugin for p in parts))  # fmt: skip
         out, As = run(*args, values)
-    except AcokitError:
-        raise
-    except ValueError as exc:
-        point, _, what = str(exc).partition(": ")
-        if point in ("weight", "choose"):
-            raise PluginError(f"construction rule '{parts[0].plugin}' {point} step: {what}") from None
-        raise
     except Exception as exc:
-        names = ", ".join(p.plugin for p in parts)
-        raise PluginError(
-            f"a walk step of {names} raised {type(exc).__name__}: {exc}"
-        ) from exc
+        error = step_error(exc, parts)
+        if error is exc:
+            raise
+        raise error from exc
     return out, {
         p.plugin: A.view(np.recarray) for p, A in zip(parts, As, strict=True) if p.steps.ant_fields
     }
