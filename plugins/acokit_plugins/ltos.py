@@ -1,4 +1,22 @@
-"""LTOS: PFACO's Lookahead Turning Optimization Strategy (paper section III-C, eq. 7)."""
+"""LTOS: PFACO's Lookahead Turning Optimization Strategy (paper section III-C, eq. 7).
+
+What the paper specifies: the deposit ``Q / (L_k + Turn_k)`` (eq. 7), and in words only "a
+forward-looking node reconfiguration mechanism" that "dynamically adjusts parent nodes in the
+local search space during the search process, reducing redundant turns", with ants "endowed
+with short-term memory" (section II), applied as "Updating the route of ant m by LTOS" after
+each move (Algorithm 1). It states no rule for choosing the new parent and no depth.
+
+What acokit chose (its reading, not the paper's text): when an ant reaches a node, the
+earliest of the ``depth`` route nodes before the node's parent that reaches it in one legal
+move becomes its parent, and the nodes in between leave the route (a look-back over the ant's
+short-term memory of ``depth`` nodes, default 2). A one-move look-ahead reading (before
+moving to j from i, check whether j is reachable from i's parent) makes the same route as this
+look-back at depth 1, so it is ``ltos`` with ``depth = 1``, not a plugin of its own.
+
+Measured (``benchmarks/results/ltos.md``): added to Ant System alone, this re-parenting and
+deposit take AS's mean gap on the reconstructed 20x20 dataset from 18.3% to 0.67%, about 96%
+of PFACO's whole advantage over AS; ADPI alone reaches 12.3% and PSPRS alone 8.7%.
+"""
 
 import attrs
 import numpy as np
@@ -104,10 +122,11 @@ class _Ltos(acokit.Plugin):
 class LTOS(_Ltos):
     """Walk re-parenting with short-term memory plus the deposit ``Q / (L_k + Turn_k)``.
 
-    (a) Re-parenting, during the walk as the paper describes: each time an ant reaches a
-    node v, it looks back ``depth`` (the paper's T, 2 or 1) nodes beyond v's parent; the
-    earliest of them that reaches v in one legal move becomes v's parent, and the nodes in
-    between leave the route. They stay tabu until the ant backtracks into a cell beside
+    (a) Re-parenting, during the walk as the paper's Algorithm 1 places it (the rule itself is
+    acokit's reading; see the module's text): each time an ant reaches a node v, it looks back
+    ``depth`` nodes (acokit's parameter, default 2; the paper names no depth) beyond v's
+    parent; the earliest of them that reaches v in one legal move becomes v's parent, and the
+    nodes in between leave the route. They stay tabu until the ant backtracks into a cell beside
     them (a dead end), which frees them again, so that no way on is lost to a shortcut
     (kept tabu for good, an ant in a maze can lose the only way to the goal). The ant walks
     on from the re-parented route: its next turn factor sees the new last move, and a
@@ -119,8 +138,8 @@ class LTOS(_Ltos):
     """
 
     name = "ltos"
-    summary = "PFACO's look-back re-parenting during the walk and Q/(L+Turn) deposit"
-    source = "Liu et al., PFACO, section III-C, eq. (7)"
+    summary = "PFACO's Q/(L+Turn) deposit with acokit's look-back re-parenting during the walk"
+    source = "Liu et al., PFACO, section III-C, eq. (7); the re-parenting rule is acokit's reading"
 
     reparent: bool = attrs.field(default=True, validator=flag)
     _part: acokit.WalkPart | None = attrs.field(default=None, init=False, repr=False, eq=False)
@@ -148,7 +167,8 @@ class LTOSPostWalk(_Ltos):
 
     name = "ltos-post-walk"
     summary = "LTOS re-parenting of the finished walks (post-walk) and Q/(L+Turn) deposit"
-    source = "Liu et al., PFACO, section III-C, eq. (7); re-parenting moved after the walk"
+    source = ("Liu et al., PFACO, section III-C, eq. (7); acokit's re-parenting rule, "
+              "moved after the walk")
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
