@@ -38,6 +38,7 @@ from numba.core.registry import CPUDispatcher
 
 from acokit import codecache
 from acokit.construction import arrays, points
+from acokit.construction import params as param_classes
 from acokit.construction.arrays import ants, borrowed
 from acokit.construction.params import class_name
 from acokit.construction.parts import POINTS, SHARED_POINTS, Steps
@@ -97,7 +98,8 @@ def kernel(
 def _build(template, parts, params, python: bool, plugins: tuple[str, ...]) -> Callable:
     text, names = _source(template, parts, params)
     functions = {name: _plain(f) if python else _compiled(f) for name, f in names.items()}
-    digest = codecache.code_digest([*names.values(), template, arrays, params], text)
+    roots = [*names.values(), template, points, arrays, param_classes]
+    digest = codecache.code_digest(roots, text)
     key = f"{template.__name__.replace('.', '_')}_{digest}" + ("_py" if python else "")
     _BINDINGS[key] = {
         **functions,
