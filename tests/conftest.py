@@ -10,6 +10,12 @@ from pathlib import Path
 
 import pytest
 
+#: acokit's pytest plugin is opt-in (no pytest11 entry point: pytest in an environment with acokit
+#: installed does not import it). Loaded here so that pytest rewrites the asserts of
+#: PluginConformance, which every built-in plugin's tests subclass: a failing check shows its
+#: values, not a bare AssertionError.
+pytest_plugins = ["acokit.testing"]
+
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
 

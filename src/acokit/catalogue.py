@@ -3,6 +3,14 @@
 Built-in strategies (the ``acokit_plugins`` package) arrive on the same path as a third-party
 package: an entry point in group ``acokit`` names a module (or object) that implements
 `acokit.hookspecs.acokit_register`.
+
+A package cannot take acokit down. Each entry point is imported and registers into a registry
+of its own; it joins the catalogue only if both went cleanly (any ``Exception``, and
+``SystemExit``, is caught) and none of its plugin or variant names is taken. Otherwise the
+whole package is left out, with one line on stderr naming the distribution, the entry point
+and the error, and the refusal is kept in ``Registry.refused``: looking up a name that is not
+there appends it, so a command that needs the package fails with its error while every other
+command works. The built-ins load first and so keep their names.
 """
 
 from __future__ import annotations
@@ -10,6 +18,7 @@ from __future__ import annotations
 import functools
 import importlib.metadata
 import sys
+import threading
 from typing import Any
 
 import attrs
@@ -22,6 +31,8 @@ from acokit.plugin import Plugin
 from acokit.variant import PluginSpec, Variant
 
 ENTRY_POINT_GROUP = "acokit"
+BUILTINS = "acokit_plugins"
+"""The module of the built-in plugins' entry point, loaded before any other."""
 
 
 @attrs.frozen
@@ -37,12 +48,45 @@ class PluginInfo:
         return _origin(self.cls)
 
 
+@attrs.frozen
+class Refusal:
+    """A package of the ``acokit`` entry-point group that was left out of the catalogue."""
+
+    package: str
+    """The distribution and its version (``"acokit-foo 1.0"``), or the entry point when it
+    has no distribution."""
+    entry_point: str
+    """The entry point as its package declares it (``"foo = acokit_foo"``)."""
+    error: str
+    """Why, in one line: the exception's type and message, or the names already taken."""
+    names: frozenset[str] | None = None
+    """The plugin and variant names it registered (refused for a name conflict), or None when
+    it failed before they were known."""
+
+    def warning(self) -> str:
+        """The line printed on stderr when the catalogue loads."""
+        return (f"acokit: warning: package {self.package} (entry point '{self.entry_point}') "
+                f"failed to load; its plugins are left out: {self.error}")  # fmt: skip
+
+    def note(self) -> str:
+        """What a failed lookup appends."""
+        return f"(package {self.package} failed to load: {self.error})"
+
+    def concerns(self, name: str) -> bool:
+        """Whether a lookup of ``name`` may have failed because of this package."""
+        return self.names is None or name in self.names
+
+
 class Registry:
-    """Named plugin classes and variants; what `acokit_register` hooks fill."""
+    """Named plugin classes and variants; what `acokit_register` hooks fill.
+
+    ``refused`` lists the entry-point packages the catalogue left out (``Refusal``: package,
+    entry point, error); the error of an unknown plugin or variant name names them."""
 
     def __init__(self) -> None:
         self.plugins: dict[str, PluginInfo] = {}
         self.variants: dict[str, Variant] = {}
+        self.refused: list[Refusal] = []
 
     def plugin(self, cls: type[Plugin]) -> None:
         """Register a strategy plugin class under ``cls.name``."""
@@ -76,6 +120,7 @@ class Registry:
         except KeyError:
             raise PluginError(
                 f"unknown plugin '{name}'; installed plugins: {', '.join(sorted(self.plugins))}"
+                + self._refusal_notes(name)
             ) from None
 
     def get_variant(self, name: str) -> Variant:
@@ -84,7 +129,13 @@ class Registry:
         except KeyError:
             raise ConfigError(
                 f"unknown variant '{name}'; known variants: {', '.join(sorted(self.variants))}"
+                + self._refusal_notes(name)
             ) from None
+
+    def _refusal_notes(self, name: str) -> str:
+        """The refused packages that may have held ``name``, for an unknown name's error."""
+        notes = [r.note() for r in self.refused if r.concerns(name)]
+        return "".join(f" {n}" for n in notes)
 
     def copy(self) -> Registry:
         """A registry with the same plugins and variants, to extend without touching this one
@@ -92,6 +143,7 @@ class Registry:
         other = Registry()
         other.plugins = dict(self.plugins)
         other.variants = {n: attrs.evolve(v, registry=other) for n, v in self.variants.items()}
+        other.refused = list(self.refused)
         return other
 
     def __reduce_ex__(self, protocol: Any) -> Any:
@@ -129,18 +181,79 @@ def _origin(cls: type) -> str:
     return f"module {cls.__module__}"
 
 
+def _one_line(exc: BaseException) -> str:
+    """``"ModuleNotFoundError: No module named 'x'"``: type and message, on one line."""
+    message = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {message}" if message else type(exc).__name__
+
+
+def _package(ep: importlib.metadata.EntryPoint) -> str:
+    dist = ep.dist
+    name = dist.metadata["Name"] if dist is not None else None
+    if not name:
+        return f"entry point '{ep.name} = {ep.value}'"
+    return f"{name} {dist.version}"
+
+
+def _entry_points() -> list[importlib.metadata.EntryPoint]:
+    """The group's entry points, the built-ins first, then by distribution and name (so that
+    which of two packages wins a name does not depend on the order of ``sys.path``)."""
+    eps = importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)
+    return sorted(eps, key=lambda ep: (ep.module != BUILTINS, _package(ep).lower(), ep.name))
+
+
+def _add_package(
+    registry: Registry, ep: importlib.metadata.EntryPoint, owners: dict[tuple[str, str], str]
+) -> Refusal | None:
+    """Import one entry point and merge what it registers into ``registry``: all or nothing.
+    ``owners`` maps ``("plugin" | "variant", name)`` to the package that holds it."""
+    package, declared = _package(ep), f"{ep.name} = {ep.value}"
+    scratch = Registry()
+    try:
+        scratch.load(ep.load())
+    except (Exception, SystemExit) as exc:  # not KeyboardInterrupt: Ctrl-C still stops us
+        return Refusal(package, declared, _one_line(exc))
+    taken = [("plugin", n) for n, info in scratch.plugins.items()
+             if n in registry.plugins and registry.plugins[n].cls is not info.cls]  # fmt: skip
+    taken += [("variant", n) for n in scratch.variants if n in registry.variants]
+    if taken:
+        (kind, name), more = taken[0], len(taken) - 1
+        error = f"{kind} name '{name}' is already registered by {owners[kind, name]}"
+        if more:
+            error += f" (and {more} more of its names are taken)"
+        return Refusal(package, declared, error, frozenset([*scratch.plugins, *scratch.variants]))
+    for name, info in scratch.plugins.items():
+        registry.plugins.setdefault(name, info)
+        owners.setdefault(("plugin", name), package)
+    for name, variant in scratch.variants.items():
+        registry.variants[name] = attrs.evolve(variant, registry=registry)
+        owners["variant", name] = package
+    return None
+
+
+_loading = threading.local()
+
+
 @functools.cache
 def catalogue() -> Registry:
-    """The process-wide catalogue, loaded once from the ``acokit`` entry-point group."""
-    pm = _manager()
+    """The process-wide catalogue, loaded once from the ``acokit`` entry-point group.
+
+    A package that fails to import or register, or that registers a name already taken, is
+    left out whole with one warning line on stderr (not a Python warning: under pytest's
+    ``filterwarnings = error`` that would make the catalogue itself raise) and listed in
+    ``refused``."""
+    if getattr(_loading, "active", False):  # a package's import or hook asked for it
+        raise PluginError("acokit.catalogue() was called while the catalogue was loading")
+    _loading.active = True
     try:
-        pm.load_setuptools_entrypoints(ENTRY_POINT_GROUP)
-    except Exception as exc:  # a broken third-party package must be named, not crash us raw
-        raise PluginError(
-            f"loading entry points of group '{ENTRY_POINT_GROUP}' failed: {exc}"
-        ) from exc
-    registry = Registry()
-    pm.hook.acokit_register(registry=registry)
+        registry, owners = Registry(), {}
+        for ep in _entry_points():
+            refusal = _add_package(registry, ep, owners)
+            if refusal is not None:
+                registry.refused.append(refusal)
+                print(refusal.warning(), file=sys.stderr)
+    finally:
+        _loading.active = False
     if not registry.plugins:
         print("acokit: no plugins found; is the acokit package installed?", file=sys.stderr)
     return registry

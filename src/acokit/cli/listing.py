@@ -3,6 +3,8 @@ and the shell-completion callbacks that offer variant and plugin names."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -35,10 +37,12 @@ def _dumps(data: Any) -> str:
 
 
 def _names(kind: str) -> list[str]:
-    """Installed variant or plugin names; none when the catalogue cannot load (a broken
-    plugin package: completing must not print a traceback into the shell)."""
+    """Installed variant or plugin names; none when the catalogue cannot load. Completing
+    prints nothing into the shell: neither a traceback nor a refused package's warning line
+    (the catalogue leaves a broken package out, and the next command says why)."""
     try:
-        return sorted(getattr(catalogue(), kind))
+        with contextlib.redirect_stderr(io.StringIO()):
+            return sorted(getattr(catalogue(), kind))
     except AcokitError:
         return []
 
@@ -148,13 +152,23 @@ def _plugin_page(data: dict[str, Any]) -> list[str]:
     return lines + [f"    {line}" for line in table([header, *params])]
 
 
+def _refused_lines(reg: Registry) -> list[str]:
+    """The packages the catalogue left out, each with its error, after the plugins' table."""
+    if not reg.refused:
+        return []
+    rows = [(r.package, f"entry point '{r.entry_point}': {r.error}") for r in reg.refused]
+    return ["", "not loaded (their plugins and variants are left out):",
+            *(f"  {line}" for line in table(rows))]  # fmt: skip
+
+
 @click.command(short_help="List installed plugins, or show one.")
 @click.argument("name", required=False, shell_complete=complete_plugin)
 @click.option("--json", "as_json", is_flag=True,
               help="Print JSON: name, roles, problems, hooks, parameters (default, range), "
-                   "source, origin.")  # fmt: skip
+                   "source, origin; packages that failed to load are on stderr.")  # fmt: skip
 def plugins(name, as_json):
-    """List installed strategy plugins: their roles, where each came from and a summary.
+    """List installed strategy plugins: their roles, where each came from and a summary,
+    then any package that failed to load, with its error.
     With NAME, show that plugin's roles, hooks, parameters (defaults and ranges) and source."""
     reg = catalogue()
     if name is not None:
@@ -168,7 +182,7 @@ def plugins(name, as_json):
         return
     rows = [(n, ", ".join(sorted(reg.plugins[n].cls.claims)) or "-", reg.plugins[n].origin,
              reg.plugins[n].cls.summary) for n in names]  # fmt: skip
-    for line in table(rows):
+    for line in [*table(rows), *_refused_lines(reg)]:
         click.echo(line)
 
 
