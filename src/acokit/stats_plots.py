@@ -3,26 +3,37 @@
 Both are drawn in the style of `acokit.plotting` (7-8 pt fonts at a journal width:
 ``size="page"``, 7.16 in, by default, or ``"column"``, 3.5 in).
 
-- `cd_figure`: mean ranks over instances (1 = shortest path) on an axis, with bars
-  joining the configurations not significantly different by pairwise Wilcoxon signed-rank
-  tests with Holm's correction (`acokit.experiments.stats.posthoc`), titled with the
-  Friedman / Iman-Davenport result. The drawing is scikit-posthocs'
-  ``critical_difference_diagram``: a well-kept implementation that takes ranks and any
-  significance matrix (so the test stays ours, the same as in the tables); autorank draws
-  only from its own Nemenyi / Bayesian analysis, and drawing by hand would duplicate it.
+- `cd_figure`: mean ranks over instances (1 = shortest path) on an axis, titled with the
+  Friedman / Iman-Davenport result, with one of three post-hoc tests: bars joining the
+  configurations not significantly different by pairwise Wilcoxon signed-rank tests with
+  Holm's correction (``method="holm"``, `acokit.experiments.stats.posthoc`, the default);
+  Nemenyi's test (all pairs against one critical difference CD of mean ranks, bars joining
+  groups whose ranks differ by less than CD); or Bonferroni-Dunn's (each configuration
+  against a control, the interval control +/- CD drawn on the axis). The last two draw the
+  whole rank axis 1..k and the CD bar with its value (Demsar, JMLR 2006, section 3.2.2).
+  The drawing is scikit-posthocs' ``critical_difference_diagram``: a well-kept
+  implementation that takes ranks and any significance matrix (so the test stays ours, the
+  same as in the tables); autorank draws only from its own analysis.
+- `rank_test`, `critical_difference`, `q_alpha`: the Nemenyi and Bonferroni-Dunn numbers
+  behind those diagrams (q from scipy's studentized range and normal quantiles, not a table).
 - `ecdf_figure`: the ECDF of (run, target) pairs reached per iteration (left) and
   the expected running time per target gap (right), from the runs' best-so-far histories.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
 
+import attrs
 import numpy as np
+import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
+from matplotlib.transforms import offset_copy
 
 from acokit.errors import ConfigError
 from acokit.experiments import anytime, stats
@@ -50,10 +61,141 @@ def _filter(runs: Any, dataset: str | None, budget: str | None) -> Any:
     return runs
 
 
+#: The CD diagram's post-hoc tests.
+CD_METHODS = ("holm", "nemenyi", "bonferroni-dunn")
+
+
+def _check_method(method: str) -> str:
+    if method not in CD_METHODS:
+        raise ConfigError(f"CD method must be one of {', '.join(CD_METHODS)}: {method!r}")
+    return method
+
+
+@functools.lru_cache(maxsize=256)  # the studentized range quantile integrates numerically
+def q_alpha(k: int, alpha: float = stats.ALPHA, method: str = "nemenyi") -> float:
+    """Demsar's (JMLR 2006, Table 5) critical value for k configurations at level alpha.
+
+    Nemenyi: the studentized range quantile with infinite degrees of freedom over sqrt(2);
+    Bonferroni-Dunn: the two-sided normal quantile at alpha / (k - 1), the k - 1 comparisons
+    with the control. Computed by scipy, so any k and alpha work, not only the table's.
+    """
+    from scipy import stats as sps
+
+    method = _check_method(method)
+    if method == "holm":
+        raise ConfigError("Holm's pairwise tests have no critical difference")
+    if not (isinstance(k, int | np.integer) and k >= 2):
+        raise ConfigError(f"a critical difference needs k >= 2 configurations: {k!r}")
+    if not 0 < alpha < 1:
+        raise ConfigError(f"alpha must be in (0, 1): {alpha!r}")
+    if method == "nemenyi":
+        return float(sps.studentized_range.ppf(1 - alpha, int(k), math.inf) / math.sqrt(2))
+    return float(sps.norm.ppf(1 - alpha / (2 * (int(k) - 1))))
+
+
+def critical_difference(k: int, n: int, alpha: float = stats.ALPHA,
+                        method: str = "nemenyi") -> float:  # fmt: skip
+    """CD = q_alpha sqrt(k (k + 1) / (6 N)): two mean ranks over N instances that differ by
+    at least CD differ significantly (Demsar 2006, section 3.2.2)."""
+    if not n >= 1:
+        raise ConfigError(f"a critical difference needs N >= 1 instances: {n!r}")
+    return q_alpha(k, alpha, method) * math.sqrt(k * (k + 1) / (6 * n))
+
+
+@attrs.frozen
+class RankTest:
+    """Nemenyi's or Bonferroni-Dunn's test of mean ranks over ``instances`` instances.
+
+    ``different`` is True where two configurations' mean ranks differ by ``cd`` or more;
+    for Bonferroni-Dunn only the control's row and column are tested (the rest False).
+    """
+
+    method: str
+    alpha: float
+    instances: int
+    q: float
+    cd: float
+    ranks: pd.Series
+    different: pd.DataFrame
+    control: str | None = None
+
+
+def _control(columns: Sequence[str], control: str) -> str:
+    """A configuration by its label (``PFACO-30-20``) or, when unique, its variant name."""
+    if control in columns:
+        return control
+    found = [c for c in columns if c.lower().startswith(control.lower() + "-")
+             and c[len(control) + 1:].count("-") <= 1]  # fmt: skip
+    if len(found) == 1:
+        return found[0]
+    raise ConfigError(f"no configuration {control!r}" + (" alone" if found else "") +
+                      f"; configurations: {', '.join(columns)}")  # fmt: skip
+
+
+def rank_test(matrix: pd.DataFrame, method: str = "nemenyi", alpha: float = stats.ALPHA,
+              control: str | None = None) -> RankTest:  # fmt: skip
+    """Nemenyi (all pairs) or Bonferroni-Dunn (each against ``control``, by default the best
+    mean rank) over an (instances x configurations) matrix of per-instance medians."""
+    if _check_method(method) == "holm":
+        raise ConfigError("rank_test is Nemenyi's or Bonferroni-Dunn's; Holm: stats.posthoc")
+    if matrix.isna().any().any():
+        raise ConfigError("a critical difference needs every configuration on the same "
+                          "instances")  # fmt: skip
+    n, k = matrix.shape
+    ranks = stats.mean_ranks(matrix)
+    q = q_alpha(k, alpha, method)
+    cd = q * math.sqrt(k * (k + 1) / (6 * n))
+    r = ranks.to_numpy()
+    different = np.abs(r[:, None] - r[None, :]) >= cd
+    if method == "bonferroni-dunn":
+        control = _control(list(matrix.columns), control) if control else ranks.idxmin()
+        keep = np.zeros_like(different)
+        c = list(matrix.columns).index(control)
+        keep[c, :] = keep[:, c] = True
+        different &= keep
+    elif control is not None:
+        raise ConfigError("a control is for --method bonferroni-dunn")
+    return RankTest(method, alpha, n, q, cd, ranks,
+                    pd.DataFrame(different, index=matrix.columns, columns=matrix.columns),
+                    control)  # fmt: skip
+
+
+def _friedman_verdict(test: stats.Friedman) -> str:
+    if test.note:
+        return f"Friedman {test.note}"
+    return (f"Friedman (Iman-Davenport) F({test.df[0]}, {test.df[1]}) = {test.f:.1f}, "
+            f"p = {test.p:.1e}")  # fmt: skip
+
+
+def _cd_bar(ax: Any, test: RankTest, k: int) -> None:
+    """The rank axis 1..k, the CD bar above its tick labels from rank 1 (Demsar's place),
+    and for Bonferroni-Dunn the interval control +/- CD on the axis."""
+    ax.set_xlim(1, k)
+    ax.set_xticks(range(1, k + 1))
+    fig = ax.get_figure()
+    above = offset_copy(ax.transData, fig=fig, y=20, units="points")  # clear of tick labels
+    ends = offset_copy(ax.transData, fig=fig, y=17, units="points")
+    hi = 1 + test.cd
+    ax.add_artist(Line2D([1, hi], [0, 0], transform=above, color="black", linewidth=1.5,
+                         clip_on=False, gid="cd-bar"))  # fmt: skip
+    for x in (1, hi):
+        ax.add_artist(Line2D([x, x], [0, 0], transform=ends, color="black", linewidth=1,
+                             marker="|", markersize=6, clip_on=False))  # fmt: skip
+    ax.annotate(f"CD = {test.cd:.3f}", (1 + test.cd / 2, 0), xytext=(0, 22),
+                textcoords="offset points", ha="center", va="bottom",
+                annotation_clip=False, gid="cd-label")  # fmt: skip
+    if test.control is not None:
+        rc = float(test.ranks[test.control])
+        lo, up = max(1.0, rc - test.cd), min(float(k), rc + test.cd)
+        ax.plot([lo, up], [0, 0], color="0.45", linewidth=6, alpha=0.5, solid_capstyle="butt",
+                zorder=2, clip_on=False, gid="control-interval")  # fmt: skip
+
+
 @_styled
 def cd_figure(results: Any, dataset: str | None = None, budget: str | None = None,
               alpha: float = stats.ALPHA, title: str | None = None,
-              size: str | float = "page") -> Figure:  # fmt: skip
+              size: str | float = "page", method: str = "holm",
+              control: str | None = None) -> Figure:  # fmt: skip
     """Critical-difference diagram of every configuration in ``results``.
 
     Args:
@@ -61,13 +203,20 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
         dataset: rank per instance of this dataset (default: all instances of all datasets).
         budget: only this budget (default: all budgets, each configuration a
             variant-budget).
-        alpha: significance level of the bars.
+        alpha: significance level of the bars (and of the CD).
         title: replaces the default title (the tests and their result).
         size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches; the
             configurations' names sit beside the axis, so long names need ``"page"``.
+        method: ``"holm"`` (bars: pairwise Wilcoxon-Holm not significant), ``"nemenyi"``
+            (bars: mean ranks within CD) or ``"bonferroni-dunn"`` (against ``control``).
+        control: Bonferroni-Dunn's control, a configuration label (``PFACO-30-20``) or a
+            variant name when it has one budget [default: the best mean rank].
     """
     import scikit_posthocs as sp
 
+    _check_method(method)
+    if control is not None and method != "bonferroni-dunn":
+        raise ConfigError("a control is for --method bonferroni-dunn")
     runs = _filter(_runs(results), dataset, budget)
     matrix = instance_matrix(runs, dataset, budget)
     if matrix.isna().any().any():
@@ -75,26 +224,42 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
                           "filter with --dataset / --budget")  # fmt: skip
     if matrix.shape[1] < 2:
         raise ConfigError(f"a CD diagram needs 2 or more configurations: {list(matrix.columns)}")
-    test = stats.friedman(matrix)
-    ranks = stats.mean_ranks(matrix)
-    # an untestable pair (all ties, too few instances) is not shown as different
-    sig = stats.posthoc(matrix).fillna(1.0)
+    verdict = _friedman_verdict(stats.friedman(matrix))
     k = matrix.shape[1]
-    fig = Figure(figsize=(figure_width(size), 1.2 + 0.2 * k), layout="constrained")
-    ax = fig.subplots()
-    sp.critical_difference_diagram(ranks, sig, ax=ax, alpha=alpha,
-                                   label_fmt_left="{label} ({rank:.2f})",
-                                   label_fmt_right="({rank:.2f}) {label}",
-                                   crossbar_props={"linewidth": 2, "color": "black"})  # fmt: skip
-    if test.note:
-        verdict = f"Friedman {test.note}"
-    else:
-        verdict = (f"Friedman (Iman-Davenport) F({test.df[0]}, {test.df[1]}) = {test.f:.1f}, "
-                   f"p = {test.p:.1e}")  # fmt: skip
     where = ", ".join(x for x in (dataset, budget) if x) or "all runs"
-    fig.suptitle(title or f"Mean rank over {len(matrix)} instances ({where}); bars: no "
-                 f"significant difference (Wilcoxon-Holm, alpha {alpha:g})\n{verdict}",
-                 wrap=True)  # fmt: skip
+    if method == "holm":
+        ranks = stats.mean_ranks(matrix)
+        # an untestable pair (all ties, too few instances) is not shown as different
+        sig = stats.posthoc(matrix).fillna(1.0)
+        head = f"bars: no significant difference (Wilcoxon-Holm, alpha {alpha:g})"
+        test = None
+    else:
+        test = rank_test(matrix, method, alpha, control)
+        ranks = test.ranks
+        # as p-values for scikit-posthocs: 0 = different, 1 = not (Bonferroni-Dunn: no bars)
+        sig = (~test.different).astype(float) if method == "nemenyi" else \
+            pd.DataFrame(np.eye(k), index=matrix.columns, columns=matrix.columns)  # fmt: skip
+        alpha_for_sig = 0.5
+        if method == "nemenyi":
+            head = f"Nemenyi, alpha {alpha:g}: bars join ranks less than CD apart"
+        else:
+            head = (f"Bonferroni-Dunn, alpha {alpha:g}: outside the grey control "
+                    f"{test.control} +/- CD differs from it")  # fmt: skip
+    fig = Figure(figsize=(figure_width(size), 1.2 + 0.2 * k + 0.3 * (test is not None)),
+                 layout="constrained")  # fmt: skip
+    ax = fig.subplots()
+    drawn = sp.critical_difference_diagram(
+        ranks, sig, ax=ax, alpha=alpha if test is None else alpha_for_sig,
+        label_fmt_left="{label} ({rank:.2f})", label_fmt_right="({rank:.2f}) {label}",
+        marker_props={"clip_on": False}, elbow_props={"clip_on": False},
+        crossbar_props={"linewidth": 2, "color": "black", "clip_on": False, "gid": "group"})  # fmt: skip
+    if test is not None:
+        _cd_bar(ax, test, k)
+        for label in drawn["labels"]:
+            if test.control is not None and test.control in label.get_text():
+                label.set_fontweight("bold")
+    fig.suptitle(title or f"Mean rank over {len(matrix)} instances ({where}); {head}\n"
+                 f"{verdict}", wrap=True)  # fmt: skip
     return fig
 
 

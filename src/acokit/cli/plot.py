@@ -344,17 +344,30 @@ def _targets(ctx, param, value: str) -> tuple[float, ...]:
 @click.option("--budget", default=None, help="Only this budget, e.g. 30-20 [default: all].")
 @click.option("--alpha", default=0.05, show_default=True, type=click.FloatRange(0, 1,
               min_open=True, max_open=True), help="Significance level of the bars.")  # fmt: skip
+@click.option("--method", default="holm", show_default=True,
+              type=click.Choice(["holm", "nemenyi", "bonferroni-dunn"]),
+              help="Post-hoc test: pairwise Wilcoxon-Holm, Nemenyi's critical difference "
+                   "(all pairs) or Bonferroni-Dunn's (against --control).")  # fmt: skip
+@click.option("--control", default=None, metavar="NAME",
+              help="Bonferroni-Dunn's control: a configuration (PFACO-30-20) or a variant "
+                   "run at one budget [default: the best mean rank].")  # fmt: skip
 @click.option("--title", default=None, help="Figure title.")
 @_size("page")
 @_output
-def cd(results, dataset, budget, alpha, title, size, output, quiet):
+def cd(results, dataset, budget, alpha, method, control, title, size, output, quiet):
     """Critical-difference diagram from RESULTS (an experiment store or its runs CSV): mean
-    rank per instance of each configuration, bars joining those not significantly different
-    (pairwise Wilcoxon signed-rank, Holm), with the Friedman test in the title."""
+    rank per instance of each configuration, with the Friedman test in the title. Bars join
+    those not significantly different by pairwise Wilcoxon signed-rank tests with Holm's
+    correction (--method holm), or whose mean ranks are less than Nemenyi's critical
+    difference apart (nemenyi, CD bar drawn); bonferroni-dunn draws the interval control
+    +/- CD."""
     from acokit import stats_plots
 
+    if control is not None and method != "bonferroni-dunn":
+        raise click.BadParameter("only with --method bonferroni-dunn", param_hint="--control")
     fig = stats_plots.cd_figure(results, dataset=dataset, budget=budget, alpha=alpha,
-                                title=title, size=size)  # fmt: skip
+                                title=title, size=size, method=method,
+                                control=control)  # fmt: skip
     _write(fig, output, quiet)
 
 
