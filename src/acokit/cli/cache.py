@@ -68,14 +68,19 @@ def _age(seconds: float) -> str:
 
 @click.group("cache")
 def cache() -> None:
-    """The composed walk kernels and acokit's compiled code, kept in $ACOKIT_CACHE_DIR
-    (default ~/.cache/acokit)."""
+    """List, show or clear compiled kernels.
+
+    Composed kernels and acokit's own compiled code are kept in $ACOKIT_CACHE_DIR (default
+    ~/.cache/acokit); a kernel compiles again after any edit that can change what it runs.
+    """
 
 
 @cache.command("list")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def list_(as_json: bool) -> None:
-    """Every composed kernel: its key, the plugins it composes, size and last use."""
+    """List the composed kernels.
+
+    Each with its key, the plugins it composes, its size and when it was last used."""
     rows = _kernels()
     if as_json:
         click.echo(json.dumps({"folder": str(codecache.root()), "kernels": rows}, indent=2))
@@ -94,13 +99,17 @@ def list_(as_json: bool) -> None:
 @cache.command("show")
 @click.argument("key")
 def show(key: str) -> None:
-    """The generated source of one composed kernel (KEY: a prefix of its key)."""
+    """Print a composed kernel's source.
+
+    KEY is a prefix of its key (``acokit cache list``)."""
     click.echo(Path(_find(key)["files"][0]).read_text(), nl=False)
 
 
 @cache.command("clear")
 def clear() -> None:
-    """Remove every composed kernel and acokit's own compiled code (all compile anew)."""
+    """Remove all compiled code.
+
+    Every composed kernel and acokit's own compiled functions: all compile anew."""
     root = codecache.root()
     gone = 0
     for sub in ("kernels", "numba"):
@@ -118,7 +127,7 @@ def clear() -> None:
 @click.option("--days", type=click.FloatRange(min=0), default=30.0, show_default=True,
               help="Remove the kernels no process has used for this many days.")  # fmt: skip
 def prune(days: float) -> None:
-    """Remove the composed kernels not used for DAYS days."""
+    """Remove kernels unused for DAYS days."""
     cutoff = time.time() - days * 86400
     old = [r for r in _kernels() if r["last_used"] < cutoff]
     for row in old:
