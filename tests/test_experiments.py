@@ -43,7 +43,8 @@ def small_spec(**kw) -> ExperimentSpec:
 
 
 def comparable(df: pd.DataFrame) -> pd.DataFrame:
-    return df.drop(columns=["time_s"]).sort_values("task").reset_index(drop=True)
+    timings = ["time_s", "cpu_s", "history_cpu_s"]  # the machine's, not the results
+    return df.drop(columns=timings).sort_values("task").reset_index(drop=True)
 
 
 # ----------------------------------------------------------------------------- datasets

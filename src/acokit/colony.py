@@ -520,25 +520,57 @@ class Colony:
         self,
         time_limit: float | None = None,
         on_iteration: Callable[[Colony, Walks], None] | None = None,
+        *,
+        cpu_s: float | None = None,
+        evaluations: int | None = None,
+        ant_steps: int | None = None,
     ) -> RunTrace:
-        """Initialize and iterate; stops early only when ``time_limit`` seconds pass, counted
-        (like ``time_s``) from the initialization, after the history arrays are allocated."""
+        """Initialize and iterate, at most ``n_iterations`` times.
+
+        A budget ends the run at the end of the iteration that reaches it (an iteration is
+        never cut short, so a run may overshoot by up to one iteration): ``time_limit`` wall
+        seconds (``timed_out`` is then set), ``cpu_s`` CPU seconds, ``evaluations`` walks
+        constructed, ``ant_steps`` ant-steps (moves plus backtracks). Clocks and counters start,
+        like ``time_s``, at the initialization, after the history arrays are allocated.
+
+        CPU time is ``time.thread_time()``, the CPU of the thread that runs the colony: the walk
+        kernels run in it (numba, not parallel), and it charges a run alone whether runs go to
+        worker processes, to threads of one Dask worker, or beside a progress bar's thread
+        (``process_time`` would count every thread of the process).
+        """
         self.warm_up()
         trace = RunTrace(self.n_iterations)  # K entries each: for a huge K, not the run's time
-        start = time.perf_counter()
+        start, cpu0 = time.perf_counter(), time.thread_time()
         self.initialize()
         walks = None
+        evals = 0
         for iteration in range(self.n_iterations):
             self.iteration = iteration
             del walks  # free the last iteration's routes before the kernel allocates new ones
             walks = self.step()
+            evals += walks.success.size
             trace.record(self.iteration, walks, self.best)
             if on_iteration is not None:
                 on_iteration(self, walks)
+            cpu = time.thread_time() - cpu0
+            trace.cpu[iteration], trace.evaluations[iteration] = cpu, evals
             if time_limit is not None and time.perf_counter() - start > time_limit:
                 trace.timed_out = True
                 break
+            if cpu_s is not None and cpu >= cpu_s:
+                trace.stopped_by = "cpu_s"
+            elif evaluations is not None and evals >= evaluations:
+                trace.stopped_by = "evaluations"
+            elif ant_steps is not None and self.steps >= ant_steps:
+                trace.stopped_by = "ant_steps"
+            if trace.stopped_by:
+                break
         trace.time_s = time.perf_counter() - start
+        trace.cpu_s, trace.n_evaluations = time.thread_time() - cpu0, evals
+        if trace.stopped_by and trace.iterations_run < self.n_iterations:
+            # n_iterations was only a cap: the history is as long as the run
+            for name in ("best", "mean", "success_rate", "cpu", "evaluations"):
+                setattr(trace, name, getattr(trace, name)[: trace.iterations_run].copy())
         return trace
 
 
@@ -557,11 +589,21 @@ class RunTrace:
     iterations_run: int = 0
     timed_out: bool = False
     time_s: float = 0.0
+    #: CPU seconds of the run (its thread's), walks constructed, and which budget ended it
+    #: ("cpu_s", "evaluations", "ant_steps"; "" for the iterations or the time limit).
+    cpu_s: float = 0.0
+    n_evaluations: int = 0
+    stopped_by: str = ""
+    #: Per iteration: cumulative CPU seconds and walks constructed at its end.
+    cpu: np.ndarray = attrs.field(init=False)
+    evaluations: np.ndarray = attrs.field(init=False)
 
     def __attrs_post_init__(self) -> None:
         self.best = np.full(self.n_iterations, np.nan)
         self.mean = np.full(self.n_iterations, np.nan)
         self.success_rate = np.zeros(self.n_iterations)
+        self.cpu = np.full(self.n_iterations, np.nan)
+        self.evaluations = np.zeros(self.n_iterations, np.int64)
 
     def record(self, iteration: int, walks: Walks, best: Solution | None) -> None:
         ok = walks.success

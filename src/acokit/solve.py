@@ -46,6 +46,14 @@ class Result:
         gap: relative gap ``length / optimum - 1`` when the optimum is known, else None.
         reason: why there is no solution (empty on success).
         timed_out: the time limit stopped the run.
+        cpu_s: CPU seconds of the run (``time.thread_time`` of its thread; kernel compilation
+            excluded).
+        evaluations: walks (ant tours) constructed.
+        history_cpu_s: ``(K,)`` cumulative CPU seconds at the end of each iteration.
+        history_evaluations: ``(K,)`` cumulative walks constructed at the end of each iteration.
+        stopped_by: the budget that ended the run early: ``"cpu_s"``, ``"evaluations"`` or
+            ``"ant_steps"`` (the histories then hold ``iterations_run`` entries); empty when
+            the iterations or the time limit did.
     """
 
     variant: str
@@ -67,6 +75,11 @@ class Result:
     gap: float | None = None
     reason: str = ""
     timed_out: bool = False
+    cpu_s: float = 0.0
+    evaluations: int = 0
+    history_cpu_s: np.ndarray = attrs.field(factory=lambda: np.empty(0))
+    history_evaluations: np.ndarray = attrs.field(factory=lambda: np.empty(0, np.int64))
+    stopped_by: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (no pheromone array)."""
@@ -91,6 +104,9 @@ class Result:
             "seed": self.seed if isinstance(self.seed, int | None) else str(self.seed),
             "reason": self.reason,
             "timed_out": self.timed_out,
+            "cpu_s": self.cpu_s,
+            "evaluations": self.evaluations,
+            "stopped_by": self.stopped_by,
         }
 
 
@@ -124,15 +140,26 @@ def run(
     optimum: float | None = None,
     on_iteration: Callable[[Colony, Walks], None] | None = None,
     registry: Registry | None = None,
+    *,
+    cpu_s: float | None = None,
+    evaluations: int | None = None,
+    ant_steps: int | None = None,
 ) -> Result:
     """Run a variant on any problem; same seed, same result. Plugin names are looked up in
-    ``registry`` (default: the catalogue of installed plugins)."""
+    ``registry`` (default: the catalogue of installed plugins).
+
+    Besides ``iterations``, a run may be budgeted in ``cpu_s`` CPU seconds, ``evaluations``
+    (walks constructed) or ``ant_steps``; the first budget reached ends it at the end of that
+    iteration ([`Colony.run`][acokit.Colony.run]). ``iterations`` stays a cap.
+    """
     if time_limit is not None and not (time_limit > 0):
         raise ConfigError(f"'time_limit' must be > 0 seconds: {time_limit!r}")
+    _check_budgets(cpu_s, evaluations, ant_steps)
     registry = registry or getattr(variant, "registry", None) or catalogue()
     v = resolve_variant(variant, params, registry)
     colony = Colony.build(problem, v, ants, iterations, seed, registry)
-    trace = colony.run(time_limit=time_limit, on_iteration=on_iteration)
+    trace = colony.run(time_limit=time_limit, on_iteration=on_iteration, cpu_s=cpu_s,
+                       evaluations=evaluations, ant_steps=ant_steps)  # fmt: skip
     best = colony.best
     reason = ""
     if best is None:
@@ -164,7 +191,22 @@ def run(
         gap=gap,
         reason=reason,
         timed_out=trace.timed_out,
+        cpu_s=trace.cpu_s,
+        evaluations=trace.n_evaluations,
+        history_cpu_s=trace.cpu,
+        history_evaluations=trace.evaluations,
+        stopped_by=trace.stopped_by,
     )
+
+
+def _check_budgets(cpu_s: Any, evaluations: Any, ant_steps: Any) -> None:
+    if cpu_s is not None and (isinstance(cpu_s, bool) or not isinstance(cpu_s, int | float)
+                              or not 0 < cpu_s < math.inf):  # fmt: skip
+        raise ConfigError(f"'cpu_s' must be a number of CPU seconds > 0: {cpu_s!r}")
+    for name, value in (("evaluations", evaluations), ("ant_steps", ant_steps)):
+        if value is not None and (isinstance(value, bool) or
+                                  not isinstance(value, int | np.integer) or value < 1):
+            raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
 
 
 def load_grid(grid: Grid | str | Path | np.ndarray) -> Grid:
@@ -193,13 +235,18 @@ def solve(
     on_iteration: Callable[[Colony, Walks], None] | None = None,
     registry: Registry | None = None,
     optimum: float | None = None,
+    *,
+    cpu_s: float | None = None,
+    evaluations: int | None = None,
+    ant_steps: int | None = None,
 ) -> Result:
     """Plan a path on a grid from ``start`` to ``goal`` (points are ``(x, y)``).
 
     With ``reference`` the exact optimum (A*) is computed first, for the gap; an unreachable
     goal then returns at once with ``success=False`` and the reason. A caller that already
     knows the exact optimum (an experiment computes it once per instance) passes it as
-    ``optimum`` (``inf``: unreachable) and no A* runs.
+    ``optimum`` (``inf``: unreachable) and no A* runs. ``cpu_s``, ``evaluations`` and
+    ``ant_steps`` budget the run as in [`run`][acokit.solve.run].
 
     Examples:
         PFACO with 30 ants and 20 iterations on the bundled Instance 1 (a reconstruction
@@ -234,4 +281,4 @@ def solve(
                 reason=f"goal {tuple(goal)} is unreachable from start {tuple(start)}",
             )  # fmt: skip
     return run(problem, variant, ants, iterations, seed, params, time_limit, optimum, on_iteration,
-               registry)  # fmt: skip
+               registry, cpu_s=cpu_s, evaluations=evaluations, ant_steps=ant_steps)  # fmt: skip

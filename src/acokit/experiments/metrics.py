@@ -60,10 +60,13 @@ DIFF = "median diff [95% CI]"
 #: The numbers behind the paired columns (CSV has them all; ``note`` says why a cell is n/a).
 PAIRED_DATA = ("pairs", PAIRED_P, "A12", "median diff", "CI low", "CI high", "note")
 PAIRED_SHOWN = (PAIRED_P, "A12", DIFF)
-METRICS = ("AveragePath", "Time(s)", "Turning", "SD-P", "SD-T", "SuccessRate(%)",
-           "PathImprove(%)", "Gap(%)", "SD-rep", "ConvIter")  # fmt: skip
-#: The paper's Table I columns with its p-value (``paper=True``), then acokit's.
-PAPER_COLUMNS = (*METRICS[:7], PAPER_P, *METRICS[7:])
+#: SD-rep (run-to-run spread on one instance) sits beside the paper's SD-P (spread over
+#: instances, mostly the instances' own): with repetitions the two can be read side by side.
+METRICS = ("AveragePath", "Time(s)", "Turning", "SD-P", "SD-rep", "SD-T", "SuccessRate(%)",
+           "PathImprove(%)", "Gap(%)", "ConvIter")  # fmt: skip
+#: The paper's Table I columns with its p-value (``paper=True``), SD-rep beside SD-P, then
+#: acokit's.
+PAPER_COLUMNS = (*METRICS[:8], PAPER_P, *METRICS[8:])
 COLUMNS = (*METRICS, *PAIRED_SHOWN)
 #: For the bold "best ACO value": +1 bigger is better, -1 smaller is better.
 BETTER = {"AveragePath": -1, "Time(s)": -1, "Turning": -1, "SD-P": -1, "SD-T": -1,
@@ -79,9 +82,57 @@ _SCIENTIFIC = re.compile(r"-?\d+\.\d+e[-+]\d+")
 ALPHA = 0.05
 
 
-def _budget_size(label: str) -> tuple[int, int]:
-    ants, _, iters = label.partition("-")
-    return int(ants) * int(iters), int(ants)
+def _budget(label: str):
+    from acokit.experiments.spec import Budget
+
+    try:
+        return Budget.from_label(label)
+    except ConfigError:
+        return None
+
+
+def _budget_size(label: str) -> tuple:
+    """Budgets of one kind by how much they allow (ants x iterations, evaluations, ...), then
+    by ants; labels that name no budget (a hand-made runs file) last, by name."""
+    b = _budget(label)
+    return (0, *b.size()) if b is not None else (1, 0, 0.0, 0, str(label))
+
+
+def _budget_kind(label: str) -> str:
+    b = _budget(label)
+    return b.kind if b is not None else str(label)
+
+
+def budget_caption(labels) -> str:
+    """What each budget of a table is, in words: ``"Budgets: 15-10 = 15 ants x 10 iterations;
+    30-cpu0.5s = 30 ants, 0.5 CPU s."`` (every table names its budgets' kind)."""
+    parts = []
+    for label in sorted(dict.fromkeys(x for x in labels if x), key=_budget_size):
+        b = _budget(label)
+        parts.append(f"{label} = {b.describe()}" if b is not None else str(label))
+    return f"Budgets: {'; '.join(parts)}." if parts else ""
+
+
+def common_random_numbers(runs: pd.DataFrame) -> bool:
+    """Whether the runs used common random numbers: two or more variants, every one with the
+    same seed on each (dataset, instance, repetition) (the spec key
+    ``common_random_numbers``). The paired tests then pair runs, not instance medians."""
+    need = {"seed", "repetition", "instance", "variant", "dataset"}
+    if not need <= set(runs.columns) or runs["variant"].nunique() < 2:
+        return False
+    seeds = runs.groupby(["dataset", "instance", "repetition"], sort=False)["seed"].nunique()
+    return bool((seeds == 1).all())
+
+
+def pairing_keys(runs: pd.DataFrame, crn: bool | None = None) -> np.ndarray:
+    """What the paired tests pair on, per run: the instance, or with common random numbers
+    and repetitions the (instance, repetition), whose runs share their random stream."""
+    crn = common_random_numbers(runs) if crn is None else crn
+    inst = runs["instance"].astype(str).to_numpy()
+    if crn and "repetition" in runs.columns and runs["repetition"].nunique() > 1:
+        return np.char.add(np.char.add(inst.astype(str), "#"),
+                           runs["repetition"].astype(str).to_numpy().astype(str))  # fmt: skip
+    return inst
 
 
 def _sd(x: np.ndarray) -> float:
@@ -104,6 +155,7 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
         reference = pd.DataFrame(runs.attrs["reference"])
     out: list[dict[str, Any]] = []
     family: list[float] = []  # every raw p-value of the table, for Holm
+    crn = common_random_numbers(runs)
     order_ds = list(dict.fromkeys(runs["dataset"]))
     variants = list(dict.fromkeys(runs["variant"]))
     budgets = sorted(dict.fromkeys(runs["budget"]), key=_budget_size)
@@ -132,10 +184,13 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
                     "SD-rep": float(spread.mean()) if len(spread) else math.nan,
                     "ConvIter": _mean(ok["convergence_iteration"].to_numpy(float) + 1),
                     "_lengths": lengths, "_by_instance": _by_instance(g),
+                    "_by_run": _by_instance(g, crn),
                 })  # fmt: skip
-        # PathImprove against the variant's smallest budget
+        # PathImprove against the variant's smallest budget of the same kind
         for row in rows:
-            base = [r for r in rows if r["variant"] == row["variant"]]
+            kind = _budget_kind(row["budget"])
+            base = [r for r in rows if r["variant"] == row["variant"]
+                    and _budget_kind(r["budget"]) == kind]  # fmt: skip
             smallest = min(base, key=lambda r: _budget_size(r["budget"]))
             if smallest is not row and smallest["AveragePath"] > 0:
                 row["PathImprove(%)"] = (
@@ -148,7 +203,10 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
         for row in all_rows:
             row.update(dict.fromkeys(PAIRED_DATA, math.nan), note="")
         against = [row for row in all_rows if best is not None and row is not best]
-        results = stats.compare_all([(r["_by_instance"], best["_by_instance"]) for r in against])
+        # A* has one length per instance: against it, the best's per-instance medians
+        results = stats.compare_all([
+            (r["_by_instance"], best["_by_instance"]) if r["config"] == "A*" else
+            (r["_by_run"], best["_by_run"]) for r in against])  # fmt: skip
         for row, result in zip(against, results, strict=True):
             x, y = row["_lengths"], best["_lengths"]
             if len(x) and len(y):
@@ -160,6 +218,7 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
         for row in all_rows:
             row.pop("_lengths", None)
             row.pop("_by_instance", None)
+            row.pop("_by_run", None)
         out.extend(all_rows)
     cols = ["dataset", "config", "variant", "budget", "runs", *METRICS, *PAIRED_DATA]
     if paper:
@@ -179,13 +238,14 @@ def _unshown_pairs(rows: list[dict[str, Any]], best: dict[str, Any] | None) -> l
     if best is None:
         return []
     others = [r for r in rows if r is not best]
-    return [stats.pvalue(a["_by_instance"], b["_by_instance"])
+    return [stats.pvalue(a["_by_run"], b["_by_run"])
             for k, a in enumerate(others) for b in others[k + 1:]]  # fmt: skip
 
 
-def _by_instance(g: pd.DataFrame) -> pd.Series:
-    """Run lengths indexed by instance (failed runs inf), for the paired tests."""
-    return pd.Series(g["length"].to_numpy(float), index=g["instance"].astype(str).to_numpy())
+def _by_instance(g: pd.DataFrame, crn: bool = False, column: str = "length") -> pd.Series:
+    """Run lengths (failed runs inf) indexed by what the paired tests pair on: the instance,
+    or with common random numbers (``crn``) the (instance, repetition)."""
+    return pd.Series(g[column].to_numpy(float), index=pairing_keys(g, crn))
 
 
 def _paired_cells(row: dict[str, Any], result: stats.Paired) -> None:
@@ -216,6 +276,7 @@ def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict
         "SD-P": _sd(lengths), "SD-T": _sd(times), "SuccessRate(%)": 100.0,
         "PathImprove(%)": math.nan, PAPER_P: math.nan, "Gap(%)": 0.0, "SD-rep": math.nan,
         "ConvIter": math.nan, "_lengths": lengths, "_by_instance": pd.Series(lengths, index=names),
+        "_by_run": None,
     }  # fmt: skip
 
 
@@ -351,6 +412,9 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
             blocks.append("\n".join([head, sep, *body]))
         else:
             blocks.append(_latex(ds, columns, cells, table, idx))
+    caption = budget_caption(table["budget"]) if "budget" in table.columns else ""
+    if caption:  # every table says what its budgets are, below it
+        blocks.append(caption if fmt == "markdown" else f"% {caption}")
     return ("\n\n" if fmt == "markdown" else "\n").join(blocks) + "\n"
 
 
@@ -411,7 +475,8 @@ def instance_matrix(runs: pd.DataFrame, dataset: str | None = None,
     """Instances x configurations of one dataset (None: all, instances of every dataset as
     rows) and optionally one budget: per instance the median path length over repetitions
     (failed runs inf); NaN where a configuration did not run an instance. Columns are named
-    as the table's rows (``PFACO-30-20``)."""
+    as the table's rows (``PFACO-30-20``). With common random numbers and repetitions, the
+    rows are (instance, repetition) pairs: runs that shared their random stream."""
     d = runs if dataset is None else runs[runs["dataset"] == dataset]
     if budget is not None:
         d = d[d["budget"] == budget]
@@ -421,8 +486,9 @@ def instance_matrix(runs: pd.DataFrame, dataset: str | None = None,
                           (f" with budget {budget!r}" if budget else "") +
                           f"; datasets: {have}, budgets: "
                           f"{', '.join(map(str, dict.fromkeys(runs['budget'])))}")  # fmt: skip
+    keys = pairing_keys(d, common_random_numbers(runs))  # with CRN: blocks are runs
     d = d.assign(config=[_config(v, b) for v, b in zip(d["variant"], d["budget"], strict=True)],
-                 instance=d["dataset"].astype(str) + "|" + d["instance"].astype(str))  # fmt: skip
+                 instance=d["dataset"].astype(str).to_numpy() + "|" + keys)  # fmt: skip
     m = d.groupby(["instance", "config"], sort=False)["length"].median().unstack("config")
     return m[list(dict.fromkeys(d["config"]))]
 

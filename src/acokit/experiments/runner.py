@@ -101,7 +101,8 @@ def _task(index: int, spec: ExperimentSpec, v: VariantRef, inst: Instance, budge
         task=index, variant=v.label, definition=v.variant, dataset=inst.dataset,
         instance=inst.id, map_name=inst.map_name, grid=inst.grid, start=inst.start,
         goal=inst.goal, budget=budget, repetition=rep,
-        seed=run_seed(spec.seed, v.label, inst.id, rep), time_limit=spec.time_limit,
+        seed=run_seed(spec.seed, v.label, inst.id, rep, spec.common_random_numbers),
+        time_limit=spec.time_limit,
         corner=spec.corner,
     )  # fmt: skip
 
@@ -136,18 +137,19 @@ def execute(task: RunTask) -> dict[str, Any]:
     from acokit.solve import solve
 
     warm_up(task.definition, task.corner)
+    budget = task.budget
     r = solve(
-        task.grid, task.start, task.goal, variant=task.definition, ants=task.budget.ants,
-        iterations=task.budget.iterations, seed=task.seed, corner=task.corner,
-        time_limit=task.time_limit, optimum=task.optimum,
+        task.grid, task.start, task.goal, variant=task.definition, ants=budget.ants,
+        iterations=budget.max_iterations, seed=task.seed, corner=task.corner,
+        time_limit=task.time_limit, optimum=task.optimum, **budget.limits(),
     )  # fmt: skip
     return {
         "task": task.task, "variant": task.variant, "dataset": task.dataset,
         "instance": task.instance, "map": task.map_name,
         "start_x": task.start[0], "start_y": task.start[1],
         "goal_x": task.goal[0], "goal_y": task.goal[1],
-        "budget": task.budget.label, "ants": task.budget.ants,
-        "iterations": task.budget.iterations, "repetition": task.repetition, "seed": task.seed,
+        "budget": budget.label, "ants": budget.ants,
+        "iterations": budget.max_iterations, "repetition": task.repetition, "seed": task.seed,
         "success": bool(r.success), "length": float(r.length), "turns": int(r.turns),
         "time_s": float(r.time_s),
         "optimum": None if r.optimum is None else float(r.optimum),
@@ -156,7 +158,14 @@ def execute(task: RunTask) -> dict[str, Any]:
         "iterations_run": int(r.iterations_run),
         "timed_out": r.timed_out,
         "reason": r.reason, "path": r.path,
-        "history_best": r.history_best.tolist(),  # float64 -> float, as float(x) each
+        # float64 -> float, as float(x) each; a CPU budget's iterations are a cap of 100,000:
+        # an unreachable goal's NaN history is cut to the iterations run (none)
+        "history_best": (r.history_best if budget.iterations is not None
+                         else r.history_best[: r.iterations_run]).tolist(),
+        "cpu_s": float(r.cpu_s), "evaluations": int(r.evaluations), "ant_steps": int(r.steps),
+        # cumulative per iteration; CPU to 0.1 us, so that the stored JSON stays short
+        "history_cpu_s": r.history_cpu_s.round(7).tolist(),
+        "history_evaluations": r.history_evaluations.tolist(),
     }  # fmt: skip
 
 

@@ -37,18 +37,26 @@ RUN_COLUMNS = (
     "budget", "ants", "iterations", "repetition", "seed", "success", "length", "turns",
     "time_s", "optimum", "gap", "convergence_iteration", "iterations_run", "timed_out",
     "reason", "path", "history_best",
+    "cpu_s", "evaluations", "ant_steps", "history_cpu_s", "history_evaluations",
 )  # fmt: skip
+#: Columns added after the first stores were written: a store without them still opens (read:
+#: NaN and empty histories; resumed: the columns are added, the new rows fill them).
+ADDED_COLUMNS = ("cpu_s", "evaluations", "ant_steps", "history_cpu_s", "history_evaluations")
 REFERENCE_COLUMNS = ("dataset", "instance", "map", "optimum", "turns", "time_s")
 _INT = {"task", "start_x", "start_y", "goal_x", "goal_y", "ants", "iterations", "repetition",
         "seed", "turns", "convergence_iteration", "iterations_run"}  # fmt: skip
+#: Whole numbers that a store made before they were recorded lacks (NaN there: float).
+_COUNT = {"evaluations", "ant_steps"}
 _BOOL = {"success", "timed_out"}
-_JSON = {"path", "history_best"}
+_JSON = {"path", "history_best", "history_cpu_s", "history_evaluations"}
 _TEXT = {"variant", "dataset", "instance", "map", "budget", "reason"}
 
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 #: Tables (and their columns) that make an SQLite file an acokit store.
 _SCHEMA = {"meta": ("key", "value"), "runs": RUN_COLUMNS, "reference": REFERENCE_COLUMNS}
+#: What a file needs to be an acokit store (of any acokit version that wrote one).
+_REQUIRED = {**_SCHEMA, "runs": tuple(c for c in RUN_COLUMNS if c not in ADDED_COLUMNS)}
 _KEY = ("variant", "instance", "seed", "budget")
 #: What [`Store.claim`][acokit.experiments.store.Store.claim] found.
 CLAIMED, DONE, BUSY = "claimed", "done", "busy"
@@ -59,7 +67,7 @@ class StoreError(AcokitError):
 
 
 def _sqltype(col: str) -> str:
-    if col in _INT or col in _BOOL:
+    if col in _INT or col in _BOOL or col in _COUNT:
         return "INTEGER"
     if col in _JSON or col in _TEXT:
         return "TEXT"
@@ -85,6 +93,8 @@ class Store:
 
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self.conn, self.path = conn, path
+        #: The run columns this file has (a store of an earlier acokit lacks `ADDED_COLUMNS`).
+        self.columns = tuple(RUN_COLUMNS)
 
     @classmethod
     def _connect(cls, path: str | Path) -> sqlite3.Connection:
@@ -111,6 +121,10 @@ class Store:
                 for table, columns in {**_SCHEMA, "claims": _CLAIM_COLUMNS}.items():
                     typed = _columns_sql(table, columns)
                     conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({typed})")
+                have = {r[1] for r in conn.execute("PRAGMA table_info('runs')")}
+                for col in ADDED_COLUMNS:  # a store of an earlier acokit, resumed
+                    if col not in have:
+                        conn.execute(f"ALTER TABLE runs ADD COLUMN {col} {_sqltype(col)}")
                 meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
                 if not meta:
                     conn.executemany("INSERT INTO meta VALUES (?, ?)", [
@@ -151,7 +165,10 @@ class Store:
         except StoreError:
             conn.close()
             raise
-        return cls(conn, str(path))
+        store = cls(conn, str(path))
+        have = _tables(conn, path)["runs"]
+        store.columns = tuple(c for c in RUN_COLUMNS if c in have)
+        return store
 
     def _query(self, sql: str, *args: Any) -> list[tuple]:
         """All rows of one query; a damaged file is one StoreError, not sqlite's exception."""
@@ -228,9 +245,9 @@ class Store:
 
     def frame(self) -> pd.DataFrame:
         """Every run, one row each, in task order."""
-        rows = self._query(f"SELECT {', '.join(RUN_COLUMNS)} FROM runs ORDER BY task")
+        rows = self._query(f"SELECT {', '.join(self.columns)} FROM runs ORDER BY task")
         try:
-            rows = [dict(zip(RUN_COLUMNS, r, strict=True)) for r in rows]
+            rows = [dict(zip(self.columns, r, strict=True)) for r in rows]
             frame = frame_from_rows(rows, sql=True)
         except (ValueError, TypeError) as exc:  # a value of the wrong kind in a column
             raise StoreError(f"results store {self.path} holds a malformed run: {exc}") from None
@@ -323,7 +340,7 @@ def _tables(conn: sqlite3.Connection, path: str | Path) -> dict[str, set[str]]:
 def _check_schema(conn: sqlite3.Connection, path: str | Path) -> None:
     """Raise StoreError unless the file has acokit's tables with acokit's columns."""
     tables = _tables(conn, path)
-    for table, columns in _SCHEMA.items():
+    for table, columns in _REQUIRED.items():
         if table not in tables:
             found = ", ".join(sorted(tables)) or "none"
             raise StoreError(f"results store {path} is not an acokit store: no '{table}' table "
@@ -408,7 +425,7 @@ def _to_sql(col: str, value: Any) -> Any:
         return json.dumps(_jsonable(value))
     if col in _BOOL:
         return int(bool(value))
-    if col in _INT:
+    if col in _INT or col in _COUNT:
         return None if value is None else int(value)
     if col in _TEXT:
         return "" if value is None else str(value)
@@ -425,6 +442,8 @@ def _jsonable(value: Any) -> Any:
     for v in value:
         if isinstance(v, list | tuple):
             out.append([int(u) for u in v])
+        elif isinstance(v, int) and not isinstance(v, bool):  # counts stay whole numbers
+            out.append(v)
         else:
             f = float(v)
             out.append(f if math.isfinite(f) else None)
@@ -437,14 +456,22 @@ def frame_from_rows(rows: list[dict[str, Any]], sql: bool = False) -> pd.DataFra
     df = pd.DataFrame(rows, columns=list(RUN_COLUMNS))
     if sql:
         df["path"] = [json.loads(v) if v else [] for v in df["path"]]
-        df["history_best"] = [
-            [math.nan if x is None else x for x in json.loads(v)] if v else [] for v in df["history_best"]
-        ]  # fmt: skip
+        for col in ("history_best", "history_cpu_s"):  # not a string: a store without it
+            df[col] = [[math.nan if x is None else x for x in json.loads(v)]
+                       if isinstance(v, str) and v else [] for v in df[col]]  # fmt: skip
+        df["history_evaluations"] = [json.loads(v) if isinstance(v, str) and v else []
+                                     for v in df["history_evaluations"]]  # fmt: skip
+    else:
+        for col in ("history_cpu_s", "history_evaluations"):  # rows of an earlier acokit
+            df[col] = [[] if v is None or (isinstance(v, float) and math.isnan(v)) else v
+                       for v in df[col]]  # fmt: skip
     for col in _BOOL:
         df[col] = df[col].astype(bool)
     for col in _INT:
         df[col] = df[col].astype("int64")
-    for col in ("length", "time_s", "optimum", "gap"):
+    for col in ("length", "time_s", "optimum", "gap", "cpu_s"):
         df[col] = df[col].astype("float64")
+    for col in _COUNT:  # whole numbers, NaN where a store predates them
+        df[col] = df[col].astype("float64" if df[col].isna().any() else "int64")
     df.loc[~df["success"], "length"] = math.inf
     return df.reset_index(drop=True)
