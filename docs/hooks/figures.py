@@ -2,7 +2,8 @@
 
 Every image on ``figures.md`` comes from a small, fast run through the public API
 (``acokit.solve``, ``acokit.plotting``, ``acokit.stats_plots``, ``acokit.experiments``) on
-the bundled reconstruction of Instance 1 and on the 10x10 dataset, and is added to the site as
+the bundled reconstruction of Instance 1 and on the 10x10 dataset (and, for "Solving maps", on
+the bundled ROS map ``tests/data/rosmaps/tb3_sandbox.yaml``), and is added to the site as
 a generated file under ``img/figures/``, so nothing is committed and the images always show
 what the current code draws. Registered in ``mkdocs.yml`` under ``hooks:``.
 """
@@ -24,6 +25,9 @@ ROOT = Path(__file__).resolve().parents[2]
 MAP = ROOT / "examples" / "maps" / "instance1.map"
 START, GOAL = (0, 0), (9, 9)
 WHERE = "Instance 1 (reconstruction)"
+#: The ROS map of "Solving maps": robot radius and a start and goal in metres (map frame).
+ROS_MAP = ROOT / "tests" / "data" / "rosmaps" / "tb3_sandbox.yaml"
+ROS_START, ROS_GOAL, ROS_INFLATE = (-2.0, -0.5), (2.0, 0.5), 0.15
 DPI = 120  # about the width the site shows them at; use PDF or 300 dpi for print
 
 
@@ -44,7 +48,7 @@ def on_files(files: Files, config) -> Files:
 
 # No CD diagram: its Wilcoxon tests take seconds on ties; "Comparing variants" shows one.
 FIGURE_NAMES = ("path", "fig2-pheromone", "fig2-pheromone-shared", "fig3-initial-pheromone",
-                "fig4-convergence", "ablation", "ecdf", "tour")  # fmt: skip
+                "fig4-convergence", "ablation", "ecdf", "tour", "robot-map")  # fmt: skip
 
 
 def draw() -> dict:
@@ -68,6 +72,8 @@ def draw() -> dict:
     cities = np.random.default_rng(1).random((40, 2)) * 100
     problem = TSPProblem.from_coords(cities, candidates=10)
     tour = solve_tsp(problem, variant="acs-2opt", ants=10, iterations=20, seed=0)
+    ros_map = acokit.read_map(ROS_MAP)
+    robot = acokit.solve(ros_map, ROS_START, ROS_GOAL, units="m", inflate=ROS_INFLATE, seed=0)
     figures = {
         "path": plotting.path_figure(grid, best, START, GOAL, walks=recorder),
         "fig2-pheromone": plotting.pheromone_figure(grid, START, GOAL, first),
@@ -79,6 +85,8 @@ def draw() -> dict:
         "ecdf": stats_plots.ecdf_figure(store),
         "tour": plotting.tour_figure(problem, tour, title=f"ACS + 2-opt on 40 random cities: "
                                                           f"length {tour.length:.0f}"),
+        "robot-map": plotting.robot_map_figure(ros_map, robot, ROS_START, ROS_GOAL,
+                                               inflate=ROS_INFLATE),
     }  # fmt: skip
     folder.cleanup()
     assert tuple(figures) == FIGURE_NAMES

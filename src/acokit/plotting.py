@@ -529,6 +529,110 @@ def path_figure(
     return fig
 
 
+#: Colours of a robot map's cells: free, occupied, unknown (ROS's grey 205), inflated; the four
+#: stay apart in greyscale (L* 100, 8, 82, 46).
+ROBOT_MAP_COLOURS = {"free": "#ffffff", "occupied": "#141414", "unknown": "#cdcdcd",
+                     "inflated": "#0072B2"}  # fmt: skip
+
+
+def robot_map_image(grid: Grid) -> np.ndarray:
+    """``(height, width, 3)`` RGB in [0, 1] of a map's cells by class (`ROBOT_MAP_COLOURS`),
+    rows as the grid's (row 0 at the top)."""
+    classes = np.zeros(grid.free.shape, dtype=np.int8)  # 0 free
+    classes[grid.occupied()] = 1
+    for k, mask in ((2, grid.unknown), (3, grid.inflated)):
+        if mask is not None:
+            classes[mask & ~grid.free] = k
+    palette = np.array([mpl.colors.to_rgb(c) for c in ROBOT_MAP_COLOURS.values()])
+    return palette[classes]
+
+
+def _world_view(ax: Axes, grid: Grid, margin: float) -> None:
+    """Limits in metres: the cells of known occupancy, ``margin`` metres around them."""
+    res, (ox, oy) = grid.frame.resolution, grid.frame.origin
+    known = ~grid.unknown if grid.unknown is not None else np.ones_like(grid.free)
+    rows, cols = np.nonzero(known)
+    if rows.size == 0:
+        rows, cols = np.array([0, grid.height - 1]), np.array([0, grid.width - 1])
+    ax.set_xlim(ox + cols.min() * res - margin, ox + (cols.max() + 1) * res + margin)
+    ax.set_ylim(oy + (grid.height - rows.max() - 1) * res - margin,
+                oy + (grid.height - rows.min()) * res + margin)  # fmt: skip
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+@_styled
+def robot_map_figure(
+    grid: Grid | str | Path,
+    result: Result,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    inflate: float = 0.0,
+    unknown: str = "blocked",
+    optimal: bool = True,
+    size: str | float = "page",
+    margin: float = 0.25,
+) -> Figure:
+    """A robot's map in metres (a ROS map_server map): (a) the map as read, free, occupied and
+    unknown cells; (b) the map planned on, obstacles inflated by ``inflate`` metres and unknown
+    cells ``unknown``; (c) the result's path (``result.path_m``) on it, with the exact optimum
+    (A*) dashed when ``optimal``. Axes are world x and y in metres, y up; ``start`` and ``goal``
+    are world points. The view keeps the cells of known occupancy and ``margin`` metres.
+    """
+    from acokit.grid import astar
+
+    grid = load_grid(grid)
+    if grid.frame is None or result.path_m is None:
+        raise ConfigError(f"robot_map_figure needs a map with a resolution and a result "
+                          f"solved on it: map '{grid.name}'")  # fmt: skip
+    res = grid.frame.resolution
+    planned = grid.for_robot(inflate / res, unknown)
+    width = figure_width(size)
+    fig = Figure(figsize=(width, width / 3 + 0.75), layout="constrained")
+    axes = fig.subplots(1, 3, sharex=True, sharey=True)
+    extent = (grid.frame.origin[0], grid.frame.origin[0] + grid.width * res,
+              grid.frame.origin[1], grid.frame.origin[1] + grid.height * res)  # fmt: skip
+    for ax, shown in zip(axes, (grid, planned, planned), strict=True):
+        ax.imshow(robot_map_image(shown), extent=extent, origin="upper",
+                  interpolation="nearest", gid="robot-map", zorder=1)  # fmt: skip
+        _world_view(ax, grid, margin)
+    for ax in axes[1:]:
+        ax.set_ylabel("")
+        ax.tick_params(labelleft=False)
+    if optimal:
+        cells = [grid.to_cell(start), grid.to_cell(goal)]
+        _, route = astar(GridProblem(planned, cells[0], cells[1]))
+        if route is not None:
+            draw_path(axes[2], planned.to_world(np.stack([route % grid.width,
+                                                          route // grid.width], axis=1)),
+                      gid="optimal-path", color="black", linewidth=0.8,
+                      linestyle=(0, (3, 1.5)), zorder=4)  # fmt: skip
+    draw_path(axes[2], result.path_m)
+    draw_endpoints(axes[2], start, goal)
+    axes[0].set_title(f"(a) {grid.name} as read\n{res:g} m per cell")
+    axes[1].set_title(f"(b) planned on: inflated by {inflate:g} m\nunknown cells {unknown}")
+    axes[2].set_title(_robot_title(result))
+    names = [n for n in ROBOT_MAP_COLOURS if n != "inflated" or planned.inflated is not None]
+    handles = [Patch(facecolor=ROBOT_MAP_COLOURS[n], edgecolor="#808080", linewidth=0.4, label=n)
+               for n in names]  # fmt: skip
+    handles += axes[2].get_legend_handles_labels()[0]
+    if optimal:
+        handles.append(mpl.lines.Line2D([], [], color="black", linewidth=0.8,
+                                        linestyle=(0, (3, 1.5)), label="optimum (A*)"))  # fmt: skip
+    handles.append(mpl.lines.Line2D([], [], **{**_PATH_STYLE, "zorder": None},
+                                    label=display_name(result.variant)))  # fmt: skip
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles))
+    return fig
+
+
+def _robot_title(r: Result) -> str:
+    if not r.success:
+        return f"(c) {display_name(r.variant)}: no path\n{r.reason}"
+    gap = "" if r.gap is None else f"\noptimum {r.optimum_m:.2f} m, gap {100 * r.gap:+.1f}%"
+    return f"(c) {display_name(r.variant)}: {r.length_m:.2f} m, {r.turns} turns{gap}"
+
+
 @_styled
 def pheromone_figure(
     grid: Grid | str | Path | np.ndarray,

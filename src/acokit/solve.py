@@ -46,6 +46,9 @@ class Result:
         gap: relative gap ``length / optimum - 1`` when the optimum is known, else None.
         reason: why there is no solution (empty on success).
         timed_out: the time limit stopped the run.
+        resolution: metres per cell of a grid with a world frame (a ROS map), else None.
+        path_m: on such a grid, the world ``[x, y]`` in metres of each path cell's centre
+            (y up, in the map frame); None otherwise.
         cpu_s: CPU seconds of the run (``time.thread_time`` of its thread; kernel compilation
             excluded).
         evaluations: walks (ant tours) constructed.
@@ -75,18 +78,38 @@ class Result:
     gap: float | None = None
     reason: str = ""
     timed_out: bool = False
+    resolution: float | None = None
+    path_m: list | None = None
     cpu_s: float = 0.0
     evaluations: int = 0
     history_cpu_s: np.ndarray = attrs.field(factory=lambda: np.empty(0))
     history_evaluations: np.ndarray = attrs.field(factory=lambda: np.empty(0, np.int64))
     stopped_by: str = ""
 
+    @property
+    def length_m(self) -> float | None:
+        """``length`` in metres (cells are square: a move of ``d`` cells is ``d *
+        resolution`` metres); None without a resolution."""
+        return None if self.resolution is None else self.length * self.resolution
+
+    @property
+    def optimum_m(self) -> float | None:
+        """``optimum`` in metres; None without a resolution or an optimum."""
+        if self.resolution is None or self.optimum is None:
+            return None
+        return self.optimum * self.resolution
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary (no pheromone array)."""
+        """JSON-ready summary (no pheromone array); on a grid with a resolution also
+        ``resolution``, ``path_m``, ``length_m`` and ``optimum_m`` (metres)."""
 
         def clean(x: float) -> float | None:
             return None if x is None or not math.isfinite(x) else float(x)
 
+        metres = {} if self.resolution is None else {
+            "resolution": self.resolution, "path_m": self.path_m,
+            "length_m": clean(self.length_m), "optimum_m": clean(self.optimum_m),
+        }  # fmt: skip
         return {
             "variant": self.variant,
             "success": self.success,
@@ -104,6 +127,7 @@ class Result:
             "seed": self.seed if isinstance(self.seed, int | None) else str(self.seed),
             "reason": self.reason,
             "timed_out": self.timed_out,
+            **metres,
             "cpu_s": self.cpu_s,
             "evaluations": self.evaluations,
             "stopped_by": self.stopped_by,
@@ -209,8 +233,13 @@ def _check_budgets(cpu_s: Any, evaluations: Any, ant_steps: Any) -> None:
             raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
 
 
+#: Units of points (and of ``inflate``) in `solve`: grid cells, or metres in the map frame.
+UNITS = ("cells", "m")
+
+
 def load_grid(grid: Grid | str | Path | np.ndarray) -> Grid:
-    """A Grid from a Grid, a map file path, or an array whose truthy cells are obstacles."""
+    """A Grid from a Grid, a map file path (Moving AI, ASCII, ROS map_server YAML, PGM/PNG
+    image), or an array whose truthy cells are obstacles."""
     if isinstance(grid, Grid):
         return grid
     if isinstance(grid, str | Path):
@@ -235,6 +264,9 @@ def solve(
     on_iteration: Callable[[Colony, Walks], None] | None = None,
     registry: Registry | None = None,
     optimum: float | None = None,
+    units: str = "cells",
+    inflate: float = 0.0,
+    unknown: str | None = None,
     *,
     cpu_s: float | None = None,
     evaluations: int | None = None,
@@ -247,6 +279,16 @@ def solve(
     knows the exact optimum (an experiment computes it once per instance) passes it as
     ``optimum`` (``inf``: unreachable) and no A* runs. ``cpu_s``, ``evaluations`` and
     ``ant_steps`` budget the run as in [`run`][acokit.solve.run].
+
+    On a map with a resolution (a ROS map_server YAML map), ``units="m"`` takes ``start``,
+    ``goal`` and ``inflate`` in metres in the map frame (y up; see
+    [`Grid.to_cell`][acokit.Grid.to_cell]); the result's ``path_m``, ``length_m`` and
+    ``optimum_m`` are in metres whatever the units. ``inflate`` (the robot's radius) blocks
+    every cell whose centre lies within that distance of an occupied cell's centre, and
+    ``unknown`` (``"blocked"`` or ``"free"``) decides the cells of unknown occupancy
+    ([`Grid.for_robot`][acokit.Grid.for_robot]); the optimum and the gap are those of
+    that map. With both left at their defaults the grid is used as given (a map read from a
+    file: unknown cells blocked).
 
     Examples:
         PFACO with 30 ants and 20 iterations on the bundled Instance 1 (a reconstruction
@@ -264,7 +306,8 @@ def solve(
         r = acokit.solve("examples/maps/instance1.map", (0, 0), (9, 9), variant=mine)
         ```
     """
-    problem = GridProblem(load_grid(grid), start, goal, corner=corner)
+    grid, start, goal = _place(load_grid(grid), start, goal, units, inflate, unknown)
+    problem = GridProblem(grid, start, goal, corner=corner)
     if reference or optimum is not None:
         t0 = time.perf_counter()
         if optimum is None:
@@ -272,13 +315,38 @@ def solve(
         if not math.isfinite(optimum):
             v = resolve_variant(variant, params, registry)
             shape = (problem.n_nodes, problem.n_slots)
-            return Result(
+            return _in_metres(grid, Result(
                 variant=v.name, success=False, route=np.empty(0, dtype=np.int32), path=[],
                 length=math.inf, turns=0, time_s=time.perf_counter() - t0, iterations_run=0,
                 history_best=np.full(iterations, np.nan), history_mean=np.full(iterations, np.nan),
                 success_rate=np.zeros(iterations), convergence_iteration=-1,
                 pheromone=np.zeros(shape), steps=0, seed=seed, optimum=math.inf,
                 reason=f"goal {tuple(goal)} is unreachable from start {tuple(start)}",
-            )  # fmt: skip
-    return run(problem, variant, ants, iterations, seed, params, time_limit, optimum, on_iteration,
-               registry, cpu_s=cpu_s, evaluations=evaluations, ant_steps=ant_steps)  # fmt: skip
+            ))  # fmt: skip
+    result = run(problem, variant, ants, iterations, seed, params, time_limit, optimum,
+                 on_iteration, registry, cpu_s=cpu_s, evaluations=evaluations,
+                 ant_steps=ant_steps)  # fmt: skip
+    return _in_metres(grid, result)
+
+
+def _place(grid: Grid, start: Any, goal: Any, units: str, inflate: float,
+           unknown: str | None) -> tuple[Grid, Any, Any]:  # fmt: skip
+    """The grid to plan on and the start and goal cells, from points in ``units``."""
+    if units not in UNITS:
+        raise ConfigError(f"'units' must be one of {', '.join(UNITS)}: {units!r}")
+    radius = inflate
+    if units == "m":
+        start, goal = grid.to_cell(start, "start"), grid.to_cell(goal, "goal")
+        if isinstance(inflate, int | float) and not isinstance(inflate, bool):
+            radius = inflate / grid.frame.resolution
+    if radius != 0 or unknown is not None:
+        grid = grid.for_robot(radius, unknown or "blocked")
+    return grid, start, goal
+
+
+def _in_metres(grid: Grid, result: Result) -> Result:
+    """The result with its path in metres, on a grid with a world frame."""
+    if grid.frame is None:
+        return result
+    path_m = np.round(grid.to_world(result.path), 9).tolist() if result.path else []
+    return attrs.evolve(result, resolution=grid.frame.resolution, path_m=path_m)

@@ -32,6 +32,7 @@ import numpy as np
 
 from acokit.errors import ConfigError, MapError
 from acokit.grid import Grid, GridProblem, astar, read_map, read_scenarios
+from acokit.grid.rosmap import IMAGE_SUFFIXES, YAML_SUFFIXES
 
 SEED = 20250711
 SIZES = (10, 15, 20)
@@ -54,6 +55,9 @@ INSTANCE1 = """\
 ...@@.@...
 .....@....
 """
+#: Files a dataset path may name as one map; a directory's maps are its .map and ROS .yaml
+#: files (not the images a YAML names).
+MAP_SUFFIXES = (".map", *YAML_SUFFIXES, *IMAGE_SUFFIXES)
 MAP_KINDS = ("free", "c-trap", "l-shapes", "u-trap", "walls-with-gaps", "maze-blocks",
              "mixed", "mixed", "mixed", "mixed")  # fmt: skip
 
@@ -322,7 +326,8 @@ def _allowed_text() -> str:
     names = ", ".join(builtin_datasets()) or "(none installed)"
     return (
         f"built-in datasets: {names}; or a path to a Moving AI set (maps/ + scen/), "
-        f"a .scen file, a directory of .map files or one .map file"
+        f"a .scen file, a directory of .map or ROS .yaml maps, or one map file "
+        f"(.map, .yaml, .pgm, .png)"
     )
 
 
@@ -336,9 +341,11 @@ def load_dataset(
     """A dataset from a built-in name or a path.
 
     A path may be a Moving AI scenario set (a directory with ``maps/`` and ``scen/``), one
-    ``.scen`` file (maps beside it or in ``../maps``), a directory of ``.map`` files or one
-    ``.map`` file; maps without scenarios get ``instances_per_map`` random reachable
-    (start, goal) pairs each, drawn with ``seed``. ``limit`` keeps the first instances.
+    ``.scen`` file (maps beside it or in ``../maps``), a directory of ``.map`` files and ROS
+    map_server ``.yaml`` maps, or one map file (``.map``, ``.yaml``, ``.pgm``, ``.png``; read
+    by `acokit.read_map`, unknown cells blocked, points in cells); maps without scenarios
+    get ``instances_per_map`` random reachable (start, goal) pairs each, drawn with ``seed``.
+    ``limit`` keeps the first instances.
     """
     if limit is not None and (not isinstance(limit, int) or limit < 1):
         raise ConfigError(f"dataset 'limit' must be a whole number >= 1: {limit!r}")
@@ -356,10 +363,11 @@ def load_dataset(
     elif path.is_file() and path.suffix == ".scen":
         scen_files = [path]
         map_dirs = [path.parent, path.parent.parent / "maps", path.parent / "maps"]
-    elif path.is_dir() or (path.is_file() and path.suffix == ".map"):
-        maps = sorted(path.glob("*.map")) if path.is_dir() else [path]
+    elif path.is_dir() or (path.is_file() and path.suffix.lower() in MAP_SUFFIXES):
+        maps = _map_files(path) if path.is_dir() else [path]
         if not maps:
-            raise ConfigError(f"dataset '{ref}' holds no .map or .scen files; {_allowed_text()}")
+            raise ConfigError(f"dataset '{ref}' holds no .map, .yaml or .scen files; "
+                              f"{_allowed_text()}")  # fmt: skip
         return _random_dataset(name, maps, instances_per_map, seed, limit, str(path))
     else:
         raise ConfigError(f"dataset '{ref}' is not a dataset; {_allowed_text()}")
@@ -384,6 +392,12 @@ def load_dataset(
                 )
             )  # fmt: skip
     return Dataset(name, tuple(instances), str(path))
+
+
+def _map_files(folder: Path) -> list[Path]:
+    """A directory's maps: its Moving AI and ROS YAML files, by name."""
+    suffixes = (".map", *YAML_SUFFIXES)
+    return sorted(p for p in folder.iterdir() if p.suffix.lower() in suffixes and p.is_file())
 
 
 def _random_dataset(name, maps, per_map, seed, limit, source) -> Dataset:

@@ -1,4 +1,5 @@
-"""Grid path planning: maps, scenarios, the problem, its walk kernel and the A* reference.
+"""Grid path planning: maps (Moving AI, ASCII, arrays, ROS map_server YAML and images),
+scenarios, the problem, its walk kernel and the A* reference.
 
 The move tables are public for plugin authors: slot ``s`` moves by ``DIRS[s] = (dx, dy)``
 (odd slots diagonal, y downwards), costs ``SLOT_COSTS[s]`` (1 or ``SQRT2``), and
@@ -6,8 +7,9 @@ The move tables are public for plugin authors: slot ``s`` moves by ``DIRS[s] = (
 """
 
 from acokit.grid.astar import astar, octile
-from acokit.grid.maps import Grid, Scenario, read_map, read_scenarios
+from acokit.grid.maps import UNKNOWN_POLICIES, Frame, Grid, Scenario, read_map, read_scenarios
 from acokit.grid.problem import CORNER_POLICIES, GridProblem
+from acokit.grid.rosmap import Occupancy, read_image, read_occupancy, read_ros_map
 from acokit.grid.walk import DIRS, SLOT_COSTS, SLOT_OF, SQRT2, GridWalk
 
 __all__ = [
@@ -16,12 +18,18 @@ __all__ = [
     "SLOT_COSTS",
     "SLOT_OF",
     "SQRT2",
+    "UNKNOWN_POLICIES",
+    "Frame",
     "GridWalk",
     "Grid",
     "GridProblem",
+    "Occupancy",
     "Scenario",
     "astar",
     "octile",
+    "read_image",
     "read_map",
+    "read_occupancy",
+    "read_ros_map",
     "read_scenarios",
 ]

@@ -1,7 +1,10 @@
-"""Grid maps and scenarios: Moving AI ``.map``/``.scen`` files, ASCII text, numpy arrays.
+"""Grid maps and scenarios: Moving AI ``.map``/``.scen`` files, ASCII text, numpy arrays, and
+(through `acokit.grid.rosmap`) ROS map_server YAML maps and plain PGM/PNG images.
 
 Conventions (fixed): a point is ``(x, y)`` with x = column, y = row, ``(0, 0)`` the first row
-of the file. ``Grid.free[y, x]`` is True on a passable cell.
+of the file (of an image: its top row). ``Grid.free[y, x]`` is True on a passable cell. A grid
+with a `Frame` also lies in a world frame in metres, y up (ROS's map frame); conversions
+between world points and cells happen only at the boundary (`Grid.to_cell`, `Grid.to_world`).
 """
 
 from __future__ import annotations
@@ -12,20 +15,62 @@ from pathlib import Path
 import attrs
 import numpy as np
 
-from acokit.errors import MapError
+from acokit.errors import ConfigError, MapError
 
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW#")
 MAX_SIDE = 8192
 MAX_CELLS = 1 << 24
+#: What `Grid.for_robot` does with cells of unknown occupancy (the grey of a SLAM map).
+UNKNOWN_POLICIES = ("blocked", "free")
+#: Slack on distances measured in cells, so that decimal metres (0.15 m at 0.05 m a cell) land
+#: on the cell count they name rather than a hair below it.
+EPS = 1e-9
+
+
+@attrs.frozen
+class Frame:
+    """Where a grid lies in a world frame (a ROS map's ``map`` frame): ``resolution`` metres
+    per cell, ``origin`` the world (x, y) of the lower-left corner of the lower-left cell (the
+    first column of the grid's last row). World y grows upwards, grid rows downwards.
+    """
+
+    resolution: float
+    origin: tuple[float, float] = (0.0, 0.0)
+
+    def __attrs_post_init__(self) -> None:
+        res = self.resolution
+        if isinstance(res, bool) or not isinstance(res, int | float) or not (
+            math.isfinite(res) and res > 0
+        ):
+            raise MapError(f"'resolution' must be a number of metres per cell > 0: {res!r}")
+        ox, oy = self.origin
+        if not all(isinstance(v, int | float) and math.isfinite(v) for v in (ox, oy)):
+            raise MapError(f"'origin' must be two finite numbers (x, y) in metres: {self.origin!r}")
+        object.__setattr__(self, "resolution", float(res))
+        object.__setattr__(self, "origin", (float(ox), float(oy)))
 
 
 @attrs.frozen(eq=False)
 class Grid:
-    """A rectangular map of free and blocked cells."""
+    """A rectangular map of free and blocked cells.
+
+    Attributes:
+        free: ``(height, width)`` bool, True on a passable cell.
+        name: the map's name in messages (its file name when read from one).
+        frame: where the cells lie in metres (a ROS map's resolution and origin), or None.
+        unknown: ``(height, width)`` bool, cells of unknown occupancy (a SLAM map's grey):
+            blocked as read, never obstacles of their own (see `for_robot`); None: no such cells.
+        inflated: ``(height, width)`` bool, free cells blocked by `for_robot`'s inflation.
+        inflation: the radius `for_robot` inflated obstacles by, in cells (0: none).
+    """
 
     free: np.ndarray
     name: str = "grid"
+    frame: Frame | None = None
+    unknown: np.ndarray | None = None
+    inflated: np.ndarray | None = None
+    inflation: float = 0.0
 
     def __attrs_post_init__(self) -> None:
         free = np.asarray(self.free)
@@ -38,6 +83,14 @@ class Grid:
                 f"{MAX_CELLS} cells: {w}x{h}"
             )
         object.__setattr__(self, "free", np.ascontiguousarray(free, dtype=bool))
+        for field in ("unknown", "inflated"):
+            mask = getattr(self, field)
+            if mask is not None:
+                mask = np.ascontiguousarray(mask, dtype=bool)
+                if mask.shape != free.shape:
+                    raise MapError(f"map '{self.name}' {field} mask must have the map's shape "
+                                   f"{free.shape}: {mask.shape}")  # fmt: skip
+                object.__setattr__(self, field, mask)
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Grid) and np.array_equal(self.free, other.free)
@@ -65,7 +118,109 @@ class Grid:
                 f"(x in 0..{self.width - 1}, y in 0..{self.height - 1})"
             )
         if not self.free[y, x]:
-            raise MapError(f"{what} ({x}, {y}) is on an obstacle of map '{self.name}'")
+            why, hint = self._why_blocked(x, y)
+            raise MapError(f"{what} ({x}, {y}){self._where(x, y)} {why} of map "
+                           f"'{self.name}'{hint}")  # fmt: skip
+
+    def _where(self, x: int, y: int) -> str:
+        if self.frame is None:
+            return ""
+        wx, wy = self.to_world([(x, y)])[0]
+        return f" (cell centre ({wx:g}, {wy:g}) m)"
+
+    def _why_blocked(self, x: int, y: int) -> tuple[str, str]:
+        """Why a cell is blocked, and a hint (may be empty), for `check_point`."""
+        if self.inflated is not None and self.inflated[y, x]:
+            nx, ny = self._nearest_obstacle(x, y)
+            return (f"is within the robot radius {self._radius_text()} of the obstacle cell "
+                    f"({nx}, {ny})", " (inflated)")  # fmt: skip
+        if self.unknown is not None and self.unknown[y, x]:
+            return ("is on a cell of unknown occupancy",
+                    " (blocked: unknown='free', --unknown free, opens such cells)")  # fmt: skip
+        return "is on an obstacle", ""
+
+    def _radius_text(self) -> str:
+        if self.frame is None:
+            return f"{self.inflation:g} cells"
+        return f"{self.inflation * self.frame.resolution:g} m ({self.inflation:g} cells)"
+
+    def occupied(self) -> np.ndarray:
+        """``(height, width)`` bool: the obstacles themselves, neither unknown cells nor cells
+        blocked only by inflation."""
+        blocked = ~self.free
+        for mask in (self.unknown, self.inflated):
+            if mask is not None:
+                blocked &= ~mask
+        return blocked
+
+    def _nearest_obstacle(self, x: int, y: int) -> tuple[int, int]:
+        r = math.ceil(self.inflation + EPS)
+        y0, x0 = max(0, y - r), max(0, x - r)
+        ys, xs = np.nonzero(self.occupied()[y0 : y + r + 1, x0 : x + r + 1])
+        k = int(np.argmin((ys + y0 - y) ** 2 + (xs + x0 - x) ** 2))
+        return int(xs[k] + x0), int(ys[k] + y0)
+
+    def for_robot(self, radius: float = 0.0, unknown: str = "blocked") -> Grid:
+        """The map a round robot of ``radius`` cells plans on, built from the map as read.
+
+        Cells of unknown occupancy become blocked or free (``unknown``); then every cell whose
+        centre lies at a Euclidean distance ``<= radius`` (cells, centre to centre) from the
+        centre of an occupied cell is blocked, as a costmap's inflation does for the robot's
+        inscribed radius (``scipy.ndimage.distance_transform_edt``). Only occupied cells
+        inflate: unknown cells and the map's border do not. A distance within `EPS` of the
+        radius counts as inside. Calling it again starts from the map as read, not from the
+        last result.
+        """
+        if unknown not in UNKNOWN_POLICIES:
+            raise ConfigError(f"'unknown' must be one of {', '.join(UNKNOWN_POLICIES)}: "
+                              f"{unknown!r}")  # fmt: skip
+        if isinstance(radius, bool) or not isinstance(radius, int | float) or not (
+            math.isfinite(radius) and radius >= 0
+        ):
+            raise ConfigError(f"'inflate' must be a finite distance >= 0: {radius!r}")
+        occupied = self.occupied()
+        unknown_cells = self.unknown if self.unknown is not None else np.zeros_like(occupied)
+        free = ~occupied & ~unknown_cells if unknown == "blocked" else ~occupied
+        inflated = None
+        if radius > 0 and occupied.any():
+            from scipy.ndimage import distance_transform_edt
+
+            near = distance_transform_edt(~occupied) <= radius + EPS
+            inflated = free & near
+            free = free & ~near
+        return attrs.evolve(self, free=free, inflated=inflated, inflation=float(radius))
+
+    def to_cell(self, point: tuple[float, float], what: str = "point") -> tuple[int, int]:
+        """The cell ``(x, y)`` (column, row from the top) holding the world point ``point``
+        (metres, y up): column ``floor((px - ox) / resolution)``, row ``height - 1 -
+        floor((py - oy) / resolution)``. A point on a cell edge belongs to the cell to its
+        right and above it (within `EPS` cells, for decimal rounding)."""
+        frame = self._frame(what)
+        px, py = point
+        res, (ox, oy) = frame.resolution, frame.origin
+        i = math.floor((px - ox) / res + EPS)
+        j = math.floor((py - oy) / res + EPS)
+        if not (0 <= i < self.width and 0 <= j < self.height):
+            raise MapError(
+                f"{what} ({px:g}, {py:g}) m is outside map '{self.name}' (x in "
+                f"[{ox:g}, {ox + self.width * res:g}), y in [{oy:g}, {oy + self.height * res:g}) m)"
+            )
+        return i, self.height - 1 - j
+
+    def to_world(self, cells) -> np.ndarray:
+        """``(n, 2)`` world (x, y) in metres of the centres of cells ``(x, y)``:
+        ``origin + (x + 0.5, height - y - 0.5) * resolution``."""
+        frame = self._frame("a cell")
+        xy = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        col, row = xy[:, 0], xy[:, 1]
+        res, (ox, oy) = frame.resolution, frame.origin
+        return np.stack([ox + (col + 0.5) * res, oy + (self.height - row - 0.5) * res], axis=1)
+
+    def _frame(self, what: str) -> Frame:
+        if self.frame is None:
+            raise MapError(f"map '{self.name}' has no resolution and origin: {what} must be "
+                           f"given in cells")  # fmt: skip
+        return self.frame
 
     @classmethod
     def from_array(cls, blocked: np.ndarray, name: str = "array") -> Grid:
@@ -131,8 +286,14 @@ def _read_text(path: Path, what: str) -> str:
 
 
 def read_map(path: str | Path) -> Grid:
-    """Read a Moving AI ``.map`` file; a file without the header is read as ASCII rows."""
+    """Read a map file: a ROS map_server ``.yaml`` (with its image) or a plain ``.pgm``/``.png``
+    image (`acokit.grid.rosmap`), else a Moving AI ``.map`` file; a text file without the
+    Moving AI header is read as ASCII rows."""
     path = Path(path)
+    from acokit.grid import rosmap  # it imports this module
+
+    if path.suffix.lower() in rosmap.YAML_SUFFIXES + rosmap.IMAGE_SUFFIXES:
+        return rosmap.read_occupancy(path).grid()
     text = _read_text(path, "map")
     lines = text.split("\n")
     if not lines[0].startswith("type"):
