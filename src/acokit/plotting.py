@@ -613,7 +613,8 @@ def robot_map_figure(
     axes[0].set_title(f"(a) {grid.name} as read\n{res:g} m per cell")
     axes[1].set_title(f"(b) planned on: inflated by {inflate:g} m\nunknown cells {unknown}")
     axes[2].set_title(_robot_title(result))
-    names = [n for n in ROBOT_MAP_COLOURS if n != "inflated" or planned.inflated is not None]
+    shown = {"unknown": grid.unknown is not None, "inflated": planned.inflated is not None}
+    names = [n for n in ROBOT_MAP_COLOURS if shown.get(n, True)]
     handles = [Patch(facecolor=ROBOT_MAP_COLOURS[n], edgecolor="#808080", linewidth=0.4, label=n)
                for n in names]  # fmt: skip
     handles += axes[2].get_legend_handles_labels()[0]
