@@ -424,7 +424,7 @@ def test_bad_maps_are_one_line_errors_naming_the_key(tmp_path, monkeypatch, caps
     (["--start", "-2,-0.5", "--goal", "2,nan"], r"must be finite metres"),
     (["--start", "-2,-0.5", "--goal", "2,0.5", "--cells"], r"must be X,Y with whole numbers"),
     (["--start", "-2,-0.5", "--goal", "2,0.5", "--inflate", "-1"],
-     r"'inflate' must be a finite distance >= 0"),
+     r"'inflate' must be a finite distance >= 0: -1\.0$"),
     (["--start", "-2,-0.5", "--goal", "2,0.5", "--threshold", "0.5"], r"--threshold applies"),
 ])  # fmt: skip
 def test_bad_points_on_the_real_map_name_the_cell(monkeypatch, capsys, args, message):

@@ -334,11 +334,14 @@ def _place(grid: Grid, start: Any, goal: Any, units: str, inflate: float,
     """The grid to plan on and the start and goal cells, from points in ``units``."""
     if units not in UNITS:
         raise ConfigError(f"'units' must be one of {', '.join(UNITS)}: {units!r}")
+    if isinstance(inflate, bool) or not isinstance(inflate, int | float) or not (
+        math.isfinite(inflate) and inflate >= 0
+    ):
+        raise ConfigError(f"'inflate' must be a finite distance >= 0: {inflate!r}")
     radius = inflate
     if units == "m":
         start, goal = grid.to_cell(start, "start"), grid.to_cell(goal, "goal")
-        if isinstance(inflate, int | float) and not isinstance(inflate, bool):
-            radius = inflate / grid.frame.resolution
+        radius = inflate / grid.frame.resolution
     if radius != 0 or unknown is not None:
         grid = grid.for_robot(radius, unknown or "blocked")
     return grid, start, goal
