@@ -311,3 +311,84 @@ def test_common_random_numbers_keep_aa_comparisons_at_alpha():
                                             + df[df.variant == "b"].repetition.astype(str))
         hits += stats.compare(x["length"], y["length"]).p < 0.05
     assert hits <= 8  # 5% of 60 is 3; binomial 99.9% bound about 9
+
+
+# ----------------------------------------------------------------------------- anytime curves
+
+
+def _anytime_runs() -> pd.DataFrame:
+    """Two configurations: x (2 ants, 2 runs) and y (4 ants, 1 run), with per-iteration
+    cumulative evaluations and CPU seconds."""
+    return pd.DataFrame({
+        "variant": ["x", "x", "y"], "budget": ["2-4", "2-4", "4-4"], "dataset": ["d"] * 3,
+        "instance": ["i0", "i1", "i0"], "ants": [2, 2, 4], "iterations": [4] * 3,
+        "iterations_run": [4, 4, 4], "optimum": [10.0, 20.0, 10.0],
+        "history_best": [[math.nan, 12.0, 11.0, 10.0], [30.0, 30.0, 25.0, 25.0],
+                         [10.0, 10.0, 10.0, 10.0]],
+        "history_evaluations": [[2, 4, 6, 8], [2, 4, 6, 8], [4, 8, 12, 16]],
+        "history_cpu_s": [[0.1, 0.2, 0.3, 0.4], [0.5, 1.0, 1.5, 2.0], [0.4, 0.8, 1.2, 1.6]],
+        "evaluations": [8, 8, 16], "cpu_s": [0.41, 2.01, 1.61],
+    })  # fmt: skip
+
+
+def test_hitting_times_ecdf_and_ert_over_evaluations_and_cpu_by_hand():
+    from acokit.experiments import anytime
+
+    runs = _anytime_runs()
+    # gaps: run 0 -, .2, .1, 0; run 1 .5, .5, .25, .25; run 2 0, 0, 0, 0
+    assert anytime.hitting_times(runs, (0.1, 0.0), "evaluations").tolist() == [
+        [6, 8], [math.inf, math.inf], [4, 4]]  # fmt: skip
+    assert anytime.hitting_times(runs, (0.1, 0.0), "cpu").tolist() == [
+        [0.3, 0.4], [math.inf, math.inf], [0.4, 0.4]]  # fmt: skip
+    e = anytime.ecdf(runs, (0.1, 0.0), "evaluations").set_index(["config", "evaluations"])
+    e = e["fraction"]
+    assert e["x-2-4", 6.0] == 0.25 and e["x-2-4", 8.0] == 0.5 and e["x-2-4", 4.0] == 0
+    assert e["y-4-4", 4.0] == 1.0
+    assert max(k for _, k in e.index) == 16.0  # up to the most any run spent
+    c = anytime.ecdf(runs, (0.1, 0.0), "cpu").set_index(["config", "cpu_s"])["fraction"]
+    assert c["x-2-4", 0.3] == 0.25 and c["x-2-4", 2.01] == 0.5
+    ert = anytime.ert(runs, (0.1, 0.3), "evaluations").set_index(["config", "target"])
+    # target 0.1: run 0 hits at 6 walks, run 1 spends all its 8 and misses: (6 + 8) / 1
+    assert ert.loc[("x-2-4", 0.1), "ERT"] == 14.0
+    assert ert.loc[("x-2-4", 0.3), "ERT"] == (4 + 6) / 2
+    ert = anytime.ert(runs, (0.1,), "cpu").set_index(["config", "target"])
+    assert ert.loc[("x-2-4", 0.1), "ERT"] == pytest.approx(0.3 + 2.01)
+    # over iterations a run of 4 ants is charged as one of 2: the same ERT of 1
+    it = anytime.ert(runs, (0.0,)).set_index("config")["ERT"]
+    ev = anytime.ert(runs, (0.0,), "evaluations").set_index("config")["ERT"]
+    assert it["y-4-4"] == 1.0 and ev["y-4-4"] == 4.0
+
+
+def test_anytime_curves_of_an_old_store_over_evaluations_and_cpu():
+    from acokit.experiments import anytime
+
+    old = _anytime_runs().drop(columns=["history_evaluations", "history_cpu_s", "evaluations",
+                                        "cpu_s"])  # fmt: skip
+    new = _anytime_runs()
+    assert np.array_equal(anytime.hitting_times(old, (0.1,), "evaluations"),
+                          anytime.hitting_times(new, (0.1,), "evaluations"))  # iteration x ants
+    with pytest.raises(ConfigError, match="no CPU time per iteration"):
+        anytime.ecdf(old, (0.1,), "cpu")
+    with pytest.raises(ConfigError, match="over one of"):
+        anytime.ecdf(new, (0.1,), "seconds")
+
+
+def test_plot_ecdf_over_evaluations_and_cpu_from_a_store(tmp_path, monkeypatch, capsys):
+    from cli_runner import run_cli
+
+    from acokit import stats_plots
+
+    store = tmp_path / "e.sqlite"
+    run_experiment(_spec(budgets=["5-3", {"ants": 10, "evaluations": 15}], limit=6),
+                   store=store, workers=1)  # fmt: skip
+    for over in ("iterations", "evaluations", "cpu"):
+        out = tmp_path / f"ecdf-{over}.svg"
+        code, _, err = run_cli(monkeypatch, capsys, "plot", "ecdf", store, "--over", over,
+                               "-o", out, "--quiet")  # fmt: skip
+        assert code == 0, err
+        assert out.stat().st_size > 0
+    fig = stats_plots.ecdf_figure(store, x="evaluations")
+    text = fig.get_suptitle()
+    assert "over evaluations (ant walks)" in text
+    assert "5-3 = 5 ants x 3 iterations; 10-15evals = 10 ants, 15 evaluations" in text
+    assert fig.axes[1].get_ylabel() == "ERT (evaluations (ant walks))"

@@ -252,7 +252,8 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
         ranks, sig, ax=ax, alpha=alpha if test is None else alpha_for_sig,
         label_fmt_left="{label} ({rank:.2f})", label_fmt_right="({rank:.2f}) {label}",
         marker_props={"clip_on": False}, elbow_props={"clip_on": False},
-        crossbar_props={"linewidth": 2, "color": "black", "clip_on": False, "gid": "group"})  # fmt: skip
+        crossbar_props={"linewidth": 2, "color": "black", "clip_on": False,
+                        "gid": "group"})  # fmt: skip
     if test is not None:
         _cd_bar(ax, test, k)
         for label in drawn["labels"]:
@@ -266,9 +267,11 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
 @_styled
 def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS,
                 dataset: str | None = None, budget: str | None = None,
-                title: str | None = None, size: str | float = "page") -> Figure:  # fmt: skip
+                title: str | None = None, size: str | float = "page",
+                x: str = "iterations") -> Figure:  # fmt: skip
     """Anytime performance: left, the fraction of (run, target) pairs reached by each
-    iteration; right, the expected running time (iterations) to reach each target gap.
+    iteration (or evaluation count, or CPU time); right, the expected running time to reach
+    each target gap, in the same unit. The title names the budgets in words.
 
     Args:
         results: a runs DataFrame, CSV or experiment store (with best-so-far histories).
@@ -277,11 +280,18 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
         budget: only this budget.
         title: replaces the default title.
         size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+        x: ``"iterations"``, ``"evaluations"`` (ant walks: fair between colony sizes) or
+            ``"cpu"`` (CPU seconds of the runs; a store written before acokit recorded
+            them has none).
     """
+    from acokit.experiments.metrics import budget_caption
+
     runs = _filter(_runs(results), dataset, budget)
     targets = anytime.check_targets(targets)
-    curves = anytime.ecdf(runs, targets)
-    times = anytime.ert(runs, targets)
+    x = anytime.check_x(x)
+    curves = anytime.ecdf(runs, targets, x)
+    times = anytime.ert(runs, targets, x)
+    column, unit = anytime.X_COLUMN[x], anytime.X_LABEL[x]
     width = figure_width(size)
     stacked = width < 5  # one column: the two panels one above the other
     rows = math.ceil(curves["config"].nunique() / (2 if stacked else 3))
@@ -291,33 +301,35 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     colors = {}
     for k, (name, g) in enumerate(curves.groupby("config", sort=False)):
         color, dashes, _ = line_style(k)
-        left.step(g["iteration"], g["fraction"], where="post", label=name, gid=name,
+        left.step(g[column], g["fraction"], where="post", label=name, gid=name,
                   color=color, linestyle=dashes)  # fmt: skip
         colors[name] = line_style(k)
-    left.set_xlabel("iteration")
-    left.xaxis.set_major_locator(MaxNLocator(integer=True))
+    left.set_xlabel(unit if x != "iterations" else "iteration")
+    if x != "cpu":
+        left.xaxis.set_major_locator(MaxNLocator(integer=True))
     left.set_ylabel("fraction of (run, target)\npairs reached")
     left.set_ylim(-0.02, 1.02)
     left.grid(True, alpha=0.3)
     shown = ", ".join(f"{100 * t:g}%" for t in targets)
     left.set_title(f"ECDF over target gaps\n{shown}")
     order = sorted(targets, reverse=True)
-    x = np.arange(len(order))
+    pos = np.arange(len(order))
     for name, g in times.groupby("config", sort=False):
         by = dict(zip(g["target"], g["ERT"], strict=True))
         y = np.array([by[t] for t in order], float)
         color, dashes, marker = colors[name]
-        right.plot(x[np.isfinite(y)], y[np.isfinite(y)], marker=marker, markersize=3.5,
+        right.plot(pos[np.isfinite(y)], y[np.isfinite(y)], marker=marker, markersize=3.5,
                    color=color, linestyle=dashes, label=name, gid=f"ert:{name}")  # fmt: skip
-    right.set_xticks(x, [f"{100 * t:g}%" for t in order])
+    right.set_xticks(pos, [f"{100 * t:g}%" for t in order])
     right.set_xlabel("target gap to the optimum")
-    right.set_ylabel("ERT (iterations)")
+    right.set_ylabel(f"ERT ({unit})")
     right.set_yscale("log")
     right.grid(True, alpha=0.3, which="both")
     right.set_title("expected running time\n(missing: no run reached it)")
     fig.legend(*right.get_legend_handles_labels(), loc="outside lower center",
                ncols=2 if stacked else 3)  # fmt: skip
-    where = ", ".join(x for x in (dataset, budget) if x)
-    fig.suptitle(title or f"Anytime performance ({len(runs)} runs{', ' + where if where else ''})",
-                 wrap=True)  # fmt: skip
+    where = ", ".join(v for v in (dataset, budget) if v)
+    budgets = budget_caption(runs["budget"].astype(str)).removesuffix(".")
+    fig.suptitle(title or f"Anytime performance over {unit} ({len(runs)} runs"
+                 f"{', ' + where if where else ''})\n{budgets}", wrap=True)  # fmt: skip
     return fig

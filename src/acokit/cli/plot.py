@@ -377,16 +377,22 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
               callback=_targets, help="Target gaps to the optimum (0.01 = 1%).")
 @click.option("--dataset", default=None, help="Only this dataset.")
 @click.option("--budget", default=None, help="Only this budget, e.g. 30-20.")
+@click.option("--over", "x", type=click.Choice(("iterations", "evaluations", "cpu")),
+              default="iterations", show_default=True,
+              help="The x axis: iterations, evaluations (ant walks: fair between colony sizes) "
+                   "or the runs' CPU seconds.")  # fmt: skip
 @click.option("--title", default=None, help="Figure title.")
 @_size("page")
 @_output
-def ecdf(results, targets, dataset, budget, title, size, output, quiet):
+def ecdf(results, targets, dataset, budget, x, title, size, output, quiet):
     """Anytime performance from RESULTS' best-so-far histories: the ECDF of (run, target)
-    pairs reached per iteration, and the expected running time per target."""
+    pairs reached per iteration (or evaluation, or CPU second: --over), and the expected
+    running time per target in the same unit. Over iterations a larger colony is charged no
+    more per iteration than a smaller one; --over evaluations or cpu compares them fairly."""
     from acokit import stats_plots
 
     fig = stats_plots.ecdf_figure(results, targets=targets, dataset=dataset, budget=budget,
-                                  title=title, size=size)  # fmt: skip
+                                  title=title, size=size, x=x)  # fmt: skip
     _write(fig, output, quiet)
 
 

@@ -5,13 +5,14 @@ fast it gets there:
 
 - [`hitting_times`][acokit.experiments.anytime.hitting_times]: per run and target gap tau,
   the first iteration (1-based) at which the best-so-far length is within ``(1 + tau)`` of
-  the instance's optimum (inf if never).
+  the instance's optimum (inf if never), or the evaluations or CPU seconds spent by then.
 - [`ecdf`][acokit.experiments.anytime.ecdf]: per configuration, the fraction of (run, target)
-  pairs reached by iteration t, the empirical run-time distribution over several targets at once
-  (COCO and IOHprofiler draw the same curve, Hansen et al. 2016).
+  pairs reached by iteration t (or by an evaluation count, or CPU time), the empirical
+  run-time distribution over several targets at once (COCO and IOHprofiler draw the same
+  curve, Hansen et al. 2016).
 - [`ert`][acokit.experiments.anytime.ert]: expected running time (Auger and Hansen 2005) per
-  target, in iterations: the iterations spent by all runs (a run that misses the target spent
-  all it ran) divided by the number of runs that reached it; inf when none did.
+  target, in iterations, evaluations or CPU seconds: what all runs spent (a run that misses the
+  target spent all it ran) divided by the number of runs that reached it; inf when none did.
 - [`write_ioh`][acokit.experiments.anytime.write_ioh]: the runs in IOHprofiler's text format
   (``.info`` + ``.dat``) for IOHanalyzer, one function per dataset, minimising the relative gap
   to the optimum.
@@ -70,42 +71,117 @@ def gap_histories(runs: pd.DataFrame) -> list[np.ndarray]:
     return out
 
 
-def hitting_times(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS) -> np.ndarray:
-    """(runs x targets): first 1-based iteration with best-so-far gap <= target, inf if never
-    (or when the instance's optimum is unknown)."""
+#: What the anytime curves count on their x axis: iterations, evaluations (walks constructed)
+#: or CPU seconds of the run (``time.thread_time``), each cumulative at an iteration's end.
+X_AXES = ("iterations", "evaluations", "cpu")
+#: The column of `ecdf` holding the x value, and the axis in words.
+X_COLUMN = {"iterations": "iteration", "evaluations": "evaluations", "cpu": "cpu_s"}
+X_LABEL = {"iterations": "iterations", "evaluations": "evaluations (ant walks)",
+           "cpu": "CPU seconds"}  # fmt: skip
+
+
+def check_x(x: str) -> str:
+    if x not in X_AXES:
+        raise ConfigError(f"anytime curves are drawn over one of {', '.join(X_AXES)}: {x!r}")
+    return x
+
+
+def _listed(value) -> list:
+    if isinstance(value, str):  # a runs CSV (acokit experiment runs): JSON
+        value = json.loads(value)
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return []
+    return [math.nan if v is None else v for v in value]
+
+
+def x_histories(runs: pd.DataFrame, x: str = "iterations") -> list[np.ndarray]:
+    """Per run, the x value at the end of each iteration: 1, 2, ...; the cumulative
+    evaluations; or the cumulative CPU seconds. A store made before acokit recorded the
+    evaluations per iteration gets ``iteration x ants`` (what every built-in colony makes);
+    CPU times cannot be made up, so runs without them are refused."""
+    check_x(x)
+    lengths = [len(_listed(h)) for h in runs["history_best"]]
+    if x == "iterations":
+        return [np.arange(1.0, n + 1) for n in lengths]
+    column = {"evaluations": "history_evaluations", "cpu": "history_cpu_s"}[x]
+    values = runs[column] if column in runs.columns else [None] * len(runs)
+    out = []
+    for n, ants, h in zip(lengths, runs["ants"], values, strict=True):
+        h = np.asarray(_listed(h), float)
+        if len(h) < n and x == "evaluations":
+            h = np.arange(1.0, n + 1) * float(ants)
+        elif len(h) < n:
+            raise ConfigError("these runs have no CPU time per iteration (a store made before "
+                              "acokit recorded it): draw them over iterations or evaluations")
+        out.append(h[:n])
+    return out
+
+
+def _spent(runs: pd.DataFrame, x: str, xs: list[np.ndarray]) -> np.ndarray:
+    """Per run, the x value it ended with (a run that missed a target spent all of it)."""
+    if x == "iterations":
+        return runs["iterations_run"].to_numpy(float)
+    column = {"evaluations": "evaluations", "cpu": "cpu_s"}[x]
+    total = runs[column].to_numpy(float) if column in runs.columns else np.full(len(runs), np.nan)
+    last = np.array([h[-1] if len(h) else 0.0 for h in xs])
+    return np.where(np.isnan(total), last, total)
+
+
+def hitting_times(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
+                  x: str = "iterations") -> np.ndarray:  # fmt: skip
+    """(runs x targets): the x value (`X_AXES`: the 1-based iteration by default, or the
+    cumulative evaluations or CPU seconds at its end) of the first iteration with best-so-far
+    gap <= target, inf if never (or when the instance's optimum is unknown)."""
     targets = check_targets(targets)
+    xs = x_histories(runs, x)
     out = np.full((len(runs), len(targets)), math.inf)
     for r, gaps in enumerate(gap_histories(runs)):
         with np.errstate(invalid="ignore"):
             for j, tau in enumerate(targets):
                 hit = np.flatnonzero(gaps <= tau + GAP_TOLERANCE)
                 if len(hit):
-                    out[r, j] = hit[0] + 1
+                    out[r, j] = xs[r][hit[0]]
     return out
 
 
-def ecdf(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS) -> pd.DataFrame:
-    """Per configuration and iteration t = 1..max, the fraction of (run, target) pairs with
-    the target reached by iteration t. Columns ``config``, ``iteration``, ``fraction``."""
+def ecdf(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
+         x: str = "iterations") -> pd.DataFrame:  # fmt: skip
+    """Per configuration, the fraction of (run, target) pairs with the target reached by
+    each x: iterations t = 1..max (column ``iteration``), or over evaluations or CPU seconds
+    (columns ``evaluations``, ``cpu_s``) at every value where some run reached a target and
+    at the most any run spent. Columns ``config``, the x column, ``fraction``.
+
+    Over iterations, a colony of 30 ants and one of 15 are charged the same for an iteration,
+    though the first constructs twice the walks: compare colonies of other sizes over
+    evaluations (what IOHprofiler counts) or CPU time (what ACOTSP and irace budget)."""
     if not len(runs):
         raise ConfigError("no runs to draw anytime curves from")
-    times = hitting_times(runs, targets)
+    times = hitting_times(runs, targets, x)
     config = _config(runs).to_numpy()
-    horizon = int(runs["iterations"].max())
+    col = X_COLUMN[x]
+    if x == "iterations":
+        grid = np.arange(1, max(len(_listed(h)) for h in runs["history_best"]) + 1)
+    else:
+        spent = _spent(runs, x, x_histories(runs, x))
+        grid = np.unique(np.concatenate([times[np.isfinite(times)], [spent.max()]]))
     rows = []
     for name in dict.fromkeys(config):
-        t = times[config == name].ravel()
-        for it in range(1, horizon + 1):
-            rows.append({"config": name, "iteration": it, "fraction": float(np.mean(t <= it))})
-    return pd.DataFrame(rows, columns=["config", "iteration", "fraction"])
+        t = np.sort(times[config == name].ravel())
+        fractions = np.searchsorted(t, grid, side="right") / len(t)  # reached by each x
+        rows += [{"config": name, col: int(g) if x == "iterations" else float(g),
+                  "fraction": float(f)} for g, f in zip(grid, fractions, strict=True)]  # fmt: skip
+    return pd.DataFrame(rows, columns=["config", col, "fraction"])
 
 
-def ert(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS) -> pd.DataFrame:
-    """Expected running time in iterations per configuration and target gap. Columns
-    ``config``, ``target``, ``runs``, ``reached``, ``ERT`` (inf where no run reached it)."""
+def ert(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
+        x: str = "iterations") -> pd.DataFrame:  # fmt: skip
+    """Expected running time per configuration and target gap, in iterations (default),
+    evaluations or CPU seconds (``x``): what all runs spent until they reached the target (a
+    run that missed it: all it spent) over the number that reached it. Columns ``config``,
+    ``target``, ``runs``, ``reached``, ``ERT`` (inf where no run reached it)."""
     targets = check_targets(targets)
-    times = hitting_times(runs, targets)
-    spent = runs["iterations_run"].to_numpy(float)
+    times = hitting_times(runs, targets, x)
+    spent = _spent(runs, x, x_histories(runs, x))
     config = _config(runs).to_numpy()
     rows = []
     for name in dict.fromkeys(config):
