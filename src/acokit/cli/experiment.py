@@ -132,13 +132,16 @@ def runs_cmd(results, output):
         click.echo(text, nl=False)
 
 
-@experiment.command("ioh", short_help="Export histories for IOHanalyzer.")
+@experiment.command("ioh", short_help="Export histories for IOHanalyzer and iohinspector.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
 @click.option("--output", "-o", required=True, type=click.Path(file_okay=False),
               help="Folder to write (one sub-folder per configuration).")
 def ioh_cmd(results, output):
-    """Export the best-so-far histories of a results store in IOHprofiler's format, to load
-    the folder (zipped) into IOHanalyzer. f(x) is the gap to the optimum, minimised."""
+    """Export the best-so-far histories of a results store in IOHexperimenter's format (JSON
+    metadata and .dat files, as ioh's Analyzer logger writes them): load the folder with
+    iohinspector's DataManager.add_folder, or zip it for IOHanalyzer. One function per
+    dataset; f(x) is the best-so-far gap to the optimum, minimised; evaluations are ant
+    walks."""
     from acokit.experiments import load_results
     from acokit.experiments.anytime import write_ioh
 

@@ -13,9 +13,9 @@ fast it gets there:
 - [`ert`][acokit.experiments.anytime.ert]: expected running time (Auger and Hansen 2005) per
   target, in iterations, evaluations or CPU seconds: what all runs spent (a run that misses the
   target spent all it ran) divided by the number of runs that reached it; inf when none did.
-- [`write_ioh`][acokit.experiments.anytime.write_ioh]: the runs in IOHprofiler's text format
-  (``.info`` + ``.dat``) for IOHanalyzer, one function per dataset, minimising the relative gap
-  to the optimum.
+- [`write_ioh`][acokit.experiments.anytime.write_ioh]: the runs in IOHexperimenter's format
+  (JSON metadata + ``.dat`` files, as ioh's Analyzer logger writes them) for IOHanalyzer and
+  iohinspector, one function per dataset, minimising the relative gap to the optimum.
 """
 
 from __future__ import annotations
@@ -215,17 +215,58 @@ def map_sizes(runs: pd.DataFrame) -> dict[str, int]:
     return sizes
 
 
+#: The IOHexperimenter release whose Analyzer output `write_ioh` mirrors (read from its files).
+IOH_FORMAT_VERSION = "0.4.2"
+
+
+def ioh_trace(gaps: np.ndarray, walks: np.ndarray, evaluations: int) -> list[tuple[int, float]]:
+    """One run's ``.dat`` lines: (evaluation, best-so-far gap) at evaluation 1, at each
+    improvement and at the last evaluation, as ioh's Analyzer logs a run.
+
+    ``walks`` holds the evaluations (walks constructed) done by the end of each iteration,
+    ``evaluations`` the run's total. The store keeps the best-so-far per iteration, not per
+    walk, so an improvement is logged at the last walk of its iteration: the fixed-target
+    times are those of ``hitting_times(..., x="evaluations")``, never early. What the first
+    walk found is not stored: the line at evaluation 1, which IOH readers need to tell runs
+    apart, says inf unless the first iteration was one walk. A run that never found a path
+    stays at inf.
+    """
+    trace = [(1, math.inf)]
+    best = math.inf
+    for e, value in zip(walks, gaps, strict=True):
+        if np.isfinite(value) and value < best - GAP_TOLERANCE:
+            best = max(float(value), 0.0)
+            if int(e) <= trace[-1][0]:  # the first walk (or an iteration of no walks)
+                trace[-1] = (trace[-1][0], best)
+            else:
+                trace.append((int(e), best))
+    if trace[-1][0] < evaluations:
+        trace.append((int(evaluations), best))
+    return trace
+
+
+def _ioh_number(value: float) -> str:
+    return repr(value) if math.isfinite(value) else "Inf"  # repr: the exact float back
+
+
 def write_ioh(runs: pd.DataFrame, directory: str | Path,
               sizes: Mapping[str, int] | None = None) -> list[Path]:  # fmt: skip
-    """Write the runs in IOHprofiler's format, readable by IOHanalyzer; returns the files.
+    """Write the runs in IOHexperimenter's format, as its Analyzer logger does (ioh 0.4.2),
+    for IOHanalyzer and iohinspector; returns the files written.
 
-    One folder per configuration (algId ``PFACO-30-20``), one function per dataset (funcId 1,
-    2, ... in order, funcName the dataset), DIM the map's cell count (``sizes``, by default
-    from the built-in datasets; 1 where unknown), IOH instance = the instance's 1-based index
-    in the dataset. f(x) is the best-so-far relative gap to the optimum (minimised, 0 =
-    optimal); the evaluation count is iteration x ants (one evaluation per ant walk). A line
-    is written at the first path and at each improvement; a run that never found a path has
-    one line, f(x) = Inf, at its last evaluation.
+    One folder per configuration (the algorithm, ``PFACO-30-20``), holding per dataset (the
+    function: id 1, 2, ... in order, named by the dataset) ``IOHprofiler_f1_20x20.json``, the
+    metadata and the list of runs, and ``data_f1_20x20/IOHprofiler_f1_DIM400.dat``, a header
+    line and the lines of `ioh_trace` per run. The dimension is the map's cell count
+    (``sizes``, by default from the built-in datasets; 1 where unknown); the IOH instance is
+    the instance's 1-based index in the dataset; each run carries its ``repetition`` as a run
+    attribute (not its 64-bit seed: IOH's attributes are doubles). f(x) (``raw_y``) is the
+    best-so-far relative gap to the optimum, minimised: 0 is optimal whatever the instance's
+    length, so IOH's targets, which are shared by the instances of a function, mean the same
+    on every instance. Evaluations count ant walks, as the store counted them (``ants x
+    iterations`` for the built-in colonies and for stores made before it did). The best
+    solution's ``x`` is left empty: the solution is a path, not a vector of the dimension's
+    numbers.
     """
     runs = runs.reset_index(drop=True)
     if not len(runs):
@@ -233,47 +274,56 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path,
     sizes = map_sizes(runs) if sizes is None else sizes
     out_dir = Path(directory)
     gaps = gap_histories(runs)
+    walks = x_histories(runs, "evaluations")  # the store's, or iteration x ants in old stores
+    spent = _spent(runs, "evaluations", walks)
     config = _config(runs)
+    repetition = runs["repetition"] if "repetition" in runs.columns else pd.Series(0, runs.index)
     files = []
     for fid, ds in enumerate(dict.fromkeys(runs["dataset"]), start=1):
         in_ds = runs["dataset"] == ds
         index = {name: k for k, name in enumerate(dict.fromkeys(runs.loc[in_ds, "instance"]), 1)}
+        stem = f"f{fid}_{_safe(str(ds))}"
         for name in dict.fromkeys(config[in_ds]):
-            sel = runs.index[in_ds & (config == name)]
+            sel = sorted(
+                runs.index[in_ds & (config == name)],
+                key=lambda r: (index[runs.at[r, "instance"]], int(repetition[r])),
+            )
             alg = out_dir / _safe(name)
-            data_rel = f"data_f{fid}_{_safe(ds)}"
-            (alg / data_rel).mkdir(parents=True, exist_ok=True)
-            info = alg / f"IOHprofiler_f{fid}_{_safe(ds)}.info"
-            blocks = []
+            (alg / f"data_{stem}").mkdir(parents=True, exist_ok=True)
             by_dim: dict[int, list[int]] = {}
             for r in sel:
                 by_dim.setdefault(int(sizes.get(runs.at[r, "instance"], 1)), []).append(r)
+            scenarios = []
             for dim, rows in by_dim.items():
-                dat_rel = f"{data_rel}/IOHprofiler_f{fid}_DIM{dim}.dat"
-                entries, lines = [], []
+                dat_rel = f"data_{stem}/IOHprofiler_f{fid}_DIM{dim}.dat"
+                lines, entries = [], []
                 for r in rows:
-                    ants = int(runs.at[r, "ants"])
-                    g = gaps[r]
-                    lines.append('"function evaluation" "best-so-far f(x)"')
-                    best, last = math.inf, max(len(g), 1) * ants
-                    for it, value in enumerate(g, start=1):
-                        if np.isfinite(value) and value < best - GAP_TOLERANCE:
-                            best = max(float(value), 0.0)
-                            lines.append(f"{it * ants} {best:.10e}")
-                    if not math.isfinite(best):
-                        lines.append(f"{last} Inf")
-                    final = f"{best:.10e}" if math.isfinite(best) else "Inf"
-                    entries.append(f"{index[runs.at[r, 'instance']]}:{last}|{final}")
+                    done = int(spent[r])
+                    trace = ioh_trace(gaps[r], walks[r], done)
+                    lines.append("evaluations raw_y")
+                    lines += [f"{e} {_ioh_number(y)}" for e, y in trace]
+                    best = min(trace, key=lambda line: (line[1], line[0]))
+                    entries.append({
+                        "instance": index[runs.at[r, "instance"]], "evals": done,
+                        "best": {"evals": best[0], "x": [],
+                                 "y": best[1] if math.isfinite(best[1]) else None},
+                        "repetition": int(repetition[r]),
+                    })  # fmt: skip
                 (alg / dat_rel).write_text("\n".join(lines) + "\n")
                 files.append(alg / dat_rel)
-                blocks.append(
-                    f"suite = 'acokit', funcId = {fid}, funcName = '{ds}', DIM = {dim}, "
-                    f"maximization = 'F', algId = '{name}', algInfo = 'acokit "
-                    f"{runs.at[rows[0], 'variant']}, {runs.at[rows[0], 'ants']} ants x "
-                    f"{runs.at[rows[0], 'iterations']} iterations'\n"
-                    f"% f(x) = best-so-far length / optimum - 1; evaluations = ant walks\n"
-                    f"{dat_rel}, " + ", ".join(entries)
-                )  # fmt: skip
-            info.write_text("\n".join(blocks) + "\n")
-            files.append(info)
+                scenarios.append({"dimension": dim, "path": dat_rel, "runs": entries})
+            first = sel[0]
+            meta = {
+                "version": IOH_FORMAT_VERSION, "suite": "acokit", "function_id": fid,
+                "function_name": str(ds), "maximization": False,
+                "algorithm": {"name": name, "info": (
+                    f"acokit {runs.at[first, 'variant']}, {runs.at[first, 'ants']} ants x "
+                    f"{runs.at[first, 'iterations']} iterations; f = best-so-far length / "
+                    f"optimum - 1, evaluations = ant walks")},
+                "run_attributes": ["repetition"],
+                "attributes": ["evaluations", "raw_y"], "scenarios": scenarios,
+            }  # fmt: skip
+            meta_file = alg / f"IOHprofiler_{stem}.json"
+            meta_file.write_text(json.dumps(meta, indent=1, allow_nan=False) + "\n")
+            files.append(meta_file)
     return files
