@@ -175,6 +175,13 @@ def test_bonferroni_dunn_figure_draws_the_control_interval():
     assert "c2-5-3" in fig._suptitle.get_text()
     with pytest.raises(ConfigError, match="no configuration 'nope'; configurations: c0-5-3"):
         stats_plots.cd_figure(runs_frame(m), method="bonferroni-dunn", control="nope")
+    # the label in any case, variant-budget, or the variant when it ran one budget
+    two = pd.concat([runs_frame(m), runs_frame(m + 1).assign(budget="9-9")])
+    for name in ("C2-5-3", "c2-5-3"):
+        fig = stats_plots.cd_figure(two, method="bonferroni-dunn", control=name)
+        assert "control c2-5-3 +/- CD" in fig._suptitle.get_text()
+    with pytest.raises(ConfigError, match="control 'c2' is c2-5-3 or c2-9-9: name one"):
+        stats_plots.cd_figure(two, method="bonferroni-dunn", control="c2")
     with pytest.raises(ConfigError, match="a control is for --method bonferroni-dunn"):
         stats_plots.cd_figure(runs_frame(m), method="nemenyi", control="c2")
 

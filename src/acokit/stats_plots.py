@@ -120,22 +120,36 @@ class RankTest:
     control: str | None = None
 
 
-def _control(columns: Sequence[str], control: str) -> str:
-    """A configuration by its label (``PFACO-30-20``) or, when unique, its variant name."""
-    if control in columns:
-        return control
-    found = [c for c in columns if c.lower().startswith(control.lower() + "-")
-             and c[len(control) + 1:].count("-") <= 1]  # fmt: skip
+def _control(columns: Sequence[str], control: str,
+             aliases: dict[str, set[str]] | None = None) -> str:  # fmt: skip
+    """A configuration by its label (``PFACO-30-20``, any case) or an alias of it (the
+    variant and budget ``pfaco-30-20``, or the variant ``pfaco`` when it ran one budget)."""
+    found = {c for c in columns if c.lower() == control.lower()}
+    found = found or (aliases or {}).get(control.lower(), set()) & set(columns)
     if len(found) == 1:
-        return found[0]
-    raise ConfigError(f"no configuration {control!r}" + (" alone" if found else "") +
-                      f"; configurations: {', '.join(columns)}")  # fmt: skip
+        return found.pop()
+    if found:
+        raise ConfigError(f"control {control!r} is {' or '.join(sorted(found))}: name one")
+    raise ConfigError(f"no configuration {control!r}; configurations: {', '.join(columns)}")
+
+
+def _aliases(runs: Any) -> dict[str, set[str]]:
+    from acokit.experiments.metrics import _config
+
+    out: dict[str, set[str]] = {}
+    for v, b in dict.fromkeys(zip(runs["variant"].astype(str), runs["budget"].astype(str),
+                                  strict=True)):  # fmt: skip
+        for key in (f"{v}-{b}", v):
+            out.setdefault(key.lower(), set()).add(_config(v, b))
+    return out
 
 
 def rank_test(matrix: pd.DataFrame, method: str = "nemenyi", alpha: float = stats.ALPHA,
-              control: str | None = None) -> RankTest:  # fmt: skip
+              control: str | None = None,
+              aliases: dict[str, set[str]] | None = None) -> RankTest:  # fmt: skip
     """Nemenyi (all pairs) or Bonferroni-Dunn (each against ``control``, by default the best
-    mean rank) over an (instances x configurations) matrix of per-instance medians."""
+    mean rank) over an (instances x configurations) matrix of per-instance medians.
+    ``aliases`` maps other names of a configuration (lower case) to its column."""
     if _check_method(method) == "holm":
         raise ConfigError("rank_test is Nemenyi's or Bonferroni-Dunn's; Holm: stats.posthoc")
     if matrix.isna().any().any():
@@ -148,7 +162,8 @@ def rank_test(matrix: pd.DataFrame, method: str = "nemenyi", alpha: float = stat
     r = ranks.to_numpy()
     different = np.abs(r[:, None] - r[None, :]) >= cd
     if method == "bonferroni-dunn":
-        control = _control(list(matrix.columns), control) if control else ranks.idxmin()
+        columns = list(matrix.columns)
+        control = _control(columns, control, aliases) if control else ranks.idxmin()
         keep = np.zeros_like(different)
         c = list(matrix.columns).index(control)
         keep[c, :] = keep[:, c] = True
@@ -209,8 +224,8 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
             configurations' names sit beside the axis, so long names need ``"page"``.
         method: ``"holm"`` (bars: pairwise Wilcoxon-Holm not significant), ``"nemenyi"``
             (bars: mean ranks within CD) or ``"bonferroni-dunn"`` (against ``control``).
-        control: Bonferroni-Dunn's control, a configuration label (``PFACO-30-20``) or a
-            variant name when it has one budget [default: the best mean rank].
+        control: Bonferroni-Dunn's control: a configuration (``PFACO-30-20`` or
+            ``pfaco-30-20``), or a variant run at one budget [default: the best mean rank].
     """
     import scikit_posthocs as sp
 
@@ -234,7 +249,7 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
         head = f"bars: no significant difference (Wilcoxon-Holm, alpha {alpha:g})"
         test = None
     else:
-        test = rank_test(matrix, method, alpha, control)
+        test = rank_test(matrix, method, alpha, control, _aliases(runs))
         ranks = test.ranks
         # as p-values for scikit-posthocs: 0 = different, 1 = not (Bonferroni-Dunn: no bars)
         sig = (~test.different).astype(float) if method == "nemenyi" else \
