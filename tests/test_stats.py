@@ -317,21 +317,6 @@ def test_hitting_times_ecdf_and_ert_against_hand_computed():
         anytime.ert(runs, (-0.1,))
 
 
-def test_ioh_export_is_readable_and_matches_the_histories(tmp_path):
-    files = anytime.write_ioh(anytime_runs(), tmp_path, sizes={"i0": 100, "i1": 100})
-    info = (tmp_path / "x-2-4" / "IOHprofiler_f1_d.info").read_text().splitlines()
-    assert info[0].startswith("suite = 'acokit', funcId = 1, funcName = 'd', DIM = 100, "
-                              "maximization = 'F', algId = 'x-2-4'")  # fmt: skip
-    assert info[2] == "data_f1_d/IOHprofiler_f1_DIM100.dat, 1:8|0.0000000000e+00, " \
-        "2:8|2.5000000000e-01"  # fmt: skip
-    dat = (tmp_path / "x-2-4" / "data_f1_d" / "IOHprofiler_f1_DIM100.dat").read_text()
-    runs = dat.split('"function evaluation" "best-so-far f(x)"\n')[1:]
-    assert [r.split() for r in runs] == [["4", "2.0000000000e-01", "6", "1.0000000000e-01",
-                                          "8", "0.0000000000e+00"],
-                                         ["2", "5.0000000000e-01", "6", "2.5000000000e-01"]]
-    assert len(files) == 4
-
-
 # ----------------------------------------------------------------------------- real runs, CLI
 
 
@@ -399,8 +384,8 @@ def test_ecdf_from_the_runs_csv_equals_the_store(ablation_store, tmp_path, monke
 
 def test_cli_ioh_export_and_bad_input(ablation_store, tmp_path, monkeypatch, capsys):
     _cli(monkeypatch, capsys, "experiment", "ioh", ablation_store, "-o", tmp_path / "ioh")
-    infos = sorted((tmp_path / "ioh").rglob("*.info"))
-    assert len(infos) == 8 and "DIM = 100" in infos[0].read_text()
+    metas = sorted((tmp_path / "ioh").rglob("*.json"))  # tests/test_ioh.py loads them
+    assert len(metas) == 8 and '"dimension": 100' in metas[0].read_text()
     code, _, err = run_cli(monkeypatch, capsys, "plot", "cd", ablation_store, "-o",
                            tmp_path / "x.png", "--dataset", "nope")  # fmt: skip
     assert code == 2
