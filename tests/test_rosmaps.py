@@ -463,3 +463,18 @@ def test_the_robot_map_figure_draws_metres(tmp_path):
     # the view keeps the known rows (0 and 1, y in [0.5, 1.5]) and 0.25 m around them
     assert axes[0].get_ylim() == pytest.approx((0.25, 1.75))
     assert axes[0].get_xlim() == pytest.approx((-1.25, 2.25))
+
+
+def test_the_solving_page_figure_is_drawn_by_the_docs_hook():
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("figures_hook",
+                                                  root / "docs" / "hooks" / "figures.py")  # fmt: skip
+    hook = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hook)
+    page = (root / "docs" / "solving.md").read_text()
+    shown = re.findall(r"!\[[^\]]*\]\(img/figures/([\w-]+)\.png\)", page)
+    assert shown == list(hook.SOLVING_FIGURE_NAMES) == ["robot-map"]
+    fig = hook.draw_solving()["robot-map"]
+    assert [ax.get_xlabel() for ax in fig.axes[:3]] == ["x (m)"] * 3

@@ -38,17 +38,20 @@ def on_files(files: Files, config) -> Files:
     for file in [f for f in files if f.src_uri.startswith("hooks/")]:
         files.remove(file)
     began = time.perf_counter()
-    for name, fig in draw().items():
+    figures = {**draw(), **draw_solving()}
+    for name, fig in figures.items():
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=DPI)
         files.append(File.generated(config, f"img/figures/{name}.png", content=buffer.getvalue()))
-    log.info("figures: drew %d images in %.1f s", len(FIGURE_NAMES), time.perf_counter() - began)
+    log.info("figures: drew %d images in %.1f s", len(figures), time.perf_counter() - began)
     return files
 
 
 # No CD diagram: its Wilcoxon tests take seconds on ties; "Comparing variants" shows one.
 FIGURE_NAMES = ("path", "fig2-pheromone", "fig2-pheromone-shared", "fig3-initial-pheromone",
-                "fig4-convergence", "ablation", "ecdf", "tour", "robot-map")  # fmt: skip
+                "fig4-convergence", "ablation", "ecdf", "tour")  # fmt: skip
+#: The images of "Solving maps" (solving.md).
+SOLVING_FIGURE_NAMES = ("robot-map",)
 
 
 def draw() -> dict:
@@ -72,8 +75,6 @@ def draw() -> dict:
     cities = np.random.default_rng(1).random((40, 2)) * 100
     problem = TSPProblem.from_coords(cities, candidates=10)
     tour = solve_tsp(problem, variant="acs-2opt", ants=10, iterations=20, seed=0)
-    ros_map = acokit.read_map(ROS_MAP)
-    robot = acokit.solve(ros_map, ROS_START, ROS_GOAL, units="m", inflate=ROS_INFLATE, seed=0)
     figures = {
         "path": plotting.path_figure(grid, best, START, GOAL, walks=recorder),
         "fig2-pheromone": plotting.pheromone_figure(grid, START, GOAL, first),
@@ -85,11 +86,23 @@ def draw() -> dict:
         "ecdf": stats_plots.ecdf_figure(store),
         "tour": plotting.tour_figure(problem, tour, title=f"ACS + 2-opt on 40 random cities: "
                                                           f"length {tour.length:.0f}"),
-        "robot-map": plotting.robot_map_figure(ros_map, robot, ROS_START, ROS_GOAL,
-                                               inflate=ROS_INFLATE),
     }  # fmt: skip
     folder.cleanup()
     assert tuple(figures) == FIGURE_NAMES
+    return figures
+
+
+def draw_solving() -> dict:
+    """The figure of "Solving maps": the bundled ROS map, inflated, and PFACO's path in metres
+    (30 ants, 20 iterations: about 0.5 s of solving)."""
+    import acokit
+    from acokit import plotting
+
+    ros_map = acokit.read_map(ROS_MAP)
+    robot = acokit.solve(ros_map, ROS_START, ROS_GOAL, units="m", inflate=ROS_INFLATE, seed=0)
+    figures = {"robot-map": plotting.robot_map_figure(ros_map, robot, ROS_START, ROS_GOAL,
+                                                      inflate=ROS_INFLATE)}  # fmt: skip
+    assert tuple(figures) == SOLVING_FIGURE_NAMES
     return figures
 
 
