@@ -27,7 +27,7 @@ from acokit.tune.ablation import differences
 from acokit.tune.instances import budget_of, load_instances
 from acokit.tune.race import RacingPruner
 from acokit.validators import in_range
-from tests.cli_runner import run_cli
+from cli_runner import run_cli
 
 TSP = Path(__file__).parent / "data" / "tsplib"
 
