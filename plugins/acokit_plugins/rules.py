@@ -12,6 +12,7 @@ import attrs
 from numba import njit
 
 import acokit
+from acokit.construction import transition
 from acokit.sampling import draw
 from acokit.validators import non_negative
 
@@ -31,7 +32,8 @@ def _look_ahead_weight(ctx, P, A, k, node, prev, s):
         t = ctx.neighbors[j, s2]
         if t >= 0 and t != node and (j == ctx.goal or not ctx.visited[k, t + ctx.pad]):
             best = max(best, ctx.table[j, s2])
-    return ctx.table[node, s] * best**P.depth_weight * ctx.turn[prev, s]
+    # the continuation multiplies the table's tau^alpha eta_beta before the turn factor
+    return transition(ctx.table[node, s] * best**P.depth_weight, 1.0, ctx.turn[prev, s])
 
 
 LOOK_AHEAD = acokit.PROPORTIONAL.replace(weight=_look_ahead_weight)
@@ -69,9 +71,12 @@ def _own_weight(ctx, P, A, k, node, prev, s):
     t = ctx.neighbors[node, s]
     if t < 0 or ctx.visited[k, t + ctx.pad]:
         return 0.0
-    return ctx.tau[node, s] ** A[k].alpha * ctx.eta[node, s] ** A[k].beta * (
-        ctx.eta_beta[node, s] * ctx.turn[prev, s]
-    )
+    # the ant's own eta^beta where eta_beta stands; eta_beta is the edge factors alone here
+    # (beta = 0), multiplied into the turn factor first, as this rule always has
+    return transition(
+        ctx.tau[node, s] ** A[k].alpha, ctx.eta[node, s] ** A[k].beta,
+        ctx.eta_beta[node, s] * ctx.turn[prev, s],
+    )  # fmt: skip
 
 
 HETEROGENEOUS = acokit.Steps(

@@ -20,7 +20,6 @@ import pluggy
 from acokit import hookspecs
 from acokit.catalogue import Registry, catalogue
 from acokit.construction.parts import WalkPart, check_composition
-from acokit.construction.steps import local_update_step
 from acokit.errors import AcokitError, ConfigError, PluginError
 from acokit.kernels import TransitionFactors, combine_factors, deposit
 from acokit.plugin import ROLES, Plugin
@@ -395,7 +394,7 @@ class Colony:
         if len(parts) != len(self._parts) or any(
             a is not b for a, b in zip(parts, self._parts, strict=True)
         ):  # fmt: skip
-            check_composition(parts[0], parts[1:])
+            check_composition(parts[0], parts[1:], getattr(self.problem, "walk_context", None))
             self._parts, self._shapers = parts, self._route_shapers(parts)
         return parts
 
@@ -405,10 +404,10 @@ class Colony:
         return self.problem.construct(self, parts, edge, turn)
 
     def _route_shapers(self, parts: list[WalkPart]) -> list[str]:
-        """Plugins that may rewrite routes after the kernel made them: a ``moved`` step
-        (other than ACS's local update, which leaves the route alone) or a post-walk hook.
-        The kernel checks every move it makes itself."""
-        moving = {p.plugin for p in parts if p.steps.moved not in (None, local_update_step)}
+        """Plugins that may rewrite routes after the kernel made them: a ``moved`` step that
+        says it does (``Steps.rewrites_routes``; ACS's local update leaves the route alone)
+        or a post-walk hook. The kernel checks every move it makes itself."""
+        moving = {p.plugin for p in parts if p.steps.rewrites_routes}
         return [
             p.name for p in self.plugins.values()
             if p.name in moving or hasattr(p, "acokit_post_walk")

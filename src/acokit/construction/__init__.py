@@ -11,6 +11,7 @@ blocks: [`acokit.sampling`][acokit.sampling] and
 [`acokit.construction.steps`][acokit.construction.steps].
 """
 
+from acokit.construction.context import Array, Scalar, WalkContext, reads
 from acokit.construction.parts import Steps, WalkPart
 from acokit.construction.points import BACKTRACK, DROPPED, KILL
 from acokit.construction.rule import Rule
@@ -28,26 +29,32 @@ from acokit.construction.steps import (
     standard_steps,
     table_weight,
     tabulate,
+    transition,
 )
 
 __all__ = [
     "ACS",
     "ACS_ALPHA",
+    "Array",
     "BACKTRACK",
     "DROPPED",
     "KILL",
     "PROPORTIONAL",
     "PSEUDO_RANDOM",
     "Rule",
+    "Scalar",
     "Steps",
+    "WalkContext",
     "WalkPart",
     "dead_end_policy",
     "live_linear_weight",
     "live_weight",
     "local_update_step",
     "pseudo_random_choice",
+    "reads",
     "roulette_choice",
     "standard_steps",
     "table_weight",
     "tabulate",
+    "transition",
 ]

@@ -8,6 +8,7 @@ from typing import Any
 
 import attrs
 
+from acokit.construction.context import WalkContext, lacking
 from acokit.errors import PluginError
 
 #: Step points any plugin may supply (called for each contributor, in variant order).
@@ -51,6 +52,11 @@ class Steps:
             rules whose ant k depends on the finished walks of ants 0..k-1). Rule only.
         python: run the whole walk as plain Python, these functions as they are (for
             prototyping a rule before compiling it: about 1000x slower, same walks).
+        rewrites_routes: the ``moved`` step may rewrite the route (default: whether there is
+            a ``moved`` step). The engine then checks every route legal after the walk;
+            False where the step only reads the route (ACS's local update), which spares
+            the check. [`replace`][acokit.Steps.replace] with a new ``moved``
+            resets it to the default.
     """
 
     prepare: Callable | None = attrs.field(default=None, validator=_function)
@@ -63,6 +69,9 @@ class Steps:
     ant_fields: tuple[str, ...] = attrs.field(default=(), converter=tuple, validator=_fields)
     sequential: bool = False
     python: bool = False
+    rewrites_routes: bool = attrs.field(
+        default=attrs.Factory(lambda self: self.moved is not None, takes_self=True)
+    )
 
     def supplied(self) -> dict[str, Callable]:
         """The points this object supplies, by name."""
@@ -70,6 +79,8 @@ class Steps:
 
     def replace(self, **changes: Any) -> Steps:
         """A copy with some step functions replaced (``RULE.replace(choose=my_choose)``)."""
+        if "moved" in changes and "rewrites_routes" not in changes:  # a new step: the default
+            changes["rewrites_routes"] = changes["moved"] is not None
         return attrs.evolve(self, **changes)
 
 
@@ -123,8 +134,12 @@ def _finite(value: Any) -> bool:
         return False
 
 
-def check_composition(rule: WalkPart, extensions: list[WalkPart]) -> None:
-    """Refuse a rule without a weight or choice, and extensions that decide for the rule."""
+def check_composition(
+    rule: WalkPart, extensions: list[WalkPart], context: WalkContext | None = None
+) -> None:
+    """Refuse a rule without a weight or choice, extensions that decide for the rule, and
+    (given the problem's ``context``) a part whose step functions read a field of ``ctx``
+    that the problem's walk does not offer."""
     for point in ("weight", "choose"):
         if getattr(rule.steps, point) is None:
             raise PluginError(f"construction rule '{rule.plugin}' supplies no '{point}' step")
@@ -138,4 +153,13 @@ def check_composition(rule: WalkPart, extensions: list[WalkPart]) -> None:
         if part.steps.sequential:
             raise PluginError(
                 f"plugin '{part.plugin}' asks for sequential ants; only the construction rule may"
+            )
+    if context is None:
+        return
+    for part in (rule, *extensions):
+        missing = lacking(part.steps, context)
+        if missing:
+            raise PluginError(
+                f"plugin '{part.plugin}' reads {', '.join('ctx.' + f for f in missing)}, which "
+                f"the {context.name} does not offer (its fields: {', '.join(context.fields)})"
             )

@@ -11,10 +11,26 @@ compiled walk a third of its speed.
 from __future__ import annotations
 
 from numba import njit
+from numba.extending import register_jitable
 
 from acokit.construction.parts import Steps
 from acokit.construction.points import BACKTRACK, KILL
 from acokit.sampling import local_update, pseudo_random, roulette
+
+
+# register_jitable, not @njit(inline="always"): compiled steps call it as a numba function,
+# which LLVM inlines (the walks run as fast), and the plain-Python path, which runs the steps as
+# Python, calls it as Python (a call into a numba function from Python, one per slot, made
+# those walks 1.7x slower). Inlined in numba's IR instead (an overload with inline="always"),
+# the composed grid walk returned every ant as failed (numba 0.68).
+@register_jitable
+def transition(tau_alpha, eta_beta, turn):
+    """The standard weight of a move, ``tau^alpha * eta_beta * turn``, multiplied in that
+    order: the one place the formula is written, so every step built on it gives the same
+    bits. ``tau_alpha`` comes powered by the caller, so that a step for alpha = 1 passes tau
+    itself (the power costs even where it changes nothing); a factor a step has already
+    taken into a table is passed as 1.0, which multiplies exactly (and compiles away)."""
+    return tau_alpha * eta_beta * turn
 
 
 @njit(inline="always")
@@ -24,28 +40,28 @@ def tabulate(ctx, P, A):
     [`live_weight`][acokit.construction.steps.live_weight])."""
     tau, eta_beta, table = ctx.tau, ctx.eta_beta, ctx.table
     n, m = table.shape
-    if P.alpha == 1.0:
+    if P.alpha == 1.0:  # no power in the loop: tau as it is
         for i in range(n):
             for s in range(m):
-                table[i, s] = tau[i, s] * eta_beta[i, s]
+                table[i, s] = transition(tau[i, s], eta_beta[i, s], 1.0)
     else:
         alpha = P.alpha
         for i in range(n):
             for s in range(m):
-                table[i, s] = tau[i, s] ** alpha * eta_beta[i, s]
+                table[i, s] = transition(tau[i, s] ** alpha, eta_beta[i, s], 1.0)
 
 
 @njit(inline="always")
 def table_weight(ctx, P, A, k, node, prev, s):
     """``tau^alpha * eta^beta * edge factors * turn[prev, s]`` from
     [`tabulate`][acokit.construction.steps.tabulate]'s table."""
-    return ctx.table[node, s] * ctx.turn[prev, s]
+    return transition(ctx.table[node, s], 1.0, ctx.turn[prev, s])
 
 
 @njit(inline="always")
 def live_weight(ctx, P, A, k, node, prev, s):
     """The same weight, from tau as it is now (for rules whose steps change tau)."""
-    return ctx.tau[node, s] ** P.alpha * ctx.eta_beta[node, s] * ctx.turn[prev, s]
+    return transition(ctx.tau[node, s] ** P.alpha, ctx.eta_beta[node, s], ctx.turn[prev, s])
 
 
 @njit(inline="always")
@@ -53,7 +69,7 @@ def live_linear_weight(ctx, P, A, k, node, prev, s):
     """[`live_weight`][acokit.construction.steps.live_weight] for alpha = 1 (a separate step:
     with the power behind a branch on alpha, the compiler evaluated it for every slot anyway, 3x
     slower)."""
-    return ctx.tau[node, s] * ctx.eta_beta[node, s] * ctx.turn[prev, s]
+    return transition(ctx.tau[node, s], ctx.eta_beta[node, s], ctx.turn[prev, s])
 
 
 @njit(inline="always")
@@ -92,10 +108,11 @@ PROPORTIONAL = Steps(
 )
 #: ACS's transition without the local update (q0 > 0, xi = 0).
 PSEUDO_RANDOM = PROPORTIONAL.replace(choose=pseudo_random_choice)
-#: ACS's transition with the local update (tau changes during the walk), for alpha = 1.
+#: ACS's transition with the local update (tau changes during the walk), for alpha = 1. The
+#: update leaves the route alone, so the engine need not check the routes after the walk.
 ACS = Steps(
     weight=live_linear_weight, choose=pseudo_random_choice, moved=local_update_step,
-    dead_end=dead_end_policy,
+    dead_end=dead_end_policy, rewrites_routes=False,
 )  # fmt: skip
 #: The same for any alpha.
 ACS_ALPHA = ACS.replace(weight=live_weight)

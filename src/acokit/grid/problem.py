@@ -54,6 +54,8 @@ class GridProblem:
 
     kind = "grid"
     n_slots = 8
+    #: The ``ctx`` its walk kernel offers step functions (`acokit.grid.walk.GridWalk`).
+    walk_context = grid_walk.CONTEXT
 
     def __init__(
         self,

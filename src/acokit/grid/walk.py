@@ -10,11 +10,12 @@ plugins by `acokit.construction.compose`.
 from __future__ import annotations
 
 import sys
-from typing import NamedTuple
+from typing import Annotated, NamedTuple
 
 import numpy as np
 from numba import njit
 
+from acokit.construction.context import Array, Scalar, WalkContext
 from acokit.construction.points import (  # the kernel's step points; BACKTRACK re-exported
     BACKTRACK,  # noqa: F401
     DROPPED,
@@ -80,53 +81,61 @@ def legal_bits(neighbors: np.ndarray) -> np.ndarray:
 class GridWalk(NamedTuple):
     """The state of one call of the grid's walk kernel, as step functions see it (``ctx``).
 
+    Each field's annotation declares its type (`acokit.construction.context`; shapes in N
+    cells, S = 8 slots, M ants and L, the route capacity: the map's free cells). ``CONTEXT``
+    declares it to the engine, which refuses a step function that reads another field.
+
     Attributes:
-        tau: (N, 8) float64 pheromone (the ACS local update edits it during the walk).
-        eta: (N, 8) float64 heuristic.
-        eta_beta: (N, 8) ``eta**beta`` times the edge factors.
-        turn: (9, 8) float64 factor per (slot of the previous move, next slot); row 8: none.
-        table: (N, 8) float64 scratch a rule may fill in ``prepare`` (e.g. tau^alpha eta^beta).
-        mirror: (N, 8) int32 slot of the reverse move whose pheromone mirrors a move's
-            (-1 everywhere on the grid: pheromone is directed).
-        moves: (N,) uint8 legal-move bits (bit s: slot s is legal).
-        neighbors: (N, 8) int32 target of each slot, -1 where illegal.
-        offsets: (8,) node-id change of each slot.
+        tau: pheromone (the ACS local update edits it during the walk).
+        eta: heuristic.
+        eta_beta: ``eta**beta`` times the edge factors.
+        turn: factor per (slot of the previous move, next slot); row 8: none.
+        table: scratch a rule may fill in ``prepare`` (e.g. tau^alpha eta^beta).
+        mirror: slot of the reverse move whose pheromone mirrors a move's (-1 everywhere on
+            the grid: pheromone is directed).
+        moves: legal-move bits (bit s: slot s is legal).
+        neighbors: target of each slot, -1 where illegal.
+        offsets: node-id change of each slot.
         width: the grid's width.
         start: the start node.
         goal: the goal node.
-        visited: (M, N + 2 * pad) uint8 tabu of node v of ant k at ``visited[k, v + pad]``: 0
-            free, 1 visited, DROPPED (a step took it off the route; see points.DROPPED).
+        visited: tabu of node v of ant k at ``visited[k, v + pad]``: 0 free, 1 visited,
+            DROPPED (a step took it off the route; see points.DROPPED).
         pad: the offset of node 0 in each row of ``visited``.
-        routes: (M, capacity) int32 each ant's route so far, ``sizes[k]`` nodes.
-        slots: (M, capacity) int8 the slot of the move into each route node (8 at start).
-        sizes: (M,) int32 the number of nodes of each ant's route so far.
-        node_of: (M,) each ant's cell.
-        last_slot: (M,) the slot of each ant's last move (8: none).
-        success: (M,) bool, the ant reached the goal.
+        routes: each ant's route so far, ``sizes[k]`` nodes.
+        slots: the slot of the move into each route node (8 at start).
+        sizes: the number of nodes of each ant's route so far.
+        node_of: each ant's cell.
+        last_slot: the slot of each ant's last move (8: none).
+        success: the ant reached the goal.
         rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
     """
 
-    tau: np.ndarray
-    eta: np.ndarray
-    eta_beta: np.ndarray
-    turn: np.ndarray
-    table: np.ndarray
-    mirror: np.ndarray
-    moves: np.ndarray
-    neighbors: np.ndarray
-    offsets: np.ndarray
-    width: int
-    start: int
-    goal: int
-    visited: np.ndarray
-    pad: int
-    routes: np.ndarray
-    slots: np.ndarray
-    sizes: np.ndarray
-    node_of: np.ndarray
-    last_slot: np.ndarray
-    success: np.ndarray
-    rng: np.ndarray
+    tau: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    eta: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    eta_beta: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    turn: Annotated[np.ndarray, Array("float64", ("S + 1", "S"))]
+    table: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    mirror: Annotated[np.ndarray, Array("int32", ("N", "S"))]
+    moves: Annotated[np.ndarray, Array("uint8", ("N",))]
+    neighbors: Annotated[np.ndarray, Array("int32", ("N", "S"))]
+    offsets: Annotated[np.ndarray, Array("int64", ("S",))]
+    width: Annotated[int, Scalar("int64")]
+    start: Annotated[int, Scalar("int64")]
+    goal: Annotated[int, Scalar("int64")]
+    visited: Annotated[np.ndarray, Array("uint8", ("M", "N + 2 * pad"))]
+    pad: Annotated[int, Scalar("int64")]
+    routes: Annotated[np.ndarray, Array("int32", ("M", "L"))]
+    slots: Annotated[np.ndarray, Array("int8", ("M", "L"))]
+    sizes: Annotated[np.ndarray, Array("int32", ("M",))]
+    node_of: Annotated[np.ndarray, Array("int64", ("M",))]
+    last_slot: Annotated[np.ndarray, Array("int64", ("M",))]
+    success: Annotated[np.ndarray, Array("bool", ("M",))]
+    rng: Annotated[np.ndarray, Array("uintp", (2,))]
+
+
+#: What the grid's walk offers its step functions (``GridProblem.walk_context``).
+CONTEXT = WalkContext.declared("grid walk", GridWalk)
 
 
 # The grid's walk kernel, as plain Python over the step points of acokit.construction.points.

@@ -6,11 +6,12 @@ One implementation of each kernel. Randomness comes only from the run's
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Annotated, NamedTuple
 
 import numpy as np
 from numba import njit
 
+from acokit.construction.context import Array, Scalar, WalkContext
 from acokit.construction.points import (  # the kernel's step points
     begin_,
     borrowed,
@@ -64,42 +65,50 @@ def reverse_slots(neighbors: np.ndarray) -> np.ndarray:
 class TourWalk(NamedTuple):
     """The state of one call of the TSP's tour kernel, as step functions see it (``ctx``).
 
+    Each field's annotation declares its type (`acokit.construction.context`; shapes in N
+    cities, S candidate slots per city, M ants; L = N). ``CONTEXT`` declares it to the
+    engine, which refuses a step function that reads another field.
+
     Attributes:
-        tau: (n, k) float64 pheromone over each city's candidate slots.
-        eta: (n, k) float64 heuristic.
-        eta_beta: (n, k) float64 ``eta**beta`` times the edge factors.
-        turn: (k + 1, k) ones (tours have no heading).
-        table: (n, k) float64 scratch a rule may fill in ``prepare``.
-        mirror: (n, k) int32 slot of city i in the list of ``neighbors[i, s]`` (-1 if
-            absent): pheromone is symmetric, so updates apply to both directions.
-        neighbors: (n, k) int32 candidate cities.
-        dist: (n, n) float64 distances.
-        visited: (M, n) bool tabu.
+        tau: pheromone over each city's candidate slots.
+        eta: heuristic.
+        eta_beta: ``eta**beta`` times the edge factors.
+        turn: ones (tours have no heading).
+        table: scratch a rule may fill in ``prepare``.
+        mirror: slot of city i in the list of ``neighbors[i, s]`` (-1 if absent):
+            pheromone is symmetric, so updates apply to both directions.
+        neighbors: candidate cities.
+        dist: distances.
+        visited: tabu.
         pad: 0 (city v of ant k is ``visited[k, v + pad]``).
-        routes: (M, n) int32 tours so far, ``sizes[k]`` cities.
-        sizes: (M,) int32 the number of cities of each tour so far.
-        node_of: (M,) each ant's city.
-        last_slot: (M,) k (no heading).
-        success: (M,) bool, True once the tour is complete.
+        routes: tours so far, ``sizes[k]`` cities.
+        sizes: the number of cities of each tour so far.
+        node_of: each ant's city.
+        last_slot: S (no heading).
+        success: True once the tour is complete.
         rng: the generator's pointers, for [`acokit.sampling.draw`][acokit.sampling.draw].
     """
 
-    tau: np.ndarray
-    eta: np.ndarray
-    eta_beta: np.ndarray
-    turn: np.ndarray
-    table: np.ndarray
-    mirror: np.ndarray
-    neighbors: np.ndarray
-    dist: np.ndarray
-    visited: np.ndarray
-    pad: int
-    routes: np.ndarray
-    sizes: np.ndarray
-    node_of: np.ndarray
-    last_slot: np.ndarray
-    success: np.ndarray
-    rng: np.ndarray
+    tau: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    eta: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    eta_beta: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    turn: Annotated[np.ndarray, Array("float64", ("S + 1", "S"))]
+    table: Annotated[np.ndarray, Array("float64", ("N", "S"))]
+    mirror: Annotated[np.ndarray, Array("int32", ("N", "S"))]
+    neighbors: Annotated[np.ndarray, Array("int32", ("N", "S"))]
+    dist: Annotated[np.ndarray, Array("float64", ("N", "N"))]
+    visited: Annotated[np.ndarray, Array("bool", ("M", "N + 2 * pad"))]
+    pad: Annotated[int, Scalar("int64")]
+    routes: Annotated[np.ndarray, Array("int32", ("M", "L"))]
+    sizes: Annotated[np.ndarray, Array("int32", ("M",))]
+    node_of: Annotated[np.ndarray, Array("int64", ("M",))]
+    last_slot: Annotated[np.ndarray, Array("int64", ("M",))]
+    success: Annotated[np.ndarray, Array("bool", ("M",))]
+    rng: Annotated[np.ndarray, Array("uintp", (2,))]
+
+
+#: What the tour kernel offers its step functions (``TSPProblem.walk_context``).
+CONTEXT = WalkContext.declared("tsp walk", TourWalk)
 
 
 # The TSP's tour kernel, as plain Python over the step points of acokit.construction.points

@@ -51,6 +51,8 @@ class TSPProblem:
     """
 
     kind = "tsp"
+    #: The ``ctx`` its tour kernel offers step functions (`acokit.tsp.kernels.TourWalk`).
+    walk_context = kernels.CONTEXT
 
     def __init__(self, instance: Instance | str | Path, candidates: int = DEFAULT_CANDIDATES):
         if isinstance(instance, str | Path):
