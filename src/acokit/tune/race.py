@@ -2,23 +2,35 @@
 
 Each configuration (an optuna trial) runs on the training instances one at a time, in one
 fixed random order, with the same run seed on an instance for every configuration (common
-random numbers, as irace does). After each instance it reports its cost, and `RacingPruner`
-(the rule of optuna's `WilcoxonPruner`) stops it as soon as a Wilcoxon signed-rank test over
-the instances seen so far says it is worse than the incumbent (the best completed trial). A
-configuration that runs on every instance completes with its mean cost.
+random numbers, as irace does). Two racing rules (the spec's `racing`):
 
-Trials are raced in batches of as many as there are workers. Within a batch the results are
-taken in each trial's instance order and completed trials are told to optuna only when the
-batch ends; and the sampler is seeded by trial number. So the trials, pruned or not, depend
-on the spec and the batch size alone: not on which worker finishes first, nor on a kill -9
-and a resume (the trials a killed batch left running are continued, from the instance each
-had reached, as a batch of their own).
+- `f-race` (irace's, `acokit.tune.frace`): configurations race in groups of `race_size`, the
+  elites of the last race (its best survivors, at most 2 + log2 of the space's dimensions)
+  and newcomers from optuna. After each instance from `first_test` on (every `each_test`),
+  Friedman's test over the survivors and Conover's post-hoc comparison with the best-ranked
+  eliminate those significantly worse; the elites bring their costs along and cannot be
+  eliminated before the newcomers have run on all of their instances. Eliminated newcomers
+  are told pruned, surviving ones complete with their mean cost. Which configurations race
+  together is fixed by the spec alone, so the trials do not depend on the workers.
+- `wilcoxon` (the rule of optuna's `WilcoxonPruner`): each configuration reports its cost
+  after each instance, and `RacingPruner` stops it as soon as a Wilcoxon signed-rank test over
+  the instances seen so far says it is worse than the incumbent (the best completed trial).
+  A configuration that runs on every instance completes with its mean cost. Trials are raced
+  in batches of as many as there are workers; within a batch the results are taken in each
+  trial's instance order and completed trials are told to optuna only when the batch ends.
+
+The sampler is seeded by trial number, so the trials, pruned or not, depend on the spec (and,
+with `wilcoxon`, the batch size) alone: not on which worker finishes first, nor on a kill -9
+and a resume. A killed Wilcoxon batch's trials are continued, from the instance each had
+reached, as a batch of their own; a killed race is replayed from the costs in the store (the
+race's members are a study attribute), running only what is missing.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +44,7 @@ from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.runner import executor
 from acokit.experiments.spec import run_seed
 from acokit.experiments.store import _owner_alive, owner
+from acokit.tune import frace
 from acokit.tune.ablation import spec_text
 from acokit.tune.instances import Run, TuneInstance, evaluate, problem_of, registry_for_runs
 from acokit.tune.spec import TuneSpec
@@ -80,7 +93,8 @@ def open_study(spec: TuneSpec, store: str | Path):
     """The spec's study in `store`, created or resumed; refuses a store of another spec, or
     one another live process is tuning."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    pruner = RacingPruner(spec.p_threshold, spec.first_test)
+    pruner = (RacingPruner(spec.p_threshold, spec.first_test) if spec.racing == "wilcoxon"
+              else optuna.pruners.NopPruner())  # fmt: skip
     try:
         study = optuna.create_study(storage=storage(store), study_name=spec.name,
                                     direction="minimize", pruner=pruner, load_if_exists=True)  # fmt: skip
@@ -92,6 +106,12 @@ def open_study(spec: TuneSpec, store: str | Path):
         study.set_user_attr(f"{ATTR}.digest", spec.digest())
         study.set_user_attr(f"{ATTR}.spec", spec.data)
         study.set_user_attr(f"{ATTR}.order", [f"{i.id}#{rep}" for i, rep in race_order(spec)])
+        study.set_user_attr(f"{ATTR}.racing", spec.racing)
+    elif attrs_.get(f"{ATTR}.racing", "wilcoxon") != spec.racing:  # stores before F-race: wilcoxon
+        raise ConfigError(f"tune store {store} was tuned with racing = "
+                          f"\"{attrs_.get(f'{ATTR}.racing', 'wilcoxon')}\", the spec races with "
+                          f"\"{spec.racing}\"; set its racing key to resume, or use another "
+                          "--store")  # fmt: skip
     elif attrs_[f"{ATTR}.digest"] != spec.digest():
         raise ConfigError(f"tune store {store} holds study '{spec.name}' of another spec; use "
                           "another --store, or give the spec another name")  # fmt: skip
@@ -117,19 +137,26 @@ class RacingPruner(optuna.pruners.BasePruner):
             best = study.best_trial
         except ValueError:  # no completed trial yet
             return False
-        mine, theirs = trial.intermediate_values, best.intermediate_values
-        steps = sorted(set(mine) & set(theirs))
-        if len(steps) < max(2, self.n_startup_steps):
-            return False
-        d = np.array([mine[s] - theirs[s] for s in steps])
-        if not np.isfinite(d).all():
-            return False
-        if np.mean(list(theirs.values())) >= np.mean(list(mine.values())):
-            return False  # the trial's mean so far is no worse than the best's: keep racing
-        exact = len(d) <= 50 and np.all(d != 0) and len(np.unique(np.abs(d))) == len(d)
-        p = stats.wilcoxon(d, alternative="greater", zero_method="zsplit",
-                           method="exact" if exact else "approx").pvalue  # fmt: skip
-        return bool(p < self.p_threshold)
+        return wilcoxon_prunes(trial.intermediate_values, best.intermediate_values,
+                               self.p_threshold, self.n_startup_steps)  # fmt: skip
+
+
+def wilcoxon_prunes(mine: Mapping[int, float], theirs: Mapping[int, float], p_threshold: float,
+                    n_startup_steps: int) -> bool:  # fmt: skip
+    """`RacingPruner`'s decision on a trial's costs by step (`mine`) against the incumbent's
+    (`theirs`); benchmarks/racing_aa.py simulates the rule through this."""
+    steps = sorted(set(mine) & set(theirs))
+    if len(steps) < max(2, n_startup_steps):
+        return False
+    d = np.array([mine[s] - theirs[s] for s in steps])
+    if not np.isfinite(d).all():
+        return False
+    if np.mean(list(theirs.values())) >= np.mean(list(mine.values())):
+        return False  # the trial's mean so far is no worse than the best's: keep racing
+    exact = len(d) <= 50 and np.all(d != 0) and len(np.unique(np.abs(d))) == len(d)
+    p = stats.wilcoxon(d, alternative="greater", zero_method="zsplit",
+                       method="exact" if exact else "approx").pvalue  # fmt: skip
+    return bool(p < p_threshold)
 
 
 def race_order(spec: TuneSpec) -> list[tuple[TuneInstance, int]]:
@@ -152,24 +179,36 @@ def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
     bar = _Bar(spec.trials) if progress else None
     try:
         with executor(workers, scheduler, local_dask, client, None, evaluate) as ex:
-            batch = _adopt(study, spec)  # a killed tune's batch finishes alone, as it would have
-            while True:
-                batch = batch or _new_racers(study, spec, max(1, ex.capacity // 2), elapsed)
-                if not batch:
-                    break
-                _race(study, spec, order, batch, ex)
-                batch = []
-                study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
-                if bar is not None:
-                    bar.update(study)
+            if spec.racing == "f-race":
+                _frace_tune(study, spec, order, ex, elapsed, bar)
+            else:
+                _wilcoxon_tune(study, spec, order, ex, elapsed, bar)
     finally:
         study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
         study.set_user_attr(f"{ATTR}.owner", "")
         if bar is not None:
             bar.stop()
+    return _finished(study)
+
+
+def _finished(study: Any) -> Any:
     if not study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
         raise AcokitError("tune: no configuration completed; raise the tuning budget")
     return study
+
+
+def _wilcoxon_tune(study: Any, spec: TuneSpec, order: list, ex: Any, elapsed: Any,
+                   bar: Any) -> None:  # fmt: skip
+    batch = _adopt(study, spec)  # a killed tune's batch finishes alone, as it would have
+    while True:
+        batch = batch or _new_racers(study, spec, max(1, ex.capacity // 2), elapsed)
+        if not batch:
+            break
+        _race(study, spec, order, batch, ex)
+        batch = []
+        study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
+        if bar is not None:
+            bar.update(study)
 
 
 def _new_racers(study: Any, spec: TuneSpec, n: int, elapsed: Any) -> list[Racer]:
@@ -264,6 +303,165 @@ def _race(study: Any, spec: TuneSpec, order: list, batch: list[Racer], ex: Any) 
     for racer in sorted(batch, key=lambda r: r.trial.number):
         if racer.alive:
             study.tell(racer.trial, float(np.mean(racer.costs)))
+
+
+# ----------------------------------------------------------------------------- F-race
+
+#: Study attribute of an F-race tune: the elites (trial numbers, best first) and the newcomers
+#: of the last race begun, and whether it ended. With the costs in the store, this is all a
+#: killed race needs to be replayed.
+FRACE = f"{ATTR}.frace"
+
+
+@attrs.define(eq=False)
+class Entrant:
+    """A configuration in a race: its costs in race order so far, and how many of them it
+    brought along (an elite's; it cannot be eliminated before the race has passed them)."""
+
+    number: int
+    variant: Variant
+    costs: list[float]
+    seen: int
+    trial: Any = None  # the optuna trial to report to and tell; None once it is finished
+    state: Any = None  # a finished newcomer's state (a race replayed after a kill)
+    buffer: dict[int, float] = attrs.field(factory=dict)
+    submitted: int = 0  # the next step to run
+    reported: int = 0  # steps in the store
+
+
+def n_elites(spec: TuneSpec) -> int:
+    """irace's N_min, floor(2 + log2(dimensions)): the most elites a race hands on."""
+    space = spec.space
+    d = len(space.roles) + len(space.extras) + len(space.ranges)
+    return int(2 + math.log2(d)) if d else 2
+
+
+def _frace_tune(study: Any, spec: TuneSpec, order: list, ex: Any, elapsed: Any,
+                bar: Any) -> None:  # fmt: skip
+    """Races until the tuning budget is spent: each of the last race's elites and newcomers
+    asked from optuna, `race_size` in all (fewer when the budget runs out)."""
+    while True:
+        state = study.user_attrs.get(FRACE) or {"elites": [], "race": [], "done": True}
+        if state["done"]:
+            fresh = _frace_newcomers(study, spec, len(state["elites"]), elapsed)
+            if not fresh:
+                return
+            state = {"elites": state["elites"], "race": fresh, "done": False}
+            study.set_user_attr(FRACE, state)
+        survivors = _frace_race(study, spec, order, _entrants(study, spec, state), ex)
+        best = sorted(survivors, key=lambda e: (float(np.mean(e.costs)), e.number))
+        study.set_user_attr(FRACE, {"elites": [e.number for e in best[: n_elites(spec)]],
+                                    "race": state["race"], "done": True})  # fmt: skip
+        study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
+        if bar is not None:
+            bar.update(study)
+
+
+def _frace_newcomers(study: Any, spec: TuneSpec, n_elite: int, elapsed: Any) -> list[int]:
+    """The trial numbers of the next race's newcomers: trials a kill left asked but not yet
+    racing, then new ones while the budget lasts."""
+    out = []
+    for frozen in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        if f"{ATTR}.variant" not in frozen.user_attrs:  # cut while being proposed: finish it
+            study.sampler = _sampler(spec, frozen.number)
+            trial = optuna.trial.Trial(study, frozen._trial_id)
+            variant = spec.space.suggest(trial)
+            try:
+                assemble(variant, problem_of(spec.train[0]), spec.space.registry)
+            except AcokitError as exc:
+                trial.set_user_attr(f"{ATTR}.reason", str(exc))
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                continue
+            trial.set_user_attr(f"{ATTR}.variant", [spec_text(p) for p in variant.plugins])
+        out.append(frozen.number)
+    want = max(1, spec.race_size - n_elite)
+    if len(out) < want:
+        out += [r.trial.number for r in _new_racers(study, spec, want - len(out), elapsed)]
+    return out
+
+
+def _entrants(study: Any, spec: TuneSpec, state: dict[str, Any]) -> list[Entrant]:
+    """A race's configurations, elites first, with the costs the store holds."""
+    trials = study.get_trials(deepcopy=False)
+    by_number = {t.number: t for t in trials}
+    out = []
+    for number, elite in [(n, True) for n in state["elites"]] + [(n, False) for n in state["race"]]:
+        frozen = by_number[number]
+        costs = [frozen.intermediate_values[s] for s in sorted(frozen.intermediate_values)]
+        e = Entrant(number, spec.space.variant(frozen.params), costs, len(costs) if elite else 0,
+                    submitted=len(costs), reported=len(costs))  # fmt: skip
+        if not elite and frozen.state == optuna.trial.TrialState.RUNNING:
+            e.trial = optuna.trial.Trial(study, frozen._trial_id)
+        elif not elite:
+            e.state = frozen.state
+        out.append(e)
+    return out
+
+
+def _frace_race(study: Any, spec: TuneSpec, order: list, entrants: list[Entrant],
+                ex: Any) -> list[Entrant]:  # fmt: skip
+    """Race `entrants` over the training runs; tell optuna each eliminated newcomer at once
+    and the surviving ones, in trial order, at the end. Returns the survivors."""
+    n = len(order)
+    race = frace.Race([e.seen for e in entrants], spec.first_test, spec.each_test, spec.alpha)
+    in_flight: dict[Any, tuple[Entrant, int]] = {}
+    for step in range(1, n + 1):
+        while True:
+            for j, e in enumerate(entrants):
+                if race.alive[j] and e.trial is None and len(e.costs) < step:
+                    race.alive[j] = False  # finished before a kill, and not replayed so: gone
+            alive = [e for j, e in enumerate(entrants) if race.alive[j]]
+            missing = [e for e in alive if e.trial is not None and len(e.costs) < step]
+            if not missing:
+                break
+            _frace_submit(spec, order, race, alive, step, in_flight, ex)
+            for fut in ex.wait_first(list(in_flight)):
+                e, s = in_flight.pop(fut)
+                e.buffer[s] = fut.result()["cost"]
+                while len(e.costs) in e.buffer:
+                    e.costs.append(e.buffer.pop(len(e.costs)))
+        for j, e in enumerate(entrants):
+            if race.alive[j] and e.trial is not None and e.reported < step:
+                e.trial.report(e.costs[step - 1], step=step - 1)
+                e.reported = step
+        costs = np.full((step, len(entrants)), np.nan)
+        for j, e in enumerate(entrants):
+            if race.alive[j]:
+                costs[:, j] = e.costs[:step]
+        for j in race.step(step, costs):
+            if entrants[j].trial is not None:
+                study.tell(entrants[j].trial, state=optuna.trial.TrialState.PRUNED)
+                entrants[j].trial = None
+    for fut in in_flight:
+        fut.cancel()
+    survivors = [e for j, e in enumerate(entrants) if race.alive[j]]
+    for e in sorted(survivors, key=lambda e: e.number):
+        if e.trial is not None:
+            study.tell(e.trial, float(np.mean(e.costs)))
+            e.trial = None
+    return survivors
+
+
+def _frace_submit(spec: TuneSpec, order: list, race: frace.Race, alive: list[Entrant],
+                  step: int, in_flight: dict, ex: Any) -> None:  # fmt: skip
+    """Fill the executor with runs of the alive newcomers, lowest step first: up to the next
+    test (all of them needed), else one test further (speculative: wasted if eliminated)."""
+    n = len(order)
+    horizon = next((s for s in range(step, n + 1)
+                    if frace.tests_at(s, spec.first_test, spec.each_test)), n)  # fmt: skip
+    running = [e for e in alive if e.trial is not None]
+    for limit in (horizon, min(n, horizon + spec.each_test)):
+        todo = sorted(((s, e.number, e) for e in running for s in range(e.submitted, limit)),
+                      key=lambda x: x[:2])  # fmt: skip
+        if todo:
+            break
+    for s, _, e in todo:
+        if len(in_flight) >= ex.capacity:
+            break
+        if s != e.submitted:
+            continue  # an entrant's runs go in order: its earlier one did not fit
+        in_flight[ex.submit(_run(spec, e.variant, order[s], s))] = (e, s)
+        e.submitted = s + 1
 
 
 def _round_robin(batch: list[Racer], n: int) -> Iterator[Racer]:

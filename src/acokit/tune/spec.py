@@ -14,8 +14,12 @@ Example `tune.toml` (every key; `base`, `train`, `budget` and one tuning budget 
     sampler = "tpe"                  # "tpe" or "random" [default: "tpe"]
     train_repetitions = 1            # runs of a configuration on each training instance
     test_repetitions = 3             # ... and on each test instance [default: 1]
-    first_test = 5                   # training runs before the racing test may prune [5]
-    p_threshold = 0.1                # prune when the one-sided Wilcoxon p is below this [0.1]
+    racing = "f-race"                # "f-race" (irace's) or "wilcoxon" [default: "f-race"]
+    first_test = 5                   # training runs before the racing test may eliminate [5]
+    each_test = 1                    # f-race: test again after this many more runs [1]
+    alpha = 0.05                     # f-race: level of the Friedman and post-hoc tests [0.05]
+    race_size = 10                   # f-race: configurations per race, elites included [10]
+    p_threshold = 0.1                # wilcoxon: prune when the one-sided p is below this [0.1]
     failure_cost = 10.0              # the cost of a run that finds no solution [10.0]
     time_limit = 120.0               # seconds a run may take [120]
     compare = ["pfaco", "as"]        # compared with the tuned one on the test set [base]
@@ -54,10 +58,16 @@ from acokit.tune.space import Space
 from acokit.variant import Variant, read_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
-        "sampler", "train_repetitions", "test_repetitions", "first_test", "p_threshold",
-        "failure_cost", "time_limit", "compare", "extras", "params", "roles", "ranges",
-        "fixed")  # fmt: skip
+        "sampler", "train_repetitions", "test_repetitions", "racing", "first_test", "each_test",
+        "alpha", "race_size", "p_threshold", "failure_cost", "time_limit", "compare", "extras",
+        "params", "roles", "ranges", "fixed")  # fmt: skip
 SAMPLERS = ("tpe", "random")
+RACING = ("f-race", "wilcoxon")
+#: The racing rule of a spec that names none (see docs/tuning.md for the measurement).
+DEFAULT_RACING = "f-race"
+#: Each rule's own keys; the other rule's are accepted and ignored, so that one spec can
+#: switch rules by its `racing` line alone.
+RULE_KEYS = {"f-race": ("each_test", "alpha", "race_size"), "wilcoxon": ("p_threshold",)}
 
 
 @attrs.frozen(eq=False)
@@ -83,6 +93,10 @@ class TuneSpec:
     train_repetitions: int
     time_limit: float | None
     data: dict[str, Any] = attrs.field(factory=dict)
+    racing: str = DEFAULT_RACING
+    each_test: int = 1
+    alpha: float = 0.05
+    race_size: int = 10
 
     @classmethod
     def from_toml(cls, path: str | Path, registry: Any = None) -> TuneSpec:
@@ -105,18 +119,23 @@ class TuneSpec:
             if key not in data:
                 raise ConfigError(f"tune spec needs key '{key}'")
         train = load_instances(_rebased(data["train"], base), "train")
-        test = load_instances(_rebased(data.get("test", []), base), "test") if data.get("test") else []
+        test = (
+            load_instances(_rebased(data.get("test", []), base), "test") if data.get("test") else []
+        )
         _disjoint(train, test)
         kind = train[0].kind
         if test and test[0].kind != kind:
-            raise ConfigError(f"tune spec: train instances are {kind}, test instances {test[0].kind}")
+            raise ConfigError(
+                f"tune spec: train instances are {kind}, test instances {test[0].kind}"
+            )
         base_variant = _variant(data["base"], registry, "base", base)
         space = Space.build(base_variant, kind, registry, _table(data, "roles"),
                             _list(data, "extras"), _table(data, "ranges"), _table(data, "fixed"),
                             _list(data, "params") if "params" in data else None)  # fmt: skip
         budget, run_seconds = budget_of(data["budget"])
         trials, runs, seconds = _tuning_budget(data)
-        sampler, train_reps, first_test, p = _method(data, len(train))
+        sampler, train_reps = _method(data)
+        racing = _racing(data, len(train) * train_reps)
         compare = tuple(_variant(v, registry, "compare", base)
                         for v in _list(data, "compare") or [data["base"]])  # fmt: skip
         name = data.get("name", "tune")
@@ -125,7 +144,7 @@ class TuneSpec:
         return cls(
             name=name, space=space, train=tuple(train), test=tuple(test), budget=budget,
             run_seconds=run_seconds, trials=trials, runs=runs, seconds=seconds,
-            seed=_seed(data), sampler=sampler, first_test=first_test, p_threshold=p,
+            seed=_seed(data), sampler=sampler, **racing,
             failure_cost=_number(data, "failure_cost", 10.0),
             compare=compare, test_repetitions=_count(data, "test_repetitions") or 1,
             train_repetitions=train_reps,
@@ -135,12 +154,22 @@ class TuneSpec:
 
     def digest(self) -> str:
         """Hash of what decides the trials (the budgets of the tune itself excluded, so that
-        a tune can be resumed with more trials)."""
-        keep = {k: v for k, v in self.data.items() if k not in ("trials", "runs", "seconds", "name")}
+        a tune can be resumed with more trials). The racing rule enters as resolved, so that
+        a store made under another default rule is refused; a Wilcoxon tune hashes as it did
+        before the rule became a choice."""
+        keep = {k: v for k, v in self.data.items()
+                if k not in ("trials", "runs", "seconds", "name", "racing")}  # fmt: skip
         h = hashlib.sha256(json.dumps(keep, sort_keys=True).encode())
+        if self.racing != "wilcoxon":
+            h.update(json.dumps(self.racing_settings(), sort_keys=True).encode())
         for inst in (*self.train, *self.test):
             h.update(repr(inst.fingerprint()).encode())
         return h.hexdigest()
+
+    def racing_settings(self) -> dict[str, Any]:
+        """The racing rule and its settings, as the spec resolved them."""
+        keys = ("first_test", *RULE_KEYS[self.racing])
+        return {"racing": self.racing, **{k: getattr(self, k) for k in keys}}
 
 
 def _tuning_budget(data: Mapping[str, Any]) -> tuple[int | None, int | None, float | None]:
@@ -151,22 +180,43 @@ def _tuning_budget(data: Mapping[str, Any]) -> tuple[int | None, int | None, flo
     return trials, runs, seconds
 
 
-def _method(data: Mapping[str, Any], n_train: int) -> tuple[str, int, int, float]:
-    """The sampler, the training repetitions, `first_test` and `p_threshold`."""
+def _method(data: Mapping[str, Any]) -> tuple[str, int]:
+    """The sampler and the training repetitions."""
     sampler = data.get("sampler", "tpe")
     if sampler not in SAMPLERS:
         raise ConfigError(f"tune spec key 'sampler' must be one of {', '.join(SAMPLERS)}: "
                           f"{sampler!r}")  # fmt: skip
-    train_reps = _count(data, "train_repetitions") or 1
+    return sampler, _count(data, "train_repetitions") or 1
+
+
+def _racing(data: Mapping[str, Any], n_runs: int) -> dict[str, Any]:
+    """The racing rule and its settings; `n_runs`: a configuration's training runs."""
+    racing = data.get("racing", DEFAULT_RACING)
+    if racing not in RACING:
+        raise ConfigError(f"tune spec key 'racing' must be one of {', '.join(RACING)}: "
+                          f"{racing!r}")  # fmt: skip
     first_test = _count(data, "first_test") or 5
-    if first_test > n_train * train_reps:
+    if first_test > n_runs:
         raise ConfigError(f"tune spec key 'first_test' ({first_test}) exceeds the "
-                          f"{n_train * train_reps} training runs of a configuration "
+                          f"{n_runs} training runs of a configuration "
                           "(instances x train_repetitions)")  # fmt: skip
     p = _number(data, "p_threshold", 0.1)
     if not 0 < p < 1:
         raise ConfigError(f"tune spec key 'p_threshold' must be in (0, 1): {p!r}")
-    return sampler, train_reps, first_test, p
+    each_test = _count(data, "each_test") or 1
+    if racing == "f-race" and first_test % each_test:
+        raise ConfigError(f"tune spec key 'first_test' must be a multiple of 'each_test' "
+                          f"({each_test}) with racing = \"f-race\", as in irace: "
+                          f"{first_test}")  # fmt: skip
+    alpha = _number(data, "alpha", 0.05)
+    if not 0 < alpha < 1:
+        raise ConfigError(f"tune spec key 'alpha' must be in (0, 1): {alpha!r}")
+    race_size = _count(data, "race_size") or 10
+    if race_size < 2:
+        raise ConfigError(f"tune spec key 'race_size' must be a whole number >= 2 (a race "
+                          f"needs two configurations): {race_size!r}")  # fmt: skip
+    return {"racing": racing, "first_test": first_test, "p_threshold": p,
+            "each_test": each_test, "alpha": alpha, "race_size": race_size}  # fmt: skip
 
 
 def _rebased(entries: Any, base: Path | None) -> Any:
