@@ -133,9 +133,9 @@ def evaluate(run: Run) -> dict[str, Any]:
     from acokit.solve import run as solve_run
 
     variant = Variant.compose(run.plugins, "candidate", run.registry)
-    r = solve_run(problem_of(run.instance), variant, run.budget.ants, run.budget.iterations,
+    r = solve_run(problem_of(run.instance), variant, run.budget.ants, run.budget.max_iterations,
                   run.seed, None, run.time_limit, run.instance.optimum, None,
-                  run.registry)  # fmt: skip
+                  run.registry, **run.budget.limits())  # fmt: skip
     gap = float(r.length) / run.instance.optimum - 1.0 if r.success else math.inf
     if abs(float(r.length) - run.instance.optimum) <= LENGTH_TOLERANCE:
         gap = 0.0  # an optimal path: summed in another order, or a .scen optimum's 8 decimals
@@ -145,13 +145,23 @@ def evaluate(run: Run) -> dict[str, Any]:
 
 
 def budget_of(value: Any, key: str = "budget") -> tuple[Budget, float | None]:
-    """A run's budget: `"ANTS-ITERATIONS"` or `{ ants = N, seconds = S }` (as many iterations
-    as fit in S seconds, at most `SECONDS_BUDGET_ITERATIONS`; the result then depends on the
-    machine's speed)."""
+    """A run's budget: `"ANTS-ITERATIONS"`, a table of an experiment budget's keys
+    (`{ ants = N, cpu_s = S }` CPU seconds of the run, `evaluations = E` walks constructed,
+    `ant_steps = A`, `iterations = K`: the first reached ends the run, see
+    `acokit.experiments.Budget`), or `{ ants = N, seconds = S }`: wall-clock seconds (as many
+    iterations as fit, at most `SECONDS_BUDGET_ITERATIONS`). A CPU or wall budget makes the
+    result depend on the machine's speed."""
+    if isinstance(value, Mapping) and "seconds" not in value:
+        try:
+            return Budget.parse(value), None
+        except ConfigError as exc:
+            raise ConfigError(str(exc).replace("experiment spec key 'budgets'",
+                                               f"tune spec key '{key}'")) from None  # fmt: skip
     if isinstance(value, Mapping):
         unknown = sorted(set(value) - {"ants", "seconds"})
-        if unknown or "ants" not in value or "seconds" not in value:
-            raise ConfigError(f"tune spec key '{key}' is 'ANTS-ITERATIONS' or "
+        if unknown or "ants" not in value:
+            raise ConfigError(f"tune spec key '{key}' is 'ANTS-ITERATIONS', a table of ants and "
+                              f"iterations, cpu_s, evaluations or ant_steps, or "
                               f"{{ ants = N, seconds = S }}: {dict(value)!r}")  # fmt: skip
         seconds = value["seconds"]
         if isinstance(seconds, bool) or not isinstance(seconds, int | float) or not 0 < seconds < math.inf:

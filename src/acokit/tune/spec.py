@@ -6,7 +6,8 @@ Example `tune.toml` (every key; `base`, `train`, `budget` and one tuning budget 
     base = "pfaco"                   # the starting configuration; roles not opened stay its own
     train = ["10x10", "15x15"]       # datasets (as in experiment specs) or .tsp files
     test = ["20x20"]                 # held out: never seen while tuning [default: none]
-    budget = "15-10"                 # one run: ANTS-ITERATIONS, or { ants = 15, seconds = 0.5 }
+    budget = "15-10"                 # one run: ANTS-ITERATIONS, { ants = 15, cpu_s = 0.5 }
+                                     # (or evaluations, ant_steps), { ants = 15, seconds = 0.5 }
     trials = 100                     # tuning budget: trials, runs and/or seconds (first reached)
     runs = 20000
     seconds = 3600
