@@ -274,7 +274,8 @@ def wait_for(condition, timeout: float, what: str) -> None:
 
 
 def comparable(df: pd.DataFrame) -> pd.DataFrame:
-    return df.drop(columns=["time_s"]).sort_values("task").reset_index(drop=True)
+    timings = ["time_s", "cpu_s", "history_cpu_s"]  # the machine's, not the results
+    return df.drop(columns=timings).sort_values("task").reset_index(drop=True)
 
 
 def test_pool_workers_exit_when_their_parent_is_killed(tmp_path):

@@ -47,7 +47,7 @@ def _execution_options(func):
 
 
 def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=False,
-                   ablation=False) -> None:  # fmt: skip
+                   ablation=False, claims_note="") -> None:  # fmt: skip
     from acokit.experiments import report, run_experiment
 
     store = store or f"{spec.name}.sqlite"
@@ -57,7 +57,8 @@ def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, pape
                           local_dask=local_dask, progress=not quiet,
                           on_result=new.append)  # fmt: skip
     wall = time.perf_counter() - t0
-    click.echo(report(runs, None, fmt, spec.layout, paper=paper, ablation=ablation), nl=False)
+    click.echo(report(runs, None, fmt, spec.layout, paper=paper, ablation=ablation,
+                      claims=spec.claims, claims_note=claims_note), nl=False)  # fmt: skip
     if not quiet:
         click.echo(f"acokit: {len(runs)} runs in {store} ({len(new)} new, "
                    f"{len(runs) - len(new)} already done); {wall:.1f} s", err=True)  # fmt: skip
@@ -84,7 +85,10 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
 
 
 @experiment.command("table", short_help="Render the table of a results store.")
-@click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
+@click.argument("results", metavar="SPEC_OR_STORE", type=click.Path(dir_okay=False))
+@click.option("--store", type=click.Path(dir_okay=False), default=None,
+              help="With a SPEC: its results store [default: NAME.sqlite in the current "
+                   "directory].")  # fmt: skip
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
               show_default=True, help="Table format.")
 @click.option("--layout", type=click.Choice(("metrics", "repetitions")), default=None,
@@ -97,17 +101,46 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
 @click.option("--verdicts/--no-verdicts", default=None,
               help="Add the ablation's main effects and interactions [default: for ablate "
                    "stores].")  # fmt: skip
-def table_cmd(results, fmt, layout, output, paper, verdicts):
+@click.option("--claims", "only_claims", is_flag=True,
+              help="Print only the claims and their verdicts (any format, CSV too).")
+def table_cmd(results, store, fmt, layout, output, paper, verdicts, only_claims):
     """Render the table of a results store (Markdown, LaTeX or CSV): the metrics, paired
-    comparisons against the best configuration, and the Friedman test."""
+    comparisons against the best configuration, the Friedman test, and the verdict on each
+    claim of its spec ([[claims]]; the paper's for the reproduce stores).
+
+    SPEC_OR_STORE is a store, or an experiment spec (TOML) whose store is read: its claims
+    are then the spec file's, so claims added after the runs get verdicts without a rerun."""
     from acokit.experiments import results_table
     from acokit.experiments.store import write_output
 
-    text = results_table(results, fmt, layout, paper=paper, ablation=verdicts)
+    claims, source = None, results
+    if results.endswith(".toml"):
+        claims, source = _spec_store(results, store)
+    elif store is not None:
+        raise click.UsageError("--store goes with a SPEC; give the store itself instead")
+    text = results_table(source, fmt, layout, paper=paper, ablation=verdicts, claims=claims,
+                         only_claims=only_claims)  # fmt: skip
     if output:
-        write_output(output, text, inputs=[results])  # never over the store
+        write_output(output, text, inputs=[source])  # never over the store
     else:
         click.echo(text, nl=False)
+
+
+def _spec_store(spec_file: str, store: str | None):
+    """The claims of a spec file and the path of its store, refused when the store holds
+    another spec's runs (claims do not change a spec's hash: adding them keeps the store)."""
+    from acokit.experiments import ExperimentSpec, Store
+    from acokit.experiments.runner import load_datasets, spec_hash
+    from acokit.experiments.store import StoreError
+
+    spec = ExperimentSpec.from_toml(spec_file)
+    path = store or f"{spec.name}.sqlite"
+    with Store.read(path) as s:
+        held = s.meta().get("spec_hash", "")
+    if held != spec_hash(spec, load_datasets(spec)):
+        raise StoreError(f"results store {path} holds the runs of another experiment spec "
+                         f"than {spec_file}; give its own with --store")  # fmt: skip
+    return spec.claims, path
 
 
 @experiment.command("runs", short_help="Export every run of a store as CSV.")
@@ -123,7 +156,7 @@ def runs_cmd(results, output):
     from acokit.experiments.store import _jsonable, write_output
 
     df = load_results(results)
-    for col in ("path", "history_best"):
+    for col in ("path", "history_best", "history_cpu_s", "history_evaluations"):
         df[col] = [json.dumps(_jsonable(v)) for v in df[col]]
     text = df.to_csv(index=False)
     if output:
@@ -180,18 +213,33 @@ def _t_suffix(time_limit: float) -> str:
     return "" if time_limit == 120.0 else f"-t{time_limit:g}"
 
 
+def _crn_option(func):
+    return click.option("--common-random-numbers", "crn", is_flag=True,
+                        help="Give every algorithm the same seed on each instance and "
+                             "repetition; the paired tests then pair runs.")(func)  # fmt: skip
+
+
 @reproduce.command("table1", short_help="Table I: 3 datasets x 6 algorithms.")
 @_execution_options
 @_limit_option
 @_time_limit_option
-def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit):
+@click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Runs of each algorithm on each instance (SD-rep, the run-to-run spread, "
+                   "beside the paper's SD-P).")  # fmt: skip
+@_crn_option
+def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
+               repetitions, crn):  # fmt: skip
     """Table I: 3 datasets x 100 instances x {AS, EAS, MMAS, NCAACO, IHMACO, PFACO} x
-    {15-10, 30-20}, with the A* row."""
+    {15-10, 30-20}, with the A* row, then the paper's claims about it and their verdicts."""
     from acokit.experiments import table1
+    from acokit.experiments.presets import RECONSTRUCTED
 
-    name = "table1" + (f"-limit{limit}" if limit else "") + _t_suffix(time_limit)
-    spec = table1(time_limit=time_limit, name=name, **({"limit": limit} if limit else {}))
-    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
+    name = ("table1" + (f"-limit{limit}" if limit else "") + _t_suffix(time_limit)
+            + (f"-r{repetitions}" if repetitions != 1 else "") + ("-crn" if crn else ""))
+    spec = table1(time_limit=time_limit, name=name, repetitions=repetitions,
+                  common_random_numbers=crn, **({"limit": limit} if limit else {}))  # fmt: skip
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True,
+                   claims_note=RECONSTRUCTED)  # fmt: skip
 
 
 @reproduce.command("table2", short_help="Table II: Instance 1 (reconstructed), 10 repetitions.")
@@ -199,16 +247,22 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
 @_time_limit_option
 @click.option("--repetitions", type=click.IntRange(min=1), default=10, show_default=True,
               help="Runs of each algorithm on Instance 1 (a reconstruction).")
-def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, repetitions):
-    """Table II: 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*, on Instance 1.
+@_crn_option
+def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, repetitions, crn):
+    """Table II: 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*, on Instance 1, then
+    the paper's claims about it and their verdicts.
 
     Instance 1 is acokit's reconstruction of the paper's map from its text (the map is not
     published): its optimum is 16.83, where the paper's A* reports 19.657."""
     from acokit.experiments import table2
+    from acokit.experiments.presets import RECONSTRUCTED
 
-    name = "table2" + (f"-r{repetitions}" if repetitions != 10 else "") + _t_suffix(time_limit)
-    spec = table2(time_limit=time_limit, repetitions=repetitions, name=name)
-    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True)
+    name = ("table2" + (f"-r{repetitions}" if repetitions != 10 else "") + _t_suffix(time_limit)
+            + ("-crn" if crn else ""))
+    spec = table2(time_limit=time_limit, repetitions=repetitions, name=name,
+                  common_random_numbers=crn)  # fmt: skip
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True,
+                   claims_note=RECONSTRUCTED)  # fmt: skip
 
 
 def _plot_file(ctx, param, value):

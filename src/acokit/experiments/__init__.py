@@ -14,6 +14,7 @@ Examples:
     ```
 """
 
+from acokit.experiments.claims import Claim, Verdict, claims_frame, render_claims, verdict, verdicts
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset
 from acokit.experiments.metrics import (
     ablation_verdicts,
@@ -37,12 +38,18 @@ def load_results(path):
 
 
 def results_table(path, fmt: str = "markdown", layout: str | None = None,
-                  paper: bool | None = None, ablation: bool | None = None) -> str:
+                  paper: bool | None = None, ablation: bool | None = None,
+                  claims=None, only_claims: bool = False) -> str:  # fmt: skip
     """Render the tables of a results store
     ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]): ``layout``
     "metrics" (Table I) or "repetitions" (Table II), by default the one its spec asks for;
     ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the ``reproduce
-    table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store)."""
+    table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store).
+    ``claims`` (default: the spec's ``[[claims]]``, or the paper's for the ``reproduce``
+    stores) adds their verdicts; ``only_claims`` prints the claims table alone (CSV too)."""
+    from acokit.experiments.claims import parse_claims
+    from acokit.experiments.presets import RECONSTRUCTED, preset_claims
+
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
         spec = store.spec()
@@ -51,13 +58,22 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
     name = str(spec.get("name", ""))
     paper = name.startswith(("table1", "table2")) if paper is None else paper
     ablation = name.startswith("ablation") if ablation is None else ablation
-    return report(runs, ref, fmt, layout or spec.get("layout", "metrics"), paper, ablation)
+    if claims is None:
+        claims = parse_claims(spec.get("claims") or preset_claims(name))
+    note = RECONSTRUCTED if preset_claims(name) else ""
+    if only_claims:
+        if not claims:
+            raise StoreError(f"results store {path}: its spec states no claims ([[claims]])")
+        return render_claims(claims_frame(runs, claims, ref), fmt, note)
+    return report(runs, ref, fmt, layout or spec.get("layout", "metrics"), paper, ablation,
+                  claims, note)  # fmt: skip
 
 
 __all__ = [
-    "RUN_COLUMNS", "Budget", "Dataset", "DatasetRef", "ExperimentSpec", "Instance", "RunTask",
-    "Store", "StoreError", "VariantRef", "ablation", "ablation_variants", "ablation_verdicts",
-    "builtin_datasets", "execute", "expand", "friedman_summary", "instance_matrix",
-    "load_dataset", "load_results", "render", "report", "results_table",
-    "run_experiment", "run_seed", "summarize", "summarize_repetitions", "table1", "table2",
+    "RUN_COLUMNS", "Budget", "Claim", "Dataset", "DatasetRef", "ExperimentSpec", "Instance",
+    "RunTask", "Store", "StoreError", "VariantRef", "Verdict", "ablation", "ablation_variants",
+    "ablation_verdicts", "builtin_datasets", "claims_frame", "execute", "expand",
+    "friedman_summary", "instance_matrix", "load_dataset", "load_results", "render",
+    "render_claims", "report", "results_table", "run_experiment", "run_seed", "summarize",
+    "summarize_repetitions", "table1", "table2", "verdict", "verdicts",
 ]

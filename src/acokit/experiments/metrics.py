@@ -599,18 +599,26 @@ def _small_table(df: pd.DataFrame, shown, cell, fmt: str, title: str) -> str:
 
 
 def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str = "markdown",
-           layout: str = "metrics", paper: bool = False, ablation: bool = False) -> str:
+           layout: str = "metrics", paper: bool = False, ablation: bool = False,
+           claims=(), claims_note: str = "") -> str:  # fmt: skip
     """Everything a sweep prints: the table (Table I metrics with the paired comparisons, and
     the paper's unpaired p-value when ``paper``; or the Table II layout), then in Markdown and
-    LaTeX the Friedman test per dataset and, for an ablation, the factorial verdicts. CSV is
-    the table only (machine-readable; the other tables are
-    [`friedman_summary`][acokit.experiments.metrics.friedman_summary] and
-    [`ablation_verdicts`][acokit.experiments.metrics.ablation_verdicts])."""
+    LaTeX the Friedman test per dataset, for an ablation the factorial verdicts, and the
+    verdicts on ``claims`` ([`Claim`][acokit.experiments.claims.Claim]s, with
+    ``claims_note`` under them). CSV is the table only (machine-readable; the other tables
+    are [`friedman_summary`][acokit.experiments.metrics.friedman_summary],
+    [`ablation_verdicts`][acokit.experiments.metrics.ablation_verdicts] and
+    [`claims_frame`][acokit.experiments.claims.claims_frame])."""
     if layout == "repetitions":
-        return render(summarize_repetitions(runs, reference), fmt)
-    parts = [render(summarize(runs, reference, paper=paper), fmt)]
-    if fmt != "csv":
-        parts.append(render_friedman(friedman_summary(runs), fmt))
-        if ablation:
-            parts.append(render_verdicts(ablation_verdicts(runs), fmt))
+        parts = [render(summarize_repetitions(runs, reference), fmt)]
+    else:
+        parts = [render(summarize(runs, reference, paper=paper), fmt)]
+        if fmt != "csv":
+            parts.append(render_friedman(friedman_summary(runs), fmt))
+            if ablation:
+                parts.append(render_verdicts(ablation_verdicts(runs), fmt))
+    if claims and fmt != "csv":
+        from acokit.experiments.claims import claims_frame, render_claims
+
+        parts.append(render_claims(claims_frame(runs, claims, reference), fmt, claims_note))
     return "\n".join(parts)
