@@ -279,11 +279,27 @@ def _resolve(func: ast.AST, py: Any) -> Any:
     return _python(obj)
 
 
-@functools.lru_cache(maxsize=1024)
 def lacking(steps: Any, context: WalkContext) -> tuple[str, ...]:
     """The fields that the step functions of ``steps`` read and ``context`` does not offer,
-    sorted (cached: a composition checks the same ``Steps`` again whenever its values
-    change)."""
+    sorted. A composition whose values change every iteration (``ihmaco-transition``'s q0) is
+    checked every iteration, with the same ``Steps``: found again by identity first (0.2 us;
+    hashing the ``Steps`` for a cache by value took 1 us)."""
+    key = (id(steps), id(context))
+    hit = _LACKING.get(key)
+    if hit is not None and hit[0] is steps and hit[1] is context:
+        return hit[2]
+    found = _lacking(steps, context)
+    if len(_LACKING) >= 256:  # a plugin that builds new Steps every iteration: stay small
+        _LACKING.clear()
+    _LACKING[key] = (steps, context, found)  # holding both keeps their ids unique
+    return found
+
+
+_LACKING: dict[tuple[int, int], tuple[Any, WalkContext, tuple[str, ...]]] = {}
+
+
+@functools.lru_cache(maxsize=1024)
+def _lacking(steps: Any, context: WalkContext) -> tuple[str, ...]:
     read: set[str] = set()
     for function in steps.supplied().values():
         read |= reads(function)
