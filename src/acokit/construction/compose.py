@@ -311,7 +311,7 @@ def walk(template: types.ModuleType, parts: list, n_ants: int, *args: Any) -> tu
                      plugins=tuple(p.plugin for p in parts))  # fmt: skip
         out, As = run(*args, values)
     except Exception as exc:
-        error = step_error(exc, parts)
+        error = step_error(exc, parts, template)
         if error is exc:
             raise
         raise error from exc

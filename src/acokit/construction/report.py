@@ -26,9 +26,12 @@ _FILE_LINE = re.compile(r'File "([^"]+)", line (\d+)')
 _CONTRACTS = ("weight", "choose")
 
 
-def step_error(exc: BaseException, parts: Sequence[WalkPart]) -> AcokitError:
+def step_error(
+    exc: BaseException, parts: Sequence[WalkPart], template: types.ModuleType | None = None
+) -> BaseException:
     """The one-line error for ``exc``, raised while composing, compiling or running the walk
-    of ``parts`` (the construction rule first)."""
+    of ``parts`` (the construction rule first) over the kernel ``template``; ``exc`` itself
+    when it is not a plugin's (an acokit error, or the kernel's own check of its inputs)."""
     if isinstance(exc, AcokitError):
         return exc
     steps = _step_functions(parts)
@@ -40,6 +43,9 @@ def step_error(exc: BaseException, parts: Sequence[WalkPart]) -> AcokitError:
         f = getattr(parts[0].steps, point)
         return PluginError(f"construction rule '{parts[0].plugin}' {point} step"
                            f"{_where(f)}: {_one_line(what)}")  # fmt: skip
+    own = _source_file(template) if template is not None else None
+    if own and any(n == type(exc).__name__ and m == str(exc) for n, (_, m) in _raises(own)):
+        return exc  # the kernel refusing its inputs: the caller's mistake, not a plugin's
     frame = _step_frame(exc, steps)
     if frame is not None:
         plugin, f, path, line = frame
