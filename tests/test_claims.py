@@ -153,6 +153,35 @@ def test_aa_stores_are_not_significant_at_about_alpha():
     assert wrong <= 10  # 5% of 80 is 4; a binomial 99.9% bound about 11
 
 
+def _frame(lengths: dict, budgets: dict | None = None) -> pd.DataFrame:
+    """A runs frame (the path verdict() takes for a DataFrame) of (instances x reps) arrays."""
+    rows = []
+    for (v, budget), a in ((k if isinstance(k, tuple) else (k, "30-20"), a)
+                           for k, a in lengths.items()):  # fmt: skip
+        for i in range(a.shape[0]):
+            for r in range(a.shape[1]):
+                rows.append(_row(len(rows), v, budget, i, r, float(a[i, r])))
+    return pd.DataFrame(rows)
+
+
+def test_the_other_tests_keep_aa_comparisons_at_alpha():
+    """A/A nulls for the tests besides the paired Wilcoxon: Mann-Whitney on one instance,
+    Brown-Forsythe on its spread, the per-instance PathImprove; each rejects about 5%."""
+    wrong = {"one instance": 0, "spread": 0, "PathImprove": 0}
+    for k in range(60):
+        rng = np.random.default_rng(100 + k)
+        one = {v: 17 + rng.normal(0, 0.5, (1, 10)) for v in ("a", "b")}
+        for what, claim in (("one instance", Claim("a-30-20", "best")),
+                            ("spread", Claim("a-30-20", "lowest-sd", measure="Std."))):
+            wrong[what] += verdict(_frame(one), claim).status != NOT_SIGNIFICANT
+        base = (10.0 + np.arange(30))[:, None]
+        runs = _frame({(v, b): base + rng.normal(0, 0.4, (30, 1)) - (b == "30-20") * 0.3
+                       for v in ("a", "b") for b in ("15-10", "30-20")})  # fmt: skip
+        claim = Claim("a", "best", measure="PathImprove(%)")
+        wrong["PathImprove"] += verdict(runs, claim).status != NOT_SIGNIFICANT
+    assert all(n <= 8 for n in wrong.values()), wrong  # 5% of 60 is 3
+
+
 def test_against_astar_pairs_each_instance_with_its_optimum(tmp_path):
     base = (10.0 + np.arange(N))[:, None]
     store = plant(tmp_path / "s.sqlite", {"A": base + 0.0, "B": base + 1.0})
