@@ -488,7 +488,7 @@ class _Context:
         sx, sy = _instance_sd(gx, column, every), _instance_sd(gy, column, every)
         shared = sx.index.intersection(sy.index)
         r = _paired(sx.loc[shared], sy.loc[shared], "instance")
-        r["test"] = f"Wilcoxon signed-rank of per-instance SDs over {reps}+ repetitions"
+        r["test"] = f"Wilcoxon signed-rank of per-instance SDs over {reps} repetitions"
         return r
 
     def _improvement(self, ds: str, variant: str) -> pd.Series | str:
@@ -633,7 +633,8 @@ def _decide(claim: Claim, comps: pd.DataFrame) -> Verdict:
                    f"significantly {'below' if row['effect'] < claim.value else 'above'} "
                    f"{claim.value:g}%")  # fmt: skip
         others = int(worse.sum()) - 1
-        return made(REFUTED, row, why + (f" (and {others} more comparisons)" if others else ""))
+        more = f" (and {others} more comparison{'s' * (others > 1)})" if others else ""
+        return made(REFUTED, row, why + more)
     if claim.relation == "not-worse":  # decided by the comparison nearest a disadvantage
         near = comps[tested & (comps["better"] <= 0)]  # who did not do better
         row = near.sort_values("p_holm").iloc[0] if len(near) else None
