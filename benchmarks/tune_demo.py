@@ -8,6 +8,8 @@ optuna-dashboard opens; git ignores it, so it stays on the machine that ran the 
   tested on the 100 held-out 20x20 instances against `pfaco` and `mmas`.
 - `grid-core`: the same without extras (no `shortcut`, acokit's line-of-sight extension):
   what the PFACO family's own plugins and parameters give.
+- `tsp-cpu`: the `tsp` study at equal CPU time per run (10 ants, 0.05 CPU seconds) instead of
+  equal iterations.
 - `tsp`: the MMAS + 2-opt family on eil51, berlin52, st70 and kroA100 (10 seeds each) at
   10 ants x 25 iterations (see `TSP` for why not ACOTSP's 30 x 100), tested on d198, lin318,
   att532, pcb442, rat783 and pcb1173 against `mmas-2opt`. The test instances come from the ACOTSP source archive in `../shared/peers`
@@ -17,7 +19,7 @@ optuna-dashboard opens; git ignores it, so it stays on the machine that ran the 
 Each study also walks the ablation path from the default variant to the tuned one on the
 training instances. Run from the repository root:
 
-    python benchmarks/tune_demo.py grid grid-core tsp [--workers 2]
+    python benchmarks/tune_demo.py grid grid-core tsp tsp-cpu [--workers 2]
 """
 
 from __future__ import annotations
@@ -70,6 +72,13 @@ TSP = {
 }  # fmt: skip
 
 
+#: The same at equal CPU time: every run, tuned candidate or reference, gets 0.05 CPU seconds
+#: (the run's own thread) with 10 ants, so a configuration whose local search costs more gets
+#: fewer iterations (mmas-2opt at 10-25 takes 0.01-0.13 CPU s on these instances, the tuned
+#: Or-opt configuration of the `tsp` study 3-4x that).
+TSP_CPU = {**TSP, "name": "tsp-cpu", "budget": {"ants": 10, "cpu_s": 0.05}}
+
+
 def tsp_files(scratch: Path) -> tuple[list[str], list[str]] | None:
     """Training files from tests/data; test files unpacked from the ACOTSP archive."""
     if not PEERS.is_file():
@@ -120,14 +129,14 @@ def study(data: dict, workers: int | None) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("studies", nargs="+", choices=("grid", "grid-core", "tsp"))
+    parser.add_argument("studies", nargs="+", choices=("grid", "grid-core", "tsp", "tsp-cpu"))
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args()
     RESULTS.mkdir(exist_ok=True)
     for name in args.studies:
-        data = dict({"grid": GRID, "grid-core": GRID_CORE, "tsp": TSP}[name])
+        data = dict({"grid": GRID, "grid-core": GRID_CORE, "tsp": TSP, "tsp-cpu": TSP_CPU}[name])
         with tempfile.TemporaryDirectory() as scratch:
-            if name == "tsp":
+            if name.startswith("tsp"):
                 files = tsp_files(Path(scratch))
                 if files is None:
                     print(f"tune_demo: no {PEERS}: the TSP study needs its test instances")
