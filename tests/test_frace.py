@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import optuna
 import pytest
+from cli_runner import run_cli
 from scipy import stats
 
 import acokit
-from acokit.cli import main as cli_main
 from acokit.tune import TuneSpec, frace, load_study, tune
 from acokit.tune.race import FRACE, n_elites
 
@@ -345,24 +345,12 @@ def _toml(data: dict) -> str:
     return tomli_w.dumps(data)
 
 
-def _cli(monkeypatch, capsys, *args) -> tuple[int, str, str]:
-    """(exit status, stdout, stderr) of `acokit ARGS` in this process."""
-    monkeypatch.setattr(sys, "argv", ["acokit", *map(str, args)])
-    code = 0
-    try:
-        cli_main()
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_acokit_tune_with_f_race_end_to_end(tmp_path, monkeypatch, capsys):
     data = dict(SPEC, name="fr", trials=6, train=[{"path": "10x10", "limit": 8}],
                 test=[{"path": "15x15", "limit": 4}])  # fmt: skip
     (tmp_path / "fr.toml").write_text(_toml(data))
     monkeypatch.chdir(tmp_path)
-    code, out, err = _cli(monkeypatch, capsys, "tune", "fr.toml", "--workers", "1", "-q")
+    code, out, err = run_cli(monkeypatch, capsys, "tune", "fr.toml", "--workers", "1", "-q")
     assert code == 0, err
     assert out.startswith("Tune 'fr': 6 trials (") and "Test set: 4 instances" in out
     study = load_study(tmp_path / "fr.sqlite")
@@ -372,7 +360,7 @@ def test_acokit_tune_with_f_race_end_to_end(tmp_path, monkeypatch, capsys):
     assert "goal-heuristic" in best.names()
     # the same store under the other rule is refused, in one line
     (tmp_path / "fw.toml").write_text(_toml(dict(data, racing="wilcoxon")))
-    code, _, err = _cli(monkeypatch, capsys, "tune", "fw.toml", "--store", "fr.sqlite", "-q")
+    code, _, err = run_cli(monkeypatch, capsys, "tune", "fw.toml", "--store", "fr.sqlite", "-q")
     assert code == 2 and err.count("\n") == 1
     assert 'was tuned with racing = "f-race", the spec races with "wilcoxon"' in err
 
