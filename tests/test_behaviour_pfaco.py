@@ -451,12 +451,6 @@ def test_psprs_sizes_follow_point_one_m_and_half_m(ants, size, top):
     assert [w for _, w in selection.solutions] == [5.0] * min(size, distinct)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="PSPRS merges only the iteration's top half into the "
-    "elite list: when that half repeats one route, a distinct route ranked "
-    "just below it is not kept (reported, not fixed)",
-)
 def test_psprs_elite_list_holds_the_best_distinct_routes_even_when_the_top_half_repeats_one():
     """The docstring: the elite list keeps the best round(0.1 M) distinct solutions found so
     far. M = 20 (2 elites, top half 10): ten walks repeat R1 (L 3), ten walk R2 (L 1 + 2

@@ -40,15 +40,18 @@ class PSPRS(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_deposit_selection(self, colony, walks):
-        top = walks.ranked()[: math.ceil(self.top_fraction * colony.n_ants)]
+        ranked = walks.ranked()
+        top = ranked[: math.ceil(self.top_fraction * colony.n_ants)]
         size = max(1, math.floor(self.elite_fraction * colony.n_ants + 0.5))
-        self._update_elites(walks, top, size)
+        self._update_elites(walks, ranked, size)
         return acokit.Selection(top, 1.0, [(e, float(self.copies)) for e in self.elites])
 
     def _update_elites(self, walks, top, size):
-        """Merge the elites with the walks ``top``, both sorted by (length to 1e-9, turns)
-        as ``walks.ranked()`` sorts, keeping the best ``size`` distinct routes (an elite
-        before a walk of equal rank). A walk becomes a Solution only when it gets in."""
+        """Merge the elites with the walks ``top`` (all of the iteration's successful walks:
+        when its best half repeats one route, a distinct one ranked below it may still get
+        in), both sorted by (length to 1e-9, turns) as ``walks.ranked()`` sorts, keeping the
+        best ``size`` distinct routes (an elite before a walk of equal rank). A walk becomes a
+        Solution only when it gets in."""
         lengths, turns = walks.lengths[top].round(9).tolist(), walks.turns[top].tolist()
         full = len(self.elites) == size
         if full and (not lengths or (lengths[0], turns[0]) >= self._ranks[-1][0]):
