@@ -1,10 +1,19 @@
-"""The speed work must not change results: same seed, same path, same pheromone.
+"""Same-machine determinism: recorded hashes of routes and pheromone, a guard for speed work.
 
-The expected values below were recorded from the code *before* the speed work (commit
-56e69f3: lockstep walk kernel drawing through numba's ``Generator`` support, per-route
-``edges_of`` in numpy, ``np.bincount`` deposit) on this machine. They pin same-machine
-determinism across the change, not a cross-platform golden: a different libm or CPU may
-legitimately change the last bits of a float and with them a sampled move.
+What this file is: same seed, same path, same pheromone, on this machine. The speed work must
+not change results, and these rows pin that across it. The expected values below were recorded
+from the code *before* the speed work (commit 56e69f3: lockstep walk kernel drawing through
+numba's ``Generator`` support, per-route ``edges_of`` in numpy, ``np.bincount`` deposit) on
+this machine. They pin same-machine determinism across the change, not a cross-platform
+golden: a different libm or CPU may legitimately change the last bits of a float and with
+them a sampled move.
+
+What it is not: a behaviour test. A hash says that something changed, never what is wrong, so
+no behaviour is tested by this file alone: the rules themselves (ADPI, LTOS, PSPRS, the AS
+family, MMAS, ACS, the sampling rules) are pinned by tests/test_behaviour_*.py, the modules'
+own tests and tests/test_mutation_kills.py against hand values and independent oracles, and
+the mutation score (benchmarks/mutation.py, benchmarks/results/mutation.md) is measured
+with this file excluded.
 """
 
 from __future__ import annotations

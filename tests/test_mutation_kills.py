@@ -1,0 +1,620 @@
+"""Tests that kill the mutants the mutation run left alive (benchmarks/results/mutation.md).
+
+``python benchmarks/mutation.py`` (cosmic-ray, configured in benchmarks/mutation.toml) mutates
+the strategy plugins, ``acokit.sampling`` and ``acokit.experiments.stats`` with
+tests/test_speed_invariants.py excluded. Each test here names the mutant it kills (module,
+line, the change), and was checked against it: the mutant applied in a worktree, the test
+failing, the file restored. Expected values are computed here, by hand or by a few lines of
+independent arithmetic, never by asking acokit.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+from numba import njit
+from scipy import stats as scipy_stats
+
+import acokit
+from acokit import sampling
+from acokit.colony import Colony
+from acokit.experiments.stats import (
+    a12,
+    compare,
+    differences,
+    factorial_effects,
+    friedman,
+    iman_davenport,
+    mean_ci,
+    mean_ranks,
+    median_with_ci,
+)
+from acokit.grid import Grid, GridProblem
+from acokit.stats_plots import critical_difference
+from acokit.walks import Solution
+from acokit_plugins.acs import ACSGlobalUpdate
+from acokit_plugins.adpi import ADPI
+from acokit_plugins.ant_system import InverseLength
+from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
+from acokit_plugins.ltos import LTOS, reparent_routes
+from acokit_plugins.psprs import PSPRS
+
+#: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
+DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
+OPEN3 = "...\n...\n..."
+CORRIDOR = "...\n@@."  # the only route from (0,0) to (2,1): right, right, down (L 3, 1 turn)
+
+
+def problem_of(text: str, start, goal) -> GridProblem:
+    return GridProblem(Grid.from_ascii(text), start, goal)
+
+
+def node(q, width: int) -> int:
+    return q[1] * width + q[0]
+
+
+def edge(a, b, width: int) -> int:
+    """Flat index into tau (node * 8 + slot) of the move a -> b."""
+    return node(a, width) * 8 + DIRS.index((b[0] - a[0], b[1] - a[1]))
+
+
+def colony_of(variant, problem, ants=1, iterations=1, seed=0) -> Colony:
+    colony = Colony.build(problem, acokit.resolve_variant(variant), ants, iterations, seed)
+    colony.initialize()
+    return colony
+
+
+# --- ant_system.py -------------------------------------------------------------------------
+
+
+def test_inverse_length_is_q_over_l_below_one_too():
+    """``Q / L`` for every length, also below 1 (a TSP with small coordinates): kills
+    ant_system.py line 57 ``np.maximum(lengths, 1e-12)`` -> ``1.000000000001``."""
+    amount = InverseLength(Q=2.0).acokit_deposit_amount(None, np.array([0.5, 0.25, 4.0]),
+                                                        np.zeros(3, dtype=np.int64))  # fmt: skip
+    assert amount.tolist() == [4.0, 8.0, 0.5]
+
+
+# --- adpi.py -------------------------------------------------------------------------------
+
+
+def test_adpi_on_a_one_cell_map_is_zero():
+    """One cell, start == goal: no moves, no pheromone (and no IndexError from looking up a
+    second cell): kills adpi.py line 39 ``np.where(p.neighbors >= 0, p.neighbors, 0)`` ->
+    ``..., 1)`` (missing moves then look up node 1, which a one-cell map lacks)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    tau0 = ADPI().acokit_initial_pheromone(SimpleNamespace(problem=p))
+    assert tau0.shape == (1, 8) and not tau0.any()
+
+
+# --- acs.py --------------------------------------------------------------------------------
+
+
+def _acs_colony():
+    """An open 3x3 map whose best-so-far route (along the top row) differs from this
+    iteration's best (down the left column); pheromone 1 everywhere."""
+    p = problem_of(OPEN3, (0, 0), (2, 2))
+    best = [(0, 0), (1, 0), (2, 0)]
+    iteration_best = [(0, 0), (0, 1), (0, 2)]
+
+    def solution(points):
+        return Solution(np.array([node(q, 3) for q in points], dtype=np.int32), 2.0, 0)
+
+    colony = SimpleNamespace(problem=p, tau=np.ones((9, 8)), best=solution(best),
+                             iteration_best=solution(iteration_best))  # fmt: skip
+    return colony, best, iteration_best
+
+
+@pytest.mark.parametrize("target", ["best-so-far", "iteration-best"])
+def test_acs_global_update_uses_the_solution_its_target_names(target):
+    """ACS as published updates the best-so-far route's edges only; ``target =
+    "iteration-best"`` the iteration's best. Kills acs.py line 35 ``self.target ==
+    "best-so-far"`` -> ``!=`` (the two targets swapped; with one iteration they coincide)."""
+    colony, best, iteration_best = _acs_colony()
+    plugin = ACSGlobalUpdate(rho=0.25, target=target)
+    chosen = best if target == "best-so-far" else iteration_best
+    [(solution, weight)] = plugin.acokit_deposit_selection(colony, None)
+    assert weight == 0.25 and solution is (colony.best if chosen is best else colony.iteration_best)
+    plugin.acokit_evaporate(colony)
+    expected = np.ones(9 * 8)
+    for a, b in zip(chosen[:-1], chosen[1:], strict=True):
+        expected[edge(a, b, 3)] = 0.75
+    assert colony.tau.reshape(-1).tolist() == expected.tolist()
+
+
+# --- psprs.py ------------------------------------------------------------------------------
+
+
+def test_psprs_with_fewer_distinct_routes_than_elites_keeps_what_there_is():
+    """M = 20 on the corridor: the elite list has room for round(0.1 M) = 2 routes but only one
+    exists; the list holds it once. Each of its edges then gets the top half (10 walks,
+    weight 1) plus 5 elite copies: 15 Q / (L + Turn) = 15 * 2 / (3 + 1) = 7.5 after
+    evaporation by rho = 0.2. Kills psprs.py line 60 ``i < len(elites)`` -> ``<=`` in the
+    merge loop's condition (reads past the elites once both lists are spent)."""
+    p = problem_of(CORRIDOR, (0, 0), (2, 1))
+    colony = colony_of("pfaco", p, ants=20)
+    tau_before = colony.tau.reshape(-1).copy()
+    walks = colony.step()
+    assert walks.success.all()
+    psprs = colony.plugins["psprs"]
+    assert [e.route.tolist() for e in psprs.elites] == [[0, 1, 2, 5]]
+    expected = 0.8 * tau_before
+    for a, b in [((0, 0), (1, 0)), ((1, 0), (2, 0)), ((2, 0), (2, 1))]:
+        expected[edge(a, b, 3)] += 15 * 2.0 / (3 + 1)
+    assert np.allclose(colony.tau.reshape(-1), expected, rtol=1e-12, atol=0.0)
+    assert math.isclose(psprs.elites[0].length, 3.0)
+
+
+def _walks(routes, lengths, turns, success=None) -> acokit.Walks:
+    """Crafted walks (PSPRS reads only routes, sizes, success, lengths and turns)."""
+    longest = max(len(r) for r in routes)
+    return acokit.Walks(
+        routes=np.array([r + [-1] * (longest - len(r)) for r in routes], dtype=np.int32),
+        sizes=np.array([len(r) for r in routes], dtype=np.int32),
+        success=np.ones(len(routes), bool) if success is None else np.array(success),
+        lengths=np.array(lengths, dtype=np.float64),
+        turns=np.array(turns, dtype=np.int64),
+    )
+
+
+def test_psprs_keeps_its_elites_through_an_iteration_without_a_success():
+    """M = 1 (one elite): a first iteration fills the list, a second where no ant arrives
+    leaves it, and the elite still deposits its 5 copies. Kills psprs.py line 54 ``not
+    lengths or ...`` -> ``not lengths and ...`` (then reads the first of no walks)."""
+    psprs, colony = PSPRS(), SimpleNamespace(n_ants=1)
+    psprs.acokit_deposit_selection(colony, _walks([[0, 1, 2]], [2.0], [0]))
+    selection = psprs.acokit_deposit_selection(
+        colony, _walks([[0, 3]], [math.inf], [0], success=[False])
+    )
+    assert [e.route.tolist() for e in psprs.elites] == [[0, 1, 2]]
+    assert list(selection.ants) == []
+    assert [(e.route.tolist(), w) for e, w in selection.solutions] == [([0, 1, 2], 5.0)]
+
+
+def test_psprs_ranks_lengths_equal_to_1e_9_by_their_turns():
+    """Lengths within 1e-9 are equal (the same path summed in another order): a walk 4e-10
+    longer than the elite but with fewer turns ranks before it and replaces it (M = 1).
+    Kills psprs.py line 52 ``.round(9)`` -> ``.round(10)``."""
+    psprs, colony = PSPRS(), SimpleNamespace(n_ants=1)
+    psprs.acokit_deposit_selection(colony, _walks([[0, 1, 2]], [3.0], [1]))
+    psprs.acokit_deposit_selection(colony, _walks([[0, 4, 2]], [3.0 + 4e-10], [0]))
+    assert [e.route.tolist() for e in psprs.elites] == [[0, 4, 2]]
+
+
+# --- init_strategies.py ------------------------------------------------------------------
+
+
+def test_goal_distance_inits_on_a_one_cell_map_are_zero():
+    """One cell: no moves, so no pheromone (and no look-up of a second cell). Kills
+    init_strategies.py line 26 ``np.where(p.neighbors >= 0, p.neighbors, 0)`` -> ``..., 1)``."""
+    p = problem_of(".", (0, 0), (0, 0))
+    for plugin in (InverseDistanceInit(), IhmacoInit(), NcaacoInit(), MsaacoInit(mapping="head")):
+        tau0 = plugin.acokit_initial_pheromone(SimpleNamespace(problem=p))
+        assert tau0.shape == (1, 8) and not tau0.any(), plugin.name
+
+
+def test_start_goal_ratio_is_zero_everywhere_when_start_is_goal():
+    """``r(x) = d(S, E) / (d(S, x) + d(x, E))`` is 0 / (...) = 0 when S == E, also at x = S
+    (0 / 0, taken as 0: the module's rule), so MAACO's rule lays nothing on a 2-cell map with
+    S == E. Kills init_strategies.py line 34 ``nan=0.0`` -> ``nan=1.0`` (r(S) = 1: the
+    move out of S would get tau0)."""
+    p = problem_of("..", (0, 0), (0, 0))
+    tau0 = MsaacoInit().acokit_initial_pheromone(SimpleNamespace(problem=p))
+    assert tau0.shape == (2, 8) and not tau0.any()
+
+
+# --- sampling.py ---------------------------------------------------------------------------
+# The sampling rules called with chosen draws: ``sampling.draw`` calls the C function at the
+# address ``rng[0]`` with ``rng[1]``; a ctypes callback there returns the draws a test names.
+# U_MAX: the largest double below 1, the largest draw a Generator's random() returns.
+U_MAX = (2**53 - 1) / 2**53
+_DRAW = ctypes.CFUNCTYPE(ctypes.c_double, ctypes.c_void_p)
+
+
+class FixedDraws:
+    """rng pointers whose draws are ``values`` in turn; ``used`` counts the draws taken."""
+
+    def __init__(self, *values: float):
+        self.values, self.used = list(values), 0
+
+        def draw(_state):
+            self.used += 1
+            return self.values[self.used - 1]
+
+        self._callback = _DRAW(draw)  # kept alive as long as the pointers are used
+        address = ctypes.cast(self._callback, ctypes.c_void_p).value
+        self.pointers = np.array([address, 0], dtype=np.uintp)
+
+
+@njit
+def _roulette(weights, rng):
+    cum = np.cumsum(weights)
+    return sampling.roulette(weights, cum, cum[-1], rng)
+
+
+@njit
+def _roulette_total(weights, cum, total, rng):
+    return sampling.roulette(weights, cum, total, rng)
+
+
+@njit
+def _greedy(weights, rng):
+    return sampling.greedy(weights, rng)
+
+
+@njit
+def _uniform(free, rng):
+    return sampling.uniform(free, free.sum(), rng)
+
+
+def test_roulette_with_a_draw_of_zero_takes_the_first_weighted_slot():
+    """u = 0 (random() returns 0.0 once in 2**53 draws): r = 0, and the first running sum
+    above 0 is slot 1's, not the zero-weight slot 0. Kills sampling.py line 89 ``cum[s] <=
+    r`` -> ``cum[s] < r`` (which then picks slot 0, a move of weight 0)."""
+    rng = FixedDraws(0.0)
+    assert _roulette(np.array([0.0, 1.0, 0.0, 2.0]), rng.pointers) == 1
+    assert rng.used == 1
+
+
+def test_roulette_with_a_draw_on_a_running_sum_takes_the_next_weighted_slot():
+    """weights 1, 0, 1 (sums 1, 1, 2), u = 0.5: r = 1 equals the first sums, and the first
+    sum *exceeding* r is slot 2's (the rule: ``r < cum[s]``). Kills the same mutant as above."""
+    assert _roulette(np.array([1.0, 0.0, 1.0]), FixedDraws(0.5).pointers) == 2
+
+
+def test_roulette_whose_draw_reaches_the_running_sums_takes_the_last_weighted_slot():
+    """A total summed in another order than the running sums (``weights.sum()`` is pairwise,
+    ``np.cumsum`` left to right) can lie an ulp above the last sum; then u * total can reach
+    it, and the rule takes the last slot of positive weight (the module's convention), not
+    slot n. weights 0.5, 0.25, 0 (sums 0.5, 0.75, 0.75), total one ulp above 0.75, the
+    largest u: r rounds to 0.75, every sum <= r, so slot 1. Kills sampling.py line 92
+    ``weights[s] > 0.0`` -> ``> 1.0`` (returns slot 3 of 3) and the fallback's other mutants."""
+    weights = np.array([0.5, 0.25, 0.0])
+    cum = np.cumsum(weights)
+    total = np.nextafter(cum[-1], 1.0)
+    assert U_MAX * total == cum[-1]  # the draw reaches the last running sum
+    assert _roulette_total(weights, cum, total, FixedDraws(U_MAX).pointers) == 1
+
+
+def test_greedy_reads_only_its_own_slots():
+    """Greedy over a view of the first 3 of 5 weights, [1, 5, 2]: slot 1, without a draw
+    (no tie), whatever lies past the view. Kills sampling.py line 106 ``range(n - 1, -1,
+    -1)`` -> ``range(n + 1, ...)`` (reads the two weights past the view, 5 and 5: a tie)."""
+    buffer = np.array([1.0, 5.0, 2.0, 5.0, 5.0])
+    rng = FixedDraws(0.0, 0.0)
+    assert _greedy(buffer[:3], rng.pointers) == 1
+    assert rng.used == 0
+
+
+@njit
+def _pseudo_random(weights, q0, rng):
+    cum = np.cumsum(weights)
+    return sampling.pseudo_random(weights, cum, cum[-1], q0, rng)
+
+
+@pytest.mark.parametrize(("u", "slot"), [(0.0, 1), (U_MAX, 3)])
+def test_greedy_breaks_a_tie_of_two_with_one_draw(u, slot):
+    """Two maxima (slots 1 and 3): one draw picks the first for u < 1/2, the second above.
+    Kills sampling.py line 110 ``ties > 1`` -> ``ties > 2`` (a tie of two then takes slot 1
+    without a draw) and line 112 ``seen = -1`` -> ``-2`` (counts the maxima from one too
+    low: u = 0 then takes slot 3)."""
+    rng = FixedDraws(u)
+    assert _greedy(np.array([1.0, 3.0, 0.0, 3.0]), rng.pointers) == slot
+    assert rng.used == 1
+
+
+def test_pseudo_random_exploits_only_when_the_draw_is_below_q0():
+    """``q0 > 0 and u < q0``: the greedy move with probability exactly q0 (u uniform on the
+    2**-53 grid). u = q0 = 0.5 is not below q0, so the roulette draws again (u = 0: slot 0),
+    not the greedy slot 1. Kills sampling.py line 137 ``draw(rng) < q0`` -> ``<=``."""
+    rng = FixedDraws(0.5, 0.0)
+    assert _pseudo_random(np.array([1.0, 3.0, 0.0]), 0.5, rng.pointers) == 0
+    assert rng.used == 2
+
+
+def test_rng_pointers_asked_twice_give_the_generators_addresses():
+    """The addresses of the generator's C ``next_double`` and of its state, read here through
+    numpy's ctypes interface; asked again for the same generator (a run asks every
+    iteration), the same. Kills sampling.py line 71 ``return last[1]`` -> ``last[2]``."""
+    generator = np.random.default_rng(7)
+    ct = generator.bit_generator.ctypes
+    expected = [ctypes.cast(ct.next_double, ctypes.c_void_p).value, ct.state_address]
+    assert sampling.rng_pointers(generator).tolist() == expected
+    assert sampling.rng_pointers(generator).tolist() == expected
+
+
+def test_pseudo_random_with_q0_zero_is_the_roulette_and_draws_once():
+    """q0 = 0: the roulette alone, one draw per choice (the draw stream stays the Ant
+    System's). u = 0 picks slot 0. Kills sampling.py line 137 ``q0 > 0.0`` -> ``q0 >= 0.0``
+    (an extra draw first: the roulette then gets u = 0.9, slot 1)."""
+    rng = FixedDraws(0.0, 0.9)
+    assert _pseudo_random(np.array([1.0, 3.0, 0.0]), 0.0, rng.pointers) == 0
+    assert rng.used == 1
+
+
+def test_greedy_takes_a_maximum_in_the_last_slot_without_a_draw():
+    """The largest weight last, no tie: slot n - 1 and no draw. Kills sampling.py line 106
+    ``range(n - 1, -1, -1)`` -> ``range(n - 1, -2, -1)`` (its extra pass reads slot -1, the
+    last slot again, and counts the maximum twice: a tie that draws)."""
+    rng = FixedDraws(0.0, 0.0)
+    assert _greedy(np.array([1.0, 2.0, 5.0]), rng.pointers) == 2
+    assert rng.used == 0
+
+
+# --- experiments/stats.py ------------------------------------------------------------------
+
+
+def test_a_failure_ranks_last_whatever_the_path_lengths():
+    """Friedman's ranks put a failure (inf) behind every path, whatever the lengths: with
+    lengths 0.5 and 0.25 (a TSP with small coordinates) or 20 and 10 it ranks 3. Kills
+    stats.py line 265 ``2.0 * max + 1.0`` -> ``2.0 * max - 1.0`` (a stand-in of 0, the
+    shortest, for the failure) and -> ``2.0 / max + 1.0`` (1.1 with lengths 20 and 10)."""
+    matrix = pd.DataFrame([[0.5, 0.25, math.inf]] * 6, columns=["a", "b", "c"])
+    assert mean_ranks(matrix).tolist() == [2.0, 1.0, 3.0]
+    matrix = pd.DataFrame([[20.0, 10.0, math.inf]] * 6, columns=["a", "b", "c"])
+    assert mean_ranks(matrix).tolist() == [2.0, 1.0, 3.0]
+
+
+def test_an_incomplete_three_factor_design_names_its_eight_cells():
+    """A 2^3 design has 8 on/off cells; 4 of them are not a design. Kills stats.py line 347
+    ``2 ** len(factors)`` -> ``2 * len(factors)`` in the note (the same for 2 factors)."""
+    cells = ["c0", "c1", "c2", "c3"]
+    design = pd.DataFrame([[False, False, False], [True, False, False], [False, True, False],
+                           [False, False, True]], index=cells, columns=["x", "y", "z"])  # fmt: skip
+    matrix = pd.DataFrame(np.arange(24.0).reshape(6, 4), columns=cells)
+    effects = factorial_effects(matrix, design)
+    assert {e.note for e in effects} == {"n/a: design incomplete (4 of 8 on/off cells)"}
+
+
+def test_a12_with_one_run_against_three_is_the_mean_over_the_runs():
+    """X: one run per instance (10); Y: three (9, 9, 11). Per instance A12 = P(X > Y) +
+    P(X = Y) / 2 over the 3 pairs = 2/3, not the 1 of comparing X with Y's median 9.
+    Kills stats.py line 216 ``x.index.is_unique and y.index.is_unique`` -> ``or``."""
+    instances = [f"i{n}" for n in range(6)]
+    x = pd.Series(10.0, index=instances)
+    y = pd.Series([9.0, 9.0, 11.0] * 6, index=[i for i in instances for _ in range(3)])
+    assert compare(x, y).a12 == pytest.approx(2 / 3, abs=1e-12)
+
+
+def test_the_median_difference_is_inf_when_the_middle_pair_is_a_finite_and_a_failure():
+    """Differences 0.25, 0.5, 0.5 and three failures of Y (+inf): the median of six is the
+    mean of the 3rd and 4th, 0.5 and +inf: +inf. Kills stats.py line 150 ``limit + 1e-12``
+    -> ``limit + 1.000000000001`` (the stand-in's mean with 0.5, 1.25, then passes as a
+    finite difference)."""
+    median, _ = median_with_ci(np.array([0.25, 0.5, 0.5, math.inf, math.inf, math.inf]))
+    assert median == math.inf
+
+
+def test_the_median_of_one_difference_is_itself_with_a_zero_width_ci():
+    """Kills stats.py line 153 ``np.all(r == r[0])`` -> ``r[1]`` (no second value)."""
+    assert median_with_ci(np.array([3.0])) == (3.0, (3.0, 3.0))
+
+
+def test_iman_davenport_of_perfect_agreement_is_infinite_with_p_zero():
+    """Every instance ranks the k configurations the same way: chi2 = N (k - 1), the F
+    denominator N (k - 1) - chi2 is 0, and F = inf, p = 0 (N = 6, k = 3: chi2 = 12). Kills
+    stats.py line 249 ``denom <= 0`` -> ``denom < 0`` (divides by zero)."""
+    assert iman_davenport(12.0, 6, 3) == (math.inf, 0.0)
+
+
+def test_a_zero_main_effect_does_not_end_the_list_of_effects():
+    """Two factors; only Y changes the length (+2 with Y on, on every instance): X's
+    contrasts are all zero (n/a), and Y's effect (2) and the interaction (0, n/a) still
+    follow. Kills stats.py line 364 ``continue`` -> ``break`` (stops after X)."""
+    cells = ["none", "x", "y", "xy"]
+    design = pd.DataFrame([[False, False], [True, False], [False, True], [True, True]],
+                          index=cells, columns=["x", "y"])  # fmt: skip
+    matrix = pd.DataFrame([[10.0 + i, 10.0 + i, 12.0 + i, 12.0 + i] for i in range(6)],
+                          columns=cells)  # fmt: skip
+    effects = factorial_effects(matrix, design)
+    assert [e.term for e in effects] == ["X", "Y", "X x Y"]
+    assert [e.effect for e in effects] == [0.0, 2.0, 0.0]
+    assert effects[0].note == effects[2].note == "n/a: all 6 contrasts zero"
+    assert effects[1].note == "" and effects[1].p == pytest.approx(2 / 2**6)
+
+
+def test_a_float_noise_difference_is_a_positive_zero():
+    """1 - (1 + 1e-12) is float noise: the difference is 0, and +0 (a table never shows
+    "-0.0"). Kills stats.py line 123 ``np.round(values, 9) + 0.0`` -> ``- 0.0`` (keeps -0)."""
+    d = differences(pd.Series([1.0], index=["i"]), pd.Series([1.0 + 1e-12], index=["i"]))
+    assert d.tolist() == [0.0] and not np.signbit(d).any()
+
+
+def test_friedman_of_configurations_that_tie_everywhere_says_why():
+    """Three configurations with the same length on every instance: no test, a note.
+    Kills stats.py line 280 ``np.all(a == a[:, :1])`` -> ``!=``."""
+    result = friedman(pd.DataFrame([[5.0 + i] * 3 for i in range(6)], columns=["a", "b", "c"]))
+    assert result.note == "n/a: all 3 configurations tie everywhere" and math.isnan(result.p)
+    assert result.ranks.tolist() == [2.0, 2.0, 2.0]
+
+
+def test_a_comparison_does_not_depend_on_the_order_the_runs_were_stored_in():
+    """Per-instance medians come in instance order, so the seeded bootstrap (which resamples
+    by position) gives the same CI whatever order a store returned the runs in. Kills
+    stats.py line 130 ``groupby(level=0, sort=True)`` -> ``sort=False``."""
+    rng = np.random.default_rng(3)
+    instances = [f"i{n:02d}" for n in range(60)]
+    index = [i for i in instances for _ in range(2)]
+    x = pd.Series(rng.normal(100, 5, len(index)), index=index)
+    y = pd.Series(rng.normal(101, 5, len(index)), index=index)
+    order = rng.permutation(len(index))
+    assert compare(x.iloc[order], y.iloc[order]) == compare(x, y)
+
+
+def test_a12_of_two_failures_is_a_tie():
+    """Both runs failed (inf - inf): a tie, counted half; one failure against a path counts
+    whole. Kills stats.py line 85 ``nan=0.0`` -> ``nan=1.0`` (both failed: X longer) and
+    line 86 ``neginf=-np.inf`` -> ``+np.inf`` (Y failed: X counted longer)."""
+    assert a12([math.inf], [math.inf]) == 0.5
+    assert a12([math.inf, 3.0], [math.inf, 3.0]) == 0.5
+    assert a12([math.inf], [3.0]) == 1.0
+    assert a12([3.0], [math.inf]) == 0.0
+
+
+def test_lengths_within_1e_9_are_equal_in_differences_and_a12():
+    """The same path summed in another order may differ in the last bits; lengths within
+    1e-9 are equal: a difference of 4e-10 is 0, and A12 counts it as a tie. Kills stats.py
+    line 123 ``np.round(values, 9)`` -> ``np.round(values, 10)``."""
+    d = differences(pd.Series([3.0], index=["i"]), pd.Series([3.0 + 4e-10], index=["i"]))
+    assert d.tolist() == [0.0]
+    assert a12([3.0 + 4e-10], [3.0]) == 0.5
+
+
+def test_the_mean_of_one_contrast_is_itself_with_a_zero_width_ci():
+    """Kills stats.py line 321 ``float(values[0])`` -> ``values[1]`` (no second value)."""
+    assert mean_ci(np.array([2.0])) == (2.0, 2.0)
+
+
+def test_comparisons_on_different_instances_count_the_shared_ones():
+    """X on i0..i6, Y on i3..i9: 4 shared of 7 and 7, no test. Kills stats.py line 165
+    ``set(mx.index) & set(my.index)`` -> ``|`` (would count the 10 of either)."""
+    x = pd.Series(1.0, index=[f"i{n}" for n in range(7)])
+    y = pd.Series(2.0, index=[f"i{n}" for n in range(3, 10)])
+    result = compare(x, y)
+    assert result.pairs == 4 and math.isnan(result.p)
+    assert result.note == "n/a: different instances (4 shared of 7 and 7)"
+
+
+@pytest.mark.parametrize(
+    ("n", "note"), [(1, "n/a: 1 pair"), (2, "n/a: 2 pairs"), (5, "n/a: 5 pairs")]
+)
+def test_too_few_pairs_are_counted_in_words(n, note):
+    """Kills stats.py line 168 ``'s' * (n != 1)`` -> ``(n != 2)`` ("2 pair")."""
+    index = [f"i{k}" for k in range(n)]
+    result = compare(pd.Series(1.0, index=index), pd.Series(2.0, index=index))
+    assert (result.pairs, result.note) == (n, note)
+
+
+def test_a_design_with_a_repeated_on_off_cell_is_incomplete():
+    """Four cells for two factors, but two of them are the same on/off combination (x on,
+    y off): 3 of the 4 combinations, no effects. Kills stats.py line 346 ``len(combos) !=
+    2 ** k or len(matrix.columns) != 2 ** k`` -> ``and``."""
+    cells = ["none", "x", "x again", "xy"]
+    design = pd.DataFrame([[False, False], [True, False], [True, False], [True, True]],
+                          index=cells, columns=["x", "y"])  # fmt: skip
+    matrix = pd.DataFrame([[10.0 + i, 11.0 + i, 11.0 + i, 12.0 + i] for i in range(6)],
+                          columns=cells)  # fmt: skip
+    effects = factorial_effects(matrix, design)
+    assert {e.note for e in effects} == {"n/a: design incomplete (3 of 4 on/off cells)"}
+
+
+def test_iman_davenport_near_perfect_agreement_is_finite():
+    """N = 6, k = 3, chi2 = 11.5: F = (N - 1) chi2 / (N (k - 1) - chi2) = 5 * 11.5 / 0.5 =
+    115 (Demsar 2006, eq. 2), p from F with 2 and 10 degrees of freedom. Kills stats.py line
+    249 ``denom <= 0`` -> ``denom <= 1`` (would call a denominator of 0.5 perfect agreement)."""
+    f, p = iman_davenport(11.5, 6, 3)
+    assert f == pytest.approx(115.0, rel=1e-12)
+    assert p == pytest.approx(scipy_stats.f.sf(115.0, 2, 10), rel=1e-12) and 0 < p < 1e-6
+
+
+def test_the_default_significance_is_five_percent():
+    """Nemenyi's CD at the default alpha is Demsar's (2006, Table 5) alpha = 0.05 value:
+    q = 2.343 for k = 3, CD = q sqrt(k (k + 1) / (6 N)) = 2.343 sqrt(12 / 60) over N = 10.
+    Kills stats.py line 53 ``ALPHA = 0.05`` -> ``1.05`` (the default of every CD)."""
+    assert critical_difference(3, 10) == pytest.approx(2.343 * math.sqrt(12 / 60), abs=1e-3)
+
+
+# --- ltos.py -------------------------------------------------------------------------------
+
+# A = (0,0) start, B = (1,0), G = (2,0) goal; C = (0,1), P = (1,1); (2,1) blocked, so the
+# diagonal P -> G is no move (strict corners) and G is reached from B only.
+POCKET = "...\n..@"
+
+
+def test_in_walk_ltos_frees_a_dropped_cell_when_the_ant_backs_in_beside_it():
+    """One ant, pheromone 1 on A->B, B->C, C->P, C->A and B->A only (each step has one move
+    of positive weight, or moves that all weigh 0: uniform). By hand: A, B, C: C re-parents to
+    A and B leaves the route, tabu but *dropped*; C, P: P re-parents to A (C dropped); P is a
+    dead end, the ant backs to A, which frees B and C; A, B, C again: C re-parents to A, B
+    dropped; C is a dead end, back to A, B freed; A, B, then G: the route A, B, G, after 7
+    moves and 2 backtracks (9 steps).
+    Kills ltos.py line 54 ``range(size - 1 - back, size - 1)`` -> ``range(size + 1 - back,
+    ...)`` (nodes left the route are not marked dropped, stay tabu for good, and the ant
+    ends at A with no way on) and -> ``range(size - 2 - back, ...)`` (the new parent A is
+    marked dropped too, freed by the backtrack, and walked into again from B: 12 steps)."""
+    p = problem_of(POCKET, (0, 0), (2, 0))
+    colony = colony_of("pfaco", p)
+    colony.tau[...] = 0.0
+    forced = [
+        ((0, 0), (1, 0)),
+        ((1, 0), (0, 1)),
+        ((0, 1), (1, 1)),
+        ((0, 1), (0, 0)),
+        ((1, 0), (0, 0)),
+    ]
+    for a, b in forced:
+        colony.tau.reshape(-1)[edge(a, b, 3)] = 1.0
+    walks = colony.walk()
+    assert walks.success[0] and walks.steps == 9
+    assert walks.routes[0, : walks.sizes[0]].tolist() == [
+        node(q, 3) for q in [(0, 0), (1, 0), (2, 0)]
+    ]
+
+
+def forced_walk(variant, route, text=OPEN3):
+    """One ant walking ``route``: pheromone 1 on its moves, 0 on every other move, so each
+    step has one move of positive weight (the roulette takes it). The route it ends with."""
+    p = problem_of(text, route[0], route[-1])
+    colony = colony_of(variant, p)
+    colony.tau[...] = 0.0
+    for a, b in zip(route[:-1], route[1:], strict=True):
+        colony.tau.reshape(-1)[edge(a, b, p.width)] = 1.0
+    walks = colony.walk()
+    assert walks.success[0]
+    return [(int(n) % p.width, int(n) // p.width) for n in walks.routes[0, : walks.sizes[0]]]
+
+
+def test_in_walk_ltos_takes_a_shortcut_along_slot_0():
+    """(0,0), (0,1), then (1,0): the ancestor (0,0) reaches (1,0) by the move east, slot 0
+    (``DIRS[0] = (1, 0)``), so (1,0) re-parents to it. Kills ltos.py line 53 ``s >= 0`` ->
+    ``s > 0`` and -> ``s >= 1`` (slot 0 taken for no move)."""
+    assert forced_walk("pfaco", [(0, 0), (0, 1), (1, 0)]) == [(0, 0), (1, 0)]
+
+
+ONE_BACK = [(0, 0), (1, 0), (2, 0), (2, 1)]  # D = (2,1): B = (1,0) reaches it, A = (0,0) not
+
+
+def test_in_walk_ltos_looks_back_one_node_when_two_is_no_shortcut():
+    """Depth 2 at D: two back, A, has no move to D; one back, B, has: D re-parents to B and C
+    leaves the route. Kills ltos.py line 51 ``range(min(depth, size - 2), 0, -1)`` -> step
+    ``-2`` (looks back 2 only)."""
+    assert forced_walk("pfaco", ONE_BACK) == [(0, 0), (1, 0), (2, 1)]
+
+
+def test_post_walk_re_parenting_looks_back_one_node_when_two_is_no_shortcut():
+    """``reparent_routes`` on the same route, depth 2, after a failed walk that it leaves
+    alone: A, B, D, padded with -1. Kills ltos.py line 88 ``range(min(depth, out - 2), 0,
+    -1)`` -> step ``-2``, line 82 ``continue`` -> ``break`` (stops at the failed walk) and
+    line 99 ``routes[k, out : sizes[k]] = -1`` -> ``+1`` and -> ``-2`` (the padding)."""
+    p = problem_of(OPEN3, ONE_BACK[0], ONE_BACK[-1])
+    failed = [node(q, 3) for q in [(0, 0), (1, 0), (1, 1), (0, 1)]]
+    routes = np.array([failed, [node(q, 3) for q in ONE_BACK]], dtype=np.int32)
+    sizes, success = np.array([4, 4], dtype=np.int32), np.array([False, True])
+    reparent_routes(routes, sizes, success, p.neighbors, 2)
+    assert routes[0].tolist() == failed and sizes[0] == 4
+    assert routes[1].tolist() == [node(q, 3) for q in [(0, 0), (1, 0), (2, 1)]] + [-1]
+    assert sizes[1] == 3
+
+
+def test_ltos_makes_a_new_walk_part_when_its_depth_changes():
+    """The walk part is made once per depth: the same object while the depth stays, a new
+    one with the new depth when it changes. Kills ltos.py line 151 ``params["depth"] !=
+    self.depth`` -> ``==`` (keeps the part of the old depth)."""
+    ltos = LTOS()
+    part = ltos.acokit_walk_steps(None)
+    assert ltos.acokit_walk_steps(None) is part and part.params["depth"] == 2
+    ltos.depth = 1
+    assert ltos.acokit_walk_steps(None).params["depth"] == 1
+
+
+def test_ltos_deposit_amount_is_q_over_length_plus_turns_below_one_too():
+    """``Q / (L + Turn)`` for every L + Turn, also below 1. Kills ltos.py line 118
+    ``np.maximum(..., 1e-12)`` -> ``1.000000000001``."""
+    amount = LTOS(Q=2.0).acokit_deposit_amount(None, np.array([0.5, 0.25, 3.0]),
+                                                np.array([0, 0, 1]))  # fmt: skip
+    assert amount.tolist() == [4.0, 8.0, 0.5]
