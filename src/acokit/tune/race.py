@@ -251,6 +251,13 @@ def _ask(study: Any, spec: TuneSpec) -> Racer | None:
     composition cannot be assembled."""
     study.sampler = _sampler(spec, len(study.trials))
     trial = study.ask()
+    variant = _propose(study, spec, trial)
+    return None if variant is None else Racer(trial, variant, [])
+
+
+def _propose(study: Any, spec: TuneSpec, trial: Any) -> Variant | None:
+    """The trial's configuration, recorded on it; None (the trial told failed) when the
+    proposed composition cannot be assembled."""
     variant = spec.space.suggest(trial)
     try:
         assemble(variant, problem_of(spec.train[0]), spec.space.registry)
@@ -259,7 +266,7 @@ def _ask(study: Any, spec: TuneSpec) -> Racer | None:
         study.tell(trial, state=optuna.trial.TrialState.FAIL)
         return None
     trial.set_user_attr(f"{ATTR}.variant", [spec_text(p) for p in variant.plugins])
-    return Racer(trial, variant, [])
+    return variant
 
 
 def _adopt(study: Any, spec: TuneSpec) -> list[Racer]:
@@ -364,15 +371,8 @@ def _frace_newcomers(study: Any, spec: TuneSpec, n_elite: int, elapsed: Any) -> 
     for frozen in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
         if f"{ATTR}.variant" not in frozen.user_attrs:  # cut while being proposed: finish it
             study.sampler = _sampler(spec, frozen.number)
-            trial = optuna.trial.Trial(study, frozen._trial_id)
-            variant = spec.space.suggest(trial)
-            try:
-                assemble(variant, problem_of(spec.train[0]), spec.space.registry)
-            except AcokitError as exc:
-                trial.set_user_attr(f"{ATTR}.reason", str(exc))
-                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            if _propose(study, spec, optuna.trial.Trial(study, frozen._trial_id)) is None:
                 continue
-            trial.set_user_attr(f"{ATTR}.variant", [spec_text(p) for p in variant.plugins])
         out.append(frozen.number)
     want = max(1, spec.race_size - n_elite)
     if len(out) < want:
