@@ -22,7 +22,8 @@ from cli_runner import run_cli
 import acokit
 from acokit.errors import ConfigError, MapError
 from acokit.experiments import ExperimentSpec, StoreError, run_experiment
-from acokit.experiments.store import Store, check_output
+from acokit.experiments.store import Store
+from acokit.outputs import OutputError, check_output
 from acokit.tsp import TSPProblem
 from acokit.tsp.solve import solve_tsp
 from acokit.tsp.tsplib import read_tsp
@@ -162,7 +163,7 @@ def test_table_and_runs_never_write_over_the_store(monkeypatch, capsys, store, t
     one_line_error(code, err, "cannot write", "No such file or directory")
     assert not any(p.name.endswith(".tmp") for p in tmp_path.rglob("*"))
     assert digest(store) == before
-    with pytest.raises(StoreError, match="input"):
+    with pytest.raises(OutputError, match="input"):
         check_output(store.parent / "." / store.name, [store])
 
 

@@ -374,7 +374,7 @@ def test_tune_best_over_its_spec_store_or_input_is_refused_before_tuning(monkeyp
     for spec, best, needle in (("tiny.toml", "tiny.toml", "input"),
                                ("tiny.toml", "t.sqlite", "refusing"),
                                ("tiny.toml", "other.sqlite", "SQLite"),
-                               ("uses-base.toml", "base.toml", "TOML"),
+                               ("uses-base.toml", "base.toml", "not the best configuration"),
                                ("tiny.toml", "missing/best.toml", "cannot write")):  # fmt: skip
         before = {p.name: digest(p) for p in tmp_path.iterdir() if p.is_file()}
         code, _, err = run_cli(monkeypatch, capsys, "tune", spec, "--store", "t.sqlite",

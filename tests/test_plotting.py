@@ -387,6 +387,7 @@ def test_files_are_written_in_each_format(tmp_path, grid, runs, fmt, magic):
         "pheromone": plotting.pheromone_figure(grid, START, GOAL, [runs["as"][0]]),
         "convergence": plotting.convergence_figure(runs),
     }
+    (tmp_path / "sub").mkdir()  # an output's folder must exist (acokit.outputs)
     for name, fig in figures.items():
         out = plotting.save(fig, tmp_path / "sub" / f"{name}.{fmt}")
         data = out.read_bytes()

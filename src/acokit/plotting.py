@@ -1154,12 +1154,23 @@ def load_results(results: Any) -> Any:
         if not path.exists():
             raise ConfigError(f"results file not found: {path}")
         if path.suffix.lower() == ".csv":
-            return pd.read_csv(path)
+            return _read_csv(path)
         return _experiment_results(path)
     frame = getattr(results, "to_frame", None) or getattr(results, "dataframe", None)
     if callable(frame):
         return frame()
     raise ConfigError(f"results must be a DataFrame, a CSV file or a results store: {results!r}")
+
+
+def _read_csv(path: Path) -> Any:
+    """A runs CSV, or one line saying why it cannot be read."""
+    import pandas as pd
+
+    try:
+        return pd.read_csv(path)
+    except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        reason = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
+        raise ConfigError(f"runs CSV {path} cannot be read: {reason}") from None
 
 
 def _experiment_results(path: Path) -> Any:
@@ -1252,23 +1263,70 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
 # --------------------------------------------------------------------------- output
 
 
-def save(fig: Figure, path: str | Path, dpi: int = 300) -> Path:
-    """Write ``fig`` as PNG, SVG or PDF, chosen by the suffix; parent folders are made.
+def save(fig: Figure, path: str | Path, dpi: int = 300,
+         inputs: Iterable[str | Path] = ()) -> Path:  # fmt: skip
+    """Write ``fig`` as PNG, SVG or PDF, chosen by the suffix, by `acokit.outputs`' rule:
+    never over one of ``inputs``, a store or anything but a regular file, atomically, through
+    a symlink; the folder must exist.
 
     Args:
         fig: the figure.
         path: the file; its suffix (``.png``, ``.svg``, ``.pdf``) picks the format.
         dpi: resolution of a PNG (300, a journal's usual minimum for raster figures).
+        inputs: the files the figure was drawn from.
 
     Returns:
         The path written.
+
+    Raises:
+        ConfigError: an unknown suffix, or a text of the figure that is bad mathtext.
+        acokit.outputs.OutputError: the file may not or cannot be written.
     """
+    from acokit.outputs import replace_output
+
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
         raise ConfigError(
             f"figure file must end in {', '.join('.' + f for f in FORMATS)}: {str(path)!r}"
         )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format=fmt, dpi=dpi)
+    try:
+        replace_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), inputs)
+    except ValueError as exc:
+        if not _from_mathtext(exc):
+            raise
+        raise ConfigError(f"cannot draw {path}: a text of the figure (a title, label or name) "
+                          f"is not valid mathtext ({_mathtext_reason(exc)}); write \\$ for a "
+                          "literal dollar sign") from None  # fmt: skip
     return path
+
+
+def check_mathtext(text: str | None, what: str = "--title") -> str | None:
+    """Refuse a text that matplotlib would read as a formula (between two ``$``) and cannot
+    parse: the figure would fail only when drawn, after every run. A literal dollar sign is
+    ``\\$``."""
+    from matplotlib import cbook
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.mathtext import MathTextParser
+
+    if text is None or not cbook.is_math_text(text):
+        return text
+    try:
+        MathTextParser("path").parse(text, 72, FontProperties())
+    except ValueError as exc:
+        raise ConfigError(f"{what} '{text}' is not valid mathtext ({_mathtext_reason(exc)}); "
+                          "write \\$ for a literal dollar sign") from None  # fmt: skip
+    return text
+
+
+def _from_mathtext(exc: BaseException) -> bool:
+    """Whether the error came from matplotlib's mathtext parser."""
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    return tb is not None and "mathtext" in Path(tb.tb_frame.f_code.co_filename).name
+
+
+def _mathtext_reason(exc: BaseException) -> str:
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    return lines[-1] if lines else type(exc).__name__

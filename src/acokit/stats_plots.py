@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import attrs
@@ -40,14 +41,29 @@ from acokit.experiments import anytime, stats
 from acokit.experiments.metrics import instance_matrix
 from acokit.plotting import _styled, figure_width, line_style
 
+#: The columns every figure here reads from a runs table.
+_NEEDED = ("variant", "dataset", "instance", "budget", "length")
+
 
 def _runs(results: Any) -> Any:
     from acokit.plotting import load_results
 
     runs = load_results(results)
-    if "length" not in runs.columns:
-        raise ConfigError("results need a 'length' column (an experiment store or its CSV)")
-    return runs
+    missing = [c for c in _NEEDED if c not in runs.columns]
+    if missing:
+        raise ConfigError(f"results {_named(results)}need the column(s) "
+                          f"{', '.join(map(repr, missing))} (an experiment store or its runs CSV "
+                          "has them)")  # fmt: skip
+    length = pd.to_numeric(runs["length"], errors="coerce")
+    wrong = length.isna() & runs["length"].notna()
+    if wrong.any():  # a hand-made CSV: text where a length goes
+        raise ConfigError(f"results {_named(results)}column 'length' must hold numbers: "
+                          f"{runs['length'][wrong].iloc[0]!r}")  # fmt: skip
+    return runs.assign(length=length)
+
+
+def _named(results: Any) -> str:
+    return f"{results} " if isinstance(results, str | Path) else ""
 
 
 def _filter(runs: Any, dataset: str | None, budget: str | None) -> Any:

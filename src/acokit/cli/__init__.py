@@ -50,6 +50,17 @@ def parse_point(ctx: click.Context, param: click.Parameter, value: str | None):
     return x, y
 
 
+def path_inputs(ctx: click.Context, *skip: str) -> list[str]:
+    """The files a command was given (its `click.Path` parameters but `skip`, its outputs),
+    which `acokit.outputs` never writes over."""
+    out = []
+    for param in ctx.command.params:
+        value = ctx.params.get(param.name)
+        if isinstance(param.type, click.Path) and param.name not in skip and value is not None:
+            out += [str(v) for v in value] if isinstance(value, tuple | list) else [str(value)]
+    return out
+
+
 def parse_params(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) -> dict:
     """Click callback: ``("rho=0.3", "ltos.depth=1")`` -> ``{"rho": 0.3, "ltos.depth": 1}``."""
     out = {}

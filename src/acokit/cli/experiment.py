@@ -111,17 +111,20 @@ def table_cmd(results, store, fmt, layout, output, paper, verdicts, only_claims)
     SPEC_OR_STORE is a store, or an experiment spec (TOML) whose store is read: its claims
     are then the spec file's, so claims added after the runs get verdicts without a rerun."""
     from acokit.experiments import results_table
-    from acokit.experiments.store import write_output
+    from acokit.outputs import check_output, write_output
 
     claims, source = None, results
     if results.endswith(".toml"):
         claims, source = _spec_store(results, store)
     elif store is not None:
         raise click.UsageError("--store goes with a SPEC; give the store itself instead")
+    inputs = [results, source]
+    if output:
+        check_output(output, inputs)
     text = results_table(source, fmt, layout, paper=paper, ablation=verdicts, claims=claims,
                          only_claims=only_claims)  # fmt: skip
     if output:
-        write_output(output, text, inputs=[source])  # never over the store
+        write_output(output, text, inputs)  # never over the store or the spec
     else:
         click.echo(text, nl=False)
 
@@ -153,8 +156,11 @@ def runs_cmd(results, output):
     import json
 
     from acokit.experiments import load_results
-    from acokit.experiments.store import _jsonable, write_output
+    from acokit.experiments.store import _jsonable
+    from acokit.outputs import check_output, write_output
 
+    if output:
+        check_output(output, [results])
     df = load_results(results)
     for col in ("path", "history_best", "history_cpu_s", "history_evaluations"):
         df[col] = [json.dumps(_jsonable(v)) for v in df[col]]
@@ -167,7 +173,7 @@ def runs_cmd(results, output):
 
 @experiment.command("ioh", short_help="Export histories for IOHanalyzer and iohinspector.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
-@click.option("--output", "-o", required=True, type=click.Path(file_okay=False),
+@click.option("--output", "-o", required=True, type=click.Path(),
               help="Folder to write (one sub-folder per configuration).")
 def ioh_cmd(results, output):
     """Export the best-so-far histories of a results store in IOHexperimenter's format (JSON
@@ -177,8 +183,10 @@ def ioh_cmd(results, output):
     walks."""
     from acokit.experiments import load_results
     from acokit.experiments.anytime import write_ioh
+    from acokit.outputs import check_folder
 
-    files = write_ioh(load_results(results), output)
+    check_folder(output)
+    files = write_ioh(load_results(results), output, inputs=[results])
     click.echo(f"wrote {len(files)} files under {output}", err=True)
 
 
@@ -303,6 +311,8 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
     and draws it with --plot."""
     if (source is None) != (target is None):
         raise click.UsageError("an ablation path needs both --from and --to")
+    if plot is not None and source is None:
+        raise click.UsageError("--plot draws an ablation path: give --from and --to")
     if source is not None:
         default = tuple(budgets) == ("15-10", "30-20")
         _ablation_path(source, target, datasets, "15-10" if default else budgets, limit,
@@ -326,6 +336,8 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
 def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, repetitions,
                    workers, scheduler, local_dask, quiet) -> None:  # fmt: skip
     from acokit.catalogue import catalogue
+    from acokit.cli import path_inputs
+    from acokit.outputs import check_output
     from acokit.plotting import save
     from acokit.tune import ablation_path
     from acokit.tune.ablation import path_figure, path_markdown
@@ -334,6 +346,9 @@ def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, p
 
     if isinstance(budgets, tuple) and len(budgets) != 1:
         raise click.UsageError("an ablation path runs at one --budget")
+    inputs = [*path_inputs(click.get_current_context(), "plot"), *datasets, source, target]
+    if plot is not None:
+        check_output(plot, inputs)  # before the runs, not after them
     budget, seconds = budget_of(budgets if isinstance(budgets, str) else budgets[0], "--budget")
     a, b = (_variant(v, catalogue(), k, None) for v, k in ((source, "--from"), (target, "--to")))
     entries = [d if d.endswith(".tsp") else {"path": d, **({"limit": limit} if limit else {})}
@@ -346,7 +361,7 @@ def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, p
     click.echo(path_markdown(path, len(instances), budget.label, repetitions), nl=False)
     if plot is not None:
         save(path_figure(path, f"Ablation path {a.name} -> {b.name}, {len(instances)} instances, "
-                               f"budget {budget.label}"), plot)  # fmt: skip
+                               f"budget {budget.label}"), plot, inputs=inputs)  # fmt: skip
 
 
 COMMANDS = [experiment, reproduce, ablate]

@@ -88,17 +88,33 @@ def _size(default: str) -> Callable[[Callable], Callable]:
                              "(7.16 in) or inches; fonts stay 7-8 pt.")  # fmt: skip
 
 
-def _title_option(func: Callable) -> Callable:
-    return click.option("--title", default=None,
-                        help="Figure title, e.g. the map and budget [default: none; a "
-                             "caption says it].")(func)  # fmt: skip
+def _title(ctx, param, value: str | None) -> str | None:
+    """Click callback: a title matplotlib cannot draw is refused before any solve starts."""
+    from acokit.plotting import check_mathtext
+
+    return check_mathtext(value, "--title")
+
+
+def _title_option(func: Callable, text: str = "Figure title, e.g. the map and budget "
+                  "[default: none; a caption says it].") -> Callable:  # fmt: skip
+    return click.option("--title", default=None, callback=_title, help=text)(func)
 
 
 def _output(func: Callable) -> Callable:
-    """--output, --quiet."""
-    func = click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr.")(func)
+    """--output, --quiet; the output is checked (`acokit.outputs`) before the command runs."""
+
+    @functools.wraps(func)
+    def checked(*args, **kwargs):
+        from acokit.cli import path_inputs
+        from acokit.outputs import check_output
+
+        check_output(kwargs["output"], path_inputs(click.get_current_context(), "output"))
+        return func(*args, **kwargs)
+
+    checked = click.option("--quiet", "-q", is_flag=True,
+                           help="No progress lines on stderr.")(checked)  # fmt: skip
     return click.option("--output", "-o", required=True, type=click.Path(dir_okay=False),
-                        callback=_figure_file, help="Figure file: .png, .svg or .pdf.")(func)  # fmt: skip
+                        callback=_figure_file, help="Figure file: .png, .svg or .pdf.")(checked)  # fmt: skip
 
 
 def _progress(quiet: bool) -> Callable[[str], None] | None:
@@ -107,8 +123,9 @@ def _progress(quiet: bool) -> Callable[[str], None] | None:
 
 def _write(fig: Any, output: str, quiet: bool) -> None:
     from acokit import plotting
+    from acokit.cli import path_inputs
 
-    path = plotting.save(fig, output)
+    path = plotting.save(fig, output, inputs=path_inputs(click.get_current_context(), "output"))
     if not quiet:
         click.echo(f"wrote {path}", err=True)
 
@@ -263,7 +280,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
 @click.option("--relative/--absolute", default=None,
               help="Gap to each instance's optimum (%) or raw length [default: gap when the "
                    "runs span several instances].")  # fmt: skip
-@click.option("--title", default=None, help="Figure title.")
+@functools.partial(_title_option, text="Figure title.")
 @_size("column")
 @_output
 def history(results, budget, instance, spread, relative, title, size, output, quiet):
@@ -305,7 +322,7 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, size, ti
 
 @plot.command(short_help="PFACO components on/off vs gap and time.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
-@click.option("--title", default=None, help="Figure title.")
+@functools.partial(_title_option, text="Figure title.")
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
 @click.option("--dataset", default=None, help="Only the runs of this dataset, e.g. 10x10.")
 @click.option("--confidence", default=0.95, show_default=True,
@@ -351,7 +368,7 @@ def _targets(ctx, param, value: str) -> tuple[float, ...]:
 @click.option("--control", default=None, metavar="NAME",
               help="Bonferroni-Dunn's control: a configuration (PFACO-30-20) or a variant "
                    "run at one budget [default: the best mean rank].")  # fmt: skip
-@click.option("--title", default=None, help="Figure title.")
+@functools.partial(_title_option, text="Figure title.")
 @_size("page")
 @_output
 def cd(results, dataset, budget, alpha, method, control, title, size, output, quiet):
@@ -381,7 +398,7 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
               default="iterations", show_default=True,
               help="The x axis: iterations, evaluations (ant walks: fair between colony sizes) "
                    "or the runs' CPU seconds.")  # fmt: skip
-@click.option("--title", default=None, help="Figure title.")
+@functools.partial(_title_option, text="Figure title.")
 @_size("page")
 @_output
 def ecdf(results, targets, dataset, budget, x, title, size, output, quiet):

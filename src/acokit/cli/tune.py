@@ -58,7 +58,7 @@ def run_cmd(spec, store, best, workers, scheduler, local_dask, quiet):
             click.echo(f"  {line}", err=True)
     t0 = time.perf_counter()
     result = tune(parsed, store, best=best, workers=workers, scheduler=scheduler,
-                  local_dask=local_dask, progress=not quiet)  # fmt: skip
+                  local_dask=local_dask, progress=not quiet, inputs=[spec])  # fmt: skip
     click.echo(trials_table(result.study), nl=False)
     if not quiet:
         click.echo(f"acokit: best configuration written to {best} (acokit solve --variant "

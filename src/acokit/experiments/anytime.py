@@ -22,8 +22,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -200,7 +201,8 @@ def ert(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
 
 
 def _safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.+-]", "_", name)
+    """A file name for `name`, which stays in its folder (no leading dot: not '..')."""
+    return re.sub(r"^\.|[^A-Za-z0-9_.+-]", "_", name)
 
 
 def map_sizes(runs: pd.DataFrame) -> dict[str, int]:
@@ -249,8 +251,8 @@ def _ioh_number(value: float) -> str:
     return repr(value) if math.isfinite(value) else "Inf"  # repr: the exact float back
 
 
-def write_ioh(runs: pd.DataFrame, directory: str | Path,
-              sizes: Mapping[str, int] | None = None) -> list[Path]:  # fmt: skip
+def write_ioh(runs: pd.DataFrame, directory: str | Path, sizes: Mapping[str, int] | None = None,
+              inputs: Iterable[str | Path] = ()) -> list[Path]:  # fmt: skip
     """Write the runs in IOHexperimenter's format, as its Analyzer logger does (ioh 0.4.2),
     for IOHanalyzer and iohinspector; returns the files written.
 
@@ -267,18 +269,25 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path,
     iterations`` for the built-in colonies and for stores made before it did). The best
     solution's ``x`` is left empty: the solution is a path, not a vector of the dimension's
     numbers.
+
+    Files are written by `acokit.outputs`' rule (never over ``inputs``, a store or anything
+    but a regular file), each checked before any is written; the folder is made if its parent
+    exists.
     """
+    from acokit.outputs import check_folder, check_output, make_folder, write_output
+
     runs = runs.reset_index(drop=True)
     if not len(runs):
         raise ConfigError("no runs to export")
     sizes = map_sizes(runs) if sizes is None else sizes
     out_dir = Path(directory)
+    check_folder(out_dir)
+    texts: dict[Path, str] = {}
     gaps = gap_histories(runs)
     walks = x_histories(runs, "evaluations")  # the store's, or iteration x ants in old stores
     spent = _spent(runs, "evaluations", walks)
     config = _config(runs)
     repetition = runs["repetition"] if "repetition" in runs.columns else pd.Series(0, runs.index)
-    files = []
     for fid, ds in enumerate(dict.fromkeys(runs["dataset"]), start=1):
         in_ds = runs["dataset"] == ds
         index = {name: k for k, name in enumerate(dict.fromkeys(runs.loc[in_ds, "instance"]), 1)}
@@ -289,7 +298,6 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path,
                 key=lambda r: (index[runs.at[r, "instance"]], int(repetition[r])),
             )
             alg = out_dir / _safe(name)
-            (alg / f"data_{stem}").mkdir(parents=True, exist_ok=True)
             by_dim: dict[int, list[int]] = {}
             for r in sel:
                 by_dim.setdefault(int(sizes.get(runs.at[r, "instance"], 1)), []).append(r)
@@ -309,8 +317,7 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path,
                                  "y": best[1] if math.isfinite(best[1]) else None},
                         "repetition": int(repetition[r]),
                     })  # fmt: skip
-                (alg / dat_rel).write_text("\n".join(lines) + "\n")
-                files.append(alg / dat_rel)
+                texts[alg / dat_rel] = "\n".join(lines) + "\n"
                 scenarios.append({"dimension": dim, "path": dat_rel, "runs": entries})
             first = sel[0]
             meta = {
@@ -323,7 +330,12 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path,
                 "run_attributes": ["repetition"],
                 "attributes": ["evaluations", "raw_y"], "scenarios": scenarios,
             }  # fmt: skip
-            meta_file = alg / f"IOHprofiler_{stem}.json"
-            meta_file.write_text(json.dumps(meta, indent=1, allow_nan=False) + "\n")
-            files.append(meta_file)
-    return files
+            texts[alg / f"IOHprofiler_{stem}.json"] = json.dumps(meta, indent=1,
+                                                                allow_nan=False) + "\n"  # fmt: skip
+    for file in texts:  # all refused or none: a FIFO or a store among them stops the export
+        if os.path.lexists(file):
+            check_output(file, inputs)
+    for file, text in texts.items():
+        make_folder(file.parent)
+        write_output(file, text, inputs)
+    return list(texts)

@@ -7,9 +7,9 @@ version; opening the store for another spec or version is refused, never mixed.
 
 A user's files come first: reading a store (``experiment table``, ``experiment runs``) opens it
 read-only and never writes a byte; an SQLite file that is not an acokit store is refused before
-anything touches it; and `check_output` refuses to write a table over a store or over the
-command's input. Several processes may run the same spec on one store at once: the ``claims``
-table says which runs are under way and by whom
+anything touches it; and no output is written over a store (`acokit.outputs`). Several
+processes may run the same spec on one store at once: the ``claims`` table says which runs are
+under way and by whom
 ([`Store.claim`][acokit.experiments.store.Store.claim]), so they share the work.
 """
 
@@ -20,7 +20,6 @@ import functools
 import json
 import math
 import os
-import shutil
 import socket
 import sqlite3
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -52,7 +51,6 @@ _JSON = {"path", "history_best", "history_cpu_s", "history_evaluations"}
 _TEXT = {"variant", "dataset", "instance", "map", "budget", "reason"}
 
 
-_SQLITE_MAGIC = b"SQLite format 3\x00"
 #: Tables (and their columns) that make an SQLite file an acokit store.
 _SCHEMA = {"meta": ("key", "value"), "runs": RUN_COLUMNS, "reference": REFERENCE_COLUMNS}
 #: What a file needs to be an acokit store (of any acokit version that wrote one).
@@ -364,60 +362,6 @@ def _spec_name(spec_json: str | None) -> str:
         return str(json.loads(spec_json or "{}").get("name", "?"))
     except (json.JSONDecodeError, AttributeError):
         return "?"
-
-
-def check_output(output: str | Path, inputs: Iterable[str | Path] = ()) -> None:
-    """Refuse to write a command's output over one of its inputs (or an input's SQLite side
-    files) or over any SQLite file: a results table never replaces the results.
-
-    Raises:
-        StoreError: naming the output and what it would destroy.
-    """
-    out = Path(output)
-    for src in map(Path, inputs):
-        if _same_file(out, src) or any(_same_file(out, Path(f"{src}{side}"))
-                                       for side in ("-wal", "-shm", "-journal")):  # fmt: skip
-            raise StoreError(f"refusing to write the output over the input {src}: "
-                             f"choose another --output file")  # fmt: skip
-    if out.is_file() and _is_sqlite(out):
-        raise StoreError(f"refusing to overwrite {out}: it is an SQLite file (a results "
-                         f"store?); choose another --output file")  # fmt: skip
-
-
-def write_output(output: str | Path, text: str, inputs: Iterable[str | Path] = ()) -> None:
-    """Write ``text`` to ``output`` after `check_output`, atomically (a temporary file
-    beside it, then a rename): a failed write leaves the old file as it was.
-
-    Raises:
-        StoreError: the output would destroy an input or a store, or cannot be written.
-    """
-    out = Path(output)
-    check_output(out, inputs)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-    try:
-        with tmp.open("x", encoding="utf-8") as f:  # the umask's permissions, as a new file
-            f.write(text)
-        if out.exists():
-            shutil.copymode(out, tmp)
-        os.replace(tmp, out)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise StoreError(f"cannot write {out}: {exc.strerror or exc}") from None
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    if a.exists() and b.exists():
-        return os.path.samefile(a, b)
-    return a.resolve() == b.resolve()
-
-
-def _is_sqlite(path: Path) -> bool:
-    try:
-        with path.open("rb") as f:
-            return f.read(len(_SQLITE_MAGIC)) == _SQLITE_MAGIC
-    except OSError:
-        return False
 
 
 def _to_sql(col: str, value: Any) -> Any:

@@ -9,11 +9,15 @@ a time (`acokit.tune.ablation`).
 
 from __future__ import annotations
 
+import functools
+import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import attrs
 
+from acokit.outputs import OutputError, check_output, write_output
 from acokit.tune.ablation import AblationStep, ablation_path
 from acokit.tune.race import ATTR, best_variant, run_tune
 from acokit.tune.report import (
@@ -46,19 +50,27 @@ class TuneResult:
 
 def tune(spec: TuneSpec | str | Path, store: str | Path, best: str | Path | None = None,
          workers: int | None = None, scheduler: str | None = None, local_dask: int | None = None,
-         client: Any = None, progress: bool = False, registry: Any = None) -> TuneResult:  # fmt: skip
+         client: Any = None, progress: bool = False, registry: Any = None,
+         inputs: Sequence[str | Path] = ()) -> TuneResult:  # fmt: skip
     """Run (or resume) a tune into the SQLite file `store` (an optuna storage that
     optuna-dashboard opens), write the best configuration to `best` (a variant TOML), and
-    compare it with the spec's `compare` variants on the test instances."""
+    compare it with the spec's `compare` variants on the test instances. `best` is checked
+    before the tune starts (`acokit.outputs`): never the store, the spec file, another of
+    `inputs` or an existing TOML file other than this tune's own earlier best."""
+    inputs = [store, *inputs]
     if not isinstance(spec, TuneSpec):
+        inputs.append(spec)
         spec = TuneSpec.from_toml(spec, registry)
+    own = functools.partial(_own_best, spec)
+    if best is not None:  # before tuning: a bad --best is found now, not after every trial
+        check_output(best, inputs, may_replace=own)
     where = {"workers": workers, "scheduler": scheduler, "local_dask": local_dask, "client": client}
     study = run_tune(spec, store, progress=progress, **where)
     winner = best_variant(spec, study)
     best_file = None
     if best is not None:
         best_file = Path(best)
-        best_file.write_text(variant_toml(winner))
+        write_output(best_file, variant_toml(winner), inputs, may_replace=own)
     if not spec.test:
         return TuneResult(study, winner, best_file)
     configs = [(winner.name, winner), *[(v.name, v) for v in spec.compare]]
@@ -71,3 +83,19 @@ def tune(spec: TuneSpec | str | Path, store: str | Path, best: str | Path | None
     text = comparison_markdown(table, winner.name, len(spec.test), spec.budget.label)
     study.set_user_attr(f"{ATTR}.test", text)
     return TuneResult(study, winner, best_file, table, text)
+
+
+def _own_best(spec: TuneSpec, path: Path) -> None:
+    """Let `path` be replaced only if it is this tune's own best file, as an earlier run of it
+    wrote it (its name and description say so): any other TOML file is someone's spec or
+    variant, which a tune never overwrites."""
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8")) if path.stat().st_size < 2**20 \
+            else {}  # fmt: skip
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
+        data = {}
+    if data.get("name") != f"{spec.name}-best" or not str(data.get("description", "")).startswith(
+            f"tuned by acokit tune '{spec.name}' "):  # fmt: skip
+        raise OutputError(f"refusing to overwrite {path}: it is not the best configuration "
+                          f"an earlier run of tune '{spec.name}' wrote; remove it or choose "
+                          "another --best file")  # fmt: skip

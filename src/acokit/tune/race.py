@@ -67,7 +67,13 @@ class Racer:
 
 
 def storage_url(store: str | Path) -> str:
-    return f"sqlite:///{Path(store).resolve()}"
+    """The SQLAlchemy URL of the SQLite file `store`, which names exactly that file: built by
+    SQLAlchemy (so ``?``, ``#`` and ``%41`` in the name are quoted, not read as a query or an
+    escape), braces doubled (optuna fills ``{SCHEMA_VERSION}`` templates in a URL)."""
+    import sqlalchemy
+
+    url = sqlalchemy.engine.URL.create("sqlite", database=str(Path(store).resolve()))
+    return url.render_as_string(hide_password=False).replace("{", "{{").replace("}", "}}")
 
 
 def storage(store: str | Path):

@@ -54,6 +54,7 @@ import attrs
 
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.spec import Budget
+from acokit.outputs import check_name
 from acokit.tune.instances import TuneInstance, budget_of, load_instances
 from acokit.tune.space import Space
 from acokit.variant import Variant, read_toml
@@ -139,9 +140,8 @@ class TuneSpec:
         racing = _racing(data, len(train) * train_reps)
         compare = tuple(_variant(v, registry, "compare", base)
                         for v in _list(data, "compare") or [data["base"]])  # fmt: skip
-        name = data.get("name", "tune")
-        if not isinstance(name, str) or not name:
-            raise ConfigError(f"tune spec key 'name' must be a non-empty string: {name!r}")
+        name = check_name(data.get("name", "tune"), "tune spec key 'name' (default: the file's "
+                          "stem)")  # fmt: skip
         return cls(
             name=name, space=space, train=tuple(train), test=tuple(test), budget=budget,
             run_seconds=run_seconds, trials=trials, runs=runs, seconds=seconds,
