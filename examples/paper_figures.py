@@ -68,6 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         "fig4-convergence": plotting.convergence_figure(
             runs, title=f"Path length per iteration on {where}, {budget}"),
     }  # fmt: skip
+    args.out.mkdir(parents=True, exist_ok=True)  # save writes into an existing folder only
     for name, fig in figures.items():
         say(f"wrote {plotting.save(fig, args.out / f'{name}.{args.format}')}")
     return 0

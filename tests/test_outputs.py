@@ -291,6 +291,8 @@ def test_ablate_plot_is_checked_before_any_run(monkeypatch, capsys, tmp_path):
                                "--workers", "1", "--plot", plot)  # fmt: skip
         one_line_error(code, err, needle)  # one line: no step's progress line came before
     assert same_kind(fifo, "fifo")
+    code, _, err = run_cli(monkeypatch, capsys, "ablate", "--plot", "q.png")  # not ignored
+    one_line_error(code, err, "--from and --to")
 
 
 @pytest.mark.parametrize("content", [b'a,b\n1,2,3,4\n"x', b"\xc8\x00\xff" * 40, b"",
