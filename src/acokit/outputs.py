@@ -24,7 +24,7 @@ import stat
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from acokit.errors import AcokitError
+from acokit.errors import AcokitError, ConfigError
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 #: An SQLite input's own files: writing over its journal or WAL destroys it as surely.
@@ -50,8 +50,6 @@ def check_name(name: object, what: str) -> str:
     Raises:
         ConfigError: naming `what` and the value.
     """
-    from acokit.errors import ConfigError
-
     if not isinstance(name, str) or not _PLAIN_NAME.fullmatch(name):
         raise ConfigError(f"{what} must be a plain file name (it names the default output files "
                           "in the current folder): 1-200 letters, digits, '-', '_' or '.', not "
