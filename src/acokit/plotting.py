@@ -27,6 +27,7 @@ Artists carry a ``gid`` so tests and scripts can find them: ``"obstacles"`` (ima
 from __future__ import annotations
 
 import functools
+import io
 import json
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -47,6 +48,7 @@ from acokit.catalogue import catalogue
 from acokit.colony import Colony, Walks
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem
+from acokit.limits import read_file
 from acokit.progress import IterationProgress
 from acokit.solve import Result, load_grid, resolve_variant, solve
 
@@ -1154,7 +1156,7 @@ def load_results(results: Any) -> Any:
         if not path.exists():
             raise ConfigError(f"results file not found: {path}")
         if path.suffix.lower() == ".csv":
-            return pd.read_csv(path)
+            return pd.read_csv(io.BytesIO(read_file(path, "results", ConfigError)))
         return _experiment_results(path)
     frame = getattr(results, "to_frame", None) or getattr(results, "dataframe", None)
     if callable(frame):

@@ -11,19 +11,20 @@ from typing import Any
 import attrs
 
 from acokit.errors import ConfigError
+from acokit.limits import loads_toml, read_file
 
 
 def read_toml(path: str | Path, what: str) -> dict[str, Any]:
-    """The table of a TOML file, or one ConfigError line saying why it cannot be read."""
-    path = Path(path)
+    """The table of a TOML file, or one ConfigError line saying why it cannot be read (a
+    UTF-8 byte-order mark, which editors on Windows write, is dropped)."""
+    data = read_file(path, what, ConfigError)
     try:
-        return tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{what} file not found: {path}") from None
+        return loads_toml(data.decode("utf-8-sig"), f"{what} file {path}", ConfigError)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{what} file {path} is not valid TOML: {exc}") from None
-    except (OSError, UnicodeDecodeError, ValueError) as exc:  # ValueError: a NUL in the name
-        raise ConfigError(f"{what} file {path} cannot be read: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{what} file {path} is not UTF-8 text (byte {exc.start}): "
+                          f"{exc.reason}") from None  # fmt: skip
 
 
 def _list(data: Mapping[str, Any], key: str) -> list[Any]:

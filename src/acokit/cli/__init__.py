@@ -16,7 +16,8 @@ import traceback
 
 import click
 
-from acokit.errors import AcokitError
+from acokit.errors import AcokitError, ConfigError
+from acokit.limits import loads_toml
 
 _debug = False
 
@@ -58,7 +59,7 @@ def parse_params(ctx: click.Context, param: click.Parameter, values: tuple[str, 
         if not sep or not key:
             raise click.BadParameter(f"must be KEY=VALUE: {item!r}")
         try:
-            out[key] = tomllib.loads(f"v = {raw}")["v"]
+            out[key] = loads_toml(f"v = {raw}", f"--param {key}", ConfigError)["v"]
         except tomllib.TOMLDecodeError:
             out[key] = raw
     return out

@@ -16,6 +16,7 @@ import attrs
 import numpy as np
 
 from acokit.errors import ConfigError, MapError
+from acokit.limits import read_file
 
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW#")
@@ -269,20 +270,13 @@ def _parse_rows(rows: list[str], name: str, first_line: int) -> np.ndarray:
 
 def _read_text(path: Path, what: str) -> str:
     """The file as text: UTF-8, a leading byte-order mark dropped (editors on Windows write
-    one); a missing, unreadable or undecodable file is one MapError."""
+    one); a missing, unreadable, too large or undecodable file is one MapError."""
+    data = read_file(path, what, MapError)
     try:
-        return path.read_bytes().decode("utf-8-sig")
-    except FileNotFoundError:
-        raise MapError(f"{what} file not found: {path}") from None
-    except IsADirectoryError:
-        raise MapError(f"{what} path is a directory, not a file: {path}") from None
-    except OSError as exc:
-        raise MapError(f"{what} file {path} cannot be read: {exc.strerror or exc}") from None
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise MapError(f"{what} file {path} is not UTF-8 text (byte {exc.start}): "
                        f"{exc.reason}") from None  # fmt: skip
-    except ValueError as exc:  # a NUL byte in the name
-        raise MapError(f"{what} file name {str(path)!r} cannot be used: {exc}") from None
 
 
 def read_map(path: str | Path) -> Grid:

@@ -32,6 +32,7 @@ points on it are cells.
 
 from __future__ import annotations
 
+import io
 import math
 import warnings
 from pathlib import Path
@@ -42,6 +43,7 @@ import numpy as np
 
 from acokit.errors import MapError
 from acokit.grid.maps import MAX_CELLS, MAX_SIDE, Frame, Grid, _read_text
+from acokit.limits import read_file
 
 MODES = ("trinary", "scale", "raw")
 YAML_SUFFIXES = (".yaml", ".yml")
@@ -132,8 +134,6 @@ def read_image(
         raise MapError(f"{where}: 'mode' must be one of {', '.join(MODES)}: {mode!r}")
     doc = {"occupied_thresh": occupied_thresh, "free_thresh": free_thresh}
     occupied_thresh, free_thresh = _thresholds(doc, where)
-    if not path.is_file():
-        raise MapError(f"map file not found: {path}")
     return _classify(path, path.name, frame, occupied_thresh, free_thresh, bool(negate), mode)
 
 
@@ -235,7 +235,7 @@ def _shades(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     try:
         with warnings.catch_warnings():  # the size is checked here, before any pixel is read
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            with Image.open(path) as image:
+            with Image.open(io.BytesIO(read_file(path, "map image", MapError))) as image:
                 _check_size(image.size, path)
                 pixels, mode = _pixels(image, path)
     except UnidentifiedImageError:

@@ -10,6 +10,7 @@ from typing import Any
 
 from acokit.colony import Colony, Walks
 from acokit.errors import ConfigError, MapError
+from acokit.limits import read_file
 from acokit.solve import Result, run
 from acokit.tsp.problem import DEFAULT_CANDIDATES, TSPProblem
 from acokit.tsp.tsplib import read_tour, tour_length
@@ -53,13 +54,18 @@ def known_optimum(problem: TSPProblem) -> tuple[float | None, str]:
 
 def _best_solution(table: Path, name: str) -> float | None:
     pattern = re.compile(rf"^\s*{re.escape(name)}\s*:\s*([0-9.eE+-]+)")
-    for line in table.read_text(errors="replace").splitlines():
+    text = read_file(table, BEST_SOLUTIONS, MapError).decode("utf-8-sig", errors="replace")
+    for line in text.splitlines():
         match = pattern.match(line)
         if match:
             try:
-                return float(match.group(1))
+                value = float(match.group(1))
             except ValueError:
                 raise MapError(f"{table}: optimum of {name} is not a number: {line!r}") from None
+            if not (math.isfinite(value) and value > 0):  # a gap is relative to it
+                raise MapError(f"{table}: optimum of {name} must be a finite number > 0: "
+                               f"{match.group(1)!r}")  # fmt: skip
+            return value
     return None
 
 

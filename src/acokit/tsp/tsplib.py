@@ -28,6 +28,7 @@ import attrs
 import numpy as np
 
 from acokit.errors import MapError
+from acokit.limits import read_file
 
 EDGE_WEIGHT_TYPES = ("EUC_2D", "CEIL_2D", "ATT", "GEO")
 GEO_PI = 3.141592
@@ -227,16 +228,9 @@ def _checked_tour(path: Path, ids: np.ndarray, n: int | None) -> np.ndarray:
 
 
 def _lines(path: Path) -> list[str]:
-    try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    except FileNotFoundError:
-        raise MapError(f"TSPLIB file not found: {path}") from None
-    except IsADirectoryError:
-        raise MapError(f"TSPLIB path is a directory, not a file: {path}") from None
-    except OSError as exc:
-        raise MapError(f"TSPLIB file {path} cannot be read: {exc.strerror or exc}") from None
-    except ValueError as exc:  # a NUL byte in the name
-        raise MapError(f"TSPLIB file name {str(path)!r} cannot be used: {exc}") from None
+    """The file's lines; a UTF-8 byte-order mark (editors on Windows write one) dropped."""
+    data = read_file(path, "TSPLIB", MapError)
+    lines = data.decode("utf-8-sig", errors="replace").splitlines()
     if not any(line.strip() for line in lines):
         raise MapError(f"{path}: file is empty")
     return lines

@@ -18,6 +18,7 @@ import attrs
 from acokit.errors import ConfigError
 from acokit.experiments.spec import Budget, DatasetRef
 from acokit.grid import Grid, GridProblem, astar
+from acokit.limits import read_file
 from acokit.variant import PluginSpec, Variant
 
 #: Lengths closer than this to the optimum are optimal. Distinct grid path lengths a + b*sqrt(2)
@@ -43,7 +44,7 @@ class TuneInstance:
     def fingerprint(self) -> tuple:
         """What makes two instances the same problem, wherever they were read from."""
         if self.kind == "tsp":
-            return ("tsp", Path(self.path).read_bytes())
+            return ("tsp", read_file(self.path, "TSPLIB", ConfigError))
         return ("grid", self.grid.free.tobytes(), self.grid.free.shape, self.start, self.goal)
 
 
