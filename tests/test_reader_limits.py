@@ -156,3 +156,128 @@ def test_every_limit_lives_in_the_limits_module():
     for name in ("MAX_FILE_BYTES", "MAX_TOML_DEPTH", "MAX_REPETITIONS", "MAX_INSTANCES_PER_MAP",
                  "MAX_WALK_BYTES", "MAX_ITERATIONS"):  # fmt: skip
         assert isinstance(getattr(limits, name), int)
+
+
+# --------------------------------------------------------------------- 7. time and counts
+
+
+def open_map(path: Path, side: int) -> Path:
+    path.write_text("\n".join("." * side for _ in range(side)) + "\n")
+    return path
+
+
+def test_a_colony_too_large_for_memory_is_one_line_before_anything_runs(monkeypatch, capsys,
+                                                                        tmp_path):  # fmt: skip
+    grid = open_map(tmp_path / "m.map", 64)
+    t0 = time.monotonic()
+    code, _, err = run_cli(monkeypatch, capsys, "solve", grid, "--start", "0,0", "--goal", "63,63",
+                           "--ants", 500000, "--iterations", 1, "--time-limit", 1)  # fmt: skip
+    one_line_error(code, err, "MAX_ANT_CELLS", "500000 x 4096")
+    assert time.monotonic() - t0 < 10
+
+
+def test_the_untimed_warm_up_runs_a_small_colony_not_the_whole_one(monkeypatch):
+    """The warm-up used to run one iteration with every ant, outside the time limit."""
+    from acokit import colony
+
+    built = []
+    real = colony.Colony.build.__func__
+
+    def spy(cls, problem, variant, ants, *args, **kwargs):
+        built.append(ants)
+        return real(cls, problem, variant, ants, *args, **kwargs)
+
+    monkeypatch.setattr(colony, "_WARM", set())
+    monkeypatch.setattr(colony.Colony, "build", classmethod(spy))
+    free = np.ones((8, 8), dtype=bool)
+    r = acokit.solve(~free, (0, 0), (7, 7), ants=500, iterations=1, time_limit=5)
+    assert built == [500, colony.WARM_UP_ANTS] and r.iterations_run == 1
+
+
+def test_astar_does_not_copy_the_whole_neighbour_table(tmp_path):
+    """The reference A* turned the (cells, 8) table into Python lists: 10 GB on 4096x4096."""
+    import tracemalloc
+
+    from acokit.grid import Grid, GridProblem, astar
+
+    side = 512
+    problem = GridProblem(Grid(np.ones((side, side), dtype=bool)), (0, 0), (side - 1, side - 1))
+    tracemalloc.start()
+    try:
+        length, route = astar(problem)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert route is not None and len(route) == side
+    assert length == pytest.approx((side - 1) * 2**0.5)
+    assert peak < 8 * side * side  # the lists took 50 bytes a cell and more; rows read: ~0
+
+
+SPEC = ('name = "big"\nvariants = ["as"]\ndatasets = [{{ name = "d", path = "10x10", '
+        'limit = 1{inst} }}]\nbudgets = ["5-3"]\n{reps}\n')  # fmt: skip
+
+
+@pytest.mark.parametrize(("inst", "reps", "limit"), [
+    ("", "repetitions = 1000000000", "MAX_REPETITIONS = 10000"),
+    (", instances = 1000000000", "", "MAX_INSTANCES_PER_MAP = 100000"),
+])  # fmt: skip
+def test_counts_past_their_limit_are_one_line(monkeypatch, capsys, tmp_path, inst, reps, limit):
+    spec = tmp_path / "s.toml"
+    spec.write_text(SPEC.format(inst=inst, reps=reps))
+    monkeypatch.chdir(tmp_path)
+    t0 = time.monotonic()
+    code, _, err = run_cli(monkeypatch, capsys, "experiment", "run", spec)
+    one_line_error(code, err, limit, "1000000000")
+    assert time.monotonic() - t0 < 20 and not list(tmp_path.glob("*.sqlite"))
+
+
+@pytest.mark.parametrize("key", ["train_repetitions", "test_repetitions"])
+def test_tune_repetitions_past_the_limit_are_one_line(tmp_path, key):
+    spec = tmp_path / "t.toml"
+    spec.write_text(f'base = "as"\ntrain = ["10x10"]\nbudget = "5-3"\ntrials = 2\n'
+                    f"{key} = 1000000000\n")  # fmt: skip
+    refused(TuneSpec.from_toml, spec, key, "MAX_REPETITIONS")
+
+
+# --------------------------------------------------------------------- 8. tracebacks
+
+
+@pytest.mark.parametrize("value", ["9223372036854775808", "99999999999999999999999"])
+def test_max_steps_above_int64_is_one_line(monkeypatch, capsys, tmp_path, value):
+    grid = open_map(tmp_path / "m.map", 4)
+    code, _, err = run_cli(monkeypatch, capsys, "solve", grid, "--start", "0,0", "--goal", "3,3",
+                           "--param", f"max_steps={value}")  # fmt: skip
+    one_line_error(code, err, "'max_steps'", "MAX_INT")
+    assert len(err) < 300
+
+
+BAD_PLUGINS = {
+    "raises": "import acokit\n@acokit.hookimpl\ndef acokit_register(registry):\n"
+              "    raise RuntimeError('boom')\n",
+    "exits-in-register": "import acokit, sys\n@acokit.hookimpl\n"
+                         "def acokit_register(registry):\n    sys.exit(0)\n",
+    "exits-at-import": "import sys\nsys.exit(0)\n",
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", sorted(BAD_PLUGINS))
+def test_a_plugin_that_raises_or_exits_is_refused_and_other_commands_work(tmp_path, kind):
+    """A real installed distribution (a .dist-info with an ``acokit`` entry point on the
+    subprocess's path), whose ``acokit_register`` raises, or which calls ``sys.exit(0)``."""
+    site = tmp_path / "site"
+    info = site / "badplugin-1.0.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: badplugin\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[acokit]\nbad = badplugin_mod\n")
+    (site / "badplugin_mod.py").write_text(BAD_PLUGINS[kind])
+    grid = open_map(tmp_path / "m.map", 4)
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    for args, out in ((["variants"], "pfaco"),
+                      (["solve", str(grid), "--start", "0,0", "--goal", "3,3"], "length")):
+        done = subprocess.run([sys.executable, "-m", "acokit", *args], capture_output=True,
+                              text=True, env=env, timeout=120)  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        assert out in done.stdout
+        warnings = [line for line in done.stderr.splitlines() if "badplugin" in line]
+        assert len(warnings) == 1 and warnings[0].startswith("acokit: warning: "), done.stderr
+        assert "Traceback" not in done.stderr

@@ -22,6 +22,7 @@ from acokit.catalogue import Registry, catalogue
 from acokit.construction.parts import WalkPart, check_composition
 from acokit.errors import AcokitError, ConfigError, PluginError
 from acokit.kernels import TransitionFactors, combine_factors, deposit
+from acokit.limits import MAX_ANT_CELLS, MAX_WALK_BYTES, WALK_BYTES_PER_ANT_NODE
 from acokit.plugin import ROLES, Plugin
 from acokit.problem import Problem
 from acokit.variant import Variant
@@ -299,10 +300,6 @@ def assemble(variant: Variant, problem: Problem, registry: Registry | None = Non
 _NO_ANTS = np.empty(0, dtype=np.intp)
 _NO_WEIGHTS = np.empty(0)
 
-#: Largest ants x nodes a colony may hold: the walk kernel keeps one tabu byte per pair.
-MAX_ANT_CELLS = 1 << 31
-
-
 @attrs.define(eq=False)
 class Colony:
     """One run of one variant on one problem. Hooks read and write its public fields.
@@ -365,10 +362,11 @@ class Colony:
         for name, value in (("ants", ants), ("iterations", iterations)):
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
                 raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
-        if ants * problem.n_nodes > MAX_ANT_CELLS:
+        if ants * problem.n_nodes > MAX_ANT_CELLS:  # refused before anything is allocated
             raise ConfigError(
-                f"colony too large: ants x nodes = {ants} x {problem.n_nodes} exceeds "
-                f"{MAX_ANT_CELLS} (each ant keeps a tabu flag per node)"
+                f"colony too large: ants x nodes = {ants} x {problem.n_nodes} exceeds the limit "
+                f"MAX_ANT_CELLS = {MAX_ANT_CELLS} ({WALK_BYTES_PER_ANT_NODE} bytes per ant and "
+                f"node, {MAX_WALK_BYTES // 1024**3} GiB)"
             )
         registry = registry or catalogue()
         plugins = assemble(variant, problem, registry)
@@ -497,9 +495,9 @@ class Colony:
 
         Once per process for each problem type and composition (plugin names and parameter
         values, which may decide which kernels run): the problem's own ``warm_up`` if it has
-        one, then one iteration of a throwaway colony (fresh plugins, its own generator),
-        which reaches the kernels of every phase with the real run's argument types. A kernel
-        that this iteration does not reach (one behind a restart, or behind the first ant to
+        one, then one iteration of a throwaway colony of at most `WARM_UP_ANTS` ants (fresh
+        plugins, its own generator), which reaches the kernels of every phase with the real
+        run's argument types. A kernel that this iteration does not reach (one behind a restart, or behind the first ant to
         reach the goal when none of its ants did) still compiles inside the clock.
         """
         key = (type(self.problem), tuple(
@@ -510,7 +508,10 @@ class Colony:
         problem_warm_up = getattr(self.problem, "warm_up", None)
         if problem_warm_up is not None:
             problem_warm_up()
-        scratch = Colony.build(self.problem, self.variant, self.n_ants, 1, 0, self.registry)
+        # a few ants reach the same kernels with the same types: the whole colony made the
+        # untimed warm-up as long as an iteration, outside any time limit
+        ants = min(self.n_ants, WARM_UP_ANTS)
+        scratch = Colony.build(self.problem, self.variant, ants, 1, 0, self.registry)
         scratch.initialize()
         scratch.step()
         _WARM.add(key)
@@ -573,6 +574,8 @@ class Colony:
         return trace
 
 
+#: Ants of the throwaway colony of `Colony.warm_up`.
+WARM_UP_ANTS = 16
 #: Compositions whose kernels this process has loaded (see Colony.warm_up).
 _WARM: set[tuple] = set()
 

@@ -12,6 +12,7 @@ from typing import Any
 import attrs
 
 from acokit.errors import ConfigError
+from acokit.limits import MAX_INT
 
 
 def _fail(instance: Any, attribute: attrs.Attribute, rule: str, value: Any) -> None:
@@ -52,9 +53,11 @@ def non_negative(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
 
 
 def positive_int(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
-    """Validator: a whole number >= 1."""
+    """Validator: a whole number >= 1 (and at most `MAX_INT`: kernels hold it as int64)."""
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         _fail(instance, attribute, "a whole number >= 1", value)
+    if value > MAX_INT:
+        _fail(instance, attribute, f"at most the limit MAX_INT = {MAX_INT}", value)
 
 
 def flag(instance: Any, attribute: attrs.Attribute, value: Any) -> None:

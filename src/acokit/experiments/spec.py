@@ -48,7 +48,7 @@ from acokit.experiments.datasets import (
     path_exists,
 )
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
-from acokit.limits import MAX_ITERATIONS
+from acokit.limits import MAX_INSTANCES_PER_MAP, MAX_ITERATIONS, MAX_REPETITIONS
 from acokit.variant import Variant, read_toml
 
 SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
@@ -284,6 +284,13 @@ class VariantRef:
         )
 
 
+def _at_most(key: str, value: int, limit: int, name: str) -> None:
+    """Counts multiply into runs: past the limit, a typo, refused before any run."""
+    if value > limit:
+        raise ConfigError(f"experiment spec key '{key}' must be at most the limit {name} = "
+                          f"{limit}: {value!r}")  # fmt: skip
+
+
 @attrs.frozen
 class DatasetRef:
     """A dataset of the experiment: a built-in name or a path, with optional limits."""
@@ -324,6 +331,8 @@ class DatasetRef:
             if value is not None and (not _whole(value) or value < 1):
                 raise ConfigError(f"experiment spec key 'datasets.{key}' must be a whole number "
                                   f">= 1: {value!r}")  # fmt: skip
+        _at_most("datasets.instances", item.get("instances", 10), MAX_INSTANCES_PER_MAP,
+                 "MAX_INSTANCES_PER_MAP")  # fmt: skip
         seed = item.get("seed", 0)
         if not _whole(seed) or seed < 0:
             raise ConfigError(f"experiment spec key 'datasets.seed' must be a whole number >= 0: "
@@ -410,6 +419,7 @@ class ExperimentSpec:
         if not _whole(reps) or reps < 1:
             raise ConfigError(f"experiment spec key 'repetitions' must be a whole number >= 1: "
                               f"{reps!r}")  # fmt: skip
+        _at_most("repetitions", reps, MAX_REPETITIONS, "MAX_REPETITIONS")
         seed = data.get("seed", 0)
         if not _whole(seed) or seed < 0:
             raise ConfigError(f"experiment spec key 'seed' must be a whole number >= 0: {seed!r}")

@@ -29,7 +29,8 @@ def astar(problem: GridProblem) -> tuple[float, np.ndarray | None]:
     """
     width, goal = problem.width, problem.goal
     gx, gy = problem.goal_xy
-    neighbors = problem.neighbors.tolist()
+    neighbors = problem.neighbors  # a row read per expanded node: the whole table as lists
+    # of Python ints took 600 bytes a cell (10 GB on a 4096x4096 map)
     costs = SLOT_COSTS.tolist()
     g = {problem.start: 0.0}
     parent = {problem.start: -1}
@@ -44,7 +45,7 @@ def astar(problem: GridProblem) -> tuple[float, np.ndarray | None]:
             return g[goal], _route(parent, goal)
         closed.add(node)
         base = -neg_g
-        for slot, nxt in enumerate(neighbors[node]):
+        for slot, nxt in enumerate(neighbors[node].tolist()):
             if nxt < 0 or nxt in closed:
                 continue
             cand = base + costs[slot]

@@ -56,6 +56,7 @@ from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.spec import Budget
 from acokit.tune.instances import TuneInstance, budget_of, load_instances
 from acokit.tune.space import Space
+from acokit.limits import MAX_REPETITIONS
 from acokit.variant import Variant, read_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
@@ -277,6 +278,9 @@ def _count(data: Mapping[str, Any], key: str) -> int | None:
     value = data.get(key)
     if value is not None and (not _whole(value) or value < 1):
         raise ConfigError(f"tune spec key '{key}' must be a whole number >= 1: {value!r}")
+    if key.endswith("_repetitions") and value is not None and value > MAX_REPETITIONS:
+        raise ConfigError(f"tune spec key '{key}' must be at most the limit MAX_REPETITIONS = "
+                          f"{MAX_REPETITIONS}: {value!r}")  # fmt: skip
     return value
 
 
