@@ -281,3 +281,110 @@ def test_a_plugin_that_raises_or_exits_is_refused_and_other_commands_work(tmp_pa
         warnings = [line for line in done.stderr.splitlines() if "badplugin" in line]
         assert len(warnings) == 1 and warnings[0].startswith("acokit: warning: "), done.stderr
         assert "Traceback" not in done.stderr
+
+
+# --------------------------------------------------------------------- 11. smaller reader cases
+
+
+@pytest.mark.parametrize("fmt", ["FULL_MATRIX", "UPPER_ROW", "LOWER_DIAG_ROW", "UPPER_DIAG_ROW"])
+def test_an_explicit_tsplib_file_is_refused_with_an_accurate_message(monkeypatch, capsys,
+                                                                     tmp_path, fmt):  # fmt: skip
+    path = tmp_path / "ex4.tsp"
+    path.write_text(f"NAME : ex4\nTYPE : TSP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
+                    f"EDGE_WEIGHT_FORMAT : {fmt}\nEDGE_WEIGHT_SECTION\n1 2 3\n4 5\n6\nEOF\n")
+    code, _, err = run_cli(monkeypatch, capsys, "solve", path)
+    one_line_error(code, err, "EXPLICIT", fmt, "not supported", "EUC_2D")
+
+
+def test_a_byte_order_mark_is_accepted_in_tsp_and_toml_files(tmp_path):
+    bom = b"\xef\xbb\xbf"
+    (tmp_path / "t.tsp").write_bytes(bom + TSP.encode())
+    assert read_tsp(tmp_path / "t.tsp").name == "t"
+    (tmp_path / "v.toml").write_bytes(bom + b'base = "as"\n')
+    assert Variant.from_toml(tmp_path / "v.toml").plugins == Variant.from_toml(
+        _write(tmp_path / "plain.toml", 'base = "as"\n')).plugins
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def dataset(root: Path, scen_lines: list[str], rows=("....", ".@@.", "....")) -> Path:
+    (root / "maps").mkdir(parents=True, exist_ok=True)
+    (root / "scen").mkdir(exist_ok=True)
+    (root / "maps" / "m.map").write_text(
+        f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows) + "\n")
+    (root / "scen" / "m.scen").write_text("version 1\n" + "".join(f"{s}\n" for s in scen_lines))
+    return root
+
+
+GOOD = "0\tm.map\t4\t3\t0\t0\t3\t2\t3.82842712"
+
+
+@pytest.mark.parametrize(("line", "needle"), [
+    ("0\tm.map\t4\t3\t1\t1\t3\t2\t3.8", "start (1, 1) is on an obstacle"),
+    ("0\tm.map\t9\t9\t0\t0\t3\t2\t3.8", "is 4x3, the scenario says 9x9"),
+    ("0\tm.map\t4\t3\t0\t0\t3\t2", "has 8 fields"),
+])  # fmt: skip
+def test_a_spec_refused_for_a_scenario_creates_no_store_and_the_fixed_spec_runs(
+        monkeypatch, capsys, tmp_path, line, needle):  # fmt: skip
+    data = dataset(tmp_path / "d", [GOOD, line])
+    spec = _write(tmp_path / "s.toml", f'name = "s"\nvariants = ["as"]\ndatasets = '
+                  f'[{{ name = "d", path = "{data}" }}]\nbudgets = ["3-2"]\n')  # fmt: skip
+    monkeypatch.chdir(tmp_path)
+    store = tmp_path / "s.sqlite"
+    code, _, err = run_cli(monkeypatch, capsys, "experiment", "run", spec, "--store", store)
+    one_line_error(code, err, needle)
+    assert not store.exists()
+    dataset(data, [GOOD])
+    code, out, err = run_cli(monkeypatch, capsys, "experiment", "run", spec, "--store", store)
+    assert code == 0, err
+    assert store.exists()
+
+
+def test_an_empty_scenario_file_is_one_line(tmp_path):
+    for text in ("version 1\n", "version 1\n\n\n"):
+        refused(read_scenarios, _write(tmp_path / "e.scen", text), "no scenario lines")
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "0.0"])
+def test_an_optimum_of_zero_or_below_in_best_solutions_is_one_line(monkeypatch, capsys,
+                                                                   tmp_path, value):  # fmt: skip
+    _write(tmp_path / "t.tsp", TSP)
+    _write(tmp_path / "bestSolutions.txt", f"t : {value}\n")
+    code, out, err = run_cli(monkeypatch, capsys, "solve", tmp_path / "t.tsp", "--iterations", 2)
+    one_line_error(code, err, "optimum of t must be a finite number > 0", value)
+    assert "inf" not in out
+
+
+def test_zero_ants_with_an_unreachable_goal_is_the_ants_error(monkeypatch, capsys, tmp_path):
+    grid = _write(tmp_path / "m.map", "....\n@@@@\n....\n")
+    code, _, err = run_cli(monkeypatch, capsys, "solve", grid, "--start", "0,0", "--goal", "0,2",
+                           "--ants", 0)  # fmt: skip
+    one_line_error(code, err, "'ants' must be a whole number >= 1: 0")
+
+
+@pytest.mark.parametrize("label", ["a\\nb", "a\\rb", "x\\u0000", "tab\\tbed"])
+def test_a_variant_label_with_a_control_character_is_refused(tmp_path, label):
+    spec = _write(tmp_path / "s.toml", f'variants = [{{ name = "{label}", base = "as" }}]\n'
+                  'datasets = ["10x10"]\nbudgets = ["3-2"]\n')  # fmt: skip
+    refused(ExperimentSpec.from_toml, spec, "control characters")
+
+
+def test_a_pipe_in_a_label_stays_in_its_markdown_cell(monkeypatch, capsys, tmp_path):
+    spec = _write(tmp_path / "s.toml", 'name = "p"\nvariants = [{ name = "a|b", base = "as" }, '
+                  '"as"]\ndatasets = [{ name = "d|x", path = "10x10", limit = 1 }]\n'
+                  'budgets = ["3-2"]\n')  # fmt: skip
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(monkeypatch, capsys, "experiment", "run", spec, "--store", "p.sqlite")
+    assert code == 0, err
+    code, text, err = run_cli(monkeypatch, capsys, "experiment", "table", "p.sqlite")
+    assert code == 0, err
+    tables = [[line for line in block.splitlines() if line.startswith("|")]
+              for block in text.split("\n\n")]  # fmt: skip
+    tables = [t for t in tables if t]
+    assert len(tables[0]) == 5, text  # header, rule, A*, two variants: no row injected
+    for table in tables:  # each row as many cells as its header
+        assert len({line.replace("\\|", "").count("|") for line in table}) == 1, text
+    assert "a\\|b" in text and "d\\|x" in text

@@ -297,6 +297,13 @@ def assemble(variant: Variant, problem: Problem, registry: Registry | None = Non
     return plugins
 
 
+def check_counts(ants: Any, iterations: Any) -> None:
+    """Raise ConfigError unless ``ants`` and ``iterations`` are whole numbers >= 1."""
+    for name, value in (("ants", ants), ("iterations", iterations)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+            raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
+
+
 _NO_ANTS = np.empty(0, dtype=np.intp)
 _NO_WEIGHTS = np.empty(0)
 
@@ -359,9 +366,7 @@ class Colony:
         registry: Registry | None = None,
     ) -> Colony:
         """A colony of fresh plugin instances from ``registry`` (default: the catalogue)."""
-        for name, value in (("ants", ants), ("iterations", iterations)):
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
+        check_counts(ants, iterations)
         if ants * problem.n_nodes > MAX_ANT_CELLS:  # refused before anything is allocated
             raise ConfigError(
                 f"colony too large: ants x nodes = {ants} x {problem.n_nodes} exceeds the limit "

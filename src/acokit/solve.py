@@ -12,7 +12,7 @@ import attrs
 import numpy as np
 
 from acokit.catalogue import Registry, catalogue
-from acokit.colony import Colony
+from acokit.colony import Colony, check_counts
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem, astar, read_map
 from acokit.problem import Problem
@@ -312,7 +312,8 @@ def solve(
         t0 = time.perf_counter()
         if optimum is None:
             optimum, _ = astar(problem)
-        if not math.isfinite(optimum):
+        if not math.isfinite(optimum):  # no run, but a bad count is still the user's error
+            check_counts(ants, iterations)
             v = resolve_variant(variant, params, registry)
             shape = (problem.n_nodes, problem.n_slots)
             return _in_metres(grid, Result(

@@ -32,6 +32,7 @@ import numpy as np
 
 from acokit.errors import ConfigError, MapError
 from acokit.grid import Grid, GridProblem, astar, read_map, read_scenarios
+from acokit.grid.maps import Scenario
 from acokit.grid.rosmap import IMAGE_SUFFIXES, YAML_SUFFIXES
 
 SEED = 20250711
@@ -385,6 +386,7 @@ def load_dataset(
                 if not found:
                     raise MapError(f"scenario file {scen} names map '{sc.map_name}', not found")
                 grids[base] = read_map(found[0])
+            _check_scenario(scen, sc, grids[base])
             instances.append(
                 Instance(
                     id=f"{name}:{Path(base).stem}:{len(instances)}", dataset=name, map_name=base,
@@ -392,6 +394,16 @@ def load_dataset(
                 )
             )  # fmt: skip
     return Dataset(name, tuple(instances), str(path))
+
+
+def _check_scenario(scen: Path, sc: Scenario, grid: Grid) -> None:
+    """A scenario of another map, or with a point off the map's free cells, is refused while
+    the spec is read, before any store is created."""
+    if (sc.width, sc.height) != (grid.width, grid.height):
+        raise MapError(f"scenario file {scen}: map '{sc.map_name}' is {grid.width}x{grid.height},"
+                       f" the scenario says {sc.width}x{sc.height}")  # fmt: skip
+    grid.check_point(f"scenario file {scen}: start", sc.start)
+    grid.check_point(f"scenario file {scen}: goal", sc.goal)
 
 
 def _map_files(folder: Path) -> list[Path]:

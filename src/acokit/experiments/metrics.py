@@ -405,10 +405,10 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
         idx = list(table.index[table["dataset"] == ds])
         cells = [[table.at[i, "config"]] + [_cell(table, i, c, bold, fmt) for c in columns]
                  for i in idx]  # fmt: skip
-        if fmt == "markdown":
-            head = "| " + " | ".join([ds, *columns]) + " |"
+        if fmt == "markdown":  # a '|' in a name would start a new cell
+            head = "| " + " | ".join(_md([ds, *columns])) + " |"
             sep = "|" + "|".join(["---"] + ["---:"] * len(columns)) + "|"
-            body = ["| " + " | ".join(row) + " |" for row in cells]
+            body = ["| " + " | ".join(_md(row)) + " |" for row in cells]
             blocks.append("\n".join([head, sep, *body]))
         else:
             blocks.append(_latex(ds, columns, cells, table, idx))
@@ -416,6 +416,10 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
     if caption:  # every table says what its budgets are, below it
         blocks.append(caption if fmt == "markdown" else f"% {caption}")
     return ("\n\n" if fmt == "markdown" else "\n").join(blocks) + "\n"
+
+
+def _md(cells: list[Any]) -> list[str]:
+    return [str(c).replace("|", "\\|") for c in cells]
 
 
 def _cell(table: pd.DataFrame, i: int, col: str, bold: set, fmt: str) -> str:
@@ -582,9 +586,9 @@ def _small_table(df: pd.DataFrame, shown, cell, fmt: str, title: str) -> str:
         return df.to_csv(index=False, float_format="%.6g")
     rows = [[cell(row, c) for c in shown] for _, row in df.iterrows()]
     if fmt == "markdown":
-        lines = [f"{title}:", "", "| " + " | ".join(shown) + " |",
+        lines = [f"{title}:", "", "| " + " | ".join(_md(shown)) + " |",
                  "|" + "|".join(["---"] * len(shown)) + "|"]  # fmt: skip
-        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        lines += ["| " + " | ".join(_md(r)) + " |" for r in rows]
         return "\n".join(lines) + "\n"
     esc = {"%": r"\%", "_": r"\_", "#": r"\#", "&": r"\&"}
 

@@ -235,6 +235,7 @@ class VariantRef:
     @classmethod
     def of(cls, item: Any) -> VariantRef:
         ref = cls._resolve(item)
+        _printable("variants", ref.label)
         ref._refuse_a_borrowed_name()
         try:  # every plugin parameter and role is checked before any run starts
             assemble(ref.variant, _PROBE)
@@ -284,6 +285,13 @@ class VariantRef:
         )
 
 
+def _printable(key: str, label: str) -> None:
+    """Labels become table rows and figure legends: a line break in one would add rows."""
+    if not label.isprintable():
+        raise ConfigError(f"experiment spec key '{key}': a name must not hold control characters "
+                          f"(line breaks, tabs): {label!r}")  # fmt: skip
+
+
 def _at_most(key: str, value: int, limit: int, name: str) -> None:
     """Counts multiply into runs: past the limit, a typo, refused before any run."""
     if value > limit:
@@ -326,6 +334,7 @@ class DatasetRef:
             raise ConfigError(f"experiment spec key 'datasets': unknown dataset '{path}'; "
                               f"{_allowed_text()}")  # fmt: skip
         name = item.get("name") or (path if path in builtin_datasets() else Path(path).stem)
+        _printable("datasets", str(name))
         lim = item.get("limit", limit)
         for key, value in (("limit", lim), ("instances", item.get("instances", 10))):
             if value is not None and (not _whole(value) or value < 1):

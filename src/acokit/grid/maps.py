@@ -361,4 +361,6 @@ def read_scenarios(path: str | Path) -> list[Scenario]:
             raise MapError(f"scenario file {path} line {number}: optimal length must be a "
                            f"finite number >= 0: {fields[8]!r}")  # fmt: skip
         scenarios.append(Scenario(fields[1], w, h, (sx, sy), (gx, gy), opt, b))
+    if not scenarios:  # would be an experiment of 0 runs, reported as done
+        raise MapError(f"scenario file {path} has no scenario lines after its 'version' line")
     return scenarios

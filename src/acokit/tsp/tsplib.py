@@ -166,13 +166,18 @@ def read_tsp(path: str | Path) -> Instance:
     if kind != "TSP":
         raise MapError(f"{path}: TYPE must be TSP (symmetric), got {kind!r}")
     ewt = header.get("EDGE_WEIGHT_TYPE")
+    if ewt == "EXPLICIT":
+        raise MapError(f"{path}: EDGE_WEIGHT_TYPE EXPLICIT (a distance matrix, "
+                       f"EDGE_WEIGHT_FORMAT {header.get('EDGE_WEIGHT_FORMAT', '?')}) is not "
+                       f"supported: acokit reads cities by coordinates, EDGE_WEIGHT_TYPE "
+                       f"{', '.join(EDGE_WEIGHT_TYPES)}")  # fmt: skip
     if ewt not in EDGE_WEIGHT_TYPES:
         raise MapError(
             f"{path}: EDGE_WEIGHT_TYPE must be one of {', '.join(EDGE_WEIGHT_TYPES)}, got {ewt!r}"
         )
     n = _dimension(path, header)
-    if body is None:
-        raise MapError(f"{path}: no NODE_COORD_SECTION")
+    if body != "NODE_COORD_SECTION":
+        raise MapError(f"{path}: no NODE_COORD_SECTION" + (f" (got {body})" if body else ""))
     coords = _coords(path, lines, start, n)
     check_coords(coords, ewt, str(path))
     return Instance(
@@ -196,8 +201,8 @@ def read_tour(path: str | Path, n: int | None = None) -> np.ndarray:
     path = Path(path)
     lines = _lines(path)
     header, body, start = _header(path, lines, sections=("TOUR_SECTION",))
-    if body is None:
-        raise MapError(f"{path}: no TOUR_SECTION")
+    if body != "TOUR_SECTION":
+        raise MapError(f"{path}: no TOUR_SECTION" + (f" (got {body})" if body else ""))
     dim = _dimension(path, header) if "DIMENSION" in header else n
     ids: list[int] = []
     for number, line in enumerate(lines[start:], start=start + 1):
@@ -246,8 +251,8 @@ def _header(
         if not text:
             continue
         word = text.split()[0].rstrip(":")
-        if word in sections:
-            return header, word, index + 1
+        if word in sections or (word.endswith("_SECTION") and word == text.rstrip(":")):
+            return header, word, index + 1  # the caller refuses a section it does not read
         if word == "EOF":
             break
         match = _KEY.match(text)
