@@ -24,7 +24,11 @@ from acokit.errors import AcokitError
 from acokit.experiments import ExperimentSpec
 from acokit.experiments.spec import SPEC_KEYS
 from acokit.grid import Grid, GridProblem, read_map, read_scenarios
+from acokit.plotting import load_results
+from acokit.tsp import TSPProblem
+from acokit.tsp.solve import known_optimum
 from acokit.tsp.tsplib import read_tour, read_tsp
+from acokit.tune.spec import TuneSpec
 from acokit.variant import Variant
 
 #: Examples per reader: 150 in the suite; ACOKIT_FUZZ_EXAMPLES=5000 for a deeper search.
@@ -49,6 +53,13 @@ SPEC = (b'name = "fuzz"\nvariants = ["as", { name = "p3", base = "pfaco", '
         b'datasets = [{ name = "ten", path = "10x10", limit = 2 }]\nbudgets = ["5-3", [4, 2]]\n'
         b'repetitions = 2\nseed = 7\ntime_limit = 1.5\ncorner = "one-side"\n'
         b'layout = "metrics"\n')  # fmt: skip
+ROS_YAML = (b"image: m.pgm\nresolution: 0.5\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+            b"occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n")  # fmt: skip
+PGM = b"P5\n3 2\n255\n" + bytes([0, 254, 205, 89, 90, 255])
+BEST = b"five : 40\nother : 7\n"
+TUNE = (b'name = "fz"\nbase = "as"\ntrain = ["10x10"]\nbudget = "5-3"\ntrials = 2\n'
+        b"train_repetitions = 1\n")  # fmt: skip
+RUNS = b"variant,dataset,budget,instance,seed,length\nas,d,5-3,i0,0,10.5\nas,d,5-3,i1,1,11\n"
 PROBE = GridProblem(Grid.from_ascii("....\n.@..\n...."), (0, 0), (3, 2))
 
 
@@ -195,6 +206,51 @@ def test_experiment_spec_toml_reader(data):
     assert spec is None or isinstance(spec, ExperimentSpec)
 
 
+@FUZZ
+@given(any_bytes(ROS_YAML), any_bytes(PGM))
+def test_ros_yaml_map_and_its_image_reader(yaml_data, image):
+    write(image, "m.pgm")
+    grid = clean(read_map, yaml_data, "m.yaml")
+    if grid is not None:
+        assert grid.free.dtype == bool and grid.free.ndim == 2
+
+
+@FUZZ
+@given(any_bytes(PGM))
+def test_plain_image_map_reader(data):
+    grid = clean(read_map, data, "i.pgm")
+    if grid is not None:
+        assert grid.free.dtype == bool and grid.free.ndim == 2
+
+
+@FUZZ
+@given(any_bytes(BEST))
+def test_best_solutions_reader(data):
+    write(TSP, "five.tsp")
+    found = clean(lambda p: known_optimum(TSPProblem(WORK / "five.tsp")), data, "bestSolutions.txt")
+    if found is not None and found[0] is not None:
+        assert math.isfinite(found[0]) and found[0] > 0
+
+
+@FUZZ
+@given(any_bytes(TUNE) | one_value_changed(TUNE))
+def test_tune_spec_toml_reader(data):
+    spec = clean(TuneSpec.from_toml, data, "tune.toml")
+    assert spec is None or isinstance(spec, TuneSpec)
+
+
+@FUZZ
+@given(any_bytes(RUNS))
+def test_runs_csv_reader(data):
+    import pandas as pd
+
+    try:
+        frame = clean(load_results, data, "runs.csv")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
+        return  # pandas' own parse errors: the plot commands own their messages (issue 24, 8)
+    assert frame is None or isinstance(frame, pd.DataFrame)
+
+
 def test_the_fuzz_seeds_are_valid_files():
     """The edits start from files that parse, so the fuzzing reaches past the first line."""
     assert read_map(write(MAP, "seed.map")).free.shape == (3, 4)
@@ -204,6 +260,14 @@ def test_the_fuzz_seeds_are_valid_files():
     for seed in (VARIANT, PLUGINS):
         assemble(Variant.from_toml(write(seed, "seed.toml")), PROBE)
     assert ExperimentSpec.from_toml(write(SPEC, "seed-spec.toml")).repetitions == 2
+    write(PGM, "m.pgm")
+    assert read_map(write(ROS_YAML, "seed.yaml")).free.shape == (2, 3)
+    assert read_map(write(PGM, "seed.pgm")).free.shape == (2, 3)
+    write(TSP, "five.tsp")
+    write(BEST, "bestSolutions.txt")
+    assert known_optimum(TSPProblem(WORK / "five.tsp"))[0] == 40
+    assert TuneSpec.from_toml(write(TUNE, "seed-tune.toml")).train_repetitions == 1
+    assert len(load_results(write(RUNS, "seed.csv"))) == 2
     with pytest.raises(AcokitError):
         read_map(write(b"\x00\x01", "junk.map"))
     assert acokit.AcokitError is AcokitError

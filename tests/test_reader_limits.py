@@ -9,7 +9,6 @@ import os
 import stat
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -19,7 +18,7 @@ from cli_runner import run_cli
 
 import acokit
 from acokit import limits
-from acokit.errors import AcokitError, ConfigError, MapError
+from acokit.errors import AcokitError, MapError
 from acokit.experiments import ExperimentSpec
 from acokit.grid import read_map, read_scenarios
 from acokit.plotting import load_results
@@ -388,3 +387,11 @@ def test_a_pipe_in_a_label_stays_in_its_markdown_cell(monkeypatch, capsys, tmp_p
     for table in tables:  # each row as many cells as its header
         assert len({line.replace("\\|", "").count("|") for line in table}) == 1, text
     assert "a\\|b" in text and "d\\|x" in text
+
+
+def test_a_truncated_image_header_is_one_line(tmp_path):
+    """Found by the fuzz test: Pillow raises ValueError on a PPM/PGM header cut short."""
+    path = tmp_path / "i.pgm"
+    for data in (b"P1", b"P5\n3", b"P5\n3 2\n"):
+        path.write_bytes(data)
+        refused(read_map, path, "cannot be read")

@@ -281,7 +281,7 @@ HEAD = "NAME : bad\nTYPE : TSP\nDIMENSION : 3\nEDGE_WEIGHT_TYPE : EUC_2D\nNODE_C
         (HEAD.replace("DIMENSION : 3\n", ""), "no DIMENSION"),
         (HEAD.replace("DIMENSION : 3", "DIMENSION : three"), "DIMENSION must be a whole number"),
         (HEAD.replace("DIMENSION : 3", "DIMENSION : 2"), "DIMENSION must be in 3.."),
-        (HEAD.replace("EUC_2D", "EXPLICIT"), "EDGE_WEIGHT_TYPE must be one of .*'EXPLICIT'"),
+        (HEAD.replace("EUC_2D", "EXPLICIT"), "EDGE_WEIGHT_TYPE EXPLICIT .* is not supported"),
         (HEAD.replace("TYPE : TSP", "TYPE : ATSP"), "TYPE must be TSP"),
         ("NAME : x\nthis is not a header\n", "line 2: expected 'KEY : VALUE'"),
         (HEAD.replace("NODE_COORD_SECTION\n", ""), "no NODE_COORD_SECTION"),

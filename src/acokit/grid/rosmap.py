@@ -243,8 +243,10 @@ def _shades(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     except Image.DecompressionBombError:
         raise MapError(f"map image {path} is too large: at most {MAX_SIDE} pixels a side and "
                        f"{MAX_CELLS} pixels") from None  # fmt: skip
-    except OSError as exc:
-        raise MapError(f"map image {path} cannot be read: {exc}") from None
+    except MapError:
+        raise
+    except (OSError, ValueError, SyntaxError, EOFError) as exc:  # Pillow's truncated headers
+        raise MapError(f"map image {path} cannot be read: {_one_line(exc)}") from None
     if mode in _SIXTEEN_BIT:
         if pixels.min() < 0 or pixels.max() > 65535:
             raise MapError(f"map image {path} has pixel values outside 0..65535 (mode {mode})")
@@ -256,6 +258,10 @@ def _shades(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
         return pixels[..., 0], pixels[..., 1]
     alpha = pixels[..., 3] if mode == "RGBA" else None
     return pixels[..., :3].sum(axis=2) / 3, alpha
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def _check_size(size: tuple[int, int], path: Path) -> None:

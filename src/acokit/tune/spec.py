@@ -54,9 +54,9 @@ import attrs
 
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.spec import Budget
+from acokit.limits import MAX_REPETITIONS
 from acokit.tune.instances import TuneInstance, budget_of, load_instances
 from acokit.tune.space import Space
-from acokit.limits import MAX_REPETITIONS
 from acokit.variant import Variant, read_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
