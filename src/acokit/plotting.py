@@ -27,6 +27,7 @@ Artists carry a ``gid`` so tests and scripts can find them: ``"obstacles"`` (ima
 from __future__ import annotations
 
 import functools
+import io
 import json
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -47,6 +48,7 @@ from acokit.catalogue import catalogue
 from acokit.colony import Colony, Walks
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem
+from acokit.limits import read_file
 from acokit.progress import IterationProgress
 from acokit.solve import Result, load_grid, resolve_variant, solve
 
@@ -1167,7 +1169,7 @@ def _read_csv(path: Path) -> Any:
     import pandas as pd
 
     try:
-        return pd.read_csv(path)
+        return pd.read_csv(io.BytesIO(read_file(path, "results", ConfigError)))
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
         reason = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
         raise ConfigError(f"runs CSV {path} cannot be read: {reason}") from None

@@ -32,6 +32,7 @@ points on it are cells.
 
 from __future__ import annotations
 
+import io
 import math
 import warnings
 from pathlib import Path
@@ -42,6 +43,7 @@ import numpy as np
 
 from acokit.errors import MapError
 from acokit.grid.maps import MAX_CELLS, MAX_SIDE, Frame, Grid, _read_text
+from acokit.limits import read_file
 
 MODES = ("trinary", "scale", "raw")
 YAML_SUFFIXES = (".yaml", ".yml")
@@ -132,8 +134,6 @@ def read_image(
         raise MapError(f"{where}: 'mode' must be one of {', '.join(MODES)}: {mode!r}")
     doc = {"occupied_thresh": occupied_thresh, "free_thresh": free_thresh}
     occupied_thresh, free_thresh = _thresholds(doc, where)
-    if not path.is_file():
-        raise MapError(f"map file not found: {path}")
     return _classify(path, path.name, frame, occupied_thresh, free_thresh, bool(negate), mode)
 
 
@@ -235,7 +235,7 @@ def _shades(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     try:
         with warnings.catch_warnings():  # the size is checked here, before any pixel is read
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
-            with Image.open(path) as image:
+            with Image.open(io.BytesIO(read_file(path, "map image", MapError))) as image:
                 _check_size(image.size, path)
                 pixels, mode = _pixels(image, path)
     except UnidentifiedImageError:
@@ -243,8 +243,10 @@ def _shades(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     except Image.DecompressionBombError:
         raise MapError(f"map image {path} is too large: at most {MAX_SIDE} pixels a side and "
                        f"{MAX_CELLS} pixels") from None  # fmt: skip
-    except OSError as exc:
-        raise MapError(f"map image {path} cannot be read: {exc}") from None
+    except MapError:
+        raise
+    except (OSError, ValueError, SyntaxError, EOFError) as exc:  # Pillow's truncated headers
+        raise MapError(f"map image {path} cannot be read: {_one_line(exc)}") from None
     if mode in _SIXTEEN_BIT:
         if pixels.min() < 0 or pixels.max() > 65535:
             raise MapError(f"map image {path} has pixel values outside 0..65535 (mode {mode})")
@@ -256,6 +258,10 @@ def _shades(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
         return pixels[..., 0], pixels[..., 1]
     alpha = pixels[..., 3] if mode == "RGBA" else None
     return pixels[..., :3].sum(axis=2) / 3, alpha
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def _check_size(size: tuple[int, int], path: Path) -> None:
