@@ -328,6 +328,52 @@ class _Dask(_Inline):
         return wait(futures, return_when="FIRST_COMPLETED").done
 
 
+#: Seconds to reach a Dask scheduler; as long again for it to answer as one (a server that is
+#: not Dask may never answer, and distributed would wait for ever).
+CONNECT_S = 10.0
+#: Seconds to wait for a scheduler's first worker before saying it has none.
+WORKER_WAIT_S = 60.0
+
+
+def _scheduler_client(scheduler: str) -> Any:
+    """A client of the Dask scheduler at `scheduler` that has at least one worker."""
+    from distributed import Client
+
+    _handshake(scheduler)
+    try:
+        client = Client(scheduler, timeout=f"{CONNECT_S}s")
+    except (OSError, ValueError, TypeError) as exc:
+        raise ConfigError(f"cannot reach Dask scheduler {scheduler!r}: {exc}") from None
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except TimeoutError:
+        client.close()
+        raise ConfigError(f"Dask scheduler {scheduler!r} has no workers after {WORKER_WAIT_S:g} s; "
+                          f"start some (dask worker {scheduler}) or run without --scheduler") from None  # fmt: skip
+    return client
+
+
+def _handshake(scheduler: str) -> None:
+    """Connect to `scheduler` and exchange Dask's handshake once, both within bounds (in a
+    thread of its own: the caller may be inside an event loop, as in a notebook)."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def hello() -> None:
+        comm = await asyncio.wait_for(connect(scheduler, timeout=CONNECT_S), 2 * CONNECT_S)
+        await comm.close()
+
+    with cf.ThreadPoolExecutor(1) as pool:
+        try:
+            pool.submit(asyncio.run, hello()).result()
+        except TimeoutError:  # reached, but no Dask answer (connect's own timeout is not this)
+            raise ConfigError(f"{scheduler!r} is not a Dask scheduler: it gave no Dask handshake "
+                              f"within {2 * CONNECT_S:g} s") from None  # fmt: skip
+        except (OSError, ValueError, TypeError) as exc:
+            raise ConfigError(f"cannot reach Dask scheduler {scheduler!r}: {exc}") from None
+
+
 @contextlib.contextmanager
 def executor(workers: int | None = None, scheduler: str | None = None,
              local_dask: int | None = None, client: Any = None, tasks: int | None = None,
@@ -342,10 +388,7 @@ def executor(workers: int | None = None, scheduler: str | None = None,
             from distributed import Client, LocalCluster
 
             if scheduler is not None:
-                try:
-                    own_client = Client(scheduler, timeout="10s")
-                except (OSError, ValueError, TypeError) as exc:
-                    raise ConfigError(f"cannot reach Dask scheduler {scheduler!r}: {exc}") from None
+                own_client = _scheduler_client(scheduler)
             else:
                 cluster = LocalCluster(n_workers=local_dask, threads_per_worker=1,
                                        processes=True, dashboard_address=None)  # fmt: skip
