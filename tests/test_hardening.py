@@ -352,18 +352,18 @@ def test_a_transaction_cut_by_ctrl_c_leaves_the_store_usable(tmp_path):
 
 
 def test_claims_in_one_commit_answer_each_run_as_a_claim_of_its_own_would(tmp_path):
-    from acokit.experiments.store import _owner_token, owner
+    from acokit.experiments.liveness import owner
 
     db = Store.open(tmp_path / "s.sqlite", "hash", "0", "{}")
     done, busy, dead, free = (("as", f"i:{k}", 1, "5-3") for k in range(4))
     db.add({"task": 0, "variant": "as", "instance": "i:0", "seed": 1, "budget": "5-3"})
     gone = f"{socket.gethostname()}:999999999:0.000"  # no such process on this host
-    for key, token in ((busy, _owner_token(os.getppid())), (dead, gone)):
+    for key, token in ((busy, owner(os.getppid())), (dead, gone)):
         db.conn.execute("INSERT INTO claims VALUES (?, ?, ?, ?, ?)", (*key, token))
     db.conn.commit()
     assert db.claim_all([done, busy, dead, free]) == ["done", "busy", "claimed", "claimed"]
     held = dict(((i, o) for _, i, _, _, o in db.conn.execute("SELECT * FROM claims")))
-    assert held == {"i:1": _owner_token(os.getppid()), "i:2": owner(), "i:3": owner()}
+    assert held == {"i:1": owner(os.getppid()), "i:2": owner(), "i:3": owner()}
     db.add_all([{"task": k, "variant": "as", "instance": f"i:{k}", "seed": 1, "budget": "5-3"}
                 for k in (2, 3)])  # fmt: skip
     assert db.done() == {done, dead, free}

@@ -10,19 +10,21 @@ read-only and never writes a byte; an SQLite file that is not an acokit store is
 anything touches it; and `check_output` refuses to write a table over a store or over the
 command's input. Several processes may run the same spec on one store at once: the ``claims``
 table says which runs are under way and by whom
-([`Store.claim`][acokit.experiments.store.Store.claim]), so they share the work.
+([`Store.claim`][acokit.experiments.store.Store.claim]), and the ``owners`` table holds each
+one's heartbeat, so they share the work and take over the runs of one that died, also from
+another host name or container (`acokit.experiments.liveness`). A value acokit never writes (a
+store edited by hand) is refused on reading, naming its table, column and row.
 """
 
 from __future__ import annotations
 
 import contextlib
-import functools
 import json
 import math
 import os
 import shutil
-import socket
 import sqlite3
+import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,6 +32,7 @@ from typing import Any
 import pandas as pd
 
 from acokit.errors import AcokitError
+from acokit.experiments.liveness import Heartbeat, alive, owner
 
 #: The columns of a run row, in DataFrame order (plotting code reads these names).
 RUN_COLUMNS = (
@@ -93,6 +96,7 @@ class Store:
 
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self.conn, self.path = conn, path
+        self._heartbeat: Heartbeat | None = None
         #: The run columns this file has (a store of an earlier acokit lacks `ADDED_COLUMNS`).
         self.columns = tuple(RUN_COLUMNS)
 
@@ -118,7 +122,7 @@ class Store:
         conn = cls._connect(path)
         try:
             with _immediate(conn):  # one process creates the tables and the meta rows
-                for table, columns in {**_SCHEMA, "claims": _CLAIM_COLUMNS}.items():
+                for table, columns in {**_SCHEMA, **_SHARING}.items():
                     typed = _columns_sql(table, columns)
                     conn.execute(f"CREATE TABLE IF NOT EXISTS {table} ({typed})")
                 have = {r[1] for r in conn.execute("PRAGMA table_info('runs')")}
@@ -212,24 +216,42 @@ class Store:
         return self.claim_all([key])[0]
 
     def claim_all(self, keys: Sequence[tuple[str, str, int, str]]) -> list[str]:
-        """[`claim`][acokit.experiments.store.Store.claim] each key, in one commit."""
+        """[`claim`][acokit.experiments.store.Store.claim] each key, in one commit (with this
+        process's heartbeat, which a thread keeps fresh from the first claim on)."""
         with _immediate(self.conn):
-            return [self._claim(key) for key in keys]
+            self.conn.execute("INSERT OR REPLACE INTO owners VALUES (?, ?)", (owner(), time.time()))
+            states = [self._claim(key) for key in keys]
+        if self._heartbeat is None and self.path != ":memory:":
+            self._heartbeat = Heartbeat(self._beat)
+        return states
 
     def _claim(self, key: tuple[str, str, int, str]) -> str:
         if self.conn.execute(f"SELECT 1 FROM runs WHERE {_WHERE_KEY}", key).fetchone():
             return DONE
-        held = self.conn.execute(f"SELECT owner FROM claims WHERE {_WHERE_KEY}", key).fetchone()
-        if held is not None and held[0] != owner() and _owner_alive(held[0]):
+        held = self.conn.execute(f"SELECT c.owner, o.beat FROM claims c LEFT JOIN owners o "
+                                 f"ON o.owner = c.owner WHERE {_WHERE_KEY}", key).fetchone()  # fmt: skip
+        if held is not None and held[0] != owner() and alive(*held):
             return BUSY
         self.conn.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?, ?, ?)", (*key, owner()))
         return CLAIMED
 
+    def _beat(self) -> None:
+        """Refresh this process's heartbeat (in the heartbeat thread: a connection of its own)."""
+        with contextlib.closing(self._connect(self.path)) as conn, _immediate(conn):
+            conn.execute("UPDATE owners SET beat = ? WHERE owner = ?", (time.time(), owner()))
+
     def release_claims(self) -> None:
-        """Drop this process's claims on runs it did not finish (an interrupted sweep). Best
-        effort: a claim left behind is taken over once this process has exited."""
+        """Drop this process's claims on runs it did not finish (an interrupted sweep) and its
+        heartbeat. Best effort: a claim left behind is taken over once this process has exited."""
+        self._stop_heartbeat()
         with contextlib.suppress(sqlite3.Error), _immediate(self.conn):
             self.conn.execute("DELETE FROM claims WHERE owner = ?", (owner(),))
+            self.conn.execute("DELETE FROM owners WHERE owner = ?", (owner(),))
+
+    def _stop_heartbeat(self) -> None:
+        if self._heartbeat is not None:
+            self._heartbeat.stop()
+            self._heartbeat = None
 
     def add_references(self, rows: Iterable[Mapping[str, Any]]) -> None:
         marks = ", ".join("?" for _ in REFERENCE_COLUMNS)
@@ -240,21 +262,46 @@ class Store:
             )
 
     def references(self) -> pd.DataFrame:
+        self._check_values("reference", REFERENCE_COLUMNS)
         rows = self._query(f"SELECT {', '.join(REFERENCE_COLUMNS)} FROM reference")
         return pd.DataFrame(rows, columns=list(REFERENCE_COLUMNS))
 
+    def _check_values(self, table: str, columns: Sequence[str]) -> None:
+        """Refuse a value acokit never writes (a store edited by hand): text in a number
+        column, NULL where a value is due, a number beyond int64 or float, JSON that is no
+        list. SQLite checks every column in one scan, so that reading stays fast; the elements
+        of the JSON lists are checked as they are decoded (`frame_from_rows`)."""
+        checks = [(col, *_bad_value_sql(f"t.{col}", col)) for col in columns]
+        which = " ".join(f"WHEN {bad} THEN {i}" for i, (_, bad, _) in enumerate(checks))
+        found = self._query(f"SELECT t.rowid, CASE {which} END FROM {table} AS t WHERE "
+                            f"{' OR '.join(f'({bad})' for _, bad, _ in checks)} LIMIT 1")  # fmt: skip
+        if found:
+            (rowid, i), (col, _, what) = found[0], checks[found[0][1]]
+            value = self._query(f"SELECT {col} FROM {table} WHERE rowid = ?", (rowid,))[0][0]
+            raise self._bad_value(f"table '{table}', column '{col}', row {rowid}", value, what)
+
+    def _bad_value(self, where: str, value: Any, what: str) -> StoreError:
+        shown = repr(value) if len(repr(value)) <= 60 else f"{repr(value)[:57]}..."
+        return StoreError(f"results store {self.path}: {where}: {shown} is not {what} (edited "
+                          "by hand, or damaged?)")  # fmt: skip
+
     def frame(self) -> pd.DataFrame:
         """Every run, one row each, in task order."""
+        self._check_values("runs", self.columns)
         rows = self._query(f"SELECT {', '.join(self.columns)} FROM runs ORDER BY task")
         try:
             rows = [dict(zip(self.columns, r, strict=True)) for r in rows]
             frame = frame_from_rows(rows, sql=True)
+        except _BadList as exc:
+            raise self._bad_value(f"table 'runs', column '{exc.col}'", exc.value,
+                                  _JSON_WHAT[exc.col]) from None  # fmt: skip
         except (ValueError, TypeError) as exc:  # a value of the wrong kind in a column
             raise StoreError(f"results store {self.path} holds a malformed run: {exc}") from None
         frame.attrs["reference"] = ReferenceColumns(self.references().to_dict("list"))
         return frame
 
     def close(self) -> None:
+        self._stop_heartbeat()
         self.conn.close()
 
     def __enter__(self) -> Store:
@@ -265,38 +312,10 @@ class Store:
 
 
 _CLAIM_COLUMNS = (*_KEY, "owner")
+#: Tables that let several processes share a store's runs: who holds which run, and each
+#: holder's heartbeat (`acokit.experiments.liveness`).
+_SHARING = {"claims": _CLAIM_COLUMNS, "owners": ("owner", "beat")}
 _WHERE_KEY = " AND ".join(f"{c} = ?" for c in _KEY)
-
-
-@functools.cache
-def _owner_token(pid: int) -> str:
-    """Who process ``pid`` is, in the claims table: host, pid and the process's start time
-    (so that a pid reused by a later process is not mistaken for the owner)."""
-    import psutil
-
-    return f"{socket.gethostname()}:{pid}:{psutil.Process(pid).create_time():.3f}"
-
-
-def owner() -> str:
-    """This process's claim token."""
-    return _owner_token(os.getpid())
-
-
-def _owner_alive(token: str) -> bool:
-    """Whether the process that wrote a claim still runs. A store is used from one host (SQLite
-    over a network file system is not safe), so a claim from another host counts as alive."""
-    import psutil
-
-    try:
-        host, pid, started = token.rsplit(":", 2)
-    except ValueError:
-        return False
-    if host != socket.gethostname():
-        return True
-    try:
-        return f"{psutil.Process(int(pid)).create_time():.3f}" == started
-    except (psutil.Error, ValueError):
-        return False
 
 
 @contextlib.contextmanager
@@ -354,9 +373,62 @@ def _check_schema(conn: sqlite3.Connection, path: str | Path) -> None:
 def _columns_sql(table: str, columns: tuple[str, ...]) -> str:
     if table == "meta":
         return "key TEXT PRIMARY KEY, value TEXT"
+    if table == "owners":
+        return "owner TEXT PRIMARY KEY, beat REAL"
     key = {"runs": _KEY, "claims": _KEY, "reference": ("dataset", "instance")}[table]
     typed = ", ".join(f"{c} {'TEXT' if c == 'owner' else _sqltype(c)}" for c in columns)
     return f"{typed}, PRIMARY KEY ({', '.join(key)})"
+
+
+_NUMBER = "typeof({c}) NOT IN ('integer', 'real'{null}) OR abs({c}) > 1.7976931348623157e308"
+#: What each JSON column holds: a list of ...
+_JSON_WHAT = {"path": "a JSON list of [x, y] cells", "history_best": "a JSON list of numbers",
+              "history_cpu_s": "a JSON list of numbers",
+              "history_evaluations": "a JSON list of whole numbers"}  # fmt: skip
+
+
+class _BadList(ValueError):
+    """A JSON list column holds something acokit never writes there."""
+
+    def __init__(self, col: str, value: Any) -> None:
+        super().__init__(col, value)
+        self.col, self.value = col, value
+
+
+def _is_number(x: Any) -> bool:
+    return x is None or type(x) in (int, float)  # None: NaN (JSON has none); not a bool
+
+
+def _is_cell(x: Any) -> bool:
+    return type(x) is list and len(x) == 2 and type(x[0]) is int and type(x[1]) is int
+
+
+def _json_list(col: str, text: Any) -> list:
+    """The list a JSON column's text holds ([] for none: a store without the column), each
+    element checked (a store edited by hand)."""
+    items = json.loads(text) if isinstance(text, str) and text else []
+    ok = {"path": _is_cell, "history_evaluations": lambda x: type(x) is int}.get(col, _is_number)
+    if not isinstance(items, list) or not all(map(ok, items)):
+        raise _BadList(col, text)
+    return items
+
+
+def _bad_value_sql(c: str, col: str) -> tuple[str, str]:
+    """An SQL condition true for a value of column `col` (named `c` in the query) that acokit
+    never writes, and what the column holds instead."""
+    null = col in ADDED_COLUMNS  # NULL in rows written before the column was added
+    if col in _JSON:  # one test a WHEN: SQLite evaluates those in order (json_type needs JSON)
+        return (f"CASE WHEN {c} IS NULL THEN {int(not null)} WHEN typeof({c}) != 'text' THEN 1 "
+                f"WHEN NOT json_valid({c}) THEN 1 ELSE json_type({c}) != 'array' END",
+                _JSON_WHAT[col])  # fmt: skip
+    if col in _BOOL:
+        return f"typeof({c}) != 'integer' OR {c} NOT IN (0, 1)", "0 or 1"
+    types = "'integer', 'null'" if null else "'integer'"
+    if col in _INT or col in _COUNT:
+        return f"typeof({c}) NOT IN ({types})", "a whole number"
+    if col in _TEXT:
+        return f"typeof({c}) != 'text'", "text"
+    return _NUMBER.format(c=c, null=", 'null'"), "a finite number or NULL"
 
 
 def _spec_name(spec_json: str | None) -> str:
@@ -455,11 +527,11 @@ def frame_from_rows(rows: list[dict[str, Any]], sql: bool = False) -> pd.DataFra
     a run failed; ``history_best`` is a list of floats (NaN before the first success)."""
     df = pd.DataFrame(rows, columns=list(RUN_COLUMNS))
     if sql:
-        df["path"] = [json.loads(v) if v else [] for v in df["path"]]
+        df["path"] = [_json_list("path", v) for v in df["path"]]
         for col in ("history_best", "history_cpu_s"):  # not a string: a store without it
-            df[col] = [[math.nan if x is None else x for x in json.loads(v)]
-                       if isinstance(v, str) and v else [] for v in df[col]]  # fmt: skip
-        df["history_evaluations"] = [json.loads(v) if isinstance(v, str) and v else []
+            df[col] = [[math.nan if x is None else x for x in _json_list(col, v)]
+                       for v in df[col]]  # fmt: skip
+        df["history_evaluations"] = [_json_list("history_evaluations", v)
                                      for v in df["history_evaluations"]]  # fmt: skip
     else:
         for col in ("history_cpu_s", "history_evaluations"):  # rows of an earlier acokit

@@ -28,7 +28,9 @@ race's members are a study attribute), running only what is missing.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -41,9 +43,10 @@ from scipy import stats
 
 from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.liveness import Heartbeat, alive, owner
 from acokit.experiments.runner import executor
 from acokit.experiments.spec import run_seed
-from acokit.experiments.store import _owner_alive, owner
+from acokit.experiments.store import _connect_read_only, _is_sqlite, _tables
 from acokit.tune import frace
 from acokit.tune.ablation import spec_text
 from acokit.tune.instances import Run, TuneInstance, evaluate, problem_of, registry_for_runs
@@ -89,36 +92,159 @@ def storage(store: str | Path):
     return rdb
 
 
-def open_study(spec: TuneSpec, store: str | Path):
-    """The spec's study in `store`, created or resumed; refuses a store of another spec, or
-    one another live process is tuning."""
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    pruner = (RacingPruner(spec.p_threshold, spec.first_test) if spec.racing == "wilcoxon"
-              else optuna.pruners.NopPruner())  # fmt: skip
+def read_only_storage(store: str | Path):
+    """optuna's storage on the SQLite file `store`, read-only (SQLite's ``mode=ro``): reading a
+    tune changes no byte of its store and makes no file beside it."""
+    path = Path(store)
+    return optuna.storages.RDBStorage("sqlite://", skip_table_creation=True,
+                                      engine_kwargs={"creator": lambda: _connect_read_only(path)})  # fmt: skip
+
+
+#: optuna's tables that make an SQLite file a tune store.
+_OPTUNA_TABLES = ("studies", "trials", "version_info")
+
+
+def tune_file(store: str | Path) -> bool:
+    """Whether `store` holds optuna's tables, found without writing: False for no file yet or
+    an SQLite file without tables (what a tune killed while creating its store leaves).
+
+    Raises:
+        ConfigError: `store` is not a regular file, is empty, is not SQLite, or is an SQLite
+            database (an experiment store, a foreign one) without optuna's tables.
+    """
+    path = Path(store)
+    if not os.path.lexists(path):
+        return False
+    if not path.is_file():
+        raise ConfigError(f"tune store {store} is not a regular file")
+    if path.stat().st_size == 0:
+        raise ConfigError(f"tune store {store} is empty (0 bytes), not a tune store; remove it "
+                          "or choose another --store")  # fmt: skip
+    if not _is_sqlite(path):
+        raise ConfigError(f"tune store {store} is not an SQLite file (not a tune store)")
     try:
-        study = optuna.create_study(storage=storage(store), study_name=spec.name,
-                                    direction="minimize", pruner=pruner, load_if_exists=True)  # fmt: skip
-    except Exception as exc:  # sqlalchemy's errors: a file that is no SQLite store
-        raise ConfigError(f"tune store {store} cannot be opened: {exc.__class__.__name__}: "
-                          f"{str(exc).splitlines()[0]}") from None  # fmt: skip
-    attrs_ = study.user_attrs
-    if f"{ATTR}.digest" not in attrs_:
-        study.set_user_attr(f"{ATTR}.digest", spec.digest())
-        study.set_user_attr(f"{ATTR}.spec", spec.data)
-        study.set_user_attr(f"{ATTR}.order", [f"{i.id}#{rep}" for i, rep in race_order(spec)])
-        study.set_user_attr(f"{ATTR}.racing", spec.racing)
-    elif attrs_.get(f"{ATTR}.racing", "wilcoxon") != spec.racing:  # stores before F-race: wilcoxon
+        with contextlib.closing(_connect_read_only(path)) as conn:
+            tables = _tables(conn, path)
+    except AcokitError as exc:
+        raise ConfigError(f"tune store {store} cannot be read: {exc}") from None
+    if not tables:
+        return False
+    if "runs" in tables and "meta" in tables:
+        raise ConfigError(f"tune store {store} is an acokit experiment store, not a tune store; "
+                          "choose another --store")  # fmt: skip
+    if not all(t in tables for t in _OPTUNA_TABLES):
+        raise ConfigError(f"tune store {store} is an SQLite database but not a tune store "
+                          f"(tables: {', '.join(sorted(tables)[:8])}); choose another --store")  # fmt: skip
+    return True
+
+
+def study_names(store: str | Path) -> list[str]:
+    """The names of the studies in the tune store `store`, read without writing."""
+    if not tune_file(store):
+        return []
+    storage = read_only_storage(store)
+    try:
+        return optuna.get_all_study_names(storage)
+    except Exception as exc:  # sqlalchemy's and optuna's errors: a damaged or newer store
+        raise ConfigError(f"tune store {store} cannot be read: {exc.__class__.__name__}: "
+                          f"{str(exc).splitlines()[0] if str(exc) else ''}") from None  # fmt: skip
+    finally:
+        storage.engine.dispose()
+
+
+def _stored_attrs(spec: TuneSpec, store: str | Path) -> dict[str, Any]:
+    """The acokit attributes of the spec's study in `store`, read without writing ({} for a
+    new store or study). Refuses a file that is not a tune store, a store of another study
+    or spec, and one that a live process is tuning."""
+    names = study_names(store)
+    if not names:
+        return {}
+    if names != [spec.name]:
+        raise ConfigError(f"tune store {store} holds study {', '.join(map(repr, names))}, not "
+                          f"'{spec.name}'; use another --store")  # fmt: skip
+    storage = read_only_storage(store)
+    try:
+        attrs_ = optuna.load_study(study_name=spec.name, storage=storage).user_attrs
+    finally:
+        storage.engine.dispose()
+    if f"{ATTR}.digest" not in attrs_:  # cut before the study's attributes were set
+        return {}
+    if attrs_.get(f"{ATTR}.racing", "wilcoxon") != spec.racing:  # stores before F-race: wilcoxon
         raise ConfigError(f"tune store {store} was tuned with racing = "
                           f"\"{attrs_.get(f'{ATTR}.racing', 'wilcoxon')}\", the spec races with "
                           f"\"{spec.racing}\"; set its racing key to resume, or use another "
                           "--store")  # fmt: skip
-    elif attrs_[f"{ATTR}.digest"] != spec.digest():
+    if attrs_[f"{ATTR}.digest"] != spec.digest():
         raise ConfigError(f"tune store {store} holds study '{spec.name}' of another spec; use "
                           "another --store, or give the spec another name")  # fmt: skip
     holder = attrs_.get(f"{ATTR}.owner")
-    if holder and holder != owner() and _owner_alive(holder):
+    if holder and holder != owner() and alive(holder, attrs_.get(BEAT)):
         raise ConfigError(f"tune store {store} is being tuned by another process ({holder})")
-    study.set_user_attr(f"{ATTR}.owner", owner())
+    return attrs_
+
+
+#: The study attribute a tuning process refreshes (`acokit.experiments.liveness.Heartbeat`).
+BEAT = f"{ATTR}.beat"
+#: Seconds a tune waits for another one that is opening the same folder's stores.
+OPENING_S = 60.0
+
+
+@contextlib.contextmanager
+def _opening(store: str | Path) -> Iterator[None]:
+    """One tune at a time checks, creates and takes a store in its folder: an flock on the
+    folder, which the kernel drops if the process dies. (Not on the store itself: closing a
+    descriptor of the store would drop SQLite's own locks on it.) Two tunes started together
+    on a new store: the second finds the first's, and is told it is busy."""
+    try:
+        import fcntl
+    except ImportError:  # no flock here: no lock (a race remains possible)
+        yield
+        return
+    try:
+        fd = os.open(Path(store).resolve().parent, os.O_RDONLY)
+    except OSError:  # no such folder: creating the store will say so
+        yield
+        return
+    try:
+        deadline = time.monotonic() + OPENING_S
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise ConfigError(f"tune store {store}: another tune has been opening a store "
+                                      f"in its folder for {OPENING_S:g} s; try again") from None  # fmt: skip
+                time.sleep(0.05)
+            except OSError:  # a file system without flock: no lock
+                break
+        yield
+    finally:
+        os.close(fd)
+
+
+def open_study(spec: TuneSpec, store: str | Path):
+    """The spec's study in `store`, created or resumed, and held by this process; refuses,
+    before writing a byte, a file that is not this spec's tune store (or a new file), and a
+    store another live process is tuning."""
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    pruner = (RacingPruner(spec.p_threshold, spec.first_test) if spec.racing == "wilcoxon"
+              else optuna.pruners.NopPruner())  # fmt: skip
+    with _opening(store):
+        stored = _stored_attrs(spec, store)
+        try:
+            study = optuna.create_study(storage=storage(store), study_name=spec.name,
+                                        direction="minimize", pruner=pruner, load_if_exists=True)  # fmt: skip
+        except Exception as exc:  # sqlalchemy's errors: a store that cannot be written
+            raise ConfigError(f"tune store {store} cannot be opened: {exc.__class__.__name__}: "
+                              f"{str(exc).splitlines()[0]}") from None  # fmt: skip
+        if not stored:
+            study.set_user_attr(f"{ATTR}.digest", spec.digest())
+            study.set_user_attr(f"{ATTR}.spec", spec.data)
+            study.set_user_attr(f"{ATTR}.order", [f"{i.id}#{rep}" for i, rep in race_order(spec)])
+            study.set_user_attr(f"{ATTR}.racing", spec.racing)
+        study.set_user_attr(BEAT, time.time())
+        study.set_user_attr(f"{ATTR}.owner", owner())
     return study
 
 
@@ -172,6 +298,7 @@ def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
              progress: bool = False) -> Any:  # fmt: skip
     """Tune (or resume) `spec` into the optuna SQLite file `store`; returns the study."""
     study = open_study(spec, store)
+    beat = Heartbeat(lambda: study.set_user_attr(BEAT, time.time()))
     order = race_order(spec)
     t0 = time.perf_counter()
     spent = float(study.user_attrs.get(f"{ATTR}.elapsed_s", 0.0))
@@ -184,6 +311,7 @@ def run_tune(spec: TuneSpec, store: str | Path, workers: int | None = None,
             else:
                 _wilcoxon_tune(study, spec, order, ex, elapsed, bar)
     finally:
+        beat.stop()
         study.set_user_attr(f"{ATTR}.elapsed_s", elapsed())
         study.set_user_attr(f"{ATTR}.owner", "")
         if bar is not None:
@@ -274,6 +402,12 @@ def _adopt(study: Any, spec: TuneSpec) -> list[Racer]:
     out = []
     for frozen in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
         trial = optuna.trial.Trial(study, frozen._trial_id)
+        if f"{ATTR}.variant" not in frozen.user_attrs:  # cut while being proposed: finish it
+            study.sampler = _sampler(spec, frozen.number)
+            variant = _propose(study, spec, trial)
+            if variant is not None:
+                out.append(Racer(trial, variant, []))
+            continue
         costs = [frozen.intermediate_values[s] for s in sorted(frozen.intermediate_values)]
         out.append(Racer(trial, spec.space.variant(frozen.params), costs,
                          submitted=len(costs)))  # fmt: skip

@@ -91,21 +91,19 @@ def _p(p: float) -> str:
 
 
 def load_study(store: str | Path):
-    """The (only) acokit study of a tune store."""
+    """The (only) acokit study of a tune store, read-only: reading it changes no byte of the
+    file (a study loaded so cannot be written to)."""
     import optuna
 
-    from acokit.tune.race import storage, storage_url
+    from acokit.tune.race import read_only_storage, study_names
 
-    if not Path(store).is_file():
+    if not Path(store).exists():
         raise ConfigError(f"tune store not found: {store}")
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    try:
-        names = optuna.get_all_study_names(storage_url(store))
-    except Exception as exc:
-        raise ConfigError(f"{store} is not a tune store: {exc.__class__.__name__}") from None
+    names = study_names(store)
     if len(names) != 1:
         raise ConfigError(f"tune store {store} holds {len(names)} studies; expected one")
-    return optuna.load_study(study_name=names[0], storage=storage(store))
+    return optuna.load_study(study_name=names[0], storage=read_only_storage(store))
 
 
 def trials_table(study: Any, top: int = 10) -> str:
