@@ -122,6 +122,11 @@ def not_a_tune_store(kind: str, folder: Path, experiment_store: Path, tune_store
         with contextlib.closing(sqlite3.connect(path)) as db:
             db.execute("UPDATE studies SET study_name = 'other'")
             db.commit()
+    elif kind == "plain-optuna":  # a study of the tune's name that acokit did not make
+        storage = optuna.storages.RDBStorage(f"sqlite:///{path}")
+        optuna.create_study(storage=storage, study_name="safe").optimize(
+            lambda trial: trial.suggest_float("x", 0, 1), n_trials=1)  # fmt: skip
+        storage.engine.dispose()
     elif kind == "same-name-other-spec":  # the same study name, another spec
         shutil.copy(tune_store, path)
         with contextlib.closing(sqlite3.connect(path)) as db:
@@ -134,6 +139,7 @@ def not_a_tune_store(kind: str, folder: Path, experiment_store: Path, tune_store
 BAD_TUNE_STORES = {"experiment-store": "is an acokit experiment store",
                    "foreign-sqlite": "tables: notes", "empty-file": "empty (0 bytes)",
                    "text-file": "not an SQLite file", "another-tune": "holds study 'other'",
+                   "plain-optuna": "that acokit tune did not make",
                    "same-name-other-spec": "of another spec"}  # fmt: skip
 
 
@@ -171,8 +177,8 @@ def test_tune_table_refuses_what_is_not_a_tune_store_unchanged(
     path = not_a_tune_store(kind, tmp_path, experiment_store, tune_store)
     before = digest(path)
     code, out, err = run_cli(monkeypatch, capsys, "tune", "table", path)
-    if kind == "another-tune":  # a tune store all the same: shown
-        assert code == 0 and "Tune 'other'" in out, err
+    if kind in ("another-tune", "plain-optuna"):  # a tune store all the same: shown
+        assert code == 0 and "Tune '" in out, err
     else:
         one_line_error(code, err, path.name)
     assert digest(path) == before
@@ -337,11 +343,12 @@ def server(*command: str):
     port = free_port()
     proc = subprocess.Popen([c.format(port=port) for c in command], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)  # fmt: skip
-    try:
-        def listening() -> bool:
-            with socket.socket() as s:
-                return s.connect_ex(("127.0.0.1", port)) == 0
 
+    def listening() -> bool:
+        with socket.socket() as s:
+            return s.connect_ex(("127.0.0.1", port)) == 0
+
+    try:
         wait_for(listening, 60, f"{command[0]} on port {port}")
         yield port
     finally:

@@ -262,8 +262,8 @@ class Store:
             )
 
     def references(self) -> pd.DataFrame:
-        self._check_values("reference", REFERENCE_COLUMNS)
         rows = self._query(f"SELECT {', '.join(REFERENCE_COLUMNS)} FROM reference")
+        self._check_values("reference", REFERENCE_COLUMNS)
         return pd.DataFrame(rows, columns=list(REFERENCE_COLUMNS))
 
     def _check_values(self, table: str, columns: Sequence[str]) -> None:
@@ -276,7 +276,8 @@ class Store:
         found = self._query(f"SELECT t.rowid, CASE {which} END FROM {table} AS t WHERE "
                             f"{' OR '.join(f'({bad})' for _, bad, _ in checks)} LIMIT 1")  # fmt: skip
         if found:
-            (rowid, i), (col, _, what) = found[0], checks[found[0][1]]
+            rowid, i = found[0]
+            col, _, what = checks[i]
             value = self._query(f"SELECT {col} FROM {table} WHERE rowid = ?", (rowid,))[0][0]
             raise self._bad_value(f"table '{table}', column '{col}', row {rowid}", value, what)
 
@@ -287,8 +288,8 @@ class Store:
 
     def frame(self) -> pd.DataFrame:
         """Every run, one row each, in task order."""
-        self._check_values("runs", self.columns)
         rows = self._query(f"SELECT {', '.join(self.columns)} FROM runs ORDER BY task")
+        self._check_values("runs", self.columns)  # after: a damaged file is SQLite's error
         try:
             rows = [dict(zip(self.columns, r, strict=True)) for r in rows]
             frame = frame_from_rows(rows, sql=True)

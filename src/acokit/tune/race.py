@@ -164,10 +164,14 @@ def _stored_attrs(spec: TuneSpec, store: str | Path) -> dict[str, Any]:
                           f"'{spec.name}'; use another --store")  # fmt: skip
     storage = read_only_storage(store)
     try:
-        attrs_ = optuna.load_study(study_name=spec.name, storage=storage).user_attrs
+        study = optuna.load_study(study_name=spec.name, storage=storage)
+        attrs_, trials = study.user_attrs, len(study.get_trials(deepcopy=False))
     finally:
         storage.engine.dispose()
-    if f"{ATTR}.digest" not in attrs_:  # cut before the study's attributes were set
+    if f"{ATTR}.digest" not in attrs_:
+        if trials:  # an optuna study of someone else's, not one cut before its attributes
+            raise ConfigError(f"tune store {store} holds study '{spec.name}' that acokit tune "
+                              "did not make; use another --store")  # fmt: skip
         return {}
     if attrs_.get(f"{ATTR}.racing", "wilcoxon") != spec.racing:  # stores before F-race: wilcoxon
         raise ConfigError(f"tune store {store} was tuned with racing = "
