@@ -168,12 +168,10 @@ def test_tune_refuses_a_store_that_is_not_a_file(tmp_path, monkeypatch, capsys):
     assert fifo.is_fifo()
 
 
-@pytest.mark.parametrize("kind", sorted(BAD_TUNE_STORES))
+@pytest.mark.parametrize("kind", sorted(set(BAD_TUNE_STORES) - {"same-name-other-spec"}))
 def test_tune_table_refuses_what_is_not_a_tune_store_unchanged(
     kind, tmp_path, monkeypatch, capsys, experiment_store, tune_store
 ):
-    if kind == "same-name-other-spec":
-        pytest.skip("a tune store of any spec is shown")
     path = not_a_tune_store(kind, tmp_path, experiment_store, tune_store)
     before = digest(path)
     code, out, err = run_cli(monkeypatch, capsys, "tune", "table", path)
