@@ -18,6 +18,7 @@ import attrs
 import numpy as np
 import optuna
 import pytest
+from cli_runner import run_cli
 
 import acokit
 from acokit.catalogue import catalogue
@@ -27,7 +28,6 @@ from acokit.tune.ablation import differences
 from acokit.tune.instances import budget_of, load_instances
 from acokit.tune.race import RacingPruner
 from acokit.validators import in_range
-from cli_runner import run_cli
 
 TSP = Path(__file__).parent / "data" / "tsplib"
 

@@ -84,7 +84,7 @@ def check_output(output: str | Path, inputs: Iterable[str | Path] = (),
                               "that file or one of its SQLite files; choose another output "
                               "file")  # fmt: skip
     if st is not None:
-        if _is_sqlite(real):
+        if is_sqlite(real):
             raise OutputError(f"refusing to overwrite {out}: it is an SQLite file (a results or "
                               "tune store?); choose another output file")  # fmt: skip
         if real.suffix.lower() == ".toml":
@@ -196,7 +196,7 @@ def _is_input(real: Path, st: os.stat_result | None, src: Path) -> bool:
     return False
 
 
-def _is_sqlite(path: Path) -> bool:
+def is_sqlite(path: Path) -> bool:
     """Whether a regular file starts with SQLite's header (only regular files get here)."""
     try:
         with path.open("rb") as f:

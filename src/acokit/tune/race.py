@@ -46,7 +46,8 @@ from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.liveness import Heartbeat, alive, owner
 from acokit.experiments.runner import executor
 from acokit.experiments.spec import run_seed
-from acokit.experiments.store import _connect_read_only, _is_sqlite, _tables
+from acokit.experiments.store import _connect_read_only, _tables
+from acokit.outputs import is_sqlite
 from acokit.tune import frace
 from acokit.tune.ablation import spec_text
 from acokit.tune.instances import Run, TuneInstance, evaluate, problem_of, registry_for_runs
@@ -126,7 +127,7 @@ def tune_file(store: str | Path) -> bool:
     if path.stat().st_size == 0:
         raise ConfigError(f"tune store {store} is empty (0 bytes), not a tune store; remove it "
                           "or choose another --store")  # fmt: skip
-    if not _is_sqlite(path):
+    if not is_sqlite(path):
         raise ConfigError(f"tune store {store} is not an SQLite file (not a tune store)")
     try:
         with contextlib.closing(_connect_read_only(path)) as conn:
