@@ -390,6 +390,75 @@ def test_the_median_difference_is_inf_when_the_middle_pair_is_a_finite_and_a_fai
     assert median == math.inf
 
 
+def test_the_median_of_three_failures_and_three_paths_is_a_failure():
+    """Differences -inf (X failed) x 3, 1, 2, 2: sorted, the middle pair is -inf and 1, whose
+    mean is -inf. (Before the fix the stand-in -5 = -(2 * 2 + 1) was averaged with 1: a
+    median of -2.0, a difference no instance has.) Kills stats.py ``_rankable``'s stand-in
+    ``3.0 * max + 1.0`` and ``2.0 * max + 2.0`` and ``back``'s ``>`` -> ``>=`` as they were
+    survivors on the unfixed code (benchmarks/results/mutation.md)."""
+    median, _ = median_with_ci(np.array([-math.inf] * 3 + [1.0, 2.0, 2.0]))
+    assert median == -math.inf
+
+
+def test_a_failure_against_one_path_is_a_failure_with_the_path_as_the_upper_end():
+    """Differences -inf and 1: the median of two is their mean, -inf. A resample of two has
+    median 1 only when both draws are the 1 (probability 1/4), else -inf: the bootstrap
+    distribution is 3/4 at -inf, 1/4 at 1, so its 2.5% point is -inf and its 97.5% point 1.
+    (Before the fix: median -1.0 = (-3 + 1) / 2 and the CI (-inf, 1.0).)"""
+    assert median_with_ci(np.array([-math.inf, 1.0])) == (-math.inf, (-math.inf, 1.0))
+
+
+def _bootstrap_indices(n: int) -> np.ndarray:
+    """The resamples (as indices) of scipy's seeded bootstrap that ``median_with_ci`` runs:
+    4999 resamples, seed 20250101 (recorded by a statistic that keeps its input)."""
+    seen = []
+
+    def keep(idx, axis=-1):
+        seen.append(idx.astype(int))
+        return idx.mean(axis=axis)
+
+    scipy_stats.bootstrap((np.arange(n, dtype=float),), keep, n_resamples=4999,
+                          method="percentile", rng=20250101)  # fmt: skip
+    return seen[-1]
+
+
+def test_a_ci_end_interpolated_between_a_failure_and_a_path_is_a_failure():
+    """15 differences, X failed on instances 0, 1, 2 and 10, finite 1..11 elsewhere. In
+    exactly 125 of scipy's 4999 seeded resamples 8 or more of the 15 draws are failures, so
+    the median is -inf (counted here from the resamples); sorted, the bootstrap medians are
+    -inf at places 0-124 and finite from 125 on. The 2.5% point lies at place 0.025 * 4998
+    = 124.95, 95% of the way from the last -inf to the first finite median: with -inf at
+    one side it is -inf (before the fix, an interpolation with the stand-in -23: a finite
+    lower end). The 97.5% point, at 4873.05, lies between two finite medians, computed here
+    from the resamples with the median of the real values."""
+    values = np.full(15, -math.inf)
+    values[[3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14]] = np.arange(1.0, 12.0)
+    idx = _bootstrap_indices(15)
+    medians = np.sort(np.median(values[idx], axis=1))  # odd n: a median is one of the values
+    assert (medians == -math.inf).sum() == 125 and np.isfinite(medians[125])
+    upper = medians[4873] + 0.05 * (medians[4874] - medians[4873])
+    median, (low, high) = median_with_ci(values)
+    assert median == 4.0  # sorted: four -inf, then 1..11; the 8th value is 4
+    assert low == -math.inf
+    assert high == pytest.approx(upper, abs=1e-12)
+
+
+def test_a_difference_as_large_as_the_largest_is_finite_at_every_size():
+    """Three equal differences M: the median and both CI ends are M, at M = 3 and at M =
+    20000, where M + 1e-12 rounds to M (the float spacing at 20000 is 3.6e-12). Kills
+    stats.py ``back``'s ``abs(v) > limit + 1e-12`` -> ``>=`` (M reported as +inf)."""
+    for m in (3.0, 20000.0):
+        assert median_with_ci(np.array([m, m, m])) == (m, (m, m))
+
+
+def test_two_failures_and_a_zero_have_a_failure_as_median():
+    """Differences 0, +inf, +inf (no finite difference but 0): the median is +inf. Kills
+    stats.py ``back``'s ``limit + 1e-12`` -> ``limit + 1.000000000001`` on the fixed code
+    (the stand-in is 2 * 0 + 1 = 1, not beyond 0 + 1.000000000001)."""
+    median, _ = median_with_ci(np.array([0.0, math.inf, math.inf]))
+    assert median == math.inf
+
+
 def test_the_median_of_one_difference_is_itself_with_a_zero_width_ci():
     """Kills stats.py line 153 ``np.all(r == r[0])`` -> ``r[1]`` (no second value)."""
     assert median_with_ci(np.array([3.0])) == (3.0, (3.0, 3.0))

@@ -141,7 +141,12 @@ def median_with_ci(values: np.ndarray, seed: int = BOOTSTRAP_SEED) -> tuple[floa
     """Median and its percentile-bootstrap 95% CI (``scipy.stats.bootstrap``, seeded).
 
     Infinite differences (a failure on one side) are bootstrapped as finite stand-ins larger
-    than every finite one; a result beyond the finite range is reported as +-inf."""
+    than every finite one, and every result is the one the infinities would give: a median
+    whose middle pair is a failure and a finite difference is that failure (the mean of
+    -inf and 1 is -inf; a pair of opposite failures gives 0), and a CI end that the
+    percentile interpolates between a stand-in and another value is infinite (the stand-in's
+    sign; between two opposite stand-ins the sign of the interpolation). No result depends
+    on the stand-ins' size."""
     finite = np.abs(values[np.isfinite(values)])
     limit = finite.max() if len(finite) else 0.0
     r = _rankable(values)
@@ -149,12 +154,44 @@ def median_with_ci(values: np.ndarray, seed: int = BOOTSTRAP_SEED) -> tuple[floa
     def back(v: float) -> float:
         return float(np.sign(v) * math.inf) if abs(v) > limit + 1e-12 else float(v)
 
-    median = back(float(np.median(r)))
+    if not np.isinf(values).any():  # finite differences: the plain median and bootstrap
+        median = back(float(np.median(r)))
+        if np.all(r == r[0]):
+            return median, (median, median)
+        res = stats.bootstrap((r,), np.median, n_resamples=BOOTSTRAP_RESAMPLES,
+                              method="percentile", rng=seed)  # fmt: skip
+        return median, (back(res.confidence_interval.low), back(res.confidence_interval.high))
+    big = float(np.abs(r[np.isinf(values)][0]))  # the stand-in of every failure, +-big
+
+    def median_of(a: np.ndarray, axis: int = -1) -> np.ndarray:
+        m = np.median(a, axis=axis)
+        n = a.shape[axis]
+        if n % 2:  # the middle value itself
+            return m
+        s = np.sort(a, axis=axis)
+        lo, hi = np.take(s, n // 2 - 1, axis=axis), np.take(s, n // 2, axis=axis)
+        lo_in, hi_in = np.abs(lo) == big, np.abs(hi) == big
+        return np.where(lo_in & ~hi_in, lo, np.where(hi_in & ~lo_in, hi, m))
+
+    def ci_end(v: float, dist: np.ndarray) -> float:
+        below, above = dist[dist <= v].max(), dist[dist >= v].min()
+        if below != above:  # interpolated between two values of the distribution
+            if below == -big and above == big:
+                return float(np.sign(v) * math.inf)
+            if below == -big:
+                return -math.inf
+            if above == big:
+                return math.inf
+        return back(v)
+
+    median = back(float(median_of(r)))
     if np.all(r == r[0]):
         return median, (median, median)
-    res = stats.bootstrap((r,), np.median, n_resamples=BOOTSTRAP_RESAMPLES,
+    res = stats.bootstrap((r,), median_of, n_resamples=BOOTSTRAP_RESAMPLES,
                           method="percentile", rng=seed)  # fmt: skip
-    return median, (back(res.confidence_interval.low), back(res.confidence_interval.high))
+    dist = res.bootstrap_distribution
+    return median, (ci_end(res.confidence_interval.low, dist),
+                    ci_end(res.confidence_interval.high, dist))  # fmt: skip
 
 
 def _paired(x: pd.Series, y: pd.Series) -> tuple[np.ndarray | None, int, str]:
