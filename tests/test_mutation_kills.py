@@ -687,3 +687,39 @@ def test_ltos_deposit_amount_is_q_over_length_plus_turns_below_one_too():
     amount = LTOS(Q=2.0).acokit_deposit_amount(None, np.array([0.5, 0.25, 3.0]),
                                                 np.array([0, 0, 1]))  # fmt: skip
     assert amount.tolist() == [4.0, 8.0, 0.5]
+
+
+# A = (0,1) start, B = (1,2), C = (1,1), D = (1,0) a dead end (walls at (0,0) and (2,0): no
+# diagonal reaches or leaves it), G = (3,1) the goal; E = (2,1), F = (2,2).
+TURN_MAP = "@.@.\n....\n...."
+
+
+def test_ltos_backing_into_a_re_parented_cell_turns_from_its_new_parents_heading():
+    """Greedy ACS steps (q0 = 1, xi = 0) with IHMACO's turn factor (x2 to keep the heading),
+    eta = 1/d (beta 3) and LTOS; pheromone on A->B, B->C, C->D (10), C->E (1), C->F
+    (2 sqrt 2), E->G and F->G, 0 elsewhere. By hand: A->B (SE), B->C (N); C re-parents to A
+    (A->C is the move east) and B leaves the route. At C the weights are D 10, E 1 * 1 * 2
+    (east keeps the heading east), F 2 sqrt 2 / 2 sqrt 2 = 1: the ant goes to D, a dead end,
+    and backs into C, whose heading is again its move from A, east. E then weighs 2 and F 1:
+    E, then G. The route A, C, E, G. Kills ltos.py line 58 ``ctx.slots[k, size - 1] = s`` ->
+    ``slots[k, size + 1]`` and -> ``slots[k, size - 2]``: C keeps B's heading (SE) and the
+    ant backs into C heading SE, where F weighs 2 and E 1: the route A, C, F, G."""
+    p = problem_of(TURN_MAP, (0, 1), (3, 1))
+    plugins = ["uniform-init", "edge-heuristic", "pseudo-random-proportional", "ihmaco-turn",
+               "ltos", "all-ants", "evaporation"]  # fmt: skip
+    colony = Colony.build(p, acokit.resolve_variant(plugins), 1, 1, 0)
+    rule = colony.plugins["pseudo-random-proportional"]
+    rule.q0, rule.xi = 1.0, 0.0
+    colony.initialize()
+    colony.tau[...] = 0.0
+    forced = {((0, 1), (1, 2)): 1.0, ((1, 2), (1, 1)): 1.0, ((1, 1), (1, 0)): 10.0,
+              ((1, 1), (2, 1)): 1.0, ((1, 1), (2, 2)): 2 * math.sqrt(2),
+              ((2, 1), (3, 1)): 1.0, ((2, 2), (3, 1)): 1.0}  # fmt: skip
+    for (a, b), value in forced.items():
+        colony.tau.reshape(-1)[edge(a, b, 4)] = value
+    walks = colony.walk()
+    assert walks.success[0]
+    assert walks.routes[0, : walks.sizes[0]].tolist() == [
+        node(q, 4) for q in [(0, 1), (1, 1), (2, 1), (3, 1)]
+    ]
+    assert walks.steps == 6  # A->B, B->C, C->D, the backtrack, C->E, E->G
