@@ -46,17 +46,36 @@ CONFIG = HERE / "mutation.toml"
 FINGERPRINTS = "tests/test_speed_invariants.py"
 
 
-def mutable_lines(source: str) -> set[int]:
+def mutable_lines(source: str, functions: list[str] | None = None) -> set[int]:
     """Lines that may be mutated: statements in function bodies (not their docstrings) and
-    module-level assignments to UPPER_CASE constants."""
+    module-level assignments to UPPER_CASE constants; with ``functions`` (qualified names,
+    ``Class.method`` for a method), only the bodies of those functions."""
     tree = ast.parse(source)
     lines: set[int] = set()
-    for node in ast.walk(tree):
+    named = {}
+    for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            for stmt in node.body:
-                if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant):
-                    continue  # the docstring
-                lines.update(range(stmt.lineno, stmt.end_lineno + 1))
+            named[node.name] = node
+        elif isinstance(node, ast.ClassDef):
+            for item in node.body:
+                if isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    named[f"{node.name}.{item.name}"] = item
+    if functions is not None:
+        unknown = sorted(set(functions) - set(named))
+        if unknown:
+            sys.exit(f"no such function to mutate: {', '.join(unknown)}")
+        roots = [named[f] for f in functions]
+    else:
+        roots = [tree]
+    for root in roots:
+        for node in ast.walk(root):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for stmt in node.body:
+                    if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant):
+                        continue  # the docstring
+                    lines.update(range(stmt.lineno, stmt.end_lineno + 1))
+    if functions is not None:
+        return lines
     for stmt in tree.body:
         targets = stmt.targets if isinstance(stmt, ast.Assign) else []
         if targets and all(isinstance(t, ast.Name) and t.id.isupper() for t in targets):
@@ -144,12 +163,15 @@ def run_module(key, module, run, args, session_dir, deadline):
     db_path = session_dir / f"{key}.sqlite"
     meta_path = session_dir / f"{key}.json"
     source = (root / path).read_text()
-    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
+    functions = module.get("functions")
+    digest = hashlib.sha256((source + repr(functions)).encode()).hexdigest()[:16]
+    if functions is None:  # the digest of sessions begun before "functions" existed
+        digest = hashlib.sha256(source.encode()).hexdigest()[:16]
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     if args.fresh or meta.get("digest") != digest or not db_path.exists():
         db_path.unlink(missing_ok=True)
         operators = re.compile("|".join(f"(?:{o})" for o in run["operators"]))
-        lines = mutable_lines(source)
+        lines = mutable_lines(source, functions)
         with use_db(str(db_path)) as db:
             init([root / path], db, {})
             skip = WorkResult(output="not mutated here", worker_outcome=WorkerOutcome.SKIPPED)
@@ -158,6 +180,11 @@ def run_module(key, module, run, args, session_dir, deadline):
             ]
             db.set_multiple_results(dropped, skip)
         meta = {"digest": digest}
+    else:  # a session begun in another worktree names that tree's file: point it at this one
+        import sqlite3
+
+        with sqlite3.connect(db_path) as con:
+            con.execute("UPDATE mutation_specs SET module_path = ?", (str(root / path),))
     command = test_command(args.python, run, module)
     env = test_env(root, session_dir)
     os.environ.update(env)  # cosmic-ray runs the test command with this process's environment
