@@ -42,6 +42,13 @@ from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
+from acokit_plugins.mmas import (
+    MMASBounds,
+    MMASDeposit,
+    branching_factor,
+    options_along,
+    tau_min_of,
+)
 from acokit_plugins.psprs import PSPRS
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -723,3 +730,256 @@ def test_ltos_backing_into_a_re_parented_cell_turns_from_its_new_parents_heading
         node(q, 4) for q in [(0, 1), (1, 1), (2, 1), (3, 1)]
     ]
     assert walks.steps == 6  # A->B, B->C, C->D, the backtrack, C->E, E->G
+
+
+# --- mmas.py -------------------------------------------------------------------------------
+# Values by hand against ACO_VARIANTS.md 2.4 (MMAS eq. 11, ACOTSP's u_gb schedule, the
+# lambda-branching factor, re-initialisation and PTS) on hand-made arrays and fake colonies.
+
+
+def test_tau_min_of_one_decision_and_of_two_options_per_decision():
+    """Eq. 11, tau_min = tau_max (1 - p_dec) / ((avg - 1) p_dec), p_dec = p_best^(1/n).
+    n = 1, p_best = 0.25, avg = 5: p_dec = 0.25, 0.75 / (4 * 0.25) = 0.75. n = 2, p_best =
+    0.81, avg = 2: p_dec = 0.9, 9 * 0.1 / (1 * 0.9) = 1. Kills mmas.py line 32 ``max(n, 1)``
+    -> ``max(n, 2)`` (p_dec = 0.5: 0.25) and line 33 ``avg <= 1.0`` -> ``avg <= 2.0``
+    (tau_max, 9)."""
+    assert tau_min_of(1.0, 0.25, 1, 5.0) == pytest.approx(0.75, abs=1e-12)
+    assert tau_min_of(9.0, 0.81, 2, 2.0) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_options_along_counts_moves_into_node_0_and_a_one_move_route():
+    """A path graph 0 - 1 - 2 (slots: hand-made neighbors). Route 1, 2: at node 1 both moves
+    (to 0, off the route, and to 2, later on it) are options: 2. Route 1: no decision, 1.0.
+    Kills mmas.py line 48 ``targets >= 0`` -> ``> 0`` and -> ``>= 1`` (the move into node 0
+    not counted: 1), line 42 ``route.size < 2`` -> ``<= 2`` and -> ``< 3`` (1.0 for a route of
+    two) and line 43 ``return 1.0`` -> ``2.0``."""
+    neighbors = np.array([[1, -1], [0, 2], [1, -1]])
+    assert options_along(neighbors, np.array([1, 2])) == 2.0
+    assert options_along(neighbors, np.array([1])) == 1.0
+
+
+def test_branching_factor_by_hand_with_missing_moves_ties_and_symmetric_pheromone():
+    """lam = 0.5, per_node = 2. Row 0: moves 1, 5, 3.5 and a missing one (tau 9): cutoff
+    1 + 0.5 (5 - 1) = 3, two moves above it (the missing one is not a move). Row 1: all 2,
+    not differentiated, left out. Row 2: no moves. Row 3: 0, 4, 2, 1: cutoff 2, one move
+    strictly above (2 is not). Mean (2 + 1) / 2 = 1.5, per pair 0.75. Kills mmas.py line 70
+    ``lo + lam (hi - lo)`` -> ``lo - lam (...)`` (1.75) and -> ``(hi + lo)`` (0.5), line 71
+    ``existing & (tau > cutoff)`` -> ``|`` (2.0) and ``>`` -> ``>=`` (1.0), line 72 ``/
+    per_node`` -> ``*`` (3.0), line 67 ``hi > lo`` -> ``>=`` (row 1 counted: 0.5) and line
+    66 ``-np.inf`` -> ``+np.inf`` (row 0's maximum inf: 0.25)."""
+    tau = np.array([[1.0, 5.0, 3.5, 9.0], [2.0] * 4, [7.0] * 4, [0.0, 4.0, 2.0, 1.0]])
+    existing = np.array([[True, True, True, False], [True] * 4, [False] * 4, [True] * 4])
+    assert branching_factor(tau, existing, 0.5, per_node=2) == 0.75
+
+
+class _FakeBounds:
+    def __init__(self):
+        self.restarts = []
+
+
+def _deposit_colony(bounds):
+    return SimpleNamespace(iteration=0, iteration_best=None, best=None,
+                           plugins={} if bounds is None else {"mmas-bounds": bounds})  # fmt: skip
+
+
+def _solution(length):
+    return Solution(np.array([0, 1], dtype=np.int32), float(length), 0)
+
+
+def test_mmas_ls_schedule_of_u_gb_as_the_run_ages_since_the_last_restart():
+    """ACOTSP with local search: u_gb = 25 below 25 iterations since the last restart, 5
+    below 75, 3 below 125, 2 below 250, then 1 (ACO_VARIANTS.md 2.4), read off the deposit
+    chosen at iteration t + 1 = u_gb (restart-best) and t + 1 = u_gb + 1 (iteration-best).
+    Kills mmas.py line 126 (the age: ``iteration + restart``, ``restarts[+1]``,
+    ``restarts[-2]``, ``bounds or bounds.restarts``, ``else 1``), line 127 (every limit and
+    u + 1, the loop over nothing), line 128 ``since < limit`` -> ``<=`` and line 130
+    ``return 1`` -> ``2``."""
+    cases = [(0, 25), (24, 25), (25, 5), (74, 5), (75, 3), (124, 3), (125, 2), (249, 2),
+             (250, 1), (400, 1)]  # fmt: skip
+    for restarts in ([], [3, 50, 100]):
+        last = restarts[-1] if restarts else 0
+        for since, u in cases:
+            dep = MMASDeposit(schedule="ls")
+            bounds = _FakeBounds()
+            bounds.restarts = list(restarts)
+            colony = _deposit_colony(bounds)
+            colony.iteration = last + since
+            assert dep._ls_u_gb(colony) == u, (restarts, since)
+    dep = MMASDeposit(schedule="ls")  # no mmas-bounds: the age is the iteration itself
+    colony = _deposit_colony(None)
+    colony.iteration = 25
+    assert dep._ls_u_gb(colony) == 5
+
+
+def _run_deposits(dep, bounds, plan, best):
+    """Call the deposit selection for each (iteration, iteration-best) of ``plan``, the
+    colony's best-so-far ``best``; a restart (appended to ``bounds.restarts``) at iteration
+    5. Returns what deposited, per iteration."""
+    colony = _deposit_colony(bounds)
+    colony.best = best
+    out = {}
+    for iteration, it_best in plan:
+        if bounds is not None and iteration == 5:
+            bounds.restarts.append(5)
+        colony.iteration, colony.iteration_best = iteration, it_best
+        [(chosen, weight)] = dep.acokit_deposit_selection(colony, None)
+        assert weight == 1.0
+        out[iteration] = chosen
+    return out
+
+
+def test_mmas_deposit_restart_best_forgets_on_restart_and_the_best_so_far_after_50():
+    """S (10) at iteration 0, a restart at 5, then S' (12) at 5 and worse ones (14) after.
+    u_gb = 1: every iteration the restart-best deposits, S' (the restart forgot S), until
+    S' is more than 50 iterations old: at 56 (56 - 5 = 51 > 50) the best so far, S;
+    at 55 still S'. u_gb = 2: at 57 (t = 58, even) S', never the best so far (that rule is
+    u_gb = 1's). Kills mmas.py line 120 (``u_gb != 1``, ``u_gb == 2``, ``iteration +
+    found_at``, ``>= 50``, ``> 51``, ``and`` -> ``or``) and line 111 ``bounds is not None``
+    -> ``is None`` (the restart not seen: S stays the restart-best)."""
+    s, s2, worse = _solution(10), _solution(12), _solution(14)
+    plan = [(0, s)] + [(i, worse) for i in range(1, 5)] + [(5, s2)]
+    plan += [(i, worse) for i in range(6, 60)]
+    out = _run_deposits(MMASDeposit(u_gb=1), _FakeBounds(), plan, s)
+    assert out[4] is s and out[5] is s2 and out[54] is s2 and out[55] is s2
+    assert out[56] is s and out[59] is s
+    out = _run_deposits(MMASDeposit(u_gb=2), _FakeBounds(), plan, s)
+    assert out[56] is worse and out[57] is s2 and out[59] is s2
+
+
+def test_mmas_initial_tau_min_uses_the_mean_options_of_the_cells_that_have_moves():
+    """3x3 map, walls at (0,2) and (2,2), start (0,0), goal (1,2). Moves (strict corners),
+    counted by hand: row 0: 3, 5, 3; row 1: 3, 6, 3; (1,2): 1 (north only); walls 0. avg =
+    24 / 7 - 1 = 17 / 7 over the 7 cells with moves. L_hat = octile(1, 2) = 1 + sqrt 2, n =
+    2: tau_max = Q / (rho L_hat); p_best = 0.25: p_dec = 0.5 and tau_min = tau_max / (avg -
+    1) = 0.7 tau_max. Kills mmas.py line 184 ``neighbors >= 0`` -> ``> 0`` and -> ``>= 1``
+    (the 3 moves into (0,0) lost: avg 2), line 186 ``options > 0`` -> ``>= 0`` (walls
+    counted: 15 / 9), -> ``> 1`` ((1,2) left out: 17 / 6), ``- 1.0`` -> ``- 2.0`` and ``+
+    1.0``."""
+    p = problem_of("...\n...\n@.@", (0, 0), (1, 2))
+    assert sorted((p.neighbors >= 0).sum(axis=1).tolist()) == [0, 0, 1, 3, 3, 3, 3, 5, 6]
+    bounds = MMASBounds(Q=2.0, rho=0.2, p_best=0.25)
+    bounds.acokit_initialize(SimpleNamespace(problem=p))
+    assert bounds.tau_max == pytest.approx(2.0 / (0.2 * (1 + math.sqrt(2))), abs=1e-12)
+    assert bounds.tau_min == pytest.approx(0.7 * bounds.tau_max, abs=1e-12)
+
+
+def test_mmas_initial_tau_min_on_a_map_without_moves_is_tau_max():
+    """One cell, start = goal: no moves, one option per decision (avg 1): tau_min = tau_max
+    whatever p_best. Kills mmas.py line 186 ``else 1.0`` -> ``else 2.0`` (with p_best 0.9 and
+    n = 1: tau_max 0.1 / 0.9)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    bounds = MMASBounds(p_best=0.9)
+    bounds.acokit_initialize(SimpleNamespace(problem=p))
+    assert bounds.tau_min == bounds.tau_max
+
+
+def _bounds_colony(neighbors, kind="grid"):
+    neighbors = np.asarray(neighbors)
+    return SimpleNamespace(problem=SimpleNamespace(neighbors=neighbors, kind=kind), iteration=0,
+                           best=None, iteration_best=None, tau=np.zeros(neighbors.shape))  # fmt: skip
+
+
+def _run_bounds(bounds, colony, pattern, iterations, improve_at=(0,), best_length=2.0):
+    """``acokit_after_deposit`` for iterations 0..iterations-1, the pheromone set to
+    ``pattern(tau_max, tau_min)`` before each (the deposits of a converged colony); the
+    iteration-best improves only at the iterations of ``improve_at`` and right after each
+    restart (a fresh restart-best). Returns the restarts and the pheromone after each."""
+    best = _solution(best_length)
+    colony.best, after = best, {}
+    for i in range(iterations):
+        colony.iteration = i
+        restarted = bounds.restarts and bounds.restarts[-1] == i - 1
+        colony.iteration_best = best if (i in improve_at or restarted) else _solution(99)
+        colony.tau[...] = pattern(bounds.tau_max, bounds.tau_min) if i else 0.0
+        bounds.acokit_after_deposit(colony, None)
+        after[i] = colony.tau.copy()
+    return bounds.restarts, after
+
+
+# Nodes 0-3; node 1's and node 2's moves into node 0 carry tau_min, their other move tau_max.
+A_NEIGHBORS = [[1, 2, -1], [0, 2, -1], [0, 3, -1], [2, -1, -1]]
+
+
+def a_pattern(hi, lo):
+    return np.array([[hi, lo, 0.0], [lo, hi, 0.0], [lo, hi, 0.0], [hi, 0.0, 0.0]])
+
+
+def test_mmas_restarts_every_check_after_more_than_stagnation_iterations_without_improving():
+    """check_every 4, stagnation 7, a converged colony (branching factor 1 < 1.5): checks at
+    iterations 3, 7, 11, ... (t = i + 1 a multiple of 4); the restart-best improved at 0, so
+    the first check with i - 0 > 7 is 11 (7 - 0 = 7 is not more than 7). The restart
+    forgets the restart-best; it is found again at 12: next restart at 23 (19 - 12 = 7 is
+    not). Reinit sets every move to tau_max, the moves into node 0 too. Q 1, rho 0.5, L 2:
+    tau_max 1, tau_min 0.1 (ratio). Kills mmas.py line 221 (``iteration - 1``, ``+ 2``,
+    ``or`` -> ``and``), line 223 (``iteration + improved_at``, ``<=`` -> ``<``), line 224
+    ``return False`` -> ``True``, line 215 ``iteration_best is not None`` -> ``is None`` (never
+    improves: 11, 19), line 231 ``neighbors >= 0`` -> ``> 0`` and ``>= 1`` (moves into node
+    0 stay at tau_min) and line 232 ``== "reinit"`` -> ``!=`` (smoothing instead)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=4, stagnation=7,
+                        branching_limit=1.5)  # fmt: skip
+    colony = _bounds_colony(A_NEIGHBORS)
+    restarts, after = _run_bounds(bounds, colony, a_pattern, 25)
+    assert (bounds.tau_max, bounds.tau_min) == (1.0, pytest.approx(0.1, abs=1e-15))
+    assert restarts == [11, 23]
+    existing = np.asarray(A_NEIGHBORS) >= 0
+    assert (after[11][existing] == 1.0).all() and (after[23][existing] == 1.0).all()
+
+
+# Node 0: moves to 1, 2, 3 with tau_max, tau_min, tau_min (one dominant move); node 1: to
+# 0 and 3 dominant, to 2 not (two): a branching factor of (1 + 2) / 2 = 1.5.
+B_NEIGHBORS = [[1, 2, 3], [0, 2, 3], [-1, -1, -1], [-1, -1, -1]]
+
+
+def b_pattern(hi, lo):
+    return np.array([[hi, lo, lo], [hi, lo, hi], [0.0] * 3, [0.0] * 3])
+
+
+def test_mmas_does_not_restart_a_grid_colony_whose_branching_factor_is_the_limit():
+    """Branching factor 1.5 (by hand, per node on a grid), limit 1.5: not below it, no
+    restart in 6 iterations with every check due. Kills mmas.py line 227 ``<`` -> ``<=``,
+    line 225 ``neighbors >= 0`` -> ``> 0`` and ``>= 1`` (node 1's move into node 0 not a
+    move: factor 1), line 226 ``kind == "tsp"`` -> ``!=`` and ``else 1`` -> ``else 2``
+    (0.75 on a grid)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.5)  # fmt: skip
+    restarts, _ = _run_bounds(bounds, _bounds_colony(B_NEIGHBORS), b_pattern, 6)
+    assert restarts == []
+    # the same colony just below: it restarts at the first due check (1 - 0 > 0)
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.5000001)  # fmt: skip
+    restarts, _ = _run_bounds(bounds, _bounds_colony(B_NEIGHBORS), b_pattern, 2)
+    assert restarts == [1]
+
+
+def test_mmas_counts_a_tsp_colony_s_branching_factor_per_pair_of_edges():
+    """A TSP row with three of four moves at tau_max: 3 dominant moves, over 2 (symmetric
+    pheromone) 1.5, not below the limit 1.2: no restart. Kills mmas.py line 226 ``2 if`` ->
+    ``3 if`` (1.0: a restart)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.2)  # fmt: skip
+    colony = _bounds_colony([[1, 2, 3, 4]] + [[-1] * 4] * 4, kind="tsp")
+
+    def pattern(hi, lo):
+        tau = np.zeros((5, 4))
+        tau[0] = [hi, hi, hi, lo]
+        return tau
+
+    restarts, _ = _run_bounds(bounds, colony, pattern, 4)
+    assert restarts == []
+
+
+def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
+    """restart "smooth", delta 0.5, a best of length 0.5 (Q 1, rho 0.5: tau_max = 1 / 0.25 =
+    4, tau_min 0.4 by the ratio 0.1). The check at iteration 1 (1 - 0 > 0, converged)
+    smooths: tau_min moves to 0.4 + 0.5 (4 - 0.4) = 2.2, tau_max stays 4. Kills mmas.py
+    line 235 ``tau_max - tau`` -> ``+`` (2.4) and ``delta * (...)`` -> ``/`` (0.539) and line
+    202 ``max(length, 1e-12)`` -> ``max(length, 1.000000000001)`` (tau_max 2)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.5, restart="smooth", delta=0.5)  # fmt: skip
+    colony = _bounds_colony(A_NEIGHBORS)
+    restarts, after = _run_bounds(bounds, colony, a_pattern, 2, best_length=0.5)
+    assert restarts == [1]
+    assert bounds.tau_max == 4.0
+    assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
+        a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
+    )
