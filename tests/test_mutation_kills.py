@@ -36,6 +36,7 @@ from acokit.experiments.stats import (
 )
 from acokit.grid import Grid, GridProblem
 from acokit.stats_plots import critical_difference
+from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
@@ -983,3 +984,70 @@ def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
     assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
         a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
     )
+
+
+# --- tune/race.py: the racing rule -----------------------------------------------------------
+
+
+def _steps(values):
+    return dict(enumerate(float(v) for v in values))
+
+
+def test_n_elites_counts_roles_extras_and_ranges():
+    """irace's N_min = floor(2 + log2(d)), d the tuned dimensions: 1 role + 1 extra + 1
+    range: 3 (floor(3.58)); 4 + 2 + 2 = 8: 5; nothing tuned: 2. Kills race.py line 342
+    ``roles + extras`` -> ``roles - extras`` (d = 1: 2) and line 343 ``else 2`` -> ``else 3``."""
+
+    def spec(roles, extras, ranges):
+        return SimpleNamespace(space=SimpleNamespace(roles=dict.fromkeys(roles),
+                               extras=tuple(extras), ranges=dict.fromkeys(ranges)))  # fmt: skip
+
+    assert n_elites(spec(["r"], ["x"], ["p"])) == 3
+    assert n_elites(spec("abcd", "xy", "pq")) == 5
+    assert n_elites(spec([], [], [])) == 2
+
+
+def test_the_racing_rule_tests_two_steps_exactly():
+    """Two steps, the trial worse by 1 and 2: one-sided exact Wilcoxon, W+ = 3, the largest
+    of the 4 equally likely sign patterns: p = 1/4 < 0.3, pruned. Kills race.py line 149
+    ``len(steps) < max(2, n)`` -> ``<=`` and -> ``max(3, n)`` (two steps never tested)."""
+    assert wilcoxon_prunes(_steps([2, 3]), _steps([1, 1]), 0.3, 0)
+    assert not wilcoxon_prunes(_steps([2]), _steps([1]), 0.99, 0)  # one step: never
+
+
+def test_the_racing_rule_keeps_a_trial_with_a_failure_or_an_equal_mean():
+    """A failed run (inf) among the steps: never pruned on it. Means equal (3, 3, 3, 1 against
+    2, 2, 2, 4: both 2.5) though three of four steps are worse: kept racing ('no worse').
+    Kills race.py line 153 ``return False`` -> ``True`` and line 154 ``>=`` -> ``>`` (the
+    approximate p = 0.35 of W+ = 6 of 10, tied ranks, would prune at 0.99)."""
+    assert not wilcoxon_prunes(_steps([math.inf, 5, 5]), _steps([1, 1, 1]), 0.99, 0)
+    assert not wilcoxon_prunes(_steps([3, 3, 3, 1]), _steps([2, 2, 2, 4]), 0.99, 0)
+
+
+def test_the_racing_rule_uses_the_exact_test_only_for_distinct_nonzero_differences():
+    """Differences 1..5 (distinct, nonzero, 5 of them): exact p = 1/32 = 0.03125 (only the
+    all-positive pattern reaches W+ = 15), not pruned at 0.025; the normal approximation
+    would give 0.0216 and prune. At a threshold of exactly 1/32 not pruned (p < threshold).
+    Differences 0..5 (a zero): the approximation, 0.0180 (scipy), pruned at 0.025; the exact
+    test would give 1/32. Kills race.py line 156 ``== len(d)`` -> ``!=``, ``d != 0`` -> ``d ==
+    0`` and -> ``d != 1`` (1..5 contains a 1), ``and`` -> ``or`` (0..5: exact) and line 159
+    ``p < p_threshold`` -> ``<=``."""
+    theirs = _steps([10] * 6)
+    assert not wilcoxon_prunes(_steps([11, 12, 13, 14, 15]), theirs, 0.025, 0)
+    assert not wilcoxon_prunes(_steps([11, 12, 13, 14, 15]), theirs, 1 / 32, 0)
+    assert wilcoxon_prunes(_steps([10, 11, 12, 13, 14, 15]), theirs, 0.025, 0)
+
+
+@pytest.mark.parametrize(("n", "exact"), [(50, True), (51, False)])
+def test_the_racing_rule_is_exact_up_to_50_steps(n, exact):
+    """n distinct nonzero differences k = 1..n, every third negative: up to 50 steps the
+    exact test, from 51 the normal approximation (p-values from scipy, the threshold half
+    way between them). Kills race.py line 156 ``len(d) <= 50`` -> ``< 50`` and -> ``<= 51``."""
+    d = np.array([-k if k % 3 == 0 else k for k in range(1, n + 1)], float)
+    p = {m: scipy_stats.wilcoxon(d, alternative="greater", zero_method="zsplit", method=m).pvalue
+         for m in ("exact", "approx")}  # fmt: skip
+    assert abs(p["exact"] - p["approx"]) > 1e-6
+    threshold = (p["exact"] + p["approx"]) / 2
+    prunes = (p["exact"] if exact else p["approx"]) < threshold
+    theirs = _steps([100.0] * n)
+    assert wilcoxon_prunes(_steps(100.0 + d), theirs, threshold, 0) == prunes
