@@ -1051,3 +1051,113 @@ def test_the_racing_rule_is_exact_up_to_50_steps(n, exact):
     prunes = (p["exact"] if exact else p["approx"]) < threshold
     theirs = _steps([100.0] * n)
     assert wilcoxon_prunes(_steps(100.0 + d), theirs, threshold, 0) == prunes
+
+
+# --- baselines.py / variants.py: the presets' numbers -----------------------------------------
+# Every number a preset sets, against its source: the PFACO paper's common settings (alpha 1,
+# beta 3, rho 0.2, Q 2; section IV-B) for the paper presets, ACO_VARIANTS.md section 5
+# (ACOTSP's defaults; RPS's for IHMACO) for the -classic ones.
+
+_PAPER_RULE = {"alpha": 1.0, "beta": 3.0}
+
+
+def _as_family(init, selection, *, rho, beta, Q):
+    return {**init, "random-proportional": {"alpha": 1.0, "beta": beta},
+            "evaporation": {"rho": rho}, **selection, "inverse-length": {"Q": Q}}  # fmt: skip
+
+
+def _estimate(form, Q, rho):
+    return {"length-estimate-init": {"form": form, "Q": Q, "rho": rho}}
+
+
+_MMAS_ACOTSP = {"p_best": 0.05, "check_every": 100, "branching_limit": 1.00001,
+                "stagnation": 250, "lam": 0.05}  # fmt: skip
+_IHMACO_RPS = {"ihmaco-init": {"tau0": 1.0}, "ihmaco-turn": {"T0": 1.0},
+               "ihmaco-evaporation": {"rho": 0.2}}  # fmt: skip
+_IHMACO_Q0 = {"alpha": 1.0, "q0_base": 0.1, "q0_gain": 2.0, "q0_center": 0.45, "epsilon_q": 0.1}
+
+PRESETS = {
+    "as": _as_family({"uniform-init": {"tau0": 1.0}}, {}, rho=0.2, beta=3.0, Q=2.0),
+    "as-classic": _as_family(_estimate("rho", 1.0, 0.5), {}, rho=0.5, beta=2.0, Q=1.0),
+    "eas": _as_family(
+        {"uniform-init": {"tau0": 1.0}}, {"elitist": {"e": None}}, rho=0.2, beta=3.0, Q=2.0
+    ),
+    "eas-classic": _as_family(
+        _estimate("rho", 1.0, 0.5), {"elitist": {"e": None}}, rho=0.5, beta=2.0, Q=1.0
+    ),
+    "asrank": _as_family(
+        {"uniform-init": {"tau0": 1.0}}, {"rank-based": {"w": 6}}, rho=0.2, beta=3.0, Q=2.0
+    ),
+    "asrank-classic": _as_family(
+        _estimate("rho", 1.0, 0.1), {"rank-based": {"w": 6}}, rho=0.1, beta=2.0, Q=1.0
+    ),
+    "mmas": _as_family(
+        _estimate("rho", 2.0, 0.2), {"mmas-deposit": {"u_gb": 25}}, rho=0.2, beta=3.0, Q=2.0
+    )
+    | {"mmas-bounds": {"Q": 2.0, "rho": 0.2, **_MMAS_ACOTSP}},
+    "mmas-classic": _as_family(
+        _estimate("rho", 1.0, 0.02), {"mmas-deposit": {"u_gb": 25}}, rho=0.02, beta=2.0, Q=1.0
+    )
+    | {"mmas-bounds": {"Q": 1.0, "rho": 0.02, **_MMAS_ACOTSP}},
+    "acs": {
+        **_estimate("n", 2.0, 0.2),
+        "pseudo-random-proportional": {**_PAPER_RULE, "q0": 0.9, "xi": 0.1},
+        "acs-global-update": {"rho": 0.2},
+        "inverse-length": {"Q": 2.0},
+    },
+    "acs-classic": {
+        **_estimate("n", 1.0, 0.1),
+        "pseudo-random-proportional": {"alpha": 1.0, "beta": 2.0, "q0": 0.9, "xi": 0.1},
+        "acs-global-update": {"rho": 0.1},
+        "inverse-length": {"Q": 1.0},
+    },
+    "bwas": _as_family(
+        _estimate("n", 2.0, 0.2),
+        {"best-worst": {"rho": 0.2, "mutation_rate": 0.3, "restart_distance": 0.05}},
+        rho=0.2,
+        beta=3.0,
+        Q=2.0,
+    ),
+    "bwas-classic": _as_family(
+        _estimate("n", 1.0, 0.1),
+        {"best-worst": {"rho": 0.1, "mutation_rate": 0.3, "restart_distance": 0.05}},
+        rho=0.1,
+        beta=2.0,
+        Q=1.0,
+    ),
+    "ihmaco": {
+        **_IHMACO_RPS,
+        "ihmaco-transition": {**_IHMACO_Q0, "beta": 3.0},
+        "ihmaco-fitness": {"Q": 2.0, "w1": 0.5, "w2": 1.0},
+    },
+    "ihmaco-classic": {
+        **_IHMACO_RPS,
+        "ihmaco-transition": {**_IHMACO_Q0, "beta": 7.0},
+        "ihmaco-fitness": {"Q": 2.5, "w1": 0.5, "w2": 1.0},
+    },
+    # NCAACO-approx: the paper's common settings, BWAS's restart and mutation off (guesses)
+    "ncaaco": {
+        "adaptive-q0": _PAPER_RULE,
+        "evaporation": {"rho": 0.2},
+        "best-worst": {"rho": 0.2, "restart_distance": 0.0, "mutation_rate": 0.0},
+        "inverse-length": {"Q": 2.0},
+    },
+    "pfaco": {
+        "random-proportional": _PAPER_RULE,
+        "evaporation": {"rho": 0.2},
+        "ltos": {"Q": 2.0},
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_every_number_a_preset_sets_is_its_sources(name):
+    """Each plugin parameter above, read off the plugins a colony of the preset builds.
+    Kills every number mutant of baselines.py's and variants.py's presets (n -> n + 1)."""
+    p = problem_of(OPEN3, (0, 0), (2, 2))
+    colony = Colony.build(p, acokit.resolve_variant(name), 2, 2, 0)
+    for plugin, params in PRESETS[name].items():
+        assert plugin in colony.plugins, (name, plugin)
+        for key, value in params.items():
+            got = getattr(colony.plugins[plugin], key)
+            assert got == value, (name, plugin, key, got, value)
