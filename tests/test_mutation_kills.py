@@ -451,6 +451,36 @@ def test_a_ci_end_interpolated_between_a_failure_and_a_path_is_a_failure():
     assert high == pytest.approx(upper, abs=1e-12)
 
 
+def test_a_ci_end_between_two_paths_is_interpolated_with_failures_present():
+    """15 differences, two failures of X (-inf) and the paths 1..15 but 6 and 10 (a data set
+    found by searching for one whose 97.5% point falls between two distinct finite bootstrap
+    medians): with failures present, a CI end between two finite medians is their linear
+    interpolation, here 5% of the way from the 4874th to the 4875th sorted median (11 and
+    12: 11.05), computed from scipy's recorded resamples. Kills stats.py ``ci_end``'s ``above
+    == big`` -> ``!=`` (+inf)."""
+    values = np.array([-math.inf, -math.inf, 8, 13, 3, 9, 4, 5, 15, 14, 11, 1, 12, 7, 2])
+    medians = np.sort(np.median(values[_bootstrap_indices(15)], axis=1))
+    assert (medians[4873], medians[4874]) == (11.0, 12.0)
+    _, (_, high) = median_with_ci(values)
+    assert high == pytest.approx(11.05, abs=1e-9)
+
+
+def test_a_ci_end_between_opposite_failures_is_the_failure_it_lies_nearer():
+    """15 differences: X failed on instances 0, 1, 2 and 10 (-inf), Y on the other 11
+    (+inf). The median is the 8th sorted value, +inf. In 125 of the 4999 resamples 8 or more
+    draws are X's failures (median -inf, as counted in the test above), in the rest +inf:
+    the 2.5% point lies 95% of the way from the last -inf to the first +inf, so on the
+    +inf side (the limit of the interpolation as the stand-ins grow): the CI is (+inf,
+    +inf). Kills stats.py ``ci_end``'s ``below == -big and above == big`` -> ``!=`` (either),
+    ``-big`` -> ``+big`` and ``np.sign(v) * math.inf`` -> ``/`` (-inf or 0 for the lower
+    end)."""
+    values = np.full(15, math.inf)
+    values[[0, 1, 2, 10]] = -math.inf
+    medians = np.sort(np.median(values[_bootstrap_indices(15)], axis=1))
+    assert (medians == -math.inf).sum() == 125
+    assert median_with_ci(values) == (math.inf, (math.inf, math.inf))
+
+
 def test_a_difference_as_large_as_the_largest_is_finite_at_every_size():
     """Three equal differences M: the median and both CI ends are M, at M = 3 and at M =
     20000, where M + 1e-12 rounds to M (the float spacing at 20000 is 3.6e-12). Kills
