@@ -481,6 +481,36 @@ def test_a_ci_end_between_opposite_failures_is_the_failure_it_lies_nearer():
     assert median_with_ci(values) == (math.inf, (math.inf, math.inf))
 
 
+def test_a_ci_end_between_a_failure_and_a_path_is_the_failure_whatever_the_paths_sign():
+    """As above, X failed on instances 0, 1, 2 and 10, the paths now 5..15: the 2.5% point
+    lies between the last -inf median and the first finite one (>= 5), where the
+    interpolation with the stand-in -31 is positive (at least 0.95 * 5 - 0.05 * 31 = 3.2),
+    and still the end is -inf. Kills stats.py ``ci_end``'s ``below == -big and above ==
+    big`` -> ``or`` (the sign of the interpolation: +inf)."""
+    values = np.full(15, -math.inf)
+    values[[3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14]] = np.arange(5.0, 16.0)
+    _, (low, _) = median_with_ci(values)
+    assert low == -math.inf
+
+
+def test_the_median_of_an_even_count_with_failures_is_the_mean_of_two_paths():
+    """Differences -inf, 1, 2, 4 (X failed once): sorted, the middle pair is 1 and 2, their
+    mean 1.5; with a failure of each side, -inf, 1, 3, +inf: 2. Kills stats.py
+    ``median_of``'s ``lo_in & ~hi_in`` -> ``|`` (the lower of the pair, 1) and ``hi_in &
+    ~lo_in`` -> ``|`` (the upper, 2 and 3)."""
+    assert median_with_ci(np.array([-math.inf, 1.0, 2.0, 4.0]))[0] == 1.5
+    assert median_with_ci(np.array([-math.inf, 1.0, 3.0, math.inf]))[0] == 2.0
+
+
+def test_differences_that_are_all_the_same_failure_need_no_bootstrap():
+    """Every difference +inf (or one -inf): median and both ends are that failure, returned
+    without a bootstrap (scipy warns on degenerate data; the tests turn warnings into
+    errors). Kills stats.py line 188 ``np.all(r == r[0])`` -> ``r[1]`` (one difference: no
+    second) and ``==`` -> ``!=`` (the bootstrap of three equal values)."""
+    assert median_with_ci(np.array([math.inf] * 3)) == (math.inf, (math.inf, math.inf))
+    assert median_with_ci(np.array([-math.inf])) == (-math.inf, (-math.inf, -math.inf))
+
+
 def test_a_difference_as_large_as_the_largest_is_finite_at_every_size():
     """Three equal differences M: the median and both CI ends are M, at M = 3 and at M =
     20000, where M + 1e-12 rounds to M (the float spacing at 20000 is 3.6e-12). Kills
