@@ -36,12 +36,20 @@ from acokit.experiments.stats import (
 )
 from acokit.grid import Grid, GridProblem
 from acokit.stats_plots import critical_difference
+from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
+from acokit_plugins.mmas import (
+    MMASBounds,
+    MMASDeposit,
+    branching_factor,
+    options_along,
+    tau_min_of,
+)
 from acokit_plugins.psprs import PSPRS
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -390,6 +398,135 @@ def test_the_median_difference_is_inf_when_the_middle_pair_is_a_finite_and_a_fai
     assert median == math.inf
 
 
+def test_the_median_of_three_failures_and_three_paths_is_a_failure():
+    """Differences -inf (X failed) x 3, 1, 2, 2: sorted, the middle pair is -inf and 1, whose
+    mean is -inf. (Before the fix the stand-in -5 = -(2 * 2 + 1) was averaged with 1: a
+    median of -2.0, a difference no instance has.) Kills stats.py ``_rankable``'s stand-in
+    ``3.0 * max + 1.0`` and ``2.0 * max + 2.0`` and ``back``'s ``>`` -> ``>=`` as they were
+    survivors on the unfixed code (benchmarks/results/mutation.md)."""
+    median, _ = median_with_ci(np.array([-math.inf] * 3 + [1.0, 2.0, 2.0]))
+    assert median == -math.inf
+
+
+def test_a_failure_against_one_path_is_a_failure_with_the_path_as_the_upper_end():
+    """Differences -inf and 1: the median of two is their mean, -inf. A resample of two has
+    median 1 only when both draws are the 1 (probability 1/4), else -inf: the bootstrap
+    distribution is 3/4 at -inf, 1/4 at 1, so its 2.5% point is -inf and its 97.5% point 1.
+    (Before the fix: median -1.0 = (-3 + 1) / 2 and the CI (-inf, 1.0).)"""
+    assert median_with_ci(np.array([-math.inf, 1.0])) == (-math.inf, (-math.inf, 1.0))
+
+
+def _bootstrap_indices(n: int) -> np.ndarray:
+    """The resamples (as indices) of scipy's seeded bootstrap that ``median_with_ci`` runs:
+    4999 resamples, seed 20250101 (recorded by a statistic that keeps its input)."""
+    seen = []
+
+    def keep(idx, axis=-1):
+        seen.append(idx.astype(int))
+        return idx.mean(axis=axis)
+
+    scipy_stats.bootstrap((np.arange(n, dtype=float),), keep, n_resamples=4999,
+                          method="percentile", rng=20250101)  # fmt: skip
+    return seen[-1]
+
+
+def test_a_ci_end_interpolated_between_a_failure_and_a_path_is_a_failure():
+    """15 differences, X failed on instances 0, 1, 2 and 10, finite 1..11 elsewhere. In
+    exactly 125 of scipy's 4999 seeded resamples 8 or more of the 15 draws are failures, so
+    the median is -inf (counted here from the resamples); sorted, the bootstrap medians are
+    -inf at places 0-124 and finite from 125 on. The 2.5% point lies at place 0.025 * 4998
+    = 124.95, 95% of the way from the last -inf to the first finite median: with -inf at
+    one side it is -inf (before the fix, an interpolation with the stand-in -23: a finite
+    lower end). The 97.5% point, at 4873.05, lies between two finite medians, computed here
+    from the resamples with the median of the real values."""
+    values = np.full(15, -math.inf)
+    values[[3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14]] = np.arange(1.0, 12.0)
+    idx = _bootstrap_indices(15)
+    medians = np.sort(np.median(values[idx], axis=1))  # odd n: a median is one of the values
+    assert (medians == -math.inf).sum() == 125 and np.isfinite(medians[125])
+    upper = medians[4873] + 0.05 * (medians[4874] - medians[4873])
+    median, (low, high) = median_with_ci(values)
+    assert median == 4.0  # sorted: four -inf, then 1..11; the 8th value is 4
+    assert low == -math.inf
+    assert high == pytest.approx(upper, abs=1e-12)
+
+
+def test_a_ci_end_between_two_paths_is_interpolated_with_failures_present():
+    """15 differences, two failures of X (-inf) and the paths 1..15 but 6 and 10 (a data set
+    found by searching for one whose 97.5% point falls between two distinct finite bootstrap
+    medians): with failures present, a CI end between two finite medians is their linear
+    interpolation, here 5% of the way from the 4874th to the 4875th sorted median (11 and
+    12: 11.05), computed from scipy's recorded resamples. Kills stats.py ``ci_end``'s ``above
+    == big`` -> ``!=`` (+inf)."""
+    values = np.array([-math.inf, -math.inf, 8, 13, 3, 9, 4, 5, 15, 14, 11, 1, 12, 7, 2])
+    medians = np.sort(np.median(values[_bootstrap_indices(15)], axis=1))
+    assert (medians[4873], medians[4874]) == (11.0, 12.0)
+    _, (_, high) = median_with_ci(values)
+    assert high == pytest.approx(11.05, abs=1e-9)
+
+
+def test_a_ci_end_between_opposite_failures_is_the_failure_it_lies_nearer():
+    """15 differences: X failed on instances 0, 1, 2 and 10 (-inf), Y on the other 11
+    (+inf). The median is the 8th sorted value, +inf. In 125 of the 4999 resamples 8 or more
+    draws are X's failures (median -inf, as counted in the test above), in the rest +inf:
+    the 2.5% point lies 95% of the way from the last -inf to the first +inf, so on the
+    +inf side (the limit of the interpolation as the stand-ins grow): the CI is (+inf,
+    +inf). Kills stats.py ``ci_end``'s ``below == -big and above == big`` -> ``!=`` (either),
+    ``-big`` -> ``+big`` and ``np.sign(v) * math.inf`` -> ``/`` (-inf or 0 for the lower
+    end)."""
+    values = np.full(15, math.inf)
+    values[[0, 1, 2, 10]] = -math.inf
+    medians = np.sort(np.median(values[_bootstrap_indices(15)], axis=1))
+    assert (medians == -math.inf).sum() == 125
+    assert median_with_ci(values) == (math.inf, (math.inf, math.inf))
+
+
+def test_a_ci_end_between_a_failure_and_a_path_is_the_failure_whatever_the_paths_sign():
+    """As above, X failed on instances 0, 1, 2 and 10, the paths now 5..15: the 2.5% point
+    lies between the last -inf median and the first finite one (>= 5), where the
+    interpolation with the stand-in -31 is positive (at least 0.95 * 5 - 0.05 * 31 = 3.2),
+    and still the end is -inf. Kills stats.py ``ci_end``'s ``below == -big and above ==
+    big`` -> ``or`` (the sign of the interpolation: +inf)."""
+    values = np.full(15, -math.inf)
+    values[[3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14]] = np.arange(5.0, 16.0)
+    _, (low, _) = median_with_ci(values)
+    assert low == -math.inf
+
+
+def test_the_median_of_an_even_count_with_failures_is_the_mean_of_two_paths():
+    """Differences -inf, 1, 2, 4 (X failed once): sorted, the middle pair is 1 and 2, their
+    mean 1.5; with a failure of each side, -inf, 1, 3, +inf: 2. Kills stats.py
+    ``median_of``'s ``lo_in & ~hi_in`` -> ``|`` (the lower of the pair, 1) and ``hi_in &
+    ~lo_in`` -> ``|`` (the upper, 2 and 3)."""
+    assert median_with_ci(np.array([-math.inf, 1.0, 2.0, 4.0]))[0] == 1.5
+    assert median_with_ci(np.array([-math.inf, 1.0, 3.0, math.inf]))[0] == 2.0
+
+
+def test_differences_that_are_all_the_same_failure_need_no_bootstrap():
+    """Every difference +inf (or one -inf): median and both ends are that failure, returned
+    without a bootstrap (scipy warns on degenerate data; the tests turn warnings into
+    errors). Kills stats.py line 188 ``np.all(r == r[0])`` -> ``r[1]`` (one difference: no
+    second) and ``==`` -> ``!=`` (the bootstrap of three equal values)."""
+    assert median_with_ci(np.array([math.inf] * 3)) == (math.inf, (math.inf, math.inf))
+    assert median_with_ci(np.array([-math.inf])) == (-math.inf, (-math.inf, -math.inf))
+
+
+def test_a_difference_as_large_as_the_largest_is_finite_at_every_size():
+    """Three equal differences M: the median and both CI ends are M, at M = 3 and at M =
+    20000, where M + 1e-12 rounds to M (the float spacing at 20000 is 3.6e-12). Kills
+    stats.py ``back``'s ``abs(v) > limit + 1e-12`` -> ``>=`` (M reported as +inf)."""
+    for m in (3.0, 20000.0):
+        assert median_with_ci(np.array([m, m, m])) == (m, (m, m))
+
+
+def test_two_failures_and_a_zero_have_a_failure_as_median():
+    """Differences 0, +inf, +inf (no finite difference but 0): the median is +inf. Kills
+    stats.py ``back``'s ``limit + 1e-12`` -> ``limit + 1.000000000001`` on the fixed code
+    (the stand-in is 2 * 0 + 1 = 1, not beyond 0 + 1.000000000001)."""
+    median, _ = median_with_ci(np.array([0.0, math.inf, math.inf]))
+    assert median == math.inf
+
+
 def test_the_median_of_one_difference_is_itself_with_a_zero_width_ci():
     """Kills stats.py line 153 ``np.all(r == r[0])`` -> ``r[1]`` (no second value)."""
     assert median_with_ci(np.array([3.0])) == (3.0, (3.0, 3.0))
@@ -618,3 +755,469 @@ def test_ltos_deposit_amount_is_q_over_length_plus_turns_below_one_too():
     amount = LTOS(Q=2.0).acokit_deposit_amount(None, np.array([0.5, 0.25, 3.0]),
                                                 np.array([0, 0, 1]))  # fmt: skip
     assert amount.tolist() == [4.0, 8.0, 0.5]
+
+
+# A = (0,1) start, B = (1,2), C = (1,1), D = (1,0) a dead end (walls at (0,0) and (2,0): no
+# diagonal reaches or leaves it), G = (3,1) the goal; E = (2,1), F = (2,2).
+TURN_MAP = "@.@.\n....\n...."
+
+
+def test_ltos_backing_into_a_re_parented_cell_turns_from_its_new_parents_heading():
+    """Greedy ACS steps (q0 = 1, xi = 0) with IHMACO's turn factor (x2 to keep the heading),
+    eta = 1/d (beta 3) and LTOS; pheromone on A->B, B->C, C->D (10), C->E (1), C->F
+    (2 sqrt 2), E->G and F->G, 0 elsewhere. By hand: A->B (SE), B->C (N); C re-parents to A
+    (A->C is the move east) and B leaves the route. At C the weights are D 10, E 1 * 1 * 2
+    (east keeps the heading east), F 2 sqrt 2 / 2 sqrt 2 = 1: the ant goes to D, a dead end,
+    and backs into C, whose heading is again its move from A, east. E then weighs 2 and F 1:
+    E, then G. The route A, C, E, G. Kills ltos.py line 58 ``ctx.slots[k, size - 1] = s`` ->
+    ``slots[k, size + 1]`` and -> ``slots[k, size - 2]``: C keeps B's heading (SE) and the
+    ant backs into C heading SE, where F weighs 2 and E 1: the route A, C, F, G."""
+    p = problem_of(TURN_MAP, (0, 1), (3, 1))
+    plugins = ["uniform-init", "edge-heuristic", "pseudo-random-proportional", "ihmaco-turn",
+               "ltos", "all-ants", "evaporation"]  # fmt: skip
+    colony = Colony.build(p, acokit.resolve_variant(plugins), 1, 1, 0)
+    rule = colony.plugins["pseudo-random-proportional"]
+    rule.q0, rule.xi = 1.0, 0.0
+    colony.initialize()
+    colony.tau[...] = 0.0
+    forced = {((0, 1), (1, 2)): 1.0, ((1, 2), (1, 1)): 1.0, ((1, 1), (1, 0)): 10.0,
+              ((1, 1), (2, 1)): 1.0, ((1, 1), (2, 2)): 2 * math.sqrt(2),
+              ((2, 1), (3, 1)): 1.0, ((2, 2), (3, 1)): 1.0}  # fmt: skip
+    for (a, b), value in forced.items():
+        colony.tau.reshape(-1)[edge(a, b, 4)] = value
+    walks = colony.walk()
+    assert walks.success[0]
+    assert walks.routes[0, : walks.sizes[0]].tolist() == [
+        node(q, 4) for q in [(0, 1), (1, 1), (2, 1), (3, 1)]
+    ]
+    assert walks.steps == 6  # A->B, B->C, C->D, the backtrack, C->E, E->G
+
+
+# --- mmas.py -------------------------------------------------------------------------------
+# Values by hand against ACO_VARIANTS.md 2.4 (MMAS eq. 11, ACOTSP's u_gb schedule, the
+# lambda-branching factor, re-initialisation and PTS) on hand-made arrays and fake colonies.
+
+
+def test_tau_min_of_one_decision_and_of_two_options_per_decision():
+    """Eq. 11, tau_min = tau_max (1 - p_dec) / ((avg - 1) p_dec), p_dec = p_best^(1/n).
+    n = 1, p_best = 0.25, avg = 5: p_dec = 0.25, 0.75 / (4 * 0.25) = 0.75. n = 2, p_best =
+    0.81, avg = 2: p_dec = 0.9, 9 * 0.1 / (1 * 0.9) = 1. Kills mmas.py line 32 ``max(n, 1)``
+    -> ``max(n, 2)`` (p_dec = 0.5: 0.25) and line 33 ``avg <= 1.0`` -> ``avg <= 2.0``
+    (tau_max, 9)."""
+    assert tau_min_of(1.0, 0.25, 1, 5.0) == pytest.approx(0.75, abs=1e-12)
+    assert tau_min_of(9.0, 0.81, 2, 2.0) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_options_along_counts_moves_into_node_0_and_a_one_move_route():
+    """A path graph 0 - 1 - 2 (slots: hand-made neighbors). Route 1, 2: at node 1 both moves
+    (to 0, off the route, and to 2, later on it) are options: 2. Route 1: no decision, 1.0.
+    Kills mmas.py line 48 ``targets >= 0`` -> ``> 0`` and -> ``>= 1`` (the move into node 0
+    not counted: 1), line 42 ``route.size < 2`` -> ``<= 2`` and -> ``< 3`` (1.0 for a route of
+    two) and line 43 ``return 1.0`` -> ``2.0``."""
+    neighbors = np.array([[1, -1], [0, 2], [1, -1]])
+    assert options_along(neighbors, np.array([1, 2])) == 2.0
+    assert options_along(neighbors, np.array([1])) == 1.0
+
+
+def test_branching_factor_by_hand_with_missing_moves_ties_and_symmetric_pheromone():
+    """lam = 0.5, per_node = 2. Row 0: moves 1, 5, 3.5 and a missing one (tau 9): cutoff
+    1 + 0.5 (5 - 1) = 3, two moves above it (the missing one is not a move). Row 1: all 2,
+    not differentiated, left out. Row 2: no moves. Row 3: 0, 4, 2, 1: cutoff 2, one move
+    strictly above (2 is not). Mean (2 + 1) / 2 = 1.5, per pair 0.75. Kills mmas.py line 70
+    ``lo + lam (hi - lo)`` -> ``lo - lam (...)`` (1.75) and -> ``(hi + lo)`` (0.5), line 71
+    ``existing & (tau > cutoff)`` -> ``|`` (2.0) and ``>`` -> ``>=`` (1.0), line 72 ``/
+    per_node`` -> ``*`` (3.0), line 67 ``hi > lo`` -> ``>=`` (row 1 counted: 0.5) and line
+    66 ``-np.inf`` -> ``+np.inf`` (row 0's maximum inf: 0.25)."""
+    tau = np.array([[1.0, 5.0, 3.5, 9.0], [2.0] * 4, [7.0] * 4, [0.0, 4.0, 2.0, 1.0]])
+    existing = np.array([[True, True, True, False], [True] * 4, [False] * 4, [True] * 4])
+    assert branching_factor(tau, existing, 0.5, per_node=2) == 0.75
+
+
+class _FakeBounds:
+    def __init__(self):
+        self.restarts = []
+
+
+def _deposit_colony(bounds):
+    return SimpleNamespace(iteration=0, iteration_best=None, best=None,
+                           plugins={} if bounds is None else {"mmas-bounds": bounds})  # fmt: skip
+
+
+def _solution(length):
+    return Solution(np.array([0, 1], dtype=np.int32), float(length), 0)
+
+
+def test_mmas_ls_schedule_of_u_gb_as_the_run_ages_since_the_last_restart():
+    """ACOTSP with local search: u_gb = 25 below 25 iterations since the last restart, 5
+    below 75, 3 below 125, 2 below 250, then 1 (ACO_VARIANTS.md 2.4), read off the deposit
+    chosen at iteration t + 1 = u_gb (restart-best) and t + 1 = u_gb + 1 (iteration-best).
+    Kills mmas.py line 126 (the age: ``iteration + restart``, ``restarts[+1]``,
+    ``restarts[-2]``, ``bounds or bounds.restarts``, ``else 1``), line 127 (every limit and
+    u + 1, the loop over nothing), line 128 ``since < limit`` -> ``<=`` and line 130
+    ``return 1`` -> ``2``."""
+    cases = [(0, 25), (24, 25), (25, 5), (74, 5), (75, 3), (124, 3), (125, 2), (249, 2),
+             (250, 1), (400, 1)]  # fmt: skip
+    for restarts in ([], [3, 50, 100]):
+        last = restarts[-1] if restarts else 0
+        for since, u in cases:
+            dep = MMASDeposit(schedule="ls")
+            bounds = _FakeBounds()
+            bounds.restarts = list(restarts)
+            colony = _deposit_colony(bounds)
+            colony.iteration = last + since
+            assert dep._ls_u_gb(colony) == u, (restarts, since)
+    dep = MMASDeposit(schedule="ls")  # no mmas-bounds: the age is the iteration itself
+    colony = _deposit_colony(None)
+    colony.iteration = 25
+    assert dep._ls_u_gb(colony) == 5
+
+
+def _run_deposits(dep, bounds, plan, best):
+    """Call the deposit selection for each (iteration, iteration-best) of ``plan``, the
+    colony's best-so-far ``best``; a restart (appended to ``bounds.restarts``) at iteration
+    5. Returns what deposited, per iteration."""
+    colony = _deposit_colony(bounds)
+    colony.best = best
+    out = {}
+    for iteration, it_best in plan:
+        if bounds is not None and iteration == 5:
+            bounds.restarts.append(5)
+        colony.iteration, colony.iteration_best = iteration, it_best
+        [(chosen, weight)] = dep.acokit_deposit_selection(colony, None)
+        assert weight == 1.0
+        out[iteration] = chosen
+    return out
+
+
+def test_mmas_deposit_restart_best_forgets_on_restart_and_the_best_so_far_after_50():
+    """S (10) at iteration 0, a restart at 5, then S' (12) at 5 and worse ones (14) after.
+    u_gb = 1: every iteration the restart-best deposits, S' (the restart forgot S), until
+    S' is more than 50 iterations old: at 56 (56 - 5 = 51 > 50) the best so far, S;
+    at 55 still S'. u_gb = 2: at 57 (t = 58, even) S', never the best so far (that rule is
+    u_gb = 1's). Kills mmas.py line 120 (``u_gb != 1``, ``u_gb == 2``, ``iteration +
+    found_at``, ``>= 50``, ``> 51``, ``and`` -> ``or``) and line 111 ``bounds is not None``
+    -> ``is None`` (the restart not seen: S stays the restart-best)."""
+    s, s2, worse = _solution(10), _solution(12), _solution(14)
+    plan = [(0, s)] + [(i, worse) for i in range(1, 5)] + [(5, s2)]
+    plan += [(i, worse) for i in range(6, 60)]
+    out = _run_deposits(MMASDeposit(u_gb=1), _FakeBounds(), plan, s)
+    assert out[4] is s and out[5] is s2 and out[54] is s2 and out[55] is s2
+    assert out[56] is s and out[59] is s
+    out = _run_deposits(MMASDeposit(u_gb=2), _FakeBounds(), plan, s)
+    assert out[56] is worse and out[57] is s2 and out[59] is s2
+
+
+def test_mmas_initial_tau_min_uses_the_mean_options_of_the_cells_that_have_moves():
+    """3x3 map, walls at (0,2) and (2,2), start (0,0), goal (1,2). Moves (strict corners),
+    counted by hand: row 0: 3, 5, 3; row 1: 3, 6, 3; (1,2): 1 (north only); walls 0. avg =
+    24 / 7 - 1 = 17 / 7 over the 7 cells with moves. L_hat = octile(1, 2) = 1 + sqrt 2, n =
+    2: tau_max = Q / (rho L_hat); p_best = 0.25: p_dec = 0.5 and tau_min = tau_max / (avg -
+    1) = 0.7 tau_max. Kills mmas.py line 184 ``neighbors >= 0`` -> ``> 0`` and -> ``>= 1``
+    (the 3 moves into (0,0) lost: avg 2), line 186 ``options > 0`` -> ``>= 0`` (walls
+    counted: 15 / 9), -> ``> 1`` ((1,2) left out: 17 / 6), ``- 1.0`` -> ``- 2.0`` and ``+
+    1.0``."""
+    p = problem_of("...\n...\n@.@", (0, 0), (1, 2))
+    assert sorted((p.neighbors >= 0).sum(axis=1).tolist()) == [0, 0, 1, 3, 3, 3, 3, 5, 6]
+    bounds = MMASBounds(Q=2.0, rho=0.2, p_best=0.25)
+    bounds.acokit_initialize(SimpleNamespace(problem=p))
+    assert bounds.tau_max == pytest.approx(2.0 / (0.2 * (1 + math.sqrt(2))), abs=1e-12)
+    assert bounds.tau_min == pytest.approx(0.7 * bounds.tau_max, abs=1e-12)
+
+
+def test_mmas_initial_tau_min_on_a_map_without_moves_is_tau_max():
+    """One cell, start = goal: no moves, one option per decision (avg 1): tau_min = tau_max
+    whatever p_best. Kills mmas.py line 186 ``else 1.0`` -> ``else 2.0`` (with p_best 0.9 and
+    n = 1: tau_max 0.1 / 0.9)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    bounds = MMASBounds(p_best=0.9)
+    bounds.acokit_initialize(SimpleNamespace(problem=p))
+    assert bounds.tau_min == bounds.tau_max
+
+
+def _bounds_colony(neighbors, kind="grid"):
+    neighbors = np.asarray(neighbors)
+    return SimpleNamespace(problem=SimpleNamespace(neighbors=neighbors, kind=kind), iteration=0,
+                           best=None, iteration_best=None, tau=np.zeros(neighbors.shape))  # fmt: skip
+
+
+def _run_bounds(bounds, colony, pattern, iterations, improve_at=(0,), best_length=2.0):
+    """``acokit_after_deposit`` for iterations 0..iterations-1, the pheromone set to
+    ``pattern(tau_max, tau_min)`` before each (the deposits of a converged colony); the
+    iteration-best improves only at the iterations of ``improve_at`` and right after each
+    restart (a fresh restart-best). Returns the restarts and the pheromone after each."""
+    best = _solution(best_length)
+    colony.best, after = best, {}
+    for i in range(iterations):
+        colony.iteration = i
+        restarted = bounds.restarts and bounds.restarts[-1] == i - 1
+        colony.iteration_best = best if (i in improve_at or restarted) else _solution(99)
+        colony.tau[...] = pattern(bounds.tau_max, bounds.tau_min) if i else 0.0
+        bounds.acokit_after_deposit(colony, None)
+        after[i] = colony.tau.copy()
+    return bounds.restarts, after
+
+
+# Nodes 0-3; node 1's and node 2's moves into node 0 carry tau_min, their other move tau_max.
+A_NEIGHBORS = [[1, 2, -1], [0, 2, -1], [0, 3, -1], [2, -1, -1]]
+
+
+def a_pattern(hi, lo):
+    return np.array([[hi, lo, 0.0], [lo, hi, 0.0], [lo, hi, 0.0], [hi, 0.0, 0.0]])
+
+
+def test_mmas_restarts_every_check_after_more_than_stagnation_iterations_without_improving():
+    """check_every 4, stagnation 7, a converged colony (branching factor 1 < 1.5): checks at
+    iterations 3, 7, 11, ... (t = i + 1 a multiple of 4); the restart-best improved at 0, so
+    the first check with i - 0 > 7 is 11 (7 - 0 = 7 is not more than 7). The restart
+    forgets the restart-best; it is found again at 12: next restart at 23 (19 - 12 = 7 is
+    not). Reinit sets every move to tau_max, the moves into node 0 too. Q 1, rho 0.5, L 2:
+    tau_max 1, tau_min 0.1 (ratio). Kills mmas.py line 221 (``iteration - 1``, ``+ 2``,
+    ``or`` -> ``and``), line 223 (``iteration + improved_at``, ``<=`` -> ``<``), line 224
+    ``return False`` -> ``True``, line 215 ``iteration_best is not None`` -> ``is None`` (never
+    improves: 11, 19), line 231 ``neighbors >= 0`` -> ``> 0`` and ``>= 1`` (moves into node
+    0 stay at tau_min) and line 232 ``== "reinit"`` -> ``!=`` (smoothing instead)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=4, stagnation=7,
+                        branching_limit=1.5)  # fmt: skip
+    colony = _bounds_colony(A_NEIGHBORS)
+    restarts, after = _run_bounds(bounds, colony, a_pattern, 25)
+    assert (bounds.tau_max, bounds.tau_min) == (1.0, pytest.approx(0.1, abs=1e-15))
+    assert restarts == [11, 23]
+    existing = np.asarray(A_NEIGHBORS) >= 0
+    assert (after[11][existing] == 1.0).all() and (after[23][existing] == 1.0).all()
+
+
+# Node 0: moves to 1, 2, 3 with tau_max, tau_min, tau_min (one dominant move); node 1: to
+# 0 and 3 dominant, to 2 not (two): a branching factor of (1 + 2) / 2 = 1.5.
+B_NEIGHBORS = [[1, 2, 3], [0, 2, 3], [-1, -1, -1], [-1, -1, -1]]
+
+
+def b_pattern(hi, lo):
+    return np.array([[hi, lo, lo], [hi, lo, hi], [0.0] * 3, [0.0] * 3])
+
+
+def test_mmas_does_not_restart_a_grid_colony_whose_branching_factor_is_the_limit():
+    """Branching factor 1.5 (by hand, per node on a grid), limit 1.5: not below it, no
+    restart in 6 iterations with every check due. Kills mmas.py line 227 ``<`` -> ``<=``,
+    line 225 ``neighbors >= 0`` -> ``> 0`` and ``>= 1`` (node 1's move into node 0 not a
+    move: factor 1), line 226 ``kind == "tsp"`` -> ``!=`` and ``else 1`` -> ``else 2``
+    (0.75 on a grid)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.5)  # fmt: skip
+    restarts, _ = _run_bounds(bounds, _bounds_colony(B_NEIGHBORS), b_pattern, 6)
+    assert restarts == []
+    # the same colony just below: it restarts at the first due check (1 - 0 > 0)
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.5000001)  # fmt: skip
+    restarts, _ = _run_bounds(bounds, _bounds_colony(B_NEIGHBORS), b_pattern, 2)
+    assert restarts == [1]
+
+
+def test_mmas_counts_a_tsp_colony_s_branching_factor_per_pair_of_edges():
+    """A TSP row with three of four moves at tau_max: 3 dominant moves, over 2 (symmetric
+    pheromone) 1.5, not below the limit 1.2: no restart. Kills mmas.py line 226 ``2 if`` ->
+    ``3 if`` (1.0: a restart)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.2)  # fmt: skip
+    colony = _bounds_colony([[1, 2, 3, 4]] + [[-1] * 4] * 4, kind="tsp")
+
+    def pattern(hi, lo):
+        tau = np.zeros((5, 4))
+        tau[0] = [hi, hi, hi, lo]
+        return tau
+
+    restarts, _ = _run_bounds(bounds, colony, pattern, 4)
+    assert restarts == []
+
+
+def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
+    """restart "smooth", delta 0.5, a best of length 0.5 (Q 1, rho 0.5: tau_max = 1 / 0.25 =
+    4, tau_min 0.4 by the ratio 0.1). The check at iteration 1 (1 - 0 > 0, converged)
+    smooths: tau_min moves to 0.4 + 0.5 (4 - 0.4) = 2.2, tau_max stays 4. Kills mmas.py
+    line 235 ``tau_max - tau`` -> ``+`` (2.4) and ``delta * (...)`` -> ``/`` (0.539) and line
+    202 ``max(length, 1e-12)`` -> ``max(length, 1.000000000001)`` (tau_max 2)."""
+    bounds = MMASBounds(Q=1.0, rho=0.5, tau_min_ratio=0.1, check_every=1, stagnation=0,
+                        branching_limit=1.5, restart="smooth", delta=0.5)  # fmt: skip
+    colony = _bounds_colony(A_NEIGHBORS)
+    restarts, after = _run_bounds(bounds, colony, a_pattern, 2, best_length=0.5)
+    assert restarts == [1]
+    assert bounds.tau_max == 4.0
+    assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
+        a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
+    )
+
+
+# --- tune/race.py: the racing rule -----------------------------------------------------------
+
+
+def _steps(values):
+    return dict(enumerate(float(v) for v in values))
+
+
+def test_n_elites_counts_roles_extras_and_ranges():
+    """irace's N_min = floor(2 + log2(d)), d the tuned dimensions: 1 role + 1 extra + 1
+    range: 3 (floor(3.58)); 4 + 2 + 2 = 8: 5; nothing tuned: 2. Kills race.py line 342
+    ``roles + extras`` -> ``roles - extras`` (d = 1: 2) and line 343 ``else 2`` -> ``else 3``."""
+
+    def spec(roles, extras, ranges):
+        return SimpleNamespace(space=SimpleNamespace(roles=dict.fromkeys(roles),
+                               extras=tuple(extras), ranges=dict.fromkeys(ranges)))  # fmt: skip
+
+    assert n_elites(spec(["r"], ["x"], ["p"])) == 3
+    assert n_elites(spec("abcd", "xy", "pq")) == 5
+    assert n_elites(spec([], [], [])) == 2
+
+
+def test_the_racing_rule_tests_two_steps_exactly():
+    """Two steps, the trial worse by 1 and 2: one-sided exact Wilcoxon, W+ = 3, the largest
+    of the 4 equally likely sign patterns: p = 1/4 < 0.3, pruned. Kills race.py line 149
+    ``len(steps) < max(2, n)`` -> ``<=`` and -> ``max(3, n)`` (two steps never tested)."""
+    assert wilcoxon_prunes(_steps([2, 3]), _steps([1, 1]), 0.3, 0)
+    assert not wilcoxon_prunes(_steps([2]), _steps([1]), 0.99, 0)  # one step: never
+
+
+def test_the_racing_rule_keeps_a_trial_with_a_failure_or_an_equal_mean():
+    """A failed run (inf) among the steps: never pruned on it. Means equal (3, 3, 3, 1 against
+    2, 2, 2, 4: both 2.5) though three of four steps are worse: kept racing ('no worse').
+    Kills race.py line 153 ``return False`` -> ``True`` and line 154 ``>=`` -> ``>`` (the
+    approximate p = 0.35 of W+ = 6 of 10, tied ranks, would prune at 0.99)."""
+    assert not wilcoxon_prunes(_steps([math.inf, 5, 5]), _steps([1, 1, 1]), 0.99, 0)
+    assert not wilcoxon_prunes(_steps([3, 3, 3, 1]), _steps([2, 2, 2, 4]), 0.99, 0)
+
+
+def test_the_racing_rule_uses_the_exact_test_only_for_distinct_nonzero_differences():
+    """Differences 1..5 (distinct, nonzero, 5 of them): exact p = 1/32 = 0.03125 (only the
+    all-positive pattern reaches W+ = 15), not pruned at 0.025; the normal approximation
+    would give 0.0216 and prune. At a threshold of exactly 1/32 not pruned (p < threshold).
+    Differences 0..5 (a zero): the approximation, 0.0180 (scipy), pruned at 0.025; the exact
+    test would give 1/32. Kills race.py line 156 ``== len(d)`` -> ``!=``, ``d != 0`` -> ``d ==
+    0`` and -> ``d != 1`` (1..5 contains a 1), ``and`` -> ``or`` (0..5: exact) and line 159
+    ``p < p_threshold`` -> ``<=``."""
+    theirs = _steps([10] * 6)
+    assert not wilcoxon_prunes(_steps([11, 12, 13, 14, 15]), theirs, 0.025, 0)
+    assert not wilcoxon_prunes(_steps([11, 12, 13, 14, 15]), theirs, 1 / 32, 0)
+    assert wilcoxon_prunes(_steps([10, 11, 12, 13, 14, 15]), theirs, 0.025, 0)
+
+
+@pytest.mark.parametrize(("n", "exact"), [(50, True), (51, False)])
+def test_the_racing_rule_is_exact_up_to_50_steps(n, exact):
+    """n distinct nonzero differences k = 1..n, every third negative: up to 50 steps the
+    exact test, from 51 the normal approximation (p-values from scipy, the threshold half
+    way between them). Kills race.py line 156 ``len(d) <= 50`` -> ``< 50`` and -> ``<= 51``."""
+    d = np.array([-k if k % 3 == 0 else k for k in range(1, n + 1)], float)
+    p = {m: scipy_stats.wilcoxon(d, alternative="greater", zero_method="zsplit", method=m).pvalue
+         for m in ("exact", "approx")}  # fmt: skip
+    assert abs(p["exact"] - p["approx"]) > 1e-6
+    threshold = (p["exact"] + p["approx"]) / 2
+    prunes = (p["exact"] if exact else p["approx"]) < threshold
+    theirs = _steps([100.0] * n)
+    assert wilcoxon_prunes(_steps(100.0 + d), theirs, threshold, 0) == prunes
+
+
+# --- baselines.py / variants.py: the presets' numbers -----------------------------------------
+# Every number a preset sets, against its source: the PFACO paper's common settings (alpha 1,
+# beta 3, rho 0.2, Q 2; section IV-B) for the paper presets, ACO_VARIANTS.md section 5
+# (ACOTSP's defaults; RPS's for IHMACO) for the -classic ones.
+
+_PAPER_RULE = {"alpha": 1.0, "beta": 3.0}
+
+
+def _as_family(init, selection, *, rho, beta, Q):
+    return {**init, "random-proportional": {"alpha": 1.0, "beta": beta},
+            "evaporation": {"rho": rho}, **selection, "inverse-length": {"Q": Q}}  # fmt: skip
+
+
+def _estimate(form, Q, rho):
+    return {"length-estimate-init": {"form": form, "Q": Q, "rho": rho}}
+
+
+_MMAS_ACOTSP = {"p_best": 0.05, "check_every": 100, "branching_limit": 1.00001,
+                "stagnation": 250, "lam": 0.05}  # fmt: skip
+_IHMACO_RPS = {"ihmaco-init": {"tau0": 1.0}, "ihmaco-turn": {"T0": 1.0},
+               "ihmaco-evaporation": {"rho": 0.2}}  # fmt: skip
+_IHMACO_Q0 = {"alpha": 1.0, "q0_base": 0.1, "q0_gain": 2.0, "q0_center": 0.45, "epsilon_q": 0.1}
+
+PRESETS = {
+    "as": _as_family({"uniform-init": {"tau0": 1.0}}, {}, rho=0.2, beta=3.0, Q=2.0),
+    "as-classic": _as_family(_estimate("rho", 1.0, 0.5), {}, rho=0.5, beta=2.0, Q=1.0),
+    "eas": _as_family(
+        {"uniform-init": {"tau0": 1.0}}, {"elitist": {"e": None}}, rho=0.2, beta=3.0, Q=2.0
+    ),
+    "eas-classic": _as_family(
+        _estimate("rho", 1.0, 0.5), {"elitist": {"e": None}}, rho=0.5, beta=2.0, Q=1.0
+    ),
+    "asrank": _as_family(
+        {"uniform-init": {"tau0": 1.0}}, {"rank-based": {"w": 6}}, rho=0.2, beta=3.0, Q=2.0
+    ),
+    "asrank-classic": _as_family(
+        _estimate("rho", 1.0, 0.1), {"rank-based": {"w": 6}}, rho=0.1, beta=2.0, Q=1.0
+    ),
+    "mmas": _as_family(
+        _estimate("rho", 2.0, 0.2), {"mmas-deposit": {"u_gb": 25}}, rho=0.2, beta=3.0, Q=2.0
+    )
+    | {"mmas-bounds": {"Q": 2.0, "rho": 0.2, **_MMAS_ACOTSP}},
+    "mmas-classic": _as_family(
+        _estimate("rho", 1.0, 0.02), {"mmas-deposit": {"u_gb": 25}}, rho=0.02, beta=2.0, Q=1.0
+    )
+    | {"mmas-bounds": {"Q": 1.0, "rho": 0.02, **_MMAS_ACOTSP}},
+    "acs": {
+        **_estimate("n", 2.0, 0.2),
+        "pseudo-random-proportional": {**_PAPER_RULE, "q0": 0.9, "xi": 0.1},
+        "acs-global-update": {"rho": 0.2},
+        "inverse-length": {"Q": 2.0},
+    },
+    "acs-classic": {
+        **_estimate("n", 1.0, 0.1),
+        "pseudo-random-proportional": {"alpha": 1.0, "beta": 2.0, "q0": 0.9, "xi": 0.1},
+        "acs-global-update": {"rho": 0.1},
+        "inverse-length": {"Q": 1.0},
+    },
+    "bwas": _as_family(
+        _estimate("n", 2.0, 0.2),
+        {"best-worst": {"rho": 0.2, "mutation_rate": 0.3, "restart_distance": 0.05}},
+        rho=0.2,
+        beta=3.0,
+        Q=2.0,
+    ),
+    "bwas-classic": _as_family(
+        _estimate("n", 1.0, 0.1),
+        {"best-worst": {"rho": 0.1, "mutation_rate": 0.3, "restart_distance": 0.05}},
+        rho=0.1,
+        beta=2.0,
+        Q=1.0,
+    ),
+    "ihmaco": {
+        **_IHMACO_RPS,
+        "ihmaco-transition": {**_IHMACO_Q0, "beta": 3.0},
+        "ihmaco-fitness": {"Q": 2.0, "w1": 0.5, "w2": 1.0},
+    },
+    "ihmaco-classic": {
+        **_IHMACO_RPS,
+        "ihmaco-transition": {**_IHMACO_Q0, "beta": 7.0},
+        "ihmaco-fitness": {"Q": 2.5, "w1": 0.5, "w2": 1.0},
+    },
+    # NCAACO-approx: the paper's common settings, BWAS's restart and mutation off (guesses)
+    "ncaaco": {
+        "adaptive-q0": _PAPER_RULE,
+        "evaporation": {"rho": 0.2},
+        "best-worst": {"rho": 0.2, "restart_distance": 0.0, "mutation_rate": 0.0},
+        "inverse-length": {"Q": 2.0},
+    },
+    "pfaco": {
+        "random-proportional": _PAPER_RULE,
+        "evaporation": {"rho": 0.2},
+        "ltos": {"Q": 2.0},
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_every_number_a_preset_sets_is_its_sources(name):
+    """Each plugin parameter above, read off the plugins a colony of the preset builds.
+    Kills every number mutant of baselines.py's and variants.py's presets (n -> n + 1)."""
+    p = problem_of(OPEN3, (0, 0), (2, 2))
+    colony = Colony.build(p, acokit.resolve_variant(name), 2, 2, 0)
+    for plugin, params in PRESETS[name].items():
+        assert plugin in colony.plugins, (name, plugin)
+        for key, value in params.items():
+            got = getattr(colony.plugins[plugin], key)
+            assert got == value, (name, plugin, key, got, value)
