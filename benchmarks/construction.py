@@ -53,10 +53,10 @@ def record(variant: acokit.Variant) -> list[tuple]:
     calls = []
     original = GridProblem.walk
 
-    def recording(self, parts, tau, eta, eta_beta, turn, n_ants, rng):
+    def recording(self, parts, tau, eta, eta_beta, turn, n_ants, rng, stop=None):
         calls.append((self, parts, tau.copy(), eta, eta_beta, turn, n_ants,
                       copy.deepcopy(rng.bit_generator.state)))  # fmt: skip
-        return original(self, parts, tau, eta, eta_beta, turn, n_ants, rng)
+        return original(self, parts, tau, eta, eta_beta, turn, n_ants, rng, stop)
 
     GridProblem.walk = recording
     try:

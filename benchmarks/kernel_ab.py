@@ -38,10 +38,10 @@ def record(cases: list[tuple], variant: acokit.Variant) -> dict[str, list[tuple]
     calls: list[tuple] = []
     original = GridProblem.walk
 
-    def recording(self, parts, tau, eta, eta_beta, turn, n_ants, rng):
+    def recording(self, parts, tau, eta, eta_beta, turn, n_ants, rng, stop=None):
         state = copy.deepcopy(rng.bit_generator.state)
         calls.append((self, (parts, tau.copy(), eta, eta_beta, turn, n_ants), state))
-        return original(self, parts, tau, eta, eta_beta, turn, n_ants, rng)
+        return original(self, parts, tau, eta, eta_beta, turn, n_ants, rng, stop)
 
     GridProblem.walk = recording
     try:

@@ -1,6 +1,7 @@
 """The engine: assembly rules, phase order and counts, error naming, variant composition,
 and the PFACO rules (ADPI, LTOS, PSPRS) checked against the paper's formulas."""
 
+import functools
 import re
 from pathlib import Path
 
@@ -263,6 +264,55 @@ def test_time_limit_stops_between_iterations():
     assert result.iterations_run < 10_000 and result.time_s < 5
 
 
+EIL51 = Path(__file__).parent / "data" / "tsplib" / "eil51.tsp"
+OPEN_20 = Grid.from_ascii("\n".join(["." * 20] * 20))
+
+
+@pytest.mark.parametrize("problem", ["grid", "tsp"])
+def test_a_time_limit_holds_inside_the_first_iteration(problem):
+    """An iteration of this many ants takes 8 s and more here (the walks of 100,000 ants on
+    20x20 cells; 600,000 tours of 51 cities): the walk kernels give up when the limit passes
+    and the unfinished iteration is dropped, so the run ends near its limit, with no path."""
+    if problem == "grid":
+        run = functools.partial(acokit.solve, OPEN_20, (0, 0), (19, 19), "pfaco", ants=100_000)
+    else:
+        run = functools.partial(acokit.tsp.solve_tsp, EIL51, "as", ants=600_000)
+    run(ants=10, iterations=1)  # compiled outside the test's clock
+    r = run(iterations=3, time_limit=0.3)
+    assert r.timed_out and not r.success and r.iterations_run == 0 and r.evaluations == 0
+    assert r.reason == "time limit reached before the first iteration ended"
+    assert r.time_s < 0.3 + 1.5, r.time_s  # the limit, and what a busy machine adds
+
+
+@pytest.mark.parametrize(("problem", "variant"), [("grid", "pfaco"), ("grid", "acs"),
+                                                  ("tsp", "acs"), ("tsp", "mmas-2opt")])
+def test_a_time_limit_that_never_passes_changes_nothing(problem, variant):
+    """The timer's flag is read in the kernels' loops: unset, the run is the one without it."""
+    if problem == "grid":
+        run = functools.partial(acokit.solve, Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
+    else:
+        run = functools.partial(acokit.tsp.solve_tsp, EIL51)
+    a = run(variant, ants=8, iterations=6, seed=4)
+    b = run(variant, ants=8, iterations=6, seed=4, time_limit=1e6)
+    assert not b.timed_out and b.iterations_run == 6
+    assert np.array_equal(a.route, b.route) and np.array_equal(a.pheromone, b.pheromone)
+    assert np.array_equal(a.history_best, b.history_best, equal_nan=True)
+
+
+def test_a_walk_given_a_set_stop_flag_returns_no_routes():
+    problem = GridProblem(OPEN_20, (0, 0), (19, 19))
+    colony = Colony.build(problem, acokit.resolve_variant("as", None), 50, 1, 0)
+    colony.initialize()
+    parts = colony._walk_parts()
+    stop = np.ones(1, np.uint8)
+    (routes, *_), _ = problem.walk(parts, colony.tau, colony.eta, colony.eta, None, 50,
+                                   colony.rng, stop)  # fmt: skip
+    assert routes.shape[0] == 0
+    (routes, sizes, *_), _ = problem.walk(parts, colony.tau, colony.eta, colony.eta, None, 50,
+                                          colony.rng, stop * 0)  # fmt: skip
+    assert routes.shape[0] == 50 and sizes.min() >= 2
+
+
 @pytest.mark.parametrize(
     ("plugin", "message"),
     [
@@ -498,3 +548,21 @@ def test_a_selection_checks_its_weights():
     assert acokit.Selection([4, 1], 2.5).ant_weights().tolist() == [2.5, 2.5]
     with pytest.raises(ValueError):
         acokit.Selection([4, 1], [1.0, 2.0, 3.0]).ant_weights()
+
+
+def test_local_search_stops_before_the_next_tour_once_the_flag_is_set():
+    from acokit_plugins.three_opt import three_opt_all
+    from acokit_plugins.two_opt import local_search_all
+
+    rng = np.random.default_rng(0)
+    xy = rng.random((30, 2)) * 1000
+    dist = np.rint(np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)))
+    nn = np.argsort(dist, axis=1)[:, 1:11].astype(np.int32)
+    routes = np.array([rng.permutation(30) for _ in range(4)], dtype=np.int32)
+    which = np.arange(4)
+    for search in (lambda r, s: local_search_all(r, which, dist, nn, False, True, s),
+                   lambda r, s: three_opt_all(r, which, dist, nn, True, s)):  # fmt: skip
+        stopped = routes.copy()
+        assert search(stopped, np.ones(1, np.uint8)) == 0 and np.array_equal(stopped, routes)
+        searched = routes.copy()
+        assert search(searched, np.zeros(1, np.uint8)) > 0 and not np.array_equal(searched, routes)

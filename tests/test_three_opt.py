@@ -142,7 +142,7 @@ def test_all_rows_are_searched_independently():
     alone = routes.copy()
     moves = sum(three_opt(alone[a], dist, nn) for a in (0, 2))
     together = routes.copy()
-    assert three_opt_all(together, np.array([0, 2]), dist, nn) == moves
+    assert three_opt_all(together, np.array([0, 2]), dist, nn, True, np.zeros(1, np.uint8)) == moves
     assert np.array_equal(together[[0, 2]], alone[[0, 2]])
     assert np.array_equal(together[[1, 3]], routes[[1, 3]])  # rows not asked for: untouched
 

@@ -193,12 +193,14 @@ def three_opt(tour, dist, nn, confirm=True):
     Returns:
         the number of moves applied.
     """
-    return three_opt_all(tour.reshape(1, -1), np.zeros(1, dtype=np.int64), dist, nn, confirm)
+    row, no_stop = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.uint8)
+    return three_opt_all(tour.reshape(1, -1), row, dist, nn, confirm, no_stop)
 
 
 @njit(cache=True, nogil=True)
-def three_opt_all(routes, which, dist, nn, confirm=True):
-    """`three_opt` on every row ``which`` of ``routes`` (M, n); moves applied."""
+def three_opt_all(routes, which, dist, nn, confirm, stop):
+    """`three_opt` on every row ``which`` of ``routes`` (M, n); moves applied. Stops before
+    the next tour once ``stop[0]`` is set (`acokit.Colony.stop`: the time limit)."""
     n, k = nn.shape
     if n < 5:  # every tour of 4 cities or fewer is 3-opt optimal
         return 0
@@ -212,6 +214,8 @@ def three_opt_all(routes, which, dist, nn, confirm=True):
     scratch = np.empty((3, 6), dtype=np.int64)
     moves = 0
     for a in which:
+        if stop[0] != 0:
+            break
         tour = routes[a]
         for i in range(n):
             pos[tour[i]] = i
@@ -266,7 +270,7 @@ class ThreeOpt(LocalSearch):
     def acokit_post_walk(self, colony, walks):
         self.moves += three_opt_all(
             walks.routes, self.searched(colony, walks), colony.problem.dist, self._nn,
-            self.confirm,
+            self.confirm, colony.stop,
         )  # fmt: skip
 
 

@@ -255,10 +255,13 @@ def local_search(tour, dist, nn, with_or_opt, confirm=True):
 
 
 @njit(cache=True, nogil=True)
-def local_search_all(routes, which, dist, nn, with_or_opt, confirm=True):
-    """`local_search` on every row ``which`` of ``routes`` (M, n); moves applied."""
+def local_search_all(routes, which, dist, nn, with_or_opt, confirm, stop):
+    """`local_search` on every row ``which`` of ``routes`` (M, n); moves applied. Stops
+    before the next tour once ``stop[0]`` is set (`acokit.Colony.stop`: the time limit)."""
     moves = 0
     for a in which:
+        if stop[0] != 0:
+            break
         moves += local_search(routes[a], dist, nn, with_or_opt, confirm)
     return moves
 
@@ -332,7 +335,8 @@ class TwoOpt(LocalSearch):
         which = self.searched(colony, walks)
         dist = colony.problem.dist
         every = self.confirm == "all"
-        self.moves += local_search_all(walks.routes, which, dist, self._nn, self.or_opt, every)
+        self.moves += local_search_all(walks.routes, which, dist, self._nn, self.or_opt, every,
+                                      colony.stop)  # fmt: skip
         if self.confirm == "best" and which.size:
             best = which[np.argmin(tour_lengths(walks.routes[which], dist))]
             self.moves += local_search(walks.routes[best], dist, self._nn, self.or_opt, True)

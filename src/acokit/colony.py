@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import inspect
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -350,6 +351,9 @@ class Colony:
     steps: int = 0
 
     registry: Registry | None = None
+    #: Set (to 1) when the run's time limit passes, by a timer thread: the walk kernels read
+    #: it once per round and abandon the iteration (`run`).
+    stop: np.ndarray = attrs.field(factory=lambda: np.zeros(1, np.uint8), init=False, repr=False)
     #: The last walk parts and the plugins that may reshape their routes: checked again only
     #: when a plugin hands over other parts (most give the same objects every iteration).
     _parts: list[WalkPart] = attrs.field(factory=list, init=False, repr=False)
@@ -436,8 +440,10 @@ class Colony:
         """One iteration: walks, post-walk, checks, measure, deposit."""
         parts = self._walk_parts()
         walks = self._walk(parts)
+        self._check_stop()
         self.steps += walks.steps
         self.hooks.post_walk(self, walks)
+        self._check_stop()
         if self._shapers:
             self._check_routes(walks, self._shapers)
         self.problem.measure(walks)
@@ -446,6 +452,10 @@ class Colony:
         self._deposit(walks)
         self.hooks.after_deposit(self, walks)
         return walks
+
+    def _check_stop(self) -> None:
+        if self.stop[0]:  # the time limit passed in the walk or post-walk
+            raise _Abandoned
 
     def _record(self, walks: Walks) -> None:
         ranked = walks.ranked()
@@ -532,11 +542,14 @@ class Colony:
     ) -> RunTrace:
         """Initialize and iterate, at most ``n_iterations`` times.
 
-        A budget ends the run at the end of the iteration that reaches it (an iteration is
-        never cut short, so a run may overshoot by up to one iteration): ``time_limit`` wall
-        seconds (``timed_out`` is then set), ``cpu_s`` CPU seconds, ``evaluations`` walks
-        constructed, ``ant_steps`` ant-steps (moves plus backtracks). Clocks and counters start,
-        like ``time_s``, at the initialization, after the history arrays are allocated.
+        A budget ends the run at the end of the iteration that reaches it: ``cpu_s`` CPU
+        seconds, ``evaluations`` walks constructed, ``ant_steps`` ant-steps (moves plus
+        backtracks). ``time_limit`` wall seconds (``timed_out`` is then set) also holds inside
+        an iteration: when it passes during the walks (the kernels poll `stop` once per round)
+        or the post-walk, that iteration is abandoned and not recorded (pheromone that ACS's
+        local update already changed in it stays changed); a limit that passes in a later
+        phase ends the run after that iteration. Clocks and counters start, like ``time_s``,
+        at the initialization, after the history arrays are allocated.
 
         CPU time is ``time.thread_time()``, the CPU of the thread that runs the colony: the walk
         kernels run in it (numba, not parallel), and it charges a run alone whether runs go to
@@ -545,31 +558,20 @@ class Colony:
         """
         self.warm_up()
         trace = RunTrace(self.n_iterations)  # K entries each: for a huge K, not the run's time
+        self.stop[0] = 0
+        timer = None
+        if time_limit is not None:  # daemon: never keeps a process alive
+            timer = threading.Timer(time_limit, self.stop.fill, (1,))
+            timer.daemon = True
         start, cpu0 = time.perf_counter(), time.thread_time()
-        self.initialize()
-        walks = None
-        evals = 0
-        for iteration in range(self.n_iterations):
-            self.iteration = iteration
-            del walks  # free the last iteration's routes before the kernel allocates new ones
-            walks = self.step()
-            evals += walks.success.size
-            trace.record(self.iteration, walks, self.best)
-            if on_iteration is not None:
-                on_iteration(self, walks)
-            cpu = time.thread_time() - cpu0
-            trace.cpu[iteration], trace.evaluations[iteration] = cpu, evals
-            if time_limit is not None and time.perf_counter() - start > time_limit:
-                trace.timed_out = True
-                break
-            if cpu_s is not None and cpu >= cpu_s:
-                trace.stopped_by = "cpu_s"
-            elif evaluations is not None and evals >= evaluations:
-                trace.stopped_by = "evaluations"
-            elif ant_steps is not None and self.steps >= ant_steps:
-                trace.stopped_by = "ant_steps"
-            if trace.stopped_by:
-                break
+        if timer is not None:
+            timer.start()
+        try:
+            evals = self._iterate(trace, start, cpu0, time_limit, on_iteration, cpu_s,
+                                  evaluations, ant_steps)  # fmt: skip
+        finally:
+            if timer is not None:
+                timer.cancel()
         trace.time_s = time.perf_counter() - start
         trace.cpu_s, trace.n_evaluations = time.thread_time() - cpu0, evals
         if trace.stopped_by and trace.iterations_run < self.n_iterations:
@@ -577,6 +579,43 @@ class Colony:
             for name in ("best", "mean", "success_rate", "cpu", "evaluations"):
                 setattr(trace, name, getattr(trace, name)[: trace.iterations_run].copy())
         return trace
+
+    def _iterate(self, trace, start, cpu0, time_limit, on_iteration, cpu_s, evaluations,
+                 ant_steps) -> int:  # fmt: skip
+        """`run`'s loop: initialize and iterate until a budget ends it; the walks built."""
+        evals = 0
+        try:
+            self.initialize()
+            self._check_stop()
+            walks = None
+            for iteration in range(self.n_iterations):
+                self.iteration = iteration
+                del walks  # free the last iteration's routes before the kernel makes new ones
+                walks = self.step()
+                evals += walks.success.size
+                trace.record(self.iteration, walks, self.best)
+                if on_iteration is not None:
+                    on_iteration(self, walks)
+                cpu = time.thread_time() - cpu0
+                trace.cpu[iteration], trace.evaluations[iteration] = cpu, evals
+                if time_limit is not None and time.perf_counter() - start > time_limit:
+                    trace.timed_out = True
+                    break
+                if cpu_s is not None and cpu >= cpu_s:
+                    trace.stopped_by = "cpu_s"
+                elif evaluations is not None and evals >= evaluations:
+                    trace.stopped_by = "evaluations"
+                elif ant_steps is not None and self.steps >= ant_steps:
+                    trace.stopped_by = "ant_steps"
+                if trace.stopped_by:
+                    break
+        except _Abandoned:
+            trace.timed_out = True
+        return evals
+
+
+class _Abandoned(Exception):
+    """The time limit passed inside an iteration (`Colony.stop`): the iteration is dropped."""
 
 
 #: Ants of the throwaway colony of `Colony.warm_up`.

@@ -186,7 +186,9 @@ def run(
                        evaluations=evaluations, ant_steps=ant_steps)  # fmt: skip
     best = colony.best
     reason = ""
-    if best is None:
+    if best is None and trace.timed_out and not trace.iterations_run:
+        reason = "time limit reached before the first iteration ended"
+    elif best is None:
         reason = "time limit reached before any ant" if trace.timed_out else "no ant"
         reason += " reached the goal"
     gap = None

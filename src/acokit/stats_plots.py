@@ -354,7 +354,12 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     right.set_xticks(pos, [f"{100 * t:g}%" for t in order])
     right.set_xlabel("target gap to the optimum")
     right.set_ylabel(f"ERT ({unit})")
-    right.set_yscale("log")
+    if any(line.get_xydata().size for line in right.lines):
+        right.set_yscale("log")
+    else:  # a log axis of nothing cannot be drawn
+        right.set_yticks([])
+        right.text(0.5, 0.5, "no run reached\nany target", transform=right.transAxes,
+                   ha="center", va="center")  # fmt: skip
     right.grid(True, alpha=0.3, which="both")
     right.set_title("expected running time\n(missing: no run reached it)")
     fig.legend(*right.get_legend_handles_labels(), loc="outside lower center",

@@ -103,10 +103,13 @@ def solve(map_file, start, goal, cells, inflate, unknown, threshold, variant, an
                                    "grid maps, not to a .tsp file")  # fmt: skip
         from acokit.tsp.cli import solve_tsp_command
 
-        click.echo(solve_tsp_command(
+        text, found = solve_tsp_command(
             map_file, variant=variant, ants=ants, iterations=iterations, seed=seed,
             params=params, time_limit=time_limit, optimum=optimum, as_json=as_json,
-        ))  # fmt: skip
+        )  # fmt: skip
+        click.echo(text)
+        if not found:
+            sys.exit(EXIT_NO_PATH)
         return
     if start is None or goal is None:
         raise click.UsageError(f"a grid map needs --start X,Y and --goal X,Y: {map_file}")

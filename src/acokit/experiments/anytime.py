@@ -52,18 +52,18 @@ def check_targets(targets: Sequence[float]) -> tuple[float, ...]:
     return out
 
 
-def gap_histories(runs: pd.DataFrame) -> list[np.ndarray]:
-    """Per run, the best-so-far gap to the optimum per iteration (NaN before a path)."""
-    missing = [c for c in ("history_best", "optimum") if c not in runs.columns]
+def _need(runs: pd.DataFrame, *columns: str) -> None:
+    missing = [c for c in columns if c not in runs.columns]
     if missing:
         raise ConfigError(f"anytime curves need the runs' {', '.join(missing)} column(s)")
+
+
+def gap_histories(runs: pd.DataFrame) -> list[np.ndarray]:
+    """Per run, the best-so-far gap to the optimum per iteration (NaN before a path)."""
+    _need(runs, "history_best", "optimum")
     out = []
     for hist, opt in zip(runs["history_best"], runs["optimum"], strict=True):
-        if isinstance(hist, str):  # a runs CSV (acokit experiment runs): JSON, null = no path
-            hist = json.loads(hist)
-        if not isinstance(hist, list | tuple | np.ndarray):
-            raise ConfigError(f"history_best must be a list of lengths per iteration: {hist!r}")
-        h = np.array([math.nan if v is None else v for v in hist], float)
+        h = _numbers(hist, "history_best")
         if opt is None or not np.isfinite(opt) or opt <= 0:
             out.append(np.full(h.shape, math.nan))
         else:
@@ -87,12 +87,24 @@ def check_x(x: str) -> str:
     return x
 
 
-def _listed(value) -> list:
-    if isinstance(value, str):  # a runs CSV (acokit experiment runs): JSON
-        value = json.loads(value)
+def _numbers(value, column: str) -> np.ndarray:
+    """A per-iteration history as floats: a list (a store's), its JSON (a runs CSV's; null =
+    no path yet), or nothing (NaN: an empty history); anything else is one line naming it."""
+    shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
+    if isinstance(value, str):
+        try:
+            value = json.loads(value)
+        except ValueError:
+            raise ConfigError(f"{column} must be a JSON list of numbers per iteration: "
+                              f"{shown}") from None  # fmt: skip
     if value is None or (isinstance(value, float) and math.isnan(value)):
-        return []
-    return [math.nan if v is None else v for v in value]
+        return np.empty(0)
+    try:
+        if not isinstance(value, list | tuple | np.ndarray):
+            raise TypeError
+        return np.array([math.nan if v is None else v for v in value], float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{column} must be a list of numbers per iteration: {shown}") from None
 
 
 def x_histories(runs: pd.DataFrame, x: str = "iterations") -> list[np.ndarray]:
@@ -101,14 +113,15 @@ def x_histories(runs: pd.DataFrame, x: str = "iterations") -> list[np.ndarray]:
     evaluations per iteration gets ``iteration x ants`` (what every built-in colony makes);
     CPU times cannot be made up, so runs without them are refused."""
     check_x(x)
-    lengths = [len(_listed(h)) for h in runs["history_best"]]
+    _need(runs, "history_best", *(("ants",) if x == "evaluations" else ()))
+    lengths = [len(_numbers(h, "history_best")) for h in runs["history_best"]]
     if x == "iterations":
         return [np.arange(1.0, n + 1) for n in lengths]
     column = {"evaluations": "history_evaluations", "cpu": "history_cpu_s"}[x]
     values = runs[column] if column in runs.columns else [None] * len(runs)
     out = []
     for n, ants, h in zip(lengths, runs["ants"], values, strict=True):
-        h = np.asarray(_listed(h), float)
+        h = _numbers(h, column)
         if len(h) < n and x == "evaluations":
             h = np.arange(1.0, n + 1) * float(ants)
         elif len(h) < n:
@@ -121,6 +134,7 @@ def x_histories(runs: pd.DataFrame, x: str = "iterations") -> list[np.ndarray]:
 def _spent(runs: pd.DataFrame, x: str, xs: list[np.ndarray]) -> np.ndarray:
     """Per run, the x value it ended with (a run that missed a target spent all of it)."""
     if x == "iterations":
+        _need(runs, "iterations_run")
         return runs["iterations_run"].to_numpy(float)
     column = {"evaluations": "evaluations", "cpu": "cpu_s"}[x]
     total = runs[column].to_numpy(float) if column in runs.columns else np.full(len(runs), np.nan)
@@ -157,11 +171,15 @@ def ecdf(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
     evaluations (what IOHprofiler counts) or CPU time (what ACOTSP and irace budget)."""
     if not len(runs):
         raise ConfigError("no runs to draw anytime curves from")
+    _need(runs, "variant", "budget", "history_best", "optimum")
     times = hitting_times(runs, targets, x)
     config = _config(runs).to_numpy()
     col = X_COLUMN[x]
     if x == "iterations":
-        grid = np.arange(1, max(len(_listed(h)) for h in runs["history_best"]) + 1)
+        grid = np.arange(1, max(len(_numbers(h, "history_best")) for h in runs["history_best"]) + 1)
+        if not grid.size:
+            raise ConfigError("no run recorded an iteration (every history_best is empty): "
+                              "no anytime curve to draw")  # fmt: skip
     else:
         spent = _spent(runs, x, x_histories(runs, x))
         grid = np.unique(np.concatenate([times[np.isfinite(times)], [spent.max()]]))

@@ -125,13 +125,14 @@ class GridProblem:
         if edge is not None:
             eta_beta = eta_beta * edge
         (routes, sizes, success, steps, dead_ends), state = self.walk(
-            parts, colony.tau, colony.eta, eta_beta, turn, colony.n_ants, colony.rng
+            parts, colony.tau, colony.eta, eta_beta, turn, colony.n_ants, colony.rng, colony.stop
         )
         return Walks(routes, sizes, success, steps=int(steps), dead_ends=dead_ends, ant_state=state)
 
-    def walk(self, parts, tau, eta, eta_beta, turn, n_ants, rng):
+    def walk(self, parts, tau, eta, eta_beta, turn, n_ants, rng, stop=None):
         """One call of the composed walk kernel (`acokit.grid.walk.walk`); the kernel's
-        outputs and the per-ant state."""
+        outputs and the per-ant state. ``stop``: the kernel's (1,) uint8 flag that abandons
+        the walk once set (`Colony.stop`)."""
         turn = np.ones((9, 8)) if turn is None else turn
         for name, array, shape in (("tau", tau, (self.n_nodes, 8)), ("eta_beta", eta_beta,
                                    (self.n_nodes, 8)), ("turn", turn, (9, 8))):  # fmt: skip
@@ -142,7 +143,7 @@ class GridProblem:
             grid_walk, parts, n_ants, self.moves, self.neighbors, tau, eta,
             np.ascontiguousarray(eta_beta, dtype=np.float64), np.ascontiguousarray(turn),
             self._mirror, self.start, self.goal, n_ants, max_steps, self.n_free,
-            rng_pointers(rng), self.width,
+            rng_pointers(rng), np.zeros(1, np.uint8) if stop is None else stop, self.width,
         )  # fmt: skip
 
     def _eta_beta(self, eta: np.ndarray, beta: float) -> np.ndarray:

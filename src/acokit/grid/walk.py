@@ -158,9 +158,14 @@ CONTEXT = WalkContext.declared("grid walk", GridWalk)
 
 
 def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants, max_steps,
-         capacity, rng, width, Ps, As):  # fmt: skip
+         capacity, rng, stop, width, Ps, As):  # fmt: skip
     """Build ``n_ants`` walks from ``start``; see
     [`GridProblem.construct`][acokit.GridProblem.construct].
+
+    ``stop`` is a (1,) uint8 flag read once per ant while the walks are laid out and once
+    per round (a time limit's timer sets it from another thread: the kernel runs without
+    the GIL); once set, the walk ends at once and returns no routes (0 rows), its other
+    outputs to be thrown away.
 
     Returns:
         routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
@@ -186,7 +191,9 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     node_of = np.empty(n_ants, dtype=np.int64)
     last_slot = np.empty(n_ants, dtype=np.int64)
     success = np.empty(n_ants, dtype=np.bool_)
-    for k in range(n_ants):
+    for k in range(n_ants):  # touches every row's pages: for a huge colony, seconds
+        if stop[0] != 0:
+            break
         routes[k, 0] = start
         slots[k, 0] = 8
         visited[k, start + pad] = 1
@@ -212,12 +219,14 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     order = np.empty(n_ants, dtype=np.int64)  # the ants of the batch still walking, in order
     steps = 0
     for first in range(0, 0 if start == goal else n_ants, batch):  # none at the goal already
+        if stop[0] != 0:
+            break
         for j in range(batch):
             order[j] = first + j
             begin_(ctx, Ps, As, first + j)
         live = batch
         rounds = 0
-        while live > 0 and rounds < max_steps:
+        while live > 0 and rounds < max_steps and stop[0] == 0:
             rounds += 1
             steps += live
             n = 0
@@ -286,13 +295,16 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
                 order[n] = k
                 n += 1
             live = n
+        if stop[0] != 0:  # abandoned: no ant ends
+            break
         for j in range(live):  # out of steps
             end_(ctx, Ps, As, order[j])
+    rows = 0 if stop[0] != 0 else n_ants  # an abandoned walk's routes are not copied
     longest = 0
-    for k in range(n_ants):
+    for k in range(rows):
         longest = max(longest, sizes[k])
-    out = np.empty((n_ants, longest), dtype=np.int32)
-    for k in range(n_ants):  # element by element: a slice copy compiles a shape check's
+    out = np.empty((rows, longest), dtype=np.int32)
+    for k in range(rows):  # element by element: a slice copy compiles a shape check's
         for i in range(sizes[k]):  # error message, a second of a cold start
             out[k, i] = routes[k, i]
         for i in range(sizes[k], longest):
@@ -353,7 +365,7 @@ def walk_colony(
     out, _ = compose.walk(
         sys.modules[__name__], [part], n_ants, moves, neighbors, tau, eta_beta, eta_beta, turn,
         np.full((n, 8), -1, dtype=np.int32), int(start), int(goal), int(n_ants),
-        int(max_steps), int(capacity), rng_pointers(rng), int(width),
+        int(max_steps), int(capacity), rng_pointers(rng), np.zeros(1, np.uint8), int(width),
     )  # fmt: skip
     return out
 

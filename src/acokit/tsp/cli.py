@@ -20,8 +20,9 @@ def solve_tsp_command(
     time_limit: float | None,
     optimum: float | None,
     as_json: bool,
-) -> str:
-    """Solve the instance at ``path``; one JSON object or one summary line."""
+) -> tuple[str, bool]:
+    """Solve the instance at ``path``; one JSON object or one summary line, and whether a
+    tour was found."""
     problem = TSPProblem(path)
     result = solve_tsp(
         problem,
@@ -33,6 +34,5 @@ def solve_tsp_command(
         optimum=optimum,
         time_limit=time_limit,
     )
-    if as_json:
-        return json.dumps(result_dict(result, problem))
-    return summary(result, problem)
+    text = json.dumps(result_dict(result, problem)) if as_json else summary(result, problem)
+    return text, result.success

@@ -153,9 +153,11 @@ def _tour_step(ctx, Ps, As, a, weights, cum, free):
     moved_(ctx, Ps, As, a, city, slot, nxt)
 
 
-def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, Ps, As):
+def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, stop, Ps, As):
     """Build ``n_ants`` tours from random cities, each ant one city per step (all ants in
-    lockstep, or one after another when SEQUENTIAL); see `TSPProblem.construct`.
+    lockstep, or one after another when SEQUENTIAL); see `TSPProblem.construct`. ``stop``
+    is read as in the grid's walk, once per ant laid out and once per step of all ants:
+    once set, the tours are abandoned unfinished (rows of garbage, to be thrown away).
 
     Returns:
         routes (n_ants, n) int32, each row a permutation of ``0..n-1``.
@@ -165,6 +167,8 @@ def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, Ps, As
     visited = np.zeros((n_ants, n), dtype=np.bool_)
     node_of = np.empty(n_ants, dtype=np.int64)
     for a in range(n_ants):
+        if stop[0] != 0:
+            break
         first = min(int(draw(rng) * n), n - 1)
         routes[a, 0] = first
         visited[a, first] = True
@@ -185,11 +189,17 @@ def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, Ps, As
     prepare_(ctx, Ps, As)
     batch = 1 if SEQUENTIAL else n_ants  # lockstep: one batch of all ants
     for first in range(0, n_ants, batch):
+        if stop[0] != 0:
+            break
         for a in range(first, first + batch):
             begin_(ctx, Ps, As, a)
         for _ in range(1, n):
+            if stop[0] != 0:
+                break
             for a in range(first, first + batch):
                 _tour_step(ctx, Ps, As, a, weights, cum, free)
+        if stop[0] != 0:  # abandoned: no ant ends
+            break
         for a in range(first, first + batch):
             success[a] = True
             end_(ctx, Ps, As, a)
@@ -313,6 +323,6 @@ def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_
     turn = np.ones((neighbors.shape[1] + 1, neighbors.shape[1]))
     routes, _ = compose.walk(
         sys.modules[__name__], [part], n_ants, neighbors, reverse, dist, tau, eta_beta,
-        eta_beta, turn, n_ants, rng_pointers(rng),
+        eta_beta, turn, n_ants, rng_pointers(rng), np.zeros(1, np.uint8),
     )  # fmt: skip
     return routes

@@ -98,7 +98,7 @@ class TSPProblem:
         m = colony.n_ants
         routes, state = compose.walk(
             kernels, parts, m, self.neighbors, self.reverse, self.dist, colony.tau, colony.eta,
-            np.ascontiguousarray(eta_beta), self._turn, m, rng_pointers(colony.rng),
+            np.ascontiguousarray(eta_beta), self._turn, m, rng_pointers(colony.rng), colony.stop,
         )  # fmt: skip
         sizes = np.full(m, self.n_nodes, dtype=np.int32)
         return Walks(routes, sizes, np.ones(m, dtype=bool), steps=m * (self.n_nodes - 1),

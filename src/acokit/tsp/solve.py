@@ -124,6 +124,8 @@ def result_dict(result: Result, problem: TSPProblem) -> dict[str, Any]:
 def summary(result: Result, problem: TSPProblem) -> str:
     """One line for a human: the tour's length, its gap and the time."""
     head = f"{result.variant}: {problem.name} ({problem.n_nodes} cities)"
+    if not result.success:
+        return f"{head}: no tour ({result.reason}); {result.time_s:.3f} s"
     gap = ""
     if result.gap is not None:
         gap = f", optimum {result.optimum:g} (gap {100 * result.gap:+.2f}%)"
