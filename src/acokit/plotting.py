@@ -88,6 +88,10 @@ STYLE = {
     "xtick.major.size": 2.5, "ytick.major.size": 2.5, "legend.frameon": False,
     "figure.constrained_layout.h_pad": 0.02, "figure.constrained_layout.w_pad": 0.02,
 }  # fmt: skip
+#: How text is written into a file, applied by [save][acokit.plotting.save]: TrueType (Type 42)
+#: fonts embedded in PDF and PostScript (publishers' checks, IEEE PDF eXpress among them,
+#: reject the Type 3 fonts matplotlib embeds by default) and SVG text kept as text, not paths.
+TEXT_OUTPUT = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none"}
 #: Okabe & Ito's colour-blind-safe palette, paired with line styles and markers so that
 #: lines stay apart in greyscale and where they coincide.
 LINE_STYLES = (
@@ -114,6 +118,10 @@ _HEAT_PATH_STYLE = {"color": "white", "linewidth": 1.2, "zorder": 5,
                                      patheffects.Normal()]}  # fmt: skip
 _WALK_STYLE = {"color": "#0072B2", "linewidth": 0.6, "alpha": 0.35, "zorder": 3}
 _HATCH_MAX_SIDE = 32  # beyond this, cells are too small for a hatch to read
+#: Axis labels of a map: x = column, y = row, in cells (a cell is the unit of length).
+CELL_LABELS = ("x (cells)", "y (cells)")
+_WIDE = 5.0  # inches: narrower figures (a column) stack or wrap their panels
+_NARROW_PANELS = 3  # Fig. 2's variants per row in a narrow figure
 
 Progress = Callable[[str], None]
 
@@ -404,8 +412,8 @@ def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None, cells: bool = True
                   linewidth=0.3, zorder=0.5, gid="cells")  # fmt: skip
     ax.xaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
     ax.yaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(CELL_LABELS[0])
+    ax.set_ylabel(CELL_LABELS[1])
 
 
 def _hatch_obstacles(ax: Axes, grid: Grid) -> None:
@@ -458,17 +466,29 @@ def _path_of(item: Result | Any) -> Any:
     return item.path if isinstance(item, Result) else item
 
 
-def _title(name: str, res: Result, sep: str = ": ") -> str:
+def _title(name: str, res: Result, sep: str = ": ", narrow: bool = False) -> str:
+    """A panel's title: the display name, the length and the turns; ``narrow`` (a panel under
+    an inch wide) puts "(approx.)", the length and the turns on lines of their own."""
+    shown = display_name(name)
+    if narrow:
+        shown = shown.replace(" (approx.)", "\n(approx.)")
+        sep = "\n"
     if not res.success:
-        return f"{display_name(name)}{sep}no path"
-    return f"{display_name(name)}{sep}L = {res.length:.2f}, {res.turns} turns"
+        return f"{shown}{sep}no path"
+    turns = f"{res.turns} turns"
+    return f"{shown}{sep}L = {res.length:.2f}{sep if narrow else ', '}{turns}"
 
 
-def _outer_labels(axes: np.ndarray) -> None:
-    """Tick labels and axis labels only on the left column and the bottom row."""
+def _outer_labels(axes: np.ndarray, panels: int | None = None) -> None:
+    """Tick labels and axis labels only on the left column and the lowest panel of each
+    column; with ``panels`` (Fig. 2's variants, two rows each, filled row by row) a column
+    whose last block is empty keeps its labels on the block above."""
     n_rows, n_cols = axes.shape
     for (r, c), ax in np.ndenumerate(axes):
-        if r < n_rows - 1:
+        lowest = n_rows - 1
+        if panels is not None:  # rows come in pairs: path, pheromone
+            lowest = 2 * ((panels - 1 - c) // n_cols) + 1 if c < panels else -1
+        if r < lowest:
             ax.tick_params(labelbottom=False)
             ax.set_xlabel("")
         if c > 0:
@@ -516,16 +536,84 @@ def path_figure(
     """
     grid = load_grid(grid)
     width = figure_width(size)
-    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.3), layout="constrained")
+    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.55), layout="constrained")
     ax = fig.subplots()
     draw_map(ax, grid)
-    for walk in (walks.paths if isinstance(walks, WalkRecorder) else walks or ()):
+    shown = list(walks.paths if isinstance(walks, WalkRecorder) else walks or ())
+    for walk in shown:
         draw_path(ax, walk, gid="walk", **_WALK_STYLE)
     draw_path(ax, _path_of(result))
     draw_endpoints(ax, start, goal, scale=1.3)
     if title is None and isinstance(result, Result):
         title = _title(result.variant, result)
     ax.set_title(title or "")
+    name = display_name(result.variant) if isinstance(result, Result) else None
+    handles = [mpl.lines.Line2D([], [], **{**_PATH_STYLE, "zorder": None},
+                                label=f"best path ({name})" if name else "path")]  # fmt: skip
+    if shown:
+        when = (f" of iteration {walks.iteration + 1}" if isinstance(walks, WalkRecorder)
+                else "")  # fmt: skip
+        handles.append(mpl.lines.Line2D([], [], **{**_WALK_STYLE, "zorder": None, "alpha": 0.6},
+                                        label=f"ants' walks{when}"))  # fmt: skip
+    handles += ax.get_legend_handles_labels()[0]  # start, goal
+    handles.append(_obstacle_handle())
+    fig.legend(handles=handles, loc="outside lower center",
+               ncols=3 if width < _WIDE else 5).set_gid("legend")  # fmt: skip
+    return fig
+
+
+def _obstacle_handle() -> Patch:
+    return Patch(facecolor=_OBSTACLE_CMAP(0), edgecolor="#b0b0b0", hatch="/////",
+                 linewidth=0, label="obstacle")  # fmt: skip
+
+
+@_styled
+def map_figure(
+    grid: Grid | str | Path | np.ndarray,
+    start: tuple[int, int] | None = None,
+    goal: tuple[int, int] | None = None,
+    title: str | None = None,
+    size: str | float = "column",
+) -> Figure:
+    """The paper's Fig. 1: the map, obstacles dark and hatched on white free cells, with
+    the cell grid; start and goal marked when given.
+
+    Args:
+        grid: the map (Grid, map file or obstacle array).
+        start: the start ``(x, y)``, or None.
+        goal: the goal ``(x, y)``, or None.
+        title: defaults to the map's name and size in cells.
+        size: ``"column"`` (3.5 in wide; the paper prints Fig. 1 at 0.6 of a column, 2.1 in),
+            ``"page"`` (7.16 in) or a width in inches.
+
+    Raises:
+        ConfigError: a start or goal outside the map or on an obstacle.
+    """
+    grid = load_grid(grid)
+    for what, point in (("start", start), ("goal", goal)):
+        if point is not None:
+            x, y = point
+            if not (0 <= x < grid.width and 0 <= y < grid.height):
+                raise ConfigError(f"{what} {x},{y} is outside the {grid.width}x{grid.height} map")
+            if not grid.free[y, x]:
+                raise ConfigError(f"{what} {x},{y} is an obstacle")
+    width = figure_width(size)
+    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.55), layout="constrained")
+    ax = fig.subplots()
+    draw_map(ax, grid)
+    if start is not None:
+        ax.plot([start[0]], [start[1]], "o", color="#009E73", markersize=7.8, markeredgecolor="k",
+                markeredgewidth=0.6, gid="start", zorder=6, label="start")  # fmt: skip
+    if goal is not None:
+        ax.plot([goal[0]], [goal[1]], "*", color="#F0E442", markersize=11.7, markeredgecolor="k",
+                markeredgewidth=0.6, gid="goal", zorder=6, label="goal")  # fmt: skip
+    ax.set_title(title if title is not None else
+                 f"{grid.name or 'map'}: {grid.width} x {grid.height} cells, "
+                 f"{int((~grid.free).sum())} blocked")  # fmt: skip
+    free = Patch(facecolor="white", edgecolor="#808080", linewidth=0.5, label="free")
+    blocked = [_obstacle_handle()] if (~grid.free).any() else []
+    handles = [free, *blocked, *ax.get_legend_handles_labels()[0]]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles)).set_gid("legend")
     return fig
 
 
@@ -645,7 +733,7 @@ def pheromone_figure(
     direction: str = "in",
     normalise: bool = False,
     cmap: str = "viridis",
-    colorbar: str = "each",
+    colorbar: str = "shared",
     size: str | float = "page",
     title: str | None = None,
 ) -> Figure:
@@ -665,14 +753,17 @@ def pheromone_figure(
         direction: over moves ``"in"`` to the cell or ``"out"`` of it.
         normalise: divide each panel by its own maximum (shape, not level, is compared).
         cmap: a matplotlib colormap; the default, viridis, is perceptually uniform.
-        colorbar: ``"each"`` (a colour bar per panel, each scaled to its own maximum) or
-            ``"shared"`` (one scale from 0 to the largest value of all panels and one
-            labelled colour bar, so that levels can be compared between algorithms).
-        size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+        colorbar: ``"shared"`` (the default: one scale from 0 to the largest value of all
+            panels and one labelled colour bar, so that levels can be compared between
+            algorithms) or ``"each"`` (a colour bar per panel, each scaled to its own
+            maximum; at a column's width only for up to two panels).
+        size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in; three variants to a row,
+            a row of paths above a row of heat maps) or a width in inches.
         title: a figure title (suptitle), e.g. the map and the budget; none by default.
     """
     if colorbar not in ("each", "shared"):
         raise ConfigError(f"'colorbar' must be each or shared: {colorbar!r}")
+    _check_cmap(cmap)
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
     items = list(results.items()) if isinstance(results, Mapping) else [
@@ -680,31 +771,49 @@ def pheromone_figure(
     ]
     if not items:
         raise ConfigError("pheromone_figure needs at least one result")
+    width = figure_width(size)
+    per_row = len(items) if width >= _WIDE else min(len(items), _NARROW_PANELS)
+    if colorbar == "each" and width < _WIDE and len(items) > 2:
+        raise ConfigError(f"a colour bar per panel does not fit {len(items)} panels at "
+                          f"{width:g} in: use the shared colour bar, or size page "
+                          f"({SIZES['page']} in)")  # fmt: skip
     values = [cell_pheromone(problem, res.pheromone, reduce, direction) for _, res in items]
     if normalise:
         values = [normalised(v) for v in values]
     where = {"in": "into", "out": "out of"}[direction]
     label = f"pheromone{' / panel max' if normalise else ''} ({reduce} {where} cell)"
-    bars = 0.75 if colorbar == "shared" else 0.3 * len(items)
-    fig, axes = _map_figure(grid, 2, len(items), size, 2, colorbar=bars, titled_rows=1)
+    blocks = math.ceil(len(items) / per_row)
+    bars = 0.75 if colorbar == "shared" else 0.3 * per_row
+    narrow = width < _WIDE
+    titles = [_title(name, res, sep="\n", narrow=narrow) for name, res in items]
+    lines = max(t.count("\n") + 1 for t in titles)
+    fig, axes = _map_figure(grid, 2 * blocks, per_row, size, lines, colorbar=bars,
+                            titled_rows=blocks)  # fmt: skip
+    for ax in axes.flat:
+        ax.set_axis_off()
     top_all = max((np.nanmax(v) for v in values if np.isfinite(v).any()), default=1.0) or 1.0
-    for col, ((name, res), cells) in enumerate(zip(items, values, strict=True)):
-        top, bottom = axes[0, col], axes[1, col]
+    for k, ((name, res), cells) in enumerate(zip(items, values, strict=True)):
+        block, col = divmod(k, per_row)
+        top, bottom = axes[2 * block, col], axes[2 * block + 1, col]
+        top.set_axis_on()
+        bottom.set_axis_on()
         draw_map(top, grid)
         draw_path(top, res.path)
         draw_endpoints(top, start, goal)
-        top.set_title(_title(name, res, sep="\n"), fontsize=STYLE["xtick.labelsize"])
+        top.set_title(titles[k], fontsize=STYLE["xtick.labelsize"])
         vmax = top_all if colorbar == "shared" else None
         image = draw_heat(bottom, cells, cmap=cmap, vmin=0.0, vmax=vmax)
         draw_map(bottom, grid, cells=False)
         draw_path(bottom, res.path, **_HEAT_PATH_STYLE)
         draw_endpoints(bottom, start, goal)
         if colorbar == "each":
-            _colorbar(fig, image, bottom, label if col == len(items) - 1 else "",
+            _colorbar(fig, image, bottom, label if col == per_row - 1 else "",
                       shrink=0.9, pad=0.02)  # fmt: skip
-    _outer_labels(axes)
+    _outer_labels(axes, len(items))
     if colorbar == "shared":
-        _colorbar(fig, image, list(axes[1]), label, shrink=0.9, pad=0.02)
+        heat_axes = [axes[2 * b + 1, c] for b in range(blocks) for c in range(per_row)
+                     if b * per_row + c < len(items)]  # fmt: skip
+        _colorbar(fig, image, heat_axes, label, shrink=0.9 if blocks == 1 else 0.6, pad=0.02)
     if title:
         fig.suptitle(title, wrap=True)
     return fig
@@ -748,7 +857,7 @@ def convergence_figure(
     """
     if spread not in ("minmax", "std"):
         raise ConfigError(f"'spread' must be minmax or std: {spread!r}")
-    ylabel = "path length"
+    ylabel = "path length (cells)"
     found: float | None = _common_optimum(runs) if isinstance(runs, Mapping) else None
     if not isinstance(runs, Mapping):
         frame = load_results(runs)
@@ -956,7 +1065,7 @@ def initial_pheromone_figure(
     for k in range(len(names), axes.size):  # an empty slot: its column's last panel is bottom
         above = axes.flat[k - n_cols]
         above.tick_params(labelbottom=True)
-        above.set_xlabel("x")
+        above.set_xlabel(CELL_LABELS[0])
     _colorbar(fig, image, list(axes.flat), "initial pheromone / max", shrink=0.9, pad=0.02)
     if title:
         fig.suptitle(title, wrap=True)
@@ -982,7 +1091,7 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
     problem = load_problem(problem)
     coords = problem.instance.coords
     width = figure_width(size)
-    fig = Figure(figsize=(width, width * 0.95), layout="constrained")
+    fig = Figure(figsize=(width, width * 0.95 + 0.25), layout="constrained")
     ax = fig.subplots()
     if optimal is not None:
         if isinstance(optimal, str | Path):
@@ -1001,7 +1110,7 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
             markeredgecolor="k", markeredgewidth=0.6, gid="start", zorder=7,
             label="city 1")  # fmt: skip
     ax.set_aspect("equal")
-    ax.legend(loc="best")
+    fig.legend(loc="outside lower center", ncols=3).set_gid("legend")  # off the cities
     if title is None and isinstance(result, Result):
         gap = f" (gap {100 * result.gap:+.2f}%)" if result.gap is not None else ""
         title = f"{display_name(result.variant)} on {problem.name}: {result.length:g}{gap}"
@@ -1267,7 +1376,8 @@ def save(fig: Figure, path: str | Path, dpi: int = 300,
          inputs: Iterable[str | Path] = ()) -> Path:  # fmt: skip
     """Write ``fig`` as PNG, SVG or PDF, chosen by the suffix, by `acokit.outputs`' rule:
     never over one of ``inputs``, a store or anything but a regular file, atomically, through
-    a symlink; the folder must exist.
+    a symlink; the folder must exist. Fonts are embedded as TrueType (Type 42) in a PDF and
+    SVG text stays text (`TEXT_OUTPUT`), as publishers require.
 
     Args:
         fig: the figure.
@@ -1291,7 +1401,8 @@ def save(fig: Figure, path: str | Path, dpi: int = 300,
             f"figure file must end in {', '.join('.' + f for f in FORMATS)}: {str(path)!r}"
         )
     try:
-        replace_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), inputs)
+        with mpl.rc_context(TEXT_OUTPUT):  # read when the file is written, not when drawn
+            replace_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), inputs)
     except ValueError as exc:
         if not _from_mathtext(exc):
             raise

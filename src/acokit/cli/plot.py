@@ -117,15 +117,50 @@ def _output(func: Callable) -> Callable:
                         callback=_figure_file, help="Figure file: .png, .svg or .pdf.")(checked)  # fmt: skip
 
 
+#: --dpi's range: below 50 a PNG is unreadable, above 2400 it is only large.
+DPI_RANGE = (50, 2400)
+
+
+def _output_options(func: Callable) -> Callable:
+    """--dpi (and --output, --quiet through `_output`)."""
+    return click.option("--dpi", default=300, show_default=True, type=click.IntRange(*DPI_RANGE),
+                        help="Resolution of a PNG, in dots per inch (PDF and SVG are vector; "
+                             "their heat maps keep one pixel per cell).")(_output(func))  # fmt: skip
+
+
+def _cmap(ctx, param, value: str) -> str:
+    """Click callback: a matplotlib colormap, or one line naming the close ones."""
+    import difflib
+
+    import matplotlib as mpl
+
+    if value in mpl.colormaps:
+        return value
+    close = difflib.get_close_matches(value, list(mpl.colormaps), n=3)
+    from acokit.plotting import UNIFORM_CMAPS
+
+    hint = f"did you mean {', '.join(close)}?" if close else \
+        f"perceptually uniform: {', '.join(UNIFORM_CMAPS)}"  # fmt: skip
+    raise click.BadParameter(f"{value!r} is not a matplotlib colormap; {hint}")
+
+
+def _cmap_option(func: Callable) -> Callable:
+    return click.option("--cmap", default="viridis", show_default=True, callback=_cmap,
+                        metavar="NAME", help="Colormap of the heat maps (any matplotlib "
+                        "colormap; viridis, cividis, plasma, inferno and magma are "
+                        "perceptually uniform).")(func)  # fmt: skip
+
+
 def _progress(quiet: bool) -> Callable[[str], None] | None:
     return None if quiet else functools.partial(click.echo, err=True)
 
 
-def _write(fig: Any, output: str, quiet: bool) -> None:
+def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
     from acokit import plotting
     from acokit.cli import path_inputs
 
-    path = plotting.save(fig, output, inputs=path_inputs(click.get_current_context(), "output"))
+    path = plotting.save(fig, output, dpi=dpi,
+                         inputs=path_inputs(click.get_current_context(), "output"))  # fmt: skip
     if not quiet:
         click.echo(f"wrote {path}", err=True)
 
@@ -146,6 +181,22 @@ def plot() -> None:
     """Draw figures: paths, pheromone maps, convergence, initial pheromone, ablations."""
 
 
+@plot.command(name="map", short_help="The map itself, start and goal marked (Fig. 1).")
+@click.argument("map_file", metavar="MAP", type=click.Path(dir_okay=False))
+@click.option("--start", callback=_point, default=None, help="Mark this start point X,Y.")
+@click.option("--goal", callback=_point, default=None, help="Mark this goal point X,Y.")
+@_title_option
+@_size("column")
+@_output_options
+def map_(map_file, start, goal, title, size, output, quiet, dpi):
+    """The map: obstacles dark and hatched, free cells white, the cell grid, and the start
+    and goal when given: the paper's Fig. 1 (an example map of the dataset)."""
+    from acokit import plotting
+
+    fig = plotting.map_figure(acokit.read_map(map_file), start, goal, title=title, size=size)
+    _write(fig, output, quiet, dpi)
+
+
 @plot.command(short_help="The best path of one run on its map.")
 @_instance
 @_budget
@@ -154,9 +205,9 @@ def plot() -> None:
 @click.option("--walks", "walks_of", type=click.IntRange(min=1), default=None, metavar="K",
               help="Also draw every ant's walk of iteration K (1 = first).")
 @_size("column")
-@_output
+@_output_options
 def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, size, output,
-         quiet):  # fmt: skip
+         quiet, dpi):  # fmt: skip
     """The map with the best path of one run, start and goal marked."""
     from acokit import plotting
 
@@ -173,7 +224,7 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
         progress(f"{result.variant} seed {seed}: "
                  f"{f'{result.length:.3f}' if result.success else 'no path'}")  # fmt: skip
     fig = plotting.path_figure(grid, result, start, goal, walks=recorder, size=size)
-    _write(fig, output, quiet)
+    _write(fig, output, quiet, dpi)
 
 
 @plot.command(short_help="Paths and final pheromone of variants (Fig. 2).")
@@ -187,15 +238,17 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
 @click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
               help="Reduce over moves into the cell or out of it.")
 @click.option("--normalise", is_flag=True, help="Divide each panel by its maximum.")
-@click.option("--colorbar", default="each", show_default=True,
-              type=click.Choice(["each", "shared"]),
-              help="A colour bar per panel, or one scale shared by all panels so that "
-                   "pheromone levels compare between algorithms.")  # fmt: skip
+@click.option("--colorbar", default="shared", show_default=True,
+              type=click.Choice(["shared", "each"]),
+              help="One scale shared by all panels, so that pheromone levels compare between "
+                   "algorithms, or a colour bar per panel, each scaled to its own maximum "
+                   "(at column width only for up to two variants).")  # fmt: skip
+@_cmap_option
 @_size("page")
 @_title_option
-@_output
+@_output_options
 def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_names, reduce,
-              direction, normalise, colorbar, size, title, output, quiet):  # fmt: skip
+              direction, normalise, colorbar, cmap, size, title, output, quiet, dpi):  # fmt: skip
     """Paths (top) and final pheromone heat maps (bottom) of several variants: the paper's
     Fig. 2."""
     from acokit import plotting
@@ -206,8 +259,9 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
     results = {name: rs[0] for name, rs in runs.items()}
     fig = plotting.pheromone_figure(grid, start, goal, results, corner=corner, reduce=reduce,
                                     direction=direction, normalise=normalise,
-                                    colorbar=colorbar, size=size, title=title)  # fmt: skip
-    _write(fig, output, quiet)
+                                    colorbar=colorbar, cmap=cmap, size=size,
+                                    title=title)  # fmt: skip
+    _write(fig, output, quiet, dpi)
 
 
 @plot.command(short_help="Length per iteration over runs (Fig. 4).")
@@ -223,9 +277,9 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
               help="Band over repetitions: min-max, or mean +- 1 SD (clipped at 0).")
 @_size("column")
 @_title_option
-@_output
+@_output_options
 def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_names,
-                repetitions, spread, size, title, output, quiet):  # fmt: skip
+                repetitions, spread, size, title, output, quiet, dpi):  # fmt: skip
     """Best-so-far and mean path length per iteration, mean and band over runs, with the
     optimum: the paper's Fig. 4."""
     from acokit import plotting
@@ -234,7 +288,7 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
     runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
                                  seed, repetitions, corner, _progress(quiet))  # fmt: skip
     _write(plotting.convergence_figure(runs, spread=spread, size=size, title=title), output,
-           quiet)  # fmt: skip
+           quiet, dpi)  # fmt: skip
 
 
 @plot.command(short_help="A TSP instance's best tour.")
@@ -249,8 +303,8 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
               help="Draw this .opt.tour dashed beneath [default: NAME.opt.tour beside the "
                    "file, if any].")  # fmt: skip
 @_size("column")
-@_output
-def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, quiet):
+@_output_options
+def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, quiet, dpi):
     """A TSP instance's best tour (TSPLIB .tsp file), optionally over the optimal one."""
     from pathlib import Path
 
@@ -267,7 +321,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
         progress(f"{result.variant} seed {seed}: {result.length:g}")
     beside = Path(tsp_file).with_suffix(".opt.tour")
     optimal = optimal_tour or (beside if beside.is_file() else None)
-    _write(plotting.tour_figure(problem, result, optimal=optimal, size=size), output, quiet)
+    _write(plotting.tour_figure(problem, result, optimal=optimal, size=size), output, quiet, dpi)
 
 
 @plot.command(short_help="Best-so-far per iteration from a store.")
@@ -282,8 +336,8 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
                    "runs span several instances].")  # fmt: skip
 @functools.partial(_title_option, text="Figure title.")
 @_size("column")
-@_output
-def history(results, budget, instance, spread, relative, title, size, output, quiet):
+@_output_options
+def history(results, budget, instance, spread, relative, title, size, output, quiet, dpi):
     """Best-so-far length (or gap) per iteration of each variant, from RESULTS (an experiment
     store or CSV with a history_best column): mean and spread over its runs."""
     from acokit import plotting
@@ -291,7 +345,7 @@ def history(results, budget, instance, spread, relative, title, size, output, qu
     fig = plotting.convergence_figure(results, spread=spread, title=title, budget=budget,
                                       instance=instance, relative=relative,
                                       size=size)  # fmt: skip
-    _write(fig, output, quiet)
+    _write(fig, output, quiet, dpi)
 
 
 @plot.command(name="init", short_help="Initial pheromone of each strategy (Fig. 3).")
@@ -303,11 +357,12 @@ def history(results, budget, instance, spread, relative, title, size, output, qu
               type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
 @click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
               help="Reduce over moves into the cell or out of it.")
+@_cmap_option
 @_size("column")
 @_title_option
-@_output
-def init_(map_file, start, goal, corner, strategies, reduce, direction, size, title, output,
-          quiet):  # fmt: skip
+@_output_options
+def init_(map_file, start, goal, corner, strategies, reduce, direction, cmap, size, title, output,
+          quiet, dpi):  # fmt: skip
     """Initial pheromone of each strategy, normalised to [0, 1]: the paper's Fig. 3, panels
     (a)-(f) in its order, reconstructed strategies marked (approx.)."""
     from acokit import plotting
@@ -315,9 +370,9 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, size, ti
     names = [n for item in strategies for n in item.split(",") if n] or None
     fig = plotting.initial_pheromone_figure(acokit.read_map(map_file), start, goal, names,
                                             corner=corner, reduce=reduce,
-                                            direction=direction, size=size,
+                                            direction=direction, cmap=cmap, size=size,
                                             title=title)  # fmt: skip
-    _write(fig, output, quiet)
+    _write(fig, output, quiet, dpi)
 
 
 @plot.command(short_help="PFACO components on/off vs gap and time.")
@@ -329,15 +384,15 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, size, ti
               type=click.FloatRange(0, 1, min_open=True, max_open=True),
               help="Level of the t intervals of the means.")  # fmt: skip
 @_size("page")
-@_output
-def ablation(results, title, budget, dataset, confidence, size, output, quiet):
+@_output_options
+def ablation(results, title, budget, dataset, confidence, size, output, quiet, dpi):
     """PFACO components on/off vs mean gap and time with t confidence intervals, from
     RESULTS (CSV or an experiment store); the title names dataset, budget and n."""
     from acokit import plotting
 
     fig = plotting.ablation_figure(results, title=title, budget=budget, dataset=dataset,
                                    confidence=confidence, size=size)  # fmt: skip
-    _write(fig, output, quiet)
+    _write(fig, output, quiet, dpi)
 
 
 def _targets(ctx, param, value: str) -> tuple[float, ...]:
@@ -370,8 +425,8 @@ def _targets(ctx, param, value: str) -> tuple[float, ...]:
                    "run at one budget [default: the best mean rank].")  # fmt: skip
 @functools.partial(_title_option, text="Figure title.")
 @_size("page")
-@_output
-def cd(results, dataset, budget, alpha, method, control, title, size, output, quiet):
+@_output_options
+def cd(results, dataset, budget, alpha, method, control, title, size, output, quiet, dpi):
     """Critical-difference diagram from RESULTS (an experiment store or its runs CSV): mean
     rank per instance of each configuration, with the Friedman test in the title. Bars join
     those not significantly different by pairwise Wilcoxon signed-rank tests with Holm's
@@ -385,7 +440,7 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
     fig = stats_plots.cd_figure(results, dataset=dataset, budget=budget, alpha=alpha,
                                 title=title, size=size, method=method,
                                 control=control)  # fmt: skip
-    _write(fig, output, quiet)
+    _write(fig, output, quiet, dpi)
 
 
 @plot.command(short_help="Anytime performance (ECDF) from a store.")
@@ -400,8 +455,8 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
                    "or the runs' CPU seconds.")  # fmt: skip
 @functools.partial(_title_option, text="Figure title.")
 @_size("page")
-@_output
-def ecdf(results, targets, dataset, budget, x, title, size, output, quiet):
+@_output_options
+def ecdf(results, targets, dataset, budget, x, title, size, output, quiet, dpi):
     """Anytime performance from RESULTS' best-so-far histories: the ECDF of (run, target)
     pairs reached per iteration (or evaluation, or CPU second: --over), and the expected
     running time per target in the same unit. Over iterations a larger colony is charged no
@@ -410,7 +465,7 @@ def ecdf(results, targets, dataset, budget, x, title, size, output, quiet):
 
     fig = stats_plots.ecdf_figure(results, targets=targets, dataset=dataset, budget=budget,
                                   title=title, size=size, x=x)  # fmt: skip
-    _write(fig, output, quiet)
+    _write(fig, output, quiet, dpi)
 
 
 COMMANDS = [plot]
