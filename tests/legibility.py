@@ -22,6 +22,8 @@ def _axis_texts(ax) -> list[tuple[str, Text]]:
     if not ax.axison:
         return out
     for axis in (ax.xaxis, ax.yaxis):
+        if not axis.get_visible():
+            continue
         out += [("axis label", axis.label), ("offset", axis.get_offset_text())]
         for tick in axis._update_ticks():  # only the ticks in view are drawn
             for label, on in ((tick.label1, tick.label1.get_visible()),

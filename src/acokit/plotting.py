@@ -105,10 +105,12 @@ LINE_STYLES = (
 
 def line_style(k: int) -> tuple[str, Any, str]:
     """Line ``k``'s ``(colour, dashes, marker)``: `LINE_STYLES` in turn; past its end the
-    marker shifts, so that up to 64 lines differ."""
+    dash pattern and the marker shift against the colour, so that up to 64 lines differ in
+    their colour and dash pattern together (lines 0 and 8: one colour, other dashes)."""
     n = len(LINE_STYLES)
-    color, dashes, _ = LINE_STYLES[k % n]
-    return color, dashes, LINE_STYLES[(k + k // n) % n][2]
+    color = LINE_STYLES[k % n][0]
+    _, dashes, marker = LINE_STYLES[(k + k // n) % n]
+    return color, dashes, marker
 
 
 _OBSTACLE_CMAP = ListedColormap(["#141414"])  # darker than viridis at 0 (L* 8 vs 16)
@@ -497,7 +499,8 @@ def _outer_labels(axes: np.ndarray, panels: int | None = None) -> None:
 
 
 def _map_figure(grid: Grid, n_rows: int, n_cols: int, size: str | float, title_lines: int,
-                colorbar: float = 0.0, titled_rows: int | None = None) -> tuple[Figure, np.ndarray]:  # fmt: skip
+                colorbar: float = 0.0, titled_rows: int | None = None,
+                extra: float = 0.0) -> tuple[Figure, np.ndarray]:  # fmt: skip
     """A grid of map panels at the preset width; the height follows the map's aspect, the
     title lines of the titled rows (default all) and the colour bars' width (inches), so
     that constrained layout leaves no empty band."""
@@ -505,7 +508,7 @@ def _map_figure(grid: Grid, n_rows: int, n_cols: int, size: str | float, title_l
     panel = (width - 0.4 - colorbar - 0.06 * (n_cols - 1)) / n_cols
     title = title_lines * STYLE["axes.titlesize"] * 1.25 / 72
     titled = n_rows if titled_rows is None else titled_rows
-    height = n_rows * (panel * grid.height / grid.width + 0.05) + titled * title + 0.4
+    height = n_rows * (panel * grid.height / grid.width + 0.05) + titled * title + 0.4 + extra
     fig = Figure(figsize=(width, height), layout="constrained")
     return fig, np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
 
@@ -1010,6 +1013,48 @@ def init_panel_title(name: str, letter: str) -> str:
     return f"({letter}) {shown}" + ("\n(approx.)" if is_approximation(name) else "\n")
 
 
+#: Two normalised panels of Fig. 3 "coincide" when no cell differs by more than this.
+COINCIDE = 0.05
+
+
+def coinciding(panels: Sequence[np.ndarray], tolerance: float = COINCIDE) -> list[tuple[int, int, float]]:  # fmt: skip
+    """Pairs of panels a reader cannot tell apart: ``(i, j, d)`` for every ``i < j`` whose
+    largest difference ``d`` over the cells both define (free cells) is at most
+    ``tolerance``, the panels normalised to [0, 1] (Fig. 3: IACO-SFLA's and ADPI's on the
+    reconstruction of Instance 1 are 2.4% apart).
+
+    Args:
+        panels: ``(height, width)`` arrays, NaN on blocked cells.
+        tolerance: the largest difference still called coinciding.
+
+    Returns:
+        The pairs, by ``i`` then ``j``.
+    """
+    out = []
+    for i in range(len(panels)):
+        for j in range(i + 1, len(panels)):
+            a, b = np.asarray(panels[i], float), np.asarray(panels[j], float)
+            both = np.isfinite(a) & np.isfinite(b)
+            if a.shape == b.shape and both.any():
+                d = float(np.max(np.abs(a[both] - b[both])))
+                if d <= tolerance:
+                    out.append((i, j, d))
+    return out
+
+
+def _coinciding_note(panels: Sequence[np.ndarray], names: Sequence[str], narrow: bool) -> str:
+    """The note under Fig. 3 naming the panels that `coinciding` finds, or ""."""
+    same = coinciding(panels)
+    if not same:
+        return ""
+    letter = {k: f"({chr(97 + k)}) {display_name(names[k]).removesuffix(' (approx.)')}"
+              for pair in same for k in pair[:2]}  # fmt: skip
+    pairs = ";\n".join(f"{letter[i]} and {letter[j]}, at most {100 * d:.1f}% apart"
+                       for i, j, d in same)  # fmt: skip
+    return (f"Coinciding on this map (largest difference, of the maximum):"
+            f"{chr(10) if narrow else ' '}{pairs}")
+
+
 @_styled
 def initial_pheromone_figure(
     grid: Grid | str | Path | np.ndarray,
@@ -1027,7 +1072,9 @@ def initial_pheromone_figure(
 
     A panel shows ``normalised(cell_pheromone(initial_pheromone(...)))``, titled
     ``"(a) constant"`` ... ``"(f) ADPI"``; a strategy acokit reconstructs rather than takes
-    from a published rule is marked ``"(approx.)"``. One colour bar serves every panel.
+    from a published rule is marked ``"(approx.)"``. One colour bar serves every panel. Panels
+    that coincide on the map ([coinciding][acokit.plotting.coinciding]: no cell more than
+    `COINCIDE` apart) are named in a note under the panels, with their largest difference.
 
     Args:
         grid: the map (Grid, map file or obstacle array).
@@ -1050,13 +1097,16 @@ def initial_pheromone_figure(
         raise ConfigError("no initial-pheromone strategy to draw")
     n_cols = min(len(names), 3)
     n_rows = math.ceil(len(names) / n_cols)
-    fig, axes = _map_figure(grid, n_rows, n_cols, size, 2, colorbar=0.55)
+    panels = [normalised(cell_pheromone(problem, initial_pheromone(grid, start, goal, name,
+                                                                   corner=corner),
+                                        reduce, direction)) for name in names]  # fmt: skip
+    note = _coinciding_note(panels, names, figure_width(size) < _WIDE)
+    note_height = (note.count("\n") + 1.5) * 1.25 * STYLE["xtick.labelsize"] / 72 if note else 0
+    fig, axes = _map_figure(grid, n_rows, n_cols, size, 2, colorbar=0.55, extra=note_height)
     for ax in axes.flat[len(names) :]:
         ax.set_axis_off()
-    for k, name in enumerate(names):
+    for k, (name, values) in enumerate(zip(names, panels, strict=True)):
         ax = axes.flat[k]
-        tau = initial_pheromone(grid, start, goal, name, corner=corner)
-        values = normalised(cell_pheromone(problem, tau, reduce, direction))
         image = draw_heat(ax, values, cmap=cmap, vmin=0.0, vmax=1.0)
         draw_map(ax, grid, cells=False)
         draw_endpoints(ax, start, goal, scale=0.8)
@@ -1067,6 +1117,8 @@ def initial_pheromone_figure(
         above.tick_params(labelbottom=True)
         above.set_xlabel(CELL_LABELS[0])
     _colorbar(fig, image, list(axes.flat), "initial pheromone / max", shrink=0.9, pad=0.02)
+    if note:
+        fig.supxlabel(note, fontsize=STYLE["xtick.labelsize"]).set_gid("coincide-note")
     if title:
         fig.suptitle(title, wrap=True)
     return fig
@@ -1308,7 +1360,8 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
                     size: str | float = "page") -> Figure:  # fmt: skip
     """Each PFACO component on/off (left) against the mean gap to the optimum (%) and the
     mean time per run (s, or ms when every run is short), with confidence intervals of the
-    means; rows sorted by gap, best at the top.
+    means; rows sorted by gap, best at the top. At a column's width the components' panel is
+    left out: each row's name says what it lacks ("PFACO w/o ADPI, LTOS").
 
     The title names the dataset, the budget (ants-iterations), the runs per variant ``n``
     and the interval (Student's t, see [ablation_table][acokit.plotting.ablation_table]).
@@ -1325,23 +1378,33 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
     table = ablation_table(results, budget=budget, dataset=dataset, confidence=confidence)
     scope = table.attrs
     n = len(table)
-    fig = Figure(figsize=(figure_width(size), 0.22 * n + 1.1), layout="constrained")
-    grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,
-                                            gridspec_kw={"width_ratios": [1, 2.2, 2.2]})  # fmt: skip
+    width = figure_width(size)
+    narrow = width < _WIDE  # a column: no components panel (the names say them), two-line labels
+    fig = Figure(figsize=(width, 0.22 * n + 1.1 + 0.3 * narrow), layout="constrained")
     y = np.arange(n)
-    for j, comp in enumerate(COMPONENTS):
-        on = table[comp].to_numpy(bool)
-        grid_ax.scatter(np.full(on.sum(), j), y[on], s=22, color="#222222", gid=f"on:{comp}")
-        grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=22, facecolor="white",
-                        edgecolor="#777777", linewidth=0.6, gid=f"off:{comp}")  # fmt: skip
-    grid_ax.set_xticks(range(len(COMPONENTS)), [c.upper() for c in COMPONENTS])
-    grid_ax.set_xlim(-0.6, len(COMPONENTS) - 0.4)
-    grid_ax.set_yticks(y, [display_name(str(v)) for v in table.index])
-    grid_ax.set_ylim(n - 0.5, -0.5)
-    grid_ax.set_title("components (filled: on)")
+    names = [display_name(str(v)) for v in table.index]
+    if narrow:
+        gap_ax, time_ax = fig.subplots(1, 2, sharey=True)
+        gap_ax.set_yticks(y, names)
+        gap_ax.set_ylim(n - 0.5, -0.5)
+    else:
+        grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,
+                                                gridspec_kw={"width_ratios": [1, 2.2, 2.2]})  # fmt: skip
+        for j, comp in enumerate(COMPONENTS):
+            on = table[comp].to_numpy(bool)
+            grid_ax.scatter(np.full(on.sum(), j), y[on], s=22, color="#222222", gid=f"on:{comp}")
+            grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=22, facecolor="white",
+                            edgecolor="#777777", linewidth=0.6, gid=f"off:{comp}")  # fmt: skip
+        grid_ax.set_xticks(range(len(COMPONENTS)), [c.upper() for c in COMPONENTS])
+        grid_ax.set_xlim(-0.6, len(COMPONENTS) - 0.4)
+        grid_ax.set_yticks(y, names)
+        grid_ax.set_ylim(n - 0.5, -0.5)
+        grid_ax.set_title("components (filled: on)")
     level = f"{100 * confidence:g}% CI"
-    bars = ((gap_ax, "gap", f"gap to optimum (%), mean, {level}", "#D55E00"),
-            (time_ax, "time", f"time per run (s), mean, {level}", "#0072B2"))  # fmt: skip
+    sep = "\n" if narrow else ", "
+    gap, time = ("gap (%)", "time (s)") if narrow else ("gap to optimum (%)", "time per run (s)")
+    bars = ((gap_ax, "gap", f"{gap}{sep}mean, {level}", "#D55E00"),
+            (time_ax, "time", f"{time}{sep}mean, {level}", "#0072B2"))  # fmt: skip
     for ax, key, label, color in bars:
         scale = 1000.0 if key == "time" and table["time_ci_high"].max() < 1 else 1.0
         if scale != 1.0:
@@ -1355,7 +1418,7 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
                                              "capthick": 0.8, "gid": f"{key}_ci"})  # fmt: skip
         ax.set_xlabel(label)
         ax.set_xlim(left=0)
-        ax.xaxis.set_major_locator(MaxNLocator(nbins=5))
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=3 if narrow else 5))
         ax.grid(True, axis="x", alpha=0.3, linewidth=0.4)
     for yi, rate, gap in zip(y, table["success_rate"], table["gap_mean"], strict=True):
         notes = (["mean gap 0"] if gap == 0 else []) + (

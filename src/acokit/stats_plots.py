@@ -39,7 +39,7 @@ from matplotlib.transforms import offset_copy
 from acokit.errors import ConfigError
 from acokit.experiments import anytime, stats
 from acokit.experiments.metrics import instance_matrix
-from acokit.plotting import _styled, figure_width, line_style
+from acokit.plotting import _WIDE, _styled, display_name, figure_width, line_style
 
 #: The columns every figure here reads from a runs table.
 _NEEDED = ("variant", "dataset", "instance", "budget", "length")
@@ -60,6 +60,17 @@ def _runs(results: Any) -> Any:
         raise ConfigError(f"results {_named(results)}column 'length' must hold numbers: "
                           f"{runs['length'][wrong].iloc[0]!r}")  # fmt: skip
     return runs.assign(length=length)
+
+
+def display_labels(runs: Any) -> dict[str, str]:
+    """Each configuration's label in the tables (``EAS-30-20``) -> its label in a figure,
+    the paper's display name of the variant and the budget (``EliteACO-30-20``, "PFACO w/o
+    ADPI-15-10"), as [display_name][acokit.plotting.display_name] names it everywhere."""
+    from acokit.experiments.metrics import _config
+
+    pairs = dict.fromkeys(zip(runs["variant"].astype(str), runs["budget"].astype(str),
+                              strict=True))  # fmt: skip
+    return {_config(v, b): f"{display_name(v)}-{b}" for v, b in pairs}
 
 
 def _named(results: Any) -> str:
@@ -198,21 +209,21 @@ def _friedman_verdict(test: stats.Friedman) -> str:
             f"p = {test.p:.1e}")  # fmt: skip
 
 
-def _cd_bar(ax: Any, test: RankTest, k: int) -> None:
-    """The rank axis 1..k, the CD bar above its tick labels from rank 1 (Demsar's place),
-    and for Bonferroni-Dunn the interval control +/- CD on the axis."""
+def _cd_bar(ax: Any, test: RankTest, k: int, narrow: bool = False) -> None:
+    """The rank axis 1..k, the CD bar above its tick labels and axis label from rank 1
+    (Demsar's place), and for Bonferroni-Dunn the interval control +/- CD on the axis."""
     ax.set_xlim(1, k)
-    ax.set_xticks(range(1, k + 1))
+    ax.set_xticks(range(1, k + 1, max(1, math.ceil(k / (6 if narrow else 16)))))
     fig = ax.get_figure()
-    above = offset_copy(ax.transData, fig=fig, y=20, units="points")  # clear of tick labels
-    ends = offset_copy(ax.transData, fig=fig, y=17, units="points")
+    above = offset_copy(ax.transData, fig=fig, y=32, units="points")  # clear of tick labels
+    ends = offset_copy(ax.transData, fig=fig, y=29, units="points")
     hi = 1 + test.cd
     ax.add_artist(Line2D([1, hi], [0, 0], transform=above, color="black", linewidth=1.5,
                          clip_on=False, gid="cd-bar"))  # fmt: skip
     for x in (1, hi):
         ax.add_artist(Line2D([x, x], [0, 0], transform=ends, color="black", linewidth=1,
                              marker="|", markersize=6, clip_on=False))  # fmt: skip
-    ax.annotate(f"CD = {test.cd:.3f}", (1 + test.cd / 2, 0), xytext=(0, 22),
+    ax.annotate(f"CD = {test.cd:.3f}", (1 + test.cd / 2, 0), xytext=(0, 34),
                 textcoords="offset points", ha="center", va="bottom",
                 annotation_clip=False, gid="cd-label")  # fmt: skip
     if test.control is not None:
@@ -276,23 +287,62 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
         else:
             head = (f"Bonferroni-Dunn, alpha {alpha:g}: outside the grey control "
                     f"{test.control} +/- CD differs from it")  # fmt: skip
-    fig = Figure(figsize=(figure_width(size), 1.2 + 0.2 * k + 0.3 * (test is not None)),
+    shown = display_labels(runs)
+    ranks = ranks.rename(index=shown)
+    sig = sig.rename(index=shown, columns=shown)
+    control_shown = shown.get(test.control, test.control) if test is not None else None
+    if control_shown is not None:
+        head = head.replace(f"control {test.control} ", f"control {control_shown} ")
+    width = figure_width(size)
+    narrow = width < _WIDE  # a column: every name on the left, the rank axis on the right
+    fig = Figure(figsize=(width, 1.2 + (0.2 + 0.12 * narrow) * k + 0.3 * (test is not None)),
                  layout="constrained")  # fmt: skip
     ax = fig.subplots()
+    styles = {name: line_style(j) for j, name in enumerate(ranks.index)}
     drawn = sp.critical_difference_diagram(
         ranks, sig, ax=ax, alpha=alpha if test is None else alpha_for_sig,
         label_fmt_left="{label} ({rank:.2f})", label_fmt_right="({rank:.2f}) {label}",
+        color_palette={name: style[0] for name, style in styles.items()}, left_only=narrow,
         marker_props={"clip_on": False}, elbow_props={"clip_on": False},
         crossbar_props={"linewidth": 2, "color": "black", "clip_on": False,
                         "gid": "group"})  # fmt: skip
+    _style_elbows(ax, drawn, styles)
     if test is not None:
-        _cd_bar(ax, test, k)
+        _cd_bar(ax, test, k, narrow)
         for label in drawn["labels"]:
-            if test.control is not None and test.control in label.get_text():
+            if control_shown is not None and control_shown in label.get_text():
                 label.set_fontweight("bold")
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=4 if narrow else 8, integer=True))
+    ax.set_xlabel("mean rank" if narrow else "mean rank (1 = shortest path)")
+    ax.xaxis.set_label_position("top")
     fig.suptitle(title or f"Mean rank over {len(matrix)} instances ({where}); {head}\n"
                  f"{verdict}", wrap=True)  # fmt: skip
     return fig
+
+
+def _configuration_of(text: str) -> str:
+    """The configuration a CD label names: ``"NAME (2.50)"`` or ``"(2.50) NAME"``."""
+    if text.startswith("("):
+        return text.split(") ", 1)[1]
+    return text.rsplit(" (", 1)[0]
+
+
+def _style_elbows(ax: Any, drawn: dict, styles: dict[str, tuple]) -> None:
+    """Each configuration's elbow in its colour and dash pattern and its rank marked on the
+    axis by its marker (`line_style`): configurations stay apart past the palette's eight
+    colours, and in greyscale."""
+    for elbow, marker, label in zip(drawn["elbows"], drawn["markers"], drawn["labels"],
+                                    strict=True):  # fmt: skip
+        name = _configuration_of(label.get_text())
+        color, dashes, shape = styles[name]
+        elbow.set_linestyle(dashes)
+        elbow.set_gid(f"elbow:{name}")
+        rank = marker.get_offsets()[0]
+        marker.remove()
+        ax.plot([rank[0]], [rank[1]], marker=shape, color=color, markersize=5,
+                markeredgecolor="black", markeredgewidth=0.4, linestyle="none", zorder=4,
+                clip_on=False, gid=f"rank:{name}")  # fmt: skip
 
 
 @_styled
@@ -320,8 +370,9 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     runs = _filter(_runs(results), dataset, budget)
     targets = anytime.check_targets(targets)
     x = anytime.check_x(x)
-    curves = anytime.ecdf(runs, targets, x)
-    times = anytime.ert(runs, targets, x)
+    shown = display_labels(runs)
+    curves = anytime.ecdf(runs, targets, x).replace({"config": shown})
+    times = anytime.ert(runs, targets, x).replace({"config": shown})
     column, unit = anytime.X_COLUMN[x], anytime.X_LABEL[x]
     width = figure_width(size)
     stacked = width < 5  # one column: the two panels one above the other
