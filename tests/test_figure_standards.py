@@ -14,6 +14,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
 from matplotlib.text import Text
+import legibility
 from oracle import dijkstra, read_free
 from scipy import stats
 
@@ -176,20 +177,22 @@ def test_bad_size_is_refused(grid, finals, bad):
 # ----------------------------------------------------------------------- colour bars
 
 
-def test_shared_colorbar_puts_every_panel_on_one_labelled_scale(grid, finals):
+def test_shared_colorbar_puts_every_panel_on_one_labelled_scale_by_default(grid, finals):
     problem = GridProblem(grid, START, GOAL)
-    fig = plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="shared")
-    (bar,) = colorbars(fig)
-    assert bar.get_ylabel() == "pheromone (max into cell)"
-    # the largest pheromone on a legal move into a free cell, over every run
-    top = max(res.pheromone[problem.neighbors >= 0].max() for res in finals.values())
-    images = heat_images(fig)
-    assert len(images) == len(finals)
-    assert all(im.get_clim() == pytest.approx((0.0, top)) for im in images)
+    for fig in (plotting.pheromone_figure(grid, START, GOAL, finals),
+                plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="shared"),
+                plotting.pheromone_figure(grid, START, GOAL, finals, size="column")):  # fmt: skip
+        (bar,) = colorbars(fig)
+        assert bar.get_ylabel() == "pheromone (max into cell)"
+        # the largest pheromone on a legal move into a free cell, over every run
+        top = max(res.pheromone[problem.neighbors >= 0].max() for res in finals.values())
+        images = heat_images(fig)
+        assert len(images) == len(finals)
+        assert all(im.get_clim() == pytest.approx((0.0, top)) for im in images)
 
 
-def test_each_panel_has_its_own_colorbar_by_default(grid, finals):
-    fig = plotting.pheromone_figure(grid, START, GOAL, finals)
+def test_each_panel_has_its_own_colorbar_as_an_option(grid, finals):
+    fig = plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="each")
     bars = colorbars(fig)
     assert len(bars) == len(finals)
     assert bars[-1].get_ylabel() == "pheromone (max into cell)"
@@ -197,6 +200,13 @@ def test_each_panel_has_its_own_colorbar_by_default(grid, finals):
         assert im.get_clim()[1] == pytest.approx(np.nanmax(im.get_array()))
     with pytest.raises(acokit.ConfigError, match="'colorbar' must be each or shared"):
         plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="both")
+    # six colour bars do not fit a column: refused in one line, two panels do fit
+    with pytest.raises(acokit.ConfigError, match="^a colour bar per panel does not fit 6 "
+                       "panels at 3.5 in: use the shared colour bar, or size page"):  # fmt: skip
+        plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="each", size="column")
+    two = {k: finals[k] for k in ("as", "pfaco")}
+    fig = plotting.pheromone_figure(grid, START, GOAL, two, colorbar="each", size="column")
+    assert len(colorbars(fig)) == 2 and legibility.problems(fig) == []
 
 
 def test_init_figure_has_one_colorbar_for_all_panels(grid):

@@ -670,6 +670,7 @@ def robot_map_figure(
     cells ``unknown``; (c) the result's path (``result.path_m``) on it, with the exact optimum
     (A*) dashed when ``optimal``. Axes are world x and y in metres, y up; ``start`` and ``goal``
     are world points. The view keeps the cells of known occupancy and ``margin`` metres.
+    ``size`` is ``"page"`` or 5 in or more: three panels do not fit a column (refused).
     """
     from acokit.grid import astar
 
@@ -680,6 +681,9 @@ def robot_map_figure(
     res = grid.frame.resolution
     planned = grid.for_robot(inflate / res, unknown)
     width = figure_width(size)
+    if width < _WIDE:
+        raise ConfigError(f"the robot map figure's three panels need a page's width: size "
+                          f"page ({SIZES['page']} in) or {_WIDE:g} in or more, not {width:g} in")  # fmt: skip
     fig = Figure(figsize=(width, width / 3 + 0.75), layout="constrained")
     axes = fig.subplots(1, 3, sharex=True, sharey=True)
     extent = (grid.frame.origin[0], grid.frame.origin[0] + grid.width * res,
