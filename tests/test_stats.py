@@ -360,9 +360,13 @@ def test_plot_cd_and_ecdf_from_a_real_store(ablation_store, tmp_path, monkeypatc
     assert isinstance(fig, Figure)
     from acokit.experiments import load_results
 
-    ranks = stats.mean_ranks(instance_matrix(load_results(ablation_store)))
+    runs = load_results(ablation_store)
+    ranks = stats.mean_ranks(instance_matrix(runs))
     texts = {t.get_text() for ax in fig.axes for t in ax.texts}
+    shown = stats_plots.display_labels(runs)  # the figure names them as the paper does
+    assert shown["pfaco-no-adpi-5-3"] == "PFACO w/o ADPI-5-3"
     for name, rank in ranks.items():
+        name = shown[name]
         assert f"{name} ({rank:.2f})" in texts or f"({rank:.2f}) {name}" in texts
     fig = stats_plots.ecdf_figure(ablation_store, targets=(0.1, 0.0))
     curves = anytime.ecdf(load_results(ablation_store), (0.1, 0.0))

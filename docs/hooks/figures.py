@@ -48,8 +48,8 @@ def on_files(files: Files, config) -> Files:
 
 
 # No CD diagram: its Wilcoxon tests take seconds on ties; "Comparing variants" shows one.
-FIGURE_NAMES = ("path", "fig2-pheromone", "fig2-pheromone-shared", "fig3-initial-pheromone",
-                "fig4-convergence", "ablation", "ecdf", "tour")  # fmt: skip
+FIGURE_NAMES = ("fig1-map", "path", "fig2-pheromone", "fig2-pheromone-each",
+                "fig3-initial-pheromone", "fig4-convergence", "ablation", "ecdf", "tour")  # fmt: skip
 #: The images of "Solving maps" (solving.md).
 SOLVING_FIGURE_NAMES = ("robot-map",)
 
@@ -76,10 +76,11 @@ def draw() -> dict:
     problem = TSPProblem.from_coords(cities, candidates=10)
     tour = solve_tsp(problem, variant="acs-2opt", ants=10, iterations=20, seed=0)
     figures = {
+        "fig1-map": plotting.map_figure(grid, START, GOAL),
         "path": plotting.path_figure(grid, best, START, GOAL, walks=recorder),
         "fig2-pheromone": plotting.pheromone_figure(grid, START, GOAL, first),
-        "fig2-pheromone-shared": plotting.pheromone_figure(grid, START, GOAL, first,
-                                                           colorbar="shared"),
+        "fig2-pheromone-each": plotting.pheromone_figure(grid, START, GOAL, first,
+                                                         colorbar="each"),
         "fig3-initial-pheromone": plotting.initial_pheromone_figure(grid, START, GOAL),
         "fig4-convergence": plotting.convergence_figure(runs, title=f"{WHERE}, {budget}"),
         "ablation": plotting.ablation_figure(store),
