@@ -90,6 +90,10 @@ STYLE = {
     "xtick.major.size": 2.5, "ytick.major.size": 2.5, "legend.frameon": False,
     "figure.constrained_layout.h_pad": 0.02, "figure.constrained_layout.w_pad": 0.02,
 }  # fmt: skip
+#: How text is written into a file, applied by [save][acokit.plotting.save]: TrueType (Type 42)
+#: fonts embedded in PDF and PostScript (publishers' checks, IEEE PDF eXpress among them,
+#: reject the Type 3 fonts matplotlib embeds by default) and SVG text kept as text, not paths.
+TEXT_OUTPUT = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none"}
 #: Okabe & Ito's colour-blind-safe palette, paired with line styles and markers so that
 #: lines stay apart in greyscale and where they coincide.
 LINE_STYLES = (
@@ -103,10 +107,12 @@ LINE_STYLES = (
 
 def line_style(k: int) -> tuple[str, Any, str]:
     """Line ``k``'s ``(colour, dashes, marker)``: `LINE_STYLES` in turn; past its end the
-    marker shifts, so that up to 64 lines differ."""
+    dash pattern and the marker shift against the colour, so that up to 64 lines differ in
+    their colour and dash pattern together (lines 0 and 8: one colour, other dashes)."""
     n = len(LINE_STYLES)
-    color, dashes, _ = LINE_STYLES[k % n]
-    return color, dashes, LINE_STYLES[(k + k // n) % n][2]
+    color = LINE_STYLES[k % n][0]
+    _, dashes, marker = LINE_STYLES[(k + k // n) % n]
+    return color, dashes, marker
 
 
 _OBSTACLE_CMAP = ListedColormap(["#141414"])  # darker than viridis at 0 (L* 8 vs 16)
@@ -116,6 +122,10 @@ _HEAT_PATH_STYLE = {"color": "white", "linewidth": 1.2, "zorder": 5,
                                      patheffects.Normal()]}  # fmt: skip
 _WALK_STYLE = {"color": "#0072B2", "linewidth": 0.6, "alpha": 0.35, "zorder": 3}
 _HATCH_MAX_SIDE = 32  # beyond this, cells are too small for a hatch to read
+#: Axis labels of a map: x = column, y = row, in cells (a cell is the unit of length).
+CELL_LABELS = ("x (cells)", "y (cells)")
+_WIDE = 5.0  # inches: narrower figures (a column) stack or wrap their panels
+_NARROW_PANELS = 3  # Fig. 2's variants per row in a narrow figure
 
 Progress = Callable[[str], None]
 
@@ -406,8 +416,8 @@ def draw_map(ax: Axes, grid: Grid, hatch: bool | None = None, cells: bool = True
                   linewidth=0.3, zorder=0.5, gid="cells")  # fmt: skip
     ax.xaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
     ax.yaxis.set_major_locator(MaxNLocator(nbins=4, integer=True))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(CELL_LABELS[0])
+    ax.set_ylabel(CELL_LABELS[1])
 
 
 def _hatch_obstacles(ax: Axes, grid: Grid) -> None:
@@ -460,17 +470,29 @@ def _path_of(item: Result | Any) -> Any:
     return item.path if isinstance(item, Result) else item
 
 
-def _title(name: str, res: Result, sep: str = ": ") -> str:
+def _title(name: str, res: Result, sep: str = ": ", narrow: bool = False) -> str:
+    """A panel's title: the display name, the length and the turns; ``narrow`` (a panel under
+    an inch wide) puts "(approx.)", the length and the turns on lines of their own."""
+    shown = display_name(name)
+    if narrow:
+        shown = shown.replace(" (approx.)", "\n(approx.)")
+        sep = "\n"
     if not res.success:
-        return f"{display_name(name)}{sep}no path"
-    return f"{display_name(name)}{sep}L = {res.length:.2f}, {res.turns} turns"
+        return f"{shown}{sep}no path"
+    turns = f"{res.turns} turns"
+    return f"{shown}{sep}L = {res.length:.2f}{sep if narrow else ', '}{turns}"
 
 
-def _outer_labels(axes: np.ndarray) -> None:
-    """Tick labels and axis labels only on the left column and the bottom row."""
+def _outer_labels(axes: np.ndarray, panels: int | None = None) -> None:
+    """Tick labels and axis labels only on the left column and the lowest panel of each
+    column; with ``panels`` (Fig. 2's variants, two rows each, filled row by row) a column
+    whose last block is empty keeps its labels on the block above."""
     n_rows, n_cols = axes.shape
     for (r, c), ax in np.ndenumerate(axes):
-        if r < n_rows - 1:
+        lowest = n_rows - 1
+        if panels is not None:  # rows come in pairs: path, pheromone
+            lowest = 2 * ((panels - 1 - c) // n_cols) + 1 if c < panels else -1
+        if r < lowest:
             ax.tick_params(labelbottom=False)
             ax.set_xlabel("")
         if c > 0:
@@ -479,7 +501,8 @@ def _outer_labels(axes: np.ndarray) -> None:
 
 
 def _map_figure(grid: Grid, n_rows: int, n_cols: int, size: str | float, title_lines: int,
-                colorbar: float = 0.0, titled_rows: int | None = None) -> tuple[Figure, np.ndarray]:  # fmt: skip
+                colorbar: float = 0.0, titled_rows: int | None = None,
+                extra: float = 0.0) -> tuple[Figure, np.ndarray]:  # fmt: skip
     """A grid of map panels at the preset width; the height follows the map's aspect, the
     title lines of the titled rows (default all) and the colour bars' width (inches), so
     that constrained layout leaves no empty band."""
@@ -487,7 +510,7 @@ def _map_figure(grid: Grid, n_rows: int, n_cols: int, size: str | float, title_l
     panel = (width - 0.4 - colorbar - 0.06 * (n_cols - 1)) / n_cols
     title = title_lines * STYLE["axes.titlesize"] * 1.25 / 72
     titled = n_rows if titled_rows is None else titled_rows
-    height = n_rows * (panel * grid.height / grid.width + 0.05) + titled * title + 0.4
+    height = n_rows * (panel * grid.height / grid.width + 0.05) + titled * title + 0.4 + extra
     fig = Figure(figsize=(width, height), layout="constrained")
     return fig, np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
 
@@ -518,16 +541,84 @@ def path_figure(
     """
     grid = load_grid(grid)
     width = figure_width(size)
-    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.3), layout="constrained")
+    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.55), layout="constrained")
     ax = fig.subplots()
     draw_map(ax, grid)
-    for walk in (walks.paths if isinstance(walks, WalkRecorder) else walks or ()):
+    shown = list(walks.paths if isinstance(walks, WalkRecorder) else walks or ())
+    for walk in shown:
         draw_path(ax, walk, gid="walk", **_WALK_STYLE)
     draw_path(ax, _path_of(result))
     draw_endpoints(ax, start, goal, scale=1.3)
     if title is None and isinstance(result, Result):
         title = _title(result.variant, result)
     ax.set_title(title or "")
+    name = display_name(result.variant) if isinstance(result, Result) else None
+    handles = [mpl.lines.Line2D([], [], **{**_PATH_STYLE, "zorder": None},
+                                label=f"best path ({name})" if name else "path")]  # fmt: skip
+    if shown:
+        when = (f" of iteration {walks.iteration + 1}" if isinstance(walks, WalkRecorder)
+                else "")  # fmt: skip
+        handles.append(mpl.lines.Line2D([], [], **{**_WALK_STYLE, "zorder": None, "alpha": 0.6},
+                                        label=f"ants' walks{when}"))  # fmt: skip
+    handles += ax.get_legend_handles_labels()[0]  # start, goal
+    handles.append(_obstacle_handle())
+    fig.legend(handles=handles, loc="outside lower center",
+               ncols=3 if width < _WIDE else 5).set_gid("legend")  # fmt: skip
+    return fig
+
+
+def _obstacle_handle() -> Patch:
+    return Patch(facecolor=_OBSTACLE_CMAP(0), edgecolor="#b0b0b0", hatch="/////",
+                 linewidth=0, label="obstacle")  # fmt: skip
+
+
+@_styled
+def map_figure(
+    grid: Grid | str | Path | np.ndarray,
+    start: tuple[int, int] | None = None,
+    goal: tuple[int, int] | None = None,
+    title: str | None = None,
+    size: str | float = "column",
+) -> Figure:
+    """The paper's Fig. 1: the map, obstacles dark and hatched on white free cells, with
+    the cell grid; start and goal marked when given.
+
+    Args:
+        grid: the map (Grid, map file or obstacle array).
+        start: the start ``(x, y)``, or None.
+        goal: the goal ``(x, y)``, or None.
+        title: defaults to the map's name and size in cells.
+        size: ``"column"`` (3.5 in wide; the paper prints Fig. 1 at 0.6 of a column, 2.1 in),
+            ``"page"`` (7.16 in) or a width in inches.
+
+    Raises:
+        ConfigError: a start or goal outside the map or on an obstacle.
+    """
+    grid = load_grid(grid)
+    for what, point in (("start", start), ("goal", goal)):
+        if point is not None:
+            x, y = point
+            if not (0 <= x < grid.width and 0 <= y < grid.height):
+                raise ConfigError(f"{what} {x},{y} is outside the {grid.width}x{grid.height} map")
+            if not grid.free[y, x]:
+                raise ConfigError(f"{what} {x},{y} is an obstacle")
+    width = figure_width(size)
+    fig = Figure(figsize=(width, width * grid.height / grid.width + 0.55), layout="constrained")
+    ax = fig.subplots()
+    draw_map(ax, grid)
+    if start is not None:
+        ax.plot([start[0]], [start[1]], "o", color="#009E73", markersize=7.8, markeredgecolor="k",
+                markeredgewidth=0.6, gid="start", zorder=6, label="start")  # fmt: skip
+    if goal is not None:
+        ax.plot([goal[0]], [goal[1]], "*", color="#F0E442", markersize=11.7, markeredgecolor="k",
+                markeredgewidth=0.6, gid="goal", zorder=6, label="goal")  # fmt: skip
+    ax.set_title(title if title is not None else
+                 f"{grid.name or 'map'}: {grid.width} x {grid.height} cells, "
+                 f"{int((~grid.free).sum())} blocked")  # fmt: skip
+    free = Patch(facecolor="white", edgecolor="#808080", linewidth=0.5, label="free")
+    blocked = [_obstacle_handle()] if (~grid.free).any() else []
+    handles = [free, *blocked, *ax.get_legend_handles_labels()[0]]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles)).set_gid("legend")
     return fig
 
 
@@ -581,6 +672,7 @@ def robot_map_figure(
     cells ``unknown``; (c) the result's path (``result.path_m``) on it, with the exact optimum
     (A*) dashed when ``optimal``. Axes are world x and y in metres, y up; ``start`` and ``goal``
     are world points. The view keeps the cells of known occupancy and ``margin`` metres.
+    ``size`` is ``"page"`` or 5 in or more: three panels do not fit a column (refused).
     """
     from acokit.grid import astar
 
@@ -591,6 +683,9 @@ def robot_map_figure(
     res = grid.frame.resolution
     planned = grid.for_robot(inflate / res, unknown)
     width = figure_width(size)
+    if width < _WIDE:
+        raise ConfigError(f"the robot map figure's three panels need a page's width: size "
+                          f"page ({SIZES['page']} in) or {_WIDE:g} in or more, not {width:g} in")  # fmt: skip
     fig = Figure(figsize=(width, width / 3 + 0.75), layout="constrained")
     axes = fig.subplots(1, 3, sharex=True, sharey=True)
     extent = (grid.frame.origin[0], grid.frame.origin[0] + grid.width * res,
@@ -647,7 +742,7 @@ def pheromone_figure(
     direction: str = "in",
     normalise: bool = False,
     cmap: str = "viridis",
-    colorbar: str = "each",
+    colorbar: str = "shared",
     size: str | float = "page",
     title: str | None = None,
 ) -> Figure:
@@ -667,14 +762,17 @@ def pheromone_figure(
         direction: over moves ``"in"`` to the cell or ``"out"`` of it.
         normalise: divide each panel by its own maximum (shape, not level, is compared).
         cmap: a matplotlib colormap; the default, viridis, is perceptually uniform.
-        colorbar: ``"each"`` (a colour bar per panel, each scaled to its own maximum) or
-            ``"shared"`` (one scale from 0 to the largest value of all panels and one
-            labelled colour bar, so that levels can be compared between algorithms).
-        size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+        colorbar: ``"shared"`` (the default: one scale from 0 to the largest value of all
+            panels and one labelled colour bar, so that levels can be compared between
+            algorithms) or ``"each"`` (a colour bar per panel, each scaled to its own
+            maximum; at a column's width only for up to two panels).
+        size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in; three variants to a row,
+            a row of paths above a row of heat maps) or a width in inches.
         title: a figure title (suptitle), e.g. the map and the budget; none by default.
     """
     if colorbar not in ("each", "shared"):
         raise ConfigError(f"'colorbar' must be each or shared: {colorbar!r}")
+    _check_cmap(cmap)
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
     items = list(results.items()) if isinstance(results, Mapping) else [
@@ -682,31 +780,49 @@ def pheromone_figure(
     ]
     if not items:
         raise ConfigError("pheromone_figure needs at least one result")
+    width = figure_width(size)
+    per_row = len(items) if width >= _WIDE else min(len(items), _NARROW_PANELS)
+    if colorbar == "each" and width < _WIDE and len(items) > 2:
+        raise ConfigError(f"a colour bar per panel does not fit {len(items)} panels at "
+                          f"{width:g} in: use the shared colour bar, or size page "
+                          f"({SIZES['page']} in)")  # fmt: skip
     values = [cell_pheromone(problem, res.pheromone, reduce, direction) for _, res in items]
     if normalise:
         values = [normalised(v) for v in values]
     where = {"in": "into", "out": "out of"}[direction]
     label = f"pheromone{' / panel max' if normalise else ''} ({reduce} {where} cell)"
-    bars = 0.75 if colorbar == "shared" else 0.3 * len(items)
-    fig, axes = _map_figure(grid, 2, len(items), size, 2, colorbar=bars, titled_rows=1)
+    blocks = math.ceil(len(items) / per_row)
+    bars = 0.75 if colorbar == "shared" else 0.3 * per_row
+    narrow = width < _WIDE
+    titles = [_title(name, res, sep="\n", narrow=narrow) for name, res in items]
+    lines = max(t.count("\n") + 1 for t in titles)
+    fig, axes = _map_figure(grid, 2 * blocks, per_row, size, lines, colorbar=bars,
+                            titled_rows=blocks)  # fmt: skip
+    for ax in axes.flat:
+        ax.set_axis_off()
     top_all = max((np.nanmax(v) for v in values if np.isfinite(v).any()), default=1.0) or 1.0
-    for col, ((name, res), cells) in enumerate(zip(items, values, strict=True)):
-        top, bottom = axes[0, col], axes[1, col]
+    for k, ((_name, res), cells) in enumerate(zip(items, values, strict=True)):
+        block, col = divmod(k, per_row)
+        top, bottom = axes[2 * block, col], axes[2 * block + 1, col]
+        top.set_axis_on()
+        bottom.set_axis_on()
         draw_map(top, grid)
         draw_path(top, res.path)
         draw_endpoints(top, start, goal)
-        top.set_title(_title(name, res, sep="\n"), fontsize=STYLE["xtick.labelsize"])
+        top.set_title(titles[k], fontsize=STYLE["xtick.labelsize"])
         vmax = top_all if colorbar == "shared" else None
         image = draw_heat(bottom, cells, cmap=cmap, vmin=0.0, vmax=vmax)
         draw_map(bottom, grid, cells=False)
         draw_path(bottom, res.path, **_HEAT_PATH_STYLE)
         draw_endpoints(bottom, start, goal)
         if colorbar == "each":
-            _colorbar(fig, image, bottom, label if col == len(items) - 1 else "",
+            _colorbar(fig, image, bottom, label if col == per_row - 1 else "",
                       shrink=0.9, pad=0.02)  # fmt: skip
-    _outer_labels(axes)
+    _outer_labels(axes, len(items))
     if colorbar == "shared":
-        _colorbar(fig, image, list(axes[1]), label, shrink=0.9, pad=0.02)
+        heat_axes = [axes[2 * b + 1, c] for b in range(blocks) for c in range(per_row)
+                     if b * per_row + c < len(items)]  # fmt: skip
+        _colorbar(fig, image, heat_axes, label, shrink=0.9 if blocks == 1 else 0.6, pad=0.02)
     if title:
         fig.suptitle(title, wrap=True)
     return fig
@@ -750,7 +866,7 @@ def convergence_figure(
     """
     if spread not in ("minmax", "std"):
         raise ConfigError(f"'spread' must be minmax or std: {spread!r}")
-    ylabel = "path length"
+    ylabel = "path length (cells)"
     found: float | None = _common_optimum(runs) if isinstance(runs, Mapping) else None
     if not isinstance(runs, Mapping):
         frame = load_results(runs)
@@ -903,6 +1019,48 @@ def init_panel_title(name: str, letter: str) -> str:
     return f"({letter}) {shown}" + ("\n(approx.)" if is_approximation(name) else "\n")
 
 
+#: Two normalised panels of Fig. 3 "coincide" when no cell differs by more than this.
+COINCIDE = 0.05
+
+
+def coinciding(panels: Sequence[np.ndarray], tolerance: float = COINCIDE) -> list[tuple[int, int, float]]:  # fmt: skip
+    """Pairs of panels a reader cannot tell apart: ``(i, j, d)`` for every ``i < j`` whose
+    largest difference ``d`` over the cells both define (free cells) is at most
+    ``tolerance``, the panels normalised to [0, 1] (Fig. 3: IACO-SFLA's and ADPI's on the
+    reconstruction of Instance 1 are 2.4% apart).
+
+    Args:
+        panels: ``(height, width)`` arrays, NaN on blocked cells.
+        tolerance: the largest difference still called coinciding.
+
+    Returns:
+        The pairs, by ``i`` then ``j``.
+    """
+    out = []
+    for i in range(len(panels)):
+        for j in range(i + 1, len(panels)):
+            a, b = np.asarray(panels[i], float), np.asarray(panels[j], float)
+            both = np.isfinite(a) & np.isfinite(b)
+            if a.shape == b.shape and both.any():
+                d = float(np.max(np.abs(a[both] - b[both])))
+                if d <= tolerance:
+                    out.append((i, j, d))
+    return out
+
+
+def _coinciding_note(panels: Sequence[np.ndarray], names: Sequence[str], narrow: bool) -> str:
+    """The note under Fig. 3 naming the panels that `coinciding` finds, or ""."""
+    same = coinciding(panels)
+    if not same:
+        return ""
+    letter = {k: f"({chr(97 + k)}) {display_name(names[k]).removesuffix(' (approx.)')}"
+              for pair in same for k in pair[:2]}  # fmt: skip
+    pairs = ";\n".join(f"{letter[i]} and {letter[j]}, at most {100 * d:.1f}% apart"
+                       for i, j, d in same)  # fmt: skip
+    return (f"Coinciding on this map (largest difference, of the maximum):"
+            f"{chr(10) if narrow else ' '}{pairs}")
+
+
 @_styled
 def initial_pheromone_figure(
     grid: Grid | str | Path | np.ndarray,
@@ -920,7 +1078,9 @@ def initial_pheromone_figure(
 
     A panel shows ``normalised(cell_pheromone(initial_pheromone(...)))``, titled
     ``"(a) constant"`` ... ``"(f) ADPI"``; a strategy acokit reconstructs rather than takes
-    from a published rule is marked ``"(approx.)"``. One colour bar serves every panel.
+    from a published rule is marked ``"(approx.)"``. One colour bar serves every panel. Panels
+    that coincide on the map ([coinciding][acokit.plotting.coinciding]: no cell more than
+    `COINCIDE` apart) are named in a note under the panels, with their largest difference.
 
     Args:
         grid: the map (Grid, map file or obstacle array).
@@ -943,13 +1103,16 @@ def initial_pheromone_figure(
         raise ConfigError("no initial-pheromone strategy to draw")
     n_cols = min(len(names), 3)
     n_rows = math.ceil(len(names) / n_cols)
-    fig, axes = _map_figure(grid, n_rows, n_cols, size, 2, colorbar=0.55)
+    panels = [normalised(cell_pheromone(problem, initial_pheromone(grid, start, goal, name,
+                                                                   corner=corner),
+                                        reduce, direction)) for name in names]  # fmt: skip
+    note = _coinciding_note(panels, names, figure_width(size) < _WIDE)
+    note_height = (note.count("\n") + 1.5) * 1.25 * STYLE["xtick.labelsize"] / 72 if note else 0
+    fig, axes = _map_figure(grid, n_rows, n_cols, size, 2, colorbar=0.55, extra=note_height)
     for ax in axes.flat[len(names) :]:
         ax.set_axis_off()
-    for k, name in enumerate(names):
+    for k, (name, values) in enumerate(zip(names, panels, strict=True)):
         ax = axes.flat[k]
-        tau = initial_pheromone(grid, start, goal, name, corner=corner)
-        values = normalised(cell_pheromone(problem, tau, reduce, direction))
         image = draw_heat(ax, values, cmap=cmap, vmin=0.0, vmax=1.0)
         draw_map(ax, grid, cells=False)
         draw_endpoints(ax, start, goal, scale=0.8)
@@ -958,8 +1121,10 @@ def initial_pheromone_figure(
     for k in range(len(names), axes.size):  # an empty slot: its column's last panel is bottom
         above = axes.flat[k - n_cols]
         above.tick_params(labelbottom=True)
-        above.set_xlabel("x")
+        above.set_xlabel(CELL_LABELS[0])
     _colorbar(fig, image, list(axes.flat), "initial pheromone / max", shrink=0.9, pad=0.02)
+    if note:
+        fig.supxlabel(note, fontsize=STYLE["xtick.labelsize"]).set_gid("coincide-note")
     if title:
         fig.suptitle(title, wrap=True)
     return fig
@@ -984,7 +1149,7 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
     problem = load_problem(problem)
     coords = problem.instance.coords
     width = figure_width(size)
-    fig = Figure(figsize=(width, width * 0.95), layout="constrained")
+    fig = Figure(figsize=(width, width * 0.95 + 0.25), layout="constrained")
     ax = fig.subplots()
     if optimal is not None:
         if isinstance(optimal, str | Path):
@@ -1003,7 +1168,7 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
             markeredgecolor="k", markeredgewidth=0.6, gid="start", zorder=7,
             label="city 1")  # fmt: skip
     ax.set_aspect("equal")
-    ax.legend(loc="best")
+    fig.legend(loc="outside lower center", ncols=3).set_gid("legend")  # off the cities
     if title is None and isinstance(result, Result):
         gap = f" (gap {100 * result.gap:+.2f}%)" if result.gap is not None else ""
         title = f"{display_name(result.variant)} on {problem.name}: {result.length:g}{gap}"
@@ -1201,7 +1366,8 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
                     size: str | float = "page") -> Figure:  # fmt: skip
     """Each PFACO component on/off (left) against the mean gap to the optimum (%) and the
     mean time per run (s, or ms when every run is short), with confidence intervals of the
-    means; rows sorted by gap, best at the top.
+    means; rows sorted by gap, best at the top. At a column's width the components' panel is
+    left out: each row's name says what it lacks ("PFACO w/o ADPI, LTOS").
 
     The title names the dataset, the budget (ants-iterations), the runs per variant ``n``
     and the interval (Student's t, see [ablation_table][acokit.plotting.ablation_table]).
@@ -1218,23 +1384,33 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
     table = ablation_table(results, budget=budget, dataset=dataset, confidence=confidence)
     scope = table.attrs
     n = len(table)
-    fig = Figure(figsize=(figure_width(size), 0.22 * n + 1.1), layout="constrained")
-    grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,
-                                            gridspec_kw={"width_ratios": [1, 2.2, 2.2]})  # fmt: skip
+    width = figure_width(size)
+    narrow = width < _WIDE  # a column: no components panel (the names say them), two-line labels
+    fig = Figure(figsize=(width, 0.22 * n + 1.1 + 0.3 * narrow), layout="constrained")
     y = np.arange(n)
-    for j, comp in enumerate(COMPONENTS):
-        on = table[comp].to_numpy(bool)
-        grid_ax.scatter(np.full(on.sum(), j), y[on], s=22, color="#222222", gid=f"on:{comp}")
-        grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=22, facecolor="white",
-                        edgecolor="#777777", linewidth=0.6, gid=f"off:{comp}")  # fmt: skip
-    grid_ax.set_xticks(range(len(COMPONENTS)), [c.upper() for c in COMPONENTS])
-    grid_ax.set_xlim(-0.6, len(COMPONENTS) - 0.4)
-    grid_ax.set_yticks(y, [display_name(str(v)) for v in table.index])
-    grid_ax.set_ylim(n - 0.5, -0.5)
-    grid_ax.set_title("components (filled: on)")
+    names = [display_name(str(v)) for v in table.index]
+    if narrow:
+        gap_ax, time_ax = fig.subplots(1, 2, sharey=True)
+        gap_ax.set_yticks(y, names)
+        gap_ax.set_ylim(n - 0.5, -0.5)
+    else:
+        grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,
+                                                gridspec_kw={"width_ratios": [1, 2.2, 2.2]})  # fmt: skip
+        for j, comp in enumerate(COMPONENTS):
+            on = table[comp].to_numpy(bool)
+            grid_ax.scatter(np.full(on.sum(), j), y[on], s=22, color="#222222", gid=f"on:{comp}")
+            grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=22, facecolor="white",
+                            edgecolor="#777777", linewidth=0.6, gid=f"off:{comp}")  # fmt: skip
+        grid_ax.set_xticks(range(len(COMPONENTS)), [c.upper() for c in COMPONENTS])
+        grid_ax.set_xlim(-0.6, len(COMPONENTS) - 0.4)
+        grid_ax.set_yticks(y, names)
+        grid_ax.set_ylim(n - 0.5, -0.5)
+        grid_ax.set_title("components (filled: on)")
     level = f"{100 * confidence:g}% CI"
-    bars = ((gap_ax, "gap", f"gap to optimum (%), mean, {level}", "#D55E00"),
-            (time_ax, "time", f"time per run (s), mean, {level}", "#0072B2"))  # fmt: skip
+    sep = "\n" if narrow else ", "
+    gap, time = ("gap (%)", "time (s)") if narrow else ("gap to optimum (%)", "time per run (s)")
+    bars = ((gap_ax, "gap", f"{gap}{sep}mean, {level}", "#D55E00"),
+            (time_ax, "time", f"{time}{sep}mean, {level}", "#0072B2"))  # fmt: skip
     for ax, key, label, color in bars:
         scale = 1000.0 if key == "time" and table["time_ci_high"].max() < 1 else 1.0
         if scale != 1.0:
@@ -1248,7 +1424,7 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
                                              "capthick": 0.8, "gid": f"{key}_ci"})  # fmt: skip
         ax.set_xlabel(label)
         ax.set_xlim(left=0)
-        ax.xaxis.set_major_locator(MaxNLocator(nbins=5))
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=3 if narrow else 5))
         ax.grid(True, axis="x", alpha=0.3, linewidth=0.4)
     for yi, rate, gap in zip(y, table["success_rate"], table["gap_mean"], strict=True):
         notes = (["mean gap 0"] if gap == 0 else []) + (
@@ -1269,7 +1445,8 @@ def save(fig: Figure, path: str | Path, dpi: int = 300,
          inputs: Iterable[str | Path] = ()) -> Path:  # fmt: skip
     """Write ``fig`` as PNG, SVG or PDF, chosen by the suffix, by `acokit.outputs`' rule:
     never over one of ``inputs``, a store or anything but a regular file, atomically, through
-    a symlink; the folder must exist.
+    a symlink; the folder must exist. Fonts are embedded as TrueType (Type 42) in a PDF and
+    SVG text stays text (`TEXT_OUTPUT`), as publishers require.
 
     Args:
         fig: the figure.
@@ -1293,7 +1470,8 @@ def save(fig: Figure, path: str | Path, dpi: int = 300,
             f"figure file must end in {', '.join('.' + f for f in FORMATS)}: {str(path)!r}"
         )
     try:
-        replace_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), inputs)
+        with mpl.rc_context(TEXT_OUTPUT):  # read when the file is written, not when drawn
+            replace_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi), inputs)
     except ValueError as exc:
         if not _from_mathtext(exc):
             raise
