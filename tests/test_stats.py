@@ -5,6 +5,7 @@ statsmodels, scikit-posthocs or published values, and against values computed by
 from __future__ import annotations
 
 import io
+import json
 import math
 
 import numpy as np
@@ -384,6 +385,54 @@ def test_ecdf_from_the_runs_csv_equals_the_store(ablation_store, tmp_path, monke
     from_csv = anytime.ecdf(read_any(csv), (0.1, 0.0))
     from_store = anytime.ecdf(load_results(ablation_store), (0.1, 0.0))
     pd.testing.assert_frame_equal(from_csv, from_store)
+
+
+@pytest.fixture
+def runs_csv(ablation_store, tmp_path, monkeypatch, capsys):
+    csv = tmp_path / "runs.csv"
+    _cli(monkeypatch, capsys, "experiment", "runs", ablation_store, "-o", csv)
+    return pd.read_csv(csv)
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda r: r.drop(columns="history_best"), "need the runs' history_best column(s)"),
+        (lambda r: r.assign(history_best="[1, oops"), "history_best must be a JSON list"),
+        (lambda r: r.assign(history_best='{"a": 1}'), "history_best must be a list of numbers"),
+        (lambda r: r.assign(history_best='["x"]'), "history_best must be a list of numbers"),
+        (lambda r: r.assign(history_best="[]"), "no run recorded an iteration"),
+        (lambda r: r.iloc[:0], "no runs"),
+    ],
+    ids=["no-column", "bad-json", "not-a-list", "not-numbers", "empty-histories", "no-rows"],
+)
+def test_plot_ecdf_of_a_malformed_runs_csv_is_one_line(runs_csv, edit, message, tmp_path,
+                                                        monkeypatch, capsys):  # fmt: skip
+    csv = tmp_path / "edited.csv"
+    edit(runs_csv).to_csv(csv, index=False)
+    code, _, err = run_cli(monkeypatch, capsys, "plot", "ecdf", csv, "-o", tmp_path / "f.png")
+    assert code == 2 and err.count("\n") == 1 and message in err, err
+    assert not (tmp_path / "f.png").exists()
+
+
+def test_plot_ecdf_when_no_run_reaches_any_target_draws_empty_curves(runs_csv, tmp_path,
+                                                                     monkeypatch, capsys):  # fmt: skip
+    """Every history is 'no path yet' (null): every ECDF is 0 and there is no ERT to draw on a
+    log axis; the figure says so instead of failing ("Data cannot be log-scaled")."""
+    csv = tmp_path / "never.csv"
+    nulls = runs_csv["history_best"].map(lambda h: json.dumps([None] * len(json.loads(h))))
+    runs_csv.assign(history_best=nulls).to_csv(csv, index=False)
+    png = tmp_path / "f.png"
+    _cli(monkeypatch, capsys, "plot", "ecdf", csv, "-o", png, "-q")
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    from acokit import stats_plots
+    from acokit.plotting import load_results as read_any
+
+    fig = stats_plots.ecdf_figure(read_any(csv))
+    ys = [ln.get_ydata() for ax in fig.axes for ln in ax.get_lines() if ln.get_gid()]
+    assert ys and all(np.all(np.asarray(y, float) == 0) for y in ys)
+    texts = {t.get_text() for ax in fig.axes for t in ax.texts}
+    assert "no run reached\nany target" in texts
 
 
 def test_cli_ioh_export_and_bad_input(ablation_store, tmp_path, monkeypatch, capsys):
