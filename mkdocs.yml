@@ -35,6 +35,7 @@ nav:
       - Comparing variants: comparing.md
       - Tuning variants: tuning.md
       - Figures: figures.md
+      - What acokit guarantees: guarantees.md
   - Extending acokit:
       - Writing a plugin: plugins.md
       - Architecture: architecture.md
