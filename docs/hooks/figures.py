@@ -6,14 +6,23 @@ the bundled reconstruction of Instance 1 and on the 10x10 dataset (and, for "Sol
 the bundled ROS map ``tests/data/rosmaps/tb3_sandbox.yaml``), and is added to the site as
 a generated file under ``img/figures/``, so nothing is committed and the images always show
 what the current code draws. Registered in ``mkdocs.yml`` under ``hooks:``.
+
+Drawing takes most of a build (about 30 s), so the PNGs are cached under ``.cache/docs-figures/``
+by a hash of everything that can change them (`inputs_key`): a build with nothing changed reads
+them back, and any edit of acokit's code, the bundled plugins, this hook or the maps draws anew.
 """
 
 from __future__ import annotations
 
+import hashlib
 import io
 import logging
+import os
+import shutil
+import sys
 import tempfile
 import time
+from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,6 +38,11 @@ WHERE = "Instance 1 (reconstruction)"
 ROS_MAP = ROOT / "tests" / "data" / "rosmaps" / "tb3_sandbox.yaml"
 ROS_START, ROS_GOAL, ROS_INFLATE = (-2.0, -0.5), (2.0, 0.5), 0.15
 DPI = 120  # about the width the site shows them at; use PDF or 300 dpi for print
+CACHE = ROOT / ".cache" / "docs-figures"
+#: What the figures are drawn from besides acokit's code: the maps, the ROS map's image.
+DATA = (MAP, ROS_MAP, ROS_MAP.with_suffix(".pgm"))
+#: The libraries whose output is in the pixels.
+LIBRARIES = ("numpy", "numba", "scipy", "matplotlib", "pandas", "pluggy", "attrs")
 
 
 def on_files(files: Files, config) -> Files:
@@ -37,14 +51,67 @@ def on_files(files: Files, config) -> Files:
 
     for file in [f for f in files if f.src_uri.startswith("hooks/")]:
         files.remove(file)
+    for name, png in figure_pngs().items():
+        files.append(File.generated(config, f"img/figures/{name}.png", content=png))
+    return files
+
+
+def figure_pngs(cache: Path = CACHE) -> dict[str, bytes]:
+    """Every figure as PNG bytes: read from ``cache`` when drawn from the same inputs before,
+    else drawn and saved there (the folder of an older key is removed)."""
+    names = FIGURE_NAMES + SOLVING_FIGURE_NAMES
+    folder = cache / inputs_key()
+    if all((folder / f"{name}.png").is_file() for name in names):
+        log.info("figures: %d images from the cache (%s)", len(names), folder.name[:12])
+        return {name: (folder / f"{name}.png").read_bytes() for name in names}
     began = time.perf_counter()
-    figures = {**draw(), **draw_solving()}
-    for name, fig in figures.items():
+    pngs = {}
+    for name, fig in {**draw(), **draw_solving()}.items():
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=DPI)
-        files.append(File.generated(config, f"img/figures/{name}.png", content=buffer.getvalue()))
-    log.info("figures: drew %d images in %.1f s", len(figures), time.perf_counter() - began)
-    return files
+        pngs[name] = buffer.getvalue()
+    log.info("figures: drew %d images in %.1f s", len(pngs), time.perf_counter() - began)
+    _store(cache, folder, pngs)
+    return pngs
+
+
+def inputs_key() -> str:
+    """A hash of what the figures depend on: every file of acokit's package and of the bundled
+    plugins (code and package data), this hook, the maps, the figures' DPI, the Python and
+    library versions, and the installed acokit plugin packages (they can change a variant)."""
+    digest = hashlib.sha256(f"{DPI} {sys.version}".encode())
+    for name in LIBRARIES:
+        digest.update(f"{name} {metadata.version(name)}\n".encode())
+    for ep in sorted(metadata.entry_points(group="acokit"), key=lambda e: (e.name, e.value)):
+        version = ep.dist.version if ep.dist else "?"
+        digest.update(f"plugin {ep.name} {ep.value} {version}\n".encode())
+    trees = (ROOT / "src" / "acokit", ROOT / "plugins" / "acokit_plugins")
+    files = [p for tree in trees for p in sorted(tree.rglob("*")) if _counts(p)]
+    for path in [*files, Path(__file__).resolve(), *DATA]:
+        digest.update(f"{path.relative_to(ROOT)}\n".encode())
+        digest.update(hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()
+
+
+def _counts(path: Path) -> bool:
+    return path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"
+
+
+def _store(cache: Path, folder: Path, pngs: dict[str, bytes]) -> None:
+    """Write the images into a temporary folder renamed into place (a build stopped half way
+    leaves no half-filled entry); older entries are removed. A cache that cannot be written
+    only costs the next build its time."""
+    try:
+        cache.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=cache, prefix=".tmp-"))
+        for name, png in pngs.items():
+            (tmp / f"{name}.png").write_bytes(png)
+        for old in cache.iterdir():
+            if old.is_dir() and old.name != tmp.name:
+                shutil.rmtree(old, ignore_errors=True)
+        os.replace(tmp, folder)
+    except OSError as exc:
+        log.warning("figures: cache not written (%s)", exc)
 
 
 # No CD diagram: its Wilcoxon tests take seconds on ties; "Comparing variants" shows one.

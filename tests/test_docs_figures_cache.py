@@ -1,0 +1,130 @@
+"""The docs build's figure cache (docs/hooks/figures.py): its key changes with every input the
+figures are drawn from, and a hit draws nothing."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import pytest  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+HOOK = Path(__file__).resolve().parents[1] / "docs" / "hooks" / "figures.py"
+
+
+@pytest.fixture
+def hook(tmp_path, monkeypatch):
+    """The hook module, pointed at a small copy of the inputs it hashes."""
+    spec = importlib.util.spec_from_file_location("figures_hook_under_test", HOOK)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    files = {
+        "src/acokit/solve.py": "x = 1\n",
+        "src/acokit/experiments/data.txt": "10x10\n",
+        "plugins/acokit_plugins/adpi.py": "y = 2\n",
+        "docs/hooks/figures.py": HOOK.read_text(),
+        "examples/maps/instance1.map": "type octile\n",
+        "tests/data/rosmaps/tb3_sandbox.yaml": "image: tb3_sandbox.pgm\n",
+        "tests/data/rosmaps/tb3_sandbox.pgm": "P5\n",
+    }
+    for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text)
+    ros = tmp_path / "tests/data/rosmaps/tb3_sandbox.yaml"
+    monkeypatch.setattr(module, "ROOT", tmp_path)
+    monkeypatch.setattr(module, "__file__", str(tmp_path / "docs/hooks/figures.py"))
+    monkeypatch.setattr(module, "DATA", (tmp_path / "examples/maps/instance1.map", ros,
+                                         ros.with_suffix(".pgm")))  # fmt: skip
+    return module
+
+
+INPUTS = ["src/acokit/solve.py", "src/acokit/experiments/data.txt",
+          "plugins/acokit_plugins/adpi.py", "docs/hooks/figures.py", "examples/maps/instance1.map",
+          "tests/data/rosmaps/tb3_sandbox.yaml", "tests/data/rosmaps/tb3_sandbox.pgm"]  # fmt: skip
+
+
+@pytest.mark.parametrize("name", INPUTS)
+def test_the_key_changes_with_every_input_file(hook, tmp_path, name):
+    before = hook.inputs_key()
+    assert hook.inputs_key() == before
+    with open(tmp_path / name, "a") as f:
+        f.write("#")
+    assert hook.inputs_key() != before
+
+
+def test_the_key_changes_with_a_new_module_but_not_with_bytecode(hook, tmp_path):
+    before = hook.inputs_key()
+    cache = tmp_path / "src/acokit/__pycache__"
+    cache.mkdir()
+    (cache / "solve.cpython-311.pyc").write_bytes(b"\0")
+    assert hook.inputs_key() == before
+    (tmp_path / "src/acokit/new.py").write_text("")
+    assert hook.inputs_key() != before
+
+
+def test_the_key_changes_with_dpi_libraries_and_installed_plugins(hook, monkeypatch):
+    before = hook.inputs_key()
+    with monkeypatch.context() as m:
+        m.setattr(hook, "DPI", hook.DPI + 1)
+        assert hook.inputs_key() != before
+    real = hook.metadata.version
+    for library in hook.LIBRARIES:
+        with monkeypatch.context() as m:
+            m.setattr(hook.metadata, "version",
+                      lambda n, lib=library: "0.0" if n == lib else real(n))  # fmt: skip
+            assert hook.inputs_key() != before, library
+
+
+def test_an_installed_plugin_package_changes_the_key(hook, monkeypatch):
+    from importlib.metadata import EntryPoint
+
+    before = hook.inputs_key()
+    installed = list(hook.metadata.entry_points(group="acokit"))
+    extra = EntryPoint("someone-else", "their_package", "acokit")
+    monkeypatch.setattr(hook.metadata, "entry_points", lambda group: [*installed, extra])
+    assert hook.inputs_key() != before
+
+
+def _fake_figures(names, calls):
+    def draw():
+        calls.append(names)
+        out = {}
+        for name in names:
+            fig = Figure(figsize=(1, 1))
+            fig.text(0.5, 0.5, name)
+            out[name] = fig
+        return out
+
+    return draw
+
+
+def test_a_hit_draws_nothing_and_a_changed_input_draws_anew(hook, tmp_path, monkeypatch):
+    calls: list = []
+    monkeypatch.setattr(hook, "draw", _fake_figures(hook.FIGURE_NAMES, calls))
+    monkeypatch.setattr(hook, "draw_solving", _fake_figures(hook.SOLVING_FIGURE_NAMES, calls))
+    cache = tmp_path / "cache"
+    first = hook.figure_pngs(cache)
+    assert len(calls) == 2 and set(first) == {*hook.FIGURE_NAMES, *hook.SOLVING_FIGURE_NAMES}
+    assert all(png[:4] == b"\x89PNG" for png in first.values())
+    assert hook.figure_pngs(cache) == first and len(calls) == 2  # read back, nothing drawn
+    (tmp_path / "src/acokit/solve.py").write_text("x = 2\n")
+    hook.figure_pngs(cache)
+    assert len(calls) == 4
+    assert [p.name for p in cache.iterdir()] == [hook.inputs_key()]  # the old entry is gone
+    (cache / hook.inputs_key() / "tour.png").unlink()  # a damaged entry is drawn again
+    hook.figure_pngs(cache)
+    assert len(calls) == 6 and (cache / hook.inputs_key() / "tour.png").is_file()
+
+
+def test_an_unwritable_cache_still_gives_the_figures(hook, tmp_path, monkeypatch, caplog):
+    calls: list = []
+    monkeypatch.setattr(hook, "draw", _fake_figures(hook.FIGURE_NAMES, calls))
+    monkeypatch.setattr(hook, "draw_solving", _fake_figures(hook.SOLVING_FIGURE_NAMES, calls))
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    pngs = hook.figure_pngs(blocked / "cache")  # a file in the way: mkdir fails
+    assert len(pngs) == len(hook.FIGURE_NAMES) + len(hook.SOLVING_FIGURE_NAMES)
+    assert "cache not written" in caplog.text
