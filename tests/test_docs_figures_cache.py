@@ -26,6 +26,7 @@ def hook(tmp_path, monkeypatch):
         "src/acokit/experiments/data.txt": "10x10\n",
         "plugins/acokit_plugins/adpi.py": "y = 2\n",
         "docs/hooks/figures.py": HOOK.read_text(),
+        "docs/hooks/comparing.py": HOOK.with_name("comparing.py").read_text(),
         "examples/maps/instance1.map": "type octile\n",
         "tests/data/rosmaps/tb3_sandbox.yaml": "image: tb3_sandbox.pgm\n",
         "tests/data/rosmaps/tb3_sandbox.pgm": "P5\n",
@@ -42,7 +43,8 @@ def hook(tmp_path, monkeypatch):
 
 
 INPUTS = ["src/acokit/solve.py", "src/acokit/experiments/data.txt",
-          "plugins/acokit_plugins/adpi.py", "docs/hooks/figures.py", "examples/maps/instance1.map",
+          "plugins/acokit_plugins/adpi.py", "docs/hooks/figures.py", "docs/hooks/comparing.py",
+          "examples/maps/instance1.map",
           "tests/data/rosmaps/tb3_sandbox.yaml", "tests/data/rosmaps/tb3_sandbox.pgm"]  # fmt: skip
 
 
@@ -101,30 +103,52 @@ def _fake_figures(names, calls):
     return draw
 
 
-def test_a_hit_draws_nothing_and_a_changed_input_draws_anew(hook, tmp_path, monkeypatch):
+def _fake_drawing(hook, monkeypatch) -> list:
     calls: list = []
     monkeypatch.setattr(hook, "draw", _fake_figures(hook.FIGURE_NAMES, calls))
     monkeypatch.setattr(hook, "draw_solving", _fake_figures(hook.SOLVING_FIGURE_NAMES, calls))
+    comparing = _fake_figures(hook.COMPARING_FIGURE_NAMES, calls)
+    monkeypatch.setattr(hook, "draw_comparing", lambda: (comparing(), {"runs": str(len(calls))}))
+    return calls
+
+
+ALL = 3  # draw, draw_solving, draw_comparing: one call each per drawing
+
+
+def test_a_hit_draws_nothing_and_a_changed_input_draws_anew(hook, tmp_path, monkeypatch):
+    calls = _fake_drawing(hook, monkeypatch)
     cache = tmp_path / "cache"
-    first = hook.figure_pngs(cache)
-    assert len(calls) == 2 and set(first) == {*hook.FIGURE_NAMES, *hook.SOLVING_FIGURE_NAMES}
+    first, numbers = hook.figure_pngs(cache)
+    assert len(calls) == ALL and numbers == {"runs": "1"}
+    assert set(first) == {*hook.FIGURE_NAMES, *hook.SOLVING_FIGURE_NAMES,
+                          *hook.COMPARING_FIGURE_NAMES}  # fmt: skip
     assert all(png[:4] == b"\x89PNG" for png in first.values())
-    assert hook.figure_pngs(cache) == first and len(calls) == 2  # read back, nothing drawn
+    assert hook.figure_pngs(cache) == (first, numbers) and len(calls) == ALL  # nothing drawn
     (tmp_path / "src/acokit/solve.py").write_text("x = 2\n")
-    hook.figure_pngs(cache)
-    assert len(calls) == 4
+    assert hook.figure_pngs(cache)[1] == {"runs": str(ALL + 1)} and len(calls) == 2 * ALL
     assert [p.name for p in cache.iterdir()] == [hook.inputs_key()]  # the old entry is gone
-    (cache / hook.inputs_key() / "tour.png").unlink()  # a damaged entry is drawn again
-    hook.figure_pngs(cache)
-    assert len(calls) == 6 and (cache / hook.inputs_key() / "tour.png").is_file()
+    for damaged in ("tour.png", "comparing.json"):  # an incomplete entry is made again
+        (cache / hook.inputs_key() / damaged).unlink()
+        before = len(calls)
+        hook.figure_pngs(cache)
+        assert len(calls) == before + ALL and (cache / hook.inputs_key() / damaged).is_file()
 
 
 def test_an_unwritable_cache_still_gives_the_figures(hook, tmp_path, monkeypatch, caplog):
-    calls: list = []
-    monkeypatch.setattr(hook, "draw", _fake_figures(hook.FIGURE_NAMES, calls))
-    monkeypatch.setattr(hook, "draw_solving", _fake_figures(hook.SOLVING_FIGURE_NAMES, calls))
+    _fake_drawing(hook, monkeypatch)
     blocked = tmp_path / "file"
     blocked.write_text("")
-    pngs = hook.figure_pngs(blocked / "cache")  # a file in the way: mkdir fails
-    assert len(pngs) == len(hook.FIGURE_NAMES) + len(hook.SOLVING_FIGURE_NAMES)
-    assert "cache not written" in caplog.text
+    pngs, numbers = hook.figure_pngs(blocked / "cache")  # a file in the way: mkdir fails
+    assert len(pngs) == sum(map(len, (hook.FIGURE_NAMES, hook.SOLVING_FIGURE_NAMES,
+                                      hook.COMPARING_FIGURE_NAMES)))  # fmt: skip
+    assert numbers and "cache not written" in caplog.text
+
+
+def test_a_quoted_number_the_run_does_not_compute_fails_the_build(hook, monkeypatch):
+    from types import SimpleNamespace
+
+    page = SimpleNamespace(file=SimpleNamespace(src_uri="comparing.md"))
+    monkeypatch.setattr(hook, "QUOTED", {"runs": "800"})
+    assert hook.on_page_markdown("{{ c.runs }} runs", page, None, None) == "800 runs"
+    with pytest.raises(KeyError, match="c.nope"):
+        hook.on_page_markdown("{{ c.nope }}", page, None, None)

@@ -78,3 +78,23 @@ def test_the_readme_python_example_prints_what_its_comment_says():
                           start=(0, 0), goal=(19, 19), variant="pfaco", ants=30, iterations=20,
                           seed=0)  # fmt: skip
     assert result.path[:3] == shown
+
+
+def test_every_number_comparing_quotes_is_computed_by_its_run(tmp_path):
+    """docs/hooks/comparing.py's numbers on a small ablation (the page's run is the 20x20 one):
+    every ``{{ c.KEY }}`` of the page is among them, and the tables are acokit's own."""
+    from acokit.experiments import ablation, run_experiment
+
+    spec = importlib.util.spec_from_file_location("comparing_under_test",
+                                                  ROOT / "docs" / "hooks" / "comparing.py")  # fmt: skip
+    comparing = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(comparing)
+    store = tmp_path / "small.sqlite"
+    run_experiment(ablation(datasets=["10x10"], budgets=["5-3"], limit=8, name="small"),
+                   store=store, workers=1)  # fmt: skip
+    numbers = comparing.numbers(store)
+    page = (ROOT / "docs" / "comparing.md").read_text()
+    quoted = set(re.findall(r"\{\{\s*c\.([a-z0-9_]+)\s*\}\}", page))
+    assert quoted and quoted <= set(numbers)
+    assert numbers["runs"] == "64" and numbers["instances"] == "8"
+    assert numbers["verdicts"].startswith("| dataset | budget | term |")

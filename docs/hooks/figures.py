@@ -7,17 +7,24 @@ the bundled ROS map ``tests/data/rosmaps/tb3_sandbox.yaml``), and is added to th
 a generated file under ``img/figures/``, so nothing is committed and the images always show
 what the current code draws. Registered in ``mkdocs.yml`` under ``hooks:``.
 
-Drawing takes most of a build (about 30 s), so the PNGs are cached under ``.cache/docs-figures/``
-by a hash of everything that can change them (`inputs_key`): a build with nothing changed reads
-them back, and any edit of acokit's code, the bundled plugins, this hook or the maps draws anew.
+It also makes the run behind "Comparing variants" (docs/hooks/comparing.py): its two figures
+and the numbers and tables that page quotes as ``{{ c.KEY }}``.
+
+Drawing takes most of a build (about 30 s), so the PNGs and the page's numbers are cached under
+``.cache/docs-figures/`` by a hash of everything that can change them (`inputs_key`): a build
+with nothing changed reads them back, and any edit of acokit's code, the bundled plugins,
+these hooks or the maps draws anew.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import io
+import json
 import logging
 import os
+import re
 import shutil
 import sys
 import tempfile
@@ -45,34 +52,60 @@ DATA = (MAP, ROS_MAP, ROS_MAP.with_suffix(".pgm"))
 LIBRARIES = ("numpy", "numba", "scipy", "matplotlib", "pandas", "pluggy", "attrs")
 
 
+#: The numbers "Comparing variants" quotes, set by `on_files` for `on_page_markdown`.
+QUOTED: dict[str, str] = {}
+PLACEHOLDER = re.compile(r"\{\{\s*c\.([a-z0-9_]+)\s*\}\}")
+NUMBERS_FILE = "comparing.json"
+
+
 def on_files(files: Files, config) -> Files:
-    """Add the figures as generated PNGs; keep this hook itself out of the site."""
+    """Add the figures as generated PNGs; keep the hooks themselves out of the site."""
     from mkdocs.structure.files import File
 
     for file in [f for f in files if f.src_uri.startswith("hooks/")]:
         files.remove(file)
-    for name, png in figure_pngs().items():
+    pngs, numbers = figure_pngs()
+    for name, png in pngs.items():
         files.append(File.generated(config, f"img/figures/{name}.png", content=png))
+    QUOTED.clear()
+    QUOTED.update(numbers)
     return files
 
 
-def figure_pngs(cache: Path = CACHE) -> dict[str, bytes]:
-    """Every figure as PNG bytes: read from ``cache`` when drawn from the same inputs before,
-    else drawn and saved there (the folder of an older key is removed)."""
-    names = FIGURE_NAMES + SOLVING_FIGURE_NAMES
+def on_page_markdown(markdown: str, page, config, files) -> str:
+    """Fill "Comparing variants"'s ``{{ c.KEY }}`` with the numbers of its run."""
+
+    def value(match: re.Match) -> str:
+        if match.group(1) not in QUOTED:
+            raise KeyError(f"{page.file.src_uri} quotes {{{{ c.{match.group(1)} }}}}, which "
+                           "docs/hooks/comparing.py does not compute")  # fmt: skip
+        return QUOTED[match.group(1)]
+
+    return PLACEHOLDER.sub(value, markdown)
+
+
+def figure_pngs(cache: Path = CACHE) -> tuple[dict[str, bytes], dict[str, str]]:
+    """Every figure as PNG bytes, and the numbers of "Comparing variants": read from ``cache``
+    when made from the same inputs before, else made and saved there (the folder of an older
+    key is removed)."""
+    names = FIGURE_NAMES + SOLVING_FIGURE_NAMES + COMPARING_FIGURE_NAMES
     folder = cache / inputs_key()
-    if all((folder / f"{name}.png").is_file() for name in names):
+    files = [f"{name}.png" for name in names] + [NUMBERS_FILE]
+    if all((folder / f).is_file() for f in files):
         log.info("figures: %d images from the cache (%s)", len(names), folder.name[:12])
-        return {name: (folder / f"{name}.png").read_bytes() for name in names}
+        numbers = json.loads((folder / NUMBERS_FILE).read_text())
+        return {name: (folder / f"{name}.png").read_bytes() for name in names}, numbers
     began = time.perf_counter()
+    figures, numbers = draw_comparing()
     pngs = {}
-    for name, fig in {**draw(), **draw_solving()}.items():
+    for name, fig in {**draw(), **draw_solving(), **figures}.items():
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=DPI)
         pngs[name] = buffer.getvalue()
     log.info("figures: drew %d images in %.1f s", len(pngs), time.perf_counter() - began)
-    _store(cache, folder, pngs)
-    return pngs
+    _store(cache, folder, {**{f"{n}.png": png for n, png in pngs.items()},
+                           NUMBERS_FILE: json.dumps(numbers).encode()})  # fmt: skip
+    return pngs, numbers
 
 
 def inputs_key() -> str:
@@ -87,7 +120,8 @@ def inputs_key() -> str:
         digest.update(f"plugin {ep.name} {ep.value} {version}\n".encode())
     trees = (ROOT / "src" / "acokit", ROOT / "plugins" / "acokit_plugins")
     files = [p for tree in trees for p in sorted(tree.rglob("*")) if _counts(p)]
-    for path in [*files, Path(__file__).resolve(), *DATA]:
+    hooks = sorted(Path(__file__).resolve().parent.glob("*.py"))  # this one and comparing.py
+    for path in [*files, *hooks, *DATA]:
         digest.update(f"{path.relative_to(ROOT)}\n".encode())
         digest.update(hashlib.sha256(path.read_bytes()).digest())
     return digest.hexdigest()
@@ -97,15 +131,15 @@ def _counts(path: Path) -> bool:
     return path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"
 
 
-def _store(cache: Path, folder: Path, pngs: dict[str, bytes]) -> None:
-    """Write the images into a temporary folder renamed into place (a build stopped half way
+def _store(cache: Path, folder: Path, contents: dict[str, bytes]) -> None:
+    """Write the files into a temporary folder renamed into place (a build stopped half way
     leaves no half-filled entry); older entries are removed. A cache that cannot be written
     only costs the next build its time."""
     try:
         cache.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=cache, prefix=".tmp-"))
-        for name, png in pngs.items():
-            (tmp / f"{name}.png").write_bytes(png)
+        for name, data in contents.items():
+            (tmp / name).write_bytes(data)
         for old in cache.iterdir():
             if old.is_dir() and old.name != tmp.name:
                 shutil.rmtree(old, ignore_errors=True)
@@ -119,6 +153,8 @@ FIGURE_NAMES = ("fig1-map", "path", "fig2-pheromone", "fig2-pheromone-each",
                 "fig3-initial-pheromone", "fig4-convergence", "ablation", "ecdf", "tour")  # fmt: skip
 #: The images of "Solving maps" (solving.md).
 SOLVING_FIGURE_NAMES = ("robot-map",)
+#: The images of "Comparing variants" (comparing.md).
+COMPARING_FIGURE_NAMES = ("cd-ablation-20x20", "ecdf-ablation-20x20")
 
 
 def draw() -> dict:
@@ -182,3 +218,17 @@ def _ablation_store(folder: Path) -> Path:
     spec = ablation(datasets=["10x10"], budgets=["15-10"], limit=10, name="docs-ablation")
     run_experiment(spec, store=folder / "ablation.sqlite", workers=1)
     return folder / "ablation.sqlite"
+
+
+def draw_comparing() -> tuple[dict, dict[str, str]]:
+    """The figures and numbers of "Comparing variants", from its run (docs/hooks/comparing.py;
+    800 runs, a few seconds on two cores)."""
+    spec = importlib.util.spec_from_file_location("docs_comparing", Path(__file__).with_name(
+        "comparing.py"))  # fmt: skip
+    comparing = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(comparing)
+    with tempfile.TemporaryDirectory(prefix="acokit-docs-") as folder:
+        store = comparing.run(Path(folder))
+        figures = comparing.figures(store)
+        assert tuple(figures) == COMPARING_FIGURE_NAMES
+        return figures, comparing.numbers(store)

@@ -1,0 +1,160 @@
+"""The run behind "Comparing variants" (docs/comparing.md): the PFACO ablation on the bundled
+20x20 dataset, its two figures and every number and table the page quotes from it, computed
+here with acokit's own functions (what `acokit experiment table`, `ablate` and `plot` report).
+The page writes ``{{ c.KEY }}``; docs/hooks/figures.py runs this once per change of acokit
+(cached with the figures) and fills the page.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+DATASET, BUDGET = "20x20", "30-20"
+ALPHA = 0.05
+#: The variant whose ablation is shown and the one without LTOS that the pairing example uses.
+BEST, EXAMPLE = "pfaco", "pfaco-no-ltos"
+
+
+def run(folder: Path) -> Path:
+    """The ablation (8 variants x 100 instances, 800 runs) in a store in ``folder``."""
+    from acokit.experiments import ablation, run_experiment
+
+    spec = ablation(datasets=[DATASET], budgets=[BUDGET], name="docs-comparing")
+    store = folder / "comparing.sqlite"
+    run_experiment(spec, store=store, workers=2)
+    return store
+
+
+def figures(store: Path) -> dict:
+    from acokit import stats_plots
+
+    return {"cd-ablation-20x20": stats_plots.cd_figure(store),
+            "ecdf-ablation-20x20": stats_plots.ecdf_figure(store)}  # fmt: skip
+
+
+def numbers(store: Path) -> dict[str, str]:
+    """Every ``{{ c.KEY }}`` of the page, as text."""
+    from acokit import stats_plots
+    from acokit.experiments import (
+        ablation_verdicts,
+        friedman_summary,
+        instance_matrix,
+        load_results,
+        summarize,
+    )
+    from acokit.experiments.metrics import render_friedman, render_verdicts
+    from acokit.experiments.stats import posthoc
+
+    runs = load_results(store)
+    names = stats_plots.display_labels(runs)
+    table = summarize(runs, paper=True).set_index("variant")
+    optima = runs.drop_duplicates("instance")["optimum"]
+    best, example = table.loc[BEST], table.loc[EXAMPLE]
+    matrix = instance_matrix(runs)
+    holm = posthoc(matrix)
+    nemenyi = stats_plots.rank_test(matrix, "nemenyi", ALPHA)
+    dunn = stats_plots.rank_test(matrix, "bonferroni-dunn", ALPHA)
+    ranks = nemenyi.ranks.sort_values()
+    effects = ablation_verdicts(runs).set_index("term")["effect"]
+    mains = effects[[t for t in effects.index if " x " not in t]].sort_values()
+    pair = effects[[t for t in effects.index if " x " in t]].idxmax()
+    out = {
+        "runs": f"{len(runs):,}",
+        "instances": str(len(optima)),
+        "optimum_min": f"{optima.min():g}",
+        "optimum_max": f"{optima.max():.1f}",
+        "optimum_sd": f"{optima.std():.1f}",
+        "example": f"`{names[_config(matrix, EXAMPLE)]}`",
+        "best": f"`{names[_config(matrix, BEST)]}`",
+        "example_longer": f"{example['AveragePath'] - best['AveragePath']:.3f}",
+        "example_gap": f"{example['Gap(%)'] - best['Gap(%)']:.1f}%",
+        "example_unpaired_p": f"{example['p (Mann-Whitney, paper)']:.3f}",
+        "example_paired_p": _p(example["p (Wilcoxon, Holm)"]),
+        "friedman": render_friedman(friedman_summary(runs)).split("\n", 2)[2].strip(),
+        "verdicts": render_verdicts(ablation_verdicts(runs)).split("\n", 2)[2].strip(),
+        "holm_groups": _holm_groups(ranks, holm, names),
+        "nemenyi_cd": f"{nemenyi.cd:.3f}",
+        "k": str(len(ranks)),
+        "nemenyi_groups": _rank_groups(ranks, nemenyi.cd, names),
+        "table1_cd": f"{stats_plots.critical_difference(12, len(optima), ALPHA):.3f}",
+        "dunn_cd": f"{dunn.cd:.3f}",
+        "dunn_band": f"[{ranks[dunn.control] - dunn.cd:.2f}, {ranks[dunn.control] + dunn.cd:.2f}]",
+        "dunn_within": _listed([names[c] for c in ranks.index if c != dunn.control
+                                and abs(ranks[c] - ranks[dunn.control]) < dunn.cd]),  # fmt: skip
+        "mains": ", ".join(f"{t} {-v:.2f}" for t, v in mains.items()),
+        "largest": mains.index[0],
+        "pair_first": pair.split(" x ")[0],
+        "pair_second": pair.split(" x ")[1],
+        "pair_value": f"{effects[pair]:.3f}",
+        "disagree": _disagreement(table, ranks, nemenyi.cd, names, matrix),
+    }
+    return out
+
+
+def _config(matrix, variant: str) -> str:
+    return next(c for c in matrix.columns if c.lower().startswith(f"{variant}-"))
+
+
+def _p(p: float) -> str:
+    return f"{p:.1e}" if p < 1e-3 else f"{p:.2g}"
+
+
+def _listed(items: list[str]) -> str:
+    shown = [f"`{i}`" for i in items]
+    return " and ".join(shown) if len(shown) < 3 else ", ".join(shown[:-1]) + " and " + shown[-1]
+
+
+def _groups(order: list[str], together) -> list[list[str]]:
+    """Maximal runs of neighbours in ``order`` every two of which are ``together``."""
+    out: list[list[str]] = []
+    for i in range(len(order)):
+        j = i
+        while j + 1 < len(order) and all(together(a, order[j + 1]) for a in order[i:j + 1]):
+            j += 1
+        if j > i and not (out and order[j] in out[-1]):
+            out.append(order[i:j + 1])
+    return out
+
+
+def _holm_groups(ranks, holm, names) -> str:
+    groups = _groups(list(ranks.index), lambda a, b: holm.loc[a, b] > ALPHA)
+    parts = []
+    for g in groups:
+        smallest = min(holm.loc[a, b] for a in g for b in g if a < b)
+        parts.append(f"{_listed([names[c] for c in g])} (mean ranks "
+                     f"{', '.join(f'{ranks[c]:.2f}' for c in g)}; smallest Holm p between them "
+                     f"{_p(smallest)})")  # fmt: skip
+    inside = {(a, b) for g in groups for a in g for b in g}
+    others = sum(1 for a in ranks.index for b in ranks.index
+                 if a < b and (a, b) not in inside and not holm.loc[a, b] <= ALPHA)  # fmt: skip
+    rest = ("Every other pair differs significantly." if others == 0 else
+            f"{others} other pairs do not differ significantly either.")  # fmt: skip
+    return "; ".join(parts) + ". " + rest
+
+
+def _rank_groups(ranks, cd: float, names) -> str:
+    groups = _groups(list(ranks.index), lambda a, b: abs(ranks[a] - ranks[b]) < cd)
+    alone = [c for c in ranks.index if not any(c in g for g in groups)]
+    text = f"{len(groups)} groups: " + "; ".join(
+        f"{_listed([names[c] for c in g])} ({ranks[g[0]]:.2f} to {ranks[g[-1]]:.2f})"
+        for g in groups
+    )
+    if alone:
+        text += "; " + _listed([names[c] for c in alone]) + " " + (
+            "stands alone" if len(alone) == 1 else "stand alone")
+    return text
+
+
+def _disagreement(table, ranks, cd: float, names, matrix) -> str:
+    """Which configuration Holm's pairwise tests separate from the best while the rank tests
+    keep it within CD (the page's example of the tests answering differently)."""
+    best = _config(matrix, BEST)
+    found = [v for v in table.index if v not in ("A*", BEST)
+             and table.loc[v, "p (Wilcoxon, Holm)"] <= ALPHA
+             and abs(ranks[_config(matrix, v)] - ranks[best]) < cd]  # fmt: skip
+    if not found:
+        return "In this run the pairwise tests and the rank tests separate the same configurations."
+    v = found[0]
+    return (f"Holm's pairwise tests separate `{names[_config(matrix, v)]}` from "
+            f"`{names[best]}` (p = {_p(table.loc[v, 'p (Wilcoxon, Holm)'])} in the table), while "
+            "Nemenyi and Bonferroni-Dunn keep it within CD.")
