@@ -45,7 +45,7 @@ def test_an_unknown_key_fails_with_the_defined_ones_named(measurements):
 def test_the_readme_quotes_exactly_the_measured_values(measurements):
     readme = (ROOT / "README.md").read_text()
     speed = _flat(readme[readme.index("## Speed"):readme.index("## Documentation")])
-    missing = {key: measurements.value(key) for key in measurements.NUMBERS
+    missing = {key: measurements.value(key) for key in measurements.README
                if measurements.value(key) not in speed}  # fmt: skip
     assert missing == {}, f"README's Speed section does not say {missing}"
 
@@ -54,7 +54,7 @@ def test_a_rerun_benchmark_changes_the_quoted_value(measurements, tmp_path, monk
     results = tmp_path / "results"
     shutil.copytree(ROOT / "benchmarks" / "results", results)
     monkeypatch.setattr(measurements, "RESULTS", results)
-    for cached in (measurements._json, measurements._rows):
+    for cached in (measurements._json, measurements._tables):
         cached.cache_clear()
     text = (results / "overhead.md").read_text()
     row = next(ln for ln in text.splitlines() if ln.startswith("| this tree"))
