@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GUIDE = ROOT / "docs" / "plugins.md"
 PACKAGE = "acokit-heading"
 FILES = {"pyproject.toml", "src/acokit_heading/__init__.py", "variants/pfaco-heading.toml",
-         "tests/test_heading.py"}  # fmt: skip
+         "tests/test_heading.py", "instance1.map"}  # fmt: skip (the map: to try it on)
 
 
 def guide_files() -> dict[str, str]:
@@ -88,4 +88,4 @@ def test_the_variant_file_runs(installed):
     assert bad.returncode == 2
     error = bad.stderr.strip()
     assert error == "acokit: error: 'bias' of plugin 'heading-init' must be in [0, 1]: 1.5"
-    assert f"`{error}`" in GUIDE.read_text(), "the guide quotes another error line"
+    assert f"\n{error}\n" in GUIDE.read_text(), "the guide quotes another error line"

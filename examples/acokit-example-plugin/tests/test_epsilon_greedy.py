@@ -267,14 +267,21 @@ def test_a_bad_epsilon_on_the_command_line_is_one_line():
 
 def test_the_plugin_guide_shows_the_example_files_as_they_are():
     """Every code block of docs/plugins.md titled with a file of this package is a verbatim
-    stretch of that file (the walk-through must not drift from the code)."""
+    stretch of that file, and the guide's own package, acokit-epsilon, is built from this
+    package's rule and composition, whole (the walk-through must not drift from the code)."""
     guide = PACKAGE.parents[1] / "docs" / "plugins.md"
     if not guide.exists():
         pytest.skip("docs/plugins.md is not beside this package (installed outside acokit's repo)")
+    text = guide.read_text()
     blocks = re.findall(r'^```\w+ title="examples/acokit-example-plugin/([^"]+)"\n(.*?)^```$',
-                        guide.read_text(), flags=re.MULTILINE | re.DOTALL)  # fmt: skip
-    shown = {path for path, _ in blocks}
-    assert {"pyproject.toml", "src/acokit_example/epsilon_greedy.py",
-            "variants/pfaco-epsilon.toml", "tests/test_epsilon_greedy.py"} <= shown  # fmt: skip
-    for path, text in blocks:
-        assert text in (PACKAGE / path).read_text(), f"docs/plugins.md's copy of {path} differs"
+                        text, flags=re.MULTILINE | re.DOTALL)  # fmt: skip
+    assert {"src/acokit_example/__init__.py", "tests/conftest.py"} <= {p for p, _ in blocks}
+    for path, block in blocks:
+        assert block in (PACKAGE / path).read_text(), f"docs/plugins.md's copy of {path} differs"
+    same = {"src/acokit_epsilon/epsilon_greedy.py": "src/acokit_example/epsilon_greedy.py",
+            "variants/pfaco-epsilon.toml": "variants/pfaco-epsilon.toml"}  # fmt: skip
+    for shown, path in same.items():
+        block = re.search(rf'^```\w+ title="acokit-epsilon/{re.escape(shown)}"\n(.*?)^```$', text,
+                          flags=re.MULTILINE | re.DOTALL)  # fmt: skip
+        assert block, f"docs/plugins.md does not give acokit-epsilon/{shown}"
+        assert block[1] == (PACKAGE / path).read_text(), f"acokit-epsilon/{shown} is not {path}"

@@ -44,7 +44,7 @@ class EpsilonGreedy(acokit.Rule):
 
     name = "epsilon-greedy"
     summary = "with probability epsilon a uniformly random legal move, else the AS rule"
-    source = "acokit-example-plugin (epsilon-greedy exploration on top of the AS rule)"
+    source = "acokit plugin guide (epsilon-greedy exploration on top of the AS rule)"
     steps = EPSILON_GREEDY_STEPS
 
     epsilon: float = attrs.field(
