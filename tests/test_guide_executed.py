@@ -7,8 +7,8 @@ is a file the reader creates; blocks titled ``examples/...`` are excerpts of the
 example package, checked against it by that package's own tests, and are not read here. The
 section (``## ...``) that holds a package's files is its walk-through: its ``bash`` blocks are
 the commands, in order, and a ``text`` block right after one is what those commands print,
-stdout and stderr together, as a terminal shows them. The walk-through's first ``text`` block
-is the folder's tree, which must list exactly the files the page gives.
+stdout and stderr together, as a terminal shows them. Its ``text`` block that starts with
+``PACKAGE/`` is the folder's tree, which must list exactly the files the page gives.
 
 How it is run. The files go into an empty temporary folder. The scratch environment is a new
 venv that sees this environment's packages, acokit and its dependencies, but none of the other
@@ -71,8 +71,10 @@ def walk_through(package: str) -> dict:
             files[path] = body
         elif lang == "bash":
             after = blocks[i + 1] if i + 1 < len(blocks) else None
-            between = found[0][block.end():after.start()] if after else ""
-            shown = after is not None and after[1] == "text" and not after[2] and not between.strip()
+            between = found[0][block.end() : after.start()] if after else ""
+            shown = (
+                after is not None and after[1] == "text" and not after[2] and not between.strip()
+            )
             steps.append((body, after[3] if shown else None))
         elif lang == "text" and tree is None and body.startswith(f"{package}/\n"):
             tree = body
@@ -136,7 +138,9 @@ def scratch_environment(root: Path) -> dict[str, str]:
     purelib = subprocess.run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                              check=True, capture_output=True, text=True).stdout.strip()  # fmt: skip
     # addsitedir, not a bare path: it also runs the .pth files there (acokit's editable finder).
-    Path(purelib, "base-site-packages.pth").write_text(f"import site; site.addsitedir({str(seen)!r})\n")
+    Path(purelib, "base-site-packages.pth").write_text(
+        f"import site; site.addsitedir({str(seen)!r})\n"
+    )
     console_script(venv / "bin", "pip", "pip._internal.cli.main", "main")
     console_script(venv / "bin", "acokit", "acokit.cli", "main")
     env = {k: v for k, v in os.environ.items()
@@ -183,14 +187,27 @@ def outcome(package: str, session: subprocess.Popen) -> dict:
 def sessions(tmp_path_factory) -> dict[str, dict]:
     """Every walk-through followed, side by side (own folders, own environments: a 2-core
     machine follows both in about the time of the longer)."""
-    started = {package: start(package, tmp_path_factory.mktemp(package)) for package in PACKAGES}
-    return {package: outcome(package, session) for package, session in started.items()}
+    started = {}
+    try:
+        for package in PACKAGES:
+            started[package] = start(package, tmp_path_factory.mktemp(package))
+        return {package: outcome(package, session) for package, session in started.items()}
+    finally:
+        for session in started.values():
+            if session.poll() is None:
+                session.kill()
+                session.wait()
 
 
 @pytest.fixture(params=PACKAGES)
 def followed(request, sessions):
     package = request.param
     return package, walk_through(package), sessions[package]
+
+
+def test_every_package_the_guide_builds_is_followed():
+    titles = re.findall(r'^```\w* title="([^"/]+)/', GUIDE.read_text(), flags=re.MULTILINE)
+    assert set(titles) - {"examples"} == set(PACKAGES)
 
 
 def test_the_tree_lists_exactly_the_files_the_guide_gives(followed):
