@@ -57,14 +57,16 @@ def sections(text: str) -> list[str]:
 
 
 def walk_through(package: str) -> dict:
-    """The files (path -> text), the tree, and the (commands, shown output or None) pairs of
-    the one section of the guide that holds ``package``'s files."""
+    """The files (path -> text), the tree, the (commands, shown output or None) pairs, and any
+    untitled text block that is neither, of the one section that holds ``package``'s files."""
     found = [s for s in sections(GUIDE.read_text()) if f'title="{package}/' in s]
     assert len(found) == 1, f"the files of {package} are spread over {len(found)} sections"
     blocks = list(FENCE.finditer(found[0]))
-    files, steps, tree = {}, [], None
+    files, steps, tree, outputs, loose = {}, [], None, set(), []
     for i, block in enumerate(blocks):
         lang, title, body = block.groups()
+        if i in outputs:
+            continue
         if title and title.startswith(f"{package}/"):
             path = title.removeprefix(f"{package}/")
             assert path not in files, f"the guide gives {package}/{path} twice"
@@ -76,10 +78,13 @@ def walk_through(package: str) -> dict:
                 after is not None and after[1] == "text" and not after[2] and not between.strip()
             )
             steps.append((body, after[3] if shown else None))
+            outputs |= {i + 1} if shown else set()
         elif lang == "text" and tree is None and body.startswith(f"{package}/\n"):
             tree = body
+        elif lang == "text" and not title:
+            loose.append(body)
     assert tree is not None, f"the walk-through of {package} shows no tree of its folder"
-    return {"files": files, "tree": tree, "steps": steps}
+    return {"files": files, "tree": tree, "steps": steps, "loose": loose}
 
 
 def tree_paths(tree: str) -> set[str]:
@@ -213,6 +218,12 @@ def test_every_package_the_guide_builds_is_followed():
 def test_the_tree_lists_exactly_the_files_the_guide_gives(followed):
     package, guide, _ = followed
     assert tree_paths(guide["tree"]) == set(guide["files"])
+
+
+def test_no_output_is_shown_without_its_commands(followed):
+    """An untitled text block that follows no bash block would be an output nobody checks."""
+    package, guide, _ = followed
+    assert not guide["loose"], f"{package}: text blocks after no bash block: {guide['loose']}"
 
 
 def test_the_walk_through_runs_a_test_suite_and_a_solve(followed):
