@@ -244,6 +244,12 @@ NUMBERS: dict[str, Callable[[], str]] = {
     # benchmarks/results/construction.md (python benchmarks/construction.py)
     "python_steps": _plain_python,
     "compiled_msteps": lambda: _row("construction", "random-proportional (AS")["M ant-steps/s"],
+    "epsilon_msteps": lambda: _row("construction", "epsilon-greedy")["M ant-steps/s"],
+    "epsilon_vs_default": lambda: _row("construction", "epsilon-greedy")["vs default"],
+    "compile_cold": lambda: _span([float(r["compile cold (s)"]) for r in _rows("construction")],
+                                  0, " s"),  # fmt: skip
+    "compile_cached": lambda: _span([float(r["cached (s)"]) for r in _rows("construction")],
+                                    1, " s"),  # fmt: skip
     # benchmarks/results/tsp_acotsp_main.json, tsp_equal_time.json (benchmarks/tsp_*.py)
     "acotsp_time_ratio": lambda: _span(_acotsp_ratios(), 2, "x"),
     "pr1002_acokit_gap": lambda: _equal_time("acokit mmas-3opt"),
