@@ -21,6 +21,6 @@ def acokit_register(registry: "acokit.Registry") -> None:
         "pfaco-los",
         plugins=["adpi", "edge-heuristic", "random-proportional", "ltos",
                  "line-of-sight", "psprs", "evaporation"],
-        description="PFACO + line-of-sight shortcuts after LTOS (example package)",
+        description="PFACO + line-of-sight shortcuts after LTOS (an example)",
         source="acokit-example-plugin (not a published algorithm)",
     )
