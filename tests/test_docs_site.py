@@ -1,7 +1,8 @@
 """The built documentation, as a reader's browser shows it: every page of the site is loaded in
 headless chromium (Debian's, driven by playwright) from a local HTTP server, and fails on a
 missing image, a broken internal link or anchor, an empty or unrendered mkdocstrings block,
-markup left as text, or a console error.
+markup left as text, a console error, or a code block wider than the content column at a
+1280 px wide window.
 
 Marked ``docs``: deselected by default (``-m "not docs"`` in pyproject.toml), run with
 ``python -m pytest -q -m docs`` (``.ci/run`` installs chromium and runs it).
@@ -31,7 +32,11 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--disable-background-networking", "--disable-component-update",
                  "--disable-sync"]  # fmt: skip
 
-#: What each page reports, computed in the page: broken images, links, ids, doc blocks, text.
+#: The window the pages are inspected in: a laptop's, where the content column is ~78 characters.
+VIEWPORT = {"width": 1280, "height": 900}
+
+#: What each page reports, computed in the page: broken images, links, ids, doc blocks, text, and
+#: each code block whose text is wider than its box (it would scroll sideways).
 INSPECT = """async () => {
   const article = document.querySelector("article") || document.body;
   const images = await Promise.all([...document.images].map(async (img) => {
@@ -58,6 +63,12 @@ INSPECT = """async () => {
     emptyDocs,
     paragraphs: [...article.querySelectorAll("p")].map((p) => p.textContent.trim()),
     text: text.join(" "),
+    wideCode: [...article.querySelectorAll("pre > code")]
+      .filter((code) => code.scrollWidth > code.clientWidth + 1)
+      .map((code) => ({
+        width: code.scrollWidth, box: code.clientWidth,
+        longest: code.textContent.split("\\n").reduce((a, b) => (b.length > a.length ? b : a), ""),
+      })),
   };
 }"""
 
@@ -127,7 +138,7 @@ def pages(sync_playwright, site):
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             for path in paths:
-                page = browser.new_page()
+                page = browser.new_page(viewport=VIEWPORT)
                 problems: list[str] = []
                 page.on("console", lambda m, out=problems: out.append(f"console {m.type}: {m.text}")
                         if m.type == "error" else None)  # fmt: skip
@@ -201,3 +212,12 @@ def test_no_markup_left_as_text(pages):
             bad.append(f"{path}: ...{report['text'][start:match.end() + 40]}...")
         bad += [f"{path}: paragraph {p[:60]!r}" for p in report["paragraphs"] if p.startswith("- ")]
     assert not bad, "\n".join(bad)
+
+
+def test_no_code_block_is_wider_than_the_content_column(pages):
+    """At a 1280 px wide window no code block scrolls sideways: its longest line fits the
+    column (about 78 characters); shown output may wrap (``text`` blocks, extra.css)."""
+    _, found = pages
+    wide = [f"{path}: {c['width']} px in a {c['box']} px box: {c['longest']!r}"
+            for path, report in found.items() for c in report["wideCode"]]  # fmt: skip
+    assert not wide, f"{len(wide)} code blocks wider than the column:\n" + "\n".join(wide)
