@@ -4,6 +4,7 @@ docs_dir: docs
 strict: true
 hooks:
   - docs/hooks/figures.py
+  - docs/hooks/diagrams.py
 # Broken links and anchors between pages are warnings, which strict turns into errors.
 validation:
   omitted_files: warn
