@@ -56,6 +56,7 @@ class Frame(NamedTuple):
     arrows: bool = True
 
 
+# fmt: off
 #: docs/architecture.md, "One run" (and docs/hooks.md, "The order of one run").
 ONE_RUN = (
     Box("`acokit.solve(...)`", (
@@ -128,6 +129,7 @@ CONSTRUCTION = (
         "afterwards `walks.ant_state[plugin] = A`",
     ), kind="compiled"),
 )
+# fmt: on
 
 DIAGRAMS = {
     "one-run": ("One run of a colony", ONE_RUN),
