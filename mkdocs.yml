@@ -49,7 +49,8 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
-  - pymdownx.highlight
+  - pymdownx.highlight:
+      pygments_lang_class: true  # a block's language as a class: extra.css wraps text blocks
   - pymdownx.superfences
 
 plugins:

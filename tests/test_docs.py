@@ -23,15 +23,22 @@ def signature_text(name: str) -> str:
     return f"{name}{sig}".replace("'", "")
 
 
+def one_line(code: str) -> str:
+    """A signature the page wraps over several lines (to fit its column) as one line."""
+    text = " ".join(code.split())
+    return text.replace("( ", "(").replace(" )", ")").replace(",)", ")")
+
+
 def documented_hooks() -> dict[str, str]:
-    """Each ``## acokit_...`` section of docs/hooks.md and the first code line under it."""
+    """Each ``## acokit_...`` section of docs/hooks.md and the first code block under it, as
+    one line."""
     text = (DOCS / "hooks.md").read_text()
     sections = re.split(r"^## ", text, flags=re.MULTILINE)[1:]
     out = {}
     for section in sections:
         title, _, body = section.partition("\n")
         code = re.search(r"```python\n(.*?)\n```", body, flags=re.DOTALL)
-        out[title.strip()] = code.group(1).strip() if code else ""
+        out[title.strip()] = one_line(code.group(1)) if code else ""
     return out
 
 
