@@ -221,3 +221,31 @@ def test_no_code_block_is_wider_than_the_content_column(pages):
     wide = [f"{path}: {c['width']} px in a {c['box']} px box: {c['longest']!r}"
             for path, report in found.items() for c in report["wideCode"]]  # fmt: skip
     assert not wide, f"{len(wide)} code blocks wider than the column:\n" + "\n".join(wide)
+
+
+def test_the_pipelines_are_diagrams_with_every_phase_hook(site):
+    """Architecture's "One run" and "The construction role" and the Hook reference's order of
+    a run are SVG diagrams (docs/hooks/diagrams.py) with alt text, whose text is text: every
+    phase hook in the order the engine calls them, and no ASCII pipeline left in a code block."""
+    import xml.etree.ElementTree as ET
+
+    from acokit import hookspecs
+
+    def words(name: str) -> str:
+        root = ET.parse(site / "img" / "diagrams" / f"{name}.svg").getroot()
+        lines = root.iter("{http://www.w3.org/2000/svg}text")
+        return "\n".join("".join(text.itertext()) for text in lines)
+
+    one_run, construction = words("one-run"), words("construction")
+    where = [one_run.find(hook) for hook in hookspecs.PHASE_HOOKS]
+    assert -1 not in where and where == sorted(where), dict(zip(hookspecs.PHASE_HOOKS, where, strict=True))
+    for name in ("acokit_construction", "acokit_walk_steps", "problem.construct", "numba",
+                 "compose.kernel", "walks.ant_state[plugin] = A"):  # fmt: skip
+        assert name in construction
+    embedded = re.compile(r"!\[((?:[^\[\]]|\[\w+\]){40,})\]\(img/diagrams/([\w-]+)\.svg\)")
+    pages = {page: (ROOT / "docs" / page).read_text() for page in ("architecture.md", "hooks.md")}
+    assert [m[1] for m in embedded.findall(pages["architecture.md"])] == ["one-run", "construction"]
+    assert [m[1] for m in embedded.findall(pages["hooks.md"])] == ["one-run"]
+    for page, text in pages.items():
+        for block in re.findall(r"```text\n(.*?)```", text, flags=re.DOTALL):
+            assert "acokit_" not in block, f"{page} still draws a pipeline in a code block"
