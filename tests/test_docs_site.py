@@ -247,5 +247,8 @@ def test_the_pipelines_are_diagrams_with_every_phase_hook(site):
     assert [m[1] for m in embedded.findall(pages["architecture.md"])] == ["one-run", "construction"]
     assert [m[1] for m in embedded.findall(pages["hooks.md"])] == ["one-run"]
     for page, text in pages.items():
+        for alt, name in embedded.findall(text):
+            missing = [hook for hook in hookspecs.PHASE_HOOKS if hook not in alt]
+            assert name != "one-run" or not missing, f"{page}: the alt text never names {missing}"
         for block in re.findall(r"```text\n(.*?)```", text, flags=re.DOTALL):
             assert "acokit_" not in block, f"{page} still draws a pipeline in a code block"
