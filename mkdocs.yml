@@ -50,7 +50,10 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.highlight:
-      pygments_lang_class: true  # a block's language as a class: extra.css wraps text blocks
+      # a block's language as a class and each line a span: extra.css wraps text blocks
+      # long lines with a hanging indent
+      pygments_lang_class: true
+      line_spans: __span
   - pymdownx.superfences
 
 plugins:
