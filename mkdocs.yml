@@ -5,6 +5,7 @@ strict: true
 hooks:
   - docs/hooks/figures.py
   - docs/hooks/measurements.py
+  - docs/hooks/diagrams.py
 # Broken links and anchors between pages are warnings, which strict turns into errors.
 validation:
   omitted_files: warn
@@ -49,7 +50,11 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
-  - pymdownx.highlight
+  - pymdownx.highlight:
+      # a block's language as a class and each line a span: extra.css wraps text blocks
+      # long lines with a hanging indent
+      pygments_lang_class: true
+      line_spans: __span
   - pymdownx.superfences
 
 plugins:
