@@ -2,6 +2,8 @@ site_name: acokit
 site_description: Build, run and compare Ant Colony Optimization variants from plugins; PFACO for grid path planning.
 docs_dir: docs
 strict: true
+# Pages as NAME.html, so the site works opened from disk (file://) as well as served.
+use_directory_urls: false
 hooks:
   - docs/hooks/figures.py
   - docs/hooks/measurements.py

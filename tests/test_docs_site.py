@@ -131,8 +131,8 @@ def pages(sync_playwright, site):
     )
     threading.Thread(target=server.serve_forever, daemon=True).start()
     base = f"http://127.0.0.1:{server.server_port}"
-    folders = sorted(p.parent.relative_to(site).as_posix() for p in site.rglob("index.html"))
-    paths = ["/" if folder == "." else f"/{folder}/" for folder in folders]
+    pages = sorted(p.name for p in site.glob("*.html") if p.name != "404.html")
+    paths = ["/" if name == "index.html" else f"/{name}" for name in pages]
     found = {}
     try:
         with sync_playwright() as pw:
@@ -162,8 +162,18 @@ def pages(sync_playwright, site):
 
 def test_the_site_has_its_pages(pages):
     _, found = pages
-    for page in ("/", "/api/", "/plugins/", "/variants/", "/figures/"):
+    for page in ("/", "/api.html", "/plugins.html", "/variants.html", "/figures.html"):
         assert page in found, f"the site has no page {page}"
+
+
+def test_every_link_between_pages_names_a_file(pages, site):
+    """Links name NAME.html, never a folder: opened from disk (file://), a folder link shows a
+    directory listing instead of the page."""
+    base, found = pages
+    folders = sorted({link.split("#")[0] for report in found.values() for link in report["links"]
+                      if link.startswith(base) and link.split("#")[0].endswith("/")
+                      and link.split("#")[0] != base + "/"})  # fmt: skip
+    assert folders == [], folders
 
 
 def test_no_console_error_and_no_failed_request(pages):
