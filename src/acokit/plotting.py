@@ -108,7 +108,14 @@ LINE_STYLES = (
 def line_style(k: int) -> tuple[str, Any, str]:
     """Line ``k``'s ``(colour, dashes, marker)``: `LINE_STYLES` in turn; past its end the
     dash pattern and the marker shift against the colour, so that up to 64 lines differ in
-    their colour and dash pattern together (lines 0 and 8: one colour, other dashes)."""
+    their colour and dash pattern together (lines 0 and 8: one colour, other dashes).
+
+    Args:
+        k: the line's index, from 0.
+
+    Returns:
+        A colour, a matplotlib dash pattern and a marker.
+    """
     n = len(LINE_STYLES)
     color = LINE_STYLES[k % n][0]
     _, dashes, marker = LINE_STYLES[(k + k // n) % n]
@@ -155,7 +162,14 @@ def display_name(name: str) -> str:
 def is_approximation(name: str) -> bool:
     """Whether acokit's version of a variant or plugin is a reconstruction, not the published
     rule: its variant is flagged `approximation`, its plugin's source starts with
-    "approximation", or it is in `RECONSTRUCTED`."""
+    "approximation", or it is in `RECONSTRUCTED`.
+
+    Args:
+        name: a variant or plugin name.
+
+    Returns:
+        True for a reconstruction.
+    """
     reg = catalogue()
     if name in RECONSTRUCTED:
         return True
@@ -167,7 +181,17 @@ def is_approximation(name: str) -> bool:
 
 
 def figure_width(size: str | float) -> float:
-    """The width in inches of a size preset (`SIZES`: ``"column"``, ``"page"``) or a number."""
+    """The width in inches of a size preset (`SIZES`: ``"column"``, ``"page"``) or a number.
+
+    Args:
+        size: ``"column"`` (3.5 in), ``"page"`` (7.16 in) or inches in [1, 30].
+
+    Returns:
+        The width in inches.
+
+    Raises:
+        ConfigError: an unknown preset, or a width outside [1, 30].
+    """
     if isinstance(size, str):
         if size not in SIZES:
             raise ConfigError(f"'size' must be one of {', '.join(SIZES)} or a width in "
@@ -217,7 +241,10 @@ def cell_pheromone(
 
     Returns:
         ``(height, width)`` float64; NaN on blocked cells, 0 on a free cell with no legal
-        move in that direction. Entries of ``tau`` on missing moves are ignored.
+            move in that direction. Entries of ``tau`` on missing moves are ignored.
+
+    Raises:
+        ConfigError: an unknown ``reduce`` or ``direction``, or ``tau`` of another shape.
     """
     if reduce not in REDUCTIONS:
         raise ConfigError(f"'reduce' must be one of {', '.join(REDUCTIONS)}: {reduce!r}")
@@ -247,7 +274,14 @@ def cell_pheromone(
 
 
 def normalised(values: np.ndarray) -> np.ndarray:
-    """``values / max`` over the finite entries, so the largest is 1 (all 0 stay 0)."""
+    """``values / max`` over the finite entries, so the largest is 1 (all 0 stay 0).
+
+    Args:
+        values: an array, NaN allowed.
+
+    Returns:
+        The same shape, divided by its largest finite value (unchanged when that is 0).
+    """
     values = np.asarray(values, dtype=np.float64)
     top = np.nanmax(values) if np.isfinite(values).any() else 0.0
     return values / top if top > 0 else np.where(np.isnan(values), np.nan, 0.0)
@@ -274,6 +308,10 @@ def initial_pheromone(
 
     Returns:
         ``(n_nodes, n_slots)`` float64, the colony's pheromone right after ``initialize``.
+
+    Raises:
+        ConfigError: ``strategy`` is a plugin that does not claim ``initial_pheromone``, or
+            no known plugin or variant.
     """
     problem = GridProblem(load_grid(grid), start, goal, corner=corner)
     reg = catalogue()
@@ -290,7 +328,11 @@ def initial_pheromone(
 
 def init_strategies() -> list[str]:
     """Installed plugins that claim ``initial_pheromone``: the paper's Fig. 3 order
-    (`PAPER_INITS`, ADPI last), any others before ADPI."""
+    (`PAPER_INITS`, ADPI last), any others before ADPI.
+
+    Returns:
+        Plugin names, in the order Fig. 3 draws them.
+    """
     names = sorted(n for n, i in catalogue().plugins.items() if "initial_pheromone" in i.cls.claims)
     first = [n for n in PAPER_INITS[:-1] if n in names]
     last = [n for n in PAPER_INITS[-1:] if n in names]
@@ -303,10 +345,29 @@ def init_strategies() -> list[str]:
 class WalkRecorder:
     """``on_iteration`` callback keeping every ant's walk of one iteration (0-based).
 
-    Example:
-        >>> rec = WalkRecorder(iteration=0)
-        >>> r = acokit.solve(grid, start, goal, on_iteration=rec)
-        >>> rec.paths   # list of (n_k, 2) arrays of (x, y), after post-walk refinement
+    Args:
+        iteration: the iteration to keep, from 0.
+
+    Attributes:
+        paths (list[numpy.ndarray]): one ``(n_k, 2)`` array of ``(x, y)`` per ant, after
+            post-walk refinement.
+        success (list[bool]): whether each walk reached the goal.
+
+    Raises:
+        ConfigError: ``iteration`` is negative.
+
+    Examples:
+        Keep the walks of the first iteration, then draw them under the best path:
+
+        ```python
+        import acokit
+        from acokit.plotting import WalkRecorder, path_figure
+
+        rec = WalkRecorder(iteration=0)
+        r = acokit.solve("examples/maps/instance1.map", (0, 0), (9, 9), on_iteration=rec)
+        print(len(rec.paths), rec.paths[0][:2])  # one (n_k, 2) array of (x, y) per ant
+        fig = path_figure("examples/maps/instance1.map", r, (0, 0), (9, 9), walks=rec)
+        ```
     """
 
     def __init__(self, iteration: int) -> None:
@@ -327,7 +388,14 @@ class WalkRecorder:
 
 
 def chain(*callbacks: Callable[[Colony, Walks], None] | None) -> Callable[[Colony, Walks], None]:
-    """One ``on_iteration`` callback calling each given one (None entries are skipped)."""
+    """One ``on_iteration`` callback calling each given one (None entries are skipped).
+
+    Args:
+        *callbacks: ``f(colony, walks)`` callbacks, or None.
+
+    Returns:
+        A callback calling them in the order given.
+    """
     active = [c for c in callbacks if c is not None]
 
     def call(colony: Colony, walks: Walks) -> None:
@@ -366,6 +434,9 @@ def run_variants(
 
     Returns:
         ``{variant: [Result, ...]}`` in the order given.
+
+    Raises:
+        ConfigError: ``repetitions`` is not a whole number >= 1, or a run option is refused.
     """
     if repetitions < 1:
         raise ConfigError(f"'repetitions' must be a whole number >= 1: {repetitions!r}")
@@ -433,7 +504,14 @@ def _hatch_obstacles(ax: Axes, grid: Grid) -> None:
 
 
 def draw_path(ax: Axes, path: Any, gid: str = "best-path", **style: Any) -> None:
-    """A path of ``(x, y)`` points as one line (x = column, y = row)."""
+    """A path of ``(x, y)`` points as one line (x = column, y = row).
+
+    Args:
+        ax: the axes to draw on.
+        path: ``(n, 2)`` points ``(x, y)``.
+        gid: the line's SVG id.
+        **style: matplotlib line properties, over the defaults.
+    """
     xy = np.asarray(path, dtype=np.float64).reshape(-1, 2)
     if xy.size:
         ax.plot(xy[:, 0], xy[:, 1], gid=gid, **{**_PATH_STYLE, **style})
@@ -442,7 +520,14 @@ def draw_path(ax: Axes, path: Any, gid: str = "best-path", **style: Any) -> None
 def draw_endpoints(ax: Axes, start: tuple[int, int], goal: tuple[int, int],
                    scale: float = 1.0) -> None:  # fmt: skip
     """Start as a green circle, goal as a gold star (black edges: shapes tell them apart in
-    greyscale); ``scale`` multiplies the marker sizes."""
+    greyscale); ``scale`` multiplies the marker sizes.
+
+    Args:
+        ax: the axes to draw on.
+        start: the start ``(x, y)``.
+        goal: the goal ``(x, y)``.
+        scale: the marker size factor.
+    """
     ax.plot([start[0]], [start[1]], "o", color="#009E73", markersize=6 * scale,
             markeredgecolor="k", markeredgewidth=0.6, gid="start", zorder=6,
             label="start")  # fmt: skip
@@ -453,7 +538,18 @@ def draw_endpoints(ax: Axes, start: tuple[int, int], goal: tuple[int, int],
 
 def draw_heat(ax: Axes, values: np.ndarray, cmap: str = "viridis", vmin: float | None = None,
               vmax: float | None = None) -> Any:  # fmt: skip
-    """A ``(height, width)`` cell array as an image (NaN cells masked); returns the image."""
+    """A ``(height, width)`` cell array as an image (NaN cells masked).
+
+    Args:
+        ax: the axes to draw on.
+        values: ``(height, width)`` float64, NaN where nothing is drawn.
+        cmap: a matplotlib colormap name.
+        vmin: the colour scale's low end (default: the smallest value).
+        vmax: the colour scale's high end (default: the largest value).
+
+    Returns:
+        The ``AxesImage``, for a colour bar.
+    """
     image = ax.imshow(np.ma.masked_invalid(values), cmap=_check_cmap(cmap), vmin=vmin, vmax=vmax,
                       interpolation="nearest", origin="upper", gid="pheromone", zorder=1)  # fmt: skip
     return image
@@ -538,6 +634,9 @@ def path_figure(
         walks: walks to draw under the path: a `WalkRecorder` or paths of ``(x, y)``.
         title: defaults to the variant's display name and the path's length.
         size: ``"column"`` (3.5 in wide), ``"page"`` (7.16 in) or a width in inches.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
     """
     grid = load_grid(grid)
     width = figure_width(size)
@@ -590,6 +689,9 @@ def map_figure(
         title: defaults to the map's name and size in cells.
         size: ``"column"`` (3.5 in wide; the paper prints Fig. 1 at 0.6 of a column, 2.1 in),
             ``"page"`` (7.16 in) or a width in inches.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
 
     Raises:
         ConfigError: a start or goal outside the map or on an obstacle.
@@ -670,9 +772,27 @@ def robot_map_figure(
     """A robot's map in metres (a ROS map_server map): (a) the map as read, free, occupied and
     unknown cells; (b) the map planned on, obstacles inflated by ``inflate`` metres and unknown
     cells ``unknown``; (c) the result's path (``result.path_m``) on it, with the exact optimum
-    (A*) dashed when ``optimal``. Axes are world x and y in metres, y up; ``start`` and ``goal``
+    (``A*``) dashed when ``optimal``. Axes are world x and y in metres, y up; ``start`` and ``goal``
     are world points. The view keeps the cells of known occupancy and ``margin`` metres.
     ``size`` is ``"page"`` or 5 in or more: three panels do not fit a column (refused).
+
+    Args:
+        grid: the map with a resolution (a [`Grid`][acokit.Grid] or a map_server YAML file).
+        result: a result of [`solve`][acokit.solve.solve] on that map (its ``path_m``).
+        start: the start, world ``(x, y)`` in metres.
+        goal: the goal, world ``(x, y)`` in metres.
+        inflate: the robot's radius in metres.
+        unknown: ``"blocked"`` or ``"free"``: what unknown cells become in panel (b).
+        optimal: draw the exact optimum dashed in panel (c).
+        size: ``"page"`` (7.16 in) or a width in inches, at least 5.
+        margin: metres of view kept around the known cells.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
+
+    Raises:
+        ConfigError: the map has no resolution or the result was not solved on one, or
+            ``size`` is narrower than 5 in.
     """
     from acokit.grid import astar
 
@@ -769,6 +889,13 @@ def pheromone_figure(
         size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in; three variants to a row,
             a row of paths above a row of heat maps) or a width in inches.
         title: a figure title (suptitle), e.g. the map and the budget; none by default.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
+
+    Raises:
+        ConfigError: no results, an unknown ``colorbar``, ``cmap``, ``reduce`` or
+            ``direction``, or a colour bar per panel for more panels than the width holds.
     """
     if colorbar not in ("each", "shared"):
         raise ConfigError(f"'colorbar' must be each or shared: {colorbar!r}")
@@ -863,6 +990,13 @@ def convergence_figure(
             for gaps), False draws none.
         size: ``"column"`` (3.5 in wide; panels stacked), ``"page"`` (7.16 in; panels side
             by side) or a width in inches.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
+
+    Raises:
+        ConfigError: no runs, an unknown ``spread``, or experiment results without the
+            columns or runs asked for.
     """
     if spread not in ("minmax", "std"):
         raise ConfigError(f"'spread' must be minmax or std: {spread!r}")
@@ -990,6 +1124,9 @@ def convergence_stats(results: Sequence[Result], field: str = "history_best",
 
     Returns:
         dict of ``(K,)`` arrays: ``iteration`` (1-based), ``mean``, ``low``, ``high``.
+
+    Raises:
+        ConfigError: no results, or an unknown ``spread``.
     """
     if not results:
         raise ConfigError("no results to average")
@@ -1014,7 +1151,15 @@ def convergence_stats(results: Sequence[Result], field: str = "history_best",
 
 def init_panel_title(name: str, letter: str) -> str:
     """A Fig. 3 panel's title: its letter and the paper's name, with ``"(approx.)"`` on a
-    second line when acokit reconstructs the strategy (``"(d) IACO-SFLA\n(approx.)"``)."""
+    second line when acokit reconstructs the strategy (``"(d) IACO-SFLA\n(approx.)"``).
+
+    Args:
+        name: the strategy's plugin or variant name.
+        letter: the panel's letter, ``"a"``, ``"b"``...
+
+    Returns:
+        The title, one or two lines.
+    """
     shown = display_name(name).removesuffix(" (approx.)")
     return f"({letter}) {shown}" + ("\n(approx.)" if is_approximation(name) else "\n")
 
@@ -1094,6 +1239,12 @@ def initial_pheromone_figure(
         cmap: a matplotlib colormap; the default, viridis, is perceptually uniform.
         size: ``"column"`` (3.5 in wide, as in the paper), ``"page"`` (7.16 in) or inches.
         title: a figure title (suptitle); none by default.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
+
+    Raises:
+        ConfigError: no strategy to draw, or one that is not a known plugin or variant.
     """
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
@@ -1143,6 +1294,9 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
         optimal: 0-based city ids of a reference tour, or a ``.opt.tour`` path, or None.
         title: defaults to the variant, the instance and the gap.
         size: ``"column"`` (3.5 in wide), ``"page"`` (7.16 in) or a width in inches.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
     """
     from acokit.tsp import load_problem, read_tour
 
@@ -1220,8 +1374,12 @@ def ablation_table(results: Any, budget: str | None = None, dataset: str | None 
 
     Returns:
         A DataFrame indexed by variant, sorted by mean gap (best first), with columns
-        ``gap_mean``, ``gap_sd`` (population SD), ``gap_ci_low``, ``gap_ci_high``,
-        ``gap_n``, the same for ``time``, ``success_rate``, ``runs`` and the components.
+            ``gap_mean``, ``gap_sd`` (population SD), ``gap_ci_low``, ``gap_ci_high``,
+            ``gap_n``, the same for ``time``, ``success_rate``, ``runs`` and the components.
+
+    Raises:
+        ConfigError: ``confidence`` is not in (0, 1), the results lack a needed column, or no
+            run has the ``budget`` or ``dataset`` asked for.
     """
     import pandas as pd
 
@@ -1311,6 +1469,9 @@ def load_results(results: Any) -> Any:
 
     Returns:
         The runs as a pandas DataFrame, one row per run.
+
+    Raises:
+        ConfigError: a missing or unreadable file, or something that is none of those.
     """
     import pandas as pd
 
@@ -1380,6 +1541,9 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
         dataset: keep only the runs of this dataset.
         confidence: the intervals' level.
         size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+
+    Returns:
+        The figure (save it with `save`, or ``fig.savefig``).
     """
     table = ablation_table(results, budget=budget, dataset=dataset, confidence=confidence)
     scope = table.attrs

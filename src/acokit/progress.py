@@ -12,7 +12,14 @@ Progress = Callable[[str], None]
 
 class IterationProgress:
     """``on_iteration`` callback reporting a long run's progress, at most every ``every_s``
-    seconds (a run shorter than that reports nothing)."""
+    seconds (a run shorter than that reports nothing).
+
+    Args:
+        progress: receives each line (e.g. ``print``).
+        label: what the line names first (the variant and the instance).
+        every_s: the least time between two lines, in seconds.
+        clock: the time source, in seconds (a test passes a fake one).
+    """
 
     def __init__(self, progress: Progress, label: str, every_s: float = 2.0,
                  clock: Callable[[], float] = time.monotonic) -> None:  # fmt: skip

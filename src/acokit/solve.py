@@ -101,7 +101,11 @@ class Result:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (no pheromone array); on a grid with a resolution also
-        ``resolution``, ``path_m``, ``length_m`` and ``optimum_m`` (metres)."""
+        ``resolution``, ``path_m``, ``length_m`` and ``optimum_m`` (metres).
+
+        Returns:
+            Plain values by field name; non-finite numbers become None.
+        """
 
         def clean(x: float) -> float | None:
             return None if x is None or not math.isfinite(x) else float(x)
@@ -137,8 +141,22 @@ class Result:
 def resolve_variant(
     variant: Any, params: Mapping[str, Any] | None = None, registry: Registry | None = None
 ) -> Variant:
-    """A [`Variant`][acokit.Variant] from a name, a TOML path, a list of plugins, or a Variant, with
-    plugin names looked up in ``registry`` (default: the catalogue)."""
+    """A [`Variant`][acokit.Variant] from a name, a TOML path, a list of plugins, or a Variant,
+    with plugin names looked up in ``registry`` (default: the catalogue).
+
+    Args:
+        variant: a catalogue name, a path ending in ``.toml``, a list of plugins (names or
+            ``(name, params)`` pairs) or a Variant.
+        params: parameter overrides applied to the result.
+        registry: where names are looked up (default: the catalogue).
+
+    Returns:
+        The variant, with ``params`` applied.
+
+    Raises:
+        ConfigError: ``variant`` is none of those, names no known variant or plugin, or a
+            parameter is refused.
+    """
     registry = registry or catalogue()
     if isinstance(variant, Variant):
         resolved = variant
@@ -175,6 +193,32 @@ def run(
     Besides ``iterations``, a run may be budgeted in ``cpu_s`` CPU seconds, ``evaluations``
     (walks constructed) or ``ant_steps``; the first budget reached ends it at the end of that
     iteration ([`Colony.run`][acokit.Colony.run]). ``iterations`` stays a cap.
+
+    Args:
+        problem: the problem to solve: a [`GridProblem`][acokit.GridProblem], a
+            [`TSPProblem`][acokit.tsp.TSPProblem] or any [`Problem`][acokit.problem.Problem].
+        variant: a variant name, a TOML file, a list of plugins or a
+            [`Variant`][acokit.Variant].
+        ants: ants per iteration.
+        iterations: the most iterations the run makes.
+        seed: the seed of the run's generator (anything ``numpy.random.default_rng`` takes).
+        params: parameter overrides applied to the variant.
+        time_limit: wall-clock seconds (> 0); the run stops inside the iteration that
+            reaches it.
+        optimum: the known optimum, for the result's ``gap`` (None: no gap).
+        on_iteration: called as ``f(colony, walks)`` after every iteration.
+        registry: where plugin names are looked up (default: the variant's, else the
+            catalogue).
+        cpu_s: CPU-seconds budget (> 0).
+        evaluations: budget in walks constructed (>= 1).
+        ant_steps: budget in ant steps (>= 1).
+
+    Returns:
+        The best solution found and the run's history; ``reason`` says why there is none.
+
+    Raises:
+        ConfigError: ``time_limit`` or a budget is out of range, or the variant or one of its
+            parameters is refused.
     """
     if time_limit is not None and not (time_limit > 0):
         raise ConfigError(f"'time_limit' must be > 0 seconds: {time_limit!r}")
@@ -276,10 +320,10 @@ def solve(
 ) -> Result:
     """Plan a path on a grid from ``start`` to ``goal`` (points are ``(x, y)``).
 
-    With ``reference`` the exact optimum (A*) is computed first, for the gap; an unreachable
+    With ``reference`` the exact optimum (``A*``) is computed first, for the gap; an unreachable
     goal then returns at once with ``success=False`` and the reason. A caller that already
     knows the exact optimum (an experiment computes it once per instance) passes it as
-    ``optimum`` (``inf``: unreachable) and no A* runs. ``cpu_s``, ``evaluations`` and
+    ``optimum`` (``inf``: unreachable) and no ``A*`` runs. ``cpu_s``, ``evaluations`` and
     ``ant_steps`` budget the run as in [`run`][acokit.solve.run].
 
     On a map with a resolution (a ROS map_server YAML map), ``units="m"`` takes ``start``,
@@ -291,6 +335,40 @@ def solve(
     ([`Grid.for_robot`][acokit.Grid.for_robot]); the optimum and the gap are those of
     that map. With both left at their defaults the grid is used as given (a map read from a
     file: unknown cells blocked).
+
+    Args:
+        grid: a [`Grid`][acokit.Grid], a map file (Moving AI, ASCII, ROS map_server YAML,
+            PGM/PNG image) or a 2-D array whose truthy cells are obstacles.
+        start: the start point, ``(x, y)`` in ``units``.
+        goal: the goal point, ``(x, y)`` in ``units``.
+        variant: a variant name, a TOML file, a list of plugins or a
+            [`Variant`][acokit.Variant] (see [`resolve_variant`][acokit.solve.resolve_variant]).
+        ants: ants per iteration.
+        iterations: the most iterations the run makes.
+        seed: the seed of the run's generator (anything ``numpy.random.default_rng`` takes):
+            same seed, same result.
+        params: parameter overrides, ``{"rho": 0.3}``, applied to the variant.
+        corner: the diagonal rule, ``"strict"`` (both side cells free), ``"one-side"`` or
+            ``"any"``.
+        time_limit: wall-clock seconds; the run stops inside the iteration that reaches it.
+        reference: compute the exact optimum with ``A*`` first (for ``optimum`` and ``gap``).
+        on_iteration: called as ``f(colony, walks)`` after every iteration (e.g. a
+            [`WalkRecorder`][acokit.plotting.WalkRecorder]).
+        registry: where plugin names are looked up (default: the catalogue).
+        optimum: the known exact optimum (``inf``: unreachable); no ``A*`` runs.
+        units: ``"cells"`` or ``"m"`` (metres in the map frame; maps with a resolution).
+        inflate: the robot's radius, in ``units``; 0 uses the grid as given.
+        unknown: ``"blocked"`` or ``"free"``: what cells of unknown occupancy become.
+        cpu_s: CPU-seconds budget.
+        evaluations: budget in walks constructed.
+        ant_steps: budget in ant steps.
+
+    Returns:
+        The best path found, its length, the optimum and gap, and the run's history.
+
+    Raises:
+        MapError: the map cannot be read, or ``start`` or ``goal`` is off the map or blocked.
+        ConfigError: a parameter, budget or option is out of range, or the variant is unknown.
 
     Examples:
         PFACO with 30 ants and 20 iterations on the bundled Instance 1 (a reconstruction

@@ -159,8 +159,22 @@ def tours(neighbors, mirror, dist, tau, eta, eta_beta, turn, n_ants, rng, stop, 
     is read as in the grid's walk, once per ant laid out and once per step of all ants:
     once set, the tours are abandoned unfinished (rows of garbage, to be thrown away).
 
+    Args:
+        neighbors: ``(N, S)`` int32 candidate cities.
+        mirror: ``(N, S)`` int32 slot of each city in its candidates' lists (-1 if absent).
+        dist: ``(N, N)`` float64 distances.
+        tau: ``(N, S)`` float64 pheromone.
+        eta: ``(N, S)`` float64 heuristic.
+        eta_beta: ``(N, S)`` float64 ``eta**beta`` times the edge factors.
+        turn: ``(S + 1, S)`` float64 ones.
+        n_ants: the number of tours.
+        rng: the generator's pointers (`acokit.sampling.rng_pointers`).
+        stop: ``(1,)`` uint8 stop flag.
+        Ps: each part's parameters, bound by the composition.
+        As: each part's per-ant state arrays, bound by the composition.
+
     Returns:
-        routes (n_ants, n) int32, each row a permutation of ``0..n-1``.
+        routes ``(n_ants, n)`` int32, each row a permutation of ``0..n-1``.
     """
     n, k = neighbors.shape
     routes = np.empty((n_ants, n), dtype=np.int32)

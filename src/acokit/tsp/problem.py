@@ -43,11 +43,25 @@ DEFAULT_CANDIDATES = 20
 class TSPProblem:
     """Visit every city once and return to the first, at least total distance.
 
+    Args:
+        instance: a TSPLIB instance, or the path of a ``.tsp`` file to read.
+        candidates: the length of each city's candidate list (nearest cities first); at
+            most ``n - 1`` are kept.
+
     Attributes:
-        instance: the TSPLIB instance; dist: ``(n, n)`` float64 distances.
-        neighbors: ``(n, k)`` int32 candidate cities, nearest first; costs: ``(n, k)``
-            float64 their distances; reverse: ``(n, k)`` int32 slot of ``i`` in the list
-            of ``neighbors[i, s]`` (-1 if absent), for symmetric pheromone updates.
+        instance (Instance): the TSPLIB instance.
+        name (str): the instance's name.
+        n_nodes (int): ``n``, the number of cities.
+        n_slots (int): ``k``, the candidate slots per city.
+        dist (numpy.ndarray): ``(n, n)`` float64 distances.
+        neighbors (numpy.ndarray): ``(n, k)`` int32 candidate cities, nearest first.
+        costs (numpy.ndarray): ``(n, k)`` float64 distances to the candidates.
+        reverse (numpy.ndarray): ``(n, k)`` int32 slot of ``i`` in the list of
+            ``neighbors[i, s]`` (-1 if absent), for symmetric pheromone updates.
+
+    Raises:
+        ConfigError: ``candidates`` is not a whole number >= 1.
+        MapError: the file cannot be read as a symmetric TSPLIB instance.
     """
 
     kind = "tsp"
@@ -73,7 +87,20 @@ class TSPProblem:
     def from_coords(
         cls, coords: np.ndarray, edge_weight_type: str = "EUC_2D", **kwargs
     ) -> TSPProblem:
-        """A problem from ``(n, 2)`` coordinates under a TSPLIB distance rule."""
+        """A problem from ``(n, 2)`` coordinates under a TSPLIB distance rule.
+
+        Args:
+            coords: ``(n, 2)`` finite coordinates, ``n >= 3``.
+            edge_weight_type: the TSPLIB distance rule (one of `EDGE_WEIGHT_TYPES`).
+            **kwargs: passed on to the constructor (``candidates``).
+
+        Returns:
+            The problem, named ``"coords"``.
+
+        Raises:
+            ConfigError: ``coords`` is not ``(n, 2)`` finite numbers with ``n >= 3``, or the rule
+                is unknown.
+        """
         coords = np.asarray(coords, dtype=np.float64)
         if coords.ndim != 2 or coords.shape[1] != 2 or coords.shape[0] < 3:
             raise ConfigError(f"coords must have shape (n, 2) with n >= 3: {coords.shape}")
@@ -90,7 +117,17 @@ class TSPProblem:
         self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
         """All ``colony.n_ants`` tours of one iteration: the tour kernel composed with the
-        step functions of ``parts``; ``turn`` factors do not apply (tours have no heading)."""
+        step functions of ``parts``; ``turn`` factors do not apply (tours have no heading).
+
+        Args:
+            colony: the colony (pheromone, heuristic, generator and stop flag).
+            parts: the construction rule first, then any walk extensions.
+            edge: ``(n, k)`` float64 factors on the heuristic, or None.
+            turn: ignored.
+
+        Returns:
+            The iteration's tours, not yet measured.
+        """
         beta = parts[0].beta
         eta_beta = colony.eta if beta == 1 else colony.eta**beta
         if edge is not None:
@@ -105,7 +142,14 @@ class TSPProblem:
                      ant_state=state)  # fmt: skip
 
     def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
-        """The first route that is not a tour of every city once, and why; or None."""
+        """The first route that is not a tour of every city once, and why; or None.
+
+        Args:
+            walks: the iteration's walks.
+
+        Returns:
+            ``(ant, reason)`` of the first bad route, or None when every route is a tour.
+        """
         k, city = first_non_tour(walks.routes, walks.sizes)
         if k < 0:
             return None
@@ -114,22 +158,46 @@ class TSPProblem:
         return k, f"it visits node {city} twice or it is not a city"
 
     def measure(self, walks: Walks) -> None:
-        """Closed-tour lengths; a tour has no turns (0)."""
+        """Closed-tour lengths; a tour has no turns (0).
+
+        Args:
+            walks: the walks to measure; their ``lengths`` and ``turns`` are set in place.
+        """
         walks.lengths = tour_lengths(walks.routes, self.dist)
         walks.turns = np.zeros(walks.routes.shape[0], dtype=np.int64)
 
     def edges_of(self, route: np.ndarray) -> np.ndarray:
-        """Flat indices of both directions of each tour edge that is a candidate edge."""
+        """Flat indices of both directions of each tour edge that is a candidate edge.
+
+        Args:
+            route: a tour, 0-based city ids.
+
+        Returns:
+            Indices into the flat ``(n, k)`` pheromone.
+        """
         return self.edges_of_routes([route])[0]
 
     def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """[`edges_of`][acokit.tsp.problem.TSPProblem.edges_of] of several tours in one call:
-        all indices, and a count per tour."""
+        """[`edges_of`][acokit.tsp.problem.TSPProblem.edges_of] of several tours in one call.
+
+        Args:
+            routes: tours of ``n`` cities each.
+
+        Returns:
+            All indices, tour after tour, and the count of each tour's.
+        """
         stacked = np.ascontiguousarray(np.stack(routes), dtype=np.int32)
         return tour_edges(stacked, self.neighbors)
 
     def describe(self, route: np.ndarray) -> list[int]:
-        """The tour as TSPLIB city ids (1-based), rotated to start at city 1."""
+        """The tour as TSPLIB city ids (1-based), rotated to start at city 1.
+
+        Args:
+            route: a tour, 0-based city ids.
+
+        Returns:
+            City ids from city 1 (empty for an empty route).
+        """
         route = np.asarray(route, dtype=np.int64)
         if route.size == 0:
             return []
@@ -137,21 +205,46 @@ class TSPProblem:
         return (np.roll(route, -first) + 1).tolist()
 
     def is_legal(self, route: np.ndarray) -> bool:
-        """True when the route visits every city exactly once."""
+        """True when the route visits every city exactly once.
+
+        Args:
+            route: 0-based city ids.
+
+        Returns:
+            Whether it is a permutation of every city.
+        """
         route = np.asarray(route)
         return route.size == self.n_nodes and np.array_equal(
             np.sort(route), np.arange(self.n_nodes)
         )
 
     def route_length(self, route: np.ndarray) -> float:
-        """Closed-tour length of a route (0-based city ids)."""
+        """Closed-tour length of a route (0-based city ids).
+
+        Args:
+            route: 0-based city ids.
+
+        Returns:
+            The length, including the edge back to the first city.
+        """
         return tour_length(route, self.dist)
 
     def nearest_neighbour_length(self, start: int = 0) -> float:
-        """Length of the greedy nearest-neighbour tour from ``start`` (ACO's ``L_nn``)."""
+        """Length of the greedy nearest-neighbour tour from ``start`` (ACO's ``L_nn``).
+
+        Args:
+            start: the first city, 0-based.
+
+        Returns:
+            The closed tour's length.
+        """
         return self.route_length(nearest_neighbour_tour(self.dist, start))
 
     def length_estimate(self) -> tuple[float, int]:
         """``(L_nn, n)``: the nearest-neighbour tour from city 1 and its number of moves,
-        what ACOTSP scales tau0 and MMAS's first tau_max by."""
+        what ACOTSP scales tau0 and MMAS's first tau_max by.
+
+        Returns:
+            The tour's length and ``n``.
+        """
         return self.nearest_neighbour_length(0), self.n_nodes

@@ -87,6 +87,27 @@ def solve_tsp(
     TSPLIB ids (1-based) starting at city 1. ``optimum`` defaults to the known optimum found
     beside the file (see `known_optimum`), for the gap.
 
+    Args:
+        problem: a [`TSPProblem`][acokit.tsp.TSPProblem] or the path of a ``.tsp`` file.
+        variant: a TSP variant's name, a TOML file, a list of plugins or a
+            [`Variant`][acokit.Variant].
+        ants: ants per iteration.
+        iterations: the most iterations the run makes.
+        seed: the seed of the run's generator.
+        params: parameter overrides applied to the variant.
+        candidates: the candidate list length of a problem read from a file.
+        optimum: the optimal tour length, for the gap (> 0; default: the known one, if any).
+        time_limit: wall-clock seconds.
+        on_iteration: called as ``f(colony, walks)`` after every iteration.
+
+    Returns:
+        The best tour found, its length and gap, and the run's history.
+
+    Raises:
+        ConfigError: ``optimum`` is not a finite number > 0, or a run option or the variant
+            is refused.
+        MapError: the file cannot be read as a symmetric TSPLIB instance.
+
     Examples:
         MMAS with 2-opt on eil51 (optimum 426, read from ``bestSolutions.txt`` beside it):
 
