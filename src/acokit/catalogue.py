@@ -89,7 +89,15 @@ class Registry:
         self.refused: list[Refusal] = []
 
     def plugin(self, cls: type[Plugin]) -> None:
-        """Register a strategy plugin class under ``cls.name``."""
+        """Register a strategy plugin class under ``cls.name``.
+
+        Args:
+            cls: a subclass of [`Plugin`][acokit.Plugin].
+
+        Raises:
+            PluginError: ``cls`` is no Plugin subclass, fails its own check, or its name is
+                taken.
+        """
         if not (isinstance(cls, type) and issubclass(cls, Plugin)):
             raise PluginError(f"registered plugin {cls!r} is not a subclass of acokit.Plugin")
         cls.check()
@@ -108,13 +116,35 @@ class Registry:
         source: str = "",
         approximation: bool = False,
     ) -> None:
-        """Register a named composition of plugins (names or ``(name, params)`` pairs)."""
+        """Register a named composition of plugins (names or ``(name, params)`` pairs).
+
+        Args:
+            name: the variant's name.
+            plugins: its plugins, in order.
+            description: one line for ``acokit variants``.
+            source: where the composition comes from (a paper, "acokit").
+            approximation: the composition reconstructs a published one.
+
+        Raises:
+            PluginError: the name is registered twice.
+        """
         if name in self.variants:
             raise PluginError(f"variant name '{name}' is registered twice")
         specs = tuple(PluginSpec.of(p) for p in plugins)
         self.variants[name] = Variant(name, specs, description, source, approximation, self)
 
     def plugin_class(self, name: str) -> type[Plugin]:
+        """The plugin class registered as ``name``.
+
+        Args:
+            name: the plugin's name.
+
+        Returns:
+            The class.
+
+        Raises:
+            PluginError: no plugin of that name (the message lists the installed ones).
+        """
         try:
             return self.plugins[name].cls
         except KeyError:
@@ -124,6 +154,17 @@ class Registry:
             ) from None
 
     def get_variant(self, name: str) -> Variant:
+        """The variant registered as ``name``.
+
+        Args:
+            name: the variant's name.
+
+        Returns:
+            The variant.
+
+        Raises:
+            ConfigError: no variant of that name (the message lists the known ones).
+        """
         try:
             return self.variants[name]
         except KeyError:
@@ -139,7 +180,11 @@ class Registry:
 
     def copy(self) -> Registry:
         """A registry with the same plugins and variants, to extend without touching this one
-        (tests register their own plugins in a copy of the catalogue)."""
+        (tests register their own plugins in a copy of the catalogue).
+
+        Returns:
+            The copy.
+        """
         other = Registry()
         other.plugins = dict(self.plugins)
         other.variants = {n: attrs.evolve(v, registry=other) for n, v in self.variants.items()}
@@ -150,13 +195,24 @@ class Registry:
         """The catalogue is sent to another process as a call of that process's own
         `catalogue` (its plugin classes would travel by name anyway): pickled whole, it made
         each experiment task 13 KB and half a millisecond to send. Other registries (a
-        test's copy) are pickled whole."""
+        test's copy) are pickled whole.
+
+        Args:
+            protocol: the pickle protocol.
+
+        Returns:
+            ``(catalogue, ())`` for the catalogue, else the default reduction.
+        """
         if catalogue.cache_info().currsize and catalogue() is self:
             return catalogue, ()
         return super().__reduce_ex__(protocol)
 
     def load(self, module: Any) -> None:
-        """Register plugins from an object implementing ``acokit_register`` (tests, scripts)."""
+        """Register plugins from an object implementing ``acokit_register`` (tests, scripts).
+
+        Args:
+            module: a module or object with an ``acokit_register(registry)`` hook.
+        """
         pm = _manager()
         pm.register(module)
         pm.hook.acokit_register(registry=self)
@@ -241,7 +297,14 @@ def catalogue() -> Registry:
     A package that fails to import or register, or that registers a name already taken, is
     left out whole with one warning line on stderr (not a Python warning: under pytest's
     ``filterwarnings = error`` that would make the catalogue itself raise) and listed in
-    ``refused``."""
+    ``refused``.
+
+    Returns:
+        The registry (the same object on every call).
+
+    Raises:
+        PluginError: a plugin's registration calls ``catalogue()`` itself.
+    """
     if getattr(_loading, "active", False):  # a package's import or hook asked for it
         raise PluginError("acokit.catalogue() was called while the catalogue was loading")
     _loading.active = True

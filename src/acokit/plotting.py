@@ -1150,7 +1150,7 @@ def convergence_stats(results: Sequence[Result], field: str = "history_best",
 
 
 def init_panel_title(name: str, letter: str) -> str:
-    """A Fig. 3 panel's title: its letter and the paper's name, with ``"(approx.)"`` on a
+    r"""A Fig. 3 panel's title: its letter and the paper's name, with ``"(approx.)"`` on a
     second line when acokit reconstructs the strategy (``"(d) IACO-SFLA\n(approx.)"``).
 
     Args:

@@ -19,6 +19,10 @@ from acokit.errors import ConfigError, PluginError
 from acokit.ranges import check_ranges
 
 hookimpl = pluggy.HookimplMarker("acokit")
+"""The decorator of a plugin's hook methods (pluggy's marker for the ``acokit`` project):
+``@acokit.hookimpl`` on a method named after a hook (`acokit.hookspecs`) makes the
+colony call it at that point of every iteration.
+"""
 
 #: Roles that exactly one plugin of a variant must fill, with the hook that fills each.
 ROLES: dict[str, str] = {
@@ -67,7 +71,17 @@ class Plugin:
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> Plugin:
-        """Build an instance, refusing unknown keys and invalid values with one clear line."""
+        """Build an instance, refusing unknown keys and invalid values with one clear line.
+
+        Args:
+            params: values by parameter name; missing ones take their defaults.
+
+        Returns:
+            The plugin instance.
+
+        Raises:
+            ConfigError: an unknown key, or a value its validator refuses.
+        """
         unknown = sorted(set(params) - set(cls.parameter_names()))
         if unknown:
             raise ConfigError(
@@ -85,7 +99,12 @@ class Plugin:
     @classmethod
     def check(cls) -> None:
         """Refuse a plugin class that fills a role's hook without claiming the role, or that
-        declares a search range its validator refuses (`acokit.ranges`)."""
+        declares a search range its validator refuses (`acokit.ranges`).
+
+        Raises:
+            PluginError: the class claims an unknown role, fills a role's hook without claiming
+                it, or declares a search range its validator refuses.
+        """
         for role, hook in ROLES.items():
             if hasattr(cls, hook) and role not in cls.claims:
                 raise PluginError(

@@ -39,23 +39,58 @@ class Problem(Protocol):
     ) -> Walks:
         """Build all ``colony.n_ants`` walks of one iteration: the problem's walk kernel
         composed with the step functions of ``parts`` (the construction rule's first), with
-        the product of the edge factors (None: none) and of the turn factors."""
+        the product of the edge factors (None: none) and of the turn factors.
+
+        Args:
+            colony: the colony (pheromone, heuristic, generator and stop flag).
+            parts: the construction rule first, then any walk extensions.
+            edge: ``(N, S)`` float64 product of the edge factors, or None.
+            turn: ``(S + 1, S)`` float64 product of the turn factors.
+
+        Returns:
+            The iteration's walks, not yet measured.
+        """
         ...
 
     def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
-        """The first successful walk that is not a legal solution and why, or None."""
+        """The first successful walk that is not a legal solution and why, or None.
+
+        Args:
+            walks: the iteration's walks.
+
+        Returns:
+            ``(ant, reason)`` of the first illegal walk, or None.
+        """
         ...
 
     def measure(self, walks: Walks) -> None:
-        """Set ``walks.lengths`` and ``walks.turns`` from the routes."""
+        """Set ``walks.lengths`` and ``walks.turns`` from the routes.
+
+        Args:
+            walks: the walks to measure, in place.
+        """
         ...
 
     def edges_of(self, route: np.ndarray) -> np.ndarray:
-        """Flat indices into ``tau`` of the edges a route deposits on."""
+        """Flat indices into ``tau`` of the edges a route deposits on.
+
+        Args:
+            route: node ids.
+
+        Returns:
+            Indices into the flat ``(N, S)`` pheromone.
+        """
         ...
 
     def describe(self, route: np.ndarray) -> Any:
-        """The route in the user's terms (list of ``[x, y]`` points, city tour, ...)."""
+        """The route in the user's terms (list of ``[x, y]`` points, city tour, ...).
+
+        Args:
+            route: node ids.
+
+        Returns:
+            What ``Result.path`` shows.
+        """
         ...
 
 

@@ -59,21 +59,60 @@ class PluginConformance:
     expect_success: ClassVar[bool] = True
 
     def make_problem(self, seed: int = 0) -> Any:
-        """The problem the run tests solve; override for non-grid plugins."""
+        """The problem the run tests solve; override for non-grid plugins.
+
+        Args:
+            seed: the run's seed, for a problem drawn at random.
+
+        Returns:
+            A problem (the default: a 12x10 grid with a C-trap, `TRAP_MAP`).
+        """
         return GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
 
     def reference_length(self, problem: Any) -> float:
-        """A lower bound on any solution's length (the exact optimum for grids)."""
+        """A lower bound on any solution's length (the exact optimum for grids).
+
+        Args:
+            problem: a problem of `make_problem`.
+
+        Returns:
+            The bound; no solution may be shorter.
+        """
         return astar(problem)[0]
 
     def is_legal(self, problem: Any, route: np.ndarray) -> bool:
+        """Whether ``route`` is a legal solution of ``problem``; override for problems whose
+        ``is_legal`` says something else.
+
+        Args:
+            problem: a problem of `make_problem`.
+            route: a solution's route, node ids.
+
+        Returns:
+            ``problem.is_legal(route)``.
+        """
         return problem.is_legal(route)
 
     def variant(self) -> acokit.Variant:
+        """The variant the run tests run: ``base_variant`` with the plugin and ``params`` inserted.
+
+        Returns:
+            The variant.
+        """
         base = acokit.catalogue().get_variant(self.base_variant)
         return base.with_plugin((self.plugin_class.name, self.params))
 
     def run(self, seed: int = 0) -> acokit.Result:
+        """One run of [`variant`][acokit.testing.PluginConformance.variant] on
+        [`make_problem`][acokit.testing.PluginConformance.make_problem], ``ants`` by
+        ``iterations``.
+
+        Args:
+            seed: the run's seed.
+
+        Returns:
+            The run's result.
+        """
         problem = self.make_problem()
         return acokit.run(problem, self.variant(), self.ants, self.iterations, seed)
 

@@ -31,7 +31,14 @@ class Solution:
     turns: int
 
     def better_than(self, other: Solution | None) -> bool:
-        """Shorter wins; equal length (to 1e-9) is broken by fewer turns."""
+        """Shorter wins; equal length (to 1e-9) is broken by fewer turns.
+
+        Args:
+            other: the solution to beat, or None (always beaten).
+
+        Returns:
+            Whether this one is better.
+        """
         if other is None:
             return True
         if abs(self.length - other.length) > 1e-9:
@@ -61,14 +68,25 @@ class Selection:
     solutions: Sequence[tuple[Solution, float]] = ()
 
     def ant_weights(self) -> np.ndarray:
-        """``(n,)`` float64: the weight of each of ``ants``."""
+        """``(n,)`` float64: the weight of each of ``ants``.
+
+        Returns:
+            The weights, one per walk of ``ants``.
+        """
         ants = np.asarray(self.ants)
         if isinstance(self.weights, float | int):  # one for all: a third of broadcast_to's time
             return np.full(ants.shape, float(self.weights))
         return np.broadcast_to(np.asarray(self.weights, dtype=np.float64), ants.shape)
 
     def pairs(self, walks: Walks) -> list[tuple[Solution, float]]:
-        """The same selection as ``(solution, weight)`` pairs, in deposit order (to look at)."""
+        """The same selection as ``(solution, weight)`` pairs, in deposit order (to look at).
+
+        Args:
+            walks: the iteration's walks, which ``ants`` index.
+
+        Returns:
+            This iteration's walks first, then the kept ``solutions``.
+        """
         return [*zip(walks.solutions(self.ants), self.ant_weights().tolist(), strict=True),
                 *self.solutions]  # fmt: skip
 
@@ -104,13 +122,28 @@ class Walks:
     _ranked: np.ndarray | None = attrs.field(default=None, init=False, repr=False)
 
     def solution(self, k: int) -> Solution:
+        """Walk ``k`` as a [`Solution`][acokit.Solution] (its route copied).
+
+        Args:
+            k: the ant.
+
+        Returns:
+            Its route, length and turns.
+        """
         return Solution(
             self.routes[k, : self.sizes[k]].copy(), float(self.lengths[k]), int(self.turns[k])
         )
 
     def solutions(self, ks: Sequence[int] | np.ndarray) -> list[Solution]:
         """``[solution(k) for k in ks]`` in one go: the routes are copied in one block, and
-        each solution's route is a view of its row (a kept solution keeps that block alive)."""
+        each solution's route is a view of its row (a kept solution keeps that block alive).
+
+        Args:
+            ks: the ants.
+
+        Returns:
+            One solution per ant of ``ks``, in that order.
+        """
         ks = np.asarray(ks, dtype=np.intp)
         block = self.routes[ks]  # fancy indexing: a copy
         columns = (a[ks].tolist() for a in (self.sizes, self.lengths, self.turns))
@@ -122,6 +155,9 @@ class Walks:
 
         Computed once: the engine calls it after the walks are measured, and nothing
         changes them afterwards.
+
+        Returns:
+            ``(n_success,)`` indices into the walks.
         """
         if self._ranked is None:
             ok = np.asarray(self.success).nonzero()[0]  # methods over np.* functions: faster

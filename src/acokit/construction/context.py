@@ -72,6 +72,13 @@ class WalkContext:
         """The context a named tuple declares: every field annotated
         ``Annotated[..., Array(...)]`` or ``Annotated[..., Scalar(...)]``.
 
+        Args:
+            name: a short name for messages (``"grid walk"``).
+            tuple_type: the named tuple class.
+
+        Returns:
+            The context, with a field type per field.
+
         Raises:
             TypeError: a field has no such annotation (a declaration bug, found at import).
         """
@@ -100,6 +107,12 @@ def reads(function: Callable) -> frozenset[str]:
     resolved (a function without readable source, a callee that is no Python function):
     the check then lets it through and the compiler still refuses what is missing. Cached
     per function.
+
+    Args:
+        function: a step function (plain or numba-compiled).
+
+    Returns:
+        The field names.
     """
     return _reads(_python(function), 0, ())[0]
 

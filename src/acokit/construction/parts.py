@@ -74,11 +74,23 @@ class Steps:
     )
 
     def supplied(self) -> dict[str, Callable]:
-        """The points this object supplies, by name."""
+        """The points this object supplies, by name.
+
+        Returns:
+            ``{point: step function}`` of the points that are not None, in `POINTS` order.
+        """
         return {p: f for p in POINTS if (f := getattr(self, p)) is not None}
 
     def replace(self, **changes: Any) -> Steps:
-        """A copy with some step functions replaced (``RULE.replace(choose=my_choose)``)."""
+        """A copy with some step functions replaced (``RULE.replace(choose=my_choose)``).
+
+        Args:
+            **changes: new values by field name; a new ``moved`` sets ``rewrites_routes`` unless
+                it is given too.
+
+        Returns:
+            The copy; this one is frozen and stays as it is.
+        """
         if "moved" in changes and "rewrites_routes" not in changes:  # a new step: the default
             changes["rewrites_routes"] = changes["moved"] is not None
         return attrs.evolve(self, **changes)

@@ -19,6 +19,15 @@ Every step function receives ``(ctx, P, A, k, ...)``:
 Which plugin supplies which point: the construction rule supplies ``weight``, ``choose``
 and ``dead_end``; any plugin (the rule included) may supply ``prepare``, ``begin``,
 ``moved`` and ``end``, which then run for each contributor in variant order.
+
+Attributes:
+    BACKTRACK (int): what ``dead_end`` returns to step back to the previous cell (the dead
+        cell stays tabu).
+    KILL (int): what ``dead_end`` returns to end the walk unsuccessfully.
+    DROPPED (int): the grid's ``ctx.visited`` value of a cell that a step took off the
+        route (LTOS's re-parenting): tabu like a visited cell, until the ant backs into
+        one of its neighbours (a dead end), which frees it again, so that no way on is
+        lost to a shortcut.
 """
 
 from __future__ import annotations
@@ -34,7 +43,14 @@ DROPPED = 2
 
 def borrowed(array):
     """An array as the walk's ``ctx`` holds it: itself on the plain-Python path; compiled,
-    a view numba does not reference-count (`acokit.construction.arrays`)."""
+    a view numba does not reference-count (`acokit.construction.arrays`).
+
+    Args:
+        array: a numpy array the caller keeps alive.
+
+    Returns:
+        ``array`` (plain Python) or a borrowed view of it (compiled).
+    """
     return array
 
 

@@ -46,11 +46,25 @@ class Rule(Plugin):
     def walk_params(self, colony: Any) -> dict[str, float]:
         """``P`` of this iteration: the standard steps read ``alpha`` and ``kill`` (and
         ``q0``, ``xi``, ``tau0_local`` where they use them). Extend it in a subclass
-        (``{**super().walk_params(colony), "epsilon": self.epsilon}``)."""
+        (``{**super().walk_params(colony), "epsilon": self.epsilon}``).
+
+        Args:
+            colony: the colony about to walk.
+
+        Returns:
+            ``{name: value}``, each read as ``P.name`` (float64).
+        """
         return {"alpha": self.alpha, "kill": float(self.dead_end == "kill")}
 
     def walk_steps(self, colony: Any) -> Steps:
-        """The steps of this iteration (default: the class's ``steps``)."""
+        """The steps of this iteration (default: the class's ``steps``).
+
+        Args:
+            colony: the colony about to walk.
+
+        Returns:
+            The step functions.
+        """
         return self.steps
 
     @hookimpl

@@ -29,7 +29,16 @@ def transition(tau_alpha, eta_beta, turn):
     order: the one place the formula is written, so every step built on it gives the same
     bits. ``tau_alpha`` comes powered by the caller, so that a step for alpha = 1 passes tau
     itself (the power costs even where it changes nothing); a factor a step has already
-    taken into a table is passed as 1.0, which multiplies exactly (and compiles away)."""
+    taken into a table is passed as 1.0, which multiplies exactly (and compiles away).
+
+    Args:
+        tau_alpha: ``tau**alpha`` of the move.
+        eta_beta: ``eta**beta`` times the edge factors of the move.
+        turn: the turn factor of the move.
+
+    Returns:
+        The weight, float.
+    """
     return tau_alpha * eta_beta * turn
 
 
@@ -37,7 +46,13 @@ def transition(tau_alpha, eta_beta, turn):
 def tabulate(ctx, P, A):
     """``ctx.table = tau**alpha * eta_beta``, once per call (tau does not change during
     the walk unless a step changes it: then use
-    [`live_weight`][acokit.construction.steps.live_weight])."""
+    [`live_weight`][acokit.construction.steps.live_weight]).
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+    """
     tau, eta_beta, table = ctx.tau, ctx.eta_beta, ctx.table
     n, m = table.shape
     if P.alpha == 1.0:  # no power in the loop: tau as it is
@@ -54,13 +69,39 @@ def tabulate(ctx, P, A):
 @njit(inline="always")
 def table_weight(ctx, P, A, k, node, prev, s):
     """``tau^alpha * eta^beta * edge factors * turn[prev, s]`` from
-    [`tabulate`][acokit.construction.steps.tabulate]'s table."""
+    [`tabulate`][acokit.construction.steps.tabulate]'s table.
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+        node: the ant's node.
+        prev: the slot of its last move (``n_slots``: none).
+        s: the slot weighed.
+
+    Returns:
+        The weight, float, ``>= 0``.
+    """
     return transition(ctx.table[node, s], 1.0, ctx.turn[prev, s])
 
 
 @njit(inline="always")
 def live_weight(ctx, P, A, k, node, prev, s):
-    """The same weight, from tau as it is now (for rules whose steps change tau)."""
+    """The same weight, from tau as it is now (for rules whose steps change tau).
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+        node: the ant's node.
+        prev: the slot of its last move (``n_slots``: none).
+        s: the slot weighed.
+
+    Returns:
+        The weight, float, ``>= 0``.
+    """
     return transition(ctx.tau[node, s] ** P.alpha, ctx.eta_beta[node, s], ctx.turn[prev, s])
 
 
@@ -68,26 +109,75 @@ def live_weight(ctx, P, A, k, node, prev, s):
 def live_linear_weight(ctx, P, A, k, node, prev, s):
     """[`live_weight`][acokit.construction.steps.live_weight] for alpha = 1 (a separate step:
     with the power behind a branch on alpha, the compiler evaluated it for every slot anyway, 3x
-    slower)."""
+    slower).
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+        node: the ant's node.
+        prev: the slot of its last move (``n_slots``: none).
+        s: the slot weighed.
+
+    Returns:
+        The weight, float, ``>= 0``.
+    """
     return transition(ctx.tau[node, s], ctx.eta_beta[node, s], ctx.turn[prev, s])
 
 
 @njit(inline="always")
 def roulette_choice(ctx, P, A, k, weights, cum, total):
-    """A move drawn in proportion to its weight (Ant System)."""
+    """A move drawn in proportion to its weight (Ant System).
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+        weights: ``(S,)`` float64 weight per slot (0: illegal or visited).
+        cum: ``(S,)`` float64 running sums of ``weights``.
+        total: their sum, > 0.
+
+    Returns:
+        The chosen slot.
+    """
     return roulette(weights, cum, total, ctx.rng)
 
 
 @njit(inline="always")
 def pseudo_random_choice(ctx, P, A, k, weights, cum, total):
-    """The greedy move with probability ``P.q0`` (ties at random), else the roulette (ACS)."""
+    """The greedy move with probability ``P.q0`` (ties at random), else the roulette (ACS).
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+        weights: ``(S,)`` float64 weight per slot (0: illegal or visited).
+        cum: ``(S,)`` float64 running sums of ``weights``.
+        total: their sum, > 0.
+
+    Returns:
+        The chosen slot.
+    """
     return pseudo_random(weights, cum, total, P.q0, ctx.rng)
 
 
 @njit(inline="always")
 def local_update_step(ctx, P, A, k, node, slot, target):
     """ACS's local update on the move just made, and on its mirror where pheromone is
-    symmetric (the TSP); none for a move outside the node's slots."""
+    symmetric (the TSP); none for a move outside the node's slots.
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+        node: the node the ant left.
+        slot: the slot of the move (-1: none of the node's slots).
+        target: the node it moved to.
+    """
     if slot >= 0:
         local_update(ctx.tau, node, slot, P.xi, P.tau0_local)
         back = ctx.mirror[node, slot]
@@ -97,29 +187,50 @@ def local_update_step(ctx, P, A, k, node, slot, target):
 
 @njit(inline="always")
 def dead_end_policy(ctx, P, A, k):
-    """``KILL`` when ``P.kill`` is set, else ``BACKTRACK``."""
+    """``KILL`` when ``P.kill`` is set, else ``BACKTRACK``.
+
+    Args:
+        ctx: the walk's state (the problem's walk context).
+        P: the rule's parameters (``P.alpha``...).
+        A: the rule's per-ant state.
+        k: the ant.
+
+    Returns:
+        ``KILL`` or ``BACKTRACK``.
+    """
     return KILL if P.kill > 0.0 else BACKTRACK
 
 
-#: Ant System's rule: what [`acokit.construction.Rule`][acokit.construction.Rule] supplies by
-#: default.
 PROPORTIONAL = Steps(
     prepare=tabulate, weight=table_weight, choose=roulette_choice, dead_end=dead_end_policy
 )
-#: ACS's transition without the local update (q0 > 0, xi = 0).
+"""Ant System's rule: what [`acokit.construction.Rule`][acokit.construction.Rule] supplies by
+default. ``PROPORTIONAL.replace(choose=my_choose)`` keeps the rest.
+"""
 PSEUDO_RANDOM = PROPORTIONAL.replace(choose=pseudo_random_choice)
-#: ACS's transition with the local update (tau changes during the walk), for alpha = 1. The
-#: update leaves the route alone, so the engine need not check the routes after the walk.
+"""ACS's transition without the local update (q0 > 0, xi = 0)."""
 ACS = Steps(
     weight=live_linear_weight, choose=pseudo_random_choice, moved=local_update_step,
     dead_end=dead_end_policy, rewrites_routes=False,
 )  # fmt: skip
-#: The same for any alpha.
+"""ACS's transition with the local update (tau changes during the walk), for alpha = 1. The
+update leaves the route alone, so the engine need not check the routes after the walk.
+"""
 ACS_ALPHA = ACS.replace(weight=live_weight)
+"""The same as `ACS` for any alpha."""
 
 
 def standard_steps(q0: float, xi: float, alpha: float = 1.0) -> Steps:
-    """The standard rule's steps for these values (the fewest steps that do the job)."""
+    """The standard rule's steps for these values (the fewest steps that do the job).
+
+    Args:
+        q0: ACS's probability of the greedy move (0: the roulette only).
+        xi: ACS's local evaporation (0: no local update).
+        alpha: the pheromone exponent.
+
+    Returns:
+        `PROPORTIONAL`, `PSEUDO_RANDOM`, `ACS` or `ACS_ALPHA`.
+    """
     if xi > 0.0:
         return ACS if alpha == 1.0 else ACS_ALPHA
     return PSEUDO_RANDOM if q0 > 0.0 else PROPORTIONAL

@@ -111,7 +111,15 @@ class Grid:
         return 0 <= x < self.width and 0 <= y < self.height and bool(self.free[y, x])
 
     def check_point(self, what: str, point: tuple[int, int]) -> None:
-        """Raise MapError unless ``point`` is inside the map on a free cell."""
+        """Raise MapError unless ``point`` is inside the map on a free cell.
+
+        Args:
+            what: the point's name in the message (``"start"``, ``"goal"``).
+            point: ``(x, y)``.
+
+        Raises:
+            MapError: the point is off the map or on a blocked cell.
+        """
         x, y = point
         if not (0 <= x < self.width and 0 <= y < self.height):
             raise MapError(
@@ -147,7 +155,11 @@ class Grid:
 
     def occupied(self) -> np.ndarray:
         """``(height, width)`` bool: the obstacles themselves, neither unknown cells nor cells
-        blocked only by inflation."""
+        blocked only by inflation.
+
+        Returns:
+            ``(height, width)`` bool, True on obstacles.
+        """
         blocked = ~self.free
         for mask in (self.unknown, self.inflated):
             if mask is not None:
@@ -171,6 +183,16 @@ class Grid:
         inflate: unknown cells and the map's border do not. A distance within `EPS` of the
         radius counts as inside. Calling it again starts from the map as read, not from the
         last result.
+
+        Args:
+            radius: the robot's radius in cells (finite, >= 0).
+            unknown: ``"blocked"`` or ``"free"``.
+
+        Returns:
+            A new grid; this one is left as it is.
+
+        Raises:
+            ConfigError: ``unknown`` is neither, or ``radius`` is negative or not finite.
         """
         if unknown not in UNKNOWN_POLICIES:
             raise ConfigError(f"'unknown' must be one of {', '.join(UNKNOWN_POLICIES)}: "
@@ -195,7 +217,18 @@ class Grid:
         """The cell ``(x, y)`` (column, row from the top) holding the world point ``point``
         (metres, y up): column ``floor((px - ox) / resolution)``, row ``height - 1 -
         floor((py - oy) / resolution)``. A point on a cell edge belongs to the cell to its
-        right and above it (within `EPS` cells, for decimal rounding)."""
+        right and above it (within `EPS` cells, for decimal rounding).
+
+        Args:
+            point: world ``(x, y)`` in metres.
+            what: the point's name in the message.
+
+        Returns:
+            The cell ``(x, y)``.
+
+        Raises:
+            MapError: the map has no resolution, or the point lies off the map.
+        """
         frame = self._frame(what)
         px, py = point
         res, (ox, oy) = frame.resolution, frame.origin
@@ -210,7 +243,14 @@ class Grid:
 
     def to_world(self, cells) -> np.ndarray:
         """``(n, 2)`` world (x, y) in metres of the centres of cells ``(x, y)``:
-        ``origin + (x + 0.5, height - y - 0.5) * resolution``."""
+        ``origin + (x + 0.5, height - y - 0.5) * resolution``.
+
+        Args:
+            cells: ``(n, 2)`` cells ``(x, y)``.
+
+        Returns:
+            ``(n, 2)`` float64 world points in metres.
+        """
         frame = self._frame("a cell")
         xy = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
         col, row = xy[:, 0], xy[:, 1]
@@ -225,7 +265,18 @@ class Grid:
 
     @classmethod
     def from_array(cls, blocked: np.ndarray, name: str = "array") -> Grid:
-        """From an array whose truthy cells are obstacles (occupancy-grid convention)."""
+        """From an array whose truthy cells are obstacles (occupancy-grid convention).
+
+        Args:
+            blocked: a 2-D bool or numeric array, one entry per cell, row 0 at the top.
+            name: the map's name.
+
+        Returns:
+            The grid.
+
+        Raises:
+            MapError: the array is not 2-D, not boolean or numeric, or holds NaN or inf.
+        """
         arr = np.asarray(blocked)
         if arr.dtype.kind not in "biuf":
             raise MapError(f"map array '{name}' must be boolean or numeric: dtype {arr.dtype}")
@@ -235,7 +286,19 @@ class Grid:
 
     @classmethod
     def from_ascii(cls, text: str, name: str = "ascii") -> Grid:
-        """From rows of characters: ``. G S`` passable, ``@ O T W #`` blocked."""
+        """From rows of characters: ``. G S`` passable, ``@ O T W #`` blocked.
+
+        Args:
+            text: the rows, one per line, all of one length.
+            name: the map's name.
+
+        Returns:
+            The grid.
+
+        Raises:
+            MapError: no rows, too many cells, rows of different lengths, or an unknown
+                character.
+        """
         rows = [line.rstrip("\r") for line in text.strip("\n").split("\n")]
         return cls(free=_parse_rows(rows, name, first_line=1), name=name)
 
@@ -282,7 +345,17 @@ def _read_text(path: Path, what: str) -> str:
 def read_map(path: str | Path) -> Grid:
     """Read a map file: a ROS map_server ``.yaml`` (with its image) or a plain ``.pgm``/``.png``
     image (`acokit.grid.rosmap`), else a Moving AI ``.map`` file; a text file without the
-    Moving AI header is read as ASCII rows."""
+    Moving AI header is read as ASCII rows.
+
+    Args:
+        path: the map file.
+
+    Returns:
+        The grid, named after the file.
+
+    Raises:
+        MapError: the file is missing, too large or not a map of a known format.
+    """
     path = Path(path)
     from acokit.grid import rosmap  # it imports this module
 
@@ -340,7 +413,18 @@ class Scenario:
 
 
 def read_scenarios(path: str | Path) -> list[Scenario]:
-    """Read a Moving AI ``.scen`` file (``version 1`` then tab-separated lines)."""
+    """Read a Moving AI ``.scen`` file (``version 1`` then tab-separated lines).
+
+    Args:
+        path: the ``.scen`` file.
+
+    Returns:
+        One scenario per line, in file order.
+
+    Raises:
+        MapError: no ``version`` line, a line without 9 fields or with a non-numeric field or
+            a negative optimal length, or no scenario line.
+    """
     path = Path(path)
     lines = _read_text(path, "scenario").splitlines()
     if not lines or not lines[0].startswith("version"):

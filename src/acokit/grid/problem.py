@@ -43,13 +43,35 @@ class GridProblem:
     Nodes are cells, numbered ``y * width + x`` (blocked cells included, never entered);
     slot k is the move ``DIRS[k]``.
 
+    Args:
+        grid: the map.
+        start: the start cell ``(x, y)``, free.
+        goal: the goal cell ``(x, y)``, free.
+        corner: the diagonal rule (`CORNER_POLICIES`): ``"strict"`` needs both side cells
+            free (Moving AI), ``"one-side"`` one, ``"any"`` none.
+
     Attributes:
-        neighbors: (N, 8) int32 target node of each slot, -1 where the move is illegal.
-        moves: (N,) uint8 the same as bits (bit k set where slot k is legal).
-        costs: (N, 8) float64 move lengths (1 or sqrt 2), inf where illegal.
+        start_xy (tuple[int, int]): the start cell ``(x, y)``.
+        goal_xy (tuple[int, int]): the goal cell ``(x, y)`` (heuristics aim at it).
+        start (int): the start node.
+        goal (int): the goal node.
+        width (int): the grid's width.
+        height (int): the grid's height.
+        n_nodes (int): ``N = width * height``.
+        n_free (int): the number of free cells.
+        neighbors (numpy.ndarray): ``(N, 8)`` int32 target node of each slot, -1 where the
+            move is illegal.
+        moves (numpy.ndarray): ``(N,)`` uint8, the same as bits (bit k set where slot k is
+            legal).
+        costs (numpy.ndarray): ``(N, 8)`` float64 move lengths (1 or sqrt 2), inf where
+            illegal.
 
     The three tables are read-only: they are derived once per map (problems of the same
     map and corner rule share them) and the walk kernel's ``moves`` must match ``neighbors``.
+
+    Raises:
+        ConfigError: an unknown ``corner``, or a point that is not two whole numbers.
+        MapError: ``start`` or ``goal`` is off the map or blocked.
     """
 
     kind = "grid"
@@ -93,7 +115,14 @@ class GridProblem:
         return point[1] * self.width + point[0]
 
     def xy(self, nodes: np.ndarray) -> np.ndarray:
-        """(n, 2) int array of (x, y) of node ids."""
+        """``(x, y)`` of node ids.
+
+        Args:
+            nodes: node ids, any shape.
+
+        Returns:
+            int, the shape of ``nodes`` plus an axis of 2: ``(n, 2)`` for ``(n,)``.
+        """
         nodes = np.asarray(nodes)
         return np.stack([nodes % self.width, nodes // self.width], axis=-1)
 
@@ -120,7 +149,18 @@ class GridProblem:
         self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
         """All ``colony.n_ants`` walks of one iteration: the grid's walk kernel composed
-        with the step functions of ``parts`` (the construction rule's first)."""
+        with the step functions of ``parts`` (the construction rule's first).
+
+        Args:
+            colony: the colony (pheromone, heuristic, generator and stop flag).
+            parts: the construction rule first, then any walk extensions.
+            edge: ``(N, 8)`` float64 factors on the heuristic, or None.
+            turn: ``(9, 8)`` float64 factor per (previous slot, next slot); row 8: no previous
+                move.
+
+        Returns:
+            The iteration's walks, not yet measured.
+        """
         eta_beta = self._eta_beta(colony.eta, parts[0].beta)
         if edge is not None:
             eta_beta = eta_beta * edge
@@ -132,7 +172,25 @@ class GridProblem:
     def walk(self, parts, tau, eta, eta_beta, turn, n_ants, rng, stop=None):
         """One call of the composed walk kernel (`acokit.grid.walk.walk`); the kernel's
         outputs and the per-ant state. ``stop``: the kernel's (1,) uint8 flag that abandons
-        the walk once set (`Colony.stop`)."""
+        the walk once set (`Colony.stop`).
+
+        Args:
+            parts: the construction rule first, then any walk extensions.
+            tau: ``(N, 8)`` float64 pheromone.
+            eta: ``(N, 8)`` float64 heuristic.
+            eta_beta: ``(N, 8)`` float64 ``eta**beta`` times the edge factors.
+            turn: ``(9, 8)`` float64 turn factors, or None for none.
+            n_ants: the number of walks.
+            rng: the numpy generator the walks draw from.
+            stop: the stop flag, or None for one never set.
+
+        Returns:
+            The kernel's ``(routes, sizes, success, steps, dead_ends)`` and the per-ant state of
+                the parts.
+
+        Raises:
+            ValueError: ``tau``, ``eta_beta`` or ``turn`` has another shape.
+        """
         turn = np.ones((9, 8)) if turn is None else turn
         for name, array, shape in (("tau", tau, (self.n_nodes, 8)), ("eta_beta", eta_beta,
                                    (self.n_nodes, 8)), ("turn", turn, (9, 8))):  # fmt: skip
@@ -172,13 +230,27 @@ class GridProblem:
         )
 
     def slots_of(self, route: np.ndarray) -> np.ndarray:
-        """Slot of each move of a route (size - 1 entries)."""
+        """Slot of each move of a route (size - 1 entries).
+
+        Args:
+            route: node ids, start first.
+
+        Returns:
+            ``(size - 1,)`` slots.
+        """
         xy = self.xy(route)
         d = np.diff(xy, axis=0)
         return SLOT_OF[d[:, 1] + 1, d[:, 0] + 1]
 
     def edges_of(self, route: np.ndarray) -> np.ndarray:
-        """Flat indices into ``tau`` (``node * 8 + slot``) of the route's moves, in order."""
+        """Flat indices into ``tau`` (``node * 8 + slot``) of the route's moves, in order.
+
+        Args:
+            route: node ids, start first.
+
+        Returns:
+            ``(size - 1,)`` flat indices.
+        """
         return self.edges_of_routes([route])[0]
 
     def edges_of_routes(self, routes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -187,6 +259,12 @@ class GridProblem:
         ``edges`` holds every route's [`edges_of`][acokit.grid.problem.GridProblem.edges_of] one
         after the other and ``counts`` how many belong to each route; one compiled call instead
         of one per route (the engine's deposit uses it when a problem offers it).
+
+        Args:
+            routes: node ids of each route.
+
+        Returns:
+            ``edges`` and ``counts``.
         """
         bounds = np.array([0, *accumulate([len(r) for r in routes])], dtype=np.int64)
         nodes = np.concatenate(routes) if routes else np.empty(0, dtype=np.int32)
@@ -196,7 +274,16 @@ class GridProblem:
         self, nodes: np.ndarray, starts: np.ndarray, ends: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """[`edges_of_routes`][acokit.grid.problem.GridProblem.edges_of_routes] of routes held in
-        one array: route ``i`` is ``nodes[starts[i] : ends[i]]``."""
+        one array: route ``i`` is ``nodes[starts[i] : ends[i]]``.
+
+        Args:
+            nodes: every route's nodes, one after the other.
+            starts: where each route begins in ``nodes``.
+            ends: where each route ends in ``nodes`` (exclusive).
+
+        Returns:
+            ``edges`` and ``counts``, as ``edges_of_routes``.
+        """
         if nodes.dtype != np.int32 and nodes.dtype != np.int64:
             nodes = nodes.astype(np.int64)
         starts, ends = (np.ascontiguousarray(b, dtype=np.int64) for b in (starts, ends))
@@ -204,7 +291,14 @@ class GridProblem:
 
     def illegal_route(self, walks: Walks) -> tuple[int, str] | None:
         """The first successful walk (those deposit) that is not a chain of legal moves from
-        start to goal, with why; None when every one is legal."""
+        start to goal, with why; None when every one is legal.
+
+        Args:
+            walks: the iteration's walks.
+
+        Returns:
+            ``(ant, reason)`` of the first illegal walk, or None.
+        """
         k, i = first_illegal_step(walks.routes, walks.sizes, walks.success, self.moves,
                                   self.width, self.start, self.goal)  # fmt: skip
         if k < 0:
@@ -221,7 +315,14 @@ class GridProblem:
         return self.xy(route).tolist()
 
     def is_legal(self, route: np.ndarray) -> bool:
-        """True when the route starts at start, ends at goal and every move is legal."""
+        """True when the route starts at start, ends at goal and every move is legal.
+
+        Args:
+            route: node ids.
+
+        Returns:
+            Whether the route is a chain of legal moves from start to goal.
+        """
         route = np.asarray(route)
         if route.size == 0 or route[0] != self.start or route[-1] != self.goal:
             return False
@@ -232,7 +333,14 @@ class GridProblem:
 
     def route_length(self, route: np.ndarray) -> float:
         """Length of a route, summed move by move in order (as the engine measures walks,
-        so that it equals ``Result.length`` bit for bit)."""
+        so that it equals ``Result.length`` bit for bit).
+
+        Args:
+            route: node ids, start first.
+
+        Returns:
+            The sum of its move lengths.
+        """
         if len(route) < 2:
             return 0.0
         return float(np.cumsum(SLOT_COSTS[self.edges_of(route) % self.n_slots])[-1])
@@ -242,7 +350,14 @@ class GridProblem:
         return int((s[1:] != s[:-1]).sum())
 
     def euclid_to(self, point: tuple[int, int]) -> np.ndarray:
-        """(N,) Euclidean distance of every cell centre to ``point``."""
+        """(N,) Euclidean distance of every cell centre to ``point``.
+
+        Args:
+            point: a cell ``(x, y)``.
+
+        Returns:
+            ``(N,)`` float64 distances, in cells.
+        """
         xy = self.xy(np.arange(self.n_nodes))
         return np.hypot(xy[:, 0] - point[0], xy[:, 1] - point[1])
 

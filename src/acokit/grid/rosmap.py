@@ -95,7 +95,18 @@ def read_occupancy(path: str | Path) -> Occupancy:
 
 
 def read_ros_map(path: str | Path) -> Occupancy:
-    """Read a map_server YAML file and the image it names, as map_server does."""
+    """Read a map_server YAML file and the image it names, as map_server does.
+
+    Args:
+        path: the ``.yaml`` file.
+
+    Returns:
+        The map's cells and frame (`Occupancy.grid` makes the acokit grid).
+
+    Raises:
+        MapError: a key map_server needs is missing or wrong, or the image is missing,
+            unreadable or too large.
+    """
     path = Path(path)
     doc = _load_yaml(path)
     where = f"map file {path}"
@@ -127,7 +138,22 @@ def read_image(
     frame: Frame | None = None,
 ) -> Occupancy:
     """Read a plain image as a map, with the thresholds, negate and mode a YAML would give
-    (defaults: ROS 1 map_server's for an image without YAML); ``frame`` places it in metres."""
+    (defaults: ROS 1 map_server's for an image without YAML); ``frame`` places it in metres.
+
+    Args:
+        path: a ``.pgm``, ``.png``, ``.ppm``, ``.pnm`` or ``.bmp`` image.
+        occupied_thresh: the occupancy above which a cell is occupied, in [0, 1].
+        free_thresh: the occupancy below which a cell is free, in [0, 1].
+        negate: whether white means occupied.
+        mode: ``"trinary"``, ``"scale"`` or ``"raw"``, as map_server's.
+        frame: the resolution and origin, or None for a map in cells.
+
+    Returns:
+        The map's cells and frame.
+
+    Raises:
+        MapError: an unknown ``mode``, or an image that is missing, unreadable or too large.
+    """
     path = Path(path)
     where = f"map image {path}"
     if mode not in MODES:

@@ -35,8 +35,10 @@ from acokit.sampling import uniform
 #: Compile-time option of a composition: ants walk one after another (see walk).
 SEQUENTIAL = False
 
-#: Slot k moves by ``DIRS[k] = (dx, dy)``; odd slots are diagonal. y grows downwards.
 DIRS = np.array([(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)])
+"""Slot ``k`` moves a cell ``(x, y)`` by ``DIRS[k] = (dx, dy)``, an ``(8, 2)`` int array:
+east first, each next slot 45 degrees on towards south; odd slots are diagonal. y grows
+downwards (rows)."""
 SQRT2 = np.sqrt(2.0)
 SLOT_COSTS = np.where(np.abs(DIRS).sum(axis=1) == 2, SQRT2, 1.0)
 #: ``SLOT_OF[dy + 1, dx + 1]`` is the slot of a unit move, -1 for (0, 0).
@@ -167,11 +169,34 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     the GIL); once set, the walk ends at once and returns no routes (0 rows), its other
     outputs to be thrown away.
 
+    Args:
+        moves: ``(N,)`` uint8 legal-move bits.
+        neighbors: ``(N, 8)`` int32 target of each slot, -1 where illegal.
+        tau: ``(N, 8)`` float64 pheromone.
+        eta: ``(N, 8)`` float64 heuristic.
+        eta_beta: ``(N, 8)`` float64 ``eta**beta`` times the edge factors.
+        turn: ``(9, 8)`` float64 factor per (previous slot, next slot).
+        mirror: ``(N, 8)`` int32 mirrored slot (-1: pheromone is directed).
+        start: the start node.
+        goal: the goal node.
+        n_ants: the number of walks.
+        max_steps: the most steps (moves and backtracks) of one walk.
+        capacity: the most nodes of one route (the free cells).
+        rng: the generator's pointers (`acokit.sampling.rng_pointers`).
+        stop: ``(1,)`` uint8 stop flag.
+        width: the grid's width.
+        Ps: each part's parameters, bound by the composition.
+        As: each part's per-ant state arrays, bound by the composition.
+
     Returns:
-        routes (n_ants, longest route) int32 padded with -1, sizes (n_ants,) int32,
-        success (n_ants,) bool, steps (total moves plus backtracks) int, and
-        dead_ends (N * 8,) int32: per move (flat ``node * 8 + slot``), how many times an ant
-        that had made it found no legal move after it (backtracked or killed).
+        routes ``(n_ants, longest route)`` int32 padded with -1, sizes ``(n_ants,)`` int32,
+            success ``(n_ants,)`` bool, steps (total moves plus backtracks) int, and
+            dead_ends ``(N * 8,)`` int32: per move (flat ``node * 8 + slot``), how many times
+            an ant that had made it found no legal move after it (backtracked or killed).
+
+    Raises:
+        ValueError: a weight is negative or not finite, a chosen slot is not a legal unvisited
+            move, or a move leaves the grid (``moves`` are not `move_bits` of this width).
     """
     n_nodes = moves.shape[0]
     pad = width + 1
