@@ -76,7 +76,12 @@ def configured_root() -> Path:
 
 @functools.cache
 def root() -> Path:
-    """The cache folder this process uses (see the module's text); the same for its life."""
+    """The cache folder this process uses (see the module's text); the same for its life.
+
+    Returns:
+        The folder, made if missing; a private temporary one for this process when the
+            configured folder is unusable (with a warning).
+    """
     wanted = configured_root()
     why = _unusable(wanted)
     if why is None:
@@ -114,7 +119,14 @@ def kernels_dir() -> Path:
 def source_digest(path: str | os.PathLike) -> str:
     """Hash of a module's syntax tree without docstrings (comments and layout never reach
     the tree): what an edit that cannot change the code leaves alone. Memoised by the hash of
-    the file's bytes, in memory and in the cache folder, so a process parses only edited files."""
+    the file's bytes, in memory and in the cache folder, so a process parses only edited files.
+
+    Args:
+        path: a Python source file.
+
+    Returns:
+        A hex digest, the same for every edit of only docstrings, comments or layout.
+    """
     data = Path(path).read_bytes()
     raw = hashlib.sha256(data).hexdigest()
     memo = _memo()
@@ -180,7 +192,15 @@ def code_digest(objects: Iterable[Any], text: str = "") -> str:
     """Hash of ``text`` and of everything ``objects`` (functions, numba dispatchers,
     intrinsics, modules, classes) execute: their modules' sources, and recursively every
     function, module and frozen value their code names (globals, closures, defaults),
-    across modules and packages; numpy, numba and the standard library by their versions."""
+    across modules and packages; numpy, numba and the standard library by their versions.
+
+    Args:
+        objects: what the compiled code runs (step functions, a kernel template module...).
+        text: the generated source, if any.
+
+    Returns:
+        A hex digest; equal digests mean the same code runs.
+    """
     h = hashlib.sha256(text.encode())
     h.update(VERSIONS.encode())
     for line in sorted(_reach(objects)):
@@ -321,7 +341,11 @@ def _own_dirs() -> tuple[str, ...]:
 def package_stamp() -> str:
     """Hash of every module of acokit's own packages (by `source_digest`) and `VERSIONS`:
     acokit's own cached functions call one another across modules, so one edit anywhere in
-    them makes every one compile anew."""
+    them makes every one compile anew.
+
+    Returns:
+        A hex digest.
+    """
     h = hashlib.sha256(VERSIONS.encode())
     for folder in _own_dirs():
         for path in sorted(Path(folder).rglob("*.py")):

@@ -369,7 +369,23 @@ class Colony:
         seed: Any,
         registry: Registry | None = None,
     ) -> Colony:
-        """A colony of fresh plugin instances from ``registry`` (default: the catalogue)."""
+        """A colony of fresh plugin instances from ``registry`` (default: the catalogue).
+
+        Args:
+            problem: the problem to solve.
+            variant: the plugins and their parameters.
+            ants: ants per iteration (M).
+            iterations: the most iterations (K).
+            seed: the seed of the colony's generator.
+            registry: where the variant's plugin names are looked up.
+
+        Returns:
+            The colony, not yet initialised (`run` initialises it).
+
+        Raises:
+            ConfigError: ants times nodes exceeds `MAX_ANT_CELLS`, or a plugin refuses its
+                parameters or the problem.
+        """
         check_counts(ants, iterations)
         if ants * problem.n_nodes > MAX_ANT_CELLS:  # refused before anything is allocated
             raise ConfigError(
@@ -393,7 +409,11 @@ class Colony:
     def walk(self) -> Walks:
         """This iteration's walks, as built (before post-walk, measuring and deposits): the
         problem's kernel composed with the walk steps of the construction rule and of the
-        other plugins, over the product of every transition factor."""
+        other plugins, over the product of every transition factor.
+
+        Returns:
+            The walks, not yet measured.
+        """
         return self._walk(self._walk_parts())
 
     def _walk_parts(self) -> list[WalkPart]:
@@ -437,7 +457,11 @@ class Colony:
         self.hooks.initialize(self)
 
     def step(self) -> Walks:
-        """One iteration: walks, post-walk, checks, measure, deposit."""
+        """One iteration: walks, post-walk, checks, measure, deposit.
+
+        Returns:
+            The iteration's walks, measured.
+        """
         parts = self._walk_parts()
         walks = self._walk(parts)
         self._check_stop()
@@ -555,6 +579,16 @@ class Colony:
         kernels run in it (numba, not parallel), and it charges a run alone whether runs go to
         worker processes, to threads of one Dask worker, or beside a progress bar's thread
         (``process_time`` would count every thread of the process).
+
+        Args:
+            time_limit: wall-clock seconds, or None.
+            on_iteration: called as ``f(colony, walks)`` after every recorded iteration.
+            cpu_s: CPU-seconds budget, or None.
+            evaluations: budget in walks constructed, or None.
+            ant_steps: budget in ant steps, or None.
+
+        Returns:
+            The per-iteration history, the time taken and what stopped the run.
         """
         self.warm_up()
         trace = RunTrace(self.n_iterations)  # K entries each: for a huge K, not the run's time

@@ -45,7 +45,11 @@ class Float:
         return Float(float(low), float(high), log)
 
     def values(self) -> tuple[Any, ...]:
-        """Values to check against the validator: both ends, then the middle."""
+        """Values to check against the validator: both ends, then the middle.
+
+        Returns:
+            ``(low, high, middle)``.
+        """
         mid = math.sqrt(self.low * self.high) if self.log else (self.low + self.high) / 2
         return (self.low, self.high, mid)
 
@@ -140,7 +144,14 @@ def range_of(field: attrs.Attribute) -> Range | None:
 
 
 def tunable(cls: type) -> dict[str, Range]:
-    """The parameters of a plugin class that declare a range, by name, in field order."""
+    """The parameters of a plugin class that declare a range, by name, in field order.
+
+    Args:
+        cls: a plugin class.
+
+    Returns:
+        ``{parameter: range}``.
+    """
     return {a.name: a.metadata[KEY] for a in attrs.fields(cls) if a.init and KEY in a.metadata}
 
 
@@ -157,7 +168,15 @@ def check_value(cls: type, field: attrs.Attribute, value: Any) -> str:
 
 
 def check_ranges(cls: type) -> None:
-    """Refuse a plugin class whose declared range holds a value its validator refuses."""
+    """Refuse a plugin class whose declared range holds a value its validator refuses.
+
+    Args:
+        cls: a plugin class.
+
+    Raises:
+        PluginError: a range that is no `Range`, or one holding a value the parameter's
+            validator refuses.
+    """
     for field in attrs.fields(cls):
         r = field.metadata.get(KEY)
         if r is None:

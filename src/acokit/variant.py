@@ -43,7 +43,17 @@ class PluginSpec:
 
     @classmethod
     def of(cls, item: Any) -> PluginSpec:
-        """From ``"name"``, ``("name", {params})``, ``{"name": ..., **params}`` or a spec."""
+        """From ``"name"``, ``("name", {params})``, ``{"name": ..., **params}`` or a spec.
+
+        Args:
+            item: the plugin entry.
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: the entry is none of those.
+        """
         if isinstance(item, PluginSpec):
             return item
         if isinstance(item, str):
@@ -162,7 +172,19 @@ class Variant:
 
     @classmethod
     def compose(cls, plugins: Iterable[Any], name: str = "custom", registry: Any = None) -> Variant:
-        """A variant from a list of plugin names or ``(name, params)`` pairs."""
+        """A variant from a list of plugin names or ``(name, params)`` pairs.
+
+        Args:
+            plugins: the plugins, in order.
+            name: the variant's name.
+            registry: where plugin names are looked up (default: the catalogue).
+
+        Returns:
+            The variant.
+
+        Raises:
+            ConfigError: no plugin, or an entry that is no plugin name or table.
+        """
         specs = tuple(PluginSpec.of(p) for p in plugins)
         if not specs:
             raise ConfigError("a variant needs at least one plugin")
@@ -174,7 +196,20 @@ class Variant:
     ) -> Variant:
         """From a mapping with ``plugins = [...]`` or ``base = "pfaco"`` plus ``add``/``remove``
         and ``params`` (overrides routed to every plugin with that parameter), resolved in
-        ``registry``."""
+        ``registry``.
+
+        Args:
+            data: the variant's keys (as in a variant TOML file).
+            name: the variant's name, unless ``data`` has one.
+            registry: where plugin names are looked up (default: the catalogue).
+
+        Returns:
+            The variant.
+
+        Raises:
+            ConfigError: an unknown or mistyped key, both or neither of ``base`` and ``plugins``,
+                or a plugin or parameter that is refused.
+        """
         allowed = {"name", "base", "plugins", "add", "remove", "params", "description"}
         unknown = sorted(set(data) - allowed)
         if unknown:
@@ -210,14 +245,36 @@ class Variant:
     @classmethod
     def from_toml(cls, path: str | Path, registry: Any = None) -> Variant:
         """From a TOML file holding the keys of
-        [`from_mapping`][acokit.variant.Variant.from_mapping]."""
+        [`from_mapping`][acokit.variant.Variant.from_mapping].
+
+        Args:
+            path: the TOML file.
+            registry: where plugin names are looked up (default: the catalogue).
+
+        Returns:
+            The variant, named after the file unless it says otherwise.
+
+        Raises:
+            ConfigError: the file is missing, too large or not valid TOML, or its keys are
+                refused.
+        """
         return cls.from_mapping(read_toml(path, "variant"), Path(path).stem, registry)
 
     def names(self) -> list[str]:
         return [p.name for p in self.plugins]
 
     def without(self, name: str) -> Variant:
-        """This variant minus one plugin (by name)."""
+        """This variant minus one plugin (by name).
+
+        Args:
+            name: the plugin to drop.
+
+        Returns:
+            A new variant.
+
+        Raises:
+            ConfigError: the variant has no such plugin.
+        """
         if name not in self.names():
             raise ConfigError(
                 f"variant '{self.name}' has no plugin '{name}'; it has {', '.join(self.names())}"
@@ -226,7 +283,15 @@ class Variant:
         return self._changed(f"- {name}", plugins=kept)
 
     def with_plugin(self, item: Any, registry: Any = None) -> Variant:
-        """Add a plugin, replacing those that claim any of the same roles (``as + adpi``)."""
+        """Add a plugin, replacing those that claim any of the same roles (``as + adpi``).
+
+        Args:
+            item: a plugin name, ``(name, params)`` or a table with ``name``.
+            registry: where plugin names are looked up (default: the catalogue).
+
+        Returns:
+            A new variant.
+        """
         registry = _registry(self, registry)
         spec = PluginSpec.of(item)
         claims = registry.plugin_class(spec.name).claims
@@ -246,7 +311,18 @@ class Variant:
 
     def with_params(self, overrides: Mapping[str, Any], registry: Any = None) -> Variant:
         """Override parameters: ``"plugin.param"`` targets one plugin, a bare ``"param"``
-        every plugin of the variant that has it. A key no plugin takes is an error."""
+        every plugin of the variant that has it. A key no plugin takes is an error.
+
+        Args:
+            overrides: ``{"rho": 0.3, "as.alpha": 2}``.
+            registry: where plugin names are looked up (default: the catalogue).
+
+        Returns:
+            A new variant.
+
+        Raises:
+            ConfigError: a key no plugin of the variant takes, or a value a plugin refuses.
+        """
         if not overrides:
             return self
         registry = _registry(self, registry)
