@@ -50,6 +50,12 @@ def draw(rng):
 
     The very C routine and state that ``generator.random()`` uses (numba's own ``Generator``
     support calls it the same way), so draws are bit for bit those of ``generator.random()``.
+
+    Args:
+        rng: the generator's pointers, ``rng_pointers(generator)`` (``ctx.rng`` in a step).
+
+    Returns:
+        The draw, float.
     """
     return _call_next_double(rng[0], rng[1])
 
@@ -64,6 +70,12 @@ def rng_pointers(rng: np.random.Generator) -> np.ndarray:
     Passing a ``Generator`` object into a numba kernel costs about 30 us per call (its
     unboxing); these two addresses cost nothing, and [`draw`][acokit.sampling.draw] draws
     exactly what ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
+
+    Args:
+        rng: the numpy generator.
+
+    Returns:
+        ``(2,)`` uintp: the two addresses.
     """
     global _LAST_POINTERS
     last = _LAST_POINTERS  # a run asks again every iteration; the cache holds rng alive
@@ -81,7 +93,17 @@ _LAST_POINTERS: tuple | None = None
 
 @njit(inline="always")
 def roulette(weights, cum, total, rng):
-    """Slot drawn in proportion to ``weights`` (``cum``: their running sums, ``total > 0``)."""
+    """Slot drawn in proportion to ``weights`` (``cum``: their running sums, ``total > 0``).
+
+    Args:
+        weights: ``(S,)`` float64 weights, ``>= 0``.
+        cum: ``(S,)`` float64 running sums of ``weights``.
+        total: their sum, > 0.
+        rng: the generator's pointers, ``rng_pointers(generator)`` (``ctx.rng`` in a step).
+
+    Returns:
+        The slot, int.
+    """
     n = weights.shape[0]
     r = draw(rng) * total
     choice = 0
@@ -96,7 +118,15 @@ def roulette(weights, cum, total, rng):
 
 @njit(inline="always")
 def greedy(weights, rng):
-    """A slot of largest weight; ties broken uniformly at random (a draw only on a tie)."""
+    """A slot of largest weight; ties broken uniformly at random (a draw only on a tie).
+
+    Args:
+        weights: ``(S,)`` float64 weights.
+        rng: the generator's pointers, ``rng_pointers(generator)`` (``ctx.rng`` in a step).
+
+    Returns:
+        The slot, int.
+    """
     n = weights.shape[0]
     best = weights[0]
     for s in range(1, n):  # branch-free passes: the walk inlines this into its hot loop
@@ -119,7 +149,16 @@ def greedy(weights, rng):
 
 @njit(inline="always")
 def uniform(free, n_free, rng):
-    """One of the ``n_free`` slots where ``free`` is set, uniformly (``n_free >= 1``)."""
+    """One of the ``n_free`` slots where ``free`` is set, uniformly (``n_free >= 1``).
+
+    Args:
+        free: ``(S,)`` uint8, nonzero where a slot may be taken.
+        n_free: how many are set, ``>= 1``.
+        rng: the generator's pointers, ``rng_pointers(generator)`` (``ctx.rng`` in a step).
+
+    Returns:
+        The slot, int.
+    """
     pick = min(int(draw(rng) * n_free), n_free - 1)
     seen = -1
     choice = -1
@@ -133,7 +172,18 @@ def uniform(free, n_free, rng):
 
 @njit(inline="always")
 def pseudo_random(weights, cum, total, q0, rng):
-    """ACS's rule: with probability ``q0`` the greedy slot, else the roulette."""
+    """ACS's rule: with probability ``q0`` the greedy slot, else the roulette.
+
+    Args:
+        weights: ``(S,)`` float64 weights, ``>= 0``.
+        cum: ``(S,)`` float64 running sums of ``weights``.
+        total: their sum, > 0.
+        q0: the probability of the greedy slot.
+        rng: the generator's pointers, ``rng_pointers(generator)`` (``ctx.rng`` in a step).
+
+    Returns:
+        The slot, int.
+    """
     if q0 > 0.0 and draw(rng) < q0:
         choice = greedy(weights, rng)
     else:
@@ -143,6 +193,14 @@ def pseudo_random(weights, cum, total, q0, rng):
 
 @njit(inline="always")
 def local_update(tau, node, slot, xi, tau0):
-    """ACS's local update on one move: ``tau <- (1 - xi) tau + xi tau0``."""
+    """ACS's local update on one move: ``tau <- (1 - xi) tau + xi tau0``.
+
+    Args:
+        tau: ``(N, S)`` float64 pheromone, updated in place.
+        node: the move's node.
+        slot: the move's slot.
+        xi: the local evaporation, in [0, 1].
+        tau0: the value pheromone decays towards.
+    """
     tau[node, slot] = (1.0 - xi) * tau[node, slot] + xi * tau0
 

@@ -176,7 +176,22 @@ def rank_test(matrix: pd.DataFrame, method: str = "nemenyi", alpha: float = stat
               aliases: dict[str, set[str]] | None = None) -> RankTest:  # fmt: skip
     """Nemenyi (all pairs) or Bonferroni-Dunn (each against ``control``, by default the best
     mean rank) over an (instances x configurations) matrix of per-instance medians.
-    ``aliases`` maps other names of a configuration (lower case) to its column."""
+    ``aliases`` maps other names of a configuration (lower case) to its column.
+
+    Args:
+        matrix: ``(instances, configurations)`` per-instance medians.
+        method: ``"nemenyi"`` or ``"bonferroni-dunn"``.
+        alpha: the significance level.
+        control: Bonferroni-Dunn's control configuration (default: the best mean rank).
+        aliases: ``{column: {other names}}``, lower case, for ``control``.
+
+    Returns:
+        The mean ranks, the critical difference and which pairs differ.
+
+    Raises:
+        ConfigError: another ``method``, configurations not all on the same instances, or a
+            ``control`` with Nemenyi's.
+    """
     if _check_method(method) == "holm":
         raise ConfigError("rank_test is Nemenyi's or Bonferroni-Dunn's; Holm: stats.posthoc")
     if matrix.isna().any().any():
@@ -253,6 +268,13 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
             (bars: mean ranks within CD) or ``"bonferroni-dunn"`` (against ``control``).
         control: Bonferroni-Dunn's control: a configuration (``PFACO-30-20`` or
             ``pfaco-30-20``), or a variant run at one budget [default: the best mean rank].
+
+    Returns:
+        The figure (save it with `acokit.plotting.save`, or ``fig.savefig``).
+
+    Raises:
+        ConfigError: fewer than 2 configurations, configurations not all on the same
+            instances, or a ``control`` without ``method="bonferroni-dunn"``.
     """
     import scikit_posthocs as sp
 
@@ -364,6 +386,9 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
         x: ``"iterations"``, ``"evaluations"`` (ant walks: fair between colony sizes) or
             ``"cpu"`` (CPU seconds of the runs; a store written before acokit recorded
             them has none).
+
+    Returns:
+        The figure (save it with `acokit.plotting.save`, or ``fig.savefig``).
     """
     from acokit.experiments.metrics import budget_caption
 

@@ -28,7 +28,17 @@ def _number(instance: Any, attribute: attrs.Attribute, value: Any) -> float:
 
 
 def in_range(low: float, high: float, *, low_open: bool = True, high_open: bool = True):
-    """Validator: a finite number in the interval, e.g. ``in_range(0, 1)`` is ``(0, 1)``."""
+    """Validator: a finite number in the interval, e.g. ``in_range(0, 1)`` is ``(0, 1)``.
+
+    Args:
+        low: the lower end.
+        high: the upper end.
+        low_open: whether ``low`` itself is refused.
+        high_open: whether ``high`` itself is refused.
+
+    Returns:
+        An attrs validator (its ``rule`` says the interval).
+    """
     text = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
 
     def validate(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
@@ -41,19 +51,46 @@ def in_range(low: float, high: float, *, low_open: bool = True, high_open: bool 
 
 
 def positive(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
-    """Validator: a finite number > 0."""
+    """Validator: a finite number > 0.
+
+    Args:
+        instance: the attrs instance being built.
+        attribute: the field.
+        value: its value.
+
+    Raises:
+        ConfigError: the value is refused (one line naming the field and the rule).
+    """
     if _number(instance, attribute, value) <= 0:
         _fail(instance, attribute, "> 0", value)
 
 
 def non_negative(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
-    """Validator: a finite number >= 0."""
+    """Validator: a finite number >= 0.
+
+    Args:
+        instance: the attrs instance being built.
+        attribute: the field.
+        value: its value.
+
+    Raises:
+        ConfigError: the value is refused (one line naming the field and the rule).
+    """
     if _number(instance, attribute, value) < 0:
         _fail(instance, attribute, ">= 0", value)
 
 
 def positive_int(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
-    """Validator: a whole number >= 1 (and at most `MAX_INT`: kernels hold it as int64)."""
+    """Validator: a whole number >= 1 (and at most `MAX_INT`: kernels hold it as int64).
+
+    Args:
+        instance: the attrs instance being built.
+        attribute: the field.
+        value: its value.
+
+    Raises:
+        ConfigError: the value is refused (one line naming the field and the rule).
+    """
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         _fail(instance, attribute, "a whole number >= 1", value)
     if value > MAX_INT:
@@ -61,13 +98,29 @@ def positive_int(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
 
 
 def flag(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
-    """Validator: true or false (a string such as "no" is refused, not read as truthy)."""
+    """Validator: true or false (a string such as "no" is refused, not read as truthy).
+
+    Args:
+        instance: the attrs instance being built.
+        attribute: the field.
+        value: its value.
+
+    Raises:
+        ConfigError: the value is refused (one line naming the field and the rule).
+    """
     if not isinstance(value, bool):
         _fail(instance, attribute, "true or false", value)
 
 
 def optional(validator):
-    """Validator: None, or a value that passes ``validator``."""
+    """Validator: None, or a value that passes ``validator``.
+
+    Args:
+        validator: an attrs validator.
+
+    Returns:
+        An attrs validator.
+    """
 
     def validate(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
         if value is not None:
@@ -79,7 +132,14 @@ def optional(validator):
 
 
 def one_of(*choices: str):
-    """Validator: one of the given strings."""
+    """Validator: one of the given strings.
+
+    Args:
+        *choices: the allowed strings.
+
+    Returns:
+        An attrs validator.
+    """
 
     def validate(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
         if value not in choices:
@@ -97,7 +157,14 @@ flag.rule = "true or false"
 
 def rule_of(validator: Any) -> str:
     """The readable rule of an attrs field's validator ("" when it has none we know);
-    the rules of ``attrs.validators.and_`` (a list of validators) joined by "and"."""
+    the rules of ``attrs.validators.and_`` (a list of validators) joined by "and".
+
+    Args:
+        validator: an attrs validator, or None.
+
+    Returns:
+        The rule, e.g. ``"> 0"``.
+    """
     if validator is None:
         return ""
     parts = getattr(validator, "_validators", None)  # attrs' and_ keeps its members here
