@@ -32,7 +32,17 @@ from acokit.experiments.store import RUN_COLUMNS, Store, StoreError
 
 
 def load_results(path):
-    """The runs DataFrame of a results store file (one row per run, `RUN_COLUMNS`)."""
+    """The runs DataFrame of a results store file (one row per run, `RUN_COLUMNS`).
+
+    Args:
+        path: the store's SQLite file.
+
+    Returns:
+        The runs, with the ``A*`` reference rows in ``attrs["reference"]``.
+
+    Raises:
+        StoreError: the file is missing, empty or not an acokit store.
+    """
     with Store.read(path) as store:
         return store.frame()
 
@@ -46,7 +56,24 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
     ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the ``reproduce
     table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store).
     ``claims`` (default: the spec's ``[[claims]]``, or the paper's for the ``reproduce``
-    stores) adds their verdicts; ``only_claims`` prints the claims table alone (CSV too)."""
+    stores) adds their verdicts; ``only_claims`` prints the claims table alone (CSV too).
+
+    Args:
+        path: the store's SQLite file.
+        fmt: ``"markdown"``, ``"latex"`` or ``"csv"``.
+        layout: ``"metrics"`` or ``"repetitions"`` (default: the spec's).
+        paper: add the paper's Mann-Whitney column.
+        ablation: add the factorial verdicts.
+        claims: [`Claim`][acokit.experiments.claims.Claim]s to judge (default: the spec's).
+        only_claims: print the claims table alone.
+
+    Returns:
+        The text, in ``fmt``.
+
+    Raises:
+        StoreError: the store holds no finished run, or ``only_claims`` and no claim.
+        ConfigError: an unknown ``fmt`` or ``layout``.
+    """
     from acokit.experiments.claims import parse_claims
     from acokit.experiments.presets import RECONSTRUCTED, preset_claims
 

@@ -146,7 +146,16 @@ def hitting_times(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS
                   x: str = "iterations") -> np.ndarray:  # fmt: skip
     """(runs x targets): the x value (`X_AXES`: the 1-based iteration by default, or the
     cumulative evaluations or CPU seconds at its end) of the first iteration with best-so-far
-    gap <= target, inf if never (or when the instance's optimum is unknown)."""
+    gap <= target, inf if never (or when the instance's optimum is unknown).
+
+    Args:
+        runs: one row per run, with ``history_best`` and ``optimum`` (a store's runs).
+        targets: target gaps to the optimum (fractions: 0.01 = 1 %).
+        x: ``"iterations"``, ``"evaluations"`` or ``"cpu"`` (`X_AXES`).
+
+    Returns:
+        ``(runs, targets)`` float64 hitting values.
+    """
     targets = check_targets(targets)
     xs = x_histories(runs, x)
     out = np.full((len(runs), len(targets)), math.inf)
@@ -168,7 +177,19 @@ def ecdf(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
 
     Over iterations, a colony of 30 ants and one of 15 are charged the same for an iteration,
     though the first constructs twice the walks: compare colonies of other sizes over
-    evaluations (what IOHprofiler counts) or CPU time (what ACOTSP and irace budget)."""
+    evaluations (what IOHprofiler counts) or CPU time (what ACOTSP and irace budget).
+
+    Args:
+        runs: one row per run, with ``history_best`` and ``optimum`` (a store's runs).
+        targets: target gaps to the optimum (fractions: 0.01 = 1 %).
+        x: ``"iterations"``, ``"evaluations"`` or ``"cpu"`` (`X_AXES`).
+
+    Returns:
+        The curves, one row per (configuration, x value).
+
+    Raises:
+        ConfigError: no runs, no run with a recorded iteration, or an unknown ``x``.
+    """
     if not len(runs):
         raise ConfigError("no runs to draw anytime curves from")
     _need(runs, "variant", "budget", "history_best", "optimum")
@@ -197,7 +218,16 @@ def ert(runs: pd.DataFrame, targets: Sequence[float] = DEFAULT_TARGETS,
     """Expected running time per configuration and target gap, in iterations (default),
     evaluations or CPU seconds (``x``): what all runs spent until they reached the target (a
     run that missed it: all it spent) over the number that reached it. Columns ``config``,
-    ``target``, ``runs``, ``reached``, ``ERT`` (inf where no run reached it)."""
+    ``target``, ``runs``, ``reached``, ``ERT`` (inf where no run reached it).
+
+    Args:
+        runs: one row per run, with ``history_best`` and ``optimum`` (a store's runs).
+        targets: target gaps to the optimum (fractions: 0.01 = 1 %).
+        x: ``"iterations"``, ``"evaluations"`` or ``"cpu"`` (`X_AXES`).
+
+    Returns:
+        One row per (configuration, target).
+    """
     targets = check_targets(targets)
     times = hitting_times(runs, targets, x)
     spent = _spent(runs, x, x_histories(runs, x))
@@ -291,6 +321,18 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path, sizes: Mapping[str, int
     Files are written by `acokit.outputs`' rule (never over ``inputs``, a store or anything
     but a regular file), each checked before any is written; the folder is made if its parent
     exists.
+
+    Args:
+        runs: one row per run (a store's runs).
+        directory: the folder to write into.
+        sizes: the cell count of each dataset's maps, by dataset name.
+        inputs: files that must not be written over (the store read).
+
+    Returns:
+        The files written.
+
+    Raises:
+        ConfigError: no runs, or a file that may not be written.
     """
     from acokit.outputs import check_folder, check_output, make_folder, write_output
 

@@ -139,7 +139,18 @@ class Claim:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], where: str = "claims") -> Claim:
-        """A claim from a spec's ``[[claims]]`` table; mistakes are one ConfigError."""
+        """A claim from a spec's ``[[claims]]`` table; mistakes are one ConfigError.
+
+        Args:
+            data: the claim's keys.
+            where: the spec key named in messages.
+
+        Returns:
+            The claim.
+
+        Raises:
+            ConfigError: an unknown or missing key, or a value of the wrong kind.
+        """
         if not isinstance(data, Mapping):
             raise ConfigError(f"experiment spec key '{where}': each claim is a table with keys "
                               f"{', '.join(CLAIM_KEYS)}: {data!r}")  # fmt: skip
@@ -192,7 +203,11 @@ class Claim:
                    text["section"] or "", text["untestable"] or "", float(alpha))  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
-        """The claim's table (keys with their default left out): `from_mapping` reads it."""
+        """The claim's table (keys with their default left out): `from_mapping` reads it.
+
+        Returns:
+            The keys and values.
+        """
         out = {"who": self.who, "relation": self.relation, "measure": self.measure}
         for key in CLAIM_KEYS[3:]:
             value = getattr(self, key)
@@ -203,7 +218,11 @@ class Claim:
         return out
 
     def statement(self) -> str:
-        """The claim in words: its quote, or a sentence made from its fields."""
+        """The claim in words: its quote, or a sentence made from its fields.
+
+        Returns:
+            One sentence.
+        """
         if self.quote:
             return self.quote
         where = f"on {self.dataset}" if self.dataset else "on every dataset"
@@ -323,13 +342,31 @@ def _source(source: Any, reference: pd.DataFrame | None) -> tuple[pd.DataFrame, 
 
 def verdict(source: Any, claim: Claim, reference: pd.DataFrame | None = None) -> Verdict:
     """The verdict on ``claim`` from ``source``: a results store (path) or a runs DataFrame
-    (with the A* rows in ``reference`` or its ``attrs["reference"]``)."""
+    (with the ``A*`` rows in ``reference`` or its ``attrs["reference"]``).
+
+    Args:
+        source: a results store (path) or a runs DataFrame.
+        claim: the claim.
+        reference: the ``A*`` rows (default: ``source``'s own).
+
+    Returns:
+        The verdict and why.
+    """
     return verdicts(source, [claim], reference)[0]
 
 
 def verdicts(source: Any, claims: Sequence[Claim],
              reference: pd.DataFrame | None = None) -> list[Verdict]:  # fmt: skip
-    """[`verdict`][acokit.experiments.claims.verdict] of each claim, reading the source once."""
+    """[`verdict`][acokit.experiments.claims.verdict] of each claim, reading the source once.
+
+    Args:
+        source: a results store (path) or a runs DataFrame.
+        claims: the claims.
+        reference: the ``A*`` rows (default: ``source``'s own).
+
+    Returns:
+        One verdict per claim, in order.
+    """
     runs, reference = _source(source, reference)
     ctx = _Context(runs, reference)
     return [ctx.verdict(c) for c in claims]
@@ -686,7 +723,16 @@ CLAIM_COLUMNS = ("claim", "section", "measure", "test", "p", "effect", "n", "ver
 def claims_frame(source: Any, claims: Sequence[Claim],
                  reference: pd.DataFrame | None = None) -> pd.DataFrame:  # fmt: skip
     """One row per claim: the claim in words, its section, measure, test, the deciding
-    comparison's Holm p, effect and n, the verdict and why."""
+    comparison's Holm p, effect and n, the verdict and why.
+
+    Args:
+        source: a results store (path) or a runs DataFrame.
+        claims: the claims.
+        reference: the ``A*`` rows (default: ``source``'s own).
+
+    Returns:
+        The table.
+    """
     rows = []
     for claim, v in zip(claims, verdicts(source, claims, reference), strict=True):
         rows.append({"claim": claim.statement(), "section": claim.section or "-",

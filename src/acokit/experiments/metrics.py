@@ -146,10 +146,18 @@ def _mean(x: np.ndarray) -> float:
 def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
               paper: bool = False) -> pd.DataFrame:  # fmt: skip
     """One row per (dataset, configuration) with `METRICS` and `PAIRED_DATA`
-    (and the paper's unpaired `PAPER_P` when ``paper``); A* rows first per dataset.
+    (and the paper's unpaired `PAPER_P` when ``paper``); ``A*`` rows first per dataset.
 
     Columns ``dataset``, ``config`` (``"PFACO-30-20"``), ``variant``, ``budget``, ``runs``
     come before the metrics.
+
+    Args:
+        runs: one row per run (a store's runs).
+        reference: the ``A*`` rows (default: ``runs.attrs["reference"]``).
+        paper: add the paper's unpaired p-value.
+
+    Returns:
+        The table.
     """
     if reference is None and runs.attrs.get("reference"):
         reference = pd.DataFrame(runs.attrs["reference"])
@@ -282,7 +290,15 @@ def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict
 
 def summarize_repetitions(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.DataFrame:
     """Table II layout: per (dataset, configuration), path length Mean / Best / Std. over the
-    repetitions (and instances), mean Turning and Time(s), SuccessRate(%) and Gap(%)."""
+    repetitions (and instances), mean Turning and Time(s), SuccessRate(%) and Gap(%).
+
+    Args:
+        runs: one row per run (a store's runs).
+        reference: the ``A*`` rows (default: ``runs.attrs["reference"]``).
+
+    Returns:
+        The table.
+    """
     if reference is None and runs.attrs.get("reference"):
         reference = pd.DataFrame(runs.attrs["reference"])
     out = []
@@ -379,6 +395,17 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
 
     Markdown and LaTeX: one block per dataset, the best ACO value of each column in bold, p-values
     above 0.05 in bold (no significant difference, as in the paper). CSV: the raw numbers.
+
+    Args:
+        table: the table.
+        fmt: ``"markdown"``, ``"latex"`` or ``"csv"``.
+        columns: the columns to show (default: all).
+
+    Returns:
+        The text.
+
+    Raises:
+        ConfigError: an unknown ``fmt``.
     """
     if fmt not in FORMATS:
         raise ConfigError(f"table format must be one of {', '.join(FORMATS)}: {fmt!r}")
@@ -503,7 +530,14 @@ FRIEDMAN_COLUMNS = ("dataset", "configurations", "instances", "chi2", "F (Iman-D
 
 def friedman_summary(runs: pd.DataFrame) -> pd.DataFrame:
     """Per dataset, Friedman's test over all its configurations (every variant and budget),
-    with the Iman-Davenport F; ``note`` says why a dataset was not tested."""
+    with the Iman-Davenport F; ``note`` says why a dataset was not tested.
+
+    Args:
+        runs: one row per run (a store's runs).
+
+    Returns:
+        One row per dataset.
+    """
     rows = []
     for ds in dict.fromkeys(runs["dataset"]):
         r = stats.friedman(instance_matrix(runs, ds))
@@ -522,7 +556,14 @@ def ablation_verdicts(runs: pd.DataFrame) -> pd.DataFrame:
     design, per (dataset, budget), in path length (negative: the component shortens paths):
     mean per-instance contrast, bootstrap 95% CI, Wilcoxon p Holm-corrected over the table.
     Which components a variant has comes from
-    [`acokit.plotting.components_of`][acokit.plotting.components_of]."""
+    [`acokit.plotting.components_of`][acokit.plotting.components_of].
+
+    Args:
+        runs: one row per run (a store's runs).
+
+    Returns:
+        One row per (dataset, budget, term).
+    """
     from acokit.plotting import COMPONENTS, components_of
 
     rows = []
@@ -612,7 +653,21 @@ def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str =
     ``claims_note`` under them). CSV is the table only (machine-readable; the other tables
     are [`friedman_summary`][acokit.experiments.metrics.friedman_summary],
     [`ablation_verdicts`][acokit.experiments.metrics.ablation_verdicts] and
-    [`claims_frame`][acokit.experiments.claims.claims_frame])."""
+    [`claims_frame`][acokit.experiments.claims.claims_frame]).
+
+    Args:
+        runs: one row per run (a store's runs).
+        reference: the ``A*`` rows (default: ``runs.attrs["reference"]``).
+        fmt: ``"markdown"``, ``"latex"`` or ``"csv"``.
+        layout: ``"metrics"`` or ``"repetitions"``.
+        paper: add the paper's unpaired p-value.
+        ablation: add the factorial verdicts.
+        claims: the claims to judge.
+        claims_note: a line under the claims' verdicts.
+
+    Returns:
+        The text.
+    """
     if layout == "repetitions":
         parts = [render(summarize_repetitions(runs, reference), fmt)]
     else:

@@ -494,6 +494,16 @@ def run_experiment(
         local_dask: start a local Dask cluster of this many worker processes and run on it.
         client: an existing ``distributed.Client`` to run on.
         progress: show a progress bar (runs done, rate, ETA) on stderr.
+
+        on_result: called with each finished run's row, as it arrives.
+
+    Returns:
+        Every run of the spec, one row each (with the ``A*`` rows in ``attrs["reference"]``).
+
+    Raises:
+        ConfigError: more than one of ``scheduler``, ``local_dask`` and ``client``, fewer
+            than 1 worker, or a spec that is refused.
+        StoreError: ``store`` belongs to another experiment or is not an acokit store.
     """
     if not isinstance(spec, ExperimentSpec):
         spec = ExperimentSpec.from_toml(spec)

@@ -399,7 +399,18 @@ class ExperimentSpec:
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], base: str | Path | None = None) -> ExperimentSpec:
         """From a mapping of the TOML keys; relative paths (datasets, variant files) are
-        looked up under ``base`` (the spec file's folder) first, then the current folder."""
+        looked up under ``base`` (the spec file's folder) first, then the current folder.
+
+        Args:
+            data: the spec's keys (as in its TOML file).
+            base: the spec file's folder, or None.
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: an unknown or missing key, or a value out of range.
+        """
         unknown = sorted(set(data) - set(SPEC_KEYS))
         if unknown:
             raise ConfigError(
@@ -468,7 +479,11 @@ class ExperimentSpec:
         return attrs.evolve(spec, claims=parse_claims(data["claims"], spec))
 
     def canonical(self) -> dict[str, Any]:
-        """Everything that decides the results, as plain JSON-ready data."""
+        """Everything that decides the results, as plain JSON-ready data.
+
+        Returns:
+            The data the spec's hash is taken of.
+        """
         return {
             "variants": [[v.label, _full_composition(v.variant)] for v in self.variants],
             "datasets": [d.canonical() for d in self.datasets],
@@ -533,6 +548,16 @@ def run_seed(master: int, variant: str, instance: str, repetition: int,
     ``acokit solve --seed`` with it reproduces the run. With ``common`` (common random
     numbers) the variant is left out: every variant gets the same seed on one instance and
     repetition.
+
+    Args:
+        master: the experiment's seed.
+        variant: the variant's name.
+        instance: the instance's name.
+        repetition: the repetition, from 0.
+        common: give every variant the same seed.
+
+    Returns:
+        The seed, ``0 <= seed < 2**63``.
     """
     variant = "" if common else variant
     digest = hashlib.blake2b(

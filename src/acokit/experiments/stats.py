@@ -77,7 +77,15 @@ class Paired:
 
 def a12(x: Sequence[float], y: Sequence[float]) -> float:
     """Vargha-Delaney A12 = P(X > Y) + P(X = Y) / 2 over all pairs of one x and one y
-    (lengths within 1e-9 are equal: the same path summed in another order)."""
+    (lengths within 1e-9 are equal: the same path summed in another order).
+
+    Args:
+        x: X's values.
+        y: Y's values.
+
+    Returns:
+        A12 in [0, 1]; 0.5: no difference.
+    """
     x, y = np.asarray(x, float), np.asarray(y, float)
     if not len(x) or not len(y):
         return math.nan
@@ -88,7 +96,14 @@ def a12(x: Sequence[float], y: Sequence[float]) -> float:
 
 
 def holm(pvalues: Sequence[float]) -> np.ndarray:
-    """Holm's step-down adjusted p-values (NaN entries are not in the family, stay NaN)."""
+    """Holm's step-down adjusted p-values (NaN entries are not in the family, stay NaN).
+
+    Args:
+        pvalues: raw p-values.
+
+    Returns:
+        The adjusted p-values, in the same order.
+    """
     p = np.asarray(pvalues, float)
     out = np.full(p.shape, math.nan)
     idx = np.flatnonzero(~np.isnan(p))
@@ -228,7 +243,16 @@ def pvalue(x: pd.Series, y: pd.Series) -> float:
 
 def compare(x: pd.Series, y: pd.Series, seed: int = BOOTSTRAP_SEED) -> Paired:
     """Paired comparison of two configurations' run lengths (Series indexed by instance, one
-    entry per run; failed runs ``inf``)."""
+    entry per run; failed runs ``inf``).
+
+    Args:
+        x: configuration X's run lengths, indexed by instance.
+        y: configuration Y's, the same way.
+        seed: the bootstrap's seed.
+
+    Returns:
+        The comparison: median difference, Wilcoxon p, A12, CI and counts.
+    """
     return compare_all([(x, y)], seed)[0]
 
 
@@ -304,7 +328,14 @@ def _rankable_matrix(a: np.ndarray) -> np.ndarray:
 
 def friedman(matrix: pd.DataFrame) -> Friedman:
     """Friedman + Iman-Davenport over a (instances x configurations) matrix of per-instance
-    medians; rows with a missing value make it ``n/a``."""
+    medians; rows with a missing value make it ``n/a``.
+
+    Args:
+        matrix: ``(instances, configurations)`` per-instance medians.
+
+    Returns:
+        The test's statistics and p-values.
+    """
     n, k = matrix.shape
     if k < 3:
         return Friedman(k, n, note=f"n/a: {k} configurations (Friedman needs 3)")
@@ -324,7 +355,14 @@ def friedman(matrix: pd.DataFrame) -> Friedman:
 def posthoc(matrix: pd.DataFrame) -> pd.DataFrame:
     """Holm-corrected two-sided Wilcoxon signed-rank p-values of every pair of columns of a
     (instances x configurations) matrix; symmetric, 1 on the diagonal, NaN where a pair could
-    not be tested (too few instances, all ties)."""
+    not be tested (too few instances, all ties).
+
+    Args:
+        matrix: ``(instances, configurations)`` per-instance medians.
+
+    Returns:
+        ``(configurations, configurations)`` p-values.
+    """
     cols = list(matrix.columns)
     pairs = list(itertools.combinations(range(len(cols)), 2))
     raw = [pvalue(matrix.iloc[:, i].dropna(), matrix.iloc[:, j].dropna()) for i, j in pairs]
@@ -368,6 +406,10 @@ def factorial_effects(matrix: pd.DataFrame, design: pd.DataFrame,
     Args:
         matrix: instances x cells, per-instance median path length of each cell (variant).
         design: cells x factors, True where the factor (component) is on.
+        seed: the bootstrap's seed.
+
+    Returns:
+        Each main effect, then each two-way interaction.
 
     With codes s = +1 (on) / -1 (off), a term's per-instance contrast is
     ``mean(y | s_T = +1) - mean(y | s_T = -1)`` where s_T is the factor's code (main effect)

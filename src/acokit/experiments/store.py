@@ -111,7 +111,20 @@ class Store:
     @classmethod
     def open(cls, path: str | Path, spec_hash: str, version: str, spec_json: str) -> Store:
         """Open (or create) the store of one experiment; refuse another's, and refuse an
-        SQLite file that is not an acokit store without writing to it."""
+        SQLite file that is not an acokit store without writing to it.
+
+        Args:
+            path: the SQLite file.
+            spec_hash: the experiment's hash (of its spec and datasets; `runner.spec_hash`).
+            version: acokit's version, recorded.
+            spec_json: the spec, recorded.
+
+        Returns:
+            The open store.
+
+        Raises:
+            StoreError: the file is not an acokit store, or holds another experiment.
+        """
         if str(path) != ":memory:" and Path(path).is_file() and Path(path).stat().st_size:
             with contextlib.closing(_connect_read_only(Path(path))) as probe:
                 if _tables(probe, path):  # an SQLite file with tables: must be a store
@@ -154,7 +167,17 @@ class Store:
     @classmethod
     def read(cls, path: str | Path) -> Store:
         """Open an existing store for reading its results (any spec), read-only: the file is
-        never written, not even its header."""
+        never written, not even its header.
+
+        Args:
+            path: the SQLite file.
+
+        Returns:
+            The store, read-only.
+
+        Raises:
+            StoreError: the file is missing, empty or not an acokit store.
+        """
         path = Path(path)
         if not path.is_file():
             raise StoreError(f"results store not found: {path}")
@@ -189,16 +212,28 @@ class Store:
         return spec if isinstance(spec, dict) else {}
 
     def done(self) -> set[tuple[str, str, int, str]]:
-        """Keys ``(variant, instance, seed, budget)`` of the finished runs."""
+        """Keys ``(variant, instance, seed, budget)`` of the finished runs.
+
+        Returns:
+            The keys.
+        """
         return {tuple(r) for r in self._query(f"SELECT {', '.join(_KEY)} FROM runs")}
 
     def add(self, row: Mapping[str, Any]) -> None:
-        """Write one finished run and release its claim, in one commit."""
+        """Write one finished run and release its claim, in one commit.
+
+        Args:
+            row: the run's columns (`RUN_COLUMNS`).
+        """
         self.add_all([row])
 
     def add_all(self, rows: Sequence[Mapping[str, Any]]) -> None:
         """Write finished runs and release their claims, in one commit (a batch of runs
-        costs one transaction, not one each)."""
+        costs one transaction, not one each).
+
+        Args:
+            rows: the runs' columns.
+        """
         marks = ", ".join("?" for _ in RUN_COLUMNS)
         with _immediate(self.conn):
             self.conn.executemany(f"INSERT OR REPLACE INTO runs VALUES ({marks})",
@@ -209,12 +244,26 @@ class Store:
     def claim(self, key: tuple[str, str, int, str]) -> str:
         """Claim the run ``key`` for this process: `CLAIMED`, or `DONE` when it is
         finished, or `BUSY` when a live process holds it (a dead one's claim is taken
-        over: its run is redone here)."""
+        over: its run is redone here).
+
+        Args:
+            key: the run's ``(variant, instance, seed, budget)``.
+
+        Returns:
+            `CLAIMED`, `DONE` or `BUSY`.
+        """
         return self.claim_all([key])[0]
 
     def claim_all(self, keys: Sequence[tuple[str, str, int, str]]) -> list[str]:
         """[`claim`][acokit.experiments.store.Store.claim] each key, in one commit (with this
-        process's heartbeat, which a thread keeps fresh from the first claim on)."""
+        process's heartbeat, which a thread keeps fresh from the first claim on).
+
+        Args:
+            keys: the runs' keys.
+
+        Returns:
+            One answer per key, as ``claim``'s.
+        """
         with _immediate(self.conn):
             self.conn.execute("INSERT OR REPLACE INTO owners VALUES (?, ?)", (owner(), time.time()))
             states = [self._claim(key) for key in keys]
@@ -284,7 +333,14 @@ class Store:
                           "by hand, or damaged?)")  # fmt: skip
 
     def frame(self) -> pd.DataFrame:
-        """Every run, one row each, in task order."""
+        """Every run, one row each, in task order.
+
+        Returns:
+            The runs.
+
+        Raises:
+            StoreError: a malformed run.
+        """
         rows = self._query(f"SELECT {', '.join(self.columns)} FROM runs ORDER BY task")
         self._check_values("runs", self.columns)  # after: a damaged file is SQLite's error
         try:
