@@ -361,7 +361,12 @@ def is_own(path: str) -> bool:
 
 class OwnCodeLocator(caching._CacheLocator):
     """numba's cache locator for acokit's own functions: cached under `root` (never beside
-    the sources, which may be read-only), stamped with `package_stamp`."""
+    the sources, which may be read-only), stamped with `package_stamp`.
+
+    Args:
+        py_func: the function numba compiles.
+        py_file: its source file.
+    """
 
     def __init__(self, py_func: Any, py_file: str) -> None:
         self._path = os.path.join(

@@ -89,7 +89,12 @@ class ReferenceColumns(dict):
 class Store:
     """A results store file (``":memory:"`` for none). Use
     [`open`][acokit.experiments.store.Store.open] or
-    [`read`][acokit.experiments.store.Store.read]."""
+    [`read`][acokit.experiments.store.Store.read].
+
+    Args:
+        conn: the open SQLite connection.
+        path: the file's path, for messages.
+    """
 
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self.conn, self.path = conn, path

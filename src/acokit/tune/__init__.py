@@ -56,7 +56,26 @@ def tune(spec: TuneSpec | str | Path, store: str | Path, best: str | Path | None
     optuna-dashboard opens), write the best configuration to `best` (a variant TOML), and
     compare it with the spec's `compare` variants on the test instances. `best` is checked
     before the tune starts (`acokit.outputs`): never the store, the spec file, another of
-    `inputs` or an existing TOML file other than this tune's own earlier best."""
+    `inputs` or an existing TOML file other than this tune's own earlier best.
+
+    Args:
+        spec: a [`TuneSpec`][acokit.tune.TuneSpec] or the path of its TOML file.
+        store: the SQLite file of the study; a tune in it is resumed.
+        best: where to write the best configuration as a variant TOML, or None.
+        workers: local processes for the runs (default: all cores).
+        scheduler: address of a Dask scheduler to run on instead.
+        local_dask: start a local Dask cluster of this many workers and run on it.
+        client: an existing ``distributed.Client`` to run on.
+        progress: show a progress bar of the trials on stderr.
+        registry: where plugin names are looked up (default: the catalogue).
+        inputs: more files ``best`` must not replace.
+
+    Returns:
+        The study's best configuration, its cost and the comparison on the test instances.
+
+    Raises:
+        ConfigError: the spec is refused, or ``best`` may not be written.
+    """
     inputs = [store, *inputs]
     if not isinstance(spec, TuneSpec):
         inputs.append(spec)

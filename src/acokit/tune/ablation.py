@@ -58,7 +58,24 @@ def ablation_path(source: Variant, target: Variant, instances: list[TuneInstance
                   repetitions: int = 1, **where: Any) -> list[AblationStep]:  # fmt: skip
     """The greedy path from `source` to `target`, each configuration run `repetitions` times
     on each instance (the same seeds for every configuration). `where`: where runs go
-    (`workers`, `scheduler`, `local_dask`, `client`), as for experiments."""
+    (`workers`, `scheduler`, `local_dask`, `client`), as for experiments.
+
+    Args:
+        source: the configuration the path starts from (the default variant).
+        target: the configuration it ends at (the tuned one).
+        instances: the instances each configuration runs on.
+        budget: ants and iterations of each run.
+        seed: the experiment seed the runs' seeds derive from.
+        time_limit: wall-clock seconds per run, or None.
+        failure_cost: a failed run's cost (its gap counts as this).
+        registry: where plugin names are looked up (default: the catalogue).
+        progress: receives one line per step, or None.
+        repetitions: runs per configuration and instance.
+        **where: ``workers``, ``scheduler``, ``local_dask`` or ``client``.
+
+    Returns:
+        The steps, ``source`` first and ``target`` last, each with its costs.
+    """
     registry = _registry(source, registry)
     changes = differences(source, target, registry)
     pairs = [(inst, rep) for inst in instances for rep in range(repetitions)]

@@ -264,7 +264,12 @@ class RacingPruner(optuna.pruners.BasePruner):
     the steps both have says the trial is worse than the best completed one, unless its mean
     so far is no worse), with the normal approximation's p-value where the differences hold
     ties or zeros. There scipy's default, an exact permutation test, costs tenths of a second
-    a call, and racing calls it after every instance of every trial."""
+    a call, and racing calls it after every instance of every trial.
+
+    Args:
+        p_threshold: the test's level: a trial is pruned below it.
+        n_startup_steps: the least number of shared steps (instances) before a test.
+    """
 
     def __init__(self, p_threshold: float, n_startup_steps: int) -> None:
         self.p_threshold, self.n_startup_steps = p_threshold, n_startup_steps

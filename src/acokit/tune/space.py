@@ -44,7 +44,26 @@ class Space:
               extras: list[str] | None = None, ranges: Mapping[str, Any] | None = None,
               fixed: Mapping[str, Any] | None = None, params: list[str] | None = None
               ) -> Space:  # fmt: skip
-        """A space, or one ConfigError line naming the key, the rule and the value."""
+        """A space, or one ConfigError line naming the key, the rule and the value.
+
+        Args:
+            base: the variant the space varies.
+            kind: the problem kind (``"grid"`` or ``"tsp"``): which plugins fit.
+            registry: where plugin names are looked up.
+            roles: per role, ``"open"`` (every installed plugin that fits), a list of plugins
+                to choose among, or ``"fixed"`` (the base's).
+            extras: plugins of no role that may be switched on or off.
+            ranges: search ranges that replace the plugins' declared ones, by parameter.
+            fixed: parameters held at a value, by name.
+            params: the parameters tuned (default: every one with a range).
+
+        Returns:
+            The space.
+
+        Raises:
+            ConfigError: an unknown role, plugin or parameter, a plugin listed twice, or a
+                parameter both fixed and ranged.
+        """
         roles, extras, ranges, fixed = dict(roles or {}), list(extras or []), dict(ranges or {}), dict(fixed or {})
         plugin_class = registry.plugin_class
         for name in base.names():
@@ -93,7 +112,11 @@ class Space:
         return attrs.evolve(space, ranges=tuned, fixed=fixed)
 
     def possible_plugins(self) -> list[str]:
-        """Every plugin a configuration of this space may hold."""
+        """Every plugin a configuration of this space may hold.
+
+        Returns:
+            Plugin names.
+        """
         names = list(self.base.names())
         for cands in self.roles.values():
             names += cands
@@ -102,7 +125,14 @@ class Space:
 
     def suggest(self, trial: Any) -> Variant:
         """The configuration an optuna trial proposes (define-by-run: a parameter is asked for
-        only when its plugin is chosen)."""
+        only when its plugin is chosen).
+
+        Args:
+            trial: the optuna trial.
+
+        Returns:
+            The configuration.
+        """
         chosen: dict[str, str] = {}
         for role in ROLES:
             if role in self.roles and role not in chosen:
@@ -129,7 +159,14 @@ class Space:
                 and param in self.registry.plugin_class(n).parameter_names()]  # fmt: skip
 
     def variant(self, params: Mapping[str, Any]) -> Variant:
-        """The configuration of a trial's `params` (as optuna stores them)."""
+        """The configuration of a trial's `params` (as optuna stores them).
+
+        Args:
+            params: the trial's parameters, by optuna name.
+
+        Returns:
+            The configuration.
+        """
         import optuna
 
         return self.suggest(optuna.trial.FixedTrial(dict(params)))
@@ -154,7 +191,11 @@ class Space:
         return next((p.kwargs for p in self.base.plugins if p.name == name), {})
 
     def describe(self) -> list[str]:
-        """One line per dimension, for `acokit tune` to print before it starts."""
+        """One line per dimension, for `acokit tune` to print before it starts.
+
+        Returns:
+            The lines.
+        """
         lines = [f"role {r}: {', '.join(c)}" for r, c in self.roles.items()]
         lines += [f"extra {e}: on/off" for e in self.extras]
         lines += [f"{k}: {r}" for k, r in self.ranges.items()]

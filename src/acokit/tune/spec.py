@@ -158,7 +158,11 @@ class TuneSpec:
         """Hash of what decides the trials (the budgets of the tune itself excluded, so that
         a tune can be resumed with more trials). The racing rule enters as resolved, so that
         a store made under another default rule is refused; a Wilcoxon tune hashes as it did
-        before the rule became a choice."""
+        before the rule became a choice.
+
+        Returns:
+            A hex digest; a store made for another digest is refused.
+        """
         keep = {k: v for k, v in self.data.items()
                 if k not in ("trials", "runs", "seconds", "name", "racing")}  # fmt: skip
         h = hashlib.sha256(json.dumps(keep, sort_keys=True).encode())
@@ -169,7 +173,11 @@ class TuneSpec:
         return h.hexdigest()
 
     def racing_settings(self) -> dict[str, Any]:
-        """The racing rule and its settings, as the spec resolved them."""
+        """The racing rule and its settings, as the spec resolved them.
+
+        Returns:
+            ``{"rule": ..., setting: value}``.
+        """
         keys = ("first_test", *RULE_KEYS[self.racing])
         return {"racing": self.racing, **{k: getattr(self, k) for k in keys}}
 
