@@ -49,7 +49,9 @@ SECTIONS = griffe.DocstringSectionKind
 def directives() -> list[str]:
     """Each ``::: name`` block of the docs with its indented options, as written."""
     pattern = re.compile(r"^::: .*\n(?:[ \t]+.*\n|\n(?=[ \t]))*", flags=re.MULTILINE)
-    return [m.group(0) for page in sorted(DOCS.glob("*.md")) for m in pattern.finditer(page.read_text())]
+    return [
+        m.group(0) for page in sorted(DOCS.glob("*.md")) for m in pattern.finditer(page.read_text())
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +60,9 @@ def html(tmp_path_factory) -> str:
     tmp = tmp_path_factory.mktemp("reference")
     (tmp / "docs").mkdir()
     (tmp / "docs" / "index.md").write_text("# Reference\n\n" + "\n".join(directives()))
-    config = {key: value for key, value in CONFIG.items() if key not in {"hooks", "nav", "extra_css"}}
+    config = {
+        key: value for key, value in CONFIG.items() if key not in {"hooks", "nav", "extra_css"}
+    }
     config |= {"docs_dir": str(tmp / "docs"), "site_dir": str(tmp / "site"), "strict": False,
                "validation": {"links": {"not_found": "info", "anchors": "info"}}}  # fmt: skip
     handler = {**HANDLER, "paths": [str(ROOT / p) for p in HANDLER["paths"]]}
@@ -138,8 +142,9 @@ def is_callable(obj) -> bool:
 def signature_names(obj) -> list[str]:
     """The parameters a caller passes, as a docstring names them (``*args``, ``**kwargs``)."""
     names = []
+    bound = obj.is_class or (obj.parent.is_class and "staticmethod" not in obj.labels)
     for i, p in enumerate(obj.parameters):
-        if i == 0 and p.name in {"self", "cls"}:
+        if i == 0 and bound and p.name in {"self", "cls"}:
             continue
         star = {"var_positional": "*", "var_keyword": "**"}.get(p.kind.name, "")
         names.append(star + p.name)
@@ -202,7 +207,9 @@ def set_in(cls) -> set[str]:
 def test_the_reference_renders_each_directive(entries):
     names = [block.split()[1] for block in directives()]
     assert len(entries) > len(names) > 50
-    missing = [name for name in names if name not in entries and f"{name}." not in " ".join(entries)]
+    missing = [
+        name for name in names if name not in entries and f"{name}." not in " ".join(entries)
+    ]
     assert not missing, f"directives that render nothing: {missing}"
 
 
@@ -291,8 +298,11 @@ def test_every_class_documents_its_fields(rendered, entries):
         rows = of_kind(parsed, SECTIONS.attributes)
         untyped = [a.name for a in rows if a.annotation is None]
         names = wanted | set(obj.all_members) | set_in(obj)
-        packed = [a.name for a in rows + of_kind(parsed, SECTIONS.parameters)
-                  if {w for w in re.findall(r"(?:^|[;,.]\s)\s*(\w+): ", a.description)} & names]
+        packed = [
+            a.name
+            for a in rows + of_kind(parsed, SECTIONS.parameters)
+            if {w for w in re.findall(r"(?:^|[;,.]\s)\s*(\w+): ", a.description)} & names
+        ]
         if untyped:
             problems.append(f"{entry}: attributes {untyped} have no type")
         if packed:
@@ -302,6 +312,23 @@ def test_every_class_documents_its_fields(rendered, entries):
         if unknown:
             problems.append(f"{entry}: table rows {unknown} are no field or member")
     assert not problems, "\n".join(problems)
+
+
+def test_every_example_runs(rendered, monkeypatch, capsys):
+    """The code blocks under the Examples section of each rendered function and class run as
+    printed, from the repository (tests/test_docs.py also runs those of solve, Variant and
+    solve_tsp). A module's example is a workflow on the reader's own files (a spec TOML)."""
+    monkeypatch.chdir(ROOT)
+    ran = 0
+    for entry, obj in rendered.items():
+        if obj.is_module or obj.docstring is None or "Examples:\n" not in obj.docstring.value:
+            continue
+        examples = obj.docstring.value.split("Examples:\n", 1)[1]
+        for block in re.findall(r"```python\n(.*?)```", examples, flags=re.DOTALL):
+            exec(compile(textwrap.dedent(block), f"<{entry} example>", "exec"), {})
+            ran += 1
+    assert ran >= 4
+    assert capsys.readouterr().out.strip()
 
 
 def guide_names() -> list[str]:
