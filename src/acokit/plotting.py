@@ -363,10 +363,11 @@ class WalkRecorder:
         import acokit
         from acokit.plotting import WalkRecorder, path_figure
 
+        grid = "examples/maps/instance1.map"
         rec = WalkRecorder(iteration=0)
-        r = acokit.solve("examples/maps/instance1.map", (0, 0), (9, 9), on_iteration=rec)
-        print(len(rec.paths), rec.paths[0][:2])  # one (n_k, 2) array of (x, y) per ant
-        fig = path_figure("examples/maps/instance1.map", r, (0, 0), (9, 9), walks=rec)
+        r = acokit.solve(grid, (0, 0), (9, 9), on_iteration=rec)
+        print(len(rec.paths), rec.paths[0][:2])  # (n_k, 2) arrays of (x, y)
+        fig = path_figure(grid, r, (0, 0), (9, 9), walks=rec)
         ```
     """
 
