@@ -13,6 +13,7 @@ split over two tables.
 from __future__ import annotations
 
 import ast
+import importlib
 import logging
 import os
 import re
@@ -193,6 +194,25 @@ def raised_here(obj) -> set[str]:
             if name[:1].isupper():
                 out.add(name)
     return out
+
+
+def external_interface(cls, name: str) -> bool:
+    """Whether ``name`` implements a method of a base class from another package (numba's
+    cache locator, optuna's pruner): documented there."""
+    runtime = importlib.import_module(cls.module.path)
+    for part in cls.path[len(cls.module.path) + 1 :].split("."):
+        runtime = getattr(runtime, part)
+    return any(name in vars(base) for base in runtime.__mro__[1:]
+               if not base.__module__.startswith("acokit"))  # fmt: skip
+
+
+def test_every_public_method_of_a_rendered_class_has_an_entry(rendered):
+    """A method without a docstring is left out of the page without a word."""
+    missing = [f"{entry}.{name}" for entry, obj in rendered.items() if obj.is_class
+               for name, member in obj.members.items()
+               if not name.startswith("_") and not member.is_alias and member.is_function
+               and member.docstring is None and not external_interface(obj, name)]  # fmt: skip
+    assert not missing, "public methods with no docstring, so no entry:\n" + "\n".join(missing)
 
 
 def set_in(cls) -> set[str]:

@@ -452,6 +452,9 @@ class Colony:
             )
 
     def initialize(self) -> None:
+        """Set the initial pheromone and the heuristic from the plugins that claim them, then let
+        every plugin's ``initialize`` hook run (`run` calls it first).
+        """
         self.tau = self.hooks.initial_pheromone(self)
         self.eta = self.hooks.heuristic(self)
         self.hooks.initialize(self)

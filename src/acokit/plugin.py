@@ -63,10 +63,20 @@ class Plugin:
 
     @classmethod
     def parameter_names(cls) -> list[str]:
+        """The plugin's parameters: its attrs fields set at construction, in field order.
+
+        Returns:
+            The names.
+        """
         return list(_init_fields(cls))
 
     @classmethod
     def defaults(cls) -> dict[str, Any]:
+        """Each parameter's default value.
+
+        Returns:
+            ``{name: default}``.
+        """
         return {a.name: a.default for a in attrs.fields(cls) if a.init}
 
     @classmethod
@@ -94,6 +104,11 @@ class Plugin:
             raise ConfigError(f"plugin '{cls.name}': {exc}") from None
 
     def params(self) -> dict[str, Any]:
+        """This instance's parameter values.
+
+        Returns:
+            ``{name: value}``.
+        """
         return {name: getattr(self, name) for name in self.parameter_names()}
 
     @classmethod

@@ -41,6 +41,18 @@ class Float:
         _check_bounds(self, float)
 
     def narrowed(self, value: Any, what: str) -> Float:
+        """The range a tune spec gives instead (``ranges = {"pfaco.rho" = [0.1, 0.5]}``).
+
+        Args:
+            value: the spec's range, ``[low, high]`` or ``{low, high, log}``.
+            what: the spec key, for messages.
+
+        Returns:
+            The new range.
+
+        Raises:
+            ConfigError: ``value`` is no range.
+        """
         low, high, log = _bounds_of(value, what, self.log)
         return Float(float(low), float(high), log)
 
@@ -69,12 +81,29 @@ class Int:
         _check_bounds(self, int)
 
     def narrowed(self, value: Any, what: str) -> Int:
+        """The range a tune spec gives instead, of whole numbers.
+
+        Args:
+            value: the spec's range, ``[low, high]`` or ``{low, high, log}``.
+            what: the spec key, for messages.
+
+        Returns:
+            The new range.
+
+        Raises:
+            ConfigError: ``value`` is no range of whole numbers.
+        """
         low, high, log = _bounds_of(value, what, self.log)
         if not all(isinstance(v, int) and not isinstance(v, bool) for v in (low, high)):
             raise ConfigError(f"{what}: an integer parameter's range needs whole numbers: {value!r}")
         return Int(low, high, log)
 
     def values(self) -> tuple[Any, ...]:
+        """Values to check against the validator: both ends, then the middle.
+
+        Returns:
+            ``(low, high, middle)``.
+        """
         return (self.low, self.high, (self.low + self.high) // 2)
 
     def __str__(self) -> str:
@@ -94,6 +123,18 @@ class Choice:
             raise ConfigError(f"a Choice range lists a value twice: {list(self.options)!r}")
 
     def narrowed(self, value: Any, what: str) -> Choice:
+        """The options a tune spec keeps: a non-empty list of some of these.
+
+        Args:
+            value: the options kept.
+            what: the spec key, for messages.
+
+        Returns:
+            The new choice.
+
+        Raises:
+            ConfigError: ``value`` is no non-empty list, or holds a value that is no option.
+        """
         if not isinstance(value, list) or not value:
             raise ConfigError(f"{what}: a choice parameter is narrowed by a non-empty list of "
                               f"its values {list(self.options)!r}: {value!r}")  # fmt: skip
@@ -103,6 +144,11 @@ class Choice:
         return Choice(value)
 
     def values(self) -> tuple[Any, ...]:
+        """Values to check against the validator: every option.
+
+        Returns:
+            The options.
+        """
         return self.options
 
     def __str__(self) -> str:

@@ -117,23 +117,32 @@ class PluginConformance:
         return acokit.run(problem, self.variant(), self.ants, self.iterations, seed)
 
     def test_declares_itself(self) -> None:
+        """The class has a name and a one-line summary, and passes
+        [`Plugin.check`][acokit.Plugin.check].
+        """
         cls = self.plugin_class
         assert isinstance(cls.name, str) and cls.name
         assert cls.summary, f"plugin '{cls.name}' needs a one-line summary"
         cls.check()
 
     def test_is_installed_under_its_name(self) -> None:
+        """The catalogue finds the class under its name (its entry point is installed)."""
         assert acokit.catalogue().plugin_class(self.plugin_class.name) is self.plugin_class
 
     def test_defaults_build(self) -> None:
+        """``from_params({})`` builds it with its defaults."""
         plugin = self.plugin_class.from_params({})
         assert plugin.params() == self.plugin_class.defaults()
 
     def test_unknown_parameter_is_refused(self) -> None:
+        """An unknown parameter is refused with a [`ConfigError`][acokit.ConfigError]."""
         with pytest.raises(acokit.ConfigError, match="no parameter"):
             self.plugin_class.from_params({"no_such_parameter": 1})
 
     def test_runs_and_returns_legal_solutions(self) -> None:
+        """A run succeeds (unless ``expect_success`` is False) with a legal route no shorter than
+        the reference length, and leaves finite, non-negative pheromone.
+        """
         problem = self.make_problem()
         result = acokit.run(problem, self.variant(), self.ants, self.iterations, seed=1)
         assert result.success or not self.expect_success, result.reason
@@ -144,6 +153,7 @@ class PluginConformance:
         assert (result.pheromone >= 0).all()
 
     def test_same_seed_same_result(self) -> None:
+        """Two runs of one seed give the same route, pheromone and history."""
         a, b = self.run(seed=3), self.run(seed=3)
         assert np.array_equal(a.route, b.route)
         assert np.array_equal(a.pheromone, b.pheromone)

@@ -70,6 +70,14 @@ class PluginSpec:
         return dict(self.params)
 
     def updated(self, **params: Any) -> PluginSpec:
+        """A copy with some parameters set.
+
+        Args:
+            **params: values by parameter name, over the current ones.
+
+        Returns:
+            The new spec.
+        """
         return PluginSpec(self.name, tuple(sorted({**self.kwargs, **params}.items())))
 
     def __str__(self) -> str:
@@ -261,6 +269,11 @@ class Variant:
         return cls.from_mapping(read_toml(path, "variant"), Path(path).stem, registry)
 
     def names(self) -> list[str]:
+        """The plugins' names, in variant order.
+
+        Returns:
+            The names.
+        """
         return [p.name for p in self.plugins]
 
     def without(self, name: str) -> Variant:
@@ -359,4 +372,9 @@ class Variant:
         )  # fmt: skip
 
     def describe(self) -> str:
+        """The composition in one line: ``"as + adpi(q=2.0)"``.
+
+        Returns:
+            The line.
+        """
         return " + ".join(str(p) for p in self.plugins)

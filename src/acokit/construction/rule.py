@@ -69,6 +69,15 @@ class Rule(Plugin):
 
     @hookimpl
     def acokit_construction(self, colony: Any) -> WalkPart:
+        """The rule's [`WalkPart`][acokit.WalkPart] for this iteration (the same object again while
+        its steps and parameters do not change, so the engine validates it once).
+
+        Args:
+            colony: the colony about to walk.
+
+        Returns:
+            The part: the steps, ``P``, ``beta`` and ``max_steps``.
+        """
         steps, params = self.walk_steps(colony), self.walk_params(colony)
         last = self._part  # the same part again while nothing changed: no re-validation
         if not (last is not None and last.steps is steps and last.params == params

@@ -387,6 +387,18 @@ class ExperimentSpec:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> ExperimentSpec:
+        """From a spec TOML file; named after the file unless it says otherwise, relative paths
+        looked up beside it first.
+
+        Args:
+            path: the TOML file.
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: the file is missing, too large or not valid TOML, or a key is refused.
+        """
         path = Path(path)
         data = read_toml(path, "experiment spec")
         data.setdefault("name", path.stem)
@@ -394,6 +406,15 @@ class ExperimentSpec:
 
     @classmethod
     def create(cls, **data: Any) -> ExperimentSpec:
+        """From keyword arguments, as [`from_mapping`][acokit.experiments.spec.ExperimentSpec.from_mapping]
+        takes them: ``ExperimentSpec.create(variants=["pfaco"], datasets=["10x10"])``.
+
+        Args:
+            **data: the spec's keys.
+
+        Returns:
+            The spec.
+        """
         return cls.from_mapping(data)
 
     @classmethod
@@ -497,6 +518,12 @@ class ExperimentSpec:
         }
 
     def to_json(self) -> str:
+        """The spec as JSON (name, layout, what decides the results and the claims), as a store
+        records it.
+
+        Returns:
+            The JSON text, keys sorted.
+        """
         claims = {"claims": [c.to_dict() for c in self.claims]} if self.claims else {}
         return json.dumps({"name": self.name, "layout": self.layout, **self.canonical(),
                            **claims}, sort_keys=True)  # fmt: skip

@@ -207,9 +207,22 @@ class Store:
             raise StoreError(f"results store {self.path} cannot be read: {exc}") from None
 
     def meta(self) -> dict[str, str]:
+        """The store's metadata: spec hash, acokit version, spec.
+
+        Returns:
+            ``{key: value}``.
+        """
         return dict(self._query("SELECT key, value FROM meta"))
 
     def spec(self) -> dict[str, Any]:
+        """The spec the store was made for, as recorded.
+
+        Returns:
+            The spec's JSON data (empty when none is recorded).
+
+        Raises:
+            StoreError: the recorded spec is not JSON.
+        """
         try:
             spec = json.loads(self.meta().get("spec") or "{}")
         except json.JSONDecodeError:
@@ -305,6 +318,11 @@ class Store:
             self._heartbeat = None
 
     def add_references(self, rows: Iterable[Mapping[str, Any]]) -> None:
+        """Write (or replace) ``A*`` reference rows, in one commit.
+
+        Args:
+            rows: one mapping per instance (`REFERENCE_COLUMNS`).
+        """
         marks = ", ".join("?" for _ in REFERENCE_COLUMNS)
         with _immediate(self.conn):
             self.conn.executemany(
@@ -313,6 +331,14 @@ class Store:
             )
 
     def references(self) -> pd.DataFrame:
+        """The ``A*`` reference rows.
+
+        Returns:
+            One row per instance.
+
+        Raises:
+            StoreError: a malformed value.
+        """
         rows = self._query(f"SELECT {', '.join(REFERENCE_COLUMNS)} FROM reference")
         self._check_values("reference", REFERENCE_COLUMNS)
         return pd.DataFrame(rows, columns=list(REFERENCE_COLUMNS))
@@ -360,6 +386,7 @@ class Store:
         return frame
 
     def close(self) -> None:
+        """Stop the heartbeat thread and close the connection."""
         self._stop_heartbeat()
         self.conn.close()
 

@@ -107,6 +107,14 @@ class Grid:
         return self.free.shape[0]
 
     def is_free(self, point: tuple[int, int]) -> bool:
+        """Whether ``point`` is inside the map on a free cell.
+
+        Args:
+            point: ``(x, y)``.
+
+        Returns:
+            True for a free cell on the map.
+        """
         x, y = point
         return 0 <= x < self.width and 0 <= y < self.height and bool(self.free[y, x])
 
@@ -303,9 +311,19 @@ class Grid:
         return cls(free=_parse_rows(rows, name, first_line=1), name=name)
 
     def to_ascii(self) -> str:
+        """The map as ASCII rows (the format [`from_ascii`][acokit.Grid.from_ascii] reads).
+
+        Returns:
+            One line per row, ``.`` free and ``@`` blocked.
+        """
         return "\n".join("".join("." if c else "@" for c in row) for row in self.free)
 
     def to_movingai(self) -> str:
+        """The map as a Moving AI ``.map`` file's text (octile).
+
+        Returns:
+            The header and the rows.
+        """
         return f"type octile\nheight {self.height}\nwidth {self.width}\nmap\n{self.to_ascii()}\n"
 
 

@@ -112,6 +112,14 @@ class GridProblem:
         return self._moves
 
     def node(self, point: tuple[int, int]) -> int:
+        """The node id of a cell.
+
+        Args:
+            point: ``(x, y)``.
+
+        Returns:
+            ``y * width + x``.
+        """
         return point[1] * self.width + point[0]
 
     def xy(self, nodes: np.ndarray) -> np.ndarray:
@@ -225,6 +233,11 @@ class GridProblem:
         return powered
 
     def measure(self, walks: Walks) -> None:
+        """Set ``walks.lengths`` (inf for failed walks) and ``walks.turns`` from the routes.
+
+        Args:
+            walks: the walks to measure, in place.
+        """
         walks.lengths, walks.turns = measure_routes(
             walks.routes, walks.sizes, walks.success, self.width, SLOT_OF, SLOT_COSTS
         )
@@ -312,6 +325,14 @@ class GridProblem:
         return k, f"step {i} from {a} to {b} is not a legal move"
 
     def describe(self, route: np.ndarray) -> list[list[int]]:
+        """A route as ``[x, y]`` points (what ``Result.path`` shows).
+
+        Args:
+            route: node ids.
+
+        Returns:
+            One ``[x, y]`` per node.
+        """
         return self.xy(route).tolist()
 
     def is_legal(self, route: np.ndarray) -> bool:
@@ -346,6 +367,14 @@ class GridProblem:
         return float(np.cumsum(SLOT_COSTS[self.edges_of(route) % self.n_slots])[-1])
 
     def route_turns(self, route: np.ndarray) -> int:
+        """The number of heading changes along a route (a diagonal after a straight move counts).
+
+        Args:
+            route: node ids, start first.
+
+        Returns:
+            The turns.
+        """
         s = self.slots_of(route)
         return int((s[1:] != s[:-1]).sum())
 

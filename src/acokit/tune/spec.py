@@ -103,6 +103,19 @@ class TuneSpec:
 
     @classmethod
     def from_toml(cls, path: str | Path, registry: Any = None) -> TuneSpec:
+        """From a tune spec TOML file; named after the file unless it says otherwise, relative paths
+        looked up beside it first.
+
+        Args:
+            path: the TOML file.
+            registry: where plugin names are looked up (default: the catalogue).
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: the file is missing, too large or not valid TOML, or a key is refused.
+        """
         path = Path(path)
         data = read_toml(path, "tune spec")
         data.setdefault("name", path.stem)
@@ -111,6 +124,20 @@ class TuneSpec:
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], registry: Any = None,
                      base: Path | None = None) -> TuneSpec:  # fmt: skip
+        """From a mapping of the TOML keys (docs/tuning.md); every key is checked before any run.
+
+        Args:
+            data: the spec's keys.
+            registry: where plugin names are looked up (default: the catalogue).
+            base: the folder relative paths are looked up in first, or None.
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: an unknown or missing key, or a value out of range (one line naming the
+                key, the rule and the value).
+        """
         from acokit.catalogue import catalogue
 
         registry = registry or catalogue()
