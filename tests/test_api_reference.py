@@ -26,7 +26,11 @@ from pathlib import Path
 import pytest
 import yaml
 
-griffe = pytest.importorskip("griffe", reason="griffe comes with the docs extra")
+try:
+    import griffe
+except ImportError:  # one clear line, never a skip (a skipped test is one that did not run)
+    pytest.fail("tests/test_api_reference.py needs griffe and mkdocs: pip install -e '.[docs]'",
+                pytrace=False)  # fmt: skip
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -255,7 +259,6 @@ def test_every_callable_documents_exactly_its_parameters(rendered):
             continue
         wanted = signature_names(obj)
         documented = [p.name for p in of_kind(sections(obj)[0], SECTIONS.parameters)]
-        documented = [n if n.lstrip("*") not in {"args", "kwargs"} else n for n in documented]
         bare = [n.lstrip("*") for n in wanted]
         if [n.lstrip("*") for n in documented] != bare:
             problems.append(f"{entry}{tuple(wanted)}: Parameters {tuple(documented) or 'missing'}")
@@ -385,9 +388,9 @@ def has_entry(package, rendered: dict, name: str) -> bool:
     if owner.is_attribute and has_entry(package, rendered, parent):
         return True
     return any(
-        (entry == parent or entry.startswith(f"{parent}.") or obj.path == owner.path)
-        and last in {a.name for a in of_kind(sections(obj)[0], SECTIONS.attributes)}
-        for entry, obj in rendered.items()
+        (entry == parent or entry.startswith(f"{parent}.") or other.path == owner.path)
+        and last in {a.name for a in of_kind(sections(other)[0], SECTIONS.attributes)}
+        for entry, other in rendered.items()
     )  # fmt: skip
 
 
