@@ -41,11 +41,27 @@ class Float:
         _check_bounds(self, float)
 
     def narrowed(self, value: Any, what: str) -> Float:
+        """The range a tune spec gives instead (``ranges = {"pfaco.rho" = [0.1, 0.5]}``).
+
+        Args:
+            value: the spec's range, ``[low, high]`` or ``{low, high, log}``.
+            what: the spec key, for messages.
+
+        Returns:
+            The new range.
+
+        Raises:
+            ConfigError: ``value`` is no range.
+        """
         low, high, log = _bounds_of(value, what, self.log)
         return Float(float(low), float(high), log)
 
     def values(self) -> tuple[Any, ...]:
-        """Values to check against the validator: both ends, then the middle."""
+        """Values to check against the validator: both ends, then the middle.
+
+        Returns:
+            ``(low, high, middle)``.
+        """
         mid = math.sqrt(self.low * self.high) if self.log else (self.low + self.high) / 2
         return (self.low, self.high, mid)
 
@@ -65,12 +81,29 @@ class Int:
         _check_bounds(self, int)
 
     def narrowed(self, value: Any, what: str) -> Int:
+        """The range a tune spec gives instead, of whole numbers.
+
+        Args:
+            value: the spec's range, ``[low, high]`` or ``{low, high, log}``.
+            what: the spec key, for messages.
+
+        Returns:
+            The new range.
+
+        Raises:
+            ConfigError: ``value`` is no range of whole numbers.
+        """
         low, high, log = _bounds_of(value, what, self.log)
         if not all(isinstance(v, int) and not isinstance(v, bool) for v in (low, high)):
             raise ConfigError(f"{what}: an integer parameter's range needs whole numbers: {value!r}")
         return Int(low, high, log)
 
     def values(self) -> tuple[Any, ...]:
+        """Values to check against the validator: both ends, then the middle.
+
+        Returns:
+            ``(low, high, middle)``.
+        """
         return (self.low, self.high, (self.low + self.high) // 2)
 
     def __str__(self) -> str:
@@ -90,6 +123,18 @@ class Choice:
             raise ConfigError(f"a Choice range lists a value twice: {list(self.options)!r}")
 
     def narrowed(self, value: Any, what: str) -> Choice:
+        """The options a tune spec keeps: a non-empty list of some of these.
+
+        Args:
+            value: the options kept.
+            what: the spec key, for messages.
+
+        Returns:
+            The new choice.
+
+        Raises:
+            ConfigError: ``value`` is no non-empty list, or holds a value that is no option.
+        """
         if not isinstance(value, list) or not value:
             raise ConfigError(f"{what}: a choice parameter is narrowed by a non-empty list of "
                               f"its values {list(self.options)!r}: {value!r}")  # fmt: skip
@@ -99,6 +144,11 @@ class Choice:
         return Choice(value)
 
     def values(self) -> tuple[Any, ...]:
+        """Values to check against the validator: every option.
+
+        Returns:
+            The options.
+        """
         return self.options
 
     def __str__(self) -> str:
@@ -140,7 +190,14 @@ def range_of(field: attrs.Attribute) -> Range | None:
 
 
 def tunable(cls: type) -> dict[str, Range]:
-    """The parameters of a plugin class that declare a range, by name, in field order."""
+    """The parameters of a plugin class that declare a range, by name, in field order.
+
+    Args:
+        cls: a plugin class.
+
+    Returns:
+        ``{parameter: range}``.
+    """
     return {a.name: a.metadata[KEY] for a in attrs.fields(cls) if a.init and KEY in a.metadata}
 
 
@@ -157,7 +214,15 @@ def check_value(cls: type, field: attrs.Attribute, value: Any) -> str:
 
 
 def check_ranges(cls: type) -> None:
-    """Refuse a plugin class whose declared range holds a value its validator refuses."""
+    """Refuse a plugin class whose declared range holds a value its validator refuses.
+
+    Args:
+        cls: a plugin class.
+
+    Raises:
+        PluginError: a range that is no `Range`, or one holding a value the parameter's
+            validator refuses.
+    """
     for field in attrs.fields(cls):
         r = field.metadata.get(KEY)
         if r is None:

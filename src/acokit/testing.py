@@ -59,42 +59,90 @@ class PluginConformance:
     expect_success: ClassVar[bool] = True
 
     def make_problem(self, seed: int = 0) -> Any:
-        """The problem the run tests solve; override for non-grid plugins."""
+        """The problem the run tests solve; override for non-grid plugins.
+
+        Args:
+            seed: the run's seed, for a problem drawn at random.
+
+        Returns:
+            A problem (the default: a 12x10 grid with a C-trap, `TRAP_MAP`).
+        """
         return GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
 
     def reference_length(self, problem: Any) -> float:
-        """A lower bound on any solution's length (the exact optimum for grids)."""
+        """A lower bound on any solution's length (the exact optimum for grids).
+
+        Args:
+            problem: a problem of `make_problem`.
+
+        Returns:
+            The bound; no solution may be shorter.
+        """
         return astar(problem)[0]
 
     def is_legal(self, problem: Any, route: np.ndarray) -> bool:
+        """Whether ``route`` is a legal solution of ``problem``; override for problems whose
+        ``is_legal`` says something else.
+
+        Args:
+            problem: a problem of `make_problem`.
+            route: a solution's route, node ids.
+
+        Returns:
+            ``problem.is_legal(route)``.
+        """
         return problem.is_legal(route)
 
     def variant(self) -> acokit.Variant:
+        """The variant the run tests run: ``base_variant`` with the plugin and ``params`` inserted.
+
+        Returns:
+            The variant.
+        """
         base = acokit.catalogue().get_variant(self.base_variant)
         return base.with_plugin((self.plugin_class.name, self.params))
 
     def run(self, seed: int = 0) -> acokit.Result:
+        """One run of [`variant`][acokit.testing.PluginConformance.variant] on
+        [`make_problem`][acokit.testing.PluginConformance.make_problem], ``ants`` by
+        ``iterations``.
+
+        Args:
+            seed: the run's seed.
+
+        Returns:
+            The run's result.
+        """
         problem = self.make_problem()
         return acokit.run(problem, self.variant(), self.ants, self.iterations, seed)
 
     def test_declares_itself(self) -> None:
+        """The class has a name and a one-line summary, and passes
+        [`Plugin.check`][acokit.Plugin.check].
+        """
         cls = self.plugin_class
         assert isinstance(cls.name, str) and cls.name
         assert cls.summary, f"plugin '{cls.name}' needs a one-line summary"
         cls.check()
 
     def test_is_installed_under_its_name(self) -> None:
+        """The catalogue finds the class under its name (its entry point is installed)."""
         assert acokit.catalogue().plugin_class(self.plugin_class.name) is self.plugin_class
 
     def test_defaults_build(self) -> None:
+        """``from_params({})`` builds it with its defaults."""
         plugin = self.plugin_class.from_params({})
         assert plugin.params() == self.plugin_class.defaults()
 
     def test_unknown_parameter_is_refused(self) -> None:
+        """An unknown parameter is refused with a [`ConfigError`][acokit.ConfigError]."""
         with pytest.raises(acokit.ConfigError, match="no parameter"):
             self.plugin_class.from_params({"no_such_parameter": 1})
 
     def test_runs_and_returns_legal_solutions(self) -> None:
+        """A run succeeds (unless ``expect_success`` is False) with a legal route no shorter than
+        the reference length, and leaves finite, non-negative pheromone.
+        """
         problem = self.make_problem()
         result = acokit.run(problem, self.variant(), self.ants, self.iterations, seed=1)
         assert result.success or not self.expect_success, result.reason
@@ -105,6 +153,7 @@ class PluginConformance:
         assert (result.pheromone >= 0).all()
 
     def test_same_seed_same_result(self) -> None:
+        """Two runs of one seed give the same route, pheromone and history."""
         a, b = self.run(seed=3), self.run(seed=3)
         assert np.array_equal(a.route, b.route)
         assert np.array_equal(a.pheromone, b.pheromone)

@@ -46,15 +46,38 @@ class Rule(Plugin):
     def walk_params(self, colony: Any) -> dict[str, float]:
         """``P`` of this iteration: the standard steps read ``alpha`` and ``kill`` (and
         ``q0``, ``xi``, ``tau0_local`` where they use them). Extend it in a subclass
-        (``{**super().walk_params(colony), "epsilon": self.epsilon}``)."""
+        (``{**super().walk_params(colony), "epsilon": self.epsilon}``).
+
+        Args:
+            colony: the colony about to walk.
+
+        Returns:
+            ``{name: value}``, each read as ``P.name`` (float64).
+        """
         return {"alpha": self.alpha, "kill": float(self.dead_end == "kill")}
 
     def walk_steps(self, colony: Any) -> Steps:
-        """The steps of this iteration (default: the class's ``steps``)."""
+        """The steps of this iteration (default: the class's ``steps``).
+
+        Args:
+            colony: the colony about to walk.
+
+        Returns:
+            The step functions.
+        """
         return self.steps
 
     @hookimpl
     def acokit_construction(self, colony: Any) -> WalkPart:
+        """The rule's [`WalkPart`][acokit.WalkPart] for this iteration (the same object again while
+        its steps and parameters do not change, so the engine validates it once).
+
+        Args:
+            colony: the colony about to walk.
+
+        Returns:
+            The part: the steps, ``P``, ``beta`` and ``max_steps``.
+        """
         steps, params = self.walk_steps(colony), self.walk_params(colony)
         last = self._part  # the same part again while nothing changed: no re-validation
         if not (last is not None and last.steps is steps and last.params == params

@@ -387,6 +387,18 @@ class ExperimentSpec:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> ExperimentSpec:
+        """From a spec TOML file; named after the file unless it says otherwise, relative paths
+        looked up beside it first.
+
+        Args:
+            path: the TOML file.
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: the file is missing, too large or not valid TOML, or a key is refused.
+        """
         path = Path(path)
         data = read_toml(path, "experiment spec")
         data.setdefault("name", path.stem)
@@ -394,12 +406,32 @@ class ExperimentSpec:
 
     @classmethod
     def create(cls, **data: Any) -> ExperimentSpec:
+        """From keyword arguments, as [`from_mapping`][acokit.experiments.spec.ExperimentSpec.from_mapping]
+        takes them: ``ExperimentSpec.create(variants=["pfaco"], datasets=["10x10"])``.
+
+        Args:
+            **data: the spec's keys.
+
+        Returns:
+            The spec.
+        """
         return cls.from_mapping(data)
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], base: str | Path | None = None) -> ExperimentSpec:
         """From a mapping of the TOML keys; relative paths (datasets, variant files) are
-        looked up under ``base`` (the spec file's folder) first, then the current folder."""
+        looked up under ``base`` (the spec file's folder) first, then the current folder.
+
+        Args:
+            data: the spec's keys (as in its TOML file).
+            base: the spec file's folder, or None.
+
+        Returns:
+            The spec.
+
+        Raises:
+            ConfigError: an unknown or missing key, or a value out of range.
+        """
         unknown = sorted(set(data) - set(SPEC_KEYS))
         if unknown:
             raise ConfigError(
@@ -468,7 +500,11 @@ class ExperimentSpec:
         return attrs.evolve(spec, claims=parse_claims(data["claims"], spec))
 
     def canonical(self) -> dict[str, Any]:
-        """Everything that decides the results, as plain JSON-ready data."""
+        """Everything that decides the results, as plain JSON-ready data.
+
+        Returns:
+            The data the spec's hash is taken of.
+        """
         return {
             "variants": [[v.label, _full_composition(v.variant)] for v in self.variants],
             "datasets": [d.canonical() for d in self.datasets],
@@ -482,6 +518,12 @@ class ExperimentSpec:
         }
 
     def to_json(self) -> str:
+        """The spec as JSON (name, layout, what decides the results and the claims), as a store
+        records it.
+
+        Returns:
+            The JSON text, keys sorted.
+        """
         claims = {"claims": [c.to_dict() for c in self.claims]} if self.claims else {}
         return json.dumps({"name": self.name, "layout": self.layout, **self.canonical(),
                            **claims}, sort_keys=True)  # fmt: skip
@@ -533,6 +575,16 @@ def run_seed(master: int, variant: str, instance: str, repetition: int,
     ``acokit solve --seed`` with it reproduces the run. With ``common`` (common random
     numbers) the variant is left out: every variant gets the same seed on one instance and
     repetition.
+
+    Args:
+        master: the experiment's seed.
+        variant: the variant's name.
+        instance: the instance's name.
+        repetition: the repetition, from 0.
+        common: give every variant the same seed.
+
+    Returns:
+        The seed, ``0 <= seed < 2**63``.
     """
     variant = "" if common else variant
     digest = hashlib.blake2b(

@@ -89,7 +89,12 @@ class ReferenceColumns(dict):
 class Store:
     """A results store file (``":memory:"`` for none). Use
     [`open`][acokit.experiments.store.Store.open] or
-    [`read`][acokit.experiments.store.Store.read]."""
+    [`read`][acokit.experiments.store.Store.read].
+
+    Args:
+        conn: the open SQLite connection.
+        path: the file's path, for messages.
+    """
 
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self.conn, self.path = conn, path
@@ -111,7 +116,20 @@ class Store:
     @classmethod
     def open(cls, path: str | Path, spec_hash: str, version: str, spec_json: str) -> Store:
         """Open (or create) the store of one experiment; refuse another's, and refuse an
-        SQLite file that is not an acokit store without writing to it."""
+        SQLite file that is not an acokit store without writing to it.
+
+        Args:
+            path: the SQLite file.
+            spec_hash: the experiment's hash (of its spec and datasets; `runner.spec_hash`).
+            version: acokit's version, recorded.
+            spec_json: the spec, recorded.
+
+        Returns:
+            The open store.
+
+        Raises:
+            StoreError: the file is not an acokit store, or holds another experiment.
+        """
         if str(path) != ":memory:" and Path(path).is_file() and Path(path).stat().st_size:
             with contextlib.closing(_connect_read_only(Path(path))) as probe:
                 if _tables(probe, path):  # an SQLite file with tables: must be a store
@@ -154,7 +172,17 @@ class Store:
     @classmethod
     def read(cls, path: str | Path) -> Store:
         """Open an existing store for reading its results (any spec), read-only: the file is
-        never written, not even its header."""
+        never written, not even its header.
+
+        Args:
+            path: the SQLite file.
+
+        Returns:
+            The store, read-only.
+
+        Raises:
+            StoreError: the file is missing, empty or not an acokit store.
+        """
         path = Path(path)
         if not path.is_file():
             raise StoreError(f"results store not found: {path}")
@@ -179,9 +207,22 @@ class Store:
             raise StoreError(f"results store {self.path} cannot be read: {exc}") from None
 
     def meta(self) -> dict[str, str]:
+        """The store's metadata: spec hash, acokit version, spec.
+
+        Returns:
+            ``{key: value}``.
+        """
         return dict(self._query("SELECT key, value FROM meta"))
 
     def spec(self) -> dict[str, Any]:
+        """The spec the store was made for, as recorded.
+
+        Returns:
+            The spec's JSON data (empty when none is recorded).
+
+        Raises:
+            StoreError: the recorded spec is not JSON.
+        """
         try:
             spec = json.loads(self.meta().get("spec") or "{}")
         except json.JSONDecodeError:
@@ -189,16 +230,28 @@ class Store:
         return spec if isinstance(spec, dict) else {}
 
     def done(self) -> set[tuple[str, str, int, str]]:
-        """Keys ``(variant, instance, seed, budget)`` of the finished runs."""
+        """Keys ``(variant, instance, seed, budget)`` of the finished runs.
+
+        Returns:
+            The keys.
+        """
         return {tuple(r) for r in self._query(f"SELECT {', '.join(_KEY)} FROM runs")}
 
     def add(self, row: Mapping[str, Any]) -> None:
-        """Write one finished run and release its claim, in one commit."""
+        """Write one finished run and release its claim, in one commit.
+
+        Args:
+            row: the run's columns (`RUN_COLUMNS`).
+        """
         self.add_all([row])
 
     def add_all(self, rows: Sequence[Mapping[str, Any]]) -> None:
         """Write finished runs and release their claims, in one commit (a batch of runs
-        costs one transaction, not one each)."""
+        costs one transaction, not one each).
+
+        Args:
+            rows: the runs' columns.
+        """
         marks = ", ".join("?" for _ in RUN_COLUMNS)
         with _immediate(self.conn):
             self.conn.executemany(f"INSERT OR REPLACE INTO runs VALUES ({marks})",
@@ -209,12 +262,26 @@ class Store:
     def claim(self, key: tuple[str, str, int, str]) -> str:
         """Claim the run ``key`` for this process: `CLAIMED`, or `DONE` when it is
         finished, or `BUSY` when a live process holds it (a dead one's claim is taken
-        over: its run is redone here)."""
+        over: its run is redone here).
+
+        Args:
+            key: the run's ``(variant, instance, seed, budget)``.
+
+        Returns:
+            `CLAIMED`, `DONE` or `BUSY`.
+        """
         return self.claim_all([key])[0]
 
     def claim_all(self, keys: Sequence[tuple[str, str, int, str]]) -> list[str]:
         """[`claim`][acokit.experiments.store.Store.claim] each key, in one commit (with this
-        process's heartbeat, which a thread keeps fresh from the first claim on)."""
+        process's heartbeat, which a thread keeps fresh from the first claim on).
+
+        Args:
+            keys: the runs' keys.
+
+        Returns:
+            One answer per key, as ``claim``'s.
+        """
         with _immediate(self.conn):
             self.conn.execute("INSERT OR REPLACE INTO owners VALUES (?, ?)", (owner(), time.time()))
             states = [self._claim(key) for key in keys]
@@ -251,6 +318,11 @@ class Store:
             self._heartbeat = None
 
     def add_references(self, rows: Iterable[Mapping[str, Any]]) -> None:
+        """Write (or replace) ``A*`` reference rows, in one commit.
+
+        Args:
+            rows: one mapping per instance (`REFERENCE_COLUMNS`).
+        """
         marks = ", ".join("?" for _ in REFERENCE_COLUMNS)
         with _immediate(self.conn):
             self.conn.executemany(
@@ -259,6 +331,14 @@ class Store:
             )
 
     def references(self) -> pd.DataFrame:
+        """The ``A*`` reference rows.
+
+        Returns:
+            One row per instance.
+
+        Raises:
+            StoreError: a malformed value.
+        """
         rows = self._query(f"SELECT {', '.join(REFERENCE_COLUMNS)} FROM reference")
         self._check_values("reference", REFERENCE_COLUMNS)
         return pd.DataFrame(rows, columns=list(REFERENCE_COLUMNS))
@@ -284,7 +364,14 @@ class Store:
                           "by hand, or damaged?)")  # fmt: skip
 
     def frame(self) -> pd.DataFrame:
-        """Every run, one row each, in task order."""
+        """Every run, one row each, in task order.
+
+        Returns:
+            The runs.
+
+        Raises:
+            StoreError: a malformed run.
+        """
         rows = self._query(f"SELECT {', '.join(self.columns)} FROM runs ORDER BY task")
         self._check_values("runs", self.columns)  # after: a damaged file is SQLite's error
         try:
@@ -299,6 +386,7 @@ class Store:
         return frame
 
     def close(self) -> None:
+        """Stop the heartbeat thread and close the connection."""
         self._stop_heartbeat()
         self.conn.close()
 
