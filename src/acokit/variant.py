@@ -162,9 +162,10 @@ class Variant:
              ("evaporation", {"rho": 0.3}), "all-ants"],
             registry=acokit.catalogue(),
         )
-        from_toml = acokit.Variant.from_mapping(
-            {"base": "pfaco", "remove": ["psprs"], "add": ["all-ants"], "params": {"rho": 0.3}}
-        )
+        from_toml = acokit.Variant.from_mapping({
+            "base": "pfaco", "remove": ["psprs"], "add": ["all-ants"],
+            "params": {"rho": 0.3},
+        })
         assert listed.plugins == mine.plugins == from_toml.plugins
         ```
     """
