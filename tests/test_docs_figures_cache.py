@@ -30,6 +30,7 @@ def hook(tmp_path, monkeypatch):
         "examples/maps/instance1.map": "type octile\n",
         "tests/data/rosmaps/tb3_sandbox.yaml": "image: tb3_sandbox.pgm\n",
         "tests/data/rosmaps/tb3_sandbox.pgm": "P5\n",
+        "benchmarks/results/racing.md": "| shape |\n",
     }
     for name, text in files.items():
         (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
@@ -38,14 +39,16 @@ def hook(tmp_path, monkeypatch):
     monkeypatch.setattr(module, "ROOT", tmp_path)
     monkeypatch.setattr(module, "__file__", str(tmp_path / "docs/hooks/figures.py"))
     monkeypatch.setattr(module, "DATA", (tmp_path / "examples/maps/instance1.map", ros,
-                                         ros.with_suffix(".pgm")))  # fmt: skip
+                                         ros.with_suffix(".pgm"),
+                                         tmp_path / "benchmarks/results/racing.md"))  # fmt: skip
     return module
 
 
 INPUTS = ["src/acokit/solve.py", "src/acokit/experiments/data.txt",
           "plugins/acokit_plugins/adpi.py", "docs/hooks/figures.py", "docs/hooks/comparing.py",
           "examples/maps/instance1.map",
-          "tests/data/rosmaps/tb3_sandbox.yaml", "tests/data/rosmaps/tb3_sandbox.pgm"]  # fmt: skip
+          "tests/data/rosmaps/tb3_sandbox.yaml", "tests/data/rosmaps/tb3_sandbox.pgm",
+          "benchmarks/results/racing.md"]  # fmt: skip
 
 
 @pytest.mark.parametrize("name", INPUTS)
@@ -109,10 +112,12 @@ def _fake_drawing(hook, monkeypatch) -> list:
     monkeypatch.setattr(hook, "draw_solving", _fake_figures(hook.SOLVING_FIGURE_NAMES, calls))
     comparing = _fake_figures(hook.COMPARING_FIGURE_NAMES, calls)
     monkeypatch.setattr(hook, "draw_comparing", lambda: (comparing(), {"runs": str(len(calls))}))
+    monkeypatch.setattr(hook, "draw_results", _fake_figures(hook.RESULTS_FIGURE_NAMES, calls))
     return calls
 
 
-ALL = 3  # draw, draw_solving, draw_comparing: one call each per drawing
+ALL = 4  # draw, draw_solving, draw_comparing, draw_results: one call each per drawing
+NAMES = ("FIGURE_NAMES", "SOLVING_FIGURE_NAMES", "COMPARING_FIGURE_NAMES", "RESULTS_FIGURE_NAMES")
 
 
 def test_a_hit_draws_nothing_and_a_changed_input_draws_anew(hook, tmp_path, monkeypatch):
@@ -120,8 +125,7 @@ def test_a_hit_draws_nothing_and_a_changed_input_draws_anew(hook, tmp_path, monk
     cache = tmp_path / "cache"
     first, numbers = hook.figure_pngs(cache)
     assert len(calls) == ALL and numbers == {"runs": "1"}
-    assert set(first) == {*hook.FIGURE_NAMES, *hook.SOLVING_FIGURE_NAMES,
-                          *hook.COMPARING_FIGURE_NAMES}  # fmt: skip
+    assert set(first) == {name for names in NAMES for name in getattr(hook, names)}
     assert all(png[:4] == b"\x89PNG" for png in first.values())
     assert hook.figure_pngs(cache) == (first, numbers) and len(calls) == ALL  # nothing drawn
     (tmp_path / "src/acokit/solve.py").write_text("x = 2\n")
@@ -139,8 +143,7 @@ def test_an_unwritable_cache_still_gives_the_figures(hook, tmp_path, monkeypatch
     blocked = tmp_path / "file"
     blocked.write_text("")
     pngs, numbers = hook.figure_pngs(blocked / "cache")  # a file in the way: mkdir fails
-    assert len(pngs) == sum(map(len, (hook.FIGURE_NAMES, hook.SOLVING_FIGURE_NAMES,
-                                      hook.COMPARING_FIGURE_NAMES)))  # fmt: skip
+    assert len(pngs) == sum(len(getattr(hook, names)) for names in NAMES)
     assert numbers and "cache not written" in caplog.text
 
 

@@ -26,10 +26,14 @@ def run(folder: Path) -> Path:
 
 
 def figures(store: Path) -> dict:
-    from acokit import stats_plots
+    """The CD diagram and ECDF of "Comparing variants", and the Table I columns of the same
+    runs that "Reading the tables" shows."""
+    from acokit import plotting, stats_plots
 
     return {"cd-ablation-20x20": stats_plots.cd_figure(store),
-            "ecdf-ablation-20x20": stats_plots.ecdf_figure(store)}  # fmt: skip
+            "ecdf-ablation-20x20": stats_plots.ecdf_figure(store),
+            "table-ablation-20x20": plotting.ablation_figure(
+                store, title="The 20x20 ablation: Gap(%) and Time(s) of each configuration")}  # fmt: skip
 
 
 def numbers(store: Path) -> dict[str, str]:

@@ -46,8 +46,9 @@ ROS_MAP = ROOT / "tests" / "data" / "rosmaps" / "tb3_sandbox.yaml"
 ROS_START, ROS_GOAL, ROS_INFLATE = (-2.0, -0.5), (2.0, 0.5), 0.15
 DPI = 120  # about the width the site shows them at; use PDF or 300 dpi for print
 CACHE = ROOT / ".cache" / "docs-figures"
-#: What the figures are drawn from besides acokit's code: the maps, the ROS map's image.
-DATA = (MAP, ROS_MAP, ROS_MAP.with_suffix(".pgm"))
+#: What the figures are drawn from besides acokit's code: the maps, the ROS map's image and
+#: the benchmark results drawn.
+DATA = (MAP, ROS_MAP, ROS_MAP.with_suffix(".pgm"), ROOT / "benchmarks" / "results" / "racing.md")
 #: The libraries whose output is in the pixels.
 LIBRARIES = ("numpy", "numba", "scipy", "matplotlib", "pandas", "pluggy", "attrs")
 
@@ -88,7 +89,7 @@ def figure_pngs(cache: Path = CACHE) -> tuple[dict[str, bytes], dict[str, str]]:
     """Every figure as PNG bytes, and the numbers of "Comparing variants": read from ``cache``
     when made from the same inputs before, else made and saved there (the folder of an older
     key is removed)."""
-    names = FIGURE_NAMES + SOLVING_FIGURE_NAMES + COMPARING_FIGURE_NAMES
+    names = FIGURE_NAMES + SOLVING_FIGURE_NAMES + COMPARING_FIGURE_NAMES + RESULTS_FIGURE_NAMES
     folder = cache / inputs_key()
     files = [f"{name}.png" for name in names] + [NUMBERS_FILE]
     if all((folder / f).is_file() for f in files):
@@ -98,7 +99,7 @@ def figure_pngs(cache: Path = CACHE) -> tuple[dict[str, bytes], dict[str, str]]:
     began = time.perf_counter()
     figures, numbers = draw_comparing()
     pngs = {}
-    for name, fig in {**draw(), **draw_solving(), **figures}.items():
+    for name, fig in {**draw(), **draw_solving(), **figures, **draw_results()}.items():
         buffer = io.BytesIO()
         fig.savefig(buffer, format="png", dpi=DPI)
         pngs[name] = buffer.getvalue()
@@ -154,7 +155,9 @@ FIGURE_NAMES = ("fig1-map", "path", "fig2-pheromone", "fig2-pheromone-each",
 #: The images of "Solving maps" (solving.md).
 SOLVING_FIGURE_NAMES = ("robot-map",)
 #: The images of "Comparing variants" (comparing.md).
-COMPARING_FIGURE_NAMES = ("cd-ablation-20x20", "ecdf-ablation-20x20")
+COMPARING_FIGURE_NAMES = ("cd-ablation-20x20", "ecdf-ablation-20x20", "table-ablation-20x20")
+#: The images drawn from benchmarks/results/ (tuning.md's racing study).
+RESULTS_FIGURE_NAMES = ("racing",)
 
 
 def draw() -> dict:
@@ -220,13 +223,55 @@ def _ablation_store(folder: Path) -> Path:
     return folder / "ablation.sqlite"
 
 
+def _sibling(name: str):
+    """The docs hook module ``name``.py beside this one (hooks are files, not a package)."""
+    spec = importlib.util.spec_from_file_location(f"docs_{name}", Path(__file__).with_name(
+        f"{name}.py"))  # fmt: skip
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def draw_results() -> dict:
+    """The racing study of "Tuning variants", drawn from benchmarks/results/racing.md (the
+    numbers the page quotes, read by docs/hooks/measurements.py)."""
+    import matplotlib as mpl
+    from matplotlib.figure import Figure
+
+    from acokit import plotting
+
+    m = _sibling("measurements")
+    with mpl.rc_context(plotting.STYLE):
+        fig = Figure(figsize=(plotting.figure_width("page"), 2.9), layout="constrained")
+        axes = fig.subplots(1, 2, sharey=True)
+        for ax, shape in zip(axes, ("continuous", "saturated"), strict=True):
+            for k, (rule, column, label) in enumerate([
+                ("wilcoxon", m.EQUAL, "Wilcoxon: equal ones eliminated"),
+                ("f-race", m.EQUAL, "F-race: equal ones eliminated"),
+                ("wilcoxon", m.KEPT, "Wilcoxon: planted better kept"),
+                ("f-race", m.KEPT, "F-race: planted better kept"),
+            ]):  # fmt: skip
+                color, dashes, marker = plotting.line_style(k)
+                counts = [r["instances"] for r in m._rows("racing") if r["rule"] == rule
+                          and r["shape"] == shape]  # fmt: skip
+                ax.plot([int(c) for c in counts], m._racing(rule, column, shape), color=color,
+                        linestyle=dashes, marker=marker, label=label)  # fmt: skip
+            ax.set_xscale("log")
+            ax.set_xticks([10, 40, 200], ["10", "40", "200"])
+            ax.minorticks_off()
+            ax.set_xlabel("instances in the race")
+            ax.set_title(f"{shape} costs")
+            ax.grid(True, alpha=0.3)
+        axes[0].set_ylabel("share of races (%)")
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=2)
+    assert RESULTS_FIGURE_NAMES == ("racing",)
+    return {"racing": fig}
+
+
 def draw_comparing() -> tuple[dict, dict[str, str]]:
     """The figures and numbers of "Comparing variants", from its run (docs/hooks/comparing.py;
     800 runs, a few seconds on two cores)."""
-    spec = importlib.util.spec_from_file_location("docs_comparing", Path(__file__).with_name(
-        "comparing.py"))  # fmt: skip
-    comparing = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(comparing)
+    comparing = _sibling("comparing")
     with tempfile.TemporaryDirectory(prefix="acokit-docs-") as folder:
         store = comparing.run(Path(folder))
         figures = comparing.figures(store)
