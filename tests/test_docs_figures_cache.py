@@ -25,6 +25,7 @@ def hook(tmp_path, monkeypatch):
         "src/acokit/solve.py": "x = 1\n",
         "src/acokit/experiments/data.txt": "10x10\n",
         "plugins/acokit_plugins/adpi.py": "y = 2\n",
+        "examples/acokit-example-plugin/src/acokit_example/corridor.py": "z = 3\n",
         "docs/hooks/figures.py": HOOK.read_text(),
         "docs/hooks/comparing.py": HOOK.with_name("comparing.py").read_text(),
         "examples/maps/instance1.map": "type octile\n",
@@ -46,6 +47,7 @@ def hook(tmp_path, monkeypatch):
 
 INPUTS = ["src/acokit/solve.py", "src/acokit/experiments/data.txt",
           "plugins/acokit_plugins/adpi.py", "docs/hooks/figures.py", "docs/hooks/comparing.py",
+          "examples/acokit-example-plugin/src/acokit_example/corridor.py",
           "examples/maps/instance1.map",
           "tests/data/rosmaps/tb3_sandbox.yaml", "tests/data/rosmaps/tb3_sandbox.pgm",
           "benchmarks/results/racing.md"]  # fmt: skip

@@ -110,8 +110,8 @@ def figure_pngs(cache: Path = CACHE) -> tuple[dict[str, bytes], dict[str, str]]:
 
 
 def inputs_key() -> str:
-    """A hash of what the figures depend on: every file of acokit's package and of the bundled
-    plugins (code and package data), this hook, the maps, the figures' DPI, the Python and
+    """A hash of what the figures depend on: every file of acokit's package, of the bundled
+    plugins and of the example plugin package (code and package data), this hook, the maps, the figures' DPI, the Python and
     library versions, and the installed acokit plugin packages (they can change a variant)."""
     digest = hashlib.sha256(f"{DPI} {sys.version}".encode())
     for name in LIBRARIES:
@@ -119,7 +119,8 @@ def inputs_key() -> str:
     for ep in sorted(metadata.entry_points(group="acokit"), key=lambda e: (e.name, e.value)):
         version = ep.dist.version if ep.dist else "?"
         digest.update(f"plugin {ep.name} {ep.value} {version}\n".encode())
-    trees = (ROOT / "src" / "acokit", ROOT / "plugins" / "acokit_plugins")
+    trees = (ROOT / "src" / "acokit", ROOT / "plugins" / "acokit_plugins",
+             ROOT / "examples" / "acokit-example-plugin" / "src")
     files = [p for tree in trees for p in sorted(tree.rglob("*")) if _counts(p)]
     hooks = sorted(Path(__file__).resolve().parent.glob("*.py"))  # this one and comparing.py
     for path in [*files, *hooks, *DATA]:
@@ -156,8 +157,9 @@ FIGURE_NAMES = ("fig1-map", "path", "fig2-pheromone", "fig2-pheromone-each",
 SOLVING_FIGURE_NAMES = ("robot-map",)
 #: The images of "Comparing variants" (comparing.md).
 COMPARING_FIGURE_NAMES = ("cd-ablation-20x20", "ecdf-ablation-20x20", "table-ablation-20x20")
-#: The images drawn from benchmarks/results/ (tuning.md's racing study).
-RESULTS_FIGURE_NAMES = ("racing",)
+#: The images drawn from benchmarks/results/ (tuning.md's racing study) and with the example
+#: plugin package (plugins.md).
+RESULTS_FIGURE_NAMES = ("racing", "plugin-inits")
 
 
 def draw() -> dict:
@@ -264,8 +266,20 @@ def draw_results() -> dict:
             ax.grid(True, alpha=0.3)
         axes[0].set_ylabel("share of races (%)")
         fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncols=2)
-    assert RESULTS_FIGURE_NAMES == ("racing",)
-    return {"racing": fig}
+    return {"racing": fig, "plugin-inits": _plugin_inits()}
+
+
+def _plugin_inits():
+    """The example package's corridor-init beside uniform-init and ADPI, as the plugin guide's
+    `acokit plot init` command draws it (the docs build needs the example installed)."""
+    import acokit
+    from acokit import plotting
+
+    if "corridor-init" not in acokit.catalogue().plugins:
+        raise RuntimeError("the docs build draws the example plugin package's corridor-init: "
+                           "pip install -e examples/acokit-example-plugin")  # fmt: skip
+    return plotting.initial_pheromone_figure(MAP, START, GOAL,
+                                             ["uniform-init", "corridor-init", "adpi"])
 
 
 def draw_comparing() -> tuple[dict, dict[str, str]]:
