@@ -111,8 +111,9 @@ def figure_pngs(cache: Path = CACHE) -> tuple[dict[str, bytes], dict[str, str]]:
 
 def inputs_key() -> str:
     """A hash of what the figures depend on: every file of acokit's package, of the bundled
-    plugins and of the example plugin package (code and package data), this hook, the maps, the figures' DPI, the Python and
-    library versions, and the installed acokit plugin packages (they can change a variant)."""
+    plugins and of the example plugin package (code and package data), the docs hooks, the
+    maps and results drawn, the DPI, the Python and library versions, and the installed
+    acokit plugin packages (they can change a variant)."""
     digest = hashlib.sha256(f"{DPI} {sys.version}".encode())
     for name in LIBRARIES:
         digest.update(f"{name} {metadata.version(name)}\n".encode())
@@ -122,7 +123,7 @@ def inputs_key() -> str:
     trees = (ROOT / "src" / "acokit", ROOT / "plugins" / "acokit_plugins",
              ROOT / "examples" / "acokit-example-plugin" / "src")
     files = [p for tree in trees for p in sorted(tree.rglob("*")) if _counts(p)]
-    hooks = sorted(Path(__file__).resolve().parent.glob("*.py"))  # this one and comparing.py
+    hooks = sorted(Path(__file__).resolve().parent.glob("*.py"))  # comparing.py among them
     for path in [*files, *hooks, *DATA]:
         digest.update(f"{path.relative_to(ROOT)}\n".encode())
         digest.update(hashlib.sha256(path.read_bytes()).digest())
@@ -130,7 +131,9 @@ def inputs_key() -> str:
 
 
 def _counts(path: Path) -> bool:
-    return path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"
+    """Source and data files, not bytecode nor pip's install records (rewritten on install)."""
+    return (path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"
+            and not any(part.endswith(".egg-info") for part in path.parts))
 
 
 def _store(cache: Path, folder: Path, contents: dict[str, bytes]) -> None:
