@@ -819,6 +819,15 @@ def test_options_along_counts_moves_into_node_0_and_a_one_move_route():
     assert options_along(neighbors, np.array([1])) == 1.0
 
 
+def test_options_along_does_not_count_a_move_back_into_the_node_itself():
+    """Hand-made slots with a self-loop: node 0's moves are to 0 (itself, on the route) and to
+    1; node 1's to 0. Route 0, 1: at node 0 only the move to 1 leads off the route so far:
+    1 option. Kills mmas.py line 47 ``position[...] > arange`` -> ``>=`` (the node itself
+    counted: 2)."""
+    neighbors = np.array([[0, 1], [0, -1]])
+    assert options_along(neighbors, np.array([0, 1])) == 1.0
+
+
 def test_branching_factor_by_hand_with_missing_moves_ties_and_symmetric_pheromone():
     """lam = 0.5, per_node = 2. Row 0: moves 1, 5, 3.5 and a missing one (tau 9): cutoff
     1 + 0.5 (5 - 1) = 3, two moves above it (the missing one is not a move). Row 1: all 2,
