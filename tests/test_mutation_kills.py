@@ -41,6 +41,7 @@ from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
+from acokit_plugins.elitist import Elitist
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
 from acokit_plugins.mmas import (
@@ -50,6 +51,7 @@ from acokit_plugins.mmas import (
     options_along,
     tau_min_of,
 )
+from acokit_plugins.pseudo_random import mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -1053,6 +1055,57 @@ def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
     assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
         a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
     )
+
+
+# --- pseudo_random.py ----------------------------------------------------------------------
+
+
+def test_acs_local_tau0_is_the_mean_over_every_existing_move_including_those_into_node_0():
+    """A two-cell map: the moves 0 -> 1 (pheromone 1) and 1 -> 0 (pheromone 3), every other
+    slot missing (pheromone 7, never read): tau0_local = (1 + 3) / 2 = 2. Kills
+    pseudo_random.py line 21 ``neighbors >= 0`` -> ``> 0`` (the move into node 0 left out: 1)."""
+    p = problem_of("..", (0, 0), (1, 0))
+    tau = np.full((2, 8), 7.0)
+    tau[0, DIRS.index((1, 0))], tau[1, DIRS.index((-1, 0))] = 1.0, 3.0
+    assert mean_initial_pheromone(SimpleNamespace(problem=p, tau=tau)) == 2.0
+
+
+# --- elitist.py ----------------------------------------------------------------------------
+# EAS (ACO_VARIANTS.md 2.2): every ant's Q/L plus e Q/L_bs, i.e. every successful walk with
+# weight 1 and the best-so-far with weight e (e "elitist ants").
+
+
+def _eas_selection(e, best):
+    colony = SimpleNamespace(best=best, n_ants=3)
+    walks = SimpleNamespace(success=np.array([True, False, True]))
+    return Elitist(e=e).acokit_deposit_selection(colony, walks)
+
+
+@pytest.mark.parametrize("e", [1.0, 0.5])
+def test_eas_with_one_elitist_ant_or_less_still_deposits_the_best_so_far(e):
+    """Walks 0 and 2 succeed; e = 1 (and 0.5): both walks with weight 1, then the best so
+    far with weight e. Kills elitist.py line 33 ``self.weight(colony) > 0`` -> ``> 1`` (the
+    best so far dropped for e <= 1)."""
+    best = Solution(np.array([0, 1], dtype=np.int32), 1.0, 0)
+    selection = _eas_selection(e, best)
+    assert selection.ants.tolist() == [0, 2] and selection.ant_weights().tolist() == [1.0, 1.0]
+    [(solution, weight)] = selection.solutions
+    assert solution is best and weight == e
+
+
+def test_eas_with_no_elitist_ant_is_ant_system():
+    """e = 0: the successful walks and nothing else (no best-so-far entry of weight 0).
+    Kills elitist.py line 33 ``> 0`` -> ``>= 0``."""
+    selection = _eas_selection(0.0, Solution(np.array([0, 1], dtype=np.int32), 1.0, 0))
+    assert selection.ants.tolist() == [0, 2] and list(selection.solutions) == []
+
+
+def test_eas_before_any_success_keeps_no_best_so_far():
+    """No best so far yet (e = M = 3 elitist ants, nothing to retrace): only the walks.
+    Kills elitist.py line 33 ``colony.best is not None and ...`` -> ``or`` (a (None, 3.0)
+    entry, which the deposit cannot lay)."""
+    selection = _eas_selection(None, None)
+    assert selection.ants.tolist() == [0, 2] and list(selection.solutions) == []
 
 
 # --- tune/race.py: the racing rule -----------------------------------------------------------
