@@ -51,7 +51,7 @@ from acokit_plugins.mmas import (
     options_along,
     tau_min_of,
 )
-from acokit_plugins.pseudo_random import mean_initial_pheromone
+from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -1068,6 +1068,21 @@ def test_acs_local_tau0_is_the_mean_over_every_existing_move_including_those_int
     tau = np.full((2, 8), 7.0)
     tau[0, DIRS.index((1, 0))], tau[1, DIRS.index((-1, 0))] = 1.0, 3.0
     assert mean_initial_pheromone(SimpleNamespace(problem=p, tau=tau)) == 2.0
+
+
+def test_acs_local_tau0_on_a_map_without_moves_is_zero():
+    """One cell, no move at all: no pheromone to average, tau0_local = 0. Kills
+    pseudo_random.py line 22 ``else 0.0`` -> ``else 1.0``."""
+    p = problem_of(".", (0, 0), (0, 0))
+    assert mean_initial_pheromone(SimpleNamespace(problem=p, tau=np.zeros((1, 8)))) == 0.0
+
+
+def test_adaptive_q0_over_two_iterations_is_start_then_end():
+    """A two-iteration run: q0_start at iteration 0, q0_end at iteration 1 (linear between the
+    first and the last iteration). Kills pseudo_random.py line 63 ``n_iterations <= 1`` ->
+    ``<= 2`` (q0_start both times)."""
+    assert linear_q0(0.25, 0.75, 0, 2) == 0.25
+    assert linear_q0(0.25, 0.75, 1, 2) == 0.75
 
 
 # --- elitist.py ----------------------------------------------------------------------------
