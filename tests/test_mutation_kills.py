@@ -42,6 +42,7 @@ from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
 from acokit_plugins.elitist import Elitist
+from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
 from acokit_plugins.mmas import (
@@ -1055,6 +1056,41 @@ def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
     assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
         a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
     )
+
+
+# --- heuristics.py -------------------------------------------------------------------------
+
+
+def test_edge_heuristic_is_zero_where_one_over_the_cost_is_not_a_number():
+    """eta = 1 / d (PFACO eq. 4) for the costs 2, 0.5 and 4; a missing move (cost inf) and a
+    move of cost 0 (two coincident cities: 1/0 = inf) get 0. Kills heuristics.py line 23
+    ``np.where(np.isfinite(eta), eta, 0.0)`` -> ``..., 1.0)`` (1 for the zero-cost move)."""
+    costs = np.array([[2.0, 0.0, np.inf], [0.5, 4.0, np.inf]])
+    eta = EdgeHeuristic().acokit_heuristic(SimpleNamespace(problem=SimpleNamespace(costs=costs)))
+    assert eta.tolist() == [[0.5, 0.0, 0.0], [2.0, 0.25, 0.0]]
+
+
+def test_goal_heuristic_by_hand_on_a_row_of_three_with_the_goal_at_its_end():
+    """Cells x = 0, 1, 2 in a row, goal x = 2: eta = 1 / Euc(j, T) (ACO_VARIANTS.md 1.4),
+    100 for a move into T: 0 -> 1: 1; 1 -> 2 (the goal): 100; 1 -> 0: 1/2; 2 -> 1: 1; every
+    missing slot 0. Kills heuristics.py line 48 ``np.where(p.neighbors >= 0, eta, 0.0)`` ->
+    ``> 0`` and -> ``>= 1`` (the move into node 0 zeroed) and -> ``..., 1.0)`` (missing
+    moves 1)."""
+    p = problem_of("...", (0, 0), (2, 0))
+    expected = np.zeros((3, 8))
+    east, west = DIRS.index((1, 0)), DIRS.index((-1, 0))
+    expected[0, east], expected[1, east], expected[1, west], expected[2, west] = 1, 100, 0.5, 1
+    eta = GoalHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
+    assert eta.tolist() == expected.tolist()
+
+
+def test_goal_heuristic_on_a_one_cell_map_is_zero():
+    """One cell, start == goal: no moves, eta 0 everywhere (and no look-up of a second cell).
+    Kills heuristics.py line 45 ``np.where(p.neighbors >= 0, p.neighbors, 0)`` -> ``..., 1)``
+    (missing moves then look up node 1, which a one-cell map lacks)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    eta = GoalHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
+    assert eta.shape == (1, 8) and not eta.any()
 
 
 # --- pseudo_random.py ----------------------------------------------------------------------
