@@ -42,6 +42,7 @@ from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
 from acokit_plugins.elitist import Elitist
+from acokit_plugins.estimates import greedy_walk_length, length_estimate
 from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
@@ -1056,6 +1057,63 @@ def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
     assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
         a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
     )
+
+
+# --- estimates.py --------------------------------------------------------------------------
+# L_hat, the length estimate the initial pheromone and MMAS's first tau_max scale by (ACOTSP's
+# L_nn; on a grid the octile distance start -> goal, ACO_VARIANTS.md 2.1 and 5).
+
+
+def test_grid_length_estimate_is_the_octile_distance_from_a_start_off_the_origin():
+    """Start (4, 1), goal (1, 3) on an open 5x4 map: dx = -3, dy = 2, so L_hat = 3 + 2 (sqrt 2
+    - 1) = 1 + 2 sqrt 2 over max(3, 2) = 3 moves. Kills estimates.py lines 32-33 ``goal -
+    start`` -> ``goal + start`` (dx 5, dy 4) and ``start_xy[0]`` -> ``start_xy[1]`` (dx 0)."""
+    p = problem_of("\n".join(["....."] * 4), (4, 1), (1, 3))
+    length, moves = length_estimate(p)
+    assert length == pytest.approx(1 + 2 * math.sqrt(2), rel=1e-15) and moves == 3
+
+
+def test_length_estimate_of_a_start_on_its_goal_is_one_move_of_length_one():
+    """One cell, start == goal: the octile distance is 0 and there are no costs at all, so
+    L_hat is the floor 1 and the move count its floor 1 (a positive estimate to divide by).
+    Kills estimates.py line 38 ``initial=1.0`` -> ``2.0`` and line 39 ``max(int(moves), 1)``
+    -> ``2``."""
+    assert length_estimate(problem_of(".", (0, 0), (0, 0))) == (1.0, 1)
+
+
+def test_length_estimate_is_at_least_the_shortest_positive_move():
+    """A problem of its own whose estimate is (0, 0) (coincident cities) and whose moves cost
+    0, 0.25 and inf: L_hat is raised to the shortest positive finite move, 0.25, and the move
+    count to 1. Kills estimates.py line 37 ``isfinite & (costs > 0)`` -> ``|`` and ``>= 0``
+    (the zero cost: L_hat 0) and ``> 1`` (no cost left: the floor 1)."""
+    problem = SimpleNamespace(length_estimate=lambda: (0.0, 0),
+                              costs=np.array([[0.0, 0.25, np.inf]]))  # fmt: skip
+    assert length_estimate(problem) == (0.25, 1)
+
+
+def test_nearest_neighbour_walk_by_hand():
+    """Four nodes on a line at 0, 10, 1, 3 (nodes 0, 1, 2, 3), each with the other three as
+    candidates, cost = distance. From node 0: the nearest unvisited is 2 (1), then 3 (2; node
+    0 at 1 is visited), then 1 (7): length 10 over all 4 nodes, (10, 4). Kills estimates.py
+    line 48 ``shape[0]`` -> ``shape[1]``, line 50 (start node 1, total 1, count 2), line 51
+    ``visited[0] = True`` -> ``False`` and -> ``visited[1]``, line 53 ``&`` -> ``|`` and
+    ``np.maximum(..., 0)`` -> ``1`` (the move 2 -> 0 open while node 1 is not visited), line
+    54 ``not`` dropped, line 59 ``visited[node] = True`` -> ``False``, line 60 ``count += 2``
+    and line 61 ``total * n / count`` -> ``/ n`` and -> ``* count``."""
+    x = np.array([0.0, 10.0, 1.0, 3.0])
+    neighbors = np.array([[j for j in range(4) if j != i] for i in range(4)])
+    costs = np.abs(x[neighbors] - x[:, None])
+    assert greedy_walk_length(neighbors, costs) == (10.0, 4)
+
+
+@pytest.mark.timeout(10)
+def test_nearest_neighbour_walk_that_gets_stuck_is_scaled_to_every_node():
+    """Node 0 <-> 1 (cost 2), node 2 unreachable: the walk 0, 1 stops after 2 of 3 nodes and
+    its length 2 is scaled by 3 / 2: (3, 3). Kills estimates.py line 55 ``break`` ->
+    ``continue`` (the stuck walk never ends)."""
+    neighbors = np.array([[1, -1], [0, -1], [-1, -1]])
+    costs = np.array([[2.0, np.inf], [2.0, np.inf], [np.inf, np.inf]])
+    assert greedy_walk_length(neighbors, costs) == (3.0, 3)
 
 
 # --- heuristics.py -------------------------------------------------------------------------
