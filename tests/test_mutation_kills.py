@@ -41,6 +41,7 @@ from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
+from acokit_plugins.dead_end_penalty import dead_end_moves
 from acokit_plugins.elitist import Elitist
 from acokit_plugins.estimates import greedy_walk_length, length_estimate
 from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
@@ -1177,6 +1178,43 @@ def test_adaptive_q0_over_two_iterations_is_start_then_end():
     ``<= 2`` (q0_start both times)."""
     assert linear_q0(0.25, 0.75, 0, 2) == 0.25
     assert linear_q0(0.25, 0.75, 1, 2) == 0.75
+
+
+# --- dead_end_penalty.py --------------------------------------------------------------------
+# dead_end_moves: for a kernel that does not count dead ends itself, the last move of each
+# failed walk whose last cell has no move to a cell off its route.
+
+
+def _walks(*routes, success=False):
+    width = max(len(r) for r in routes) + 1
+    return SimpleNamespace(success=np.full(len(routes), success),
+                           sizes=np.array([len(r) for r in routes]),
+                           routes=np.array([list(r) + [-1] * (width - len(r)) for r in routes]))  # fmt: skip
+
+
+def test_a_failed_walk_of_one_move_into_a_dead_end_reports_that_move():
+    """Row ``..@.``, start x = 0: the failed walk 0, 1 ends at cell 1, whose moves lead back
+    to cell 0 (on the route) or into the wall: a dead end, reported as the move 0 -> 1 (node 0,
+    slot east: edge 0). Kills dead_end_penalty.py line 25 ``sizes >= 2`` -> ``> 2`` and ->
+    ``>= 3`` (a walk of one move left out) and line 32 ``routes >= 0`` -> ``> 0`` and ->
+    ``>= 1`` (cell 0 not counted as on the route: the move back looks open)."""
+    p = problem_of("..@.", (0, 0), (3, 0))
+    assert dead_end_moves(p, _walks([0, 1])).tolist() == [DIRS.index((1, 0))]
+
+
+def test_a_failed_walk_that_can_still_move_into_node_0_is_not_at_a_dead_end():
+    """Row ``...@.``, start x = 2: the failed walk 2, 1 (a step limit) ends at cell 1, which
+    can still move west into cell 0, off the route: no dead end. Kills dead_end_penalty.py
+    line 37 ``targets >= 0`` -> ``> 0`` and -> ``>= 1`` (a move into node 0 taken as closed)."""
+    p = problem_of("...@.", (2, 0), (4, 0))
+    assert dead_end_moves(p, _walks([2, 1])).tolist() == []
+
+
+def test_successful_walks_report_no_dead_end():
+    """Every walk reached the goal: no move is reported. Kills dead_end_penalty.py line 27
+    ``np.empty(0, ...)`` -> ``np.empty(1, ...)`` (one move of whatever the memory held)."""
+    p = problem_of("...", (0, 0), (2, 0))
+    assert dead_end_moves(p, _walks([0, 1, 2], success=True)).size == 0
 
 
 # --- elitist.py ----------------------------------------------------------------------------
