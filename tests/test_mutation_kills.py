@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+from collections import namedtuple
 from types import SimpleNamespace
 
 import numpy as np
@@ -56,6 +57,7 @@ from acokit_plugins.mmas import (
 )
 from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
+from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -1215,6 +1217,87 @@ def test_successful_walks_report_no_dead_end():
     ``np.empty(0, ...)`` -> ``np.empty(1, ...)`` (one move of whatever the memory held)."""
     p = problem_of("...", (0, 0), (2, 0))
     assert dead_end_moves(p, _walks([0, 1, 2], success=True)).size == 0
+
+
+# --- rules.py: look-ahead and heterogeneous --------------------------------------------------
+# The two weight functions called from Python with hand-made walk contexts (namedtuples of
+# the fields they read; ``visited[k, node + pad]`` as in the grid kernel, pad 1).
+
+_LookCtx = namedtuple("_LookCtx", "neighbors goal visited pad table turn")
+_OwnCtx = namedtuple("_OwnCtx", "neighbors visited pad tau eta eta_beta turn")
+_Depth = namedtuple("_Depth", "depth_weight")
+
+
+def _look_ahead_ctx():
+    """Five nodes, node 4 the goal, three slots each (-1: no move); ``table`` holds each
+    move's tau^alpha eta^beta (the 13 on node 0's missing slot must never count). Ant 0 has
+    visited nothing, ant 1 the nodes 2 and 3."""
+    neighbors = np.array([[1, 3, -1], [0, 2, -1], [1, 3, 4], [0, 2, 4], [2, 3, -1]], np.int32)
+    table = np.array([[11, 5, 13], [2, 3, 17], [7, 0.5, 0.25], [19, 0.75, 1.5], [29, 31, 37]],
+                     dtype=np.float64)  # fmt: skip
+    visited = np.zeros((2, 6), dtype=np.bool_)
+    visited[1, [2 + 1, 3 + 1]] = True
+    return _LookCtx(neighbors, 4, visited, 1, table, np.ones((3, 3)))
+
+
+def test_look_ahead_weight_by_hand():
+    """w_ij (max_l w_jl)^depth_weight over the moves l from j to unvisited nodes other than i
+    (any move from the goal counts). Ant 0: 1 -> 0: from 0 only 0 -> 3 (5; 0 -> 1 goes back,
+    the 13 is no move): 2 x 5 = 10, with depth_weight 2: 2 x 25 = 50; 2 -> 3: from 3 the move
+    into node 0 (19) beats 3 -> 4 (1.5): 0.5 x 19 = 9.5; node 0's missing slot: 0. Ant 1
+    (2 and 3 visited): 1 -> 0 is a pocket (0 -> 3 visited): 0; 2 -> 4, the goal: its move to
+    the visited node 3 (31) counts: 0.25 x 31 = 7.75.
+    Kills rules.py line 28 ``j < 0`` -> ``<= 0`` and -> ``< 1`` (the move into node 0), line 29
+    ``return 0.0`` -> ``1.0``, line 30 ``best = 0.0`` -> ``1.0`` (the pocket), line 33's
+    ``t >= 0`` -> ``> 0`` and -> ``>= 1``, each ``and`` -> ``or``, ``or`` -> ``and``, ``not``
+    dropped, ``t + pad`` -> ``t - pad`` and ``j == goal`` -> ``!=``, and line 36
+    ``best**depth_weight`` -> ``best * depth_weight``."""
+    ctx, one, two = _look_ahead_ctx(), _Depth(1.0), _Depth(2.0)
+    assert _look_ahead_weight(ctx, one, None, 0, 1, 0, 0) == 10.0
+    assert _look_ahead_weight(ctx, two, None, 0, 1, 0, 0) == 50.0
+    assert _look_ahead_weight(ctx, one, None, 0, 2, 0, 1) == 9.5
+    assert _look_ahead_weight(ctx, one, None, 0, 0, 0, 2) == 0.0
+    assert _look_ahead_weight(ctx, one, None, 1, 1, 0, 0) == 0.0
+    assert _look_ahead_weight(ctx, one, None, 1, 2, 0, 2) == 7.75
+
+
+def test_heterogeneous_weight_uses_the_ants_own_exponents_by_hand():
+    """A path 0 - 1 - 2. Ant 0 (alpha 2, beta 3) at node 1 moving to node 0: tau 3, eta 0.5,
+    edge factors 1.5, turn 2: 3^2 x 0.5^3 x 1.5 x 2 = 3.375. Ant 1 has visited node 2: its
+    move 1 -> 2 weighs 0. Kills rules.py line 72 ``t < 0`` -> ``<= 0`` and -> ``< 1`` (the
+    move into node 0), ``t + pad`` -> ``t - pad`` and ``or`` -> ``and``, line 77 ``tau **
+    alpha`` -> ``tau * alpha`` and ``eta ** beta`` -> ``eta * beta``, and line 78 ``eta_beta *
+    turn`` -> ``/``."""
+    exponents = np.zeros(2, dtype=[("alpha", "f8"), ("beta", "f8")])
+    exponents[0], exponents[1] = (2.0, 3.0), (1.0, 1.0)
+    visited = np.zeros((2, 4), dtype=np.bool_)
+    visited[1, 2 + 1] = True
+    ctx = _OwnCtx(np.array([[1, -1], [0, 2], [1, -1]], np.int32), visited, 1, np.full((3, 2), 3.0),
+                  np.full((3, 2), 0.5), np.full((3, 2), 1.5), np.full((2, 2), 2.0))  # fmt: skip
+    assert _own_weight(ctx, None, exponents, 0, 1, 0, 0) == 3.375
+    assert _own_weight(ctx, None, exponents, 1, 1, 0, 1) == 0.0
+
+
+def test_heterogeneous_ranges_may_be_one_value_but_not_reversed():
+    """alpha_low = alpha_high (every ant the same alpha) is a valid range; alpha_low above
+    alpha_high, or beta_low above beta_high, is a one-line ConfigError. Kills rules.py line
+    111 ``low > high`` -> ``>=`` and line 110's loop over nothing (no check at all)."""
+    assert Heterogeneous(alpha_low=1.0, alpha_high=1.0, beta_low=3.0, beta_high=3.0)
+    with pytest.raises(acokit.ConfigError, match="'alpha_low' of plugin 'heterogeneous'"):
+        Heterogeneous(alpha_low=2.0, alpha_high=1.0)
+    with pytest.raises(acokit.ConfigError, match="'beta_low' of plugin 'heterogeneous'"):
+        Heterogeneous(beta_low=5.0, beta_high=4.0)
+
+
+def test_heterogeneous_rule_leaves_the_heuristic_out_of_the_shared_table():
+    """Each ant raises eta to its own beta, so the table the kernel builds must hold the edge
+    factors alone: the rule's construction part has beta 0 (ctx.eta_beta = eta^0 x edge).
+    Kills rules.py line 124 ``beta=0.0`` -> ``1.0`` (eta counted twice)."""
+    p = problem_of("...", (0, 0), (2, 0))
+    variant = acokit.catalogue().get_variant("as").with_plugin(("heterogeneous", {}))
+    colony = Colony.build(p, variant, 2, 1, 0)
+    colony.initialize()
+    assert colony.plugins["heterogeneous"].acokit_construction(colony).beta == 0.0
 
 
 # --- elitist.py ----------------------------------------------------------------------------
