@@ -42,10 +42,13 @@ from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
+from acokit_plugins.bwas import BestWorst
 from acokit_plugins.dead_end_penalty import dead_end_moves
 from acokit_plugins.elitist import Elitist
 from acokit_plugins.estimates import greedy_walk_length, length_estimate
 from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
+from acokit_plugins.ihmaco import IhmacoFitness, IhmacoTurn, _shrink_before, start_goal_heading
+from acokit_plugins.ihmaco import _end as _ihmaco_end
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
 from acokit_plugins.mmas import (
@@ -1180,6 +1183,201 @@ def test_adaptive_q0_over_two_iterations_is_start_then_end():
     ``<= 2`` (q0_start both times)."""
     assert linear_q0(0.25, 0.75, 0, 2) == 0.25
     assert linear_q0(0.25, 0.75, 1, 2) == 0.75
+
+
+# --- ihmaco.py (code-derived: rps/aco/ihmaco.py, as the module says) -------------------------
+
+_IHMACO_ANT = [("q0", "f8"), ("arrived", "f8"), ("length", "f8"), ("turns", "f8")]
+_EndCtx = namedtuple("_EndCtx", "success sizes slots")
+
+
+def test_ihmaco_shrink_counts_a_walk_that_only_ties_the_iteration_best_as_no_improvement():
+    """Ants 0, 1, 2 all arrive with length 5 and 2 turns: ant 0 improves the iteration best,
+    ants 1 and 2 only tie it (neither shorter nor, at equal length, fewer turns): 2 ants of
+    a colony of 2 did not improve, more than half, so ant 3 starts with q0 x epsilon = 0.1.
+    Kills ihmaco.py line 55 ``length < best_length`` -> ``<=`` and ``turns < best_turns`` ->
+    ``<=`` (a tie counted as an improvement: factor 1)."""
+    ants = np.zeros(4, dtype=_IHMACO_ANT)
+    ants["arrived"], ants["length"], ants["turns"] = 1.0, 5.0, 2.0
+    assert _shrink_before(ants, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
+
+
+def test_ihmaco_records_each_ants_length_turns_and_arrival_by_hand():
+    """Ant 0 reached the goal by the slots 0, 0, 2 (east, east, south: length 3, one turn, at
+    the third move); ant 1 failed after one diagonal move (slot 1: sqrt 2, no turn). Kills
+    ihmaco.py line 76 ``else 0.0`` -> ``else 1.0`` (a failed ant recorded as arrived), line
+    77 ``length = 0.0`` -> ``1.0``, line 78 ``range(1, ...)`` -> ``range(2, ...)`` (the first
+    move left out) and line 81 ``slots[k, i - 1]`` -> ``slots[k, i + 1]`` (two turns)."""
+    slots = np.array([[-1, 0, 0, 2, -1, -1], [-1, 1, -1, -1, -1, -1]], dtype=np.int32)
+    ctx = _EndCtx(np.array([True, False]), np.array([4, 2]), slots)
+    ants = np.zeros(2, dtype=_IHMACO_ANT)
+    _ihmaco_end(ctx, None, ants, 0)
+    _ihmaco_end(ctx, None, ants, 1)
+    assert ants[["arrived", "length", "turns"]].tolist() == [(1.0, 3.0, 1.0),
+                                                             (0.0, math.sqrt(2), 0.0)]  # fmt: skip
+
+
+def test_ihmaco_heading_straight_east_is_the_east_slot():
+    """Goal due east of the start (dy = 0): the heading is slot 0 (east), not "no heading".
+    Kills ihmaco.py line 137 ``dx == dy == 0`` -> ``dx != dy == 0``."""
+    assert start_goal_heading(problem_of("...", (0, 0), (2, 0))) == DIRS.index((1, 0))
+    assert start_goal_heading(problem_of("...", (1, 0), (1, 0))) is None
+
+
+def test_ihmaco_turn_factor_is_twice_t0_to_keep_the_heading():
+    """T0 = 0.5: keeping the heading (and the first move, the last row) 2 T0 = 1, any turn
+    T0 = 0.5. Kills ihmaco.py line 192 ``2.0 * self.T0`` -> ``2.0 / self.T0`` (4 here; the
+    same at the default T0 = 1)."""
+    turn = (
+        IhmacoTurn(T0=0.5)
+        .acokit_transition_factors(SimpleNamespace(problem=SimpleNamespace(n_slots=8)))
+        .turn
+    )
+    expected = np.full((9, 8), 0.5)
+    expected[np.arange(8), np.arange(8)] = 1.0
+    expected[8] = 1.0
+    assert turn.tolist() == expected.tolist()
+
+
+def test_ihmaco_fitness_deposit_is_q_over_w1_l_plus_w2_turns_below_one_too():
+    """Q / (w1 L + w2 Turns) with Q = 2, w1 = 0.5, w2 = 1: L = 1, no turn: 2 / 0.5 = 4;
+    L = 2, 1 turn: 2 / 2 = 1. Kills ihmaco.py line 215 ``np.maximum(..., 1e-12)`` ->
+    ``1.000000000001`` (a fitness below 1 raised to 1)."""
+    amount = IhmacoFitness(Q=2.0, w1=0.5, w2=1.0).acokit_deposit_amount(
+        None, np.array([1.0, 2.0]), np.array([0, 1])
+    )
+    assert amount.tolist() == [4.0, 1.0]
+
+
+# --- bwas.py -------------------------------------------------------------------------------
+# BWAS (ACO_VARIANTS.md 2.6): the worst walk's edges off the best path evaporate once more; a
+# restart when few are off it; else the mutation: round(rate n / 2) random moves get
+# +-4 mean(tau on the best path) (t - t_restart) / (K - t_restart), floored at EPSILON = 1e-12.
+# The random choices come from a stand-in generator that returns the moves and draws named.
+
+
+class _ChosenDraws:
+    """``colony.rng`` stand-in: ``choice`` returns ``existing[picks]`` (and checks the size
+    asked), ``random`` returns ``draws``."""
+
+    def __init__(self, picks, draws):
+        self.picks, self.draws = picks, draws
+
+    def choice(self, existing, size):
+        assert size == len(self.picks)
+        return existing[self.picks]
+
+    def random(self, count):
+        assert count == len(self.draws)
+        return np.array(self.draws)
+
+
+def _bwas_colony(best, iteration, n_iterations, rng, text="..."):
+    p = problem_of(text, (0, 0), (len(text) - 1, 0))
+    tau = np.ones((p.n_nodes, 8))
+    tau.reshape(-1)[p.edges_of(np.array(best))] = 2.0  # mean on the best path: 2
+    return SimpleNamespace(problem=p, tau=tau, rng=rng, iteration=iteration,
+                           n_iterations=n_iterations,
+                           best=Solution(np.array(best, dtype=np.int32), 1.0, 0))  # fmt: skip
+
+
+def test_bwas_mutation_by_hand_after_restarts():
+    """Row of three cells (moves 0: 0->1, 8: 1->2, 12: 1->0, 20: 2->1), best path 0, 1, 2.
+    Restarts at 1, 2, 3; iteration 7 of 11: elapsed (7 - 3) / (11 - 3) = 0.5, strength
+    4 x 2 x 0.5 = 4; rate 8/3: round(8/3 x 3 / 2) = 4 moves, here 12, 12, 0, 20 with draws
+    0.25, 0.5, 0.75, 0.125: signs +, -, -, + (a draw of exactly 0.5 is the minus half).
+    tau 12: 1 + 4 - 4 = 1; tau 0: 2 - 4, floored at 1e-12; tau 20: 1 + 4 = 5; tau 8 stays 2.
+    Kills bwas.py line 16 ``EPSILON = 1e-12`` -> ``1.000000000001``, line 84 ``not`` dropped,
+    line 87 ``neighbors >= 0`` -> ``> 0`` and -> ``>= 1``, line 88 ``/ 2`` -> ``/ 3`` and ->
+    ``* 2``, line 91 ``restarts[-1]`` -> ``[+1]`` and -> ``[-2]``, line 92 ``iteration -
+    since`` -> ``+``, ``n_iterations - since`` -> ``+`` and ``/ max(...)`` -> ``*``, line 94
+    ``4.0 *`` -> ``4.0 /`` and -> ``5.0``, and line 96 ``< 0.5`` -> ``<= 0.5`` and -> ``<
+    1.5``, ``1.0`` -> ``2.0``, ``-1.0`` -> ``+1.0`` and -> ``-2.0``."""
+    draws = _ChosenDraws([2, 2, 0, 3], [0.25, 0.5, 0.75, 0.125])
+    colony = _bwas_colony([0, 1, 2], 7, 11, draws)
+    plugin = BestWorst(mutation_rate=8 / 3)
+    plugin.restarts = [1, 2, 3]
+    expected = colony.tau.reshape(-1).copy()
+    expected[[12, 0, 20]] = 1.0, 1e-12, 5.0
+    plugin._mutate(colony)
+    assert colony.tau.reshape(-1).tolist() == expected.tolist()
+
+
+def test_bwas_mutation_before_any_restart_counts_from_iteration_0():
+    """mutate_before_restart, no restart yet: elapsed = 2 / 4 at iteration 2 of 4; best path
+    0, 1 (one move, tau 2): strength 4 x 2 x 0.5 = 4; rate 2/3: round(2/3 x 3 / 2) = 1 move,
+    here 8 (1 -> 2), draw 0.25: tau 8 = 1 + 4 = 5. Kills bwas.py line 91 ``else 0`` -> ``else
+    1`` (elapsed 1/3), line 84 ``route.size < 2`` -> ``<= 2`` and -> ``< 3`` (a one-move best
+    path never mutates) and line 89 ``count == 0`` -> ``== 1``."""
+    colony = _bwas_colony([0, 1], 2, 4, _ChosenDraws([1], [0.25]))
+    BestWorst(mutation_rate=2 / 3, mutate_before_restart=True)._mutate(colony)
+    expected = np.ones(3 * 8)
+    expected[0], expected[8] = 2.0, 5.0
+    assert colony.tau.reshape(-1).tolist() == expected.tolist()
+
+
+def test_bwas_mutation_of_a_problem_with_a_single_move():
+    """A hand-made problem of two nodes and one move (0 -> 1, tau 2): rate 1, one move
+    mutated, strength 4 x 2 x 1/2 at iteration 1 of 2: tau 2 + 4 = 6. Kills bwas.py line 89
+    ``existing.size == 0`` -> ``== 1``."""
+    problem = SimpleNamespace(neighbors=np.array([[1, -1], [-1, -1]]), n_nodes=2,
+                              edges_of=lambda route: np.array([0]))  # fmt: skip
+    colony = SimpleNamespace(problem=problem, tau=np.array([[2.0, 1.0], [1.0, 1.0]]),
+                             rng=_ChosenDraws([0], [0.25]), iteration=1, n_iterations=2,
+                             best=Solution(np.array([0, 1], dtype=np.int32), 1.0, 0))  # fmt: skip
+    BestWorst(mutation_rate=1.0, mutate_before_restart=True)._mutate(colony)
+    assert colony.tau.tolist() == [[6.0, 1.0], [1.0, 1.0]]
+
+
+def test_bwas_mutation_of_a_problem_without_moves_does_nothing():
+    """No move exists (a hand-made problem): nothing to mutate, nothing drawn, whatever the
+    rate. Kills bwas.py line 89 ``count == 0 or existing.size == 0`` -> ``and`` (a choice
+    among no moves: numpy's ValueError)."""
+    problem = SimpleNamespace(neighbors=np.full((2, 2), -1), n_nodes=2,
+                              edges_of=lambda route: np.array([0]))  # fmt: skip
+    colony = SimpleNamespace(problem=problem, tau=np.ones((2, 2)), iteration=1, n_iterations=2,
+                             rng=np.random.default_rng(0),
+                             best=Solution(np.array([0, 1], dtype=np.int32), 1.0, 0))  # fmt: skip
+    BestWorst(mutation_rate=1.0, mutate_before_restart=True)._mutate(colony)
+    assert colony.tau.tolist() == [[1.0, 1.0], [1.0, 1.0]]
+
+
+def _bwas_after_deposit(best, worst, restart_distance, text="..."):
+    """One best-worst update (no mutation: no restart yet); returns (restarted, tau)."""
+    colony = _bwas_colony(best, 4, 10, None, text)
+    plugin = BestWorst(restart_distance=restart_distance, rho=0.5)
+    plugin.acokit_initialize(SimpleNamespace(tau=np.full_like(colony.tau, 3.0)))
+    walks = SimpleNamespace(ranked=lambda: np.array([0]),
+                            solution=lambda k: Solution(np.array(worst, np.int32), 2.0, 0))  # fmt: skip
+    plugin.acokit_after_deposit(colony, walks)
+    return plugin.restarts == [4], colony.tau.reshape(-1)
+
+
+def test_bwas_restarts_when_fewer_than_the_distance_of_the_best_paths_edges_differ():
+    """Restart when the worst walk's edges off the best path are fewer than restart_distance
+    x the best path's edge count (ACOTSP's 5 % of n, per edge of the best path here). Best 0,
+    1, 2 (2 edges), worst 0, 1, 0 (1 edge off it): at 0.75, 1 < 1.5: restart (every move back
+    to its initial 3); at 0.5, 1 < 1 fails: no restart, the off edge 12 evaporates once more
+    (x 0.5). Best 0, 1 (1 edge), worst 1, 2 (edge 8 off it), at 0.75: 1 < 0.75 fails. Kills
+    bwas.py line 76 ``route.size - 1`` -> ``- 2`` and ``max(..., 1)`` -> ``2``, and line 77
+    ``<`` -> ``<=`` and ``restart_distance * best_edges`` -> ``/``."""
+    restarted, tau = _bwas_after_deposit([0, 1, 2], [0, 1, 0], 0.75)
+    assert restarted and (tau == 3.0).all()
+    restarted, tau = _bwas_after_deposit([0, 1, 2], [0, 1, 0], 0.5)
+    assert not restarted and tau[12] == 0.5 and tau[[0, 8]].tolist() == [2.0, 2.0]
+    restarted, tau = _bwas_after_deposit([0, 1], [1, 2], 0.75)
+    assert not restarted and tau[8] == 0.5 and tau[0] == 2.0
+
+
+def test_bwas_update_of_an_iteration_without_a_successful_walk_does_nothing():
+    """A best so far exists but no walk of this iteration succeeded: no worst walk, nothing
+    changes. Kills bwas.py line 71 ``best is None or ranked.size == 0`` -> ``and``."""
+    colony = _bwas_colony([0, 1, 2], 4, 10, None)
+    before = colony.tau.copy()
+    plugin = BestWorst()
+    plugin.acokit_initialize(colony)
+    plugin.acokit_after_deposit(colony, SimpleNamespace(ranked=lambda: np.array([], np.int64)))
+    assert plugin.restarts == [] and (colony.tau == before).all()
 
 
 # --- dead_end_penalty.py --------------------------------------------------------------------
