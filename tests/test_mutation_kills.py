@@ -1385,7 +1385,7 @@ def test_bwas_update_of_an_iteration_without_a_successful_walk_does_nothing():
 # failed walk whose last cell has no move to a cell off its route.
 
 
-def _walks(*routes, success=False):
+def _failed_walks(*routes, success=False):
     width = max(len(r) for r in routes) + 1
     return SimpleNamespace(success=np.full(len(routes), success),
                            sizes=np.array([len(r) for r in routes]),
@@ -1399,7 +1399,7 @@ def test_a_failed_walk_of_one_move_into_a_dead_end_reports_that_move():
     ``>= 3`` (a walk of one move left out) and line 32 ``routes >= 0`` -> ``> 0`` and ->
     ``>= 1`` (cell 0 not counted as on the route: the move back looks open)."""
     p = problem_of("..@.", (0, 0), (3, 0))
-    assert dead_end_moves(p, _walks([0, 1])).tolist() == [DIRS.index((1, 0))]
+    assert dead_end_moves(p, _failed_walks([0, 1])).tolist() == [DIRS.index((1, 0))]
 
 
 def test_a_failed_walk_that_can_still_move_into_node_0_is_not_at_a_dead_end():
@@ -1407,14 +1407,14 @@ def test_a_failed_walk_that_can_still_move_into_node_0_is_not_at_a_dead_end():
     can still move west into cell 0, off the route: no dead end. Kills dead_end_penalty.py
     line 37 ``targets >= 0`` -> ``> 0`` and -> ``>= 1`` (a move into node 0 taken as closed)."""
     p = problem_of("...@.", (2, 0), (4, 0))
-    assert dead_end_moves(p, _walks([2, 1])).tolist() == []
+    assert dead_end_moves(p, _failed_walks([2, 1])).tolist() == []
 
 
 def test_successful_walks_report_no_dead_end():
     """Every walk reached the goal: no move is reported. Kills dead_end_penalty.py line 27
     ``np.empty(0, ...)`` -> ``np.empty(1, ...)`` (one move of whatever the memory held)."""
     p = problem_of("...", (0, 0), (2, 0))
-    assert dead_end_moves(p, _walks([0, 1, 2], success=True)).size == 0
+    assert dead_end_moves(p, _failed_walks([0, 1, 2], success=True)).size == 0
 
 
 # --- rules.py: look-ahead and heterogeneous --------------------------------------------------
