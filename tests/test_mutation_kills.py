@@ -47,7 +47,13 @@ from acokit_plugins.dead_end_penalty import dead_end_moves
 from acokit_plugins.elitist import Elitist
 from acokit_plugins.estimates import greedy_walk_length, length_estimate
 from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
-from acokit_plugins.ihmaco import IhmacoFitness, IhmacoTurn, _shrink_before, start_goal_heading
+from acokit_plugins.ihmaco import (
+    IhmacoEvaporation,
+    IhmacoFitness,
+    IhmacoTurn,
+    _shrink_before,
+    start_goal_heading,
+)
 from acokit_plugins.ihmaco import _end as _ihmaco_end
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
@@ -1194,33 +1200,52 @@ _EndCtx = namedtuple("_EndCtx", "success sizes slots")
 def test_ihmaco_shrink_counts_a_walk_that_only_ties_the_iteration_best_as_no_improvement():
     """Ants 0, 1, 2 all arrive with length 5 and 2 turns: ant 0 improves the iteration best,
     ants 1 and 2 only tie it (neither shorter nor, at equal length, fewer turns): 2 ants of
-    a colony of 2 did not improve, more than half, so ant 3 starts with q0 x epsilon = 0.1.
-    Kills ihmaco.py line 55 ``length < best_length`` -> ``<=`` and ``turns < best_turns`` ->
-    ``<=`` (a tie counted as an improvement: factor 1)."""
+    a colony of 2 did not improve, more than half, so ant 3 starts with q0 x epsilon = 0.1
+    (in a colony of 4 the same 2 are half, not more: factor 1). The same when ant 0's length
+    is 5 + 4e-10 (equal to 1e-9, as lengths are compared), and when ant 1 failed after a
+    shorter partial walk (length 1: a failed ant improves nothing). Kills ihmaco.py line 55
+    ``length < best_length`` -> ``<=`` and ``turns < best_turns`` -> ``<=`` (a tie counted
+    as an improvement: factor 1), line 53 ``round(length, 9)`` -> ``round(length, 10)`` and
+    line 54 ``arrived > 0.0`` -> ``>= 0.0``."""
     ants = np.zeros(4, dtype=_IHMACO_ANT)
     ants["arrived"], ants["length"], ants["turns"] = 1.0, 5.0, 2.0
     assert _shrink_before(ants, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
+    assert _shrink_before(ants, 3, 4, 0.1) == 1.0
+    noisy = ants.copy()
+    noisy[0]["length"] = 5.0 + 4e-10
+    assert _shrink_before(noisy, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
+    failed = ants.copy()
+    failed[1]["arrived"], failed[1]["length"] = 0.0, 1.0
+    assert _shrink_before(failed, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
 
 
 def test_ihmaco_records_each_ants_length_turns_and_arrival_by_hand():
     """Ant 0 reached the goal by the slots 0, 0, 2 (east, east, south: length 3, one turn, at
-    the third move); ant 1 failed after one diagonal move (slot 1: sqrt 2, no turn). Kills
-    ihmaco.py line 76 ``else 0.0`` -> ``else 1.0`` (a failed ant recorded as arrived), line
-    77 ``length = 0.0`` -> ``1.0``, line 78 ``range(1, ...)`` -> ``range(2, ...)`` (the first
-    move left out) and line 81 ``slots[k, i - 1]`` -> ``slots[k, i + 1]`` (two turns)."""
-    slots = np.array([[-1, 0, 0, 2, -1, -1], [-1, 1, -1, -1, -1, -1]], dtype=np.int32)
-    ctx = _EndCtx(np.array([True, False]), np.array([4, 2]), slots)
-    ants = np.zeros(2, dtype=_IHMACO_ANT)
-    _ihmaco_end(ctx, None, ants, 0)
-    _ihmaco_end(ctx, None, ants, 1)
-    assert ants[["arrived", "length", "turns"]].tolist() == [(1.0, 3.0, 1.0),
-                                                             (0.0, math.sqrt(2), 0.0)]  # fmt: skip
+    the third move); ant 1 failed after one diagonal move (slot 1: sqrt 2, no turn); ant 2
+    arrived by 0, 2 (a turn at its second move). Kills ihmaco.py line 76 ``else 0.0`` ->
+    ``else 1.0`` (a failed ant recorded as arrived), line 77 ``length = 0.0`` -> ``1.0`` and
+    ``turns = 0.0`` -> ``1.0``, line 78 ``range(1, ...)`` -> ``range(2, ...)`` (the first move
+    left out) and line 81 ``slots[k, i - 1]`` -> ``slots[k, i + 1]`` (two turns), ``i > 1``
+    -> ``>=`` (the first move a turn) and -> ``i > 2`` (ant 2's turn missed)."""
+    slots = np.array([[-1, 0, 0, 2, -1, -1], [-1, 1, -1, -1, -1, -1], [-1, 0, 2, -1, -1, -1]],
+                     dtype=np.int32)  # fmt: skip
+    ctx = _EndCtx(np.array([True, False, True]), np.array([4, 2, 3]), slots)
+    ants = np.zeros(3, dtype=_IHMACO_ANT)
+    for k in range(3):
+        _ihmaco_end(ctx, None, ants, k)
+    assert ants[["arrived", "length", "turns"]].tolist() == [
+        (1.0, 3.0, 1.0), (0.0, math.sqrt(2), 0.0), (1.0, 2.0, 1.0)]  # fmt: skip
 
 
 def test_ihmaco_heading_straight_east_is_the_east_slot():
-    """Goal due east of the start (dy = 0): the heading is slot 0 (east), not "no heading".
-    Kills ihmaco.py line 137 ``dx == dy == 0`` -> ``dx != dy == 0``."""
+    """Goal due east of the start (dy = 0): the heading is slot 0 (east), not "no heading";
+    from (0, 2) to (2, 0): dx = +1, dy = -1 (y grows down), the north-east slot; from (2, 0)
+    to (0, 2) the south-west one. Kills ihmaco.py line 137 ``dx == dy == 0`` -> ``dx != dy ==
+    0``, lines 135-136 ``goal - start`` -> ``goal + start`` (dx +1, dy +1) and line 135
+    ``goal_xy[0]`` -> ``[1]`` and ``start_xy[0]`` -> ``[1]`` (dx 0)."""
     assert start_goal_heading(problem_of("...", (0, 0), (2, 0))) == DIRS.index((1, 0))
+    assert start_goal_heading(problem_of(OPEN3, (0, 2), (2, 0))) == DIRS.index((1, -1))
+    assert start_goal_heading(problem_of(OPEN3, (2, 0), (0, 2))) == DIRS.index((-1, 1))
     assert start_goal_heading(problem_of("...", (1, 0), (1, 0))) is None
 
 
@@ -1247,6 +1272,23 @@ def test_ihmaco_fitness_deposit_is_q_over_w1_l_plus_w2_turns_below_one_too():
         None, np.array([1.0, 2.0]), np.array([0, 1])
     )
     assert amount.tolist() == [4.0, 1.0]
+
+
+def test_ihmaco_evaporation_rate_is_capped_at_one():
+    """rho (1 + growth t / NC) with rho 0.9, growth 1 at the last iteration t = NC = 4 is
+    1.8: capped at 1 (all pheromone evaporates, none turns negative); at t = 1: 0.9 x 1.25 =
+    1.125, also 1; rho 0.2, growth 0.2, t = 2 of 4: 0.2 x 1.1 = 0.22. Kills ihmaco.py line 235
+    ``min(1.0, ...)`` -> ``min(2.0, ...)``."""
+    assert (
+        IhmacoEvaporation(rho=0.9, growth=1.0).rate(SimpleNamespace(iteration=3, n_iterations=4))
+        == 1.0
+    )
+    assert (
+        IhmacoEvaporation(rho=0.9, growth=1.0).rate(SimpleNamespace(iteration=0, n_iterations=4))
+        == 1.0
+    )
+    rate = IhmacoEvaporation(rho=0.2, growth=0.2).rate(SimpleNamespace(iteration=1, n_iterations=4))
+    assert rate == pytest.approx(0.22, rel=1e-15)
 
 
 # --- bwas.py -------------------------------------------------------------------------------
