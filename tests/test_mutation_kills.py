@@ -1225,8 +1225,9 @@ def test_ihmaco_records_each_ants_length_turns_and_arrival_by_hand():
     arrived by 0, 2 (a turn at its second move). Kills ihmaco.py line 76 ``else 0.0`` ->
     ``else 1.0`` (a failed ant recorded as arrived), line 77 ``length = 0.0`` -> ``1.0`` and
     ``turns = 0.0`` -> ``1.0``, line 78 ``range(1, ...)`` -> ``range(2, ...)`` (the first move
-    left out) and line 81 ``slots[k, i - 1]`` -> ``slots[k, i + 1]`` (two turns), ``i > 1``
-    -> ``>=`` (the first move a turn) and -> ``i > 2`` (ant 2's turn missed)."""
+    left out), line 81 ``slots[k, i - 1]`` -> ``slots[k, i + 1]`` and -> ``i - 2`` (two
+    turns), ``i > 1`` -> ``>=`` (the first move a turn) and -> ``i > 2`` (ant 2's turn
+    missed), and line 82 ``turns += 1.0`` -> ``2.0``."""
     slots = np.array([[-1, 0, 0, 2, -1, -1], [-1, 1, -1, -1, -1, -1], [-1, 0, 2, -1, -1, -1]],
                      dtype=np.int32)  # fmt: skip
     ctx = _EndCtx(np.array([True, False, True]), np.array([4, 2, 3]), slots)
