@@ -35,7 +35,7 @@ from acokit.experiments.stats import (
     mean_ranks,
     median_with_ci,
 )
-from acokit.grid import Grid, GridProblem
+from acokit.grid import SLOT_OF, Grid, GridProblem
 from acokit.stats_plots import critical_difference
 from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution
@@ -67,6 +67,7 @@ from acokit_plugins.mmas import (
 from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
+from acokit_plugins.scale import ProgressHeuristic, shortcut_routes
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -1161,6 +1162,35 @@ def test_goal_heuristic_on_a_one_cell_map_is_zero():
     p = problem_of(".", (0, 0), (0, 0))
     eta = GoalHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
     assert eta.shape == (1, 8) and not eta.any()
+
+
+# --- scale.py ------------------------------------------------------------------------------
+
+
+def test_progress_heuristic_on_a_one_cell_map_is_zero():
+    """One cell, start == goal: no moves, eta 0 everywhere (and no look-up of a second cell).
+    Kills scale.py line 193 ``np.where(legal, p.neighbors, 0)`` -> ``..., 1)`` (missing moves
+    then look up node 1, which a one-cell map lacks)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    eta = ProgressHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
+    assert eta.shape == (1, 8) and not eta.any()
+
+
+def test_shortcut_pulls_a_successful_route_after_a_failed_one():
+    """Open 3x3 map: walk 0 failed (left as it is), walk 1 went (0,0) -> (2,0) -> (2,2) round
+    two sides: pulled straight along the diagonal, (0,0), (1,1), (2,2); walk 2, three cells
+    (0,0), (1,0), (1,1): pulled to the one diagonal move. Kills scale.py line 94 ``continue``
+    -> ``break`` (the routes after a failed walk left unpulled), line 97 ``n < 3`` -> ``<=``
+    (a three-cell route never pulled) and line 60 ``moves >> slot`` -> ``<<`` (every line
+    but an eastward one blocked)."""
+    p = problem_of(OPEN3, (0, 0), (2, 2))
+    detour = [node(q, 3) for q in [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2)]]
+    corner = [node(q, 3) for q in [(0, 0), (1, 0), (1, 1)]] + [-1, -1]
+    routes = np.array([[0, 1, -1, -1, -1], detour, corner], dtype=np.int32)
+    sizes, success = np.array([2, 5, 3], dtype=np.int32), np.array([False, True, True])
+    shortcut_routes(routes, sizes, success, p.moves, 3, 8, 3, SLOT_OF, 1)
+    assert sizes.tolist() == [2, 3, 2]
+    assert routes.tolist() == [[0, 1, -1, -1, -1], [0, 4, 8, -1, -1], [0, 4, -1, -1, -1]]
 
 
 # --- pseudo_random.py ----------------------------------------------------------------------
