@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+from collections import namedtuple
 from types import SimpleNamespace
 
 import numpy as np
@@ -34,13 +35,26 @@ from acokit.experiments.stats import (
     mean_ranks,
     median_with_ci,
 )
-from acokit.grid import Grid, GridProblem
+from acokit.grid import SLOT_OF, Grid, GridProblem
 from acokit.stats_plots import critical_difference
 from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
 from acokit_plugins.adpi import ADPI
 from acokit_plugins.ant_system import InverseLength
+from acokit_plugins.bwas import BestWorst
+from acokit_plugins.dead_end_penalty import dead_end_moves
+from acokit_plugins.elitist import Elitist
+from acokit_plugins.estimates import greedy_walk_length, length_estimate
+from acokit_plugins.heuristics import EdgeHeuristic, GoalHeuristic
+from acokit_plugins.ihmaco import (
+    IhmacoEvaporation,
+    IhmacoFitness,
+    IhmacoTurn,
+    _shrink_before,
+    start_goal_heading,
+)
+from acokit_plugins.ihmaco import _end as _ihmaco_end
 from acokit_plugins.init_strategies import IhmacoInit, InverseDistanceInit, MsaacoInit, NcaacoInit
 from acokit_plugins.ltos import LTOS, reparent_routes
 from acokit_plugins.mmas import (
@@ -50,7 +64,10 @@ from acokit_plugins.mmas import (
     options_along,
     tau_min_of,
 )
+from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
+from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
+from acokit_plugins.scale import ProgressHeuristic, shortcut_routes
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -819,6 +836,15 @@ def test_options_along_counts_moves_into_node_0_and_a_one_move_route():
     assert options_along(neighbors, np.array([1])) == 1.0
 
 
+def test_options_along_does_not_count_a_move_back_into_the_node_itself():
+    """Hand-made slots with a self-loop: node 0's moves are to 0 (itself, on the route) and to
+    1; node 1's to 0. Route 0, 1: at node 0 only the move to 1 leads off the route so far:
+    1 option. Kills mmas.py line 47 ``position[...] > arange`` -> ``>=`` (the node itself
+    counted: 2)."""
+    neighbors = np.array([[0, 1], [0, -1]])
+    assert options_along(neighbors, np.array([0, 1])) == 1.0
+
+
 def test_branching_factor_by_hand_with_missing_moves_ties_and_symmetric_pheromone():
     """lam = 0.5, per_node = 2. Row 0: moves 1, 5, 3.5 and a missing one (tau 9): cutoff
     1 + 0.5 (5 - 1) = 3, two moves above it (the missing one is not a move). Row 1: all 2,
@@ -1044,6 +1070,543 @@ def test_mmas_smoothing_moves_every_trail_half_way_to_tau_max_of_a_short_best():
     assert after[1][np.asarray(A_NEIGHBORS) >= 0].tolist() == pytest.approx(
         a_pattern(4.0, 2.2)[np.asarray(A_NEIGHBORS) >= 0].tolist(), abs=1e-12
     )
+
+
+# --- estimates.py --------------------------------------------------------------------------
+# L_hat, the length estimate the initial pheromone and MMAS's first tau_max scale by (ACOTSP's
+# L_nn; on a grid the octile distance start -> goal, ACO_VARIANTS.md 2.1 and 5).
+
+
+def test_grid_length_estimate_is_the_octile_distance_from_a_start_off_the_origin():
+    """Start (4, 1), goal (1, 3) on an open 5x4 map: dx = -3, dy = 2, so L_hat = 3 + 2 (sqrt 2
+    - 1) = 1 + 2 sqrt 2 over max(3, 2) = 3 moves. Kills estimates.py lines 32-33 ``goal -
+    start`` -> ``goal + start`` (dx 5, dy 4) and ``start_xy[0]`` -> ``start_xy[1]`` (dx 0)."""
+    p = problem_of("\n".join(["....."] * 4), (4, 1), (1, 3))
+    length, moves = length_estimate(p)
+    assert length == pytest.approx(1 + 2 * math.sqrt(2), rel=1e-15) and moves == 3
+
+
+def test_length_estimate_of_a_start_on_its_goal_is_one_move_of_length_one():
+    """One cell, start == goal: the octile distance is 0 and there are no costs at all, so
+    L_hat is the floor 1 and the move count its floor 1 (a positive estimate to divide by).
+    Kills estimates.py line 38 ``initial=1.0`` -> ``2.0`` and line 39 ``max(int(moves), 1)``
+    -> ``2``."""
+    assert length_estimate(problem_of(".", (0, 0), (0, 0))) == (1.0, 1)
+
+
+def test_length_estimate_is_at_least_the_shortest_positive_move():
+    """A problem of its own whose estimate is (0, 0) (coincident cities) and whose moves cost
+    0, 0.25 and inf: L_hat is raised to the shortest positive finite move, 0.25, and the move
+    count to 1. Kills estimates.py line 37 ``isfinite & (costs > 0)`` -> ``|`` and ``>= 0``
+    (the zero cost: L_hat 0) and ``> 1`` (no cost left: the floor 1)."""
+    problem = SimpleNamespace(length_estimate=lambda: (0.0, 0),
+                              costs=np.array([[0.0, 0.25, np.inf]]))  # fmt: skip
+    assert length_estimate(problem) == (0.25, 1)
+
+
+def test_nearest_neighbour_walk_by_hand():
+    """Four nodes on a line at 0, 10, 1, 3 (nodes 0, 1, 2, 3), each with the other three as
+    candidates, cost = distance. From node 0: the nearest unvisited is 2 (1), then 3 (2; node
+    0 at 1 is visited), then 1 (7): length 10 over all 4 nodes, (10, 4). Kills estimates.py
+    line 48 ``shape[0]`` -> ``shape[1]``, line 50 (start node 1, total 1, count 2), line 51
+    ``visited[0] = True`` -> ``False`` and -> ``visited[1]``, line 53 ``&`` -> ``|`` and
+    ``np.maximum(..., 0)`` -> ``1`` (the move 2 -> 0 open while node 1 is not visited), line
+    54 ``not`` dropped, line 59 ``visited[node] = True`` -> ``False``, line 60 ``count += 2``
+    and line 61 ``total * n / count`` -> ``/ n`` and -> ``* count``."""
+    x = np.array([0.0, 10.0, 1.0, 3.0])
+    neighbors = np.array([[j for j in range(4) if j != i] for i in range(4)])
+    costs = np.abs(x[neighbors] - x[:, None])
+    assert greedy_walk_length(neighbors, costs) == (10.0, 4)
+
+
+@pytest.mark.timeout(10)
+def test_nearest_neighbour_walk_that_gets_stuck_is_scaled_to_every_node():
+    """Node 0 <-> 1 (cost 2), node 2 unreachable: the walk 0, 1 stops after 2 of 3 nodes and
+    its length 2 is scaled by 3 / 2: (3, 3). Kills estimates.py line 55 ``break`` ->
+    ``continue`` (the stuck walk never ends)."""
+    neighbors = np.array([[1, -1], [0, -1], [-1, -1]])
+    costs = np.array([[2.0, np.inf], [2.0, np.inf], [np.inf, np.inf]])
+    assert greedy_walk_length(neighbors, costs) == (3.0, 3)
+
+
+# --- heuristics.py -------------------------------------------------------------------------
+
+
+def test_edge_heuristic_is_zero_where_one_over_the_cost_is_not_a_number():
+    """eta = 1 / d (PFACO eq. 4) for the costs 2, 0.5 and 4; a missing move (cost inf) and a
+    move of cost 0 (two coincident cities: 1/0 = inf) get 0. Kills heuristics.py line 23
+    ``np.where(np.isfinite(eta), eta, 0.0)`` -> ``..., 1.0)`` (1 for the zero-cost move)."""
+    costs = np.array([[2.0, 0.0, np.inf], [0.5, 4.0, np.inf]])
+    eta = EdgeHeuristic().acokit_heuristic(SimpleNamespace(problem=SimpleNamespace(costs=costs)))
+    assert eta.tolist() == [[0.5, 0.0, 0.0], [2.0, 0.25, 0.0]]
+
+
+def test_goal_heuristic_by_hand_on_a_row_of_three_with_the_goal_at_its_end():
+    """Cells x = 0, 1, 2 in a row, goal x = 2: eta = 1 / Euc(j, T) (ACO_VARIANTS.md 1.4),
+    100 for a move into T: 0 -> 1: 1; 1 -> 2 (the goal): 100; 1 -> 0: 1/2; 2 -> 1: 1; every
+    missing slot 0. Kills heuristics.py line 48 ``np.where(p.neighbors >= 0, eta, 0.0)`` ->
+    ``> 0`` and -> ``>= 1`` (the move into node 0 zeroed) and -> ``..., 1.0)`` (missing
+    moves 1)."""
+    p = problem_of("...", (0, 0), (2, 0))
+    expected = np.zeros((3, 8))
+    east, west = DIRS.index((1, 0)), DIRS.index((-1, 0))
+    expected[0, east], expected[1, east], expected[1, west], expected[2, west] = 1, 100, 0.5, 1
+    eta = GoalHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
+    assert eta.tolist() == expected.tolist()
+
+
+def test_goal_heuristic_on_a_one_cell_map_is_zero():
+    """One cell, start == goal: no moves, eta 0 everywhere (and no look-up of a second cell).
+    Kills heuristics.py line 45 ``np.where(p.neighbors >= 0, p.neighbors, 0)`` -> ``..., 1)``
+    (missing moves then look up node 1, which a one-cell map lacks)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    eta = GoalHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
+    assert eta.shape == (1, 8) and not eta.any()
+
+
+# --- scale.py ------------------------------------------------------------------------------
+
+
+def test_progress_heuristic_on_a_one_cell_map_is_zero():
+    """One cell, start == goal: no moves, eta 0 everywhere (and no look-up of a second cell).
+    Kills scale.py line 193 ``np.where(legal, p.neighbors, 0)`` -> ``..., 1)`` (missing moves
+    then look up node 1, which a one-cell map lacks)."""
+    p = problem_of(".", (0, 0), (0, 0))
+    eta = ProgressHeuristic().acokit_heuristic(SimpleNamespace(problem=p))
+    assert eta.shape == (1, 8) and not eta.any()
+
+
+def test_shortcut_pulls_a_successful_route_after_a_failed_one():
+    """Open 3x3 map: walk 0 failed (left as it is), walk 1 went (0,0) -> (2,0) -> (2,2) round
+    two sides: pulled straight along the diagonal, (0,0), (1,1), (2,2); walk 2, three cells
+    (0,0), (1,0), (1,1): pulled to the one diagonal move. Kills scale.py line 94 ``continue``
+    -> ``break`` (the routes after a failed walk left unpulled), line 97 ``n < 3`` -> ``<=``
+    (a three-cell route never pulled) and line 60 ``moves >> slot`` -> ``<<`` (every line
+    but an eastward one blocked)."""
+    p = problem_of(OPEN3, (0, 0), (2, 2))
+    detour = [node(q, 3) for q in [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2)]]
+    corner = [node(q, 3) for q in [(0, 0), (1, 0), (1, 1)]] + [-1, -1]
+    routes = np.array([[0, 1, -1, -1, -1], detour, corner], dtype=np.int32)
+    sizes, success = np.array([2, 5, 3], dtype=np.int32), np.array([False, True, True])
+    shortcut_routes(routes, sizes, success, p.moves, 3, 8, 3, SLOT_OF, 1)
+    assert sizes.tolist() == [2, 3, 2]
+    assert routes.tolist() == [[0, 1, -1, -1, -1], [0, 4, 8, -1, -1], [0, 4, -1, -1, -1]]
+
+
+# --- pseudo_random.py ----------------------------------------------------------------------
+
+
+def test_acs_local_tau0_is_the_mean_over_every_existing_move_including_those_into_node_0():
+    """A two-cell map: the moves 0 -> 1 (pheromone 1) and 1 -> 0 (pheromone 3), every other
+    slot missing (pheromone 7, never read): tau0_local = (1 + 3) / 2 = 2. Kills
+    pseudo_random.py line 21 ``neighbors >= 0`` -> ``> 0`` (the move into node 0 left out: 1)."""
+    p = problem_of("..", (0, 0), (1, 0))
+    tau = np.full((2, 8), 7.0)
+    tau[0, DIRS.index((1, 0))], tau[1, DIRS.index((-1, 0))] = 1.0, 3.0
+    assert mean_initial_pheromone(SimpleNamespace(problem=p, tau=tau)) == 2.0
+
+
+def test_acs_local_tau0_on_a_map_without_moves_is_zero():
+    """One cell, no move at all: no pheromone to average, tau0_local = 0. Kills
+    pseudo_random.py line 22 ``else 0.0`` -> ``else 1.0``."""
+    p = problem_of(".", (0, 0), (0, 0))
+    assert mean_initial_pheromone(SimpleNamespace(problem=p, tau=np.zeros((1, 8)))) == 0.0
+
+
+def test_adaptive_q0_over_two_iterations_is_start_then_end():
+    """A two-iteration run: q0_start at iteration 0, q0_end at iteration 1 (linear between the
+    first and the last iteration). Kills pseudo_random.py line 63 ``n_iterations <= 1`` ->
+    ``<= 2`` (q0_start both times)."""
+    assert linear_q0(0.25, 0.75, 0, 2) == 0.25
+    assert linear_q0(0.25, 0.75, 1, 2) == 0.75
+
+
+# --- ihmaco.py (code-derived: rps/aco/ihmaco.py, as the module says) -------------------------
+
+_IHMACO_ANT = [("q0", "f8"), ("arrived", "f8"), ("length", "f8"), ("turns", "f8")]
+_EndCtx = namedtuple("_EndCtx", "success sizes slots")
+
+
+def test_ihmaco_shrink_counts_a_walk_that_only_ties_the_iteration_best_as_no_improvement():
+    """Ants 0, 1, 2 all arrive with length 5 and 2 turns: ant 0 improves the iteration best,
+    ants 1 and 2 only tie it (neither shorter nor, at equal length, fewer turns): 2 ants of
+    a colony of 2 did not improve, more than half, so ant 3 starts with q0 x epsilon = 0.1
+    (in a colony of 4 the same 2 are half, not more: factor 1). The same when ant 0's length
+    is 5 + 4e-10 (equal to 1e-9, as lengths are compared), and when ant 1 failed after a
+    shorter partial walk (length 1: a failed ant improves nothing). Kills ihmaco.py line 55
+    ``length < best_length`` -> ``<=`` and ``turns < best_turns`` -> ``<=`` (a tie counted
+    as an improvement: factor 1), line 53 ``round(length, 9)`` -> ``round(length, 10)`` and
+    line 54 ``arrived > 0.0`` -> ``>= 0.0``."""
+    ants = np.zeros(4, dtype=_IHMACO_ANT)
+    ants["arrived"], ants["length"], ants["turns"] = 1.0, 5.0, 2.0
+    assert _shrink_before(ants, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
+    assert _shrink_before(ants, 3, 4, 0.1) == 1.0
+    noisy = ants.copy()
+    noisy[0]["length"] = 5.0 + 4e-10
+    assert _shrink_before(noisy, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
+    failed = ants.copy()
+    failed[1]["arrived"], failed[1]["length"] = 0.0, 1.0
+    assert _shrink_before(failed, 3, 2, 0.1) == pytest.approx(0.1, rel=1e-15)
+
+
+def test_ihmaco_records_each_ants_length_turns_and_arrival_by_hand():
+    """Ant 0 reached the goal by the slots 0, 0, 2 (east, east, south: length 3, one turn, at
+    the third move); ant 1 failed after one diagonal move (slot 1: sqrt 2, no turn); ant 2
+    arrived by 0, 2 (a turn at its second move). Kills ihmaco.py line 76 ``else 0.0`` ->
+    ``else 1.0`` (a failed ant recorded as arrived), line 77 ``length = 0.0`` -> ``1.0`` and
+    ``turns = 0.0`` -> ``1.0``, line 78 ``range(1, ...)`` -> ``range(2, ...)`` (the first move
+    left out), line 81 ``slots[k, i - 1]`` -> ``slots[k, i + 1]`` and -> ``i - 2`` (two
+    turns), ``i > 1`` -> ``>=`` (the first move a turn) and -> ``i > 2`` (ant 2's turn
+    missed), and line 82 ``turns += 1.0`` -> ``2.0``."""
+    slots = np.array([[-1, 0, 0, 2, -1, -1], [-1, 1, -1, -1, -1, -1], [-1, 0, 2, -1, -1, -1]],
+                     dtype=np.int32)  # fmt: skip
+    ctx = _EndCtx(np.array([True, False, True]), np.array([4, 2, 3]), slots)
+    ants = np.zeros(3, dtype=_IHMACO_ANT)
+    for k in range(3):
+        _ihmaco_end(ctx, None, ants, k)
+    assert ants[["arrived", "length", "turns"]].tolist() == [
+        (1.0, 3.0, 1.0), (0.0, math.sqrt(2), 0.0), (1.0, 2.0, 1.0)]  # fmt: skip
+
+
+def test_ihmaco_heading_straight_east_is_the_east_slot():
+    """Goal due east of the start (dy = 0): the heading is slot 0 (east), not "no heading";
+    from (0, 2) to (2, 0): dx = +1, dy = -1 (y grows down), the north-east slot; from (2, 0)
+    to (0, 2) the south-west one. Kills ihmaco.py line 137 ``dx == dy == 0`` -> ``dx != dy ==
+    0``, lines 135-136 ``goal - start`` -> ``goal + start`` (dx +1, dy +1) and line 135
+    ``goal_xy[0]`` -> ``[1]`` and ``start_xy[0]`` -> ``[1]`` (dx 0)."""
+    assert start_goal_heading(problem_of("...", (0, 0), (2, 0))) == DIRS.index((1, 0))
+    assert start_goal_heading(problem_of(OPEN3, (0, 2), (2, 0))) == DIRS.index((1, -1))
+    assert start_goal_heading(problem_of(OPEN3, (2, 0), (0, 2))) == DIRS.index((-1, 1))
+    assert start_goal_heading(problem_of("...", (1, 0), (1, 0))) is None
+
+
+def test_ihmaco_turn_factor_is_twice_t0_to_keep_the_heading():
+    """T0 = 0.5: keeping the heading (and the first move, the last row) 2 T0 = 1, any turn
+    T0 = 0.5. Kills ihmaco.py line 192 ``2.0 * self.T0`` -> ``2.0 / self.T0`` (4 here; the
+    same at the default T0 = 1)."""
+    turn = (
+        IhmacoTurn(T0=0.5)
+        .acokit_transition_factors(SimpleNamespace(problem=SimpleNamespace(n_slots=8)))
+        .turn
+    )
+    expected = np.full((9, 8), 0.5)
+    expected[np.arange(8), np.arange(8)] = 1.0
+    expected[8] = 1.0
+    assert turn.tolist() == expected.tolist()
+
+
+def test_ihmaco_fitness_deposit_is_q_over_w1_l_plus_w2_turns_below_one_too():
+    """Q / (w1 L + w2 Turns) with Q = 2, w1 = 0.5, w2 = 1: L = 1, no turn: 2 / 0.5 = 4;
+    L = 2, 1 turn: 2 / 2 = 1. Kills ihmaco.py line 215 ``np.maximum(..., 1e-12)`` ->
+    ``1.000000000001`` (a fitness below 1 raised to 1)."""
+    amount = IhmacoFitness(Q=2.0, w1=0.5, w2=1.0).acokit_deposit_amount(
+        None, np.array([1.0, 2.0]), np.array([0, 1])
+    )
+    assert amount.tolist() == [4.0, 1.0]
+
+
+def test_ihmaco_evaporation_rate_is_capped_at_one():
+    """rho (1 + growth t / NC) with rho 0.9, growth 1 at the last iteration t = NC = 4 is
+    1.8: capped at 1 (all pheromone evaporates, none turns negative); at t = 1: 0.9 x 1.25 =
+    1.125, also 1; rho 0.2, growth 0.2, t = 2 of 4: 0.2 x 1.1 = 0.22. Kills ihmaco.py line 235
+    ``min(1.0, ...)`` -> ``min(2.0, ...)``."""
+    assert (
+        IhmacoEvaporation(rho=0.9, growth=1.0).rate(SimpleNamespace(iteration=3, n_iterations=4))
+        == 1.0
+    )
+    assert (
+        IhmacoEvaporation(rho=0.9, growth=1.0).rate(SimpleNamespace(iteration=0, n_iterations=4))
+        == 1.0
+    )
+    rate = IhmacoEvaporation(rho=0.2, growth=0.2).rate(SimpleNamespace(iteration=1, n_iterations=4))
+    assert rate == pytest.approx(0.22, rel=1e-15)
+
+
+# --- bwas.py -------------------------------------------------------------------------------
+# BWAS (ACO_VARIANTS.md 2.6): the worst walk's edges off the best path evaporate once more; a
+# restart when few are off it; else the mutation: round(rate n / 2) random moves get
+# +-4 mean(tau on the best path) (t - t_restart) / (K - t_restart), floored at EPSILON = 1e-12.
+# The random choices come from a stand-in generator that returns the moves and draws named.
+
+
+class _ChosenDraws:
+    """``colony.rng`` stand-in: ``choice`` returns ``existing[picks]`` (and checks the size
+    asked), ``random`` returns ``draws``."""
+
+    def __init__(self, picks, draws):
+        self.picks, self.draws = picks, draws
+
+    def choice(self, existing, size):
+        assert size == len(self.picks)
+        return existing[self.picks]
+
+    def random(self, count):
+        assert count == len(self.draws)
+        return np.array(self.draws)
+
+
+def _bwas_colony(best, iteration, n_iterations, rng, text="..."):
+    p = problem_of(text, (0, 0), (len(text) - 1, 0))
+    tau = np.ones((p.n_nodes, 8))
+    tau.reshape(-1)[p.edges_of(np.array(best))] = 2.0  # mean on the best path: 2
+    return SimpleNamespace(problem=p, tau=tau, rng=rng, iteration=iteration,
+                           n_iterations=n_iterations,
+                           best=Solution(np.array(best, dtype=np.int32), 1.0, 0))  # fmt: skip
+
+
+def test_bwas_mutation_by_hand_after_restarts():
+    """Row of three cells (moves 0: 0->1, 8: 1->2, 12: 1->0, 20: 2->1), best path 0, 1, 2.
+    Restarts at 1, 2, 3; iteration 7 of 11: elapsed (7 - 3) / (11 - 3) = 0.5, strength
+    4 x 2 x 0.5 = 4; rate 8/3: round(8/3 x 3 / 2) = 4 moves, here 12, 12, 0, 20 with draws
+    0.25, 0.5, 0.75, 0.125: signs +, -, -, + (a draw of exactly 0.5 is the minus half).
+    tau 12: 1 + 4 - 4 = 1; tau 0: 2 - 4, floored at 1e-12; tau 20: 1 + 4 = 5; tau 8 stays 2.
+    Kills bwas.py line 16 ``EPSILON = 1e-12`` -> ``1.000000000001``, line 84 ``not`` dropped,
+    line 87 ``neighbors >= 0`` -> ``> 0`` and -> ``>= 1``, line 88 ``/ 2`` -> ``/ 3`` and ->
+    ``* 2``, line 91 ``restarts[-1]`` -> ``[+1]`` and -> ``[-2]``, line 92 ``iteration -
+    since`` -> ``+``, ``n_iterations - since`` -> ``+`` and ``/ max(...)`` -> ``*``, line 94
+    ``4.0 *`` -> ``4.0 /`` and -> ``5.0``, and line 96 ``< 0.5`` -> ``<= 0.5`` and -> ``<
+    1.5``, ``1.0`` -> ``2.0``, ``-1.0`` -> ``+1.0`` and -> ``-2.0``."""
+    draws = _ChosenDraws([2, 2, 0, 3], [0.25, 0.5, 0.75, 0.125])
+    colony = _bwas_colony([0, 1, 2], 7, 11, draws)
+    plugin = BestWorst(mutation_rate=8 / 3)
+    plugin.restarts = [1, 2, 3]
+    expected = colony.tau.reshape(-1).copy()
+    expected[[12, 0, 20]] = 1.0, 1e-12, 5.0
+    plugin._mutate(colony)
+    assert colony.tau.reshape(-1).tolist() == expected.tolist()
+
+
+def test_bwas_mutation_before_any_restart_counts_from_iteration_0():
+    """mutate_before_restart, no restart yet: elapsed = 2 / 4 at iteration 2 of 4; best path
+    0, 1 (one move, tau 2): strength 4 x 2 x 0.5 = 4; rate 2/3: round(2/3 x 3 / 2) = 1 move,
+    here 8 (1 -> 2), draw 0.25: tau 8 = 1 + 4 = 5. Kills bwas.py line 91 ``else 0`` -> ``else
+    1`` (elapsed 1/3), line 84 ``route.size < 2`` -> ``<= 2`` and -> ``< 3`` (a one-move best
+    path never mutates) and line 89 ``count == 0`` -> ``== 1``."""
+    colony = _bwas_colony([0, 1], 2, 4, _ChosenDraws([1], [0.25]))
+    BestWorst(mutation_rate=2 / 3, mutate_before_restart=True)._mutate(colony)
+    expected = np.ones(3 * 8)
+    expected[0], expected[8] = 2.0, 5.0
+    assert colony.tau.reshape(-1).tolist() == expected.tolist()
+
+
+def test_bwas_mutation_of_a_problem_with_a_single_move():
+    """A hand-made problem of two nodes and one move (0 -> 1, tau 2): rate 1, one move
+    mutated, strength 4 x 2 x 1/2 at iteration 1 of 2: tau 2 + 4 = 6. Kills bwas.py line 89
+    ``existing.size == 0`` -> ``== 1``."""
+    problem = SimpleNamespace(neighbors=np.array([[1, -1], [-1, -1]]), n_nodes=2,
+                              edges_of=lambda route: np.array([0]))  # fmt: skip
+    colony = SimpleNamespace(problem=problem, tau=np.array([[2.0, 1.0], [1.0, 1.0]]),
+                             rng=_ChosenDraws([0], [0.25]), iteration=1, n_iterations=2,
+                             best=Solution(np.array([0, 1], dtype=np.int32), 1.0, 0))  # fmt: skip
+    BestWorst(mutation_rate=1.0, mutate_before_restart=True)._mutate(colony)
+    assert colony.tau.tolist() == [[6.0, 1.0], [1.0, 1.0]]
+
+
+def test_bwas_mutation_of_a_problem_without_moves_does_nothing():
+    """No move exists (a hand-made problem): nothing to mutate, nothing drawn, whatever the
+    rate. Kills bwas.py line 89 ``count == 0 or existing.size == 0`` -> ``and`` (a choice
+    among no moves: numpy's ValueError)."""
+    problem = SimpleNamespace(neighbors=np.full((2, 2), -1), n_nodes=2,
+                              edges_of=lambda route: np.array([0]))  # fmt: skip
+    colony = SimpleNamespace(problem=problem, tau=np.ones((2, 2)), iteration=1, n_iterations=2,
+                             rng=np.random.default_rng(0),
+                             best=Solution(np.array([0, 1], dtype=np.int32), 1.0, 0))  # fmt: skip
+    BestWorst(mutation_rate=1.0, mutate_before_restart=True)._mutate(colony)
+    assert colony.tau.tolist() == [[1.0, 1.0], [1.0, 1.0]]
+
+
+def _bwas_after_deposit(best, worst, restart_distance, text="..."):
+    """One best-worst update (no mutation: no restart yet); returns (restarted, tau)."""
+    colony = _bwas_colony(best, 4, 10, None, text)
+    plugin = BestWorst(restart_distance=restart_distance, rho=0.5)
+    plugin.acokit_initialize(SimpleNamespace(tau=np.full_like(colony.tau, 3.0)))
+    walks = SimpleNamespace(ranked=lambda: np.array([0]),
+                            solution=lambda k: Solution(np.array(worst, np.int32), 2.0, 0))  # fmt: skip
+    plugin.acokit_after_deposit(colony, walks)
+    return plugin.restarts == [4], colony.tau.reshape(-1)
+
+
+def test_bwas_restarts_when_fewer_than_the_distance_of_the_best_paths_edges_differ():
+    """Restart when the worst walk's edges off the best path are fewer than restart_distance
+    x the best path's edge count (ACOTSP's 5 % of n, per edge of the best path here). Best 0,
+    1, 2 (2 edges), worst 0, 1, 0 (1 edge off it): at 0.75, 1 < 1.5: restart (every move back
+    to its initial 3); at 0.5, 1 < 1 fails: no restart, the off edge 12 evaporates once more
+    (x 0.5). Best 0, 1 (1 edge), worst 1, 2 (edge 8 off it), at 0.75: 1 < 0.75 fails. Kills
+    bwas.py line 76 ``route.size - 1`` -> ``- 2`` and ``max(..., 1)`` -> ``2``, and line 77
+    ``<`` -> ``<=`` and ``restart_distance * best_edges`` -> ``/``."""
+    restarted, tau = _bwas_after_deposit([0, 1, 2], [0, 1, 0], 0.75)
+    assert restarted and (tau == 3.0).all()
+    restarted, tau = _bwas_after_deposit([0, 1, 2], [0, 1, 0], 0.5)
+    assert not restarted and tau[12] == 0.5 and tau[[0, 8]].tolist() == [2.0, 2.0]
+    restarted, tau = _bwas_after_deposit([0, 1], [1, 2], 0.75)
+    assert not restarted and tau[8] == 0.5 and tau[0] == 2.0
+
+
+def test_bwas_update_of_an_iteration_without_a_successful_walk_does_nothing():
+    """A best so far exists but no walk of this iteration succeeded: no worst walk, nothing
+    changes. Kills bwas.py line 71 ``best is None or ranked.size == 0`` -> ``and``."""
+    colony = _bwas_colony([0, 1, 2], 4, 10, None)
+    before = colony.tau.copy()
+    plugin = BestWorst()
+    plugin.acokit_initialize(colony)
+    plugin.acokit_after_deposit(colony, SimpleNamespace(ranked=lambda: np.array([], np.int64)))
+    assert plugin.restarts == [] and (colony.tau == before).all()
+
+
+# --- dead_end_penalty.py --------------------------------------------------------------------
+# dead_end_moves: for a kernel that does not count dead ends itself, the last move of each
+# failed walk whose last cell has no move to a cell off its route.
+
+
+def _failed_walks(*routes, success=False):
+    width = max(len(r) for r in routes) + 1
+    return SimpleNamespace(success=np.full(len(routes), success),
+                           sizes=np.array([len(r) for r in routes]),
+                           routes=np.array([list(r) + [-1] * (width - len(r)) for r in routes]))  # fmt: skip
+
+
+def test_a_failed_walk_of_one_move_into_a_dead_end_reports_that_move():
+    """Row ``..@.``, start x = 0: the failed walk 0, 1 ends at cell 1, whose moves lead back
+    to cell 0 (on the route) or into the wall: a dead end, reported as the move 0 -> 1 (node 0,
+    slot east: edge 0). Kills dead_end_penalty.py line 25 ``sizes >= 2`` -> ``> 2`` and ->
+    ``>= 3`` (a walk of one move left out) and line 32 ``routes >= 0`` -> ``> 0`` and ->
+    ``>= 1`` (cell 0 not counted as on the route: the move back looks open)."""
+    p = problem_of("..@.", (0, 0), (3, 0))
+    assert dead_end_moves(p, _failed_walks([0, 1])).tolist() == [DIRS.index((1, 0))]
+
+
+def test_a_failed_walk_that_can_still_move_into_node_0_is_not_at_a_dead_end():
+    """Row ``...@.``, start x = 2: the failed walk 2, 1 (a step limit) ends at cell 1, which
+    can still move west into cell 0, off the route: no dead end. Kills dead_end_penalty.py
+    line 37 ``targets >= 0`` -> ``> 0`` and -> ``>= 1`` (a move into node 0 taken as closed)."""
+    p = problem_of("...@.", (2, 0), (4, 0))
+    assert dead_end_moves(p, _failed_walks([2, 1])).tolist() == []
+
+
+def test_successful_walks_report_no_dead_end():
+    """Every walk reached the goal: no move is reported. Kills dead_end_penalty.py line 27
+    ``np.empty(0, ...)`` -> ``np.empty(1, ...)`` (one move of whatever the memory held)."""
+    p = problem_of("...", (0, 0), (2, 0))
+    assert dead_end_moves(p, _failed_walks([0, 1, 2], success=True)).size == 0
+
+
+# --- rules.py: look-ahead and heterogeneous --------------------------------------------------
+# The two weight functions called from Python with hand-made walk contexts (namedtuples of
+# the fields they read; ``visited[k, node + pad]`` as in the grid kernel, pad 1).
+
+_LookCtx = namedtuple("_LookCtx", "neighbors goal visited pad table turn")
+_OwnCtx = namedtuple("_OwnCtx", "neighbors visited pad tau eta eta_beta turn")
+_Depth = namedtuple("_Depth", "depth_weight")
+
+
+def _look_ahead_ctx():
+    """Five nodes, node 4 the goal, three slots each (-1: no move); ``table`` holds each
+    move's tau^alpha eta^beta (the 13 on node 0's missing slot must never count). Ant 0 has
+    visited nothing, ant 1 the nodes 2 and 3."""
+    neighbors = np.array([[1, 3, -1], [0, 2, -1], [1, 3, 4], [0, 2, 4], [2, 3, -1]], np.int32)
+    table = np.array([[11, 5, 13], [2, 3, 17], [7, 0.5, 0.25], [19, 0.75, 1.5], [29, 31, 37]],
+                     dtype=np.float64)  # fmt: skip
+    visited = np.zeros((2, 6), dtype=np.bool_)
+    visited[1, [2 + 1, 3 + 1]] = True
+    return _LookCtx(neighbors, 4, visited, 1, table, np.ones((3, 3)))
+
+
+def test_look_ahead_weight_by_hand():
+    """w_ij (max_l w_jl)^depth_weight over the moves l from j to unvisited nodes other than i
+    (any move from the goal counts). Ant 0: 1 -> 0: from 0 only 0 -> 3 (5; 0 -> 1 goes back,
+    the 13 is no move): 2 x 5 = 10, with depth_weight 2: 2 x 25 = 50; 2 -> 3: from 3 the move
+    into node 0 (19) beats 3 -> 4 (1.5): 0.5 x 19 = 9.5; node 0's missing slot: 0. Ant 1
+    (2 and 3 visited): 1 -> 0 is a pocket (0 -> 3 visited): 0; 2 -> 4, the goal: its move to
+    the visited node 3 (31) counts: 0.25 x 31 = 7.75.
+    Kills rules.py line 28 ``j < 0`` -> ``<= 0`` and -> ``< 1`` (the move into node 0), line 29
+    ``return 0.0`` -> ``1.0``, line 30 ``best = 0.0`` -> ``1.0`` (the pocket), line 33's
+    ``t >= 0`` -> ``> 0`` and -> ``>= 1``, each ``and`` -> ``or``, ``or`` -> ``and``, ``not``
+    dropped, ``t + pad`` -> ``t - pad`` and ``j == goal`` -> ``!=``, and line 36
+    ``best**depth_weight`` -> ``best * depth_weight``."""
+    ctx, one, two = _look_ahead_ctx(), _Depth(1.0), _Depth(2.0)
+    assert _look_ahead_weight(ctx, one, None, 0, 1, 0, 0) == 10.0
+    assert _look_ahead_weight(ctx, two, None, 0, 1, 0, 0) == 50.0
+    assert _look_ahead_weight(ctx, one, None, 0, 2, 0, 1) == 9.5
+    assert _look_ahead_weight(ctx, one, None, 0, 0, 0, 2) == 0.0
+    assert _look_ahead_weight(ctx, one, None, 1, 1, 0, 0) == 0.0
+    assert _look_ahead_weight(ctx, one, None, 1, 2, 0, 2) == 7.75
+
+
+def test_heterogeneous_weight_uses_the_ants_own_exponents_by_hand():
+    """A path 0 - 1 - 2. Ant 0 (alpha 2, beta 3) at node 1 moving to node 0: tau 3, eta 0.5,
+    edge factors 1.5, turn 2: 3^2 x 0.5^3 x 1.5 x 2 = 3.375. Ant 1 has visited node 2: its
+    move 1 -> 2 weighs 0. Kills rules.py line 72 ``t < 0`` -> ``<= 0`` and -> ``< 1`` (the
+    move into node 0), ``t + pad`` -> ``t - pad`` and ``or`` -> ``and``, line 77 ``tau **
+    alpha`` -> ``tau * alpha`` and ``eta ** beta`` -> ``eta * beta``, and line 78 ``eta_beta *
+    turn`` -> ``/``."""
+    exponents = np.zeros(2, dtype=[("alpha", "f8"), ("beta", "f8")])
+    exponents[0], exponents[1] = (2.0, 3.0), (1.0, 1.0)
+    visited = np.zeros((2, 4), dtype=np.bool_)
+    visited[1, 2 + 1] = True
+    ctx = _OwnCtx(np.array([[1, -1], [0, 2], [1, -1]], np.int32), visited, 1, np.full((3, 2), 3.0),
+                  np.full((3, 2), 0.5), np.full((3, 2), 1.5), np.full((2, 2), 2.0))  # fmt: skip
+    assert _own_weight(ctx, None, exponents, 0, 1, 0, 0) == 3.375
+    assert _own_weight(ctx, None, exponents, 1, 1, 0, 1) == 0.0
+
+
+def test_heterogeneous_ranges_may_be_one_value_but_not_reversed():
+    """alpha_low = alpha_high (every ant the same alpha) is a valid range; alpha_low above
+    alpha_high, or beta_low above beta_high, is a one-line ConfigError. Kills rules.py line
+    111 ``low > high`` -> ``>=`` and line 110's loop over nothing (no check at all)."""
+    assert Heterogeneous(alpha_low=1.0, alpha_high=1.0, beta_low=3.0, beta_high=3.0)
+    with pytest.raises(acokit.ConfigError, match="'alpha_low' of plugin 'heterogeneous'"):
+        Heterogeneous(alpha_low=2.0, alpha_high=1.0)
+    with pytest.raises(acokit.ConfigError, match="'beta_low' of plugin 'heterogeneous'"):
+        Heterogeneous(beta_low=5.0, beta_high=4.0)
+
+
+def test_heterogeneous_rule_leaves_the_heuristic_out_of_the_shared_table():
+    """Each ant raises eta to its own beta, so the table the kernel builds must hold the edge
+    factors alone: the rule's construction part has beta 0 (ctx.eta_beta = eta^0 x edge).
+    Kills rules.py line 124 ``beta=0.0`` -> ``1.0`` (eta counted twice)."""
+    p = problem_of("...", (0, 0), (2, 0))
+    variant = acokit.catalogue().get_variant("as").with_plugin(("heterogeneous", {}))
+    colony = Colony.build(p, variant, 2, 1, 0)
+    colony.initialize()
+    assert colony.plugins["heterogeneous"].acokit_construction(colony).beta == 0.0
+
+
+# --- elitist.py ----------------------------------------------------------------------------
+# EAS (ACO_VARIANTS.md 2.2): every ant's Q/L plus e Q/L_bs, i.e. every successful walk with
+# weight 1 and the best-so-far with weight e (e "elitist ants").
+
+
+def _eas_selection(e, best):
+    colony = SimpleNamespace(best=best, n_ants=3)
+    walks = SimpleNamespace(success=np.array([True, False, True]))
+    return Elitist(e=e).acokit_deposit_selection(colony, walks)
+
+
+@pytest.mark.parametrize("e", [1.0, 0.5])
+def test_eas_with_one_elitist_ant_or_less_still_deposits_the_best_so_far(e):
+    """Walks 0 and 2 succeed; e = 1 (and 0.5): both walks with weight 1, then the best so
+    far with weight e. Kills elitist.py line 33 ``self.weight(colony) > 0`` -> ``> 1`` (the
+    best so far dropped for e <= 1)."""
+    best = Solution(np.array([0, 1], dtype=np.int32), 1.0, 0)
+    selection = _eas_selection(e, best)
+    assert selection.ants.tolist() == [0, 2] and selection.ant_weights().tolist() == [1.0, 1.0]
+    [(solution, weight)] = selection.solutions
+    assert solution is best and weight == e
+
+
+def test_eas_with_no_elitist_ant_is_ant_system():
+    """e = 0: the successful walks and nothing else (no best-so-far entry of weight 0).
+    Kills elitist.py line 33 ``> 0`` -> ``>= 0``."""
+    selection = _eas_selection(0.0, Solution(np.array([0, 1], dtype=np.int32), 1.0, 0))
+    assert selection.ants.tolist() == [0, 2] and list(selection.solutions) == []
+
+
+def test_eas_before_any_success_keeps_no_best_so_far():
+    """No best so far yet (e = M = 3 elitist ants, nothing to retrace): only the walks.
+    Kills elitist.py line 33 ``colony.best is not None and ...`` -> ``or`` (a (None, 3.0)
+    entry, which the deposit cannot lay)."""
+    selection = _eas_selection(None, None)
+    assert selection.ants.tolist() == [0, 2] and list(selection.solutions) == []
 
 
 # --- tune/race.py: the racing rule -----------------------------------------------------------
