@@ -292,6 +292,9 @@ def test_a_tune_is_refused_while_live_in_another_container_and_resumed_once_dead
     finally:
         first.kill()
         first.wait()
+    # Seen from another container, the killed tune is dead only once its heartbeat is older
+    # than ACOKIT_STALE_S (3 s): a resume within that window is refused, as it must be.
+    time.sleep(4)
     left = _trials_in(tmp_path / "s.sqlite")
     spec.write_text(spec.read_text().replace("trials = 500", f"trials = {left + 2}"))
     code, _, err = finish(acokit_proc(*args, cwd=tmp_path, host="container-b", stale=3))
