@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import math
 from collections import namedtuple
+from fractions import Fraction
 from types import SimpleNamespace
 
 import numpy as np
@@ -67,7 +68,7 @@ from acokit_plugins.mmas import (
 from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
-from acokit_plugins.scale import ProgressHeuristic, shortcut_routes
+from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -1191,6 +1192,124 @@ def test_shortcut_pulls_a_successful_route_after_a_failed_one():
     shortcut_routes(routes, sizes, success, p.moves, 3, 8, 3, SLOT_OF, 1)
     assert sizes.tolist() == [2, 3, 2]
     assert routes.tolist() == [[0, 1, -1, -1, -1], [0, 4, 8, -1, -1], [0, 4, -1, -1, -1]]
+
+
+def _clear(free, a, b) -> bool:
+    """Independent line of sight: the cells ``(x0 + floor((2 t dx + n) / 2n), ...)``, t = 0..n,
+    each step a legal move (in the grid, onto a free cell, diagonals with both side cells free:
+    the strict corner rule)."""
+    (x0, y0), (dx, dy) = a, (b[0] - a[0], b[1] - a[1])
+    n = max(abs(dx), abs(dy))
+    cells = [a] + [(x0 + math.floor(Fraction(2 * t * dx + n, 2 * n)),
+                    y0 + math.floor(Fraction(2 * t * dy + n, 2 * n))) for t in range(1, n + 1)]
+    h, w = len(free), len(free[0])
+    for (px, py), (qx, qy) in zip(cells, cells[1:]):
+        if not (0 <= qx < w and 0 <= qy < h and free[qy][qx]):
+            return False
+        if px != qx and py != qy and not (free[py][qx] and free[qy][px]):
+            return False
+    return True
+
+
+def _pulled(free, route, window, patience, passes):
+    """Independent string pulling, as `shortcut_routes` documents it: from cell i the farthest
+    clear j <= i + window (giving up after ``patience`` blocked candidates in a row) replaces
+    i..j by the line's cells, a cell already on the output cuts the loop back to it; passes
+    repeat while a pass leaves fewer cells."""
+    for _ in range(passes):
+        if len(route) < 3:
+            break
+        out, i, n = [route[0]], 0, len(route)
+        while i < n - 1:
+            best, misses = i + 1, 0
+            for j in range(i + 2, min(n - 1, i + window) + 1):
+                if _clear(free, route[i], route[j]):
+                    best, misses = j, 0
+                else:
+                    misses += 1
+                    if misses >= patience:
+                        break
+            (x0, y0), (x1, y1) = route[i], route[best]
+            m = max(abs(x1 - x0), abs(y1 - y0))
+            for t in range(1, m + 1):
+                v = (x0 + math.floor(Fraction(2 * t * (x1 - x0) + m, 2 * m)),
+                     y0 + math.floor(Fraction(2 * t * (y1 - y0) + m, 2 * m)))
+                if v in out:
+                    del out[out.index(v) + 1 :]
+                else:
+                    out.append(v)
+            i = best
+        shorter, route = len(out) < n, out
+        if not shorter:
+            break
+    return route
+
+
+def _random_walk(free, rng, steps):
+    """A self-avoiding walk of legal moves (strict corners) from a random free cell."""
+    h, w = len(free), len(free[0])
+    cells = [(x, y) for y in range(h) for x in range(w) if free[y][x]]
+    walk = [cells[rng.integers(len(cells))]]
+    for _ in range(steps):
+        (x, y) = walk[-1]
+        nexts = [(x + dx, y + dy) for dx, dy in DIRS if (x + dx, y + dy) not in walk
+                 and _clear(free, (x, y), (x + dx, y + dy))]  # fmt: skip
+        if not nexts:
+            break
+        walk.append(nexts[rng.integers(len(nexts))])
+    return walk
+
+
+def _random_maps(seed, count):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        h, w = rng.integers(4, 10, size=2)
+        free = (rng.random((h, w)) > rng.uniform(0.1, 0.4)).tolist()
+        if sum(map(sum, free)) >= 2:
+            yield rng, free
+
+
+def test_line_of_sight_is_the_octile_line_on_random_maps():
+    """`_line_is_clear` against `_clear` on every pair of free cells of 150 random maps.
+    Kills scale.py line 38 (``_carry``: ``r + two_n`` -> ``r - two_n``, a line whose minor
+    axis runs backwards drifts off after its first wrap)."""
+    checked = 0
+    for _, free in _random_maps(1, 150):
+        h, w = len(free), len(free[0])
+        p = GridProblem(Grid(np.array(free)), (0, 0), (0, 0)) if free[0][0] else None
+        if p is None:
+            continue
+        cells = [(x, y) for y in range(h) for x in range(w) if free[y][x]]
+        for a in cells:
+            for b in cells:
+                got = _line_is_clear(node(a, w), node(b, w), w, p.moves, SLOT_OF)
+                assert got == _clear(free, a, b), (free, a, b)
+                checked += 1
+    assert checked > 10_000
+
+
+@pytest.mark.parametrize("window, patience, passes", [(3, 1, 1), (4, 2, 3), (6, 1, 3), (8, 3, 2)])
+def test_shortcut_is_the_documented_string_pulling_on_random_walks(window, patience, passes):
+    """`shortcut_routes` against `_pulled` on random self-avoiding walks over random maps
+    (several walks per call, some failed: left as they are). Kills scale.py line 112
+    (``best = i - 1``), 113 (``misses = 1``), 114 (``i + 3`` and ``i - 2``), 120 (``misses >
+    patience``), 121 (``break`` -> ``continue``), 109 (``where[src[0]] = 1``), 129 (``1 <= p``)
+    and 97 (``or not _pull`` -> ``or _pull``)."""
+    for rng, free in _random_maps(window * 10 + patience, 60):
+        h, w = len(free), len(free[0])
+        walks = [_random_walk(free, rng, int(rng.integers(2, 30))) for _ in range(4)]
+        failed = rng.random(4) < 0.25
+        routes = np.full((4, max(map(len, walks))), -1, dtype=np.int32)
+        for k, walk in enumerate(walks):
+            routes[k, : len(walk)] = [node(q, w) for q in walk]
+        sizes = np.array([len(wk) for wk in walks], dtype=np.int32)
+        p = GridProblem(Grid(np.array(free)), walks[0][0], walks[0][0])
+        shortcut_routes(routes, sizes, ~failed, p.moves, w, window, patience, SLOT_OF, passes)
+        for k, walk in enumerate(walks):
+            want = walk if failed[k] else _pulled(free, walk, window, patience, passes)
+            got = [(int(v) % w, int(v) // w) for v in routes[k, : sizes[k]]]
+            assert got == want, (free, walk, window, patience, passes)
+            assert (routes[k, sizes[k] :] == -1).all()
 
 
 # --- pseudo_random.py ----------------------------------------------------------------------

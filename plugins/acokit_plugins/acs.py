@@ -5,8 +5,8 @@ from __future__ import annotations
 import attrs
 
 import acokit
-from acokit.ranges import Float
-from acokit.validators import in_range, one_of
+from acokit.validators import one_of
+from acokit_plugins import parameters
 
 
 @attrs.define(kw_only=True)
@@ -25,8 +25,7 @@ class ACSGlobalUpdate(acokit.Plugin):
     summary = "ACS global update: (1-rho) tau + rho Q/L on the best-so-far edges only"
     source = "Dorigo & Gambardella 1997, IEEE TEC 1(1); ACOTSP global_acs_pheromone_update"
 
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
-        metadata={"range": Float(0.01, 0.99)})
+    rho: float = parameters.rho()
     target: str = attrs.field(
         default="best-so-far", validator=one_of("best-so-far", "iteration-best")
     )

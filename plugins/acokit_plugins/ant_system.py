@@ -4,8 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.ranges import Float
-from acokit.validators import in_range, positive
+from acokit_plugins import parameters
 
 
 @attrs.define(kw_only=True)
@@ -17,8 +16,7 @@ class Evaporation(acokit.Plugin):
     summary = "tau <- (1 - rho) tau on every move"
     source = "Dorigo et al. 1996; PFACO paper eq. (1)"
 
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
-        metadata={"range": Float(0.01, 0.99)})
+    rho: float = parameters.rho()
 
     @acokit.hookimpl
     def acokit_evaporate(self, colony):
@@ -49,8 +47,7 @@ class InverseLength(acokit.Plugin):
     summary = "deposit Q / L per edge"
     source = "Dorigo et al. 1996; PFACO paper eq. (2)"
 
-    Q: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.1, 10.0, log=True)})
+    Q: float = parameters.deposit_q()
 
     @acokit.hookimpl
     def acokit_deposit_amount(self, colony, lengths, turns):

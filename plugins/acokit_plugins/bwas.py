@@ -11,6 +11,7 @@ import numpy as np
 import acokit
 from acokit.ranges import Float
 from acokit.validators import flag, in_range, non_negative
+from acokit_plugins import parameters
 
 #: Floor of mutated pheromone (ACOTSP sets non-positive trails to a tiny epsilon).
 EPSILON = 1e-12
@@ -46,8 +47,7 @@ class BestWorst(acokit.Plugin):
     summary = "BWAS: best-so-far deposits, worst ant's edges evaporate, mutation, restart"
     source = "Cordon, Fernandez de Viana & Herrera 2002; ACOTSP bwas_update"
 
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
-        metadata={"range": Float(0.01, 0.99)})
+    rho: float = parameters.rho()
     restart_distance: float = attrs.field(
         default=0.05, validator=in_range(0, 1, low_open=False, high_open=False)
     )

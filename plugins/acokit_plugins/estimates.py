@@ -19,8 +19,8 @@ import numpy as np
 
 import acokit
 from acokit.grid import octile
-from acokit.ranges import Float
-from acokit.validators import in_range, one_of, positive
+from acokit.validators import one_of
+from acokit_plugins import parameters
 
 
 def length_estimate(problem: Any) -> tuple[float, int]:
@@ -78,10 +78,8 @@ class LengthEstimateInit(acokit.Plugin):
     summary = "tau0 = Q/(rho L_hat) (AS, MMAS) or Q/(n L_hat) (ACS, BWAS); L_hat geometric"
     source = "ACOTSP init_try (Stuetzle); Dorigo & Stuetzle 2004, ch. 3"
 
-    Q: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.1, 10.0, log=True)})
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
-        metadata={"range": Float(0.01, 0.99)})
+    Q: float = parameters.deposit_q()
+    rho: float = parameters.rho()
     form: str = attrs.field(default="rho", validator=one_of("rho", "n"))
 
     @acokit.hookimpl

@@ -30,6 +30,7 @@ from acokit.grid import DIRS, SLOT_OF, SQRT2
 from acokit.ranges import Float
 from acokit.sampling import pseudo_random
 from acokit.validators import in_range, non_negative, positive
+from acokit_plugins import parameters
 
 
 def ihmaco_q0(t: int, n_iterations: int, base: float, gain: float, center: float) -> float:
@@ -204,8 +205,7 @@ class IhmacoFitness(acokit.Plugin):
     summary = "IHMACO deposit Q / (w1 L + w2 Turns)"
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py fitness [code-derived]"
 
-    Q: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.1, 10.0, log=True)})
+    Q: float = parameters.deposit_q()
     w1: float = attrs.field(default=0.5, validator=positive, metadata={"range": Float(0.1, 2.0)})
     w2: float = attrs.field(default=1.0, validator=non_negative,
         metadata={"range": Float(0.0, 2.0)})
@@ -225,8 +225,7 @@ class IhmacoEvaporation(acokit.Plugin):
     summary = "IHMACO evaporation rho(t) = rho (1 + 0.2 t / NC), growing over the run"
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py global_update [code-derived]"
 
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
-        metadata={"range": Float(0.01, 0.99)})
+    rho: float = parameters.rho()
     growth: float = attrs.field(default=0.2, validator=non_negative,
         metadata={"range": Float(0.0, 1.0)})
 

@@ -26,6 +26,7 @@ import acokit
 from acokit.construction import DROPPED
 from acokit.ranges import Float, Int
 from acokit.validators import flag, positive, positive_int
+from acokit_plugins import parameters
 
 
 @njit(inline="always")
@@ -107,8 +108,7 @@ class _Ltos(acokit.Plugin):
     claims = frozenset({"deposit_amount"})
     problems = frozenset({"grid"})
 
-    Q: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.1, 10.0, log=True)})
+    Q: float = parameters.deposit_q()
     depth: int = attrs.field(default=2, validator=positive_int, metadata={"range": Int(1, 4)})
     turn_weight: float = attrs.field(default=1.0, validator=positive,
         metadata={"range": Float(0.1, 5.0, log=True)})

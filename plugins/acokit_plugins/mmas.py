@@ -15,6 +15,7 @@ import numpy as np
 import acokit
 from acokit.ranges import Choice, Float, Int
 from acokit.validators import in_range, non_negative, one_of, optional, positive, positive_int
+from acokit_plugins import parameters
 from acokit_plugins.estimates import length_estimate
 
 
@@ -153,10 +154,8 @@ class MMASBounds(acokit.Plugin):
     summary = "MMAS trail limits tau_min..tau_max (tau_max = Q/(rho L_bs)), restart or PTS"
     source = "Stuetzle & Hoos 2000, FGCS 16(8); ACOTSP; grid adaptation of tau_min is ours"
 
-    Q: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.1, 10.0, log=True)})
-    rho: float = attrs.field(default=0.2, validator=in_range(0, 1),
-        metadata={"range": Float(0.01, 0.99, log=True)})
+    Q: float = parameters.deposit_q()
+    rho: float = parameters.rho(log=True)
     p_best: float = attrs.field(default=0.05, validator=in_range(0, 1),
         metadata={"range": Float(0.001, 0.5, log=True)})
     avg: float | None = attrs.field(default=None, validator=optional(positive))
