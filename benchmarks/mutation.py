@@ -204,7 +204,8 @@ def run_module(key, module, run, args, session_dir, deadline):
                 sys.exit(f"[{key}] the unmutated tests fail:\n{output[-3000:]}")
             meta["baseline"], meta["command"] = time.monotonic() - start, command[1:]
             meta_path.write_text(json.dumps(meta))
-        timeout = max(run["timeout-min"], run["timeout-factor"] * meta["baseline"])
+        timeout = max(module.get("timeout-min", run["timeout-min"]),
+                      run["timeout-factor"] * meta["baseline"])  # fmt: skip
         with use_db(str(db_path), WorkDB.Mode.open) as db:
             pending = list(db.pending_work_items)
             if args.retest_survivors:  # the survivors again, with the tests as they are now
