@@ -638,6 +638,23 @@ def test_shared_parameters_agree_across_a_presets_plugins(name):
         assert all(p.params()[key] == 0.3 for p in overridden if key in p.params())
 
 
+@pytest.mark.parametrize("key, default, bad", [("rho", 0.2, (0.0, 1.0, -0.1)), ("Q", 2.0, (0.0, -1.0))])
+def test_every_plugin_taking_rho_or_q_defaults_to_the_papers_setting(key, default, bad):
+    """The PFACO paper's common settings (Q = 2, rho = 0.2, section IV) are the default of every
+    plugin that takes the parameter, and each refuses what the rule forbids (0 < rho < 1,
+    Q > 0) with an error naming it."""
+    reg = acokit.catalogue()
+    builtin = [reg.plugin_class(n) for n in sorted(reg.plugins)]
+    takers = [c for c in builtin if c.__module__.startswith("acokit_plugins.")
+              and key in attrs.fields_dict(c)]  # fmt: skip
+    assert len(takers) >= 5, [c.name for c in takers]
+    for cls in takers:
+        assert cls().params()[key] == default, cls.name
+        for value in bad:
+            with pytest.raises(acokit.ConfigError, match=key):
+                cls.from_params({key: value})
+
+
 def variant_plugins(variant):
     reg = acokit.catalogue()
     return [reg.plugin_class(s.name).from_params(s.kwargs) for s in variant.plugins]
