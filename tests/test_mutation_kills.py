@@ -11,9 +11,9 @@ independent arithmetic, never by asking acokit.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import math
 from collections import namedtuple
-from fractions import Fraction
 from types import SimpleNamespace
 
 import numpy as np
@@ -1200,10 +1200,10 @@ def _clear(free, a, b) -> bool:
     the strict corner rule)."""
     (x0, y0), (dx, dy) = a, (b[0] - a[0], b[1] - a[1])
     n = max(abs(dx), abs(dy))
-    cells = [a] + [(x0 + math.floor(Fraction(2 * t * dx + n, 2 * n)),
-                    y0 + math.floor(Fraction(2 * t * dy + n, 2 * n))) for t in range(1, n + 1)]
+    cells = [a] + [(x0 + (2 * t * dx + n) // (2 * n), y0 + (2 * t * dy + n) // (2 * n))
+                   for t in range(1, n + 1)]  # Python's // on integers is the exact floor
     h, w = len(free), len(free[0])
-    for (px, py), (qx, qy) in zip(cells, cells[1:]):
+    for (px, py), (qx, qy) in itertools.pairwise(cells):
         if not (0 <= qx < w and 0 <= qy < h and free[qy][qx]):
             return False
         if px != qx and py != qy and not (free[py][qx] and free[qy][px]):
@@ -1232,8 +1232,8 @@ def _pulled(free, route, window, patience, passes):
             (x0, y0), (x1, y1) = route[i], route[best]
             m = max(abs(x1 - x0), abs(y1 - y0))
             for t in range(1, m + 1):
-                v = (x0 + math.floor(Fraction(2 * t * (x1 - x0) + m, 2 * m)),
-                     y0 + math.floor(Fraction(2 * t * (y1 - y0) + m, 2 * m)))
+                v = (x0 + (2 * t * (x1 - x0) + m) // (2 * m),
+                     y0 + (2 * t * (y1 - y0) + m) // (2 * m))
                 if v in out:
                     del out[out.index(v) + 1 :]
                 else:
@@ -1296,7 +1296,7 @@ def test_shortcut_is_the_documented_string_pulling_on_random_walks(window, patie
     patience``), 121 (``break`` -> ``continue``), 109 (``where[src[0]] = 1``), 129 (``1 <= p``)
     and 97 (``or not _pull`` -> ``or _pull``)."""
     for rng, free in _random_maps(window * 10 + patience, 60):
-        h, w = len(free), len(free[0])
+        w = len(free[0])
         walks = [_random_walk(free, rng, int(rng.integers(2, 30))) for _ in range(4)]
         failed = rng.random(4) < 0.25
         routes = np.full((4, max(map(len, walks))), -1, dtype=np.int32)
