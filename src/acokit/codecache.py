@@ -327,7 +327,7 @@ def _value(obj: Any) -> str:
 
 @functools.cache
 def _own_dirs() -> tuple[str, ...]:
-    dirs = []
+    dirs: list[str] = []
     for name in OWN_PACKAGES:
         spec = importlib.util.find_spec(name) if name not in sys.modules else None
         paths = getattr(sys.modules.get(name), "__path__", None) or (
@@ -399,7 +399,7 @@ class OwnCodeLocator(caching._CacheLocator):
 
 def install() -> None:
     """Put `OwnCodeLocator` first in numba's list (before any acokit module compiles)."""
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]  # older numba
     if OwnCodeLocator not in impl._locator_classes:
         impl._locator_classes.insert(0, OwnCodeLocator)
 

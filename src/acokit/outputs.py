@@ -154,8 +154,10 @@ def replace_output(output: str | Path, write: Callable[[Path], None],
 def write_output(output: str | Path, text: str, inputs: Iterable[str | Path] = (),
                  may_replace: Callable[[Path], None] | None = None) -> Path:  # fmt: skip
     """Write `text` (UTF-8) to `output` by `replace_output`'s rule."""
-    return replace_output(output, lambda tmp: tmp.write_text(text, encoding="utf-8"), inputs,
-                          may_replace)  # fmt: skip
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    return replace_output(output, write, inputs, may_replace)
 
 
 def _temporary_name() -> str:

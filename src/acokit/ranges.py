@@ -114,7 +114,8 @@ class Int:
 class Choice:
     """One of a list of values (strings, numbers or booleans)."""
 
-    options: tuple[Any, ...] = attrs.field(converter=tuple)
+    # a function, not the tuple type, as converter: the type checker reads its argument type
+    options: tuple[Any, ...] = attrs.field(converter=lambda values: tuple(values))
 
     def __attrs_post_init__(self) -> None:
         if not self.options:
@@ -213,7 +214,7 @@ def check_value(cls: type, field: attrs.Attribute, value: Any) -> str:
     return ""
 
 
-def check_ranges(cls: type) -> None:
+def check_ranges(cls: Any) -> None:
     """Refuse a plugin class whose declared range holds a value its validator refuses.
 
     Args:
@@ -233,7 +234,7 @@ def check_ranges(cls: type) -> None:
         check_range(cls, field, r)
 
 
-def check_range(cls: type, field: attrs.Attribute, r: Range) -> None:
+def check_range(cls: Any, field: attrs.Attribute, r: Range) -> None:
     for value in r.values():
         why = check_value(cls, field, value)
         if why:

@@ -7,12 +7,19 @@ NAME`` shows; [`rule_of`][acokit.validators.rule_of] reads it from any field's v
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import attrs
 
 from acokit.errors import ConfigError
 from acokit.limits import MAX_INT
+
+
+def _with_rule(validator: Callable[..., None], rule: str) -> Callable[..., None]:
+    """``validator`` with the rule it enforces attached (`rule_of` reads it)."""
+    validator.rule = rule  # type: ignore[attr-defined]  # a function takes attributes
+    return validator
 
 
 def _fail(instance: Any, attribute: attrs.Attribute, rule: str, value: Any) -> None:
@@ -46,8 +53,7 @@ def in_range(low: float, high: float, *, low_open: bool = True, high_open: bool 
         if v < low or v > high or (low_open and v == low) or (high_open and v == high):
             _fail(instance, attribute, f"in {text}", value)
 
-    validate.rule = text
-    return validate
+    return _with_rule(validate, text)
 
 
 def positive(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
@@ -127,8 +133,7 @@ def optional(validator):
             validator(instance, attribute, value)
 
     inner = rule_of(validator)
-    validate.rule = f"{inner} or None" if inner else ""
-    return validate
+    return _with_rule(validate, f"{inner} or None" if inner else "")
 
 
 def one_of(*choices: str):
@@ -145,14 +150,13 @@ def one_of(*choices: str):
         if value not in choices:
             _fail(instance, attribute, f"one of {', '.join(choices)}", value)
 
-    validate.rule = f"one of {', '.join(choices)}"
-    return validate
+    return _with_rule(validate, f"one of {', '.join(choices)}")
 
 
-positive.rule = "> 0"
-non_negative.rule = ">= 0"
-positive_int.rule = "whole number >= 1"
-flag.rule = "true or false"
+_with_rule(positive, "> 0")
+_with_rule(non_negative, ">= 0")
+_with_rule(positive_int, "whole number >= 1")
+_with_rule(flag, "true or false")
 
 
 def rule_of(validator: Any) -> str:

@@ -64,11 +64,11 @@ class WalkContext:
     """
 
     name: str
-    type: type
+    type: builtins.type
     fields: Mapping[str, Array | Scalar]
 
     @classmethod
-    def declared(cls, name: str, tuple_type: type) -> WalkContext:
+    def declared(cls, name: str, tuple_type: Any) -> WalkContext:
         """The context a named tuple declares: every field annotated
         ``Annotated[..., Array(...)]`` or ``Annotated[..., Scalar(...)]``.
 
@@ -209,7 +209,8 @@ def _syntax(py: Any) -> _Syntax | None:
     except SyntaxError:  # a lambda inside a longer expression, say
         return None
     nodes = list(ast.walk(tree))
-    found = next((n for n in nodes if _defines(n, py.__name__)), None)
+    found = next((n for n in nodes if isinstance(n, _FUNCTION_NODES) and _defines(n, py.__name__)),
+                 None)  # fmt: skip
     if found is None:
         return None
     if found is not tree.body[0]:
@@ -229,6 +230,9 @@ def _syntax(py: Any) -> _Syntax | None:
         elif isinstance(n, ast.AnnAssign | ast.NamedExpr) and n.value is not None:
             syntax.bindings.extend(_pairs(n.target, n.value))
     return syntax
+
+
+_FUNCTION_NODES = (ast.Lambda, ast.FunctionDef, ast.AsyncFunctionDef)
 
 
 def _defines(node: ast.AST, name: str) -> bool:

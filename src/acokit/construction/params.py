@@ -39,7 +39,7 @@ def params_class(fields: tuple[str, ...]) -> type:
 def __getattr__(name: str) -> Any:
     if not name.startswith(_PREFIX):
         raise AttributeError(name)
-    cls = namedtuple(name, _fields(name))
+    cls = namedtuple(name, _fields(name))  # type: ignore[misc]  # its name is made at run time
     cls.__module__ = __name__
     globals()[name] = cls
     return cls

@@ -79,11 +79,7 @@ def _compile_error(exc: NumbaError, steps: list[tuple[str, Callable]]) -> Plugin
     skip = ("Failed in ", "During:", "File ", "- Resolution failure")
     at = next((i for i, ln in enumerate(lines) if not ln.startswith(skip)), 0)
     what = " ".join(lines[at : at + 2] if lines and lines[at].endswith(":") else lines[at : at + 1])
-    by_file = {}
-    for plugin, f in steps:
-        path = _source_file(f)
-        if path:
-            by_file.setdefault(path, (plugin, f))
+    by_file = _by_file(steps)
     places = [(os.path.realpath(p), int(n)) for p, n in _FILE_LINE.findall(text)]
     for path, line in reversed(places):
         if path in by_file:
@@ -97,11 +93,7 @@ def _compile_error(exc: NumbaError, steps: list[tuple[str, Callable]]) -> Plugin
 
 def _step_frame(exc: BaseException, steps: list[tuple[str, Callable]]):
     """On the plain-Python path: the innermost frame in the file of a step function."""
-    files = {}
-    for plugin, f in steps:
-        path = _source_file(f)
-        if path:
-            files.setdefault(path, (plugin, f))
+    files = _by_file(steps)
     for frame, line in reversed(list(traceback.walk_tb(exc.__traceback__))):
         path = os.path.realpath(frame.f_code.co_filename)
         if path in files:
@@ -134,7 +126,9 @@ def _raises(path: str) -> tuple[tuple[str, tuple[int, str]], ...]:
         return ()
     out = []
     for node in ast.walk(tree):
-        call = node.exc if isinstance(node, ast.Raise) else None
+        if not isinstance(node, ast.Raise):
+            continue
+        call = node.exc
         if isinstance(call, ast.Call) and isinstance(call.func, ast.Name):
             args = call.args
             text = args[0].value if args and isinstance(args[0], ast.Constant) else ""
@@ -142,7 +136,17 @@ def _raises(path: str) -> tuple[tuple[str, tuple[int, str]], ...]:
     return tuple(out)
 
 
-def _source_file(f: Callable) -> str | None:
+def _by_file(steps: list[tuple[str, Callable]]) -> dict[str, tuple[str, Callable]]:
+    """Each source file's first (plugin, step function)."""
+    by_file: dict[str, tuple[str, Callable]] = {}
+    for plugin, f in steps:
+        path = _source_file(f)
+        if path:
+            by_file.setdefault(path, (plugin, f))
+    return by_file
+
+
+def _source_file(f: Any) -> str | None:
     try:
         path = inspect.getsourcefile(f)
     except TypeError:
