@@ -19,6 +19,8 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numba import njit
 from scipy import stats as scipy_stats
 
@@ -69,6 +71,8 @@ from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
+from acokit_plugins.three_opt import three_opt
+from acokit_plugins.two_opt import or_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -1903,3 +1907,149 @@ def test_every_number_a_preset_sets_is_its_sources(name):
         for key, value in params.items():
             got = getattr(colony.plugins[plugin], key)
             assert got == value, (name, plugin, key, got, value)
+
+
+# --- two_opt.py: Or-opt ---------------------------------------------------------------------
+
+
+def _reversed_shorter_side(t: list, i: int, j: int) -> None:
+    """Reverse tour positions i..j (cyclic, inclusive), or the other side when it is shorter."""
+    n = len(t)
+    span = (j - i) % n + 1
+    if 2 * span > n:
+        i, j, span = (j + 1) % n, (i - 1) % n, n - span
+    cities = [t[(i + s) % n] for s in range(span)]
+    for s, c in enumerate(reversed(cities)):
+        t[(i + s) % n] = c
+
+
+def _two_opt_exchange(t: list, a, b, c, d) -> None:
+    """Tour edges {a, b}, {c, d}, met as a -> b ... c -> d, become {a, c}, {b, d}."""
+    n = len(t)
+    if t[(t.index(a) + 1) % n] == b:
+        _reversed_shorter_side(t, t.index(b), t.index(c))
+    else:
+        _reversed_shorter_side(t, t.index(c), t.index(b))
+
+
+def _or_opt_as_documented(tour: list, dist, nn) -> list:
+    """`or_opt` as its docstrings state it, written plainly on a list: sweeps over the cities in
+    the order of the tour the sweep started from, repeated with cleared don't-look bits until
+    one finds nothing; from a city c1 whose bit is clear, the first improving move of the
+    segment of 1-3 cities starting there, trying its first end then its last, candidates
+    nearer to that end than the removal gain (nearest first), each between the candidate and
+    its tour successor then its predecessor; the move made as three 2-opt exchanges, the six
+    cities' bits cleared."""
+    t, n = list(tour), len(tour)
+
+    def nxt(c, step=1):
+        return t[(t.index(c) + step) % n]
+
+    def move(c1) -> bool:
+        for length in range(1, min(3, n - 3) + 1):
+            first, last = c1, nxt(c1, length - 1)
+            p, after = nxt(first, -1), nxt(last)
+            removal = dist[p, first] + dist[last, after] - dist[p, after]
+            if removal <= 1e-9:
+                continue
+            segment = {nxt(first, s) for s in range(length)}
+            for x in (first, last):
+                for c2 in nn[x]:
+                    if dist[x, c2] >= removal:
+                        break
+                    if c2 in segment:
+                        continue
+                    for c in (c2, nxt(c2, -1)):
+                        d = nxt(c)
+                        if c in (p, last) or d == first:
+                            continue
+                        a, b = (first, last) if (x == first) == (c == c2) else (last, first)
+                        if removal - (dist[c, a] + dist[b, d] - dist[c, d]) > 1e-9:
+                            _two_opt_exchange(t, p, first, c, d)
+                            _two_opt_exchange(t, p, c, after, last)
+                            if a != last:
+                                _two_opt_exchange(t, c, last, first, d)
+                            for city in (p, after, first, last, c, d):
+                                dlb[city] = False
+                            return True
+        return False
+
+    dlb = [False] * n
+    while True:
+        order, found, improved = list(t), 0, True
+        while improved:
+            improved = False
+            for c1 in order:
+                if dlb[c1]:
+                    continue
+                if move(c1):
+                    found, improved = found + 1, True
+                else:
+                    dlb[c1] = True
+        if found == 0:
+            return t
+        dlb[:] = [False] * n
+
+
+@settings(max_examples=80, deadline=None)
+@given(n=st.integers(5, 30), seed=st.integers(0, 2**32 - 1), k=st.integers(3, 10))
+def test_or_opt_makes_the_moves_its_documentation_states(n, seed, k):
+    """`or_opt` against `_or_opt_as_documented` on random instances and tours: the same tour,
+    position by position. Kills two_opt.py line 179 (``improved = True`` -> ``False``: a sweep
+    ends after one pass), 239 (the moved cities' bits set instead of cleared) and 216
+    (segments of 4 cities)."""
+    rng = np.random.default_rng(seed)
+    points = rng.integers(0, 200, size=(n, 2))
+    dist = _nint_distances(points)
+    nn = _nearest_lists(dist, min(k, n - 1))
+    tour = rng.permutation(n).astype(np.int32)
+    expected = _or_opt_as_documented(tour.tolist(), dist, nn)
+    or_opt(tour, dist, nn)
+    assert tour.tolist() == expected
+
+
+def _nint_distances(points) -> np.ndarray:
+    """TSPLIB EUC_2D: Euclidean distance rounded to the nearest whole number (nint)."""
+    return np.array([[math.floor(math.dist(a, b) + 0.5) for b in points] for a in points], float)
+
+
+def _nearest_lists(dist, k: int) -> np.ndarray:
+    """Each city's k nearest other cities, nearest first (ties by city number)."""
+    n = len(dist)
+    return np.array([sorted((j for j in range(n) if j != i), key=lambda j: (dist[i, j], j))[:k]
+                     for i in range(n)], dtype=np.int32)  # fmt: skip
+
+
+# --- three_opt.py --------------------------------------------------------------------------
+
+
+def _closed_length(tour, dist) -> float:
+    return sum(dist[tour[i - 1], tour[i]] for i in range(len(tour)))
+
+
+def _three_opt_improvable(tour, dist) -> bool:
+    """An improving 2-opt or pure 3-opt move exists (every one tried: brute force)."""
+    t, here = list(tour), _closed_length(tour, dist)
+    candidates = [t[: i + 1] + t[i + 1 : j + 1][::-1] + t[j + 1 :]
+                  for i, j in itertools.combinations(range(len(t)), 2)]  # fmt: skip
+    for i, j, k in itertools.combinations(range(len(t)), 3):
+        rest, b, c = t[k + 1 :] + t[: i + 1], t[i + 1 : j + 1], t[j + 1 : k + 1]
+        candidates += [rest + x + y for x, y in ((b[::-1], c[::-1]), (c, b), (c[::-1], b),
+                                                 (c, b[::-1]))]  # fmt: skip
+    return any(_closed_length(c, dist) < here - 1e-9 for c in candidates)
+
+
+def test_three_opt_without_confirm_repeats_its_passes_until_one_finds_nothing():
+    """Seven cities (found by a search over random instances): the first pass over the cities
+    makes a move that opens one more for a city already passed, which the second pass takes;
+    so even without ``confirm`` (ACOTSP's rule: passes repeat until one finds nothing, each
+    city's bit set) the search ends 3-opt optimal, checked by trying every move. Kills
+    three_opt.py line 244 (``improved = True`` -> ``False``: one pass only) and 241
+    (``continue`` -> ``break``: a pass stops at the first city whose bit is set)."""
+    points = [(33, 19), (1, 5), (29, 4), (10, 7), (28, 2), (21, 2), (16, 3)]
+    dist = _nint_distances(points)
+    start = [2, 5, 3, 6, 4, 0, 1]
+    assert _three_opt_improvable(start, dist)
+    tour = np.array(start, dtype=np.int32)
+    three_opt(tour, dist, _nearest_lists(dist, 6), False)
+    assert sorted(tour) == list(range(7)) and not _three_opt_improvable(tour, dist)
