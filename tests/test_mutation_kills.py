@@ -40,6 +40,7 @@ from acokit.experiments.stats import (
 )
 from acokit.grid import SLOT_OF, Grid, GridProblem
 from acokit.stats_plots import critical_difference
+from acokit.tsp import TSPProblem
 from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate
@@ -1909,6 +1910,56 @@ def test_every_number_a_preset_sets_is_its_sources(name):
             assert got == value, (name, plugin, key, got, value)
 
 
+# The TSP presets (two_opt.py, three_opt.py) against ACOTSP's settings with local search
+# (InOut.c set_default_ls_parameters, acotsp.c problem_set_default_ls_parameters): alpha 1,
+# beta 2, rho 0.5 (AS), 0.2 (MMAS), 0.1 (ACS), q0 0.98 and xi 0.1 (ACS), 20 neighbours for the
+# search; Q 2, acokit's one deposit constant (every amount and tau0 scale with it alike).
+_TSP_RULE = {"alpha": 1.0, "beta": 2.0}
+_MMAS_LS = {
+    **_estimate("rho", 2.0, 0.2),
+    "edge-heuristic": {},
+    "random-proportional": _TSP_RULE,
+    "evaporation": {"rho": 0.2},
+    "mmas-deposit": {"schedule": "ls"},
+    "inverse-length": {"Q": 2.0},
+    "mmas-bounds": {"Q": 2.0, "rho": 0.2, **_MMAS_ACOTSP},
+}
+TSP_PRESETS = {
+    "mmas-2opt": {**_MMAS_LS, "two-opt": {"neighbours": 20, "apply_to": "all"}},
+    "mmas-3opt": {**_MMAS_LS, "three-opt": {"neighbours": 20, "apply_to": "all",
+                                            "confirm": False}},  # fmt: skip
+    "acs-2opt": {
+        "length-estimate-init": {"form": "n", "Q": 2.0},
+        "edge-heuristic": {},
+        "pseudo-random-proportional": {**_TSP_RULE, "q0": 0.98, "xi": 0.1},
+        "acs-global-update": {"rho": 0.1},
+        "inverse-length": {"Q": 2.0},
+        "two-opt": {"neighbours": 20, "apply_to": "all"},
+    },
+    "as-2opt": {
+        **_estimate("rho", 2.0, 0.5),
+        "edge-heuristic": {},
+        "random-proportional": _TSP_RULE,
+        "evaporation": {"rho": 0.5},
+        "all-ants": {},
+        "inverse-length": {"Q": 2.0},
+        "two-opt": {"neighbours": 20, "apply_to": "all"},
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(TSP_PRESETS))
+def test_every_number_a_tsp_preset_sets_is_acotsps(name):
+    """As for the grid presets, on a five-city problem. Kills the number mutants of
+    two_opt.py's and three_opt.py's presets (e.g. two_opt.py line 373 q0 0.98 -> 1.98)."""
+    points = np.array([[0, 0], [3, 0], [3, 4], [0, 4], [1, 2]])
+    colony = Colony.build(TSPProblem.from_coords(points), acokit.resolve_variant(name), 2, 2, 0)
+    assert set(colony.plugins) == set(TSP_PRESETS[name]), name
+    for plugin, params in TSP_PRESETS[name].items():
+        for key, value in params.items():
+            got = getattr(colony.plugins[plugin], key)
+            assert got == value, (name, plugin, key, got, value)
+
 # --- two_opt.py: Or-opt ---------------------------------------------------------------------
 
 
@@ -1932,14 +1983,14 @@ def _two_opt_exchange(t: list, a, b, c, d) -> None:
         _reversed_shorter_side(t, t.index(c), t.index(b))
 
 
-def _or_opt_as_documented(tour: list, dist, nn) -> list:
+def _or_opt_as_documented(tour: list, dist, nn) -> tuple[list, int]:
     """`or_opt` as its docstrings state it, written plainly on a list: sweeps over the cities in
     the order of the tour the sweep started from, repeated with cleared don't-look bits until
     one finds nothing; from a city c1 whose bit is clear, the first improving move of the
     segment of 1-3 cities starting there, trying its first end then its last, candidates
     nearer to that end than the removal gain (nearest first), each between the candidate and
     its tour successor then its predecessor; the move made as three 2-opt exchanges, the six
-    cities' bits cleared."""
+    cities' bits cleared. Returns the tour and the number of moves."""
     t, n = list(tour), len(tour)
 
     def nxt(c, step=1):
@@ -1974,7 +2025,7 @@ def _or_opt_as_documented(tour: list, dist, nn) -> list:
                             return True
         return False
 
-    dlb = [False] * n
+    dlb, moves = [False] * n, 0
     while True:
         order, found, improved = list(t), 0, True
         while improved:
@@ -1987,7 +2038,8 @@ def _or_opt_as_documented(tour: list, dist, nn) -> list:
                 else:
                     dlb[c1] = True
         if found == 0:
-            return t
+            return t, moves
+        moves += found
         dlb[:] = [False] * n
 
 
@@ -1996,15 +2048,15 @@ def _or_opt_as_documented(tour: list, dist, nn) -> list:
 def test_or_opt_makes_the_moves_its_documentation_states(n, seed, k):
     """`or_opt` against `_or_opt_as_documented` on random instances and tours: the same tour,
     position by position. Kills two_opt.py line 179 (``improved = True`` -> ``False``: a sweep
-    ends after one pass), 239 (the moved cities' bits set instead of cleared) and 216
-    (segments of 4 cities)."""
+    ends after one pass), 181 (a failed city's bit left clear), 239 (the moved cities' bits
+    set instead of cleared), 216 (segments of 4 cities) and 178 (``moves += 2``)."""
     rng = np.random.default_rng(seed)
     points = rng.integers(0, 200, size=(n, 2))
     dist = _nint_distances(points)
     nn = _nearest_lists(dist, min(k, n - 1))
     tour = rng.permutation(n).astype(np.int32)
-    expected = _or_opt_as_documented(tour.tolist(), dist, nn)
-    or_opt(tour, dist, nn)
+    expected, moves = _or_opt_as_documented(tour.tolist(), dist, nn)
+    assert or_opt(tour, dist, nn) == moves
     assert tour.tolist() == expected
 
 
