@@ -73,7 +73,7 @@ from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
 from acokit_plugins.three_opt import three_opt
-from acokit_plugins.two_opt import or_opt
+from acokit_plugins.two_opt import or_opt, two_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -2071,6 +2071,20 @@ def _nearest_lists(dist, k: int) -> np.ndarray:
     return np.array([sorted((j for j in range(n) if j != i), key=lambda j: (dist[i, j], j))[:k]
                      for i in range(n)], dtype=np.int32)  # fmt: skip
 
+
+@pytest.mark.parametrize("search", ["two_opt", "or_opt", "three_opt"])
+def test_moves_gaining_no_more_than_the_tolerance_are_not_made(search):
+    """Five cities, every distance 0 but d(0, 1) = 1e-9: any move dropping edge 0-1 gains
+    exactly 1e-9, the searches' tolerance for rounding (``_GAIN_EPS``), so none is made.
+    Kills two_opt.py line 90 (``gain > _GAIN_EPS`` -> ``>=``) and the searches' other
+    tolerance comparisons turned around."""
+    dist = np.zeros((5, 5))
+    dist[0, 1] = dist[1, 0] = 1e-9
+    tour = np.arange(5, dtype=np.int32)
+    nn = _nearest_lists(dist, 4)
+    run = {"two_opt": lambda: two_opt(tour, dist, nn), "or_opt": lambda: or_opt(tour, dist, nn),
+           "three_opt": lambda: three_opt(tour, dist, nn)}[search]  # fmt: skip
+    assert run() == 0 and tour.tolist() == [0, 1, 2, 3, 4]
 
 # --- three_opt.py --------------------------------------------------------------------------
 
