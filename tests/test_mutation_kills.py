@@ -2119,3 +2119,85 @@ def test_three_opt_without_confirm_repeats_its_passes_until_one_finds_nothing():
     tour = np.array(start, dtype=np.int32)
     three_opt(tour, dist, _nearest_lists(dist, 6), False)
     assert sorted(tour) == list(range(7)) and not _three_opt_improvable(tour, dist)
+
+
+def _one_cycle(n, edges) -> bool:
+    """The edges (pairs of cities, none twice) make one tour through all n cities."""
+    if len({frozenset(e) for e in edges}) != n or any(a == b for a, b in edges):
+        return False
+    adjacent = {c: [] for c in range(n)}
+    for a, b in edges:
+        adjacent[a].append(b)
+        adjacent[b].append(a)
+    if any(len(v) != 2 for v in adjacent.values()):
+        return False
+    seen, prev, city = {0}, adjacent[0][0], 0
+    while True:
+        prev, city = city, adjacent[city][1] if adjacent[city][0] == prev else adjacent[city][0]
+        if city in seen:
+            return len(seen) == n
+        seen.add(city)
+
+
+def _sequential_moves_left(tour, dist, nn) -> list:
+    """Every improving move the 3-opt search's neighbourhood holds, found by trying them all:
+    drop t1 t2 (t2 either tour neighbour of t1), add t2 t3 (t3 in the list of t2, while the
+    partial gain stays positive), drop t3 t4 (t4 a tour neighbour of t3 other than t2), then
+    close with t4 t1, or add t4 t5 (t5 in the list of t4, other than t3, gain positive), drop
+    t5 t6 (t6 a tour neighbour of t5 other than t4 and t1) and close with t6 t1; a move
+    counts when its edges make one tour (checked by walking them) and it gains > 1e-9."""
+    n, t = len(tour), [int(c) for c in tour]
+    pos = {c: i for i, c in enumerate(t)}
+    near = [t[(pos[c] - 1) % n] for c in range(n)], [t[(pos[c] + 1) % n] for c in range(n)]
+    tour_edges = {frozenset((t[i], t[(i + 1) % n])) for i in range(n)}
+
+    def makes_tour(drop, add):
+        kept = tour_edges - {frozenset(e) for e in drop}
+        new = [tuple(e) for e in kept] + list(add)
+        return len(kept) == n - len(drop) and _one_cycle(n, new)
+
+    left = []
+    for t1 in range(n):
+        for t2 in {near[0][t1], near[1][t1]}:
+            for t3 in nn[t2]:
+                g1 = dist[t1, t2] - dist[t2, t3]
+                if g1 <= 1e-9:
+                    break
+                if t3 == t1:
+                    continue
+                for t4 in {near[0][t3], near[1][t3]} - {t2}:
+                    g1b = g1 + dist[t3, t4]
+                    if g1b - dist[t4, t1] > 1e-9 and makes_tour([(t1, t2), (t3, t4)],
+                                                               [(t2, t3), (t4, t1)]):  # fmt: skip
+                        left.append((t1, t2, t3, t4))
+                    for t5 in nn[t4]:
+                        g2 = g1b - dist[t4, t5]
+                        if g2 <= 1e-9:
+                            break
+                        if t5 == t3:
+                            continue
+                        for t6 in {near[0][t5], near[1][t5]} - {t4, t1}:
+                            drop, add = [(t1, t2), (t3, t4), (t5, t6)], [(t2, t3), (t4, t5), (t6, t1)]
+                            if g2 + dist[t5, t6] - dist[t6, t1] > 1e-9 and makes_tour(drop, add):
+                                left.append((t1, t2, t3, t4, t5, t6))
+    return left
+
+
+@settings(max_examples=150, deadline=None)
+@given(n=st.integers(5, 14), seed=st.integers(0, 2**32 - 1), k=st.integers(1, 5),
+       euclidean=st.booleans())  # fmt: skip
+def test_three_opt_leaves_no_move_of_its_neighbourhood(n, seed, k, euclidean):
+    """With ``confirm`` the result is 3-opt optimal over the lists, whatever their length:
+    `_sequential_moves_left` finds no improving move. Kills three_opt.py line 138 (``t3 == t1``:
+    ``continue`` -> ``break``, the rest of t2's list never read)."""
+    rng = np.random.default_rng(seed)
+    if euclidean:
+        dist = _nint_distances(rng.integers(0, 30, size=(n, 2)))
+    else:
+        upper = np.triu(rng.integers(1, 50, size=(n, n)), 1)
+        dist = (upper + upper.T).astype(float)
+    nn = _nearest_lists(dist, min(k, n - 1))
+    tour = rng.permutation(n).astype(np.int32)
+    three_opt(tour, dist, nn)
+    assert sorted(tour) == list(range(n))
+    assert not _sequential_moves_left(tour, dist, nn)
