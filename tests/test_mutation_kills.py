@@ -13,6 +13,9 @@ from __future__ import annotations
 import ctypes
 import itertools
 import math
+import os
+import subprocess
+import sys
 from collections import namedtuple
 from types import SimpleNamespace
 
@@ -73,7 +76,7 @@ from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
 from acokit_plugins.three_opt import three_opt
-from acokit_plugins.two_opt import or_opt, two_opt
+from acokit_plugins.two_opt import TwoOpt, local_search, or_opt, two_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -2043,16 +2046,23 @@ def _or_opt_as_documented(tour: list, dist, nn) -> tuple[list, int]:
         dlb[:] = [False] * n
 
 
-@settings(max_examples=80, deadline=None)
-@given(n=st.integers(5, 30), seed=st.integers(0, 2**32 - 1), k=st.integers(3, 10))
-def test_or_opt_makes_the_moves_its_documentation_states(n, seed, k):
+@settings(max_examples=120, deadline=None)
+@given(n=st.integers(5, 30), seed=st.integers(0, 2**32 - 1), k=st.integers(3, 10),
+       euclidean=st.booleans())  # fmt: skip
+def test_or_opt_makes_the_moves_its_documentation_states(n, seed, k, euclidean):
     """`or_opt` against `_or_opt_as_documented` on random instances and tours: the same tour,
     position by position. Kills two_opt.py line 179 (``improved = True`` -> ``False``: a sweep
     ends after one pass), 181 (a failed city's bit left clear), 239 (the moved cities' bits
-    set instead of cleared), 216 (segments of 4 cities) and 178 (``moves += 2``)."""
+    set instead of cleared), 216 (segments of 4 cities) and 178 (``moves += 2``). Besides
+    Euclidean instances, symmetric ones of distances 0, 1e-9, 1, 2 and 3 (no triangle
+    inequality), where a removal gain of exactly the 1e-9 tolerance occurs: kills line 220
+    (``removal <= _GAIN_EPS`` -> ``<``)."""
     rng = np.random.default_rng(seed)
-    points = rng.integers(0, 200, size=(n, 2))
-    dist = _nint_distances(points)
+    if euclidean:
+        dist = _nint_distances(rng.integers(0, 200, size=(n, 2)))
+    else:
+        upper = np.triu(rng.choice([0.0, 1e-9, 1.0, 2.0, 3.0], size=(n, n)), 1)
+        dist = upper + upper.T
     nn = _nearest_lists(dist, min(k, n - 1))
     tour = rng.permutation(n).astype(np.int32)
     expected, moves = _or_opt_as_documented(tour.tolist(), dist, nn)
@@ -2085,6 +2095,35 @@ def test_moves_gaining_no_more_than_the_tolerance_are_not_made(search):
     run = {"two_opt": lambda: two_opt(tour, dist, nn), "or_opt": lambda: or_opt(tour, dist, nn),
            "three_opt": lambda: three_opt(tour, dist, nn)}[search]  # fmt: skip
     assert run() == 0 and tour.tolist() == [0, 1, 2, 3, 4]
+
+@pytest.mark.parametrize("apply_to, searched", [("best", [2]), ("all", [0, 2, 3])])
+def test_local_search_searches_the_tours_apply_to_names(apply_to, searched):
+    """Four tours of a square's corners (side 1), the second a failed walk: tour 2 runs round
+    the square (length 4), tours 0 and 3 cross it (2 + 2 sqrt 2). ``apply_to = "best"``
+    searches the shortest complete tour only. Kills two_opt.py line 305 (``best + 1`` ->
+    ``best - 1``: an empty selection)."""
+    corners = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    dist = np.hypot(*(corners[:, None, :] - corners[None, :, :]).transpose(2, 0, 1))
+    routes = np.array([[0, 2, 1, 3], [0, 1, 2, 3], [0, 1, 2, 3], [0, 2, 3, 1]], dtype=np.int32)
+    walks = SimpleNamespace(routes=routes, success=np.array([True, False, True, True]))
+    colony = SimpleNamespace(problem=SimpleNamespace(dist=dist))
+    assert TwoOpt(apply_to=apply_to).searched(colony, walks).tolist() == searched
+
+
+def test_local_search_with_or_opt_counts_every_move_of_both_searches():
+    """`local_search` with Or-opt is 2-opt, then Or-opt and 2-opt in turn until Or-opt finds
+    nothing; it returns the moves of all of them (counted here by running the parts in that
+    order on a copy). Kills two_opt.py line 253 (``found + two_opt(...)`` -> ``found - ...``)."""
+    rng = np.random.default_rng(3)
+    dist = _nint_distances(rng.integers(0, 300, size=(60, 2)))
+    nn = _nearest_lists(dist, 8)
+    tour = rng.permutation(60).astype(np.int32)
+    copy = tour.copy()
+    parts = [two_opt(copy, dist, nn)]
+    while (found := or_opt(copy, dist, nn)) > 0:
+        parts += [found, two_opt(copy, dist, nn)]
+    assert len(parts) >= 3 and local_search(tour, dist, nn, True) == sum(parts)
+    assert tour.tolist() == copy.tolist()
 
 # --- three_opt.py --------------------------------------------------------------------------
 
@@ -2201,3 +2240,32 @@ def test_three_opt_leaves_no_move_of_its_neighbourhood(n, seed, k, euclidean):
     three_opt(tour, dist, nn)
     assert sorted(tour) == list(range(n))
     assert not _sequential_moves_left(tour, dist, nn)
+
+
+_IN_BOUNDS = """
+import numpy as np
+from acokit_plugins.three_opt import three_opt
+from acokit_plugins.two_opt import local_search
+rng = np.random.default_rng(0)
+for n, k in [(6, 5), (12, 3), (25, 6)]:
+    xy = rng.integers(0, 100, size=(n, 2))
+    dist = np.floor(np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) + 0.5)
+    nn = np.argsort(dist + np.diag(np.full(n, np.inf)), axis=1, kind="stable")[:, :k]
+    nn = np.ascontiguousarray(nn, dtype=np.int32)
+    for confirm in (True, False):
+        three_opt(rng.permutation(n).astype(np.int32), dist, nn, confirm)
+        local_search(rng.permutation(n).astype(np.int32), dist, nn, confirm, confirm)
+print("in bounds")
+"""
+
+
+def test_local_search_kernels_stay_inside_their_arrays(tmp_path):
+    """2-opt, Or-opt and 3-opt compiled with numba's bounds checking on (a fresh process and
+    caches, ``NUMBA_BOUNDSCHECK=1``): no index outside an array. Kills three_opt.py line 76
+    (``scratch[2]`` -> ``scratch[3]``: work space read and written past the (3, 6) array,
+    unchecked in the compiled kernel)."""
+    env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path / "numba"),
+               ACOKIT_CACHE_DIR=str(tmp_path / "acokit"))  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", _IN_BOUNDS], env=env, capture_output=True,
+                          text=True, timeout=600)  # fmt: skip
+    assert done.returncode == 0 and "in bounds" in done.stdout, done.stderr[-2000:]
