@@ -78,7 +78,9 @@ def test_builtin_datasets_follow_the_paper():
 
 def test_generator_is_deterministic_and_matches_shipped_files(tmp_path):
     dsmod.generate(tmp_path)
-    for name, path in builtin_datasets().items():
+    grid_sets = {n: p for n, p in builtin_datasets().items() if not dsmod.is_tsp(p)}
+    assert sorted(grid_sets) == ["10x10", "15x15", "20x20", "instance1"]  # tsplib is copied
+    for name, path in grid_sets.items():
         cmp = filecmp.dircmp(path / "maps", tmp_path / name / "maps")
         assert not cmp.diff_files and not cmp.left_only and not cmp.right_only
         for scen in (path / "scen").glob("*.scen"):

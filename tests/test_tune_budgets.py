@@ -7,7 +7,7 @@ import pytest
 
 import acokit
 from acokit.experiments import Budget
-from acokit.tune.instances import Run, budget_of, evaluate, load_instances, problem_of
+from acokit.tune.instances import Run, budget_of, evaluate, load_instances
 
 
 def test_budget_tables_parse_as_in_experiments():
@@ -27,7 +27,7 @@ def test_an_evaluation_budget_ends_the_run_as_the_same_iterations_would(limit):
     variant = acokit.catalogue().get_variant("as")
     got = evaluate(Run(variant.plugins, inst, Budget(4, **limit), 7, None, 1.0))
     iterations = 2 if "evaluations" in limit else 1
-    want = acokit.run(problem_of(inst), variant, 4, iterations, seed=7)
+    want = acokit.run(inst.problem(), variant, 4, iterations, seed=7)
     assert got["length"] == pytest.approx(float(want.length), abs=0)
 
 

@@ -47,8 +47,8 @@ def _execution_options(func):
 
 
 def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=False,
-                   ablation=False, claims_note="") -> None:  # fmt: skip
-    from acokit.experiments import report, run_experiment
+                   claims_note="") -> None:  # fmt: skip
+    from acokit.experiments import full_report, run_experiment
 
     store = store or f"{spec.name}.sqlite"
     t0 = time.perf_counter()
@@ -57,8 +57,8 @@ def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, pape
                           local_dask=local_dask, progress=not quiet,
                           on_result=new.append)  # fmt: skip
     wall = time.perf_counter() - t0
-    click.echo(report(runs, None, fmt, spec.layout, paper=paper, ablation=ablation,
-                      claims=spec.claims, claims_note=claims_note), nl=False)  # fmt: skip
+    click.echo(full_report(runs, None, fmt, spec.layout, paper=paper, ablation=spec.ablation,
+                           claims=spec.claims, claims_note=claims_note), nl=False)  # fmt: skip
     if not quiet:
         click.echo(f"acokit: {len(runs)} runs in {store} ({len(new)} new, "
                    f"{len(runs) - len(new)} already done); {wall:.1f} s", err=True)  # fmt: skip
@@ -197,6 +197,9 @@ def datasets_cmd():
 
     for name, path in builtin_datasets().items():
         ds = load_dataset(name)
+        if ds.instances[0].kind == "tsp":
+            click.echo(f"{name:<10} {len(ds):>3} TSPLIB instances (known optima)  {path}")
+            continue
         maps = len({i.map_name for i in ds.instances})
         click.echo(f"{name:<10} {maps:>3} maps {len(ds):>4} instances  {path}")
 
@@ -279,14 +282,16 @@ def _plot_file(ctx, param, value):
     return None if value is None else _figure_file(ctx, param, value)
 
 
-@click.command(short_help="PFACO ablation, or an ablation path from one variant to another.")
+@click.command(short_help="Factorial ablation (PFACO's by default), or an ablation path.")
 @_execution_options
 @_limit_option
 @_time_limit_option
 @click.option("--dataset", "datasets", multiple=True, default=("10x10", "15x15", "20x20"),
               show_default=True, help="Dataset name or path (repeatable).")
 @click.option("--budget", "budgets", multiple=True, default=("15-10", "30-20"),
-              show_default=True, help="ANTS-ITERATIONS (repeatable).")
+              show_default=True,
+              help="ANTS-ITERATIONS, or a budget label such as 10-cpu0.2s or 10-200evals "
+                   "(repeatable).")  # fmt: skip
 @click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True,
               help="Runs of each variant on each instance and budget.")
 @click.option("--from", "source", metavar="VARIANT", default=None,
@@ -295,14 +300,24 @@ def _plot_file(ctx, param, value):
               help="Ablation path: the target configuration (a variant name or TOML file).")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None, callback=_plot_file,
               help="Ablation path: also draw the path to this PNG, SVG or PDF file.")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
-              help="Ablation path: the master seed of the runs.")
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="The master seed of the runs [default: 0 for a path, 2025 for a factorial "
+                   "ablation].")  # fmt: skip
+@click.option("--base", metavar="VARIANT", default=None,
+              help="Factorial ablation of this variant (with --factor) [default: PFACO's].")
+@click.option("--factor", "factors", multiple=True, metavar="NAME=ON/OFF",
+              help="A factor of --base: plugin ON when on, OFF in its place when off "
+                   "(NAME=ON alone adds or removes ON). Repeatable.")  # fmt: skip
+@_crn_option
 def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit, datasets,
-           budgets, repetitions, source, target, plot, seed):  # fmt: skip
-    """PFACO with each of ADPI, PSPRS and LTOS on/off: 8 variants (off = uniform-init,
-    all-ants, inverse-length without re-parenting). Prints the table with paired tests, the
-    Friedman test, and each component's main effect and two-way interactions with CIs and
-    p-values.
+           budgets, repetitions, source, target, plot, seed, base, factors, crn):  # fmt: skip
+    """A full 2^k factorial ablation: every on/off combination of the factors of a variant,
+    each a plugin added or removed or one plugin swapped for another (--base V --factor
+    NAME=ON/OFF ...; grid datasets, the tsplib set or .tsp files). By default PFACO's: ADPI,
+    PSPRS and LTOS on/off, 8 variants (off = uniform-init, all-ants, inverse-length without
+    re-parenting). Prints the table with paired tests, the Friedman test, and each factor's
+    main effect and two-way interactions with CIs and p-values (in path length; on the TSP in
+    gap to the optimum, %).
 
     With --from A --to B: the ablation path from A to B (irace-style). Each step applies the
     one remaining difference (a role's plugin, an extra plugin, a parameter) that gives the
@@ -313,24 +328,35 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
         raise click.UsageError("an ablation path needs both --from and --to")
     if plot is not None and source is None:
         raise click.UsageError("--plot draws an ablation path: give --from and --to")
+    if (base is None) != (not factors):
+        raise click.UsageError("a factorial ablation of a variant needs --base and --factor")
     if source is not None:
+        if base is not None or crn:
+            raise click.UsageError("give --from/--to (a path) or a factorial ablation "
+                                   "(--base/--factor, --common-random-numbers), not both")  # fmt: skip
         default = tuple(budgets) == ("15-10", "30-20")
         _ablation_path(source, target, datasets, "15-10" if default else budgets, limit,
-                       time_limit, seed, plot, repetitions, workers, scheduler, local_dask,
-                       quiet)  # fmt: skip
+                       time_limit, 0 if seed is None else seed, plot, repetitions, workers,
+                       scheduler, local_dask, quiet)  # fmt: skip
         return
     from acokit.experiments import ablation
 
-    spec = ablation(time_limit=time_limit, datasets=list(datasets), budgets=list(budgets),
-                    repetitions=repetitions, limit=limit)  # fmt: skip
+    factorial = {} if base is None else {"ablation": {"base": base, "factors": list(factors)}}
+    from acokit.experiments import Budget
+
+    spec = ablation(time_limit=time_limit, datasets=list(datasets),
+                    budgets=[Budget.from_label(b) for b in budgets],
+                    repetitions=repetitions, limit=limit, common_random_numbers=crn, **factorial,
+                    **({} if seed is None else {"seed": seed}))  # fmt: skip
     if limit or tuple(datasets) != ("10x10", "15x15", "20x20") or repetitions != 1 \
-            or tuple(budgets) != ("15-10", "30-20"):  # fmt: skip
+            or tuple(budgets) != ("15-10", "30-20") or base is not None or seed is not None \
+            or crn:  # fmt: skip
         import attrs
 
         from acokit.experiments.runner import load_datasets, spec_hash
 
         spec = attrs.evolve(spec, name=f"ablation-{spec_hash(spec, load_datasets(spec))[:8]}")
-    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, ablation=True)
+    _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt)
 
 
 def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, repetitions,

@@ -254,14 +254,15 @@ def _safe(name: str) -> str:
 
 
 def map_sizes(runs: pd.DataFrame) -> dict[str, int]:
-    """Cells of each instance's map, for IOH's DIM, where the dataset is a built-in one."""
+    """Cells of each instance's map (cities of a TSP), for IOH's DIM, where the dataset is a
+    built-in one."""
     from acokit.experiments.datasets import builtin_datasets, load_dataset
 
     sizes: dict[str, int] = {}
     for ds in dict.fromkeys(runs["dataset"]):
         if ds in builtin_datasets():
             for inst in load_dataset(ds).instances:
-                sizes[inst.id] = int(inst.grid.free.size)
+                sizes[inst.id] = inst.size
     return sizes
 
 

@@ -26,6 +26,7 @@ import argparse
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import attrs
 import numpy as np
@@ -34,6 +35,8 @@ from acokit.errors import ConfigError, MapError
 from acokit.grid import Grid, GridProblem, astar, read_map, read_scenarios
 from acokit.grid.maps import Scenario
 from acokit.grid.rosmap import IMAGE_SUFFIXES, YAML_SUFFIXES
+from acokit.tsp.tsplib import Instance as TSPInstance
+from acokit.tsp.tsplib import read_tsp
 
 SEED = 20250711
 SIZES = (10, 15, 20)
@@ -65,15 +68,47 @@ MAP_KINDS = ("free", "c-trap", "l-shapes", "u-trap", "walls-with-gaps", "maze-bl
 
 @attrs.frozen(eq=False)
 class Instance:
-    """One (map, start, goal) problem of a dataset; ``id`` is unique within an experiment."""
+    """One problem of a dataset, grid or TSP, with all it needs to be built on a worker that
+    has no data files; ``id`` is unique within an experiment.
+
+    A grid instance (``kind = "grid"``) is a (map, start, goal) problem; a TSP instance
+    (``kind = "tsp"``) holds its TSPLIB cities in ``tsp``, and its ``map_name`` is the
+    instance's name. ``optimum``: the exact optimum (grid: A* under the strict corner rule;
+    TSP: the published optimal tour length), None when not known.
+    """
 
     id: str
     dataset: str
     map_name: str
-    grid: Grid
-    start: tuple[int, int]
-    goal: tuple[int, int]
+    grid: Grid | None = None
+    start: tuple[int, int] | None = None
+    goal: tuple[int, int] | None = None
     optimum: float | None = None
+    kind: str = "grid"
+    tsp: TSPInstance | None = None
+
+    def problem(self, corner: str = "strict") -> Any:
+        """The problem to solve: a `GridProblem` under ``corner``, or a `TSPProblem` (which
+        has no corner rule)."""
+        if self.kind == "tsp":
+            from acokit.tsp.problem import TSPProblem
+
+            return TSPProblem(self.tsp)
+        return GridProblem(self.grid, self.start, self.goal, corner=corner)
+
+    @property
+    def size(self) -> int:
+        """Cells of the map, or cities of the tour."""
+        return self.tsp.n if self.kind == "tsp" else int(self.grid.free.size)
+
+    def fingerprint(self) -> bytes:
+        """What makes two instances the same problem, wherever they were read from (the
+        spec hashes take it)."""
+        if self.kind == "tsp":
+            coords = np.ascontiguousarray(self.tsp.coords, dtype=np.float64)
+            return f"tsp|{self.tsp.edge_weight_type}|{coords.shape}|".encode() + coords.tobytes()
+        return (f"{self.id}|{self.start}|{self.goal}|".encode() + self.grid.free.tobytes()
+                + str(self.grid.free.shape).encode())  # fmt: skip
 
 
 @attrs.frozen(eq=False)
@@ -317,18 +352,36 @@ def path_exists(path: str | Path) -> bool:
 
 
 def builtin_datasets() -> dict[str, Path]:
-    """Names of the shipped datasets and their directories."""
+    """Names of the shipped datasets and their directories: grid sets (``scen/``) and TSPLIB
+    sets (``.tsp`` files with a ``bestSolutions.txt`` of their published optima)."""
     if not DATA_DIR.is_dir():
         return {}
-    return {p.name: p for p in sorted(DATA_DIR.iterdir()) if (p / "scen").is_dir()}
+    return {p.name: p for p in sorted(DATA_DIR.iterdir())
+            if (p / "scen").is_dir() or _tsp_files(p)}  # fmt: skip
+
+
+def _tsp_files(folder: Path) -> list[Path]:
+    """A directory's TSPLIB instances, by name."""
+    if not folder.is_dir():
+        return []
+    return sorted(p for p in folder.iterdir() if p.suffix.lower() == ".tsp" and p.is_file())
+
+
+def is_tsp(path: str | Path) -> bool:
+    """Whether a dataset path (or built-in name) holds TSP instances: a ``.tsp`` file, or a
+    directory of them without Moving AI scenarios."""
+    path = builtin_datasets().get(str(path), Path(path))
+    if path.is_file():
+        return path.suffix.lower() == ".tsp"
+    return not (path / "scen").is_dir() and bool(_tsp_files(path))
 
 
 def _allowed_text() -> str:
     names = ", ".join(builtin_datasets()) or "(none installed)"
     return (
         f"built-in datasets: {names}; or a path to a Moving AI set (maps/ + scen/), "
-        f"a .scen file, a directory of .map or ROS .yaml maps, or one map file "
-        f"(.map, .yaml, .pgm, .png)"
+        f"a .scen file, a directory of .map or ROS .yaml maps, one map file "
+        f"(.map, .yaml, .pgm, .png), a TSPLIB .tsp file or a directory of them"
     )
 
 
@@ -358,6 +411,8 @@ def load_dataset(
         if not path_exists(path):
             raise ConfigError(f"unknown dataset '{ref}'; {_allowed_text()}")
     name = name or (path.stem if path.is_file() else path.name)
+    if is_tsp(path):
+        return _tsp_dataset(name, [path] if path.is_file() else _tsp_files(path), limit, str(path))
     if path.is_dir() and (path / "scen").is_dir():
         scen_files = sorted((path / "scen").glob("*.scen"))
         map_dirs = [path / "maps", path]
@@ -404,6 +459,21 @@ def _check_scenario(scen: Path, sc: Scenario, grid: Grid) -> None:
                        f" the scenario says {sc.width}x{sc.height}")  # fmt: skip
     grid.check_point(f"scenario file {scen}: start", sc.start)
     grid.check_point(f"scenario file {scen}: goal", sc.goal)
+
+
+def _tsp_dataset(name: str, files: list[Path], limit: int | None, source: str) -> Dataset:
+    """TSPLIB instances, each with its known optimum (a ``NAME.opt.tour`` or a
+    ``bestSolutions.txt`` line beside it), or None."""
+    from acokit.tsp.problem import TSPProblem
+    from acokit.tsp.solve import known_optimum
+
+    instances = []
+    for file in files[:limit]:
+        tsp = read_tsp(file)
+        optimum, _ = known_optimum(TSPProblem(tsp, candidates=1))
+        instances.append(Instance(id=f"{name}:{file.stem}", dataset=name, map_name=tsp.name,
+                                  optimum=optimum, kind="tsp", tsp=tsp))  # fmt: skip
+    return Dataset(name, tuple(instances), source)
 
 
 def _map_files(folder: Path) -> list[Path]:

@@ -9,9 +9,9 @@ MMAS, IHMACO is ``IHMACO(RPS)`` (a re-implementation) and NCAACO ``NCAACO(approx
 
 from __future__ import annotations
 
-import itertools
 from typing import Any
 
+from acokit.experiments.factorial import PFACO
 from acokit.experiments.spec import ExperimentSpec
 
 #: Master seed of the shipped presets.
@@ -81,8 +81,6 @@ TABLE2_CLAIMS = (
 #: Printed under the claims of the presets.
 RECONSTRUCTED = ("The paper's maps are not published: every verdict is on acokit's "
                  "reconstruction of its datasets and of Instance 1 (docs/experiments.md).")
-#: PFACO components and what replaces each when it is switched off.
-ABLATION = (("adpi", "uniform-init"), ("psprs", "all-ants"), ("ltos", "inverse-length"))
 
 
 def table1(**overrides: Any) -> ExperimentSpec:
@@ -108,24 +106,17 @@ def table2(**overrides: Any) -> ExperimentSpec:
 
 def ablation_variants() -> list[dict[str, Any]]:
     """The 8 compositions of PFACO with each of ADPI, PSPRS, LTOS on or off, as variant tables
-    (``base = "pfaco"``, the components removed and their replacements added): ``pfaco``, ``pfaco-no-adpi``, ...,
-    ``pfaco-no-adpi-psprs-ltos``. no-ADPI uses uniform-init, no-PSPRS all-ants, no-LTOS
-    inverse-length (Q/L deposit, no re-parenting)."""
-    out = []
-    masks = sorted(itertools.product((False, True), repeat=len(ABLATION)), key=sum)
-    for mask in masks:
-        off = [name for (name, _), o in zip(ABLATION, mask, strict=True) if o]
-        label = "pfaco" + ("-no-" + "-".join(off) if off else "")
-        add = [rep for (_, rep), o in zip(ABLATION, mask, strict=True) if o]
-        out.append({"name": label, "base": "pfaco", "remove": off, "add": add} if add else
-                   {"name": label, "base": "pfaco"})  # fmt: skip
-    return out
+    (``base = "pfaco"``, the components removed and their replacements added): ``pfaco``,
+    ``pfaco-no-adpi``, ..., ``pfaco-no-adpi-psprs-ltos``. no-ADPI uses uniform-init, no-PSPRS
+    all-ants, no-LTOS inverse-length (Q/L deposit, no re-parenting): the cells of
+    [`factorial.PFACO`][acokit.experiments.factorial.PFACO]."""
+    return PFACO.cells()
 
 
 def ablation(**overrides: Any) -> ExperimentSpec:
     """PFACO ablation: the 8 on/off compositions on the three paper datasets at 15-10 and
-    30-20."""
-    data = {"name": "ablation", "variants": ablation_variants(),
+    30-20 (a generic [`Ablation`][acokit.experiments.factorial.Ablation]'s preset)."""
+    data = {"name": "ablation", "ablation": PFACO.to_dict(),
             "datasets": ["10x10", "15x15", "20x20"], "budgets": ["15-10", "30-20"],
             "repetitions": 1, "seed": PRESET_SEED, "time_limit": 120.0}  # fmt: skip
     return ExperimentSpec.from_mapping({**data, **overrides})

@@ -38,7 +38,7 @@ from acokit.errors import ConfigError
 from acokit.experiments.datasets import Dataset, Instance
 from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
 from acokit.experiments.store import BUSY, CLAIMED, Store
-from acokit.grid import Grid, GridProblem, astar
+from acokit.grid import GridProblem, astar
 from acokit.variant import Variant
 
 
@@ -52,17 +52,19 @@ class RunTask:
     definition: Variant
     dataset: str
     instance: str
-    map_name: str
-    grid: Grid
-    start: tuple[int, int]
-    goal: tuple[int, int]
+    #: The instance itself (grid or TSP): what its problem is built from, on the worker.
+    case: Instance
     budget: Budget
     repetition: int
     seed: int
     time_limit: float | None
     corner: str
-    #: The instance's exact optimum (A*, this corner rule; inf: unreachable), once known.
+    #: The instance's exact optimum (grid: A*, this corner rule, inf: unreachable; TSP: the
+    #: published optimum), once known.
     optimum: float | None = None
+    #: Where the variant's plugin names are looked up; None: the installed catalogue (which
+    #: a worker loads itself).
+    registry: Any = None
 
     @property
     def key(self) -> tuple[str, str, int, str]:
@@ -99,8 +101,7 @@ def _task(index: int, spec: ExperimentSpec, v: VariantRef, inst: Instance, budge
           rep: int) -> RunTask:  # fmt: skip
     return RunTask(
         task=index, variant=v.label, definition=v.variant, dataset=inst.dataset,
-        instance=inst.id, map_name=inst.map_name, grid=inst.grid, start=inst.start,
-        goal=inst.goal, budget=budget, repetition=rep,
+        instance=inst.id, case=inst, budget=budget, repetition=rep,
         seed=run_seed(spec.seed, v.label, inst.id, rep, spec.common_random_numbers),
         time_limit=spec.time_limit,
         corner=spec.corner,
@@ -108,46 +109,74 @@ def _task(index: int, spec: ExperimentSpec, v: VariantRef, inst: Instance, budge
 
 
 def spec_hash(spec: ExperimentSpec, datasets: list[Dataset]) -> str:
-    """Hash of the spec's result-deciding content and of every instance (map cells included)."""
+    """Hash of the spec's result-deciding content and of every instance (map cells, cities
+    and a TSP instance's optimum included)."""
     h = hashlib.sha256(json.dumps(spec.canonical(), sort_keys=True).encode())
     for ds in datasets:
         for inst in ds.instances:
-            h.update(f"{inst.id}|{inst.start}|{inst.goal}|".encode())
-            h.update(inst.grid.free.tobytes())
-            h.update(str(inst.grid.free.shape).encode())
+            h.update(inst.fingerprint())
+            if inst.kind == "tsp":  # a grid's optimum is A*'s, decided by the cells
+                h.update(f"|{inst.id}|{inst.optimum}|".encode())
     return h.hexdigest()
 
 
 _WARM: set[str] = set()
+#: Five cities on which a TSP variant is warmed up.
+_WARM_CITIES = np.array([[0, 0], [3, 0], [3, 2], [1, 3], [0, 2]])
 
 
-def warm_up(definition: Variant, corner: str = "strict") -> None:
-    """Run a variant once on a tiny map so that compiling (numba) is not timed in a run."""
-    from acokit.solve import solve
+def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
+            registry: Any = None) -> None:  # fmt: skip
+    """Run a variant once on a tiny problem of ``kind`` so that compiling (numba) is not
+    timed in a run."""
+    from acokit.solve import run, solve
+    from acokit.tsp.problem import TSPProblem
 
-    key = f"{definition.describe()}|{corner}"
-    if key not in _WARM:
+    key = f"{definition.describe()}|{corner}|{kind}|{id(registry)}"
+    if key in _WARM:
+        return
+    if kind == "tsp":
+        run(TSPProblem.from_coords(_WARM_CITIES), definition, 2, 2, 0, registry=registry)
+    else:
         solve(np.ones((3, 3), dtype=bool) == 0, (0, 0), (2, 2), variant=definition, ants=2,
-              iterations=2, seed=0, corner=corner)  # fmt: skip
-        _WARM.add(key)
+              iterations=2, seed=0, corner=corner, registry=registry)  # fmt: skip
+    _WARM.add(key)
+
+
+def _solve(task: RunTask) -> Any:
+    """The run's result: on a grid through `acokit.solve` (an unreachable goal fails at once),
+    on a TSP through `acokit.run`."""
+    from acokit.solve import run, solve
+
+    budget, case = task.budget, task.case
+    if case.kind == "tsp":
+        return run(case.problem(), task.definition, budget.ants, budget.max_iterations,
+                   task.seed, None, task.time_limit, task.optimum, None, task.registry,
+                   **budget.limits())  # fmt: skip
+    return solve(
+        case.grid, case.start, case.goal, variant=task.definition, ants=budget.ants,
+        iterations=budget.max_iterations, seed=task.seed, corner=task.corner,
+        time_limit=task.time_limit, optimum=task.optimum, registry=task.registry,
+        **budget.limits(),
+    )  # fmt: skip
+
+
+#: The start and goal columns of a TSP run (a tour has neither).
+NO_POINT = (-1, -1)
 
 
 def execute(task: RunTask) -> dict[str, Any]:
-    """Run one task (in any process) and return its row."""
-    from acokit.solve import solve
-
-    warm_up(task.definition, task.corner)
+    """Run one task (in any process), grid or TSP, and return its row (a TSP row's ``path``
+    is the tour as TSPLIB city ids from city 1, its start and goal `NO_POINT`)."""
+    case = task.case
+    warm_up(task.definition, task.corner, case.kind, task.registry)
     budget = task.budget
-    r = solve(
-        task.grid, task.start, task.goal, variant=task.definition, ants=budget.ants,
-        iterations=budget.max_iterations, seed=task.seed, corner=task.corner,
-        time_limit=task.time_limit, optimum=task.optimum, **budget.limits(),
-    )  # fmt: skip
+    r = _solve(task)
+    start, goal = (case.start, case.goal) if case.kind == "grid" else (NO_POINT, NO_POINT)
     return {
         "task": task.task, "variant": task.variant, "dataset": task.dataset,
-        "instance": task.instance, "map": task.map_name,
-        "start_x": task.start[0], "start_y": task.start[1],
-        "goal_x": task.goal[0], "goal_y": task.goal[1],
+        "instance": task.instance, "map": case.map_name,
+        "start_x": start[0], "start_y": start[1], "goal_x": goal[0], "goal_y": goal[1],
         "budget": budget.label, "ants": budget.ants,
         "iterations": budget.max_iterations, "repetition": task.repetition, "seed": task.seed,
         "success": bool(r.success), "length": float(r.length), "turns": int(r.turns),
@@ -170,10 +199,16 @@ def execute(task: RunTask) -> dict[str, Any]:
 
 
 def references(datasets: list[Dataset], corner: str = "strict") -> list[dict[str, Any]]:
-    """The A* row data: optimum, turns of the A* path and its time, per unique instance."""
+    """The reference rows: per grid instance A*'s optimum, turns of its path and its time;
+    per TSP instance of known optimum that optimum (no turns, no time)."""
     out = []
     for ds in datasets:
         for inst in ds.instances:
+            if inst.kind == "tsp":
+                if inst.optimum is not None:
+                    out.append({"dataset": ds.name, "instance": inst.id, "map": inst.map_name,
+                                "optimum": inst.optimum, "turns": 0, "time_s": None})  # fmt: skip
+                continue
             problem = GridProblem(inst.grid, inst.start, inst.goal, corner=corner)
             t0 = time.perf_counter()
             length, route = astar(problem)
@@ -537,8 +572,8 @@ def run_experiment(
 
 def _sweep(db, todo, total, workers, scheduler, local_dask, client, progress, on_result) -> None:
     def warm() -> None:
-        for definition, corner in {(t.definition, t.corner) for t in todo}:
-            warm_up(definition, corner)
+        for definition, corner, kind in {(t.definition, t.corner, t.case.kind) for t in todo}:
+            warm_up(definition, corner, kind)
 
     bar = _Progress(total, total - len(todo)) if progress else None
     try:

@@ -44,16 +44,18 @@ from acokit.experiments.datasets import (
     Dataset,
     _allowed_text,
     builtin_datasets,
+    is_tsp,
     load_dataset,
     path_exists,
 )
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
 from acokit.limits import MAX_INSTANCES_PER_MAP, MAX_ITERATIONS, MAX_REPETITIONS
+from acokit.tsp.problem import TSPProblem
 from acokit.variant import Variant, read_toml
 
 SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
              "time_limit", "corner", "limit", "layout", "common_random_numbers",
-             "claims")  # fmt: skip
+             "claims", "ablation")  # fmt: skip
 DATASET_KEYS = ("name", "path", "limit", "instances", "seed")
 LAYOUTS = ("metrics", "repetitions")
 _BUDGET = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
@@ -221,8 +223,10 @@ class Budget:
         return budget
 
 
-#: A two-cell grid on which a variant's composition is assembled (never solved) to check it.
-_PROBE = GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0))
+#: Problems of each kind on which a variant's composition is assembled (never solved) to
+#: check it: a two-cell grid, four cities on a square.
+_PROBES = {"grid": lambda: GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0)),
+           "tsp": lambda: TSPProblem.from_coords(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]))}
 
 
 @attrs.frozen
@@ -233,14 +237,18 @@ class VariantRef:
     variant: Variant
 
     @classmethod
-    def of(cls, item: Any) -> VariantRef:
+    def of(cls, item: Any, kinds: Sequence[str] = ("grid",)) -> VariantRef:
+        """The variant of a spec entry, checked on a problem of each of ``kinds`` (those of
+        the spec's datasets: ``"grid"``, ``"tsp"``)."""
         ref = cls._resolve(item)
         _printable("variants", ref.label)
         ref._refuse_a_borrowed_name()
-        try:  # every plugin parameter and role is checked before any run starts
-            assemble(ref.variant, _PROBE)
-        except AcokitError as exc:
-            raise ConfigError(f"experiment spec key 'variants': variant '{ref.label}': {exc}") from None
+        for kind in kinds:
+            try:  # every plugin parameter and role is checked before any run starts
+                assemble(ref.variant, _PROBES[kind]())
+            except AcokitError as exc:
+                raise ConfigError(f"experiment spec key 'variants': variant '{ref.label}': "
+                                  f"{exc}") from None  # fmt: skip
         return ref
 
     def _refuse_a_borrowed_name(self) -> None:
@@ -308,6 +316,8 @@ class DatasetRef:
     limit: int | None = None
     instances: int = 10
     seed: int = 0
+    #: ``"grid"`` or ``"tsp"`` (a ``.tsp`` file or a directory of them, as the ``tsplib`` set).
+    kind: str = "grid"
 
     @classmethod
     def of(cls, item: Any, limit: int | None = None) -> DatasetRef:
@@ -346,7 +356,8 @@ class DatasetRef:
         if not _whole(seed) or seed < 0:
             raise ConfigError(f"experiment spec key 'datasets.seed' must be a whole number >= 0: "
                               f"{seed!r}")  # fmt: skip
-        return cls(str(name), path, lim, item.get("instances", 10), seed)
+        return cls(str(name), path, lim, item.get("instances", 10), seed,
+                   "tsp" if is_tsp(path) else "grid")  # fmt: skip
 
     def load(self) -> Dataset:
         return load_dataset(self.path, self.name, self.limit, self.instances, self.seed)
@@ -384,6 +395,10 @@ class ExperimentSpec:
     #: [`Claim`][acokit.experiments.claims.Claim]s whose verdicts the tables print (they do
     #: not change any run, nor the spec's hash).
     claims: tuple = ()
+    #: The [`Ablation`][acokit.experiments.factorial.Ablation] whose 2^k cells are the
+    #: variants, or None (its factors say which are on in each; not part of the hash: the
+    #: variants are).
+    ablation: Any = None
 
     @classmethod
     def from_toml(cls, path: str | Path) -> ExperimentSpec:
@@ -438,6 +453,18 @@ class ExperimentSpec:
                 f"experiment spec has unknown key {', '.join(map(repr, unknown))}; "
                 f"allowed keys: {', '.join(SPEC_KEYS)}"
             )
+        ablation = None
+        if "ablation" in data:
+            from acokit.experiments.factorial import Ablation
+
+            if "variants" in data:
+                raise ConfigError("experiment spec: give 'variants' or 'ablation' (whose cells "
+                                  "are the variants), not both")  # fmt: skip
+            ablation = Ablation.of(data["ablation"])
+            try:
+                data = {**data, "variants": ablation.cells()}
+            except AcokitError as exc:
+                raise ConfigError(f"experiment spec key 'ablation': {exc}") from None
         for key in ("variants", "datasets", "budgets"):
             value = data.get(key)
             if isinstance(value, str | Mapping):
@@ -446,14 +473,15 @@ class ExperimentSpec:
                 raise ConfigError(f"experiment spec key '{key}' must be a non-empty list: "
                                   f"{data.get(key)!r}")  # fmt: skip
         listify = lambda v: [v] if isinstance(v, str | Mapping) else list(v)  # noqa: E731
-        variants = tuple(VariantRef.of(_rebase(v, base, ".toml"))
-                         for v in listify(data["variants"]))  # fmt: skip
-        _unique("variants", [v.label for v in variants])
         limit = data.get("limit")
         if limit is not None and (not _whole(limit) or limit < 1):
             raise ConfigError(f"experiment spec key 'limit' must be a whole number >= 1: {limit!r}")
         datasets = tuple(DatasetRef.of(_rebase(d, base), limit) for d in listify(data["datasets"]))
         _unique("datasets", [d.name for d in datasets])
+        kinds = list(dict.fromkeys(d.kind for d in datasets))
+        variants = tuple(VariantRef.of(_rebase(v, base, ".toml"), kinds)
+                         for v in listify(data["variants"]))  # fmt: skip
+        _unique("variants", [v.label for v in variants])
         budgets = tuple(Budget.parse(b) for b in listify(data["budgets"]))
         _unique("budgets", [b.label for b in budgets])
         reps = data.get("repetitions", 1)
@@ -492,7 +520,7 @@ class ExperimentSpec:
                 f"separator, no leading '.', none of : * ? \" < > |: {name!r}"
             )
         spec = cls(name, variants, datasets, budgets, reps, seed, tl, corner,
-                   str(data.get("description", "")), layout, crn)  # fmt: skip
+                   str(data.get("description", "")), layout, crn, ablation=ablation)  # fmt: skip
         if "claims" not in data:
             return spec
         from acokit.experiments.claims import parse_claims
@@ -525,8 +553,9 @@ class ExperimentSpec:
             The JSON text, keys sorted.
         """
         claims = {"claims": [c.to_dict() for c in self.claims]} if self.claims else {}
+        factors = {"ablation": self.ablation.to_dict()} if self.ablation is not None else {}
         return json.dumps({"name": self.name, "layout": self.layout, **self.canonical(),
-                           **claims}, sort_keys=True)  # fmt: skip
+                           **claims, **factors}, sort_keys=True)  # fmt: skip
 
 
 def _rebase(item: Any, base: str | Path | None, suffix: str | None = None) -> Any:

@@ -468,7 +468,7 @@ def _columns_sql(table: str, columns: tuple[str, ...]) -> str:
 
 _NUMBER = "typeof({c}) NOT IN ('integer', 'real'{null}) OR abs({c}) > 1.7976931348623157e308"
 #: What each JSON column holds: a list of ...
-_JSON_WHAT = {"path": "a JSON list of [x, y] cells", "history_best": "a JSON list of numbers",
+_JSON_WHAT = {"path": "a JSON list of [x, y] cells or of TSP city ids", "history_best": "a JSON list of numbers",
               "history_cpu_s": "a JSON list of numbers",
               "history_evaluations": "a JSON list of whole numbers"}  # fmt: skip
 
@@ -489,13 +489,19 @@ def _is_cell(x: Any) -> bool:
     return type(x) is list and len(x) == 2 and type(x[0]) is int and type(x[1]) is int
 
 
+def _is_whole(x: Any) -> bool:
+    return type(x) is int
+
+
 def _json_list(col: str, text: Any) -> list:
     """The list a JSON column's text holds ([] for none: a store without the column), each
     element checked (a store edited by hand)."""
     items = json.loads(text) if isinstance(text, str) and text else []
-    ok = {"path": _is_cell, "history_evaluations": lambda x: type(x) is int}.get(col, _is_number)
-    if not isinstance(items, list) or not all(map(ok, items)):
+    ok = {"path": _is_cell, "history_evaluations": _is_whole}.get(col, _is_number)
+    if not isinstance(items, list):
         raise _BadList(col, text)
+    if not all(map(ok, items)) and not (col == "path" and all(map(_is_whole, items))):
+        raise _BadList(col, text)  # a path is grid cells or a tour's city ids
     return items
 
 

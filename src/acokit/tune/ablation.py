@@ -21,9 +21,10 @@ from typing import Any
 import attrs
 import numpy as np
 
+from acokit.experiments.datasets import Instance
 from acokit.experiments.spec import Budget, run_seed
 from acokit.plugin import ROLES
-from acokit.tune.instances import Run, TuneInstance, registry_for_runs, run_all
+from acokit.tune.instances import Run, registry_for_runs, run_all
 from acokit.variant import PluginSpec, Variant, _registry
 
 
@@ -52,7 +53,7 @@ class AblationStep:
         return float(np.mean(self.costs))
 
 
-def ablation_path(source: Variant, target: Variant, instances: list[TuneInstance], budget: Budget,
+def ablation_path(source: Variant, target: Variant, instances: list[Instance], budget: Budget,
                   seed: int = 0, time_limit: float | None = 120.0, failure_cost: float = 10.0,
                   registry: Any = None, progress: Callable[[str], None] | None = None,
                   repetitions: int = 1, **where: Any) -> list[AblationStep]:  # fmt: skip

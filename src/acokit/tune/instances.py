@@ -1,4 +1,5 @@
-"""Tuning instances (grid scenarios or TSPLIB files) and the evaluation of one run on one.
+"""Tuning instances (grid scenarios or TSPLIB files, as experiments'
+[`Instance`][acokit.experiments.datasets.Instance]s) and the evaluation of one run on one.
 
 A run's cost is its relative gap to the instance's known optimum, `length / optimum - 1`;
 a run that finds no solution costs `failure_cost`. Costs are what the tuner averages and the
@@ -7,7 +8,6 @@ racing test compares, so every instance needs a known optimum.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -16,8 +16,10 @@ from typing import Any
 import attrs
 
 from acokit.errors import ConfigError
+from acokit.experiments.datasets import Instance, load_dataset
+from acokit.experiments.runner import RunTask, execute
 from acokit.experiments.spec import Budget, DatasetRef
-from acokit.grid import Grid, GridProblem, astar
+from acokit.grid import GridProblem, astar
 from acokit.limits import read_file
 from acokit.variant import PluginSpec, Variant
 
@@ -29,32 +31,13 @@ LENGTH_TOLERANCE = 1e-6
 SECONDS_BUDGET_ITERATIONS = 100_000
 
 
-@attrs.frozen(eq=False)
-class TuneInstance:
-    """One problem instance: a grid (map, start, goal) or a TSPLIB file, with its optimum."""
-
-    id: str
-    kind: str  # "grid" or "tsp"
-    optimum: float
-    grid: Grid | None = None
-    start: tuple[int, int] | None = None
-    goal: tuple[int, int] | None = None
-    path: str | None = None
-
-    def fingerprint(self) -> tuple:
-        """What makes two instances the same problem, wherever they were read from."""
-        if self.kind == "tsp":
-            return ("tsp", read_file(self.path, "TSPLIB", ConfigError))
-        return ("grid", self.grid.free.tobytes(), self.grid.free.shape, self.start, self.goal)
-
-
-def load_instances(entries: list[Any], key: str) -> list[TuneInstance]:
+def load_instances(entries: list[Any], key: str) -> list[Instance]:
     """The instances of a spec's `train` or `test` list: built-in dataset names, Moving AI
     paths or tables (as in experiment specs), and `.tsp` files."""
     if not isinstance(entries, list) or not entries:
         raise ConfigError(f"tune spec key '{key}' must be a non-empty list of datasets or .tsp "
                           f"files: {entries!r}")  # fmt: skip
-    out: list[TuneInstance] = []
+    out: list[Instance] = []
     for entry in entries:
         if isinstance(entry, str) and entry.endswith(".tsp"):
             out.append(_tsp_instance(entry, key))
@@ -77,7 +60,7 @@ def load_instances(entries: list[Any], key: str) -> list[TuneInstance]:
     return out
 
 
-def _grid_instances(ref: DatasetRef) -> list[TuneInstance]:
+def _grid_instances(ref: DatasetRef) -> list[Instance]:
     out = []
     for inst in ref.load().instances:
         optimum = inst.optimum
@@ -85,34 +68,27 @@ def _grid_instances(ref: DatasetRef) -> list[TuneInstance]:
             optimum, _ = astar(GridProblem(inst.grid, inst.start, inst.goal))
         if not math.isfinite(optimum):
             continue  # an unreachable goal says nothing about a configuration
-        out.append(TuneInstance(f"{ref.name}/{inst.id}", "grid", float(optimum), grid=inst.grid,
-                                start=inst.start, goal=inst.goal))  # fmt: skip
+        out.append(attrs.evolve(inst, id=f"{ref.name}/{inst.id}", optimum=float(optimum)))
     return out
 
 
-def _tsp_instance(path: str, key: str) -> TuneInstance:
-    from acokit.tsp.solve import known_optimum
-
+def _tsp_instance(path: str, key: str) -> Instance:
     if not Path(path).is_file():
         raise ConfigError(f"tune spec key '{key}': TSP file not found: {path}")
-    optimum, _ = known_optimum(_tsp_problem(str(Path(path).resolve())))
-    if optimum is None:
+    (inst,) = load_dataset(str(Path(path).resolve()), Path(path).stem).instances
+    if inst.optimum is None:
         raise ConfigError(f"tune spec key '{key}': {path} has no known optimum (NAME.opt.tour or a "
                           "bestSolutions.txt line beside it); tuning compares gaps")  # fmt: skip
-    return TuneInstance(Path(path).stem, "tsp", float(optimum), path=str(Path(path).resolve()))
+    return attrs.evolve(inst, id=Path(path).stem, optimum=float(inst.optimum))
 
 
-@functools.lru_cache(maxsize=32)
-def _tsp_problem(path: str):
-    from acokit.tsp.problem import TSPProblem
-
-    return TSPProblem(path)
-
-
-def problem_of(instance: TuneInstance):
+def fingerprint(instance: Instance) -> tuple:
+    """What makes two tuning instances the same problem, as the tune stores' digests have
+    always taken it: a TSP's file bytes, a grid's cells, start and goal."""
     if instance.kind == "tsp":
-        return _tsp_problem(instance.path)
-    return GridProblem(instance.grid, instance.start, instance.goal)
+        return ("tsp", read_file(instance.tsp.path, "TSPLIB", ConfigError))
+    grid = instance.grid
+    return ("grid", grid.free.tobytes(), grid.free.shape, instance.start, instance.goal)
 
 
 @attrs.frozen(eq=False)
@@ -120,7 +96,7 @@ class Run:
     """One run of a configuration on an instance: everything a worker needs."""
 
     plugins: tuple[PluginSpec, ...]
-    instance: TuneInstance
+    instance: Instance
     budget: Budget
     seed: int
     time_limit: float | None
@@ -130,19 +106,20 @@ class Run:
 
 
 def evaluate(run: Run) -> dict[str, Any]:
-    """Run one configuration on one instance: cost, length, gap, success, seconds."""
-    from acokit.solve import run as solve_run
-
+    """Run one configuration on one instance (`acokit.experiments.runner.execute`, as an
+    experiment runs it): cost, length, gap, success, seconds."""
+    inst = run.instance
     variant = Variant.compose(run.plugins, "candidate", run.registry)
-    r = solve_run(problem_of(run.instance), variant, run.budget.ants, run.budget.max_iterations,
-                  run.seed, None, run.time_limit, run.instance.optimum, None,
-                  run.registry, **run.budget.limits())  # fmt: skip
-    gap = float(r.length) / run.instance.optimum - 1.0 if r.success else math.inf
-    if abs(float(r.length) - run.instance.optimum) <= LENGTH_TOLERANCE:
+    row = execute(RunTask(task=0, variant=variant.name, definition=variant, dataset=inst.dataset,
+                          instance=inst.id, case=inst, budget=run.budget, repetition=0,
+                          seed=run.seed, time_limit=run.time_limit, corner="strict",
+                          optimum=inst.optimum, registry=run.registry))  # fmt: skip
+    gap = row["length"] / inst.optimum - 1.0 if row["success"] else math.inf
+    if abs(row["length"] - inst.optimum) <= LENGTH_TOLERANCE:
         gap = 0.0  # an optimal path: summed in another order, or a .scen optimum's 8 decimals
-    return {"tag": run.tag, "instance": run.instance.id, "success": bool(r.success),
-            "length": float(r.length), "gap": gap,
-            "cost": gap if r.success else run.failure_cost, "time_s": float(r.time_s)}  # fmt: skip
+    return {"tag": run.tag, "instance": inst.id, "success": row["success"],
+            "length": row["length"], "gap": gap,
+            "cost": gap if row["success"] else run.failure_cost, "time_s": row["time_s"]}  # fmt: skip
 
 
 def budget_of(value: Any, key: str = "budget") -> tuple[Budget, float | None]:

@@ -43,6 +43,7 @@ from scipy import stats
 
 from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.datasets import Instance
 from acokit.experiments.liveness import Heartbeat, alive, owner
 from acokit.experiments.runner import executor
 from acokit.experiments.spec import run_seed
@@ -50,7 +51,7 @@ from acokit.experiments.store import _connect_read_only, _tables
 from acokit.outputs import is_sqlite
 from acokit.tune import frace
 from acokit.tune.ablation import spec_text
-from acokit.tune.instances import Run, TuneInstance, evaluate, problem_of, registry_for_runs
+from acokit.tune.instances import Run, evaluate, registry_for_runs
 from acokit.tune.spec import TuneSpec
 from acokit.variant import Variant
 
@@ -301,7 +302,7 @@ def wilcoxon_prunes(mine: Mapping[int, float], theirs: Mapping[int, float], p_th
     return bool(p < p_threshold)
 
 
-def race_order(spec: TuneSpec) -> list[tuple[TuneInstance, int]]:
+def race_order(spec: TuneSpec) -> list[tuple[Instance, int]]:
     """The (training instance, repetition) pairs in the one random order every configuration
     meets them (a repetition is the same instance with another run seed)."""
     pairs = [(inst, rep) for rep in range(spec.train_repetitions) for inst in spec.train]
@@ -404,7 +405,7 @@ def _propose(study: Any, spec: TuneSpec, trial: Any) -> Variant | None:
     proposed composition cannot be assembled."""
     variant = spec.space.suggest(trial)
     try:
-        assemble(variant, problem_of(spec.train[0]), spec.space.registry)
+        assemble(variant, spec.train[0].problem(), spec.space.registry)
     except AcokitError as exc:
         trial.set_user_attr(f"{ATTR}.reason", str(exc))
         study.tell(trial, state=optuna.trial.TrialState.FAIL)
@@ -620,7 +621,7 @@ def _round_robin(batch: list[Racer], n: int) -> Iterator[Racer]:
     yield from sorted(ready, key=lambda r: (r.submitted - len(r.costs), r.trial.number))
 
 
-def _run(spec: TuneSpec, variant: Variant, pair: tuple[TuneInstance, int], step: int) -> Run:
+def _run(spec: TuneSpec, variant: Variant, pair: tuple[Instance, int], step: int) -> Run:
     instance, rep = pair
     return Run(variant.plugins, instance, spec.budget, run_seed(spec.seed, "tune", instance.id, rep),
                spec.time_limit, spec.failure_cost, registry_for_runs(spec.space.registry),

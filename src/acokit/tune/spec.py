@@ -53,10 +53,11 @@ from typing import Any
 import attrs
 
 from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.datasets import Instance
 from acokit.experiments.spec import Budget
 from acokit.limits import MAX_REPETITIONS
 from acokit.outputs import check_name
-from acokit.tune.instances import TuneInstance, budget_of, load_instances
+from acokit.tune.instances import budget_of, fingerprint, load_instances
 from acokit.tune.space import Space
 from acokit.variant import Variant, read_toml
 
@@ -79,8 +80,8 @@ class TuneSpec:
 
     name: str
     space: Space
-    train: tuple[TuneInstance, ...]
-    test: tuple[TuneInstance, ...]
+    train: tuple[Instance, ...]
+    test: tuple[Instance, ...]
     budget: Budget
     run_seconds: float | None
     trials: int | None
@@ -196,7 +197,7 @@ class TuneSpec:
         if self.racing != "wilcoxon":
             h.update(json.dumps(self.racing_settings(), sort_keys=True).encode())
         for inst in (*self.train, *self.test):
-            h.update(repr(inst.fingerprint()).encode())
+            h.update(repr(fingerprint(inst)).encode())
         return h.hexdigest()
 
     def racing_settings(self) -> dict[str, Any]:
@@ -268,12 +269,12 @@ def _rebased(entries: Any, base: Path | None) -> Any:
     return out
 
 
-def _disjoint(train: list[TuneInstance], test: list[TuneInstance]) -> None:
-    seen = {inst.fingerprint(): inst.id for inst in train}
+def _disjoint(train: list[Instance], test: list[Instance]) -> None:
+    seen = {fingerprint(inst): inst.id for inst in train}
     for inst in test:
-        if inst.fingerprint() in seen:
+        if fingerprint(inst) in seen:
             raise ConfigError(f"tune spec: test instance '{inst.id}' is also a training instance "
-                              f"('{seen[inst.fingerprint()]}'); keep the sets apart")  # fmt: skip
+                              f"('{seen[fingerprint(inst)]}'); keep the sets apart")  # fmt: skip
 
 
 def _variant(value: Any, registry: Any, key: str, base: Path | None) -> Variant:
