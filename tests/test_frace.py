@@ -375,7 +375,8 @@ def test_the_wilcoxon_rule_still_races_and_hashes_as_before(tmp_path):
                                                            "racing")}  # fmt: skip
     h = hashlib.sha256(json.dumps(keep, sort_keys=True).encode())
     for inst in spec.train:
-        h.update(repr(inst.fingerprint()).encode())
+        cells = inst.grid.free  # a grid instance's fingerprint, as tune stores took it
+        h.update(repr(("grid", cells.tobytes(), cells.shape, inst.start, inst.goal)).encode())
     assert spec.digest() == h.hexdigest()
     assert TuneSpec.from_mapping(dict(data, racing="f-race")).digest() != spec.digest()
     study = tune(spec, tmp_path / "w.sqlite", workers=1).study

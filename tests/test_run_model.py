@@ -160,3 +160,12 @@ def test_cd_diagram_and_ecdf_of_tsplib_instances(tsp_store, tmp_path, monkeypatc
                                "--quiet")  # fmt: skip
         assert code == 0, err
         assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ioh_export_of_tsplib_instances_gives_their_city_counts(tsp_store, tmp_path, monkeypatch,
+                                                               capsys):  # fmt: skip
+    code, _, err = run_cli(monkeypatch, capsys, "experiment", "ioh", tsp_store, "-o",
+                           tmp_path / "ioh")  # fmt: skip
+    assert code == 0, err
+    dims = {p.stem.rsplit("DIM", 1)[1] for p in (tmp_path / "ioh").rglob("*.dat")}
+    assert dims == {"51", "52", "70", "100"}  # eil51, berlin52, st70, kroA100

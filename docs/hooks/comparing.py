@@ -13,6 +13,10 @@ DATASET, BUDGET = "20x20", "30-20"
 ALPHA = 0.05
 #: The variant whose ablation is shown and the one without LTOS that the pairing example uses.
 BEST, EXAMPLE = "pfaco", "pfaco-no-ltos"
+#: The TSP ablation: MMAS with 2-opt and 3-opt each on/off, every run the same CPU time.
+TSP_ABLATION = {"base": "mmas-2opt", "factors": {"two": "two-opt", "three": "three-opt"}}
+TSP_BUDGET = {"ants": 10, "cpu_s": 0.01}
+TSP_REPETITIONS = 3
 
 
 def run(folder: Path) -> Path:
@@ -23,6 +27,52 @@ def run(folder: Path) -> Path:
     store = folder / "comparing.sqlite"
     run_experiment(spec, store=store, workers=2)
     return store
+
+
+def run_tsp(folder: Path) -> Path:
+    """The TSP ablation (4 variants x 4 TSPLIB instances x 3 paired repetitions) in a store
+    in ``folder``."""
+    from acokit.experiments import ExperimentSpec, run_experiment
+
+    spec = ExperimentSpec.create(name="docs-comparing-tsp", ablation=TSP_ABLATION,
+                                 datasets=["tsplib"], budgets=[TSP_BUDGET],
+                                 repetitions=TSP_REPETITIONS, common_random_numbers=True,
+                                 seed=2025)  # fmt: skip
+    store = folder / "comparing-tsp.sqlite"
+    run_experiment(spec, store=store, workers=1)  # 48 runs of 0.01 CPU s: no pool
+    return store
+
+
+def tsp_numbers(store: Path) -> dict[str, str]:
+    """The ``{{ c.tsp_* }}`` numbers: the TSP ablation's verdicts and each cell's gap."""
+    from acokit.experiments import Ablation, load_results, summarize
+    from acokit.experiments.factorial import render_verdicts, verdicts
+
+    runs = load_results(store)
+    ablation = Ablation.of(TSP_ABLATION)
+    gaps = summarize(runs).set_index("variant")["Gap(%)"].drop("A*", errors="ignore")
+    effects = verdicts(runs, ablation).set_index("term")
+    return {
+        "tsp_runs": str(len(runs)),
+        "tsp_verdicts": render_verdicts(runs, ablation).split("\n", 2)[2].strip(),
+        "tsp_gaps": ", ".join(f"`{v}` {g:.2f}%" for v, g in gaps.sort_values().items()),
+        "tsp_two": f"{effects.loc['TWO', 'effect']:+.2f}",
+        "tsp_three": f"{effects.loc['THREE', 'effect']:+.2f}",
+        "tsp_both": f"{effects.loc['TWO x THREE', 'effect']:+.2f}",
+        "tsp_answer": _tsp_answer(effects),
+    }
+
+
+def _tsp_answer(effects) -> str:
+    """Which local search saves the most gap, and whether the test says it saves any."""
+    mains = effects.loc[["TWO", "THREE"]].sort_values("effect")
+    term, row = mains.index[0], mains.iloc[0]
+    name = {"TWO": "2-opt", "THREE": "3-opt"}[term]
+    p = row["p (Wilcoxon, Holm)"]
+    if row["note"] or not p <= ALPHA:
+        return (f"{name} saves the most on average, but no main effect is significant at "
+                f"alpha {ALPHA:g} ({row['note'] or f'Holm p = {_p(p)}'})")  # fmt: skip
+    return f"{name} matters most: it saves {-row['effect']:.2f} points (Holm p = {_p(p)})"
 
 
 def figures(store: Path) -> dict:
@@ -92,7 +142,7 @@ def numbers(store: Path) -> dict[str, str]:
         "pair_value": f"{effects[pair]:.3f}",
         "disagree": _disagreement(table, ranks, nemenyi.cd, names, matrix),
     }
-    return out
+    return {**out, **tsp_numbers(run_tsp(store.parent))}
 
 
 def _config(matrix, variant: str) -> str:
