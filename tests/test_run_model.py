@@ -153,6 +153,41 @@ def test_the_table_of_a_tsp_store_gives_mean_tour_length_and_gap(tsp_store):
         assert float(cells[9]) == pytest.approx(100 * sum(gaps) / 8, abs=5e-3)  # Gap(%)
 
 
+def test_cd_diagram_of_tsplib_instances_shows_the_mean_ranks_of_the_tour_lengths(tsp_store):
+    """Ranks per block of paired runs (instance, repetition: common random numbers), ties
+    sharing their mean rank, counted here from the stored lengths."""
+    from acokit.experiments import load_results
+    from acokit.stats_plots import cd_figure
+
+    runs = load_results(tsp_store)
+    ranks = {v: 0.0 for v in TSP_VARIANTS}
+    blocks = runs.groupby(["instance", "repetition"])
+    for _, block in blocks:
+        lengths = dict(zip(block["variant"], block["length"], strict=True))
+        for v in TSP_VARIANTS:
+            below = sum(lengths[w] < lengths[v] for w in TSP_VARIANTS)
+            tied = sum(lengths[w] == lengths[v] for w in TSP_VARIANTS)
+            ranks[v] += below + (tied + 1) / 2
+    text = " ".join(t.get_text() for ax in cd_figure(tsp_store).axes for t in ax.texts)
+    for v in TSP_VARIANTS:
+        assert f"({ranks[v] / len(blocks):.2f})" in text
+
+
+def test_the_ecdf_of_tsplib_runs_ends_at_the_share_of_targets_their_tours_reached(tsp_store):
+    """At the last iteration, the fraction of (run, target) pairs met: gap 0 and 5%, counted
+    here from each run's final tour length and optimum."""
+    from acokit.experiments import anytime, load_results
+
+    runs = load_results(tsp_store)
+    curves = anytime.ecdf(runs, [0.0, 0.05])
+    for v in TSP_VARIANTS:
+        mine = runs[runs["variant"] == v]
+        gaps = (mine["length"] / mine["optimum"] - 1).tolist()
+        met = sum(g <= 0 for g in gaps) + sum(g <= 0.05 for g in gaps)
+        last = curves[curves["config"] == f"{v}-4-2"].sort_values("iteration").iloc[-1]
+        assert last["fraction"] == pytest.approx(met / (2 * len(gaps)))
+
+
 def test_cd_diagram_and_ecdf_of_tsplib_instances(tsp_store, tmp_path, monkeypatch, capsys):
     for kind in ("cd", "ecdf"):
         out = tmp_path / f"{kind}.png"
@@ -169,3 +204,12 @@ def test_ioh_export_of_tsplib_instances_gives_their_city_counts(tsp_store, tmp_p
     assert code == 0, err
     dims = {p.stem.rsplit("DIM", 1)[1] for p in (tmp_path / "ioh").rglob("*.dat")}
     assert dims == {"51", "52", "70", "100"}  # eil51, berlin52, st70, kroA100
+
+
+def test_a_tune_trains_on_the_bundled_tsplib_set():
+    from acokit.tune.instances import load_instances
+
+    instances = load_instances(["tsplib"], "train")
+    assert {(i.kind, i.map_name, i.optimum) for i in instances} == {
+        ("tsp", "eil51", 426), ("tsp", "berlin52", 7542), ("tsp", "st70", 675),
+        ("tsp", "kroA100", 21282)}  # fmt: skip

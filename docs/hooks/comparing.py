@@ -52,8 +52,14 @@ def tsp_numbers(store: Path) -> dict[str, str]:
     ablation = Ablation.of(TSP_ABLATION)
     gaps = summarize(runs).set_index("variant")["Gap(%)"].drop("A*", errors="ignore")
     effects = verdicts(runs, ablation).set_index("term")
+    optima = runs.drop_duplicates("instance")["optimum"]
     return {
         "tsp_runs": str(len(runs)),
+        "tsp_budget": str(runs["budget"].iloc[0]),
+        "tsp_ants": str(TSP_BUDGET["ants"]),
+        "tsp_repetitions": str(TSP_REPETITIONS),
+        "tsp_blocks": str(int(effects["instances"].iloc[0])),
+        "tsp_ratio": f"{optima.max() / optima.min():.0f}",
         "tsp_verdicts": render_verdicts(runs, ablation).split("\n", 2)[2].strip(),
         "tsp_gaps": ", ".join(f"`{v}` {g:.2f}%" for v, g in gaps.sort_values().items()),
         "tsp_two": f"{effects.loc['TWO', 'effect']:+.2f}",

@@ -47,7 +47,7 @@ def load_instances(entries: list[Any], key: str) -> list[Instance]:
             except ConfigError as exc:
                 raise ConfigError(str(exc).replace("experiment spec key 'datasets'",
                                                    f"tune spec key '{key}'")) from None  # fmt: skip
-            out.extend(_grid_instances(ref))
+            out.extend(_dataset_instances(ref, key))
     kinds = sorted({i.kind for i in out})
     if len(kinds) > 1:
         raise ConfigError(f"tune spec key '{key}' mixes problem kinds ({', '.join(kinds)}); a tune "
@@ -60,10 +60,14 @@ def load_instances(entries: list[Any], key: str) -> list[Instance]:
     return out
 
 
-def _grid_instances(ref: DatasetRef) -> list[Instance]:
+def _dataset_instances(ref: DatasetRef, key: str) -> list[Instance]:
+    """A dataset's instances (grid, or TSP as the ``tsplib`` set), each with its optimum."""
     out = []
     for inst in ref.load().instances:
         optimum = inst.optimum
+        if optimum is None and inst.kind == "tsp":
+            raise ConfigError(f"tune spec key '{key}': {inst.map_name} of dataset '{ref.name}' has "
+                              "no known optimum; tuning compares gaps")  # fmt: skip
         if optimum is None:
             optimum, _ = astar(GridProblem(inst.grid, inst.start, inst.goal))
         if not math.isfinite(optimum):
