@@ -89,11 +89,10 @@ class Instance:
 
     def problem(self, corner: str = "strict") -> Any:
         """The problem to solve: a `GridProblem` under ``corner``, or a `TSPProblem` (which
-        has no corner rule)."""
+        has no corner rule; built once per process and instance, as its distance matrix
+        and candidate lists take longer than a short run)."""
         if self.kind == "tsp":
-            from acokit.tsp.problem import TSPProblem
-
-            return TSPProblem(self.tsp)
+            return _tsp_problem(self)
         return GridProblem(self.grid, self.start, self.goal, corner=corner)
 
     @property
@@ -109,6 +108,23 @@ class Instance:
             return f"tsp|{self.tsp.edge_weight_type}|{coords.shape}|".encode() + coords.tobytes()
         return (f"{self.id}|{self.start}|{self.goal}|".encode() + self.grid.free.tobytes()
                 + str(self.grid.free.shape).encode())  # fmt: skip
+
+
+#: TSP problems built in this process, by instance fingerprint (a worker receives a new copy
+#: of an instance with every run).
+_TSP_PROBLEMS: dict[bytes, Any] = {}
+_TSP_PROBLEMS_KEPT = 32
+
+
+def _tsp_problem(instance: Instance) -> Any:
+    from acokit.tsp.problem import TSPProblem
+
+    key = instance.fingerprint()
+    if key not in _TSP_PROBLEMS:
+        if len(_TSP_PROBLEMS) >= _TSP_PROBLEMS_KEPT:
+            del _TSP_PROBLEMS[next(iter(_TSP_PROBLEMS))]  # the oldest
+        _TSP_PROBLEMS[key] = TSPProblem(instance.tsp)
+    return _TSP_PROBLEMS[key]
 
 
 @attrs.frozen(eq=False)

@@ -132,7 +132,10 @@ def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
     from acokit.solve import run, solve
     from acokit.tsp.problem import TSPProblem
 
-    key = f"{definition.describe()}|{corner}|{kind}|{id(registry)}"
+    # a registry travels to a worker with every run: its plugin classes, not its identity
+    classes = "" if registry is None else ",".join(
+        f"{c.__module__}.{c.__qualname__}" for c in map(registry.plugin_class, definition.names()))
+    key = f"{definition.describe()}|{corner}|{kind}|{classes}"
     if key in _WARM:
         return
     if kind == "tsp":
