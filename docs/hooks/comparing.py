@@ -70,15 +70,17 @@ def tsp_numbers(store: Path) -> dict[str, str]:
 
 
 def _tsp_answer(effects) -> str:
-    """Which local search saves the most gap, and whether the test says it saves any."""
-    mains = effects.loc[["TWO", "THREE"]].sort_values("effect")
-    term, row = mains.index[0], mains.iloc[0]
-    name = {"TWO": "2-opt", "THREE": "3-opt"}[term]
-    p = row["p (Wilcoxon, Holm)"]
-    if row["note"] or not p <= ALPHA:
-        return (f"{name} saves the most on average, but no main effect is significant at "
-                f"alpha {ALPHA:g} ({row['note'] or f'Holm p = {_p(p)}'})")  # fmt: skip
-    return f"{name} matters most: it saves {-row['effect']:.2f} points (Holm p = {_p(p)})"
+    """Which main effects are significant, and what each local search adds with the other
+    on: in a 2^2 design that is the main effect plus the interaction."""
+    e, p = effects["effect"], effects["p (Wilcoxon, Holm)"]
+    shown = {"TWO": "2-opt", "THREE": "3-opt"}
+    significant = [shown[t] for t in shown if p[t] <= ALPHA]
+    head = (f"{' and '.join(significant)} {'each shorten' if len(significant) > 1 else 'shortens'} "
+            f"the tours (Holm p <= {ALPHA:g})" if significant else
+            f"no main effect is significant at alpha {ALPHA:g}")  # fmt: skip
+    both = e["TWO x THREE"]
+    return (f"{head}; with 3-opt on, 2-opt changes the gap by {e['TWO'] + both:+.2f} points, "
+            f"and with 2-opt on, 3-opt by {e['THREE'] + both:+.2f}")
 
 
 def figures(store: Path) -> dict:
