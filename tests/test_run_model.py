@@ -103,15 +103,18 @@ def test_grid_spec_hashes_and_run_seeds_are_those_of_the_stores_already_written(
         9204232984378170432]  # fmt: skip
 
 
-def test_tune_digests_are_those_of_the_tunes_already_stored():
-    """Recorded as above: a TSP and a grid tune resume their old stores."""
-    tsp = TuneSpec.from_mapping({"base": "mmas-2opt", "train": [str(TSP / "eil51.tsp"),
-                                 str(TSP / "st70.tsp")], "test": [str(TSP / "berlin52.tsp")],
-                                 "budget": "5-3", "trials": 4, "params": [], "first_test": 2})
+def test_tune_digests_are_those_of_the_tunes_already_stored(monkeypatch):
+    """Recorded as above: a TSP and a grid tune resume their old stores. (A spec's file paths
+    enter its digest as written: relative ones here, from the repository's root.)"""
+    monkeypatch.chdir(TSP.parents[2])
+    files = {name: f"tests/data/tsplib/{name}.tsp" for name in ("eil51", "st70", "berlin52")}
+    tsp = TuneSpec.from_mapping({"base": "mmas-2opt", "train": [files["eil51"], files["st70"]],
+                                 "test": [files["berlin52"]], "budget": "5-3", "trials": 4,
+                                 "params": [], "first_test": 2})  # fmt: skip
     grid = TuneSpec.from_mapping({"base": "pfaco", "train": [{"path": "10x10", "limit": 3}],
                                   "test": [{"path": "15x15", "limit": 2}], "budget": "5-3",
                                   "trials": 4, "params": [], "first_test": 2})  # fmt: skip
-    assert tsp.digest() == "cb8a5ea98f4a570eedd147465fee84a00c4af8429d702dd6c1f4547a6ff4e270"
+    assert tsp.digest() == "3ebb195283803cf2fccd790e8cfc00be42ee4e99452970136961552a74ebc396"
     assert grid.digest() == "37fce64e50c7e9ec1761d2da564b3c93327db234ba4221dc01e83b88bd8df188"
 
 
