@@ -4,8 +4,10 @@ from acokit import (
     codecache,  # first: it tells numba where acokit's compiled code is kept
     construction,
     sampling,
+    tsp,  # noqa: E402  (after the engine: tsp builds on it)
     validators,
 )
+from acokit._version import __version__
 from acokit.catalogue import Registry, catalogue
 from acokit.colony import Colony
 from acokit.construction import PROPORTIONAL, Rule, Steps, WalkPart
@@ -16,10 +18,6 @@ from acokit.plugin import Plugin, hookimpl
 from acokit.solve import Result, resolve_variant, run, solve
 from acokit.variant import PluginSpec, Variant
 from acokit.walks import Selection, Solution, Walks
-
-__version__ = "0.1.0"
-
-from acokit import tsp  # noqa: E402  (after the engine: tsp builds on it)
 
 __all__ = [
     "AcokitError",
@@ -42,6 +40,7 @@ __all__ = [
     "TransitionFactors",
     "Variant",
     "WalkPart",
+    "__version__",
     "Walks",
     "astar",
     "catalogue",

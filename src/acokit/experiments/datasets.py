@@ -32,7 +32,7 @@ import numpy as np
 
 from acokit.errors import ConfigError, MapError
 from acokit.grid import Grid, GridProblem, astar, read_map, read_scenarios
-from acokit.grid.maps import Scenario
+from acokit.grid.mapfiles import Scenario
 from acokit.grid.rosmap import IMAGE_SUFFIXES, YAML_SUFFIXES
 
 SEED = 20250711

@@ -34,6 +34,7 @@ import attrs
 import numpy as np
 import pandas as pd
 
+from acokit._version import __version__
 from acokit.errors import ConfigError
 from acokit.experiments.datasets import Dataset, Instance
 from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
@@ -73,8 +74,6 @@ def acokit_version() -> str:
     try:
         return importlib.metadata.version("acokit")
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover
-        from acokit import __version__
-
         return __version__
 
 

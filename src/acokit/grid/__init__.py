@@ -7,7 +7,8 @@ The move tables are public for plugin authors: slot ``s`` moves by ``DIRS[s] = (
 """
 
 from acokit.grid.astar import astar, octile
-from acokit.grid.maps import UNKNOWN_POLICIES, Frame, Grid, Scenario, read_map, read_scenarios
+from acokit.grid.mapfiles import Scenario, read_map, read_scenarios
+from acokit.grid.maps import UNKNOWN_POLICIES, Frame, Grid
 from acokit.grid.problem import CORNER_POLICIES, GridProblem
 from acokit.grid.rosmap import Occupancy, read_image, read_occupancy, read_ros_map
 from acokit.grid.walk import DIRS, SLOT_COSTS, SLOT_OF, SQRT2, GridWalk
