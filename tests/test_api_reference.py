@@ -365,7 +365,7 @@ def guide_names() -> list[str]:
 
 def has_entry(package, rendered: dict, name: str) -> bool:
     """Whether ``name`` has an entry: under the name or the path of what it names
-    (``acokit.solve`` is ``acokit.solve.solve``); a module whose members are rendered; a row
+    (``acokit.solve`` is ``acokit.solving.solve``); a module whose members are rendered; a row
     of the Attributes table of a rendered class or module (``GridProblem.goal_xy``, set in
     ``__init__``; ``construction.BACKTRACK``, one of two names of one assignment); a method of
     a value that has an entry (``PROPORTIONAL.replace``)."""

@@ -336,7 +336,7 @@ import sys
 from numba.core.registry import CPUDispatcher
 import acokit
 from acokit.colony import Colony
-from acokit.solve import resolve_variant
+from acokit.solving import resolve_variant
 from acokit.testing import TRAP_MAP
 
 def signatures():

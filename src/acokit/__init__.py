@@ -15,7 +15,7 @@ from acokit.errors import AcokitError, ConfigError, MapError, PluginError
 from acokit.grid import Grid, GridProblem, Scenario, astar, read_map, read_scenarios
 from acokit.kernels import TransitionFactors
 from acokit.plugin import Plugin, hookimpl
-from acokit.solve import Result, resolve_variant, run, solve
+from acokit.solving import Result, resolve_variant, run, solve
 from acokit.variant import PluginSpec, Variant
 from acokit.walks import Selection, Solution, Walks
 

@@ -50,7 +50,7 @@ from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem
 from acokit.limits import read_file
 from acokit.progress import IterationProgress
-from acokit.solve import Result, load_grid, resolve_variant, solve
+from acokit.solving import Result, load_grid, resolve_variant, solve
 
 FORMATS = ("png", "svg", "pdf")
 REDUCTIONS = ("max", "sum", "mean")
@@ -779,7 +779,7 @@ def robot_map_figure(
 
     Args:
         grid: the map with a resolution (a [`Grid`][acokit.Grid] or a map_server YAML file).
-        result: a result of [`solve`][acokit.solve.solve] on that map (its ``path_m``).
+        result: a result of [`solve`][acokit.solving.solve] on that map (its ``path_m``).
         start: the start, world ``(x, y)`` in metres.
         goal: the goal, world ``(x, y)`` in metres.
         inflate: the robot's radius in metres.

@@ -122,7 +122,7 @@ _WARM: set[str] = set()
 
 def warm_up(definition: Variant, corner: str = "strict") -> None:
     """Run a variant once on a tiny map so that compiling (numba) is not timed in a run."""
-    from acokit.solve import solve
+    from acokit.solving import solve
 
     key = f"{definition.describe()}|{corner}"
     if key not in _WARM:
@@ -133,7 +133,7 @@ def warm_up(definition: Variant, corner: str = "strict") -> None:
 
 def execute(task: RunTask) -> dict[str, Any]:
     """Run one task (in any process) and return its row."""
-    from acokit.solve import solve
+    from acokit.solving import solve
 
     warm_up(task.definition, task.corner)
     budget = task.budget

@@ -11,7 +11,7 @@ from typing import Any
 from acokit.colony import Colony, Walks
 from acokit.errors import ConfigError, MapError
 from acokit.limits import read_file
-from acokit.solve import Result, run
+from acokit.solving import Result, run
 from acokit.tsp.problem import DEFAULT_CANDIDATES, TSPProblem
 from acokit.tsp.tsplib import read_tour, tour_length
 

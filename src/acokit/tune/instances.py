@@ -131,7 +131,7 @@ class Run:
 
 def evaluate(run: Run) -> dict[str, Any]:
     """Run one configuration on one instance: cost, length, gap, success, seconds."""
-    from acokit.solve import run as solve_run
+    from acokit.solving import run as solve_run
 
     variant = Variant.compose(run.plugins, "candidate", run.registry)
     r = solve_run(problem_of(run.instance), variant, run.budget.ants, run.budget.max_iterations,

@@ -324,7 +324,7 @@ def solve(
     goal then returns at once with ``success=False`` and the reason. A caller that already
     knows the exact optimum (an experiment computes it once per instance) passes it as
     ``optimum`` (``inf``: unreachable) and no ``A*`` runs. ``cpu_s``, ``evaluations`` and
-    ``ant_steps`` budget the run as in [`run`][acokit.solve.run].
+    ``ant_steps`` budget the run as in [`run`][acokit.solving.run].
 
     On a map with a resolution (a ROS map_server YAML map), ``units="m"`` takes ``start``,
     ``goal`` and ``inflate`` in metres in the map frame (y up; see
@@ -342,7 +342,7 @@ def solve(
         start: the start point, ``(x, y)`` in ``units``.
         goal: the goal point, ``(x, y)`` in ``units``.
         variant: a variant name, a TOML file, a list of plugins or a
-            [`Variant`][acokit.Variant] (see [`resolve_variant`][acokit.solve.resolve_variant]).
+            [`Variant`][acokit.Variant] (see [`resolve_variant`][acokit.solving.resolve_variant]).
         ants: ants per iteration.
         iterations: the most iterations the run makes.
         seed: the seed of the run's generator (anything ``numpy.random.default_rng`` takes):
