@@ -19,11 +19,11 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import acokit
-from acokit.colony import assemble
 from acokit.errors import AcokitError
 from acokit.experiments import ExperimentSpec
 from acokit.experiments.spec import SPEC_KEYS
 from acokit.grid import Grid, GridProblem, read_map, read_scenarios
+from acokit.hooks import assemble
 from acokit.plotting import load_results
 from acokit.tsp import TSPProblem
 from acokit.tsp.solve import known_optimum

@@ -45,12 +45,13 @@ from matplotlib.path import Path as MplPath
 from matplotlib.ticker import MaxNLocator
 
 from acokit.catalogue import catalogue
-from acokit.colony import Colony, Walks
+from acokit.colony import Colony
 from acokit.errors import ConfigError
 from acokit.grid import Grid, GridProblem
 from acokit.limits import read_file
 from acokit.progress import IterationProgress
 from acokit.solving import Result, load_grid, resolve_variant, solve
+from acokit.walks import Walks
 
 FORMATS = ("png", "svg", "pdf")
 REDUCTIONS = ("max", "sum", "mean")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from acokit.colony import Colony, Walks
+from acokit.colony import Colony
+from acokit.walks import Walks
 
 Progress = Callable[[str], None]
 

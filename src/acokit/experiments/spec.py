@@ -38,7 +38,6 @@ from typing import Any
 import attrs
 import numpy as np
 
-from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.datasets import (
     Dataset,
@@ -48,6 +47,7 @@ from acokit.experiments.datasets import (
     path_exists,
 )
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
+from acokit.hooks import assemble
 from acokit.limits import MAX_INSTANCES_PER_MAP, MAX_ITERATIONS, MAX_REPETITIONS
 from acokit.variant import Variant, read_toml
 

@@ -8,12 +8,13 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from acokit.colony import Colony, Walks
+from acokit.colony import Colony
 from acokit.errors import ConfigError, MapError
 from acokit.limits import read_file
 from acokit.solving import Result, run
 from acokit.tsp.problem import DEFAULT_CANDIDATES, TSPProblem
 from acokit.tsp.tsplib import read_tour, tour_length
+from acokit.walks import Walks
 
 #: The variant ``solve_tsp`` and ``acokit solve FILE.tsp`` use unless told otherwise.
 DEFAULT_VARIANT = "mmas-2opt"

@@ -41,12 +41,12 @@ import numpy as np
 import optuna
 from scipy import stats
 
-from acokit.colony import assemble
 from acokit.errors import AcokitError, ConfigError
 from acokit.experiments.liveness import Heartbeat, alive, owner
 from acokit.experiments.runner import executor
 from acokit.experiments.spec import run_seed
 from acokit.experiments.store import _connect_read_only, _tables
+from acokit.hooks import assemble
 from acokit.outputs import is_sqlite
 from acokit.tune import frace
 from acokit.tune.ablation import spec_text
