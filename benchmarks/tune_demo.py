@@ -36,7 +36,7 @@ from pathlib import Path
 
 import tomli_w
 
-from acokit.plotting import save
+from acokit.figures.style import save
 from acokit.tune import TuneSpec, ablation_path, trials_table, tune, variant_toml
 from acokit.tune.ablation import path_figure, path_markdown
 

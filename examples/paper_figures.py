@@ -22,7 +22,8 @@ import sys
 from pathlib import Path
 
 import acokit
-from acokit import plotting
+from acokit import paper, recording
+from acokit.figures import convergence, pheromone, style
 
 HERE = Path(__file__).resolve().parent
 INSTANCE1 = HERE / "maps" / "instance1.map"
@@ -32,7 +33,7 @@ START, GOAL = (0, 0), (9, 9)
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("figures"), help="output folder")
-    parser.add_argument("--format", choices=plotting.FORMATS, default="png")
+    parser.add_argument("--format", choices=style.FORMATS, default="png")
     parser.add_argument("--map", type=Path, default=INSTANCE1,
                         help="map (default: the reconstruction of Instance 1)")  # fmt: skip
     parser.add_argument("--ants", type=int, default=30)
@@ -51,26 +52,26 @@ def main(argv: list[str] | None = None) -> int:
             print(line, file=sys.stderr)
 
     known = acokit.catalogue().variants
-    variants = args.variants or [v for v in plotting.PAPER_VARIANTS if v in known]
+    variants = args.variants or [v for v in paper.PAPER_VARIANTS if v in known]
     grid = acokit.read_map(args.map)
     where = ("Instance 1 (reconstruction)" if args.map.resolve() == INSTANCE1
              else args.map.name)  # fmt: skip
     budget = f"{args.ants} ants, {args.iterations} iterations"
-    runs = plotting.run_variants(grid, START, GOAL, variants, args.ants, args.iterations,
+    runs = recording.run_variants(grid, START, GOAL, variants, args.ants, args.iterations,
                                  args.seed, args.repetitions, progress=say)  # fmt: skip
     first = {name: results[0] for name, results in runs.items()}
     figures = {
-        "fig2-pheromone": plotting.pheromone_figure(
+        "fig2-pheromone": pheromone.pheromone_figure(
             grid, START, GOAL, first, colorbar=args.colorbar,
             title=f"Paths and final pheromone on {where}, {budget}"),
-        "fig3-initial-pheromone": plotting.initial_pheromone_figure(
+        "fig3-initial-pheromone": pheromone.initial_pheromone_figure(
             grid, START, GOAL, title=f"Initial pheromone on {where}"),
-        "fig4-convergence": plotting.convergence_figure(
+        "fig4-convergence": convergence.convergence_figure(
             runs, title=f"Path length per iteration on {where}, {budget}"),
     }  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)  # save writes into an existing folder only
     for name, fig in figures.items():
-        say(f"wrote {plotting.save(fig, args.out / f'{name}.{args.format}')}")
+        say(f"wrote {style.save(fig, args.out / f'{name}.{args.format}')}")
     return 0
 
 

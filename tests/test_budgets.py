@@ -17,7 +17,8 @@ import pytest
 import acokit
 from acokit.errors import ConfigError
 from acokit.experiments import ExperimentSpec, load_results, run_experiment, stats, summarize
-from acokit.experiments.metrics import PAIRED_P, common_random_numbers, render
+from acokit.experiments.metrics import PAIRED_P, common_random_numbers
+from acokit.experiments.rendering import render
 from acokit.experiments.spec import CPU_BUDGET_ITERATIONS, Budget, run_seed
 from acokit.experiments.store import ADDED_COLUMNS, RUN_COLUMNS, Store
 
@@ -376,7 +377,7 @@ def test_anytime_curves_of_an_old_store_over_evaluations_and_cpu():
 def test_plot_ecdf_over_evaluations_and_cpu_from_a_store(tmp_path, monkeypatch, capsys):
     from cli_runner import run_cli
 
-    from acokit import stats_plots
+    from acokit.figures import comparison
 
     store = tmp_path / "e.sqlite"
     run_experiment(_spec(budgets=["5-3", {"ants": 10, "evaluations": 15}], limit=6),
@@ -387,7 +388,7 @@ def test_plot_ecdf_over_evaluations_and_cpu_from_a_store(tmp_path, monkeypatch, 
                                "-o", out, "--quiet")  # fmt: skip
         assert code == 0, err
         assert out.stat().st_size > 0
-    fig = stats_plots.ecdf_figure(store, x="evaluations")
+    fig = comparison.ecdf_figure(load_results(store), x="evaluations")
     text = fig.get_suptitle()
     assert "over evaluations (ant walks)" in text
     assert "5-3 = 5 ants x 3 iterations; 10-15evals = 10 ants, 15 evaluations" in text

@@ -11,9 +11,9 @@ import pandas as pd
 import pytest
 from cli_runner import run_cli
 
-from acokit import stats_plots
 from acokit.errors import ConfigError
-from acokit.experiments import stats
+from acokit.experiments import ranks, stats
+from acokit.figures import comparison
 
 # Demsar (JMLR 2006) Table 5, k = 2..10: (a) Nemenyi, (b) Bonferroni-Dunn
 DEMSAR_NEMENYI = {
@@ -30,9 +30,9 @@ DEMSAR_DUNN = {
 def test_q_alpha_against_demsars_table_5(alpha):
     for k, published in zip(range(2, 11), DEMSAR_NEMENYI[alpha], strict=True):
         # the table is rounded from other quadratures: 2.3437 printed 2.343, 2.9483 2.949
-        assert stats_plots.q_alpha(k, alpha, "nemenyi") == pytest.approx(published, abs=1e-3)
+        assert ranks.q_alpha(k, alpha, "nemenyi") == pytest.approx(published, abs=1e-3)
     for k, published in zip(range(2, 11), DEMSAR_DUNN[alpha], strict=True):
-        q = stats_plots.q_alpha(k, alpha, "bonferroni-dunn")
+        q = ranks.q_alpha(k, alpha, "bonferroni-dunn")
         if (alpha, k) == (0.05, 9):
             # Table 5b prints 2.724, a misprint: z(1 - 0.05 / 16) = 2.7344 (its own alpha = 0.10
             # row is z(1 - 0.10 / 16) = 2.498 at k = 9, as computed)
@@ -43,14 +43,14 @@ def test_q_alpha_against_demsars_table_5(alpha):
 
 def test_the_issues_critical_differences():
     # the 8-variant ablation and Table I's 12 configurations, 100 instances each
-    assert stats_plots.critical_difference(8, 100) == pytest.approx(1.050, abs=5e-4)
-    assert stats_plots.critical_difference(12, 100) == pytest.approx(1.666, abs=5e-4)
+    assert ranks.critical_difference(8, 100) == pytest.approx(1.050, abs=5e-4)
+    assert ranks.critical_difference(12, 100) == pytest.approx(1.666, abs=5e-4)
     # Demsar's worked example: 4 classifiers on 14 data sets, Nemenyi's CD = 1.25
-    assert stats_plots.critical_difference(4, 14) == pytest.approx(1.25, abs=5e-3)
+    assert ranks.critical_difference(4, 14) == pytest.approx(1.25, abs=5e-3)
     with pytest.raises(ConfigError, match="k >= 2"):
-        stats_plots.q_alpha(1)
+        ranks.q_alpha(1)
     with pytest.raises(ConfigError, match="one of holm, nemenyi, bonferroni-dunn"):
-        stats_plots.q_alpha(3, 0.05, "tukey")
+        ranks.q_alpha(3, 0.05, "tukey")
 
 
 def lengths(n: int, shifts: list[float], seed: int, noise: float = 1.0,
@@ -69,7 +69,7 @@ def test_ranks_and_cd_agree_with_autorank(seed):
     from autorank import autorank
 
     m = lengths(40, [0, 0.3, 0.6, 1.0, 1.5, 2.0], seed)
-    ours = stats_plots.rank_test(m, "nemenyi", 0.05)
+    ours = ranks.rank_test(m, "nemenyi", 0.05)
     theirs = autorank(m, alpha=0.05, order="ascending", force_mode="nonparametric")
     assert (theirs.omnibus, theirs.posthoc) == ("friedman", "nemenyi")
     pd.testing.assert_series_equal(ours.ranks, theirs.rankdf["meanrank"].loc[m.columns],
@@ -84,7 +84,7 @@ def test_nemenyi_verdicts_agree_with_scikit_posthocs():
 
     for seed in range(3):
         m = lengths(40, [0, 0.3, 0.6, 1.0, 1.5, 2.0], seed)
-        ours = stats_plots.rank_test(m, "nemenyi", 0.05)
+        ours = ranks.rank_test(m, "nemenyi", 0.05)
         p = sp.posthoc_nemenyi_friedman(m.to_numpy()).to_numpy()
         r = ours.ranks.to_numpy()
         gap = np.abs(r[:, None] - r[None, :])
@@ -97,15 +97,15 @@ def test_a_planted_better_configuration_clears_the_cd():
     # the next test's), so c0 must clear the CD in every experiment, not by luck in one
     for seed in range(10):
         m = lengths(60, [-6, 0, 0, 0, 0, 0], seed)
-        nem = stats_plots.rank_test(m, "nemenyi")
+        nem = ranks.rank_test(m, "nemenyi")
         assert nem.ranks["c0"] == 1.0
         assert nem.ranks.drop("c0").min() - 1.0 > nem.cd  # separated by more than CD
         assert nem.different.loc["c0"].drop("c0").all()
-        bd = stats_plots.rank_test(m, "bonferroni-dunn")  # control: the best mean rank
+        bd = ranks.rank_test(m, "bonferroni-dunn")  # control: the best mean rank
         assert bd.control == "c0" and bd.different.loc["c0"].drop("c0").all()
         assert bd.cd < nem.cd  # k - 1 comparisons, not k (k - 1) / 2
     # against another control, only its row and column are tested
-    bd = stats_plots.rank_test(m, "bonferroni-dunn", control="c3")
+    bd = ranks.rank_test(m, "bonferroni-dunn", control="c3")
     assert bd.different.loc["c3", "c0"] and bd.different.loc["c0", "c3"]
     assert not bd.different.drop(index="c3", columns="c3").to_numpy().any()
 
@@ -114,11 +114,11 @@ def test_a_a_nulls_stay_within_the_cd():
     # literally identical configurations: every rank is (k + 1) / 2
     m = lengths(30, [0, 0, 0, 0], seed=2)
     same = pd.DataFrame({c: m["c0"] for c in "abcd"})
-    t = stats_plots.rank_test(same)
+    t = ranks.rank_test(same)
     assert (t.ranks == 2.5).all() and not t.different.to_numpy().any()
     # the same algorithm four times (independent runs): the family-wise rate of any pair
     # flagged stays near alpha over 400 A/A experiments (2.5 standard errors above 0.05)
-    cd = {m: stats_plots.critical_difference(5, 30, 0.05, m) for m in stats_plots.CD_METHODS[1:]}
+    cd = {m: ranks.critical_difference(5, 30, 0.05, m) for m in ranks.CD_METHODS[1:]}
     flagged = {m: 0 for m in cd}
     sims = 400
     for seed in range(sims):
@@ -143,8 +143,8 @@ def _texts(fig) -> set[str]:
 
 def test_nemenyi_figure_draws_the_cd_bar_and_the_groups():
     m = lengths(60, [-3, 0, 0.1, 0.2, 2.5], seed=3)
-    fig = stats_plots.cd_figure(runs_frame(m), method="nemenyi")
-    test = stats_plots.rank_test(m, "nemenyi")
+    fig = comparison.cd_figure(runs_frame(m), method="nemenyi")
+    test = ranks.rank_test(m, "nemenyi")
     ax = fig.axes[0]
     assert f"CD = {test.cd:.3f}" in _texts(fig)
     bar = next(a for a in ax.get_children() if a.get_gid() == "cd-bar")
@@ -162,8 +162,8 @@ def test_nemenyi_figure_draws_the_cd_bar_and_the_groups():
 
 def test_bonferroni_dunn_figure_draws_the_control_interval():
     m = lengths(60, [-3, 0, 0.1, 0.2, 2.5], seed=3)
-    fig = stats_plots.cd_figure(runs_frame(m), method="bonferroni-dunn", control="c2")
-    test = stats_plots.rank_test(m.set_axis([f"{c}-5-3" for c in m.columns], axis=1),
+    fig = comparison.cd_figure(runs_frame(m), method="bonferroni-dunn", control="c2")
+    test = ranks.rank_test(m.set_axis([f"{c}-5-3" for c in m.columns], axis=1),
                                  "bonferroni-dunn", control="c2-5-3")  # fmt: skip
     ax = fig.axes[0]
     band = next(ln for ln in ax.get_lines() if ln.get_gid() == "control-interval")
@@ -174,16 +174,16 @@ def test_bonferroni_dunn_figure_draws_the_control_interval():
     assert len(bold) == 1 and "c2-5-3" in bold[0]
     assert "c2-5-3" in fig._suptitle.get_text()
     with pytest.raises(ConfigError, match="no configuration 'nope'; configurations: c0-5-3"):
-        stats_plots.cd_figure(runs_frame(m), method="bonferroni-dunn", control="nope")
+        comparison.cd_figure(runs_frame(m), method="bonferroni-dunn", control="nope")
     # the label in any case, variant-budget, or the variant when it ran one budget
     two = pd.concat([runs_frame(m), runs_frame(m + 1).assign(budget="9-9")])
     for name in ("C2-5-3", "c2-5-3"):
-        fig = stats_plots.cd_figure(two, method="bonferroni-dunn", control=name)
+        fig = comparison.cd_figure(two, method="bonferroni-dunn", control=name)
         assert "control c2-5-3 +/- CD" in fig._suptitle.get_text()
     with pytest.raises(ConfigError, match="control 'c2' is c2-5-3 or c2-9-9: name one"):
-        stats_plots.cd_figure(two, method="bonferroni-dunn", control="c2")
+        comparison.cd_figure(two, method="bonferroni-dunn", control="c2")
     with pytest.raises(ConfigError, match="a control is for --method bonferroni-dunn"):
-        stats_plots.cd_figure(runs_frame(m), method="nemenyi", control="c2")
+        comparison.cd_figure(runs_frame(m), method="nemenyi", control="c2")
 
 
 def test_cli_plot_cd_methods(tmp_path, monkeypatch, capsys):

@@ -84,7 +84,7 @@ def test_cli_lists_it_and_composes_it_in_toml(tmp_path):
 
 def test_used_in_an_experiment(tmp_path):
     experiments = pytest.importorskip("acokit.experiments", reason="experiments API missing")
-    from acokit import plotting
+    from acokit.figures import ablation
 
     spec = experiments.ExperimentSpec.from_mapping({
         "name": "example-plugin",
@@ -103,6 +103,6 @@ def test_used_in_an_experiment(tmp_path):
         assert problem.is_legal(np.array([problem.node(tuple(p)) for p in path]))
     again = experiments.run_experiment(spec, store=store, workers=1)  # resumes: nothing to do
     assert again[["variant", "seed", "length"]].equals(runs[["variant", "seed", "length"]])
-    table = plotting.ablation_table(store)  # the figures read the experiment's store
+    table = ablation.ablation_table(experiments.load_results(store))
     assert set(table.index) == set(runs["variant"])
     assert table.loc["pfaco-los", ["adpi", "psprs", "ltos"]].tolist() == [True, True, True]

@@ -19,8 +19,9 @@ from oracle import dijkstra, read_free
 from scipy import stats
 
 import acokit
-from acokit import plotting
+from acokit import paper, recording
 from acokit.experiments.datasets import INSTANCE1
+from acokit.figures import ablation, convergence, maps, pheromone, style
 from acokit.grid import GridProblem
 
 START, GOAL = (0, 0), (9, 9)
@@ -35,7 +36,7 @@ def grid() -> acokit.Grid:
 
 @pytest.fixture(scope="module")
 def runs(grid) -> dict[str, list[acokit.Result]]:
-    return plotting.run_variants(grid, START, GOAL, list(plotting.PAPER_VARIANTS), ants=10,
+    return recording.run_variants(grid, START, GOAL, list(paper.PAPER_VARIANTS), ants=10,
                                  iterations=6, seed=0, repetitions=2)  # fmt: skip
 
 
@@ -71,7 +72,7 @@ def drawn(fig) -> np.ndarray:
 # ----------------------------------------------------------------------- colour
 
 
-@pytest.mark.parametrize("name", plotting.UNIFORM_CMAPS)
+@pytest.mark.parametrize("name", style.UNIFORM_CMAPS)
 def test_offered_colormaps_rise_evenly_in_lightness(name):
     import matplotlib as mpl
 
@@ -88,18 +89,18 @@ def test_jet_is_not_perceptually_uniform():
 
 
 def test_heat_maps_default_to_viridis(grid, finals):
-    figures = [plotting.pheromone_figure(grid, START, GOAL, finals),
-               plotting.initial_pheromone_figure(grid, START, GOAL, ["uniform-init", "adpi"])]  # fmt: skip
+    figures = [pheromone.pheromone_figure(grid, START, GOAL, finals),
+               pheromone.initial_pheromone_figure(grid, START, GOAL, ["uniform-init", "adpi"])]  # fmt: skip
     for fig in figures:
         assert {im.get_cmap().name for im in heat_images(fig)} == {"viridis"}
     with pytest.raises(acokit.ConfigError, match="cmap"):
-        plotting.pheromone_figure(grid, START, GOAL, finals, cmap="no-such-map")
+        pheromone.pheromone_figure(grid, START, GOAL, finals, cmap="no-such-map")
 
 
 def test_obstacles_stay_distinct_in_greyscale(grid, finals):
     """Rendered in greyscale, an obstacle cell is textured (its hatch), a free heat-map cell
     is flat, whatever its value: lightness alone could not tell a dark cell from a wall."""
-    fig = plotting.pheromone_figure(grid, START, GOAL, {"pfaco": finals["pfaco"]}, size="column")
+    fig = pheromone.pheromone_figure(grid, START, GOAL, {"pfaco": finals["pfaco"]}, size="column")
     (hatch,) = [p for ax in fig.axes for p in ax.patches if p.get_gid() == "obstacle-hatch"][:1]
     grey = drawn(fig)
     heat_ax = heat_images(fig)[0].axes
@@ -125,12 +126,12 @@ def test_obstacles_stay_distinct_in_greyscale(grid, finals):
 
 
 def test_titles_use_the_papers_algorithm_names(grid, finals):
-    fig = plotting.pheromone_figure(grid, START, GOAL, finals)
+    fig = pheromone.pheromone_figure(grid, START, GOAL, finals)
     tops = [ax.get_title().splitlines()[0] for ax in fig.axes if ax.get_title()]
     assert tops == PAPER_NAMES
-    assert plotting.display_name("pfaco-no-adpi-no-ltos") == "PFACO w/o ADPI, LTOS"
-    assert plotting.display_name("my-variant") == "my-variant"
-    fig = plotting.convergence_figure({"eas": [finals["eas"]], "mmas": [finals["mmas"]]})
+    assert paper.display_name("pfaco-no-adpi-no-ltos") == "PFACO w/o ADPI, LTOS"
+    assert paper.display_name("my-variant") == "my-variant"
+    fig = convergence.convergence_figure({"eas": [finals["eas"]], "mmas": [finals["mmas"]]})
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert legend[:2] == ["EliteACO", "MMACO"]
 
@@ -142,11 +143,11 @@ def all_figures(grid, runs, finals, size):
     table = pd.DataFrame({"variant": ["pfaco", "as"] * 3, "gap": [0, 0.1] * 3,
                           "time_s": [1.0, 2.0] * 3})  # fmt: skip
     return {
-        "path": plotting.path_figure(grid, finals["pfaco"], START, GOAL, size=size),
-        "pheromone": plotting.pheromone_figure(grid, START, GOAL, finals, size=size),
-        "convergence": plotting.convergence_figure(runs, size=size),
-        "init": plotting.initial_pheromone_figure(grid, START, GOAL, size=size),
-        "ablation": plotting.ablation_figure(table, size=size),
+        "path": maps.path_figure(grid, finals["pfaco"], START, GOAL, size=size),
+        "pheromone": pheromone.pheromone_figure(grid, START, GOAL, finals, size=size),
+        "convergence": convergence.convergence_figure(runs, size=size),
+        "init": pheromone.initial_pheromone_figure(grid, START, GOAL, size=size),
+        "ablation": ablation.ablation_figure(table, size=size),
     }
 
 
@@ -163,15 +164,15 @@ def test_size_presets_set_the_width_and_fonts_stay_readable(grid, runs, finals, 
 
 def test_default_sizes_follow_the_paper(grid, runs, finals):
     """Fig. 2 spans both columns, Fig. 3 fills one column (pfaco.tex: figure*, linewidth)."""
-    assert plotting.pheromone_figure(grid, START, GOAL, finals).get_size_inches()[0] == 7.16
-    assert plotting.initial_pheromone_figure(grid, START, GOAL).get_size_inches()[0] == 3.5
-    assert plotting.convergence_figure(runs).get_size_inches()[0] == 3.5
+    assert pheromone.pheromone_figure(grid, START, GOAL, finals).get_size_inches()[0] == 7.16
+    assert pheromone.initial_pheromone_figure(grid, START, GOAL).get_size_inches()[0] == 3.5
+    assert convergence.convergence_figure(runs).get_size_inches()[0] == 3.5
 
 
 @pytest.mark.parametrize("bad", ["a4", 0, -3.5, float("nan"), 100, True])
 def test_bad_size_is_refused(grid, finals, bad):
     with pytest.raises(acokit.ConfigError, match="'size' must be one of column, page"):
-        plotting.path_figure(grid, finals["pfaco"], START, GOAL, size=bad)
+        maps.path_figure(grid, finals["pfaco"], START, GOAL, size=bad)
 
 
 # ----------------------------------------------------------------------- colour bars
@@ -179,9 +180,9 @@ def test_bad_size_is_refused(grid, finals, bad):
 
 def test_shared_colorbar_puts_every_panel_on_one_labelled_scale_by_default(grid, finals):
     problem = GridProblem(grid, START, GOAL)
-    for fig in (plotting.pheromone_figure(grid, START, GOAL, finals),
-                plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="shared"),
-                plotting.pheromone_figure(grid, START, GOAL, finals, size="column")):  # fmt: skip
+    for fig in (pheromone.pheromone_figure(grid, START, GOAL, finals),
+                pheromone.pheromone_figure(grid, START, GOAL, finals, colorbar="shared"),
+                pheromone.pheromone_figure(grid, START, GOAL, finals, size="column")):  # fmt: skip
         (bar,) = colorbars(fig)
         assert bar.get_ylabel() == "pheromone (max into cell)"
         # the largest pheromone on a legal move into a free cell, over every run
@@ -192,25 +193,25 @@ def test_shared_colorbar_puts_every_panel_on_one_labelled_scale_by_default(grid,
 
 
 def test_each_panel_has_its_own_colorbar_as_an_option(grid, finals):
-    fig = plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="each")
+    fig = pheromone.pheromone_figure(grid, START, GOAL, finals, colorbar="each")
     bars = colorbars(fig)
     assert len(bars) == len(finals)
     assert bars[-1].get_ylabel() == "pheromone (max into cell)"
     for im in heat_images(fig):
         assert im.get_clim()[1] == pytest.approx(np.nanmax(im.get_array()))
     with pytest.raises(acokit.ConfigError, match="'colorbar' must be each or shared"):
-        plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="both")
+        pheromone.pheromone_figure(grid, START, GOAL, finals, colorbar="both")
     # six colour bars do not fit a column: refused in one line, two panels do fit
     with pytest.raises(acokit.ConfigError, match="^a colour bar per panel does not fit 6 "
                        "panels at 3.5 in: use the shared colour bar, or size page"):  # fmt: skip
-        plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="each", size="column")
+        pheromone.pheromone_figure(grid, START, GOAL, finals, colorbar="each", size="column")
     two = {k: finals[k] for k in ("as", "pfaco")}
-    fig = plotting.pheromone_figure(grid, START, GOAL, two, colorbar="each", size="column")
+    fig = pheromone.pheromone_figure(grid, START, GOAL, two, colorbar="each", size="column")
     assert len(colorbars(fig)) == 2 and legibility.problems(fig) == []
 
 
 def test_init_figure_has_one_colorbar_for_all_panels(grid):
-    fig = plotting.initial_pheromone_figure(grid, START, GOAL)
+    fig = pheromone.initial_pheromone_figure(grid, START, GOAL)
     (bar,) = colorbars(fig)
     assert bar.get_ylabel() == "initial pheromone / max"
     assert {im.get_clim() for im in heat_images(fig)} == {(0.0, 1.0)}
@@ -222,14 +223,14 @@ def test_init_figure_has_one_colorbar_for_all_panels(grid):
 def test_convergence_marks_the_optimum_of_the_instance(grid, runs):
     exact = dijkstra(read_free(INSTANCE1_MAP), START, GOAL)
     assert exact == pytest.approx(16.828427, abs=1e-6)  # the reconstruction's optimum
-    fig = plotting.convergence_figure(runs)
+    fig = convergence.convergence_figure(runs)
     optimum = [line for ax in fig.axes for line in ax.get_lines() if line.get_gid() == "optimum"]
     assert len(optimum) == 2  # in both panels
     assert all(np.allclose(line.get_ydata(), exact) for line in optimum)
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "optimum (16.83)" in legend
     assert "band: min-max over 2 runs" in legend
-    fig = plotting.convergence_figure(runs, optimum=False)
+    fig = convergence.convergence_figure(runs, optimum=False)
     assert not [ln for ax in fig.axes for ln in ax.get_lines() if ln.get_gid() == "optimum"]
 
 
@@ -246,7 +247,7 @@ def test_bands_are_clipped_at_zero_and_say_what_they_are():
              "instance": f"i{k}"} for k, g in enumerate(gaps)]  # fmt: skip
     frame = pd.DataFrame(rows)
     frame["history_best"] = [[1 + g / 100] * 2 for g in gaps]  # lengths, gap g % each
-    fig = plotting.convergence_figure(frame, spread="std")
+    fig = convergence.convergence_figure(frame, spread="std")
     ys = band(fig, "band:history_best:pfaco")[:, 1]
     sd = np.std(gaps)
     assert sd == pytest.approx(17.3205, abs=1e-4)
@@ -258,7 +259,7 @@ def test_bands_are_clipped_at_zero_and_say_what_they_are():
 
 def test_coinciding_lines_stay_distinct():
     same = [SimpleNamespace(history_best=np.array([5.0, 4.0, 4.0, 3.0] * 3), optimum=3.0)]
-    fig = plotting.convergence_figure({"as": same, "eas": same, "mmas": same, "pfaco": same})
+    fig = convergence.convergence_figure({"as": same, "eas": same, "mmas": same, "pfaco": same})
     lines = [ln for ln in fig.axes[0].get_lines() if ln.get_gid() != "optimum"]
     assert len(lines) == 4
     assert all(np.array_equal(ln.get_ydata(), lines[0].get_ydata()) for ln in lines)
@@ -272,7 +273,7 @@ def test_coinciding_lines_stay_distinct():
 
 
 def test_init_panels_are_the_papers_in_its_order_with_approximations_marked(grid):
-    fig = plotting.initial_pheromone_figure(grid, START, GOAL)
+    fig = pheromone.initial_pheromone_figure(grid, START, GOAL)
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     assert [t.splitlines()[0] for t in titles] == [
         "(a) constant", "(b) inverse distance", "(c) NCAACO", "(d) IACO-SFLA", "(e) MsAACO",
@@ -280,7 +281,7 @@ def test_init_panels_are_the_papers_in_its_order_with_approximations_marked(grid
     marked = ["(approx.)" in t for t in titles]
     assert marked == [False, True, True, True, True, False]
     reg = acokit.catalogue()
-    for name, mark in zip(plotting.PAPER_INITS, marked, strict=True):
+    for name, mark in zip(paper.PAPER_INITS, marked, strict=True):
         says = reg.plugin_class(name).source.lower()
         # the plugin's own source agrees: an approximation, or a formula read from prose
         assert mark == (says.startswith("approximation") or "read from" in says), name
@@ -295,7 +296,7 @@ def test_ablation_intervals_are_t_intervals_of_the_mean():
     frame = pd.DataFrame({"variant": "pfaco", "dataset": "10x10", "budget": "30-20",
                           "gap": gaps, "time_s": times})  # fmt: skip
     frame = pd.concat([frame, frame.assign(variant="as", gap=[0.1] * 4)], ignore_index=True)
-    table = plotting.ablation_table(frame)
+    table = ablation.ablation_table(frame)
     half = 3.182446305284263 * math.sqrt(14 / 3) / 2  # t(0.975, 3) s / sqrt(n), by hand
     assert table.loc["pfaco", "gap_ci_low"] == pytest.approx(3 - half)
     assert table.loc["pfaco", "gap_ci_high"] == pytest.approx(3 + half)
@@ -304,7 +305,7 @@ def test_ablation_intervals_are_t_intervals_of_the_mean():
         pytest.approx(low), pytest.approx(high))  # fmt: skip
     assert table.loc["as", "gap_ci_low"] == table.loc["as", "gap_ci_high"] == pytest.approx(10)
     assert table.loc["pfaco", "gap_n"] == 4
-    fig = plotting.ablation_figure(frame)
+    fig = ablation.ablation_figure(frame)
     title = fig.get_suptitle()
     for words in ("10x10", "30-20 (ants-iterations)", "n = 4 runs per variant",
                   "95% t interval of the mean"):  # fmt: skip
@@ -319,12 +320,12 @@ def test_ablation_intervals_are_t_intervals_of_the_mean():
 
 def test_ablation_interval_of_one_run_is_not_drawn():
     frame = pd.DataFrame({"variant": ["pfaco"], "gap": [0.05], "time_s": [1.0]})
-    table = plotting.ablation_table(frame)
+    table = ablation.ablation_table(frame)
     assert np.isnan(table.loc["pfaco", "gap_ci_low"])
-    fig = plotting.ablation_figure(frame)
+    fig = ablation.ablation_figure(frame)
     assert "n = 1" in fig.get_suptitle() and "not recorded" in fig.get_suptitle()
     with pytest.raises(acokit.ConfigError, match="confidence"):
-        plotting.ablation_table(frame, confidence=95)
+        ablation.ablation_table(frame, confidence=95)
 
 
 # ----------------------------------------------------------------------- the CLI and the docs

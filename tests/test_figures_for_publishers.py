@@ -19,8 +19,11 @@ import pytest
 from cli_runner import run_cli
 
 import acokit
-from acokit import plotting, stats_plots
+from acokit import paper, recording
+from acokit.experiments import load_results
 from acokit.experiments.datasets import INSTANCE1
+from acokit.figures import ablation, comparison, convergence, maps, pheromone, style
+from acokit.figures.tour import tour_figure
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTANCE1_MAP = ROOT / "examples" / "maps" / "instance1.map"
@@ -39,7 +42,7 @@ def grid() -> acokit.Grid:
 
 @pytest.fixture(scope="module")
 def runs(grid) -> dict[str, list[acokit.Result]]:
-    return plotting.run_variants(grid, START, GOAL, list(plotting.PAPER_VARIANTS), ants=8,
+    return recording.run_variants(grid, START, GOAL, list(paper.PAPER_VARIANTS), ants=8,
                                  iterations=5, seed=0, repetitions=2)  # fmt: skip
 
 
@@ -70,50 +73,50 @@ def many_configurations(n_variants: int = 8, budgets=("15-10", "30-20")) -> pd.D
 def every_figure(kind: str, size: str, grid, runs, store):
     finals = {name: rs[0] for name, rs in runs.items()}
     if kind == "map":
-        return plotting.map_figure(grid, START, GOAL, size=size)
+        return maps.map_figure(grid, START, GOAL, size=size)
     if kind == "path":
-        recorder = plotting.WalkRecorder(0)
+        recorder = recording.WalkRecorder(0)
         best = acokit.solve(grid, START, GOAL, "pfaco", 8, 3, seed=0, on_iteration=recorder)
-        return plotting.path_figure(grid, best, START, GOAL, walks=recorder, size=size)
+        return maps.path_figure(grid, best, START, GOAL, walks=recorder, size=size)
     if kind == "fig2":
-        return plotting.pheromone_figure(grid, START, GOAL, finals, size=size,
+        return pheromone.pheromone_figure(grid, START, GOAL, finals, size=size,
                                          title="Instance 1 (reconstruction), 8 ants, 5 "
                                                "iterations")  # fmt: skip
     if kind == "fig2-each":
         if size == "column":  # six colour bars do not fit: refused (test above); two do
             finals = {k: finals[k] for k in ("as", "pfaco")}
-        return plotting.pheromone_figure(grid, START, GOAL, finals, size=size, colorbar="each")
+        return pheromone.pheromone_figure(grid, START, GOAL, finals, size=size, colorbar="each")
     if kind == "fig3":
-        return plotting.initial_pheromone_figure(grid, START, GOAL, size=size)
+        return pheromone.initial_pheromone_figure(grid, START, GOAL, size=size)
     if kind == "fig4":
-        return plotting.convergence_figure(runs, size=size, title="Instance 1, 8-5")
+        return convergence.convergence_figure(runs, size=size, title="Instance 1, 8-5")
     if kind == "history":
-        return plotting.convergence_figure(store, size=size)
+        return convergence.convergence_figure(load_results(store), size=size)
     if kind == "ablation":
-        return plotting.ablation_figure(store, size=size)
+        return ablation.ablation_figure(load_results(store), size=size)
     if kind == "tour":
         from acokit.tsp import TSPProblem, solve_tsp
 
         cities = np.random.default_rng(1).random((30, 2)) * 100
         problem = TSPProblem.from_coords(cities, candidates=8)
         tour = solve_tsp(problem, variant="acs-2opt", ants=5, iterations=5, seed=0)
-        return plotting.tour_figure(problem, tour, optimal=tour.route[::-1], size=size)
+        return tour_figure(problem, tour, optimal=tour.route[::-1], size=size)
     if kind == "cd":
-        return stats_plots.cd_figure(store, size=size)
+        return comparison.cd_figure(load_results(store), size=size)
     if kind == "cd-16":
-        return stats_plots.cd_figure(many_configurations(), size=size, method="nemenyi")
+        return comparison.cd_figure(many_configurations(), size=size, method="nemenyi")
     if kind == "cd-dunn":
-        return stats_plots.cd_figure(many_configurations(5, ("5-3",)), size=size,
+        return comparison.cd_figure(many_configurations(5, ("5-3",)), size=size,
                                      method="bonferroni-dunn")  # fmt: skip
     if kind == "ecdf":
-        return stats_plots.ecdf_figure(store, size=size)
+        return comparison.ecdf_figure(load_results(store), size=size)
     if kind == "robot-map":
         if size == "column":  # three panels in a row: refused at a column's width
             return None
         ros = acokit.read_map(ROS_MAP)
         res = acokit.solve(ros, (-2.0, -0.5), (2.0, 0.5), units="m", inflate=0.15, ants=8,
                            iterations=3, seed=0)  # fmt: skip
-        return plotting.robot_map_figure(ros, res, (-2.0, -0.5), (2.0, 0.5), inflate=0.15,
+        return maps.robot_map_figure(ros, res, (-2.0, -0.5), (2.0, 0.5), inflate=0.15,
                                          size=size)  # fmt: skip
     raise AssertionError(kind)
 
@@ -135,7 +138,7 @@ def pdf_fonts(path: Path) -> list[str]:
 @pytest.mark.parametrize("kind", ["fig2", "fig3", "cd", "map"])
 def test_pdf_embeds_truetype_fonts_and_svg_keeps_text(tmp_path, kind, grid, runs, store):
     fig = every_figure(kind, "page", grid, runs, store)
-    plotting.save(fig, tmp_path / "f.svg")
+    style.save(fig, tmp_path / "f.svg")
     root = ET.parse(tmp_path / "f.svg").getroot()
     texts = " ".join("".join(t.itertext()) for t in root.iter("{http://www.w3.org/2000/svg}text"))
     drawn = [t.get_text() for _, t in legibility.drawn_texts(fig)]
@@ -146,7 +149,7 @@ def test_pdf_embeds_truetype_fonts_and_svg_keeps_text(tmp_path, kind, grid, runs
     assert not any("DejaVuSans" in (u.get("{http://www.w3.org/1999/xlink}href") or "")
                    for u in root.iter("{http://www.w3.org/2000/svg}use"))  # fmt: skip
     fig.axes[0].set_title(r"$\alpha = 1$, $\beta$")  # mathtext too: its glyphs are fonts
-    plotting.save(fig, tmp_path / "f.pdf")
+    style.save(fig, tmp_path / "f.pdf")
     fonts = pdf_fonts(tmp_path / "f.pdf")
     assert len(fonts) >= 2, fonts  # DejaVu Sans and its oblique (mathtext's italics)
     assert not [f for f in fonts if "Type 3" in f], fonts
@@ -166,7 +169,7 @@ def test_every_figure_is_legible(kind, size, grid, runs, store):
     fig = every_figure(kind, size, grid, runs, store)
     if fig is None:
         return
-    assert fig.get_size_inches()[0] == plotting.SIZES[size]
+    assert fig.get_size_inches()[0] == style.SIZES[size]
     assert legibility.problems(fig) == []
     assert len(legibility.drawn_texts(fig)) > 5
 
@@ -176,7 +179,7 @@ def test_a_robot_map_figure_at_a_column_is_refused_in_one_line():
     res = acokit.solve(ros, (-2.0, -0.5), (2.0, 0.5), units="m", ants=4, iterations=1, seed=0)
     with pytest.raises(acokit.ConfigError, match="^the robot map figure's three panels need a "
                        "page's width: size page .7.16 in. or 5 in or more, not 3.5 in$"):  # fmt: skip
-        plotting.robot_map_figure(ros, res, (-2.0, -0.5), (2.0, 0.5), size="column")
+        maps.robot_map_figure(ros, res, (-2.0, -0.5), (2.0, 0.5), size="column")
 
 
 def test_the_legibility_check_finds_overlaps_and_clipped_text():
@@ -194,13 +197,13 @@ def test_the_legibility_check_finds_overlaps_and_clipped_text():
 def test_fig2_with_a_shared_colour_bar_keeps_its_labels_inside(grid, runs):
     finals = {name: rs[0] for name, rs in runs.items()}
     for size in SIZES:
-        fig = plotting.pheromone_figure(grid, START, GOAL, finals, colorbar="shared", size=size)
+        fig = pheromone.pheromone_figure(grid, START, GOAL, finals, colorbar="shared", size=size)
         texts = legibility.drawn_texts(fig)
         kinds = {t.get_text() for _, t in texts}
         assert "pheromone (max into cell)" in kinds and "x (cells)" in kinds
         assert legibility.problems(fig) == []
     # at a column, three variants to a row: paths above heat maps, twice
-    fig = plotting.pheromone_figure(grid, START, GOAL, finals, size="column")
+    fig = pheromone.pheromone_figure(grid, START, GOAL, finals, size="column")
     heat = [ax for ax in fig.axes if any(im.get_gid() == "pheromone" for im in ax.get_images())]
     assert len(heat) == 6 and len({round(ax.get_position().y0, 3) for ax in heat}) == 2
 
@@ -209,7 +212,7 @@ def test_fig2_with_a_shared_colour_bar_keeps_its_labels_inside(grid, runs):
 
 
 def test_cd_diagram_uses_display_names_and_never_repeats_a_style(store):
-    fig = stats_plots.cd_figure(many_configurations(12), method="nemenyi")  # 24 configurations
+    fig = comparison.cd_figure(many_configurations(12), method="nemenyi")  # 24 configurations
     ax = fig.axes[0]
     elbows = [ln for ln in ax.get_lines() if (ln.get_gid() or "").startswith("elbow:")]
     assert len(elbows) == 24
@@ -233,12 +236,12 @@ def test_cd_diagram_uses_display_names_and_never_repeats_a_style(store):
                    re.fullmatch(rf"(\(\d+\.\d+\) )?{re.escape(name)}( \(\d+\.\d+\))?",
                                 t.get_text())]  # fmt: skip
         assert text.get_color() == ln.get_color()
-    fig = stats_plots.cd_figure(store)
+    fig = comparison.cd_figure(load_results(store))
     assert any("PFACO w/o ADPI" in t.get_text() for t in fig.axes[0].texts)
 
 
 def test_ecdf_uses_display_names(store):
-    fig = stats_plots.ecdf_figure(store)
+    fig = comparison.ecdf_figure(load_results(store))
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "PFACO-5-3" in legend and "PFACO w/o ADPI, PSPRS, LTOS-5-3" in legend, legend
     assert not any("pfaco-no" in t for t in legend)
@@ -247,7 +250,7 @@ def test_ecdf_uses_display_names(store):
 
 
 def test_line_styles_differ_in_colour_and_dashes_past_the_palette():
-    looks = [plotting.line_style(k)[:2] for k in range(64)]
+    looks = [style.line_style(k)[:2] for k in range(64)]
     assert len({(c, str(d)) for c, d in looks}) == 64
     assert {c for c, _ in looks} <= OKABE_ITO | {"#888888"}
 
@@ -258,23 +261,23 @@ def test_line_styles_differ_in_colour_and_dashes_past_the_palette():
 def test_axes_carry_their_units(grid, runs, store):
     fig = every_figure("path", "column", grid, runs, store)
     assert (fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()) == ("x (cells)", "y (cells)")
-    fig = plotting.convergence_figure(runs)
+    fig = convergence.convergence_figure(runs)
     assert {ax.get_ylabel() for ax in fig.axes} == {"path length (cells)"}
     assert fig.axes[-1].get_xlabel() == "iteration"
-    assert plotting.convergence_figure(store).axes[0].get_ylabel() == "gap to optimum (%)"
-    labels = {ax.get_xlabel() for ax in plotting.ablation_figure(store).axes}
+    assert convergence.convergence_figure(load_results(store)).axes[0].get_ylabel() == "gap to optimum (%)"
+    labels = {ax.get_xlabel() for ax in ablation.ablation_figure(load_results(store)).axes}
     assert any("(%)" in lab for lab in labels) and any("(ms)" in lab or "(s)" in lab
                                                        for lab in labels)  # fmt: skip
 
 
 def test_path_figure_has_a_legend(grid):
-    recorder = plotting.WalkRecorder(1)
+    recorder = recording.WalkRecorder(1)
     best = acokit.solve(grid, START, GOAL, "pfaco", 8, 3, seed=0, on_iteration=recorder)
-    fig = plotting.path_figure(grid, best, START, GOAL, walks=recorder)
+    fig = maps.path_figure(grid, best, START, GOAL, walks=recorder)
     (legend,) = fig.legends
     assert [t.get_text() for t in legend.get_texts()] == [
         "best path (PFACO)", "ants' walks of iteration 2", "start", "goal", "obstacle"]
-    fig = plotting.path_figure(grid, best.path, START, GOAL)
+    fig = maps.path_figure(grid, best.path, START, GOAL)
     assert [t.get_text() for t in fig.legends[0].get_texts()][0] == "path"
 
 
@@ -292,7 +295,7 @@ def test_tour_legend_is_off_the_data(grid, runs, store):
 
 
 def test_map_figure_is_fig_1(grid):
-    fig = plotting.map_figure(grid, START, GOAL)
+    fig = maps.map_figure(grid, START, GOAL)
     ax = fig.axes[0]
     assert ax.get_title() == "instance1: 10 x 10 cells, 27 blocked"
     (obstacles,) = [im for im in ax.get_images() if im.get_gid() == "obstacles"]
@@ -303,38 +306,38 @@ def test_map_figure_is_fig_1(grid):
     assert (goal.get_xdata()[0], goal.get_ydata()[0]) == GOAL
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["free", "obstacle", "start",
                                                                   "goal"]  # fmt: skip
-    bare = plotting.map_figure(grid)
+    bare = maps.map_figure(grid)
     assert not [ln for ln in bare.axes[0].get_lines() if ln.get_gid() in ("start", "goal")]
     assert not grid.free[2, 1]  # row 2, column 1
     with pytest.raises(acokit.ConfigError, match="^start 1,2 is an obstacle$"):
-        plotting.map_figure(grid, (1, 2))
+        maps.map_figure(grid, (1, 2))
     with pytest.raises(acokit.ConfigError, match="^goal 10,0 is outside the 10x10 map$"):
-        plotting.map_figure(grid, None, (10, 0))
+        maps.map_figure(grid, None, (10, 0))
 
 
 def test_fig3_notes_panels_that_coincide_on_the_map(grid):
     problem = acokit.grid.GridProblem(grid, START, GOAL)
-    names = list(plotting.PAPER_INITS)
-    panels = [plotting.normalised(plotting.cell_pheromone(
-        problem, plotting.initial_pheromone(grid, START, GOAL, n))) for n in names]  # fmt: skip
-    same = plotting.coinciding(panels)
+    names = list(paper.PAPER_INITS)
+    panels = [pheromone.normalised(pheromone.cell_pheromone(
+        problem, recording.initial_pheromone(grid, START, GOAL, n))) for n in names]  # fmt: skip
+    same = pheromone.coinciding(panels)
     # computed here by hand: the largest difference over free cells of each pair of panels
     free = grid.free
     by_hand = [(i, j, float(np.abs(panels[i][free] - panels[j][free]).max()))
                for i in range(6) for j in range(i + 1, 6)]  # fmt: skip
-    assert same == [(i, j, d) for i, j, d in by_hand if d <= plotting.COINCIDE]
+    assert same == [(i, j, d) for i, j, d in by_hand if d <= pheromone.COINCIDE]
     assert [(i, j) for i, j, _ in same] == [(3, 5)]  # (d) IACO-SFLA and (f) ADPI
     d = same[0][2]
-    fig = plotting.initial_pheromone_figure(grid, START, GOAL)
+    fig = pheromone.initial_pheromone_figure(grid, START, GOAL)
     note = fig._supxlabel
     assert note is not None and note.get_gid() == "coincide-note"
     assert f"(d) IACO-SFLA and (f) ADPI, at most {100 * d:.1f}% apart" in note.get_text()
     assert 0 < d < 0.05
     # two strategies that differ everywhere: no note
-    fig = plotting.initial_pheromone_figure(grid, START, GOAL, ["uniform-init", "adpi"])
+    fig = pheromone.initial_pheromone_figure(grid, START, GOAL, ["uniform-init", "adpi"])
     assert fig._supxlabel is None
     # a panel against itself coincides exactly
-    assert plotting.coinciding([panels[0], panels[0]]) == [(0, 1, 0.0)]
+    assert pheromone.coinciding([panels[0], panels[0]]) == [(0, 1, 0.0)]
 
 
 # ----------------------------------------------------------------------- the CLI

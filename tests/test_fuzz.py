@@ -19,12 +19,12 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import acokit
+from acokit.cli.plot import read_runs
 from acokit.errors import AcokitError
 from acokit.experiments import ExperimentSpec
 from acokit.experiments.spec import SPEC_KEYS
 from acokit.grid import Grid, GridProblem, read_map, read_scenarios
 from acokit.hooks import assemble
-from acokit.plotting import load_results
 from acokit.tsp import TSPProblem
 from acokit.tsp.solve import known_optimum
 from acokit.tsp.tsplib import read_tour, read_tsp
@@ -245,7 +245,7 @@ def test_runs_csv_reader(data):
     import pandas as pd
 
     try:
-        frame = clean(load_results, data, "runs.csv")
+        frame = clean(read_runs, data, "runs.csv")
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
         return  # pandas' own parse errors: the plot commands own their messages (issue 24, 8)
     assert frame is None or isinstance(frame, pd.DataFrame)
@@ -267,7 +267,7 @@ def test_the_fuzz_seeds_are_valid_files():
     write(BEST, "bestSolutions.txt")
     assert known_optimum(TSPProblem(WORK / "five.tsp"))[0] == 40
     assert TuneSpec.from_toml(write(TUNE, "seed-tune.toml")).train_repetitions == 1
-    assert len(load_results(write(RUNS, "seed.csv"))) == 2
+    assert len(read_runs(write(RUNS, "seed.csv"))) == 2
     with pytest.raises(AcokitError):
         read_map(write(b"\x00\x01", "junk.map"))
     assert acokit.AcokitError is AcokitError

@@ -24,6 +24,7 @@ from scipy import stats as scipy_stats
 import acokit
 from acokit import sampling
 from acokit.colony import Colony
+from acokit.experiments.ranks import critical_difference
 from acokit.experiments.stats import (
     a12,
     compare,
@@ -36,7 +37,6 @@ from acokit.experiments.stats import (
     median_with_ci,
 )
 from acokit.grid import SLOT_OF, Grid, GridProblem
-from acokit.stats_plots import critical_difference
 from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution
 from acokit_plugins.acs import ACSGlobalUpdate

@@ -327,12 +327,12 @@ def test_a_title_mathtext_cannot_parse_is_one_line(monkeypatch, capsys, store, t
 def test_bad_mathtext_anywhere_in_a_figure_is_one_line_from_save(tmp_path):
     from matplotlib.figure import Figure
 
-    from acokit import plotting
+    from acokit.figures import style
 
     fig = Figure()
     fig.add_subplot().set_xlabel(r"$\frac{1}$")  # e.g. a variant named so, as a label
     with pytest.raises(ConfigError, match="mathtext") as info:
-        plotting.save(fig, tmp_path / "f.png")
+        style.save(fig, tmp_path / "f.png")
     assert "\n" not in str(info.value) and list(tmp_path.iterdir()) == []
 
 

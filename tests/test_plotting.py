@@ -18,10 +18,13 @@ from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
 
 import acokit
-from acokit import plotting
+from acokit import paper, recording
 from acokit.cli import cli
 from acokit.experiments.datasets import INSTANCE1
+from acokit.figures import ablation, convergence, maps, pheromone, style
+from acokit.figures.tour import tour_figure
 from acokit.grid import GridProblem
+from acokit.progress import IterationProgress
 
 START, GOAL = (0, 0), (9, 9)
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +42,7 @@ def problem(grid) -> GridProblem:
 
 @pytest.fixture(scope="module")
 def runs(grid) -> dict[str, list[acokit.Result]]:
-    return plotting.run_variants(grid, START, GOAL, ["as", "pfaco"], ants=12, iterations=8,
+    return recording.run_variants(grid, START, GOAL, ["as", "pfaco"], ants=12, iterations=8,
                                  seed=0, repetitions=3)  # fmt: skip
 
 
@@ -75,12 +78,12 @@ def brute_cell_pheromone(problem, tau, reduce, direction) -> np.ndarray:
 # ----------------------------------------------------------------------- reductions
 
 
-@pytest.mark.parametrize("reduce", plotting.REDUCTIONS)
-@pytest.mark.parametrize("direction", plotting.DIRECTIONS)
+@pytest.mark.parametrize("reduce", pheromone.REDUCTIONS)
+@pytest.mark.parametrize("direction", pheromone.DIRECTIONS)
 def test_cell_pheromone_is_the_documented_reduction(problem, reduce, direction):
     tau = np.random.default_rng(7).random((problem.n_nodes, problem.n_slots))
     tau[problem.neighbors < 0] = 1e6  # entries of missing moves must be ignored
-    got = plotting.cell_pheromone(problem, tau, reduce, direction)
+    got = pheromone.cell_pheromone(problem, tau, reduce, direction)
     np.testing.assert_allclose(got, brute_cell_pheromone(problem, tau, reduce, direction),
                                rtol=1e-12, atol=0)  # fmt: skip
     assert np.isnan(got[~problem.grid.free]).all()
@@ -90,8 +93,8 @@ def test_cell_pheromone_is_the_documented_reduction(problem, reduce, direction):
 @given(
     blocked=arrays(np.bool_, st.tuples(st.integers(1, 6), st.integers(1, 6))),
     seed=st.integers(0, 2**16),
-    reduce=st.sampled_from(plotting.REDUCTIONS),
-    direction=st.sampled_from(plotting.DIRECTIONS),
+    reduce=st.sampled_from(pheromone.REDUCTIONS),
+    direction=st.sampled_from(pheromone.DIRECTIONS),
     corner=st.sampled_from(acokit.grid.CORNER_POLICIES),
 )
 def test_cell_pheromone_on_any_map(blocked, seed, reduce, direction, corner):
@@ -99,7 +102,7 @@ def test_cell_pheromone_on_any_map(blocked, seed, reduce, direction, corner):
     blocked[0, 0] = False
     p = GridProblem(acokit.Grid.from_array(blocked), (0, 0), (0, 0), corner=corner)
     tau = np.random.default_rng(seed).random((p.n_nodes, p.n_slots)) * 10
-    got = plotting.cell_pheromone(p, tau, reduce, direction)
+    got = pheromone.cell_pheromone(p, tau, reduce, direction)
     np.testing.assert_allclose(got, brute_cell_pheromone(p, tau, reduce, direction),
                                rtol=1e-12, atol=0)  # fmt: skip
     assert np.array_equal(np.isnan(got), blocked)
@@ -108,21 +111,21 @@ def test_cell_pheromone_on_any_map(blocked, seed, reduce, direction, corner):
 def test_cell_pheromone_refuses_bad_arguments(problem):
     tau = np.ones((problem.n_nodes, problem.n_slots))
     with pytest.raises(acokit.ConfigError, match="reduce"):
-        plotting.cell_pheromone(problem, tau, reduce="median")
+        pheromone.cell_pheromone(problem, tau, reduce="median")
     with pytest.raises(acokit.ConfigError, match="direction"):
-        plotting.cell_pheromone(problem, tau, direction="up")
+        pheromone.cell_pheromone(problem, tau, direction="up")
     with pytest.raises(acokit.ConfigError, match="shape"):
-        plotting.cell_pheromone(problem, tau[:5])
+        pheromone.cell_pheromone(problem, tau[:5])
 
 
 # ----------------------------------------------------------------------- (a) path
 
 
 def test_plotted_path_is_the_result_path(grid):
-    recorder = plotting.WalkRecorder(iteration=2)
+    recorder = recording.WalkRecorder(iteration=2)
     result = acokit.solve(grid, START, GOAL, "pfaco", ants=10, iterations=5, seed=4,
                           on_iteration=recorder)  # fmt: skip
-    fig = plotting.path_figure(grid, result, START, GOAL, walks=recorder)
+    fig = maps.path_figure(grid, result, START, GOAL, walks=recorder)
     (best,) = lines(fig, "best-path")
     path = np.asarray(result.path)
     assert np.array_equal(best.get_xdata(), path[:, 0])  # x = column
@@ -146,10 +149,10 @@ def test_path_of_a_failed_run_draws_no_line(grid):
     blocked[:, 2] = True
     result = acokit.solve(blocked, (0, 0), (3, 3), "as", ants=3, iterations=2)
     assert not result.success
-    fig = plotting.path_figure(acokit.Grid.from_array(blocked), result, (0, 0), (3, 3))
+    fig = maps.path_figure(acokit.Grid.from_array(blocked), result, (0, 0), (3, 3))
     assert lines(fig, "best-path") == []
     assert "no path" in fig.axes[0].get_title()
-    fig = plotting.pheromone_figure(blocked, (0, 0), (3, 3), [result])
+    fig = pheromone.pheromone_figure(blocked, (0, 0), (3, 3), [result])
     assert lines(fig, "best-path") == [] and len(images(fig)) == 1
 
 
@@ -158,7 +161,7 @@ def test_path_of_a_failed_run_draws_no_line(grid):
 
 def test_heat_maps_are_the_final_pheromone(grid, problem, runs):
     results = {name: rs[0] for name, rs in runs.items()}
-    fig = plotting.pheromone_figure(grid, START, GOAL, results)
+    fig = pheromone.pheromone_figure(grid, START, GOAL, results)
     heats = images(fig)
     assert len(heats) == len(results)
     for image, result in zip(heats, results.values(), strict=True):
@@ -176,7 +179,7 @@ def test_heat_maps_are_the_final_pheromone(grid, problem, runs):
 
 def test_heat_map_options_and_normalisation(grid, problem, runs):
     result = runs["pfaco"][1]
-    fig = plotting.pheromone_figure(grid, START, GOAL, [result], reduce="sum", direction="out",
+    fig = pheromone.pheromone_figure(grid, START, GOAL, [result], reduce="sum", direction="out",
                                     normalise=True)  # fmt: skip
     (image,) = images(fig)
     shown = np.ma.filled(image.get_array().astype(float), np.nan)
@@ -189,18 +192,18 @@ def test_heat_map_options_and_normalisation(grid, problem, runs):
 
 
 def test_convergence_lines_are_means_over_repetitions(runs):
-    fig = plotting.convergence_figure(runs)
+    fig = convergence.convergence_figure(runs)
     for name, results in runs.items():
         for field in ("history_best", "history_mean"):
             (line,) = lines(fig, f"{field}:{name}")
             stack = np.array([getattr(r, field) for r in results])
             assert np.allclose(line.get_ydata(), np.nanmean(stack, axis=0), equal_nan=True)
             assert np.array_equal(line.get_xdata(), np.arange(1, stack.shape[1] + 1))
-    stats = plotting.convergence_stats(runs["as"], "history_best", "minmax")
+    stats = convergence.convergence_stats(runs["as"], "history_best", "minmax")
     stack = np.array([r.history_best for r in runs["as"]])
     assert np.array_equal(stats["low"], stack.min(axis=0))
     assert np.array_equal(stats["high"], stack.max(axis=0))
-    sd = plotting.convergence_stats(runs["as"], "history_best", "std")
+    sd = convergence.convergence_stats(runs["as"], "history_best", "std")
     assert np.allclose(sd["high"] - sd["mean"], stack.std(axis=0))
 
 
@@ -212,7 +215,7 @@ def test_cli_history_reads_stored_runs_as_gaps(tmp_path, grid, runs):
             for name, rs in runs.items() for k, r in enumerate(rs)]  # fmt: skip
     csv = tmp_path / "runs.csv"
     pd.DataFrame(rows).to_csv(csv, index=False)
-    fig = plotting.convergence_figure(csv)  # several instances: gaps, not lengths
+    fig = convergence.convergence_figure(pd.read_csv(csv))  # several instances: gaps, not lengths
     assert fig.axes[0].get_ylabel() == "gap to optimum (%)"
     for name, rs in runs.items():
         (line,) = lines(fig, f"history_best:{name}")
@@ -221,7 +224,7 @@ def test_cli_history_reads_stored_runs_as_gaps(tmp_path, grid, runs):
     res = invoke("plot", "history", str(csv), "--absolute", "-o", str(tmp_path / "h.svg"))
     assert res.exit_code == 0 and (tmp_path / "h.svg").stat().st_size > 1000
     with pytest.raises(acokit.ConfigError, match="no runs with budget"):
-        plotting.convergence_figure(csv, budget="1-1")
+        convergence.convergence_figure(pd.read_csv(csv), budget="1-1")
 
 
 def test_long_runs_report_progress_every_few_seconds():
@@ -229,7 +232,7 @@ def test_long_runs_report_progress_every_few_seconds():
 
     ticks = iter(range(100))
     said: list[str] = []
-    progress = plotting.IterationProgress(said.append, "pfaco seed 0", every_s=3.0,
+    progress = IterationProgress(said.append, "pfaco seed 0", every_s=3.0,
                                           clock=lambda: float(next(ticks)))  # fmt: skip
     best = SimpleNamespace(length=12.5)
     for i in range(10):
@@ -239,7 +242,7 @@ def test_long_runs_report_progress_every_few_seconds():
                     "pfaco seed 0: iteration 6/10, best 12.500",
                     "pfaco seed 0: iteration 9/10, best 12.500"]  # fmt: skip
     calls: list[int] = []
-    plotting.chain(None, lambda c, w: calls.append(1), lambda c, w: calls.append(2))(None, None)
+    recording.chain(None, lambda c, w: calls.append(1), lambda c, w: calls.append(2))(None, None)
     assert calls == [1, 2]
 
 
@@ -247,12 +250,12 @@ def test_long_runs_report_progress_every_few_seconds():
 
 
 def test_initial_pheromone_panels_are_normalised_initialisations(grid, problem):
-    assert plotting.init_strategies()[0] == "uniform-init"
-    assert plotting.init_strategies()[-1] == "adpi"
+    assert recording.init_strategies()[0] == "uniform-init"
+    assert recording.init_strategies()[-1] == "adpi"
     # the paper's Fig. 3 panels (a)-(f), in its order, are the default
     strategies = ["uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfla-init",
                   "msaaco-init", "adpi"]  # fmt: skip
-    fig = plotting.initial_pheromone_figure(grid, START, GOAL)
+    fig = pheromone.initial_pheromone_figure(grid, START, GOAL)
     heats = images(fig)
     assert len(heats) == len(strategies)
     for image, name in zip(heats, strategies, strict=True):
@@ -270,7 +273,7 @@ def test_initial_pheromone_panels_are_normalised_initialisations(grid, problem):
 
 def test_initial_pheromone_refuses_a_non_init_plugin(grid):
     with pytest.raises(acokit.ConfigError, match="initial_pheromone"):
-        plotting.initial_pheromone(grid, START, GOAL, "psprs")
+        recording.initial_pheromone(grid, START, GOAL, "psprs")
 
 
 # ----------------------------------------------------------------------- TSP tours
@@ -283,7 +286,7 @@ def test_plotted_tour_is_the_result_tour():
     problem = TSPProblem.from_coords(coords, candidates=8)
     result = solve_tsp(problem, variant="as", ants=6, iterations=4, seed=0)
     reference = np.arange(14)
-    fig = plotting.tour_figure(problem, result, optimal=reference)
+    fig = tour_figure(problem, result, optimal=reference)
     (tour,) = lines(fig, "best-path")
     closed = np.r_[result.route, result.route[:1]]
     assert np.array_equal(np.c_[tour.get_xdata(), tour.get_ydata()], coords[closed])
@@ -307,7 +310,7 @@ def ablation_results(grid) -> pd.DataFrame:
     """A results DataFrame with the experiments' columns, built from acokit.solve runs."""
     names = ["pfaco", "pfaco-no-adpi", "pfaco-no-psprs", "pfaco-no-ltos", "as"]
     rows = []
-    for name, results in plotting.run_variants(grid, START, GOAL, names, ants=8, iterations=5,
+    for name, results in recording.run_variants(grid, START, GOAL, names, ants=8, iterations=5,
                                                seed=10, repetitions=3).items():  # fmt: skip
         for rep, r in enumerate(results):
             rows.append({"variant": name, "dataset": "instance1", "instance": "instance1",
@@ -319,7 +322,7 @@ def ablation_results(grid) -> pd.DataFrame:
 
 
 def test_ablation_chart_shows_the_table(ablation_results):
-    table = plotting.ablation_table(ablation_results)
+    table = ablation.ablation_table(ablation_results)
     expected = ablation_results.groupby("variant")
     assert sorted(table.index) == sorted(expected.groups)
     for name in table.index:
@@ -330,31 +333,31 @@ def test_ablation_chart_shows_the_table(ablation_results):
     assert table.loc["pfaco-no-psprs", ["adpi", "psprs", "ltos"]].tolist() == [True, False, True]
     assert table.loc["as", ["adpi", "psprs", "ltos"]].tolist() == [False, False, False]
     assert list(table["gap_mean"]) == sorted(table["gap_mean"])
-    fig = plotting.ablation_figure(ablation_results)
+    fig = ablation.ablation_figure(ablation_results)
     gap_ax, time_ax = fig.axes[1], fig.axes[2]
     assert np.allclose([b.get_width() for b in gap_ax.patches], table["gap_mean"])
     assert "(ms)" in time_ax.get_xlabel()  # these runs take about a millisecond
     assert np.allclose([b.get_width() for b in time_ax.patches], 1000 * table["time_mean"])
     labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
-    assert labels == [plotting.display_name(v) for v in table.index]
+    assert labels == [paper.display_name(v) for v in table.index]
     assert "PFACO w/o PSPRS" in labels and "AS" in labels
 
 
 def test_ablation_components_from_names():
-    assert plotting.components_of("pfaco-no-adpi-no-ltos") == {
+    assert paper.components_of("pfaco-no-adpi-no-ltos") == {
         "adpi": False, "psprs": True, "ltos": False}  # fmt: skip
-    assert plotting.components_of("pfaco-no-psprs-ltos") == {
+    assert paper.components_of("pfaco-no-psprs-ltos") == {
         "adpi": True, "psprs": False, "ltos": False}  # fmt: skip
-    assert plotting.components_of("as+adpi") == {"adpi": True, "psprs": False, "ltos": False}
+    assert paper.components_of("as+adpi") == {"adpi": True, "psprs": False, "ltos": False}
 
 
 def test_ablation_filters_by_budget(ablation_results):
     other = ablation_results.assign(budget="99-1", gap=0.5)
     both = pd.concat([ablation_results, other], ignore_index=True)
-    table = plotting.ablation_table(both, budget="99-1")
+    table = ablation.ablation_table(both, budget="99-1")
     assert (table["gap_mean"] == 50.0).all() and (table["runs"] == 3).all()
     with pytest.raises(acokit.ConfigError, match="budgets: 8-5, 99-1"):
-        plotting.ablation_table(both, budget="1-1")
+        ablation.ablation_table(both, budget="1-1")
 
 
 def test_convergence_from_experiment_results(ablation_results, grid):
@@ -365,7 +368,7 @@ def test_convergence_from_experiment_results(ablation_results, grid):
             r = acokit.solve(grid, START, GOAL, name, ants=6, iterations=4, seed=seed)
             hs.append(r.history_best)
             rows.append({"variant": name, "budget": "6-4", "history_best": list(r.history_best)})
-    fig = plotting.convergence_figure(pd.DataFrame(rows))
+    fig = convergence.convergence_figure(pd.DataFrame(rows))
     assert len(fig.axes) == 1  # stored runs hold no iteration means
     for name, hs in histories.items():
         (line,) = lines(fig, f"history_best:{name}")
@@ -374,7 +377,7 @@ def test_convergence_from_experiment_results(ablation_results, grid):
 
 def test_ablation_needs_its_columns():
     with pytest.raises(acokit.ConfigError, match="gap"):
-        plotting.ablation_table(pd.DataFrame({"variant": ["pfaco"], "time_s": [1.0]}))
+        ablation.ablation_table(pd.DataFrame({"variant": ["pfaco"], "time_s": [1.0]}))
 
 
 # ----------------------------------------------------------------------- files and the CLI
@@ -383,21 +386,21 @@ def test_ablation_needs_its_columns():
 @pytest.mark.parametrize("fmt,magic", [("png", b"\x89PNG"), ("svg", b"<svg"), ("pdf", b"%PDF")])
 def test_files_are_written_in_each_format(tmp_path, grid, runs, fmt, magic):
     figures = {
-        "path": plotting.path_figure(grid, runs["pfaco"][0], START, GOAL),
-        "pheromone": plotting.pheromone_figure(grid, START, GOAL, [runs["as"][0]]),
-        "convergence": plotting.convergence_figure(runs),
+        "path": maps.path_figure(grid, runs["pfaco"][0], START, GOAL),
+        "pheromone": pheromone.pheromone_figure(grid, START, GOAL, [runs["as"][0]]),
+        "convergence": convergence.convergence_figure(runs),
     }
     (tmp_path / "sub").mkdir()  # an output's folder must exist (acokit.outputs)
     for name, fig in figures.items():
-        out = plotting.save(fig, tmp_path / "sub" / f"{name}.{fmt}")
+        out = style.save(fig, tmp_path / "sub" / f"{name}.{fmt}")
         data = out.read_bytes()
         assert len(data) > 1000 and magic in data[:400]
 
 
 def test_unknown_format_is_refused(tmp_path, grid, runs):
-    fig = plotting.path_figure(grid, runs["pfaco"][0], START, GOAL)
+    fig = maps.path_figure(grid, runs["pfaco"][0], START, GOAL)
     with pytest.raises(acokit.ConfigError, match=r"\.png"):
-        plotting.save(fig, tmp_path / "figure.jpg")
+        style.save(fig, tmp_path / "figure.jpg")
 
 
 @pytest.fixture(scope="module")

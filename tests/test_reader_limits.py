@@ -18,10 +18,10 @@ from cli_runner import run_cli
 
 import acokit
 from acokit import limits
+from acokit.cli.plot import read_runs
 from acokit.errors import AcokitError, MapError
 from acokit.experiments import ExperimentSpec
 from acokit.grid import read_map, read_scenarios
-from acokit.plotting import load_results
 from acokit.tsp.solve import known_optimum
 from acokit.tsp.tsplib import read_tour, read_tsp
 from acokit.tune.spec import TuneSpec
@@ -57,7 +57,7 @@ READERS = [
     ("variant", "v.toml", Variant.from_toml),
     ("experiment spec", "e.toml", ExperimentSpec.from_toml),
     ("tune spec", "u.toml", TuneSpec.from_toml),
-    ("runs csv", "r.csv", load_results),
+    ("runs csv", "r.csv", read_runs),
 ]
 IDS = [r[0] for r in READERS]
 #: ... and the one read only when it is a regular file (the optimum beside a .tsp file).

@@ -449,13 +449,13 @@ def test_datasets_take_yaml_maps_and_their_folders(tmp_path):
 
 
 def test_the_robot_map_figure_draws_metres(tmp_path):
-    from acokit import plotting
+    from acokit.figures import maps
 
     pgm(tmp_path / "m.pgm", [[255] * 6, [255, 255, 0, 255, 255, 255], [205] * 6])
     grid = acokit.read_map(ros_yaml(tmp_path / "m.yaml", "m.pgm", origin="[-1.0, 0.0, 0.0]"))
     start, goal = (-0.75, 1.25), (1.75, 1.25)  # cells (0, 0) and (5, 0)
     r = acokit.solve(grid, start, goal, units="m", ants=5, iterations=3)
-    fig = plotting.robot_map_figure(grid, r, start, goal)
+    fig = maps.robot_map_figure(grid, r, start, goal)
     axes = fig.axes[:3]
     assert [ax.get_xlabel() for ax in axes] == ["x (m)"] * 3 and axes[0].get_ylabel() == "y (m)"
     line = next(a for a in axes[2].lines if a.get_gid() == "best-path")

@@ -25,7 +25,8 @@ from acokit.experiments import (
     stats,
     summarize,
 )  # fmt: skip
-from acokit.experiments.metrics import DIFF, PAIRED_P, PAPER_P, report
+from acokit.experiments.metrics import DIFF, PAIRED_P, PAPER_P
+from acokit.experiments.reporting import report
 
 RNG = np.random.default_rng(12)
 
@@ -215,7 +216,7 @@ def test_factorial_effects_recover_planted_main_effects_and_interaction():
     n, a, b, d = 60, -1.0, -0.5, 0.3
     base = rng.uniform(10, 80, size=n)
     lengths = {}
-    from acokit.plotting import components_of
+    from acokit.paper import components_of
 
     for v in (x["name"] for x in ablation_variants()):
         on = components_of(v)
@@ -351,25 +352,25 @@ def test_experiment_table_of_a_real_ablation(ablation_store, monkeypatch, capsys
 def test_plot_cd_and_ecdf_from_a_real_store(ablation_store, tmp_path, monkeypatch, capsys):
     from matplotlib.figure import Figure
 
-    from acokit import stats_plots
+    from acokit.figures import comparison
 
     for kind in ("cd", "ecdf"):
         png = tmp_path / f"{kind}.png"
         _cli(monkeypatch, capsys, "plot", kind, ablation_store, "-o", png, "-q")
         assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
-    fig = stats_plots.cd_figure(ablation_store)
-    assert isinstance(fig, Figure)
     from acokit.experiments import load_results
 
     runs = load_results(ablation_store)
+    fig = comparison.cd_figure(runs)
+    assert isinstance(fig, Figure)
     ranks = stats.mean_ranks(instance_matrix(runs))
     texts = {t.get_text() for ax in fig.axes for t in ax.texts}
-    shown = stats_plots.display_labels(runs)  # the figure names them as the paper does
+    shown = comparison.display_labels(runs)  # the figure names them as the paper does
     assert shown["pfaco-no-adpi-5-3"] == "PFACO w/o ADPI-5-3"
     for name, rank in ranks.items():
         name = shown[name]
         assert f"{name} ({rank:.2f})" in texts or f"({rank:.2f}) {name}" in texts
-    fig = stats_plots.ecdf_figure(ablation_store, targets=(0.1, 0.0))
+    fig = comparison.ecdf_figure(load_results(ablation_store), targets=(0.1, 0.0))
     curves = anytime.ecdf(load_results(ablation_store), (0.1, 0.0))
     line = next(ln for ax in fig.axes for ln in ax.get_lines() if ln.get_gid() == "PFACO-5-3")
     want = curves[curves.config == "PFACO-5-3"]["fraction"].to_numpy()
@@ -377,8 +378,8 @@ def test_plot_cd_and_ecdf_from_a_real_store(ablation_store, tmp_path, monkeypatc
 
 
 def test_ecdf_from_the_runs_csv_equals_the_store(ablation_store, tmp_path, monkeypatch, capsys):
+    from acokit.cli.plot import read_runs as read_any
     from acokit.experiments import load_results
-    from acokit.plotting import load_results as read_any
 
     csv = tmp_path / "runs.csv"
     _cli(monkeypatch, capsys, "experiment", "runs", ablation_store, "-o", csv)
@@ -425,10 +426,10 @@ def test_plot_ecdf_when_no_run_reaches_any_target_draws_empty_curves(runs_csv, t
     png = tmp_path / "f.png"
     _cli(monkeypatch, capsys, "plot", "ecdf", csv, "-o", png, "-q")
     assert png.read_bytes()[:4] == b"\x89PNG"
-    from acokit import stats_plots
-    from acokit.plotting import load_results as read_any
+    from acokit.cli.plot import read_runs as read_any
+    from acokit.figures import comparison
 
-    fig = stats_plots.ecdf_figure(read_any(csv))
+    fig = comparison.ecdf_figure(read_any(csv))
     ys = [ln.get_ydata() for ax in fig.axes for ln in ax.get_lines() if ln.get_gid()]
     assert ys and all(np.all(np.asarray(y, float) == 0) for y in ys)
     texts = {t.get_text() for ax in fig.axes for t in ax.texts}

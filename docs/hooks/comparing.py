@@ -28,36 +28,39 @@ def run(folder: Path) -> Path:
 def figures(store: Path) -> dict:
     """The CD diagram and ECDF of "Comparing variants", and the Table I columns of the same
     runs that "Reading the tables" shows."""
-    from acokit import plotting, stats_plots
+    from acokit.experiments import load_results
+    from acokit.figures import ablation, comparison
 
-    return {"cd-ablation-20x20": stats_plots.cd_figure(store),
-            "ecdf-ablation-20x20": stats_plots.ecdf_figure(store),
-            "table-ablation-20x20": plotting.ablation_figure(
-                store, title="The 20x20 ablation: Gap(%) and Time(s) of each configuration")}  # fmt: skip
+    runs = load_results(store)
+    return {"cd-ablation-20x20": comparison.cd_figure(runs),
+            "ecdf-ablation-20x20": comparison.ecdf_figure(runs),
+            "table-ablation-20x20": ablation.ablation_figure(
+                runs, title="The 20x20 ablation: Gap(%) and Time(s) of each configuration")}  # fmt: skip
 
 
 def numbers(store: Path) -> dict[str, str]:
     """Every ``{{ c.KEY }}`` of the page, as text."""
-    from acokit import stats_plots
     from acokit.experiments import (
         ablation_verdicts,
         friedman_summary,
         instance_matrix,
         load_results,
+        ranks,
         summarize,
     )
-    from acokit.experiments.metrics import render_friedman, render_verdicts
+    from acokit.experiments.rendering import render_friedman, render_verdicts
     from acokit.experiments.stats import posthoc
+    from acokit.figures import comparison
 
     runs = load_results(store)
-    names = stats_plots.display_labels(runs)
+    names = comparison.display_labels(runs)
     table = summarize(runs, paper=True).set_index("variant")
     optima = runs.drop_duplicates("instance")["optimum"]
     best, example = table.loc[BEST], table.loc[EXAMPLE]
     matrix = instance_matrix(runs)
     holm = posthoc(matrix)
-    nemenyi = stats_plots.rank_test(matrix, "nemenyi", ALPHA)
-    dunn = stats_plots.rank_test(matrix, "bonferroni-dunn", ALPHA)
+    nemenyi = ranks.rank_test(matrix, "nemenyi", ALPHA)
+    dunn = ranks.rank_test(matrix, "bonferroni-dunn", ALPHA)
     ranks = nemenyi.ranks.sort_values()
     effects = ablation_verdicts(runs).set_index("term")["effect"]
     mains = effects[[t for t in effects.index if " x " not in t]].sort_values()
@@ -80,7 +83,7 @@ def numbers(store: Path) -> dict[str, str]:
         "nemenyi_cd": f"{nemenyi.cd:.3f}",
         "k": str(len(ranks)),
         "nemenyi_groups": _rank_groups(ranks, nemenyi.cd, names),
-        "table1_cd": f"{stats_plots.critical_difference(12, len(optima), ALPHA):.3f}",
+        "table1_cd": f"{ranks.critical_difference(12, len(optima), ALPHA):.3f}",
         "dunn_cd": f"{dunn.cd:.3f}",
         "dunn_band": f"[{ranks[dunn.control] - dunn.cd:.2f}, {ranks[dunn.control] + dunn.cd:.2f}]",
         "dunn_within": _listed([names[c] for c in ranks.index if c != dunn.control

@@ -1,7 +1,7 @@
 """mkdocs hook: draw the Figures page's images during the build, from real acokit runs.
 
 Every image on ``figures.md`` comes from a small, fast run through the public API
-(``acokit.solve``, ``acokit.plotting``, ``acokit.stats_plots``, ``acokit.experiments``) on
+(``acokit.solve``, ``acokit.figures``, ``acokit.figures.comparison``, ``acokit.experiments``) on
 the bundled reconstruction of Instance 1 and on the 10x10 dataset (and, for "Solving maps", on
 the bundled ROS map ``tests/data/rosmaps/tb3_sandbox.yaml``), and is added to the site as
 a generated file under ``img/figures/``, so nothing is committed and the images always show
@@ -171,14 +171,17 @@ def draw() -> dict:
     import numpy as np
 
     import acokit
-    from acokit import plotting, stats_plots
+    from acokit import paper, recording
+    from acokit.experiments import load_results
+    from acokit.figures import ablation, comparison, convergence, maps, pheromone
+    from acokit.figures.tour import tour_figure
     from acokit.tsp import TSPProblem, solve_tsp
 
     grid = acokit.read_map(MAP)
     budget = "30 ants, 20 iterations"
-    recorder = plotting.WalkRecorder(iteration=0)
+    recorder = recording.WalkRecorder(iteration=0)
     best = acokit.solve(grid, START, GOAL, "pfaco", 30, 20, seed=0, on_iteration=recorder)
-    runs = plotting.run_variants(grid, START, GOAL, list(plotting.PAPER_VARIANTS), 30, 20,
+    runs = recording.run_variants(grid, START, GOAL, list(paper.PAPER_VARIANTS), 30, 20,
                                  seed=0, repetitions=5)  # fmt: skip
     first = {name: results[0] for name, results in runs.items()}
     folder = tempfile.TemporaryDirectory(prefix="acokit-docs-")
@@ -187,16 +190,16 @@ def draw() -> dict:
     problem = TSPProblem.from_coords(cities, candidates=10)
     tour = solve_tsp(problem, variant="acs-2opt", ants=10, iterations=20, seed=0)
     figures = {
-        "fig1-map": plotting.map_figure(grid, START, GOAL),
-        "path": plotting.path_figure(grid, best, START, GOAL, walks=recorder),
-        "fig2-pheromone": plotting.pheromone_figure(grid, START, GOAL, first),
-        "fig2-pheromone-each": plotting.pheromone_figure(grid, START, GOAL, first,
+        "fig1-map": maps.map_figure(grid, START, GOAL),
+        "path": maps.path_figure(grid, best, START, GOAL, walks=recorder),
+        "fig2-pheromone": pheromone.pheromone_figure(grid, START, GOAL, first),
+        "fig2-pheromone-each": pheromone.pheromone_figure(grid, START, GOAL, first,
                                                          colorbar="each"),
-        "fig3-initial-pheromone": plotting.initial_pheromone_figure(grid, START, GOAL),
-        "fig4-convergence": plotting.convergence_figure(runs, title=f"{WHERE}, {budget}"),
-        "ablation": plotting.ablation_figure(store),
-        "ecdf": stats_plots.ecdf_figure(store),
-        "tour": plotting.tour_figure(problem, tour, title=f"ACS + 2-opt on 40 random cities: "
+        "fig3-initial-pheromone": pheromone.initial_pheromone_figure(grid, START, GOAL),
+        "fig4-convergence": convergence.convergence_figure(runs, title=f"{WHERE}, {budget}"),
+        "ablation": ablation.ablation_figure(load_results(store)),
+        "ecdf": comparison.ecdf_figure(load_results(store)),
+        "tour": tour_figure(problem, tour, title=f"ACS + 2-opt on 40 random cities: "
                                                           f"length {tour.length:.0f}"),
     }  # fmt: skip
     folder.cleanup()
@@ -208,11 +211,11 @@ def draw_solving() -> dict:
     """The figure of "Solving maps": the bundled ROS map, inflated, and PFACO's path in metres
     (30 ants, 20 iterations: about 0.5 s of solving)."""
     import acokit
-    from acokit import plotting
+    from acokit.figures import maps
 
     ros_map = acokit.read_map(ROS_MAP)
     robot = acokit.solve(ros_map, ROS_START, ROS_GOAL, units="m", inflate=ROS_INFLATE, seed=0)
-    figures = {"robot-map": plotting.robot_map_figure(ros_map, robot, ROS_START, ROS_GOAL,
+    figures = {"robot-map": maps.robot_map_figure(ros_map, robot, ROS_START, ROS_GOAL,
                                                       inflate=ROS_INFLATE)}  # fmt: skip
     assert tuple(figures) == SOLVING_FIGURE_NAMES
     return figures
@@ -243,11 +246,11 @@ def draw_results() -> dict:
     import matplotlib as mpl
     from matplotlib.figure import Figure
 
-    from acokit import plotting
+    from acokit.figures import style
 
     m = _sibling("measurements")
-    with mpl.rc_context(plotting.STYLE):
-        fig = Figure(figsize=(plotting.figure_width("page"), 2.9), layout="constrained")
+    with mpl.rc_context(style.STYLE):
+        fig = Figure(figsize=(style.figure_width("page"), 2.9), layout="constrained")
         axes = fig.subplots(1, 2, sharey=True)
         for ax, shape in zip(axes, ("continuous", "saturated"), strict=True):
             for k, (rule, column, label) in enumerate([
@@ -256,7 +259,7 @@ def draw_results() -> dict:
                 ("wilcoxon", m.KEPT, "Wilcoxon: planted better kept"),
                 ("f-race", m.KEPT, "F-race: planted better kept"),
             ]):  # fmt: skip
-                color, dashes, marker = plotting.line_style(k)
+                color, dashes, marker = style.line_style(k)
                 counts = [r["instances"] for r in m._rows("racing") if r["rule"] == rule
                           and r["shape"] == shape]  # fmt: skip
                 ax.plot([int(c) for c in counts], m._racing(rule, column, shape), color=color,
@@ -276,12 +279,12 @@ def _plugin_inits():
     """The example package's corridor-init beside uniform-init and ADPI, as the plugin guide's
     `acokit plot init` command draws it (the docs build needs the example installed)."""
     import acokit
-    from acokit import plotting
+    from acokit.figures import pheromone
 
     if "corridor-init" not in acokit.catalogue().plugins:
         raise RuntimeError("the docs build draws the example plugin package's corridor-init: "
                            "pip install -e examples/acokit-example-plugin")  # fmt: skip
-    return plotting.initial_pheromone_figure(MAP, START, GOAL,
+    return pheromone.initial_pheromone_figure(MAP, START, GOAL,
                                              ["uniform-init", "corridor-init", "adpi"])
 
 

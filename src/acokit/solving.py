@@ -353,7 +353,7 @@ def solve(
         time_limit: wall-clock seconds; the run stops inside the iteration that reaches it.
         reference: compute the exact optimum with ``A*`` first (for ``optimum`` and ``gap``).
         on_iteration: called as ``f(colony, walks)`` after every iteration (e.g. a
-            [`WalkRecorder`][acokit.plotting.WalkRecorder]).
+            [`WalkRecorder`][acokit.recording.WalkRecorder]).
         registry: where plugin names are looked up (default: the catalogue).
         optimum: the known exact optimum (``inf``: unreachable); no ``A*`` runs.
         units: ``"cells"`` or ``"m"`` (metres in the map frame; maps with a resolution).

@@ -337,8 +337,8 @@ def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, p
                    workers, scheduler, local_dask, quiet) -> None:  # fmt: skip
     from acokit.catalogue import catalogue
     from acokit.cli import path_inputs
+    from acokit.figures.style import save
     from acokit.outputs import check_output
-    from acokit.plotting import save
     from acokit.tune import ablation_path
     from acokit.tune.ablation import path_figure, path_markdown
     from acokit.tune.instances import budget_of, load_instances

@@ -1,4 +1,4 @@
-"""``acokit plot ...``: the figures of `acokit.plotting` from the command line.
+"""``acokit plot ...``: the figures of `acokit.figures` from the command line.
 
 Every subcommand writes one file, PNG, SVG or PDF by the suffix of ``--output``, at a journal
 width chosen by ``--size`` (``column`` 3.5 in, ``page`` 7.16 in). Commands that solve print
@@ -10,8 +10,10 @@ convergence.
 from __future__ import annotations
 
 import functools
+import io
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import click
@@ -19,7 +21,9 @@ import click
 import acokit
 from acokit.catalogue import catalogue
 from acokit.cli.listing import complete_variant
-from acokit.limits import MAX_ITERATIONS
+from acokit.errors import ConfigError
+from acokit.limits import MAX_ITERATIONS, read_file
+from acokit.progress import IterationProgress
 
 
 def _point(ctx, param, value):
@@ -56,7 +60,7 @@ def _budget(func: Callable) -> Callable:
 
 def _figure_file(ctx, param, value: str) -> str:
     """Click callback: refuse an unknown figure format before any solve starts."""
-    from acokit.plotting import FORMATS
+    from acokit.figures.style import FORMATS
 
     if value.rpartition(".")[2].lower() not in FORMATS or "." not in value:
         raise click.BadParameter(
@@ -69,7 +73,7 @@ def _size(default: str) -> Callable[[Callable], Callable]:
     """--size: a journal width preset (or a width in inches)."""
 
     def parse(ctx, param, value: str) -> str | float:
-        from acokit.plotting import SIZES
+        from acokit.figures.style import SIZES
 
         if value in SIZES:
             return value
@@ -90,7 +94,7 @@ def _size(default: str) -> Callable[[Callable], Callable]:
 
 def _title(ctx, param, value: str | None) -> str | None:
     """Click callback: a title matplotlib cannot draw is refused before any solve starts."""
-    from acokit.plotting import check_mathtext
+    from acokit.figures.style import check_mathtext
 
     return check_mathtext(value, "--title")
 
@@ -137,7 +141,7 @@ def _cmap(ctx, param, value: str) -> str:
     if value in mpl.colormaps:
         return value
     close = difflib.get_close_matches(value, list(mpl.colormaps), n=3)
-    from acokit.plotting import UNIFORM_CMAPS
+    from acokit.figures.style import UNIFORM_CMAPS
 
     hint = f"did you mean {', '.join(close)}?" if close else \
         f"perceptually uniform: {', '.join(UNIFORM_CMAPS)}"  # fmt: skip
@@ -155,11 +159,49 @@ def _progress(quiet: bool) -> Callable[[str], None] | None:
     return None if quiet else functools.partial(click.echo, err=True)
 
 
-def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
-    from acokit import plotting
-    from acokit.cli import path_inputs
+def read_runs(path: str | Path) -> Any:
+    """The runs table of RESULTS: a runs ``.csv`` file, or else an experiment results store.
 
-    path = plotting.save(fig, output, dpi=dpi,
+    Args:
+        path: the file.
+
+    Returns:
+        The runs as a pandas DataFrame, one row per run.
+
+    Raises:
+        ConfigError: a missing, too large or unreadable CSV file.
+        StoreError: a file that is no results store.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".csv":
+        from acokit.experiments import load_results  # pandas and the runner: only for a store
+
+        return load_results(path)
+    import pandas as pd  # a heavy import, for the commands that read results only
+
+    if not path.exists():
+        raise ConfigError(f"results file not found: {path}")
+    try:
+        return pd.read_csv(io.BytesIO(read_file(path, "results", ConfigError)))
+    except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        reason = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
+        raise ConfigError(f"runs CSV {path} cannot be read: {reason}") from None
+
+
+def _from_results(path: str, figure: Callable[..., Any], **options: Any) -> Any:
+    """``figure`` of the runs that RESULTS holds; an error in those runs names the file."""
+    runs = read_runs(path)
+    try:
+        return figure(runs, **options)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
+    from acokit.cli import path_inputs
+    from acokit.figures import style
+
+    path = style.save(fig, output, dpi=dpi,
                          inputs=path_inputs(click.get_current_context(), "output"))  # fmt: skip
     if not quiet:
         click.echo(f"wrote {path}", err=True)
@@ -167,7 +209,7 @@ def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
 
 def _variants(names: tuple[str, ...]) -> list[str]:
     """The names given (comma lists allowed), or the paper's Fig. 2 variants installed."""
-    from acokit.plotting import PAPER_VARIANTS
+    from acokit.paper import PAPER_VARIANTS
 
     out = [n for item in names for n in item.split(",") if n]
     if out:
@@ -191,9 +233,9 @@ def plot() -> None:
 def map_(map_file, start, goal, title, size, output, quiet, dpi):
     """The map: obstacles dark and hatched, free cells white, the cell grid, and the start
     and goal when given: the paper's Fig. 1 (an example map of the dataset)."""
-    from acokit import plotting
+    from acokit.figures import maps
 
-    fig = plotting.map_figure(acokit.read_map(map_file), start, goal, title=title, size=size)
+    fig = maps.map_figure(acokit.read_map(map_file), start, goal, title=title, size=size)
     _write(fig, output, quiet, dpi)
 
 
@@ -209,21 +251,22 @@ def map_(map_file, start, goal, title, size, output, quiet, dpi):
 def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, size, output,
          quiet, dpi):  # fmt: skip
     """The map with the best path of one run, start and goal marked."""
-    from acokit import plotting
+    from acokit import recording
+    from acokit.figures import maps
 
     if walks_of is not None and walks_of > iterations:
         raise click.BadParameter(f"iteration {walks_of} > --iterations {iterations}",
                                  param_hint="--walks")  # fmt: skip
-    recorder = plotting.WalkRecorder(walks_of - 1) if walks_of else None
+    recorder = recording.WalkRecorder(walks_of - 1) if walks_of else None
     progress = _progress(quiet)
-    ticker = progress and plotting.IterationProgress(progress, f"{variant} seed {seed}")
+    ticker = progress and IterationProgress(progress, f"{variant} seed {seed}")
     grid = acokit.read_map(map_file)
     result = acokit.solve(grid, start, goal, variant, ants, iterations, seed, corner=corner,
-                          on_iteration=plotting.chain(recorder, ticker))  # fmt: skip
+                          on_iteration=recording.chain(recorder, ticker))  # fmt: skip
     if progress:
         progress(f"{result.variant} seed {seed}: "
                  f"{f'{result.length:.3f}' if result.success else 'no path'}")  # fmt: skip
-    fig = plotting.path_figure(grid, result, start, goal, walks=recorder, size=size)
+    fig = maps.path_figure(grid, result, start, goal, walks=recorder, size=size)
     _write(fig, output, quiet, dpi)
 
 
@@ -251,13 +294,14 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
               direction, normalise, colorbar, cmap, size, title, output, quiet, dpi):  # fmt: skip
     """Paths (top) and final pheromone heat maps (bottom) of several variants: the paper's
     Fig. 2."""
-    from acokit import plotting
+    from acokit import recording
+    from acokit.figures import pheromone
 
     grid = acokit.read_map(map_file)
-    runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
+    runs = recording.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
                                  seed, 1, corner, _progress(quiet))  # fmt: skip
     results = {name: rs[0] for name, rs in runs.items()}
-    fig = plotting.pheromone_figure(grid, start, goal, results, corner=corner, reduce=reduce,
+    fig = pheromone.pheromone_figure(grid, start, goal, results, corner=corner, reduce=reduce,
                                     direction=direction, normalise=normalise,
                                     colorbar=colorbar, cmap=cmap, size=size,
                                     title=title)  # fmt: skip
@@ -282,12 +326,13 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
                 repetitions, spread, size, title, output, quiet, dpi):  # fmt: skip
     """Best-so-far and mean path length per iteration, mean and band over runs, with the
     optimum: the paper's Fig. 4."""
-    from acokit import plotting
+    from acokit import recording
+    from acokit.figures import convergence
 
     grid = acokit.read_map(map_file)
-    runs = plotting.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
+    runs = recording.run_variants(grid, start, goal, _variants(variant_names), ants, iterations,
                                  seed, repetitions, corner, _progress(quiet))  # fmt: skip
-    _write(plotting.convergence_figure(runs, spread=spread, size=size, title=title), output,
+    _write(convergence.convergence_figure(runs, spread=spread, size=size, title=title), output,
            quiet, dpi)  # fmt: skip
 
 
@@ -308,20 +353,20 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
     """A TSP instance's best tour (TSPLIB .tsp file), optionally over the optimal one."""
     from pathlib import Path
 
-    from acokit import plotting
+    from acokit.figures import tour
     from acokit.tsp import DEFAULT_VARIANT, TSPProblem, solve_tsp
 
     problem = TSPProblem(tsp_file)
     progress = _progress(quiet)
     name = variant or DEFAULT_VARIANT
-    ticker = progress and plotting.IterationProgress(progress, f"{name} seed {seed}")
+    ticker = progress and IterationProgress(progress, f"{name} seed {seed}")
     result = solve_tsp(problem, variant=name, ants=ants, iterations=iterations, seed=seed,
                        on_iteration=ticker)  # fmt: skip
     if progress:
         progress(f"{result.variant} seed {seed}: {result.length:g}")
     beside = Path(tsp_file).with_suffix(".opt.tour")
     optimal = optimal_tour or (beside if beside.is_file() else None)
-    _write(plotting.tour_figure(problem, result, optimal=optimal, size=size), output, quiet, dpi)
+    _write(tour.tour_figure(problem, result, optimal=optimal, size=size), output, quiet, dpi)
 
 
 @plot.command(short_help="Best-so-far per iteration from a store.")
@@ -340,11 +385,10 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
 def history(results, budget, instance, spread, relative, title, size, output, quiet, dpi):
     """Best-so-far length (or gap) per iteration of each variant, from RESULTS (an experiment
     store or CSV with a history_best column): mean and spread over its runs."""
-    from acokit import plotting
+    from acokit.figures import convergence
 
-    fig = plotting.convergence_figure(results, spread=spread, title=title, budget=budget,
-                                      instance=instance, relative=relative,
-                                      size=size)  # fmt: skip
+    fig = _from_results(results, convergence.convergence_figure, spread=spread, title=title,
+                        budget=budget, instance=instance, relative=relative, size=size)
     _write(fig, output, quiet, dpi)
 
 
@@ -365,10 +409,10 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, cmap, si
           quiet, dpi):  # fmt: skip
     """Initial pheromone of each strategy, normalised to [0, 1]: the paper's Fig. 3, panels
     (a)-(f) in its order, reconstructed strategies marked (approx.)."""
-    from acokit import plotting
+    from acokit.figures import pheromone
 
     names = [n for item in strategies for n in item.split(",") if n] or None
-    fig = plotting.initial_pheromone_figure(acokit.read_map(map_file), start, goal, names,
+    fig = pheromone.initial_pheromone_figure(acokit.read_map(map_file), start, goal, names,
                                             corner=corner, reduce=reduce,
                                             direction=direction, cmap=cmap, size=size,
                                             title=title)  # fmt: skip
@@ -388,16 +432,15 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, cmap, si
 def ablation(results, title, budget, dataset, confidence, size, output, quiet, dpi):
     """PFACO components on/off vs mean gap and time with t confidence intervals, from
     RESULTS (CSV or an experiment store); the title names dataset, budget and n."""
-    from acokit import plotting
+    from acokit.figures import ablation
 
-    fig = plotting.ablation_figure(results, title=title, budget=budget, dataset=dataset,
-                                   confidence=confidence, size=size)  # fmt: skip
+    fig = _from_results(results, ablation.ablation_figure, title=title, budget=budget,
+                        dataset=dataset, confidence=confidence, size=size)
     _write(fig, output, quiet, dpi)
 
 
 def _targets(ctx, param, value: str) -> tuple[float, ...]:
     """Click callback: ``"0.1,0.05,0"`` -> target gaps (fractions of the optimum)."""
-    from acokit.errors import ConfigError
     from acokit.experiments.anytime import check_targets
 
     try:
@@ -433,13 +476,12 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
     correction (--method holm), or whose mean ranks are less than Nemenyi's critical
     difference apart (nemenyi, CD bar drawn); bonferroni-dunn draws the interval control
     +/- CD."""
-    from acokit import stats_plots
+    from acokit.figures import comparison
 
     if control is not None and method != "bonferroni-dunn":
         raise click.BadParameter("only with --method bonferroni-dunn", param_hint="--control")
-    fig = stats_plots.cd_figure(results, dataset=dataset, budget=budget, alpha=alpha,
-                                title=title, size=size, method=method,
-                                control=control)  # fmt: skip
+    fig = _from_results(results, comparison.cd_figure, dataset=dataset, budget=budget,
+                        alpha=alpha, title=title, size=size, method=method, control=control)
     _write(fig, output, quiet, dpi)
 
 
@@ -461,10 +503,10 @@ def ecdf(results, targets, dataset, budget, x, title, size, output, quiet, dpi):
     pairs reached per iteration (or evaluation, or CPU second: --over), and the expected
     running time per target in the same unit. Over iterations a larger colony is charged no
     more per iteration than a smaller one; --over evaluations or cpu compares them fairly."""
-    from acokit import stats_plots
+    from acokit.figures import comparison
 
-    fig = stats_plots.ecdf_figure(results, targets=targets, dataset=dataset, budget=budget,
-                                  title=title, size=size, x=x)  # fmt: skip
+    fig = _from_results(results, comparison.ecdf_figure, targets=targets, dataset=dataset,
+                        budget=budget, title=title, size=size, x=x)
     _write(fig, output, quiet, dpi)
 
 

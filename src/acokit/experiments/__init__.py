@@ -20,12 +20,12 @@ from acokit.experiments.metrics import (
     ablation_verdicts,
     friedman_summary,
     instance_matrix,
-    render,
-    report,
     summarize,
     summarize_repetitions,
 )
 from acokit.experiments.presets import ablation, ablation_variants, table1, table2
+from acokit.experiments.rendering import render
+from acokit.experiments.reporting import report
 from acokit.experiments.runner import RunTask, execute, expand, run_experiment
 from acokit.experiments.spec import Budget, DatasetRef, ExperimentSpec, VariantRef, run_seed
 from acokit.experiments.store import RUN_COLUMNS, Store, StoreError
@@ -51,7 +51,7 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
                   paper: bool | None = None, ablation: bool | None = None,
                   claims=None, only_claims: bool = False) -> str:  # fmt: skip
     """Render the tables of a results store
-    ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]): ``layout``
+    ([`acokit.experiments.reporting.report`][acokit.experiments.reporting.report]): ``layout``
     "metrics" (Table I) or "repetitions" (Table II), by default the one its spec asks for;
     ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the ``reproduce
     table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store).

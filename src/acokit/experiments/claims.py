@@ -58,15 +58,13 @@ from acokit.errors import ConfigError
 from acokit.experiments import stats
 from acokit.experiments.metrics import (
     DISPLAY,
-    FORMATS,
     _budget_kind,
     _budget_size,
     _config,
-    _fmt,
-    _small_table,
     common_random_numbers,
     pairing_keys,
 )
+from acokit.experiments.rendering import FORMATS, _fmt, _small_table
 
 CONFIRMED, REFUTED = "confirmed", "refuted"
 NOT_SIGNIFICANT, NOT_TESTABLE = "not significant", "not testable here"

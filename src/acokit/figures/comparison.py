@@ -1,6 +1,6 @@
 """Figures for comparing configurations: critical-difference diagrams and anytime ECDFs.
 
-Both are drawn in the style of `acokit.plotting` (7-8 pt fonts at a journal width:
+Both are drawn in the style of `acokit.figures.style` (7-8 pt fonts at a journal width:
 ``size="page"``, 7.16 in, by default, or ``"column"``, 3.5 in).
 
 - `cd_figure`: mean ranks over instances (1 = shortest path) on an axis, titled with the
@@ -22,13 +22,10 @@ Both are drawn in the style of `acokit.plotting` (7-8 pt fonts at a journal widt
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
-import attrs
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
@@ -39,25 +36,26 @@ from matplotlib.transforms import offset_copy
 from acokit.errors import ConfigError
 from acokit.experiments import anytime, stats
 from acokit.experiments.metrics import instance_matrix
-from acokit.plotting import _WIDE, _styled, display_name, figure_width, line_style
+from acokit.experiments.ranks import RankTest, _check_method, rank_test
+from acokit.figures.runs import runs_frame
+from acokit.figures.style import _WIDE, _styled, figure_width, line_style
+from acokit.paper import display_name
 
 #: The columns every figure here reads from a runs table.
 _NEEDED = ("variant", "dataset", "instance", "budget", "length")
 
 
 def _runs(results: Any) -> Any:
-    from acokit.plotting import load_results
-
-    runs = load_results(results)
+    runs = runs_frame(results)
     missing = [c for c in _NEEDED if c not in runs.columns]
     if missing:
-        raise ConfigError(f"results {_named(results)}need the column(s) "
+        raise ConfigError("the runs need the column(s) "
                           f"{', '.join(map(repr, missing))} (an experiment store or its runs CSV "
                           "has them)")  # fmt: skip
     length = pd.to_numeric(runs["length"], errors="coerce")
     wrong = length.isna() & runs["length"].notna()
     if wrong.any():  # a hand-made CSV: text where a length goes
-        raise ConfigError(f"results {_named(results)}column 'length' must hold numbers: "
+        raise ConfigError("the runs' column 'length' must hold numbers: "
                           f"{runs['length'][wrong].iloc[0]!r}")  # fmt: skip
     return runs.assign(length=length)
 
@@ -65,16 +63,12 @@ def _runs(results: Any) -> Any:
 def display_labels(runs: Any) -> dict[str, str]:
     """Each configuration's label in the tables (``EAS-30-20``) -> its label in a figure,
     the paper's display name of the variant and the budget (``EliteACO-30-20``, "PFACO w/o
-    ADPI-15-10"), as [display_name][acokit.plotting.display_name] names it everywhere."""
+    ADPI-15-10"), as [display_name][acokit.paper.display_name] names it everywhere."""
     from acokit.experiments.metrics import _config
 
     pairs = dict.fromkeys(zip(runs["variant"].astype(str), runs["budget"].astype(str),
                               strict=True))  # fmt: skip
     return {_config(v, b): f"{display_name(v)}-{b}" for v, b in pairs}
-
-
-def _named(results: Any) -> str:
-    return f"{results} " if isinstance(results, str | Path) else ""
 
 
 def _filter(runs: Any, dataset: str | None, budget: str | None) -> Any:
@@ -88,78 +82,6 @@ def _filter(runs: Any, dataset: str | None, budget: str | None) -> Any:
     return runs
 
 
-#: The CD diagram's post-hoc tests.
-CD_METHODS = ("holm", "nemenyi", "bonferroni-dunn")
-
-
-def _check_method(method: str) -> str:
-    if method not in CD_METHODS:
-        raise ConfigError(f"CD method must be one of {', '.join(CD_METHODS)}: {method!r}")
-    return method
-
-
-@functools.lru_cache(maxsize=256)  # the studentized range quantile integrates numerically
-def q_alpha(k: int, alpha: float = stats.ALPHA, method: str = "nemenyi") -> float:
-    """Demsar's (JMLR 2006, Table 5) critical value for k configurations at level alpha.
-
-    Nemenyi: the studentized range quantile with infinite degrees of freedom over sqrt(2);
-    Bonferroni-Dunn: the two-sided normal quantile at alpha / (k - 1), the k - 1 comparisons
-    with the control. Computed by scipy, so any k and alpha work, not only the table's.
-    """
-    from scipy import stats as sps
-
-    method = _check_method(method)
-    if method == "holm":
-        raise ConfigError("Holm's pairwise tests have no critical difference")
-    if not (isinstance(k, int | np.integer) and k >= 2):
-        raise ConfigError(f"a critical difference needs k >= 2 configurations: {k!r}")
-    if not 0 < alpha < 1:
-        raise ConfigError(f"alpha must be in (0, 1): {alpha!r}")
-    if method == "nemenyi":
-        return float(sps.studentized_range.ppf(1 - alpha, int(k), math.inf) / math.sqrt(2))
-    return float(sps.norm.ppf(1 - alpha / (2 * (int(k) - 1))))
-
-
-def critical_difference(k: int, n: int, alpha: float = stats.ALPHA,
-                        method: str = "nemenyi") -> float:  # fmt: skip
-    """CD = q_alpha sqrt(k (k + 1) / (6 N)): two mean ranks over N instances that differ by
-    at least CD differ significantly (Demsar 2006, section 3.2.2)."""
-    if not n >= 1:
-        raise ConfigError(f"a critical difference needs N >= 1 instances: {n!r}")
-    return q_alpha(k, alpha, method) * math.sqrt(k * (k + 1) / (6 * n))
-
-
-@attrs.frozen
-class RankTest:
-    """Nemenyi's or Bonferroni-Dunn's test of mean ranks over ``instances`` instances.
-
-    ``different`` is True where two configurations' mean ranks differ by ``cd`` or more;
-    for Bonferroni-Dunn only the control's row and column are tested (the rest False).
-    """
-
-    method: str
-    alpha: float
-    instances: int
-    q: float
-    cd: float
-    ranks: pd.Series
-    different: pd.DataFrame
-    control: str | None = None
-
-
-def _control(columns: Sequence[str], control: str,
-             aliases: dict[str, set[str]] | None = None) -> str:  # fmt: skip
-    """A configuration by its label (``PFACO-30-20``, any case) or an alias of it (the
-    variant and budget ``pfaco-30-20``, or the variant ``pfaco`` when it ran one budget)."""
-    found = {c for c in columns if c.lower() == control.lower()}
-    found = found or (aliases or {}).get(control.lower(), set()) & set(columns)
-    if len(found) == 1:
-        return found.pop()
-    if found:
-        raise ConfigError(f"control {control!r} is {' or '.join(sorted(found))}: name one")
-    raise ConfigError(f"no configuration {control!r}; configurations: {', '.join(columns)}")
-
-
 def _aliases(runs: Any) -> dict[str, set[str]]:
     from acokit.experiments.metrics import _config
 
@@ -169,52 +91,6 @@ def _aliases(runs: Any) -> dict[str, set[str]]:
         for key in (f"{v}-{b}", v):
             out.setdefault(key.lower(), set()).add(_config(v, b))
     return out
-
-
-def rank_test(matrix: pd.DataFrame, method: str = "nemenyi", alpha: float = stats.ALPHA,
-              control: str | None = None,
-              aliases: dict[str, set[str]] | None = None) -> RankTest:  # fmt: skip
-    """Nemenyi (all pairs) or Bonferroni-Dunn (each against ``control``, by default the best
-    mean rank) over an (instances x configurations) matrix of per-instance medians.
-    ``aliases`` maps other names of a configuration (lower case) to its column.
-
-    Args:
-        matrix: ``(instances, configurations)`` per-instance medians.
-        method: ``"nemenyi"`` or ``"bonferroni-dunn"``.
-        alpha: the significance level.
-        control: Bonferroni-Dunn's control configuration (default: the best mean rank).
-        aliases: ``{column: {other names}}``, lower case, for ``control``.
-
-    Returns:
-        The mean ranks, the critical difference and which pairs differ.
-
-    Raises:
-        ConfigError: another ``method``, configurations not all on the same instances, or a
-            ``control`` with Nemenyi's.
-    """
-    if _check_method(method) == "holm":
-        raise ConfigError("rank_test is Nemenyi's or Bonferroni-Dunn's; Holm: stats.posthoc")
-    if matrix.isna().any().any():
-        raise ConfigError("a critical difference needs every configuration on the same "
-                          "instances")  # fmt: skip
-    n, k = matrix.shape
-    ranks = stats.mean_ranks(matrix)
-    q = q_alpha(k, alpha, method)
-    cd = q * math.sqrt(k * (k + 1) / (6 * n))
-    r = ranks.to_numpy()
-    different = np.abs(r[:, None] - r[None, :]) >= cd
-    if method == "bonferroni-dunn":
-        columns = list(matrix.columns)
-        control = _control(columns, control, aliases) if control else ranks.idxmin()
-        keep = np.zeros_like(different)
-        c = list(matrix.columns).index(control)
-        keep[c, :] = keep[:, c] = True
-        different &= keep
-    elif control is not None:
-        raise ConfigError("a control is for --method bonferroni-dunn")
-    return RankTest(method, alpha, n, q, cd, ranks,
-                    pd.DataFrame(different, index=matrix.columns, columns=matrix.columns),
-                    control)  # fmt: skip
 
 
 def _friedman_verdict(test: stats.Friedman) -> str:
@@ -270,7 +146,7 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
             ``pfaco-30-20``), or a variant run at one budget [default: the best mean rank].
 
     Returns:
-        The figure (save it with `acokit.plotting.save`, or ``fig.savefig``).
+        The figure (save it with `acokit.figures.style.save`, or ``fig.savefig``).
 
     Raises:
         ConfigError: fewer than 2 configurations, configurations not all on the same
@@ -388,7 +264,7 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
             them has none).
 
     Returns:
-        The figure (save it with `acokit.plotting.save`, or ``fig.savefig``).
+        The figure (save it with `acokit.figures.style.save`, or ``fig.savefig``).
     """
     from acokit.experiments.metrics import budget_caption
 
