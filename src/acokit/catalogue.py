@@ -2,7 +2,8 @@
 
 Built-in strategies (the ``acokit_plugins`` package) arrive on the same path as a third-party
 package: an entry point in group ``acokit`` names a module (or object) that implements
-`acokit.hookspecs.acokit_register`.
+`acokit_register`, the one hook of the catalogue (its spec is here; `acokit.hookspecs` lists it
+beside the phase hooks).
 
 A package cannot take acokit down. Each entry point is imported and registers into a registry
 of its own; it joins the catalogue only if both went cleanly (any ``Exception``, and
@@ -24,8 +25,6 @@ from typing import Any
 import attrs
 import pluggy
 
-from acokit import hookspecs
-from acokit import variant as variant_module
 from acokit.errors import ConfigError, PluginError
 from acokit.plugin import Plugin
 from acokit.variant import PluginSpec, Variant
@@ -218,9 +217,22 @@ class Registry:
         pm.hook.acokit_register(registry=self)
 
 
+@pluggy.HookspecMarker("acokit")
+def acokit_register(registry: Registry) -> None:
+    """Declare strategy plugins and named variants.
+
+    Called once per process on every module of the ``acokit`` entry-point group.
+
+    Args:
+        registry: call ``registry.plugin(PluginClass)`` for each strategy plugin class and
+            ``registry.variant(name, plugins=[...], description=..., source=...)`` for each
+            named composition.
+    """
+
+
 def _manager() -> pluggy.PluginManager:
     pm = pluggy.PluginManager("acokit")
-    pm.add_hookspecs(hookspecs)
+    pm.add_hookspecs(sys.modules[__name__])  # this module's one spec, acokit_register
     return pm
 
 
@@ -321,5 +333,3 @@ def catalogue() -> Registry:
         print("acokit: no plugins found; is the acokit package installed?", file=sys.stderr)
     return registry
 
-
-variant_module.default_registry = catalogue

@@ -8,7 +8,7 @@ import functools
 import inspect
 import traceback
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pluggy
@@ -19,12 +19,9 @@ from acokit.construction.parts import WalkPart
 from acokit.errors import AcokitError, ConfigError, PluginError
 from acokit.kernels import TransitionFactors
 from acokit.plugin import ROLES, Plugin
-from acokit.problem import Problem
+from acokit.problem import ColonyView, Problem
 from acokit.variant import Variant
 from acokit.walks import Selection, Solution, Walks
-
-if TYPE_CHECKING:
-    from acokit.colony import Colony  # the type only: the colony imports this module
 
 _NO_ANTS = np.empty(0, dtype=np.intp)
 _NO_WEIGHTS = np.empty(0)
@@ -173,7 +170,7 @@ class PhaseHooks:
             f"plugin '{self._owner.get(role, '?')}' must return {expected} from {hook}: got {got!r}"
         )
 
-    def _edge_array(self, colony: Colony, role: str, hook: str) -> np.ndarray:
+    def _edge_array(self, colony: ColonyView, role: str, hook: str) -> np.ndarray:
         shape = (colony.problem.n_nodes, colony.problem.n_slots)
         array = self._call(hook, colony=colony)
         if not isinstance(array, np.ndarray) or array.shape != shape:
@@ -183,29 +180,29 @@ class PhaseHooks:
             raise self._wrong(role, hook, "finite values >= 0", "negative or non-finite values")
         return array.copy()
 
-    def initial_pheromone(self, colony: Colony) -> np.ndarray:
+    def initial_pheromone(self, colony: ColonyView) -> np.ndarray:
         return self._edge_array(colony, "initial_pheromone", "acokit_initial_pheromone")
 
-    def heuristic(self, colony: Colony) -> np.ndarray:
+    def heuristic(self, colony: ColonyView) -> np.ndarray:
         return self._edge_array(colony, "heuristic", "acokit_heuristic")
 
-    def initialize(self, colony: Colony) -> None:
+    def initialize(self, colony: ColonyView) -> None:
         self._call("acokit_initialize", colony=colony)
 
-    def construction(self, colony: Colony) -> WalkPart:
+    def construction(self, colony: ColonyView) -> WalkPart:
         rule = self._call("acokit_construction", colony=colony)
         if not isinstance(rule, WalkPart):
             raise self._wrong("construction", "acokit_construction", "an acokit.WalkPart", rule)
         return rule
 
-    def walk_steps(self, colony: Colony) -> list[WalkPart]:
+    def walk_steps(self, colony: ColonyView) -> list[WalkPart]:
         parts = [p for p in self._call("acokit_walk_steps", colony=colony) if p is not None]
         for part in parts:
             if not isinstance(part, WalkPart):
                 raise PluginError(f"acokit_walk_steps must return acokit.WalkPart or None: {part!r}")
         return parts
 
-    def transition_factors(self, colony: Colony) -> list[TransitionFactors]:
+    def transition_factors(self, colony: ColonyView) -> list[TransitionFactors]:
         factors = [f for f in self._call("acokit_transition_factors", colony=colony) if f is not None]
         for f in factors:
             if not isinstance(f, TransitionFactors):
@@ -214,13 +211,13 @@ class PhaseHooks:
                 )
         return factors
 
-    def post_walk(self, colony: Colony, walks: Walks) -> None:
+    def post_walk(self, colony: ColonyView, walks: Walks) -> None:
         self._call("acokit_post_walk", colony=colony, walks=walks)
 
-    def evaporate(self, colony: Colony) -> None:
+    def evaporate(self, colony: ColonyView) -> None:
         self._call("acokit_evaporate", colony=colony)
 
-    def deposit_selection(self, colony: Colony, walks: Walks) -> Selection:
+    def deposit_selection(self, colony: ColonyView, walks: Walks) -> Selection:
         """The selection, either form, as a Selection of an intp index array, one float64
         weight per index, and a list of kept (solution, weight) pairs."""
         hook = "acokit_deposit_selection"
@@ -248,7 +245,7 @@ class PhaseHooks:
             raise self._wrong("deposit_selection", hook, "indices of successful walks", ants)
         return Selection(ants, weights, kept)
 
-    def deposit_amount(self, colony: Colony, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
+    def deposit_amount(self, colony: ColonyView, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
         hook = "acokit_deposit_amount"
         amounts = self._call(hook, colony=colony, lengths=lengths, turns=turns)
         amounts = np.asarray(amounts, dtype=np.float64) if amounts is not None else None
@@ -259,7 +256,7 @@ class PhaseHooks:
             raise self._wrong("deposit_amount", hook, "finite amounts", amounts)
         return amounts
 
-    def after_deposit(self, colony: Colony, walks: Walks) -> None:
+    def after_deposit(self, colony: ColonyView, walks: Walks) -> None:
         self._call("acokit_after_deposit", colony=colony, walks=walks)
 
 

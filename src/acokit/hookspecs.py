@@ -4,9 +4,10 @@ Two plugin managers use these specs:
 
 * the **catalogue** (one per process) calls `acokit_register` on every module found
   in the ``acokit`` entry-point group, so that built-in and third-party packages declare
-  their strategy plugins and named variants the same way;
+  their strategy plugins and named variants the same way (its spec lives in
+  `acokit.catalogue`, which calls it);
 * a **colony** (one per run) holds exactly the plugins of its variant and calls the phase
-  hooks below.  Phases run in this order:
+  hooks below, each with the colony as a [`ColonyView`][acokit.problem.ColonyView].  Phases run in this order:
 
 ```text
 initialize   acokit_initial_pheromone, acokit_heuristic, acokit_initialize   once per run
@@ -35,33 +36,21 @@ from typing import TYPE_CHECKING
 
 import pluggy
 
+from acokit.catalogue import acokit_register
+
 if TYPE_CHECKING:
     import numpy as np
 
-    from acokit.catalogue import Registry
-    from acokit.colony import Colony
     from acokit.construction import WalkPart
     from acokit.kernels import TransitionFactors
+    from acokit.problem import ColonyView
     from acokit.walks import Selection, Solution, Walks
 
 hookspec = pluggy.HookspecMarker("acokit")
 
 
-@hookspec
-def acokit_register(registry: Registry) -> None:
-    """Declare strategy plugins and named variants.
-
-    Called once per process on every module of the ``acokit`` entry-point group.
-
-    Args:
-        registry: call ``registry.plugin(PluginClass)`` for each strategy plugin class and
-            ``registry.variant(name, plugins=[...], description=..., source=...)`` for each
-            named composition.
-    """
-
-
 @hookspec(firstresult=True)
-def acokit_initial_pheromone(colony: Colony) -> np.ndarray:
+def acokit_initial_pheromone(colony: ColonyView) -> np.ndarray:
     """Role ``initial_pheromone``: the pheromone before the first iteration.
 
     Called once per run, before `acokit_heuristic`.
@@ -73,7 +62,7 @@ def acokit_initial_pheromone(colony: Colony) -> np.ndarray:
 
 
 @hookspec(firstresult=True)
-def acokit_heuristic(colony: Colony) -> np.ndarray:
+def acokit_heuristic(colony: ColonyView) -> np.ndarray:
     """Role ``heuristic``: the desirability ``eta`` of every move.
 
     Called once per run, after `acokit_initial_pheromone`.
@@ -84,7 +73,7 @@ def acokit_heuristic(colony: Colony) -> np.ndarray:
 
 
 @hookspec
-def acokit_initialize(colony: Colony) -> None:
+def acokit_initialize(colony: ColonyView) -> None:
     """Per-run set-up of any plugin (caches, elite lists, bounds).
 
     Called once per run after ``colony.tau`` and ``colony.eta`` are set; may modify
@@ -93,7 +82,7 @@ def acokit_initialize(colony: Colony) -> None:
 
 
 @hookspec(firstresult=True)
-def acokit_construction(colony: Colony) -> WalkPart:
+def acokit_construction(colony: ColonyView) -> WalkPart:
     """Role ``construction``: the rule every ant follows at every step of its walk.
 
     Called once per iteration, before the walks (usually through [`acokit.Rule`][acokit.Rule]).
@@ -108,7 +97,7 @@ def acokit_construction(colony: Colony) -> WalkPart:
 
 
 @hookspec
-def acokit_walk_steps(colony: Colony) -> WalkPart | None:
+def acokit_walk_steps(colony: ColonyView) -> WalkPart | None:
     """Steps of any number of plugins inside every walk, beside the construction rule's.
 
     Called once per iteration, before the walks. A plugin's steps may run when an ant
@@ -122,7 +111,7 @@ def acokit_walk_steps(colony: Colony) -> WalkPart | None:
 
 
 @hookspec
-def acokit_transition_factors(colony: Colony) -> TransitionFactors | None:
+def acokit_transition_factors(colony: ColonyView) -> TransitionFactors | None:
     """Multiplicative factors on the transition weight, from any number of plugins.
 
     Called once per iteration, before the walks. The walk's step functions see the product
@@ -138,7 +127,7 @@ def acokit_transition_factors(colony: Colony) -> TransitionFactors | None:
 
 
 @hookspec
-def acokit_post_walk(colony: Colony, walks: Walks) -> None:
+def acokit_post_walk(colony: ColonyView, walks: Walks) -> None:
     """Refine this iteration's walks in place (re-parenting, loop removal, local search).
 
     Called once per iteration on all walks, in the order the variant lists the plugins.
@@ -148,7 +137,7 @@ def acokit_post_walk(colony: Colony, walks: Walks) -> None:
 
 
 @hookspec(firstresult=True)
-def acokit_evaporate(colony: Colony) -> None:
+def acokit_evaporate(colony: ColonyView) -> None:
     """Role ``evaporation``: evaporate ``colony.tau`` in place.
 
     Called once per iteration after the walks are measured and before deposits.
@@ -158,7 +147,7 @@ def acokit_evaporate(colony: Colony) -> None:
 
 @hookspec(firstresult=True)
 def acokit_deposit_selection(
-    colony: Colony, walks: Walks
+    colony: ColonyView, walks: Walks
 ) -> Selection | list[tuple[Solution, float]]:
     """Role ``deposit_selection``: which solutions deposit, each with a weight.
 
@@ -174,7 +163,7 @@ def acokit_deposit_selection(
 
 @hookspec(firstresult=True)
 def acokit_deposit_amount(
-    colony: Colony, lengths: np.ndarray, turns: np.ndarray
+    colony: ColonyView, lengths: np.ndarray, turns: np.ndarray
 ) -> np.ndarray:
     """Role ``deposit_amount``: pheromone laid per edge by each selected solution.
 
@@ -188,7 +177,7 @@ def acokit_deposit_amount(
 
 
 @hookspec
-def acokit_after_deposit(colony: Colony, walks: Walks) -> None:
+def acokit_after_deposit(colony: ColonyView, walks: Walks) -> None:
     """After-deposit work of any plugin: bounds (MMAS), restarts, mutation, penalties.
 
     Called once per iteration, last. May modify ``colony.tau`` in place.
@@ -201,3 +190,4 @@ def _names() -> list[str]:
 
 PHASE_HOOKS: tuple[str, ...] = tuple(n for n in _names() if n != "acokit_register")
 
+__all__ = ["acokit_register", *PHASE_HOOKS]

@@ -1,4 +1,9 @@
-"""What the engine needs from a problem (grid path planning, TSP, ...)."""
+"""The engine's two contracts: what it needs from a problem (grid path planning, TSP, ...),
+and what a problem and the plugins' hooks see of the running colony.
+
+Both are protocols, so that the problems and the hook specifications name no engine class:
+[`Colony`][acokit.Colony] is the one `ColonyView` the engine hands them.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +12,11 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 if TYPE_CHECKING:
-    from acokit.colony import Colony
+    from acokit.catalogue import Registry
     from acokit.construction import WalkPart
-    from acokit.walks import Walks
+    from acokit.plugin import Plugin
+    from acokit.variant import Variant
+    from acokit.walks import Solution, Walks
 
 
 class Problem(Protocol):
@@ -35,7 +42,7 @@ class Problem(Protocol):
     costs: np.ndarray
 
     def construct(
-        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
+        self, colony: ColonyView, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
         """Build all ``colony.n_ants`` walks of one iteration: the problem's walk kernel
         composed with the step functions of ``parts`` (the construction rule's first), with
@@ -92,6 +99,28 @@ class Problem(Protocol):
             What ``Result.path`` shows.
         """
         ...
+
+
+class ColonyView(Protocol):
+    """The running colony as a problem and the hooks see it: the fields of
+    [`Colony`][acokit.Colony], which documents each."""
+
+    problem: Problem
+    variant: Variant
+    n_ants: int
+    n_iterations: int
+    rng: np.random.Generator
+    plugins: dict[str, Plugin]
+    hooks: Any
+    tau: np.ndarray
+    eta: np.ndarray
+    iteration: int
+    best: Solution | None
+    iteration_best: Solution | None
+    best_iteration: int
+    steps: int
+    registry: Registry | None
+    stop: np.ndarray
 
 
 # Optional, used when a problem has them:

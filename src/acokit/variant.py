@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import tomllib
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -85,20 +85,15 @@ class PluginSpec:
         return f"{self.name}({inner})" if inner else self.name
 
 
-#: Returns the registry of installed plugins; set by `acokit.catalogue` (which imports
-#: this module, so this one never imports it).
-default_registry: Callable[[], Any] | None = None
-
-
 def _registry(variant: Variant | None, registry: Any) -> Any:
     """The registry to look plugin names up in: the one given, else the variant's own, else
     the catalogue of installed plugins."""
     found = registry if registry is not None else getattr(variant, "registry", None)
-    if found is None and default_registry is not None:
-        found = default_registry()
-    if found is None:
-        raise ConfigError("no registry to look plugins up in: pass registry=acokit.Registry()")
-    return found
+    if found is not None:
+        return found
+    from acokit.catalogue import catalogue  # the catalogue builds variants: it imports this module
+
+    return catalogue()
 
 
 def _hooks(cls: type) -> set[str]:
