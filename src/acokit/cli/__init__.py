@@ -11,13 +11,11 @@ import importlib
 import os
 import pkgutil
 import sys
-import tomllib
 import traceback
 
 import click
 
-from acokit.errors import AcokitError, ConfigError
-from acokit.limits import loads_toml
+from acokit.errors import AcokitError
 
 _debug = False
 
@@ -36,44 +34,8 @@ def cli() -> None:
 
 
 for _info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-    for _command in importlib.import_module(f"{__name__}.{_info.name}").COMMANDS:
+    for _command in getattr(importlib.import_module(f"{__name__}.{_info.name}"), "COMMANDS", ()):
         cli.add_command(_command)
-
-
-def parse_point(ctx: click.Context, param: click.Parameter, value: str | None):
-    """Click callback: ``"X,Y"`` -> ``(x, y)``."""
-    if value is None:
-        return None
-    try:
-        x, y = (int(v) for v in value.split(","))
-    except ValueError:
-        raise click.BadParameter(f"must be X,Y with whole numbers: {value!r}") from None
-    return x, y
-
-
-def path_inputs(ctx: click.Context, *skip: str) -> list[str]:
-    """The files a command was given (its `click.Path` parameters but `skip`, its outputs),
-    which `acokit.outputs` never writes over."""
-    out = []
-    for param in ctx.command.params:
-        value = ctx.params.get(param.name)
-        if isinstance(param.type, click.Path) and param.name not in skip and value is not None:
-            out += [str(v) for v in value] if isinstance(value, tuple | list) else [str(value)]
-    return out
-
-
-def parse_params(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) -> dict:
-    """Click callback: ``("rho=0.3", "ltos.depth=1")`` -> ``{"rho": 0.3, "ltos.depth": 1}``."""
-    out = {}
-    for item in values:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise click.BadParameter(f"must be KEY=VALUE: {item!r}")
-        try:
-            out[key] = loads_toml(f"v = {raw}", f"--param {key}", ConfigError)["v"]
-        except tomllib.TOMLDecodeError:
-            out[key] = raw
-    return out
 
 
 def main() -> None:

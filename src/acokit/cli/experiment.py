@@ -8,6 +8,8 @@ import time
 
 import click
 
+from acokit.cli.args import path_inputs
+
 FORMATS = ("markdown", "latex", "csv")
 
 
@@ -336,7 +338,6 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
 def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, repetitions,
                    workers, scheduler, local_dask, quiet) -> None:  # fmt: skip
     from acokit.catalogue import catalogue
-    from acokit.cli import path_inputs
     from acokit.figures.style import save
     from acokit.outputs import check_output
     from acokit.tune import ablation_path

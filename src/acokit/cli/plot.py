@@ -20,15 +20,17 @@ import click
 
 import acokit
 from acokit.catalogue import catalogue
+from acokit.cli.args import parse_point, path_inputs
 from acokit.cli.listing import complete_variant
 from acokit.errors import ConfigError
 from acokit.limits import MAX_ITERATIONS, read_file
 from acokit.progress import IterationProgress
 
+# Each command imports what it draws with (the figures, the experiments, pandas) when it runs:
+# `acokit` loads every command module when it starts, and `acokit solve` must start quickly.
+
 
 def _point(ctx, param, value):
-    from acokit.cli import parse_point
-
     return parse_point(ctx, param, value)
 
 
@@ -109,7 +111,6 @@ def _output(func: Callable) -> Callable:
 
     @functools.wraps(func)
     def checked(*args, **kwargs):
-        from acokit.cli import path_inputs
         from acokit.outputs import check_output
 
         check_output(kwargs["output"], path_inputs(click.get_current_context(), "output"))
@@ -198,7 +199,6 @@ def _from_results(path: str, figure: Callable[..., Any], **options: Any) -> Any:
 
 
 def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
-    from acokit.cli import path_inputs
     from acokit.figures import style
 
     path = style.save(fig, output, dpi=dpi,

@@ -10,9 +10,12 @@ from functools import partial
 import click
 
 import acokit
+from acokit.cli.args import parse_params
 from acokit.cli.listing import complete_variant
+from acokit.grid import rosmap
 from acokit.limits import MAX_ITERATIONS
 from acokit.progress import IterationProgress
+from acokit.tsp.cli import solve_tsp_command
 
 #: Exit status of ``acokit solve`` when it finds no path (the result is printed all the same).
 EXIT_NO_PATH = 1
@@ -46,8 +49,6 @@ def _iterations(ctx, param, value):
 
 
 def _params(ctx, param, value):
-    from acokit.cli import parse_params
-
     return parse_params(ctx, param, value)
 
 
@@ -101,8 +102,6 @@ def solve(map_file, start, goal, cells, inflate, unknown, threshold, variant, an
         if cells or inflate or unknown != "blocked" or threshold:
             raise click.UsageError("--cells, --inflate, --unknown and --threshold apply to "
                                    "grid maps, not to a .tsp file")  # fmt: skip
-        from acokit.tsp.cli import solve_tsp_command
-
         text, found = solve_tsp_command(
             map_file, variant=variant, ants=ants, iterations=iterations, seed=seed,
             params=params, time_limit=time_limit, optimum=optimum, as_json=as_json,
@@ -131,8 +130,6 @@ def solve(map_file, start, goal, cells, inflate, unknown, threshold, variant, an
 
 
 def _read_grid(map_file: str, threshold: tuple[float, float] | None) -> acokit.Grid:
-    from acokit.grid import rosmap
-
     if threshold is None:
         return acokit.read_map(map_file)
     if not map_file.lower().endswith(rosmap.IMAGE_SUFFIXES):

@@ -14,7 +14,15 @@ Examples:
     ```
 """
 
-from acokit.experiments.claims import Claim, Verdict, claims_frame, render_claims, verdict, verdicts
+from acokit.experiments.claims import (
+    Claim,
+    Verdict,
+    claims_frame,
+    parse_claims,
+    render_claims,
+    verdict,
+    verdicts,
+)
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset
 from acokit.experiments.metrics import (
     ablation_verdicts,
@@ -23,7 +31,14 @@ from acokit.experiments.metrics import (
     summarize,
     summarize_repetitions,
 )
-from acokit.experiments.presets import ablation, ablation_variants, table1, table2
+from acokit.experiments.presets import (
+    RECONSTRUCTED,
+    ablation,
+    ablation_variants,
+    preset_claims,
+    table1,
+    table2,
+)
 from acokit.experiments.rendering import render
 from acokit.experiments.reporting import report
 from acokit.experiments.runner import RunTask, execute, expand, run_experiment
@@ -74,9 +89,6 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
         StoreError: the store holds no finished run, or ``only_claims`` and no claim.
         ConfigError: an unknown ``fmt`` or ``layout``.
     """
-    from acokit.experiments.claims import parse_claims
-    from acokit.experiments.presets import RECONSTRUCTED, preset_claims
-
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
         spec = store.spec()

@@ -31,6 +31,9 @@ import numpy as np
 import pandas as pd
 
 from acokit.errors import ConfigError
+from acokit.experiments.datasets import builtin_datasets, load_dataset
+from acokit.experiments.metrics import _config as label
+from acokit.outputs import check_folder, check_output, make_folder, write_output
 
 #: Target gaps to the optimum: 20%, 10%, 5%, 2%, 1%, and the optimum itself.
 DEFAULT_TARGETS = (0.2, 0.1, 0.05, 0.02, 0.01, 0.0)
@@ -39,8 +42,6 @@ GAP_TOLERANCE = 1e-9
 
 
 def _config(df: pd.DataFrame) -> pd.Series:
-    from acokit.experiments.metrics import _config as label
-
     return pd.Series([label(v, b) for v, b in zip(df["variant"], df["budget"], strict=True)],
                      index=df.index)  # fmt: skip
 
@@ -255,8 +256,6 @@ def _safe(name: str) -> str:
 
 def map_sizes(runs: pd.DataFrame) -> dict[str, int]:
     """Cells of each instance's map, for IOH's DIM, where the dataset is a built-in one."""
-    from acokit.experiments.datasets import builtin_datasets, load_dataset
-
     sizes: dict[str, int] = {}
     for ds in dict.fromkeys(runs["dataset"]):
         if ds in builtin_datasets():
@@ -334,8 +333,6 @@ def write_ioh(runs: pd.DataFrame, directory: str | Path, sizes: Mapping[str, int
     Raises:
         ConfigError: no runs, or a file that may not be written.
     """
-    from acokit.outputs import check_folder, check_output, make_folder, write_output
-
     runs = runs.reset_index(drop=True)
     if not len(runs):
         raise ConfigError("no runs to export")

@@ -53,6 +53,7 @@ from scipy.stats import mannwhitneyu
 
 from acokit.errors import ConfigError
 from acokit.experiments import stats
+from acokit.paper import COMPONENTS, components_of
 
 PAPER_P = "p (Mann-Whitney, paper)"
 PAIRED_P = "p (Wilcoxon, Holm)"
@@ -81,7 +82,7 @@ ALPHA = 0.05
 
 
 def _budget(label: str):
-    from acokit.experiments.spec import Budget
+    from acokit.experiments.spec import Budget  # the spec reads claims, which import this module
 
     try:
         return Budget.from_label(label)
@@ -408,8 +409,6 @@ def ablation_verdicts(runs: pd.DataFrame) -> pd.DataFrame:
     Returns:
         One row per (dataset, budget, term).
     """
-    from acokit.paper import COMPONENTS, components_of
-
     rows = []
     for ds in dict.fromkeys(runs["dataset"]):
         for budget in sorted(dict.fromkeys(runs["budget"]), key=_budget_size):

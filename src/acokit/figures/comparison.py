@@ -35,7 +35,7 @@ from matplotlib.transforms import offset_copy
 
 from acokit.errors import ConfigError
 from acokit.experiments import anytime, stats
-from acokit.experiments.metrics import instance_matrix
+from acokit.experiments.metrics import _config, budget_caption, instance_matrix
 from acokit.experiments.ranks import RankTest, _check_method, rank_test
 from acokit.figures.runs import runs_frame
 from acokit.figures.style import _WIDE, _styled, figure_width, line_style
@@ -64,8 +64,6 @@ def display_labels(runs: Any) -> dict[str, str]:
     """Each configuration's label in the tables (``EAS-30-20``) -> its label in a figure,
     the paper's display name of the variant and the budget (``EliteACO-30-20``, "PFACO w/o
     ADPI-15-10"), as [display_name][acokit.paper.display_name] names it everywhere."""
-    from acokit.experiments.metrics import _config
-
     pairs = dict.fromkeys(zip(runs["variant"].astype(str), runs["budget"].astype(str),
                               strict=True))  # fmt: skip
     return {_config(v, b): f"{display_name(v)}-{b}" for v, b in pairs}
@@ -83,8 +81,6 @@ def _filter(runs: Any, dataset: str | None, budget: str | None) -> Any:
 
 
 def _aliases(runs: Any) -> dict[str, set[str]]:
-    from acokit.experiments.metrics import _config
-
     out: dict[str, set[str]] = {}
     for v, b in dict.fromkeys(zip(runs["variant"].astype(str), runs["budget"].astype(str),
                                   strict=True)):  # fmt: skip
@@ -266,8 +262,6 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     Returns:
         The figure (save it with `acokit.figures.style.save`, or ``fig.savefig``).
     """
-    from acokit.experiments.metrics import budget_caption
-
     runs = _filter(_runs(results), dataset, budget)
     targets = anytime.check_targets(targets)
     x = anytime.check_x(x)

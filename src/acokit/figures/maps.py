@@ -28,7 +28,7 @@ from acokit.figures.style import (
     _styled,
     figure_width,
 )
-from acokit.grid import Grid, GridProblem
+from acokit.grid import Grid, GridProblem, astar
 from acokit.paper import display_name
 from acokit.recording import WalkRecorder
 from acokit.solving import Result, load_grid
@@ -356,8 +356,6 @@ def robot_map_figure(
         ConfigError: the map has no resolution or the result was not solved on one, or
             ``size`` is narrower than 5 in.
     """
-    from acokit.grid import astar
-
     grid = load_grid(grid)
     if grid.frame is None or result.path_m is None:
         raise ConfigError(f"robot_map_figure needs a map with a resolution and a result "

@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from acokit.errors import ConfigError
+from acokit.outputs import replace_output
 
 FORMATS = ("png", "svg", "pdf")
 
@@ -171,8 +172,6 @@ def save(fig: Figure, path: str | Path, dpi: int = 300,
         ConfigError: an unknown suffix, or a text of the figure that is bad mathtext.
         acokit.outputs.OutputError: the file may not or cannot be written.
     """
-    from acokit.outputs import replace_output
-
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in FORMATS:

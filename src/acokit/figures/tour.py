@@ -13,6 +13,7 @@ from acokit.figures.maps import _PATH_STYLE
 from acokit.figures.style import _styled, figure_width
 from acokit.paper import display_name
 from acokit.solving import Result
+from acokit.tsp import load_problem, read_tour
 
 
 @_styled
@@ -32,8 +33,6 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
     Returns:
         The figure (save it with `save`, or ``fig.savefig``).
     """
-    from acokit.tsp import load_problem, read_tour
-
     problem = load_problem(problem)
     coords = problem.instance.coords
     width = figure_width(size)
