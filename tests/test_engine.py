@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import acokit
-from acokit.colony import Colony, assemble
+from acokit.colony import Colony
 from acokit.grid import Grid, GridProblem
+from acokit.hooks import assemble
 from acokit.testing import TRAP_MAP
 
 SRC = Path(acokit.__file__).parent
@@ -385,7 +386,7 @@ def test_solutions_in_one_go_equal_solutions_one_by_one():
 
 def test_hooks_held_by_an_instance_are_seen_per_instance():
     from acokit import hookspecs
-    from acokit.colony import _PluginManager
+    from acokit.hooks import _PluginManager
 
     @acokit.hookimpl(specname="acokit_after_deposit")
     def callback(colony, walks):
@@ -463,7 +464,7 @@ def _pluggy_calls(plugins):
 
 
 def test_a_cached_plan_calls_hooks_in_pluggys_order_with_pluggys_results():
-    from acokit.colony import PhaseHooks
+    from acokit.hooks import PhaseHooks
 
     classes = _order_plugins()
     for _ in range(3):  # the first builds the plan with pluggy, the others reuse it
@@ -479,7 +480,7 @@ def test_a_cached_plan_calls_hooks_in_pluggys_order_with_pluggys_results():
 
 
 def test_a_wrapper_composition_is_called_by_pluggy_every_time():
-    from acokit.colony import PhaseHooks
+    from acokit.hooks import PhaseHooks
 
     @attrs.define(kw_only=True)
     class Wrapping(acokit.Plugin):
@@ -503,7 +504,7 @@ def test_a_wrapper_composition_is_called_by_pluggy_every_time():
 
 
 def test_a_hook_held_by_an_instance_is_called_and_not_cached_for_its_class():
-    from acokit.colony import PhaseHooks
+    from acokit.hooks import PhaseHooks
 
     @attrs.define(kw_only=True)
     class Holder(acokit.Plugin):

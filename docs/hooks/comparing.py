@@ -45,9 +45,9 @@ def numbers(store: Path) -> dict[str, str]:
         friedman_summary,
         instance_matrix,
         load_results,
-        ranks,
         summarize,
     )
+    from acokit.experiments.ranks import critical_difference, rank_test
     from acokit.experiments.rendering import render_friedman, render_verdicts
     from acokit.experiments.stats import posthoc
     from acokit.figures import comparison
@@ -59,8 +59,8 @@ def numbers(store: Path) -> dict[str, str]:
     best, example = table.loc[BEST], table.loc[EXAMPLE]
     matrix = instance_matrix(runs)
     holm = posthoc(matrix)
-    nemenyi = ranks.rank_test(matrix, "nemenyi", ALPHA)
-    dunn = ranks.rank_test(matrix, "bonferroni-dunn", ALPHA)
+    nemenyi = rank_test(matrix, "nemenyi", ALPHA)
+    dunn = rank_test(matrix, "bonferroni-dunn", ALPHA)
     ranks = nemenyi.ranks.sort_values()
     effects = ablation_verdicts(runs).set_index("term")["effect"]
     mains = effects[[t for t in effects.index if " x " not in t]].sort_values()
@@ -83,7 +83,7 @@ def numbers(store: Path) -> dict[str, str]:
         "nemenyi_cd": f"{nemenyi.cd:.3f}",
         "k": str(len(ranks)),
         "nemenyi_groups": _rank_groups(ranks, nemenyi.cd, names),
-        "table1_cd": f"{ranks.critical_difference(12, len(optima), ALPHA):.3f}",
+        "table1_cd": f"{critical_difference(12, len(optima), ALPHA):.3f}",
         "dunn_cd": f"{dunn.cd:.3f}",
         "dunn_band": f"[{ranks[dunn.control] - dunn.cd:.2f}, {ranks[dunn.control] + dunn.cd:.2f}]",
         "dunn_within": _listed([names[c] for c in ranks.index if c != dunn.control

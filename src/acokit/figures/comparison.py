@@ -63,7 +63,14 @@ def _runs(results: Any) -> Any:
 def display_labels(runs: Any) -> dict[str, str]:
     """Each configuration's label in the tables (``EAS-30-20``) -> its label in a figure,
     the paper's display name of the variant and the budget (``EliteACO-30-20``, "PFACO w/o
-    ADPI-15-10"), as [display_name][acokit.paper.display_name] names it everywhere."""
+    ADPI-15-10"), as [display_name][acokit.paper.display_name] names it everywhere.
+
+    Args:
+        runs: a runs table with ``variant`` and ``budget`` columns.
+
+    Returns:
+        ``{table label: figure label}`` for each configuration of the runs.
+    """
     pairs = dict.fromkeys(zip(runs["variant"].astype(str), runs["budget"].astype(str),
                               strict=True))  # fmt: skip
     return {_config(v, b): f"{display_name(v)}-{b}" for v, b in pairs}

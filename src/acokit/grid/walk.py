@@ -15,9 +15,7 @@ from typing import Annotated, NamedTuple
 import numpy as np
 from numba import njit
 
-from acokit.construction import compose
 from acokit.construction.context import Array, Scalar, WalkContext
-from acokit.construction.parts import WalkPart
 from acokit.construction.points import (  # the kernel's step points; BACKTRACK re-exported
     BACKTRACK,  # noqa: F401
     DROPPED,
@@ -32,8 +30,7 @@ from acokit.construction.points import (  # the kernel's step points; BACKTRACK 
     prepare_,
     weight_,
 )
-from acokit.construction.steps import standard_steps
-from acokit.sampling import rng_pointers, uniform
+from acokit.sampling import uniform
 
 #: Compile-time option of a composition: ants walk one after another (see walk).
 SEQUENTIAL = False
@@ -373,6 +370,12 @@ def walk_colony(
     Returns:
         what `walk` returns.
     """
+    # the kernel's digest reads this template module's globals: the composer stays out of them
+    from acokit.construction import compose
+    from acokit.construction.parts import WalkPart
+    from acokit.construction.steps import standard_steps
+    from acokit.sampling import rng_pointers
+
     n = moves.shape[0]
     if moves.dtype != np.uint8 or moves.ndim != 1 or width < 1 or n % width:
         raise ValueError(f"moves must be the (N,) uint8 bits of move_bits(neighbors, {width})")
