@@ -370,7 +370,8 @@ def walk_colony(
     Returns:
         what `walk` returns.
     """
-    # the kernel's digest reads this template module's globals: the composer stays out of them
+    # here, not at the top: among this template module's globals they made the composed
+    # kernel's cache key differ from one process to the next (no disk-cache hit)
     from acokit.construction import compose
     from acokit.construction.parts import WalkPart
     from acokit.construction.steps import standard_steps
