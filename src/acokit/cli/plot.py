@@ -19,12 +19,15 @@ from typing import Any
 import click
 
 import acokit
+from acokit import recording
 from acokit.catalogue import catalogue
 from acokit.cli.args import parse_point, path_inputs
 from acokit.cli.listing import complete_variant
 from acokit.errors import ConfigError
 from acokit.limits import MAX_ITERATIONS, read_file
+from acokit.outputs import check_output
 from acokit.progress import IterationProgress
+from acokit.tsp import DEFAULT_VARIANT, TSPProblem, solve_tsp
 
 # Each command imports what it draws with (the figures, the experiments, pandas) when it runs:
 # `acokit` loads every command module when it starts, and `acokit solve` must start quickly.
@@ -111,8 +114,6 @@ def _output(func: Callable) -> Callable:
 
     @functools.wraps(func)
     def checked(*args, **kwargs):
-        from acokit.outputs import check_output
-
         check_output(kwargs["output"], path_inputs(click.get_current_context(), "output"))
         return func(*args, **kwargs)
 
@@ -251,7 +252,6 @@ def map_(map_file, start, goal, title, size, output, quiet, dpi):
 def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, size, output,
          quiet, dpi):  # fmt: skip
     """The map with the best path of one run, start and goal marked."""
-    from acokit import recording
     from acokit.figures import maps
 
     if walks_of is not None and walks_of > iterations:
@@ -294,7 +294,6 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
               direction, normalise, colorbar, cmap, size, title, output, quiet, dpi):  # fmt: skip
     """Paths (top) and final pheromone heat maps (bottom) of several variants: the paper's
     Fig. 2."""
-    from acokit import recording
     from acokit.figures import pheromone
 
     grid = acokit.read_map(map_file)
@@ -326,7 +325,6 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
                 repetitions, spread, size, title, output, quiet, dpi):  # fmt: skip
     """Best-so-far and mean path length per iteration, mean and band over runs, with the
     optimum: the paper's Fig. 4."""
-    from acokit import recording
     from acokit.figures import convergence
 
     grid = acokit.read_map(map_file)
@@ -354,8 +352,6 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
     from pathlib import Path
 
     from acokit.figures import tour
-    from acokit.tsp import DEFAULT_VARIANT, TSPProblem, solve_tsp
-
     problem = TSPProblem(tsp_file)
     progress = _progress(quiet)
     name = variant or DEFAULT_VARIANT
