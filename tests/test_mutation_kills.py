@@ -30,6 +30,7 @@ from scipy import stats as scipy_stats
 import acokit
 from acokit import sampling
 from acokit.colony import Colony
+from acokit.experiments.ranks import critical_difference
 from acokit.experiments.stats import (
     a12,
     compare,
@@ -42,7 +43,6 @@ from acokit.experiments.stats import (
     median_with_ci,
 )
 from acokit.grid import SLOT_OF, Grid, GridProblem
-from acokit.stats_plots import critical_difference
 from acokit.tsp import TSPProblem
 from acokit.tune.race import n_elites, wilcoxon_prunes
 from acokit.walks import Solution

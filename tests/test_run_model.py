@@ -160,7 +160,7 @@ def test_cd_diagram_of_tsplib_instances_shows_the_mean_ranks_of_the_tour_lengths
     """Ranks per block of paired runs (instance, repetition: common random numbers), ties
     sharing their mean rank, counted here from the stored lengths."""
     from acokit.experiments import load_results
-    from acokit.stats_plots import cd_figure
+    from acokit.figures.comparison import cd_figure
 
     runs = load_results(tsp_store)
     ranks = {v: 0.0 for v in TSP_VARIANTS}

@@ -14,19 +14,34 @@ Examples:
     ```
 """
 
-from acokit.experiments.claims import Claim, Verdict, claims_frame, render_claims, verdict, verdicts
+from acokit.experiments.claims import (
+    Claim,
+    Verdict,
+    claims_frame,
+    parse_claims,
+    render_claims,
+    verdict,
+    verdicts,
+)
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset
 from acokit.experiments.factorial import PFACO, Ablation, Factor, render_verdicts
 from acokit.experiments.metrics import (
     ablation_verdicts,
     friedman_summary,
     instance_matrix,
-    render,
-    report,
     summarize,
     summarize_repetitions,
 )
-from acokit.experiments.presets import ablation, ablation_variants, table1, table2
+from acokit.experiments.presets import (
+    RECONSTRUCTED,
+    ablation,
+    ablation_variants,
+    preset_claims,
+    table1,
+    table2,
+)
+from acokit.experiments.rendering import render
+from acokit.experiments.reporting import report
 from acokit.experiments.runner import RunTask, execute, expand, run_experiment
 from acokit.experiments.spec import Budget, DatasetRef, ExperimentSpec, VariantRef, run_seed
 from acokit.experiments.store import RUN_COLUMNS, Store, StoreError
@@ -52,7 +67,7 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
                   paper: bool | None = None, ablation: bool | None = None,
                   claims=None, only_claims: bool = False) -> str:  # fmt: skip
     """Render the tables of a results store
-    ([`acokit.experiments.metrics.report`][acokit.experiments.metrics.report]): ``layout``
+    ([`acokit.experiments.reporting.report`][acokit.experiments.reporting.report]): ``layout``
     "metrics" (Table I) or "repetitions" (Table II), by default the one its spec asks for;
     ``paper`` adds the paper's unpaired Mann-Whitney column (default: for the ``reproduce
     table1`` presets), ``ablation`` the factorial verdicts (default: for an ``ablate`` store).
@@ -75,9 +90,6 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
         StoreError: the store holds no finished run, or ``only_claims`` and no claim.
         ConfigError: an unknown ``fmt`` or ``layout``.
     """
-    from acokit.experiments.claims import parse_claims
-    from acokit.experiments.presets import RECONSTRUCTED, preset_claims
-
     with Store.read(path) as store:
         runs, ref = store.frame(), store.references()
         spec = store.spec()

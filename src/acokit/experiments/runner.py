@@ -34,6 +34,7 @@ import attrs
 import numpy as np
 import pandas as pd
 
+from acokit._version import __version__
 from acokit.errors import ConfigError
 from acokit.experiments.datasets import Dataset, Instance
 from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
@@ -75,8 +76,6 @@ def acokit_version() -> str:
     try:
         return importlib.metadata.version("acokit")
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover
-        from acokit import __version__
-
         return __version__
 
 
@@ -129,7 +128,7 @@ def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
             registry: Any = None) -> None:  # fmt: skip
     """Run a variant once on a tiny problem of ``kind`` so that compiling (numba) is not
     timed in a run."""
-    from acokit.solve import run, solve
+    from acokit.solving import run, solve
     from acokit.tsp.problem import TSPProblem
 
     # a registry travels to a worker with every run: its plugin classes, not its identity
@@ -149,7 +148,7 @@ def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
 def _solve(task: RunTask) -> Any:
     """The run's result: on a grid through `acokit.solve` (an unreachable goal fails at once),
     on a TSP through `acokit.run`."""
-    from acokit.solve import run, solve
+    from acokit.solving import run, solve
 
     budget, case = task.budget, task.case
     if case.kind == "tsp":
