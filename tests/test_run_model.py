@@ -171,7 +171,7 @@ def test_cd_diagram_of_tsplib_instances_shows_the_mean_ranks_of_the_tour_lengths
             below = sum(lengths[w] < lengths[v] for w in TSP_VARIANTS)
             tied = sum(lengths[w] == lengths[v] for w in TSP_VARIANTS)
             ranks[v] += below + (tied + 1) / 2
-    text = " ".join(t.get_text() for ax in cd_figure(tsp_store).axes for t in ax.texts)
+    text = " ".join(t.get_text() for ax in cd_figure(runs).axes for t in ax.texts)
     for v in TSP_VARIANTS:
         assert f"({ranks[v] / len(blocks):.2f})" in text
 

@@ -217,7 +217,8 @@ def _measure(d: pd.DataFrame) -> np.ndarray:
 def render_verdicts(runs: pd.DataFrame, ablation: Ablation, fmt: str = "markdown") -> str:
     """The [`verdicts`][acokit.experiments.factorial.verdicts] as a table; its title names
     the measure."""
-    from acokit.experiments.metrics import PAIRED_P, _fmt, _small_table
+    from acokit.experiments.metrics import PAIRED_P
+    from acokit.experiments.rendering import _fmt, _small_table
     from acokit.experiments.runner import NO_POINT
 
     shown = ["dataset", "budget", "term", "effect [95% CI]", "p (Wilcoxon, Holm)", "instances"]

@@ -135,7 +135,7 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
     """Critical-difference diagram of every configuration in ``results``.
 
     Args:
-        results: a runs DataFrame, CSV or experiment store.
+        results: a runs DataFrame (`acokit.experiments.load_results` reads one from a store).
         dataset: rank per instance of this dataset (default: all instances of all datasets).
         budget: only this budget (default: all budgets, each configuration a
             variant-budget).
@@ -256,7 +256,7 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     each target gap, in the same unit. The title names the budgets in words.
 
     Args:
-        results: a runs DataFrame, CSV or experiment store (with best-so-far histories).
+        results: a runs DataFrame with best-so-far histories (`acokit.experiments.load_results`).
         targets: target gaps to the optimum (fractions: 0.01 = 1 %).
         dataset: only this dataset.
         budget: only this budget.
