@@ -208,10 +208,10 @@ def run_module(key, module, run, args, session_dir, deadline):
                       run["timeout-factor"] * meta["baseline"])  # fmt: skip
         with use_db(str(db_path), WorkDB.Mode.open) as db:
             pending = list(db.pending_work_items)
-            if args.retest_survivors:  # the survivors again, with the tests as they are now
+            if args.retest_survivors:  # the survivors again, first, with the tests as they are
                 done = {job: result for job, result in db.results}
                 survived = {job for job, result in done.items() if outcome(result) == "survived"}
-                pending += [w for w in db.work_items if w.job_id in survived]
+                pending = [w for w in db.work_items if w.job_id in survived] + pending
             print(f"[{key}] {len(pending)} mutants to test, timeout {timeout:.0f} s "
                   f"(baseline {meta['baseline']:.0f} s)", flush=True)  # fmt: skip
             for n, item in enumerate(pending, 1):
@@ -275,7 +275,7 @@ def main(argv=None) -> None:
     parser.add_argument("--budget", type=float, default=None, help="minutes, all modules")
     parser.add_argument("--fresh", action="store_true", help="start the sessions over")
     parser.add_argument("--retest-survivors", action="store_true",
-                        help="test the surviving mutants again (after new tests)")  # fmt: skip
+                        help="test the surviving mutants again, first (after new tests)")  # fmt: skip
     parser.add_argument("--report", action="store_true", help="only print the scores so far")
     parser.add_argument("--json", type=Path, default=None, help="write the scores here too")
     args = parser.parse_args(argv)
