@@ -53,7 +53,19 @@ class Factor:
 
     @classmethod
     def parse(cls, name: str, text: Any, where: str) -> Factor:
-        """``NAME`` and ``"ON/OFF"``, ``"ON/-"`` or ``"ON"``."""
+        """A factor from its name and text.
+
+        Args:
+            name: letters, digits and ``_``.
+            text: ``"ON/OFF"`` (a swap), ``"ON/-"`` or ``"ON"`` (ON added or removed).
+            where: what an error message names as the factor's place.
+
+        Returns:
+            The factor.
+
+        Raises:
+            ConfigError: a bad name or text, or a plugin swapped for itself.
+        """
         if not isinstance(name, str) or not _NAME.match(name):
             raise ConfigError(f"{where}: a factor's name is letters, digits and '_': {name!r}")
         parts = text.split("/") if isinstance(text, str) else []
@@ -67,6 +79,11 @@ class Factor:
         return cls(name, on, None if off in ("", "-") else off)
 
     def text(self) -> str:
+        """``"ON/OFF"``, or ``"ON/-"`` without a stand-in.
+
+        Returns:
+            The text `parse` reads back.
+        """
         return f"{self.on}/{self.off or '-'}"
 
 
@@ -79,8 +96,21 @@ class Ablation:
 
     @classmethod
     def of(cls, data: Any, where: str = "experiment spec key 'ablation'") -> Ablation:
-        """From ``{base = NAME, factors = {NAME = "ON/OFF", ...}}`` (factors may also be a
-        list of ``"NAME=ON/OFF"`` strings, as the command line gives them)."""
+        """An ablation from a spec's table.
+
+        Args:
+            data: ``{base = NAME, factors = {NAME = "ON/OFF", ...}}`` (factors may also be a
+                list of ``"NAME=ON/OFF"`` strings, as the command line gives them), or an
+                `Ablation`.
+            where: what an error message names as the table's place.
+
+        Returns:
+            The ablation.
+
+        Raises:
+            ConfigError: a malformed table, more than `MAX_FACTORS` factors, or a plugin in
+                two factors.
+        """
         if isinstance(data, Ablation):
             return data
         if not isinstance(data, Mapping) or set(data) - set(ABLATION_KEYS) or "base" not in data:
@@ -104,7 +134,14 @@ class Ablation:
         return cls(base, factors)
 
     def cells(self, registry: Any = None) -> list[dict[str, Any]]:
-        """The 2^k variant tables, fewest factors off first (the base's own cell first)."""
+        """The 2^k variant tables, fewest factors off first (the base's own cell first).
+
+        Args:
+            registry: where the base variant is looked up (default: the catalogue).
+
+        Returns:
+            One ``{name, base, remove?, add?}`` table per cell, as a spec's variants are.
+        """
         from acokit.catalogue import catalogue
 
         names = set((registry or catalogue()).get_variant(self.base).names())
@@ -128,15 +165,29 @@ class Ablation:
         return cell
 
     def label(self, mask: tuple[bool, ...], names: set[str]) -> str:
-        """The base's name, ``-no-`` and the factors off whose plugin the base has, then
-        ``+NAME`` for each factor on whose plugin it lacks."""
+        """A cell's variant label: ``+NAME`` for each factor on whose plugin the base lacks.
+
+        Args:
+            mask: each factor on (True) or off.
+            names: the base variant's plugin names.
+
+        Returns:
+            The base's name, ``-no-`` and the factors off whose plugin it has, ``+NAME``s.
+        """
         pairs = list(zip(self.factors, mask, strict=True))
         off = [f.name for f, on in pairs if not on and f.on in names]
         added = [f.name for f, on in pairs if on and f.on not in names]
         return self.base + ("-no-" + "-".join(off) if off else "") + "".join(f"+{a}" for a in added)
 
     def design(self, registry: Any = None) -> pd.DataFrame:
-        """Variant labels x factors: True where the factor is on."""
+        """Which factors are on in each cell.
+
+        Args:
+            registry: where the base variant is looked up (default: the catalogue).
+
+        Returns:
+            Variant labels x factors: True where the factor is on.
+        """
         from acokit.catalogue import catalogue
 
         names = set((registry or catalogue()).get_variant(self.base).names())
@@ -145,6 +196,11 @@ class Ablation:
                             index=[self.label(m, names) for m in masks])  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
+        """The table `of` reads back.
+
+        Returns:
+            ``{base, factors: {NAME: "ON/OFF"}}``.
+        """
         return {"base": self.base, "factors": {f.name: f.text() for f in self.factors}}
 
 
@@ -215,8 +271,16 @@ def _measure(d: pd.DataFrame) -> np.ndarray:
 
 
 def render_verdicts(runs: pd.DataFrame, ablation: Ablation, fmt: str = "markdown") -> str:
-    """The [`verdicts`][acokit.experiments.factorial.verdicts] as a table; its title names
-    the measure."""
+    """The [`verdicts`][acokit.experiments.factorial.verdicts] as a table.
+
+    Args:
+        runs: one row per run (a store's runs).
+        ablation: the factors.
+        fmt: ``"markdown"``, ``"latex"`` or ``"csv"``.
+
+    Returns:
+        The table, titled with its measure (path length or gap).
+    """
     from acokit.experiments.metrics import PAIRED_P
     from acokit.experiments.rendering import _fmt, _small_table
     from acokit.experiments.runner import NO_POINT
