@@ -75,7 +75,7 @@ from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
-from acokit_plugins.three_opt import three_opt
+from acokit_plugins.three_opt import ThreeOpt, three_opt
 from acokit_plugins.two_opt import TwoOpt, local_search, or_opt, two_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -2125,6 +2125,17 @@ def test_local_search_with_or_opt_counts_every_move_of_both_searches():
     assert len(parts) >= 3 and local_search(tour, dist, nn, True) == sum(parts)
     assert tour.tolist() == copy.tolist()
 
+@pytest.mark.parametrize("search", [TwoOpt, ThreeOpt])
+def test_search_lists_of_a_small_instance_hold_every_other_city_once(search):
+    """Five cities and the default 20 neighbours: each list holds the 4 other cities, nearest
+    first, never the city itself. Kills two_opt.py line 295 (``n - 1`` -> ``n + 1``: lists
+    of 6, with the city itself among them)."""
+    points = np.array([[0, 0], [3, 0], [3, 4], [0, 4], [1, 2]])
+    dist = _nint_distances(points.tolist())
+    plugin = search()
+    plugin.acokit_initialize(SimpleNamespace(problem=TSPProblem.from_coords(points)))
+    assert plugin._nn.tolist() == _nearest_lists(dist, 4).tolist()
+
 # --- three_opt.py --------------------------------------------------------------------------
 
 
@@ -2244,7 +2255,7 @@ def test_three_opt_leaves_no_move_of_its_neighbourhood(n, seed, k, euclidean):
 
 _IN_BOUNDS = """
 import numpy as np
-from acokit_plugins.three_opt import three_opt
+from acokit_plugins.three_opt import ThreeOpt, three_opt
 from acokit_plugins.two_opt import local_search
 rng = np.random.default_rng(0)
 for n, k in [(6, 5), (12, 3), (25, 6)]:

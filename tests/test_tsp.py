@@ -501,12 +501,13 @@ def test_two_opt_never_lengthens_and_keeps_a_permutation(n, seed, full, confirm)
         assert not _two_opt_gain_exists(tour, problem.dist)
 
 
-def _two_opt_as_acotsp(tour: list[int], dist: np.ndarray, nn: np.ndarray) -> list[int]:
+def _two_opt_as_acotsp(tour: list[int], dist: np.ndarray, nn: np.ndarray) -> tuple[list, int]:
     """The 2-opt that ``two_opt`` documents without ``confirm``, written plainly: passes over the cities in the
     starting tour's order; from a city whose don't-look bit is clear, the first improving
     move over its successor, then its predecessor, among candidates nearer than that tour
-    neighbour; the shorter side reversed; the four cities' bits cleared."""
-    n, t = len(tour), list(tour)
+    neighbour; the shorter side reversed; the four cities' bits cleared. Returns the tour and
+    the number of moves."""
+    n, t, moves = len(tour), list(tour), 0
     dlb = [False] * n
     improved = True
     while improved:
@@ -539,8 +540,8 @@ def _two_opt_as_acotsp(tour: list[int], dist: np.ndarray, nn: np.ndarray) -> lis
                 t[(i + s) % n] = c
             for c in (c1, *move):
                 dlb[c] = False
-            improved = True
-    return t
+            improved, moves = True, moves + 1
+    return t, moves
 
 
 @settings(max_examples=60, deadline=None)
@@ -550,8 +551,8 @@ def test_two_opt_makes_the_moves_acotsps_rule_makes(n, seed, k):
     problem = TSPProblem.from_coords(rng.integers(0, 200, size=(n, 2)), "EUC_2D")
     nn = candidate_lists(problem.dist, min(k, n - 1))
     tour = rng.permutation(n).astype(np.int32)
-    expected = _two_opt_as_acotsp(tour.tolist(), problem.dist, nn)
-    two_opt(tour, problem.dist, nn, False)
+    expected, moves = _two_opt_as_acotsp(tour.tolist(), problem.dist, nn)
+    assert two_opt(tour, problem.dist, nn, False) == moves
     assert tour.tolist() == expected
 
 
