@@ -75,7 +75,7 @@ from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
-from acokit_plugins.three_opt import ThreeOpt, three_opt
+from acokit_plugins.three_opt import ThreeOpt, three_opt, three_opt_all
 from acokit_plugins.two_opt import TwoOpt, local_search, or_opt, two_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -2255,7 +2255,7 @@ def test_three_opt_leaves_no_move_of_its_neighbourhood(n, seed, k, euclidean):
 
 _IN_BOUNDS = """
 import numpy as np
-from acokit_plugins.three_opt import ThreeOpt, three_opt
+from acokit_plugins.three_opt import ThreeOpt, three_opt, three_opt_all
 from acokit_plugins.two_opt import local_search
 rng = np.random.default_rng(0)
 for n, k in [(6, 5), (12, 3), (25, 6)]:
@@ -2280,3 +2280,20 @@ def test_local_search_kernels_stay_inside_their_arrays(tmp_path):
     done = subprocess.run([sys.executable, "-c", _IN_BOUNDS], env=env, capture_output=True,
                           text=True, timeout=600)  # fmt: skip
     assert done.returncode == 0 and "in bounds" in done.stdout, done.stderr[-2000:]
+
+
+@pytest.mark.parametrize("confirm", [False, True])
+def test_three_opt_searches_its_one_tour_once(confirm):
+    """`three_opt` is `three_opt_all` on a single row: the same moves and tour on 30 random
+    instances, with ``confirm`` and without (ACOTSP's rule, where a second search of the same
+    tour, its bits cleared, could still find moves). Kills three_opt.py line 196
+    (``np.zeros(1)`` -> ``np.zeros(2)`` rows: the tour searched twice)."""
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        n = int(rng.integers(8, 40))
+        dist = _nint_distances(rng.integers(0, 100, size=(n, 2)).tolist())
+        nn = _nearest_lists(dist, 5)
+        one = rng.permutation(n).astype(np.int32)
+        rows = one.reshape(1, -1).copy()
+        moves = three_opt_all(rows, np.zeros(1, np.int64), dist, nn, confirm, np.zeros(1, np.uint8))
+        assert three_opt(one, dist, nn, confirm) == moves and one.tolist() == rows[0].tolist()
