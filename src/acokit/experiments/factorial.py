@@ -5,7 +5,11 @@ the experiment.
 ```toml
 [ablation]
 base = "pfaco"
-factors = { adpi = "adpi/uniform-init", psprs = "psprs/all-ants", ltos = "ltos/inverse-length" }
+
+[ablation.factors]
+adpi = "adpi/uniform-init"
+psprs = "psprs/all-ants"
+ltos = "ltos/inverse-length"
 ```
 
 A factor ``NAME = "ON/OFF"`` runs ``ON`` when on and ``OFF`` in its place when off;
