@@ -19,8 +19,6 @@ PAPER_INITS = ("uniform-init", "inverse-distance-init", "ncaaco-init", "iaco-sfl
                "msaaco-init", "adpi")  # fmt: skip
 
 
-#: Display names: the names the PFACO paper prints in its figures and tables (Table I/II,
-#: the text of Fig. 2), and the usual short names of the other algorithms.
 ALGORITHM_NAMES = {
     "as": "AS", "eas": "EliteACO", "mmas": "MMACO", "ncaaco": "NCAACO", "ihmaco": "IHMACO",
     "pfaco": "PFACO", "acs": "ACS", "asrank": "ASrank", "bwas": "BWAS", "pfaco-large": "PFACO-large",
@@ -29,6 +27,8 @@ ALGORITHM_NAMES = {
     "ncaaco-init": "NCAACO", "iaco-sfla-init": "IACO-SFLA", "msaaco-init": "MsAACO",
     "ihmaco-init": "IHMACO", "adpi": "ADPI", "psprs": "PSPRS", "ltos": "LTOS",
 }  # fmt: skip
+"""Display names: the names the PFACO paper prints in its figures and tables (Table I/II, the text
+of Fig. 2), and the usual short names of the other algorithms."""
 
 
 #: Strategies acokit reconstructs from the paper's words although their plugin's source does

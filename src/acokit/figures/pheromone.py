@@ -223,8 +223,8 @@ def init_panel_title(name: str, letter: str) -> str:
     return f"({letter}) {shown}" + ("\n(approx.)" if is_approximation(name) else "\n")
 
 
-#: Two normalised panels of Fig. 3 "coincide" when no cell differs by more than this.
 COINCIDE = 0.05
+"""Two normalised panels of Fig. 3 "coincide" when no cell differs by more than this."""
 
 
 def coinciding(panels: Sequence[np.ndarray], tolerance: float = COINCIDE) -> list[tuple[int, int, float]]:  # fmt: skip

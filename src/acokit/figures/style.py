@@ -25,8 +25,8 @@ FORMATS = ("png", "svg", "pdf")
 SIZES = {"column": 3.5, "page": 7.16}
 
 
-#: matplotlib's perceptually uniform sequential colormaps; heat maps use the first.
 UNIFORM_CMAPS = ("viridis", "cividis", "plasma", "inferno", "magma")
+"""matplotlib's perceptually uniform sequential colormaps; heat maps use the first."""
 
 
 #: Font sizes (pt) and line widths of every figure: readable when printed at `SIZES`.
@@ -40,10 +40,10 @@ STYLE = {
 }  # fmt: skip
 
 
-#: How text is written into a file, applied by [save][acokit.figures.style.save]: TrueType (Type 42)
-#: fonts embedded in PDF and PostScript (publishers' checks, IEEE PDF eXpress among them,
-#: reject the Type 3 fonts matplotlib embeds by default) and SVG text kept as text, not paths.
 TEXT_OUTPUT = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none"}
+"""How text is written into a file, applied by [save][acokit.figures.style.save]: TrueType (Type
+42) fonts embedded in PDF and PostScript (publishers' checks, IEEE PDF eXpress among them,
+reject the Type 3 fonts matplotlib embeds by default) and SVG text kept as text, not paths."""
 
 
 #: Okabe & Ito's colour-blind-safe palette, paired with line styles and markers so that
