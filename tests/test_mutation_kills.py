@@ -75,7 +75,7 @@ from acokit_plugins.pseudo_random import linear_q0, mean_initial_pheromone
 from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
-from acokit_plugins.three_opt import ThreeOpt, three_opt, three_opt_all
+from acokit_plugins.three_opt import ThreeOpt, _improve_city, three_opt, three_opt_all
 from acokit_plugins.two_opt import TwoOpt, local_search, or_opt, two_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
@@ -2136,6 +2136,25 @@ def test_search_lists_of_a_small_instance_hold_every_other_city_once(search):
     plugin.acokit_initialize(SimpleNamespace(problem=TSPProblem.from_coords(points)))
     assert plugin._nn.tolist() == _nearest_lists(dist, 4).tolist()
 
+@pytest.mark.parametrize("search", [TwoOpt, ThreeOpt])
+def test_local_searches_refuse_distances_whose_tour_could_reach_2_to_the_53(search):
+    """A tour of n cities is at most n x the longest distance; from 2^53 on, whole numbers are
+    no longer exact in float64, rounded gains could undo each other and the search might never
+    end. Eight cities with a longest distance of 2^50 reach 2^53 exactly and are refused; one
+    less is accepted. Kills two_opt.py line 291 (``< EXACT_LIMIT`` -> ``<=``)."""
+    for longest, refused in [(2.0**50, True), (2.0**50 - 1, False)]:
+        dist = np.ones((8, 8))
+        np.fill_diagonal(dist, 0.0)
+        dist[0, 1] = dist[1, 0] = longest
+        neighbours = _nearest_lists(dist, 7)
+        colony = SimpleNamespace(problem=SimpleNamespace(dist=dist, neighbors=neighbours))
+        if refused:
+            with pytest.raises(acokit.ConfigError, match="n x max below 2"):
+                search().acokit_initialize(colony)
+        else:
+            search().acokit_initialize(colony)
+
+
 # --- three_opt.py --------------------------------------------------------------------------
 
 
@@ -2255,7 +2274,7 @@ def test_three_opt_leaves_no_move_of_its_neighbourhood(n, seed, k, euclidean):
 
 _IN_BOUNDS = """
 import numpy as np
-from acokit_plugins.three_opt import ThreeOpt, three_opt, three_opt_all
+from acokit_plugins.three_opt import ThreeOpt, _improve_city, three_opt, three_opt_all
 from acokit_plugins.two_opt import local_search
 rng = np.random.default_rng(0)
 for n, k in [(6, 5), (12, 3), (25, 6)]:
@@ -2297,3 +2316,147 @@ def test_three_opt_searches_its_one_tour_once(confirm):
         rows = one.reshape(1, -1).copy()
         moves = three_opt_all(rows, np.zeros(1, np.int64), dist, nn, confirm, np.zeros(1, np.uint8))
         assert three_opt(one, dist, nn, confirm) == moves and one.tolist() == rows[0].tolist()
+
+
+def _first_move_from(tour, dist, nn, t1):
+    """The first improving move the 3-opt neighbourhood holds from ``t1``, in the order the
+    module's docstring and `_improve_city` give (t2 the next city along the tour array, then
+    the previous; t3 and t5 nearest first while the partial gain exceeds 1e-9; t4 before t3
+    (closing as 2-opt), then after it; t6 after t5, then before it), as (cities named,
+    edges dropped, edges added); None if there is none. A move counts when its edges make
+    one tour (checked by walking them), nothing else: written from the rule, not the code."""
+    n, eps = len(tour), 1e-9
+    t = [int(c) for c in tour]
+    pos = {c: i for i, c in enumerate(t)}
+    edges = {frozenset((t[i], t[(i + 1) % n])) for i in range(n)}
+
+    def along(c, step):
+        return t[(pos[c] + step) % n]
+
+    def one_tour(drop, add):
+        kept = edges - {frozenset(e) for e in drop}
+        return len(kept) == n - len(drop) and _one_cycle(n, [tuple(e) for e in kept] + add)
+
+    for direction in (1, -1):
+        t2 = along(t1, direction)
+        for t3 in map(int, nn[t2]):
+            g1 = dist[t1, t2] - dist[t2, t3]
+            if g1 <= eps:
+                break
+            if t3 == t1:
+                continue
+            for side in (-1, 1):
+                t4 = along(t3, side * direction)
+                if t4 == t2:
+                    continue
+                g1b = g1 + dist[t3, t4]
+                drop, add = [(t1, t2), (t3, t4)], [(t2, t3), (t4, t1)]
+                if side == -1 and g1b - dist[t4, t1] > eps and one_tour(drop, add):
+                    return (t1, t2, t3, t4), drop, add
+                for t5 in map(int, nn[t4]):
+                    g2 = g1b - dist[t4, t5]
+                    if g2 <= eps:
+                        break
+                    if t5 == t3:
+                        continue
+                    for step in (1, -1):
+                        t6 = along(t5, step * direction)
+                        if t6 in (t4, t1) or g2 + dist[t5, t6] - dist[t6, t1] <= eps:
+                            continue
+                        drop3, add3 = drop + [(t5, t6)], [(t2, t3), (t4, t5), (t6, t1)]
+                        if one_tour(drop3, add3):
+                            return (t1, t2, t3, t4, t5, t6), drop3, add3
+    return None
+
+
+_DISTANCE_CHOICES = {
+    # gains of exactly the 1e-9 tolerance, computed exactly (x - y is exact when
+    # y/2 <= x <= 2y, and doubling is exact), with whole-number distances beside them
+    "exact tolerance": [0.0, 1e-9, 2e-9, 1.0, 2.0],
+    "tolerance multiples": [0.0, 1e-9, 2e-9],  # every gain a small multiple of it
+    "decimals": [0.0, 1e-9, 0.1, 0.2, 0.3, 0.7],  # sums that round
+}
+
+
+def _symmetric_distances(rng, n, choices) -> np.ndarray:
+    """Symmetric distances drawn from ``choices`` (no triangle inequality)."""
+    upper = np.triu(rng.choice(choices, size=(n, n)), 1)
+    return upper + upper.T
+
+
+@pytest.mark.parametrize("kind", ["euclidean", "integer", *_DISTANCE_CHOICES])
+def test_three_opt_makes_the_first_move_its_neighbourhood_holds_from_each_city(kind):
+    """From each city ``t1`` of random tours, `_improve_city` applies exactly the first move
+    `_first_move_from` finds (the same tour edges after it), or none when there is none, and
+    clears the don't-look bits of the cities the move names, no others. On instances with
+    gains of exactly the tolerance too. Kills three_opt.py's tolerance comparisons turned
+    around (lines 130, 141, 152, 164) and the mutants that make the search skip a move of
+    its neighbourhood or take another first: line 143 (bits set, not cleared, after a 2-opt
+    move), 178 (``_same_edge`` holding for t6 == t2), 48 (a re-added edge refused)."""
+    rng = np.random.default_rng(["euclidean", "integer", *_DISTANCE_CHOICES].index(kind))
+    checked = moved = 0
+    for _ in range(120):
+        n = int(rng.integers(5, 12))
+        if kind == "euclidean":
+            dist = _nint_distances(rng.integers(0, 40, size=(n, 2)).tolist())
+        elif kind == "integer":
+            upper = np.triu(rng.integers(1, 30, size=(n, n)), 1)
+            dist = (upper + upper.T).astype(float)
+        else:
+            dist = _symmetric_distances(rng, n, _DISTANCE_CHOICES[kind])
+        nn = _nearest_lists(dist, int(rng.integers(1, n)))
+        nd = np.take_along_axis(dist, nn.astype(np.int64), axis=1)
+        start = rng.permutation(n).astype(np.int32)
+        for t1 in range(n):
+            tour, dlb = start.copy(), np.ones(n, dtype=np.bool_)
+            pos = np.argsort(tour).astype(np.int64)
+            work, scratch = np.empty(6, np.int64), np.empty((3, 6), np.int64)
+            applied = _improve_city(tour, pos, dist, nn, nd, t1, dlb, work, scratch)
+            expected = _first_move_from(start, dist, nn, t1)
+            assert applied == (expected is not None), (n, t1, expected)
+            checked += 1
+            if expected is None:
+                assert tour.tolist() == start.tolist() and dlb.all()
+                continue
+            moved += 1
+            named, drop, add = expected
+            before = {frozenset((start[i], start[i - 1])) for i in range(n)}
+            after = {frozenset((tour[i], tour[i - 1])) for i in range(n)}
+            assert after == (before - {frozenset(e) for e in drop}) | {frozenset(e) for e in add}
+            assert np.flatnonzero(~dlb).tolist() == sorted(set(named))
+            assert pos.tolist() == np.argsort(tour).tolist()
+    assert moved > checked // 10  # the instances do hold moves
+
+
+def test_three_opt_counts_no_move_on_three_cities():
+    """Three cities have one tour: no move, and 0 moves counted. Kills three_opt.py line 206
+    (``return 0`` -> ``return 1``)."""
+    dist = _nint_distances([(0, 0), (4, 0), (4, 3)])
+    for confirm in (True, False):
+        tour = np.array([0, 2, 1], dtype=np.int32)
+        assert three_opt(tour, dist, _nearest_lists(dist, 2), confirm) == 0
+        assert tour.tolist() == [0, 2, 1]
+
+
+def test_three_opt_refuses_a_tolerance_move_however_its_gain_is_summed():
+    """Six cities on the tour 0 1 2 3 4 5, every distance 10 but the tour's edges (0.9, 0.5,
+    0.3, 0, 0.5, 0.5) and two chords, d(1, 4) = 0 and d(3, 0) = 0.899999999. Every move adds an
+    edge of 10 except the 2-opt move 0-1, 3-4 -> 1-4, 3-0, whose gain is 1e-9 exactly in
+    decimal arithmetic: no more than the tolerance, so no move is made. Reached as a 3-opt move
+    that removes and adds back 2-3 (t6 == t4), the same move's gain sums to more than 1e-9 in
+    floating point. Kills three_opt.py line 164 (``t6 == t4 or t6 == t1`` -> ``and``)."""
+    from decimal import Decimal
+
+    chords = {(1, 4): "0", (0, 3): "0.899999999"}
+    tour_edges = {(0, 1): "0.9", (1, 2): "0.5", (2, 3): "0.3", (3, 4): "0", (4, 5): "0.5",
+                  (0, 5): "0.5"}  # fmt: skip
+    edges = tour_edges | chords
+    assert Decimal(edges[0, 1]) + Decimal(edges[3, 4]) - sum(map(Decimal, chords.values())) \
+        == Decimal("1e-9")  # fmt: skip
+    dist = np.full((6, 6), 10.0)
+    np.fill_diagonal(dist, 0.0)
+    for (a, b), d in edges.items():
+        dist[a, b] = dist[b, a] = float(d)
+    tour = np.arange(6, dtype=np.int32)
+    assert three_opt(tour, dist, _nearest_lists(dist, 5)) == 0
+    assert tour.tolist() == list(range(6))
