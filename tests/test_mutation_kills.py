@@ -2253,7 +2253,7 @@ def _sequential_moves_left(tour, dist, nn) -> list:
 
 
 @settings(max_examples=150, deadline=None)
-@given(n=st.integers(5, 14), seed=st.integers(0, 2**32 - 1), k=st.integers(1, 5),
+@given(n=st.integers(4, 14), seed=st.integers(0, 2**32 - 1), k=st.integers(1, 5),
        euclidean=st.booleans())  # fmt: skip
 def test_three_opt_leaves_no_move_of_its_neighbourhood(n, seed, k, euclidean):
     """With ``confirm`` the result is 3-opt optimal over the lists, whatever their length:
@@ -2426,6 +2426,16 @@ def test_three_opt_makes_the_first_move_its_neighbourhood_holds_from_each_city(k
             assert np.flatnonzero(~dlb).tolist() == sorted(set(named))
             assert pos.tolist() == np.argsort(tour).tolist()
     assert moved > checked // 10  # the instances do hold moves
+
+
+def test_three_opt_uncrosses_a_tour_of_four_cities():
+    """Four corners of a 4 x 3 rectangle visited crosswise (length 16): the 2-opt move to the
+    perimeter (14) is one of 3-opt's; it was missed while tours of four cities were taken to
+    be 3-opt optimal."""
+    dist = _nint_distances([(0, 0), (4, 0), (4, 3), (0, 3)])
+    tour = np.array([0, 2, 1, 3], dtype=np.int32)
+    assert three_opt(tour, dist, _nearest_lists(dist, 3)) == 1
+    assert _closed_length(tour, dist) == 14 and sorted(tour) == [0, 1, 2, 3]
 
 
 def test_three_opt_counts_no_move_on_three_cities():

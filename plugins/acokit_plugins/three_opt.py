@@ -202,7 +202,7 @@ def three_opt_all(routes, which, dist, nn, confirm, stop):
     """`three_opt` on every row ``which`` of ``routes`` (M, n); moves applied. Stops before
     the next tour once ``stop[0]`` is set (`acokit.Colony.stop`: the time limit)."""
     n, k = nn.shape
-    if n < 5:  # every tour of 4 cities or fewer is 3-opt optimal
+    if n < 4:  # three cities or fewer have a single tour
         return 0
     nd = np.empty((n, k))  # each list's distances, read in order (dist's rows are not)
     for c in range(n):
