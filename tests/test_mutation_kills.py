@@ -2155,6 +2155,61 @@ def test_local_searches_refuse_distances_whose_tour_could_reach_2_to_the_53(sear
             search().acokit_initialize(colony)
 
 
+@pytest.mark.parametrize("search", [TwoOpt, ThreeOpt])
+def test_search_lists_longer_than_the_problems_are_made_for_the_search(search):
+    """A problem holding 5 candidates a city and a search of 12 neighbours: the search's lists
+    are each city's 12 nearest, not the problem's 5 (reused only when long enough). Kills
+    two_opt.py line 297 (``>= k and int32`` -> ``or``: the problem's short lists reused)."""
+    points = np.random.default_rng(8).integers(0, 200, size=(30, 2))
+    problem = TSPProblem.from_coords(points, candidates=5)
+    plugin = search(neighbours=12)
+    plugin.acokit_initialize(SimpleNamespace(problem=problem))
+    assert plugin._nn.tolist() == _nearest_lists(_nint_distances(points.tolist()), 12).tolist()
+
+
+def _two_opt_moves_left(tour, dist, nn) -> bool:
+    """An improving 2-opt move of ACOTSP's neighbourhood remains: c1 and its successor (or
+    predecessor) x, c2 in c1's list while nearer than x, y c2's successor (predecessor)."""
+    n, pos = len(tour), {int(c): i for i, c in enumerate(tour)}
+    for c1 in range(n):
+        for s in (1, -1):
+            x = tour[(pos[c1] + s) % n]
+            for c2 in nn[c1]:
+                if dist[c1, c2] >= dist[c1, x]:
+                    break
+                y = tour[(pos[c2] + s) % n]
+                if c2 != x and y != c1 and (dist[c1, x] + dist[c2, y] - dist[c1, c2]
+                                            - dist[x, y]) > 1e-9:  # fmt: skip
+                    return True
+    return False
+
+
+_CONFIRM_POINTS = [[371, 468], [389, 873], [587, 152], [294, 264], [842, 559], [323, 52], [510, 477], [969, 396], [343, 989], [62, 65], [390, 933], [147, 176], [368, 755], [512, 355], [485, 738], [954, 596], [909, 180], [233, 881], [129, 164], [266, 793], [40, 525], [430, 767], [93, 171], [208, 940], [8, 113], [288, 550], [530, 395], [573, 197], [452, 421], [12, 964], [707, 542], [785, 133], [16, 553], [561, 725], [268, 217]]  # fmt: skip
+_CONFIRM_TOUR = [29, 27, 26, 0, 21, 7, 34, 28, 30, 31, 15, 13, 5, 1, 20, 2, 14, 9, 16, 22, 23, 11, 10, 25, 17, 24, 6, 8, 12, 19, 3, 4, 33, 18, 32]  # fmt: skip
+
+
+def test_two_opt_confirms_the_best_tour_until_a_sweep_finds_nothing():
+    """35 cities, lists of 3 (found by a search over random instances): ACOTSP's rule, run
+    once and then once more on its result, still leaves a 2-opt move; ``confirm = "best"``
+    sweeps the best tour until one finds nothing, so none is left. Kills two_opt.py line 342
+    (the best tour's search with ``confirm`` -> without)."""
+    dist = _nint_distances(_CONFIRM_POINTS)
+    nn = _nearest_lists(dist, 3)
+    twice = np.array(_CONFIRM_TOUR, dtype=np.int32)
+    two_opt(twice, dist, nn, False)
+    two_opt(twice, dist, nn, False)
+    assert _two_opt_moves_left(twice.tolist(), dist, nn)
+    plugin = TwoOpt(neighbours=3)
+    colony = SimpleNamespace(problem=TSPProblem.from_coords(np.array(_CONFIRM_POINTS)),
+                             stop=np.zeros(1, dtype=np.uint8))  # fmt: skip
+    plugin.acokit_initialize(colony)
+    walks = SimpleNamespace(routes=np.array([_CONFIRM_TOUR], dtype=np.int32),
+                            success=np.array([True]))  # fmt: skip
+    plugin.acokit_post_walk(colony, walks)
+    assert sorted(walks.routes[0]) == list(range(35))
+    assert not _two_opt_moves_left(walks.routes[0].tolist(), dist, nn)
+
+
 # --- three_opt.py --------------------------------------------------------------------------
 
 
