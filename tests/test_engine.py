@@ -522,6 +522,23 @@ def test_a_hook_held_by_an_instance_is_called_and_not_cached_for_its_class():
         assert order == expected
 
 
+def test_a_hook_no_spec_names_is_refused_naming_the_plugin():
+    from acokit.hooks import PhaseHooks
+
+    @attrs.define(kw_only=True)
+    class Misspelt(acokit.Plugin):
+        name = "test-misspelt"
+        summary = "implements a hook acokit does not specify"
+
+        @acokit.hookimpl
+        def acokit_no_such_hook(self, colony):
+            return None
+
+    with pytest.raises(acokit.PluginError,
+                       match="plugin 'test-misspelt': unknown hook 'acokit_no_such_hook'"):
+        PhaseHooks([Misspelt()])
+
+
 def test_a_selection_of_walks_deposits_exactly_what_the_same_pairs_do(registry):
     base = registry.get_variant("as").with_plugin("test-top-pairs")
     results = [

@@ -121,6 +121,14 @@ def test_cell_pheromone_refuses_bad_arguments(problem):
 # ----------------------------------------------------------------------- (a) path
 
 
+def test_a_walk_recorder_on_a_tsp_run_is_refused_naming_the_kind():
+    from acokit.tsp import solve_tsp
+
+    eil51 = Path(__file__).parent / "data" / "tsplib" / "eil51.tsp"
+    with pytest.raises(acokit.ConfigError, match="records walks on a grid: problem kind 'tsp'"):
+        solve_tsp(eil51, ants=2, iterations=1, on_iteration=recording.WalkRecorder(0))
+
+
 def test_plotted_path_is_the_result_path(grid):
     recorder = recording.WalkRecorder(iteration=2)
     result = acokit.solve(grid, START, GOAL, "pfaco", ants=10, iterations=5, seed=4,

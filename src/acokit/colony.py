@@ -218,7 +218,8 @@ class Colony:
 
     def _deposit(self, walks: Walks) -> None:
         selection = self.hooks.deposit_selection(self, walks)
-        ants, weights, kept = selection.ants, selection.weights, selection.solutions
+        ants, kept = selection.ants, selection.solutions
+        weights = np.asarray(selection.weights)  # the hooks' wrapper gives one per ant
         if not (ants.size or kept):
             return
         lengths, turns = walks.lengths[ants], walks.turns[ants]

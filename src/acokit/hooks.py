@@ -4,7 +4,6 @@ wrapper (`PhaseHooks`) through which `acokit.colony` calls their phase hooks.
 
 from __future__ import annotations
 
-import functools
 import inspect
 import traceback
 from collections.abc import Callable
@@ -30,10 +29,15 @@ _NO_WEIGHTS = np.empty(0)
 _HOOKIMPL_OPTS: dict[tuple[type, str], Any] = {}
 
 
-@functools.cache
+#: Per class: the names of its per-instance slots.
+_SLOTS: dict[type, frozenset[str]] = {}
+
+
 def _slots(cls: type) -> frozenset[str]:
     """Names of the per-instance slots of ``cls`` (attrs classes keep their fields there)."""
-    return frozenset(name for c in cls.__mro__ for name in getattr(c, "__slots__", ()))
+    if cls not in _SLOTS:
+        _SLOTS[cls] = frozenset(name for c in cls.__mro__ for name in getattr(c, "__slots__", ()))
+    return _SLOTS[cls]
 
 
 class _PluginManager(pluggy.PluginManager):
@@ -77,7 +81,7 @@ def _manager(plugins: list[Plugin]) -> _PluginManager:
     try:
         pm.check_pending()
     except pluggy.PluginValidationError as exc:
-        raise PluginError(f"plugin '{exc.plugin_name}': {exc}") from None
+        raise PluginError(f"plugin '{pm.get_name(exc.plugin)}': {exc}") from None
     return pm
 
 
@@ -141,6 +145,7 @@ class PhaseHooks:
     def _call(self, name: str, **kwargs: Any) -> Any:
         try:
             if self._calls is None:
+                assert self._pm is not None  # __init__ keeps the manager when there is no plan
                 return getattr(self._pm.hook, name)(**kwargs)
             firstresult, impls = self._calls[name]
             results = []
@@ -161,8 +166,9 @@ class PhaseHooks:
     def _culprit(self, exc: BaseException) -> str:
         for frame, _ in traceback.walk_tb(exc.__traceback__):
             owner = frame.f_locals.get("self")
-            if any(owner is p for p in self._plugins):
-                return owner.name
+            for plugin in self._plugins:
+                if owner is plugin:
+                    return plugin.name
         return "?"
 
     def _wrong(self, role: str, hook: str, expected: str, got: Any) -> PluginError:

@@ -38,8 +38,13 @@ class Problem(Protocol):
     kind: str
     n_nodes: int
     n_slots: int
-    neighbors: np.ndarray
     costs: np.ndarray
+
+    @property
+    def neighbors(self) -> np.ndarray:
+        """``(n_nodes, n_slots)`` int32 target node of each move, -1 where none; read-only
+        (a problem may share its tables)."""
+        ...
 
     def construct(
         self, colony: ColonyView, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray

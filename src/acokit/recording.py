@@ -114,6 +114,9 @@ class WalkRecorder:
     def __call__(self, colony: Colony, walks: Walks) -> None:
         if colony.iteration != self.iteration:
             return
+        if not isinstance(colony.problem, GridProblem):
+            raise ConfigError(f"WalkRecorder records walks on a grid: problem kind "
+                              f"'{colony.problem.kind}'")  # fmt: skip
         width = colony.problem.width
         for k in range(walks.routes.shape[0]):
             route = walks.routes[k, : walks.sizes[k]].astype(np.int64)

@@ -200,6 +200,8 @@ def _entry_source(entry: Callable, params: list[tuple[str, ...]]) -> str:
     kernel a second time (about half a second of a cold start)."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(entry)))
     kernel = tree.body[0]
+    if not isinstance(kernel, ast.FunctionDef):
+        raise TypeError(f"a walk kernel must be a function: {entry!r}")
     ps, at = [], 0
     for i, fields in enumerate(params):
         n = max(len(fields), 1)
@@ -242,6 +244,8 @@ def _import(name: str, text: str) -> types.ModuleType:
         return sys.modules[name]
     path = _write(name, text)
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:  # a .py path always has a source loader
+        raise ImportError(f"cannot import the composed kernel {name} from {path}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # numba's cache re-imports it by name when it loads
     try:

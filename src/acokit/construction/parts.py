@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import attrs
@@ -21,6 +21,10 @@ POINTS = ("prepare", "begin", "weight", "choose", "moved", "dead_end", "end")
 def _function(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
     if value is not None and not callable(value):
         raise PluginError(f"walk step '{attribute.name}' must be a function or None: {value!r}")
+
+
+def _names(value: Iterable[str]) -> tuple[str, ...]:
+    return tuple(value)
 
 
 def _fields(instance: Any, attribute: attrs.Attribute, value: Any) -> None:
@@ -66,7 +70,7 @@ class Steps:
     moved: Callable | None = attrs.field(default=None, validator=_function)
     dead_end: Callable | None = attrs.field(default=None, validator=_function)
     end: Callable | None = attrs.field(default=None, validator=_function)
-    ant_fields: tuple[str, ...] = attrs.field(default=(), converter=tuple, validator=_fields)
+    ant_fields: tuple[str, ...] = attrs.field(default=(), converter=_names, validator=_fields)
     sequential: bool = False
     python: bool = False
     rewrites_routes: bool = attrs.field(

@@ -191,9 +191,10 @@ def cd_figure(results: Any, dataset: str | None = None, budget: str | None = Non
     shown = display_labels(runs)
     ranks = ranks.rename(index=shown)
     sig = sig.rename(index=shown, columns=shown)
-    control_shown = shown.get(test.control, test.control) if test is not None else None
+    tested = test.control if test is not None else None
+    control_shown = shown.get(tested, tested) if tested is not None else None
     if control_shown is not None:
-        head = head.replace(f"control {test.control} ", f"control {control_shown} ")
+        head = head.replace(f"control {tested} ", f"control {control_shown} ")
     width = figure_width(size)
     narrow = width < _WIDE  # a column: every name on the left, the rank axis on the right
     fig = Figure(figsize=(width, 1.2 + (0.2 + 0.12 * narrow) * k + 0.3 * (test is not None)),
@@ -294,8 +295,8 @@ def ecdf_figure(results: Any, targets: Sequence[float] = anytime.DEFAULT_TARGETS
     left.set_ylabel("fraction of (run, target)\npairs reached")
     left.set_ylim(-0.02, 1.02)
     left.grid(True, alpha=0.3)
-    shown = ", ".join(f"{100 * t:g}%" for t in targets)
-    left.set_title(f"ECDF over target gaps\n{shown}")
+    gaps = ", ".join(f"{100 * t:g}%" for t in targets)
+    left.set_title(f"ECDF over target gaps\n{gaps}")
     order = sorted(targets, reverse=True)
     pos = np.arange(len(order))
     for name, g in times.groupby("config", sort=False):

@@ -178,7 +178,7 @@ def _histories(df: Any, budget: str | None, instance: str | None,
     return out, float(known[0]) if len(known) == 1 else None
 
 
-def convergence_stats(results: Sequence[Result], field: str = "history_best",
+def convergence_stats(results: Sequence[object], field: str = "history_best",
                       spread: str = "minmax", floor: float | None = None) -> dict[str, np.ndarray]:  # fmt: skip
     """Mean and band over repetitions of a per-iteration history (what Fig. 4 plots).
 

@@ -11,6 +11,7 @@ from typing import Any
 import matplotlib as mpl
 import numpy as np
 from matplotlib import patheffects
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
@@ -29,6 +30,7 @@ from acokit.figures.style import (
     figure_width,
 )
 from acokit.grid import Grid, GridProblem, astar
+from acokit.grid.maps import Frame
 from acokit.paper import display_name
 from acokit.recording import WalkRecorder
 from acokit.solving import Result, load_grid
@@ -36,15 +38,20 @@ from acokit.solving import Result, load_grid
 _OBSTACLE_CMAP = ListedColormap(["#141414"])  # darker than viridis at 0 (L* 8 vs 16)
 
 
-_PATH_STYLE = {"color": "#D55E00", "linewidth": 1.5, "zorder": 5}
+_PATH_STYLE: dict[str, Any] = {"color": "#D55E00", "linewidth": 1.5, "zorder": 5}
 
 
-_HEAT_PATH_STYLE = {"color": "white", "linewidth": 1.2, "zorder": 5,
+_HEAT_PATH_STYLE: dict[str, Any] = {"color": "white", "linewidth": 1.2, "zorder": 5,
                     "path_effects": [patheffects.Stroke(linewidth=2.4, foreground="black"),
                                      patheffects.Normal()]}  # fmt: skip
 
 
-_WALK_STYLE = {"color": "#0072B2", "linewidth": 0.6, "alpha": 0.35, "zorder": 3}
+_WALK_STYLE: dict[str, Any] = {"color": "#0072B2", "linewidth": 0.6, "alpha": 0.35, "zorder": 3}
+
+
+def _legend_style(style: dict[str, Any], **changes: Any) -> dict[str, Any]:
+    """A line style for a legend handle: ``style`` with ``changes`` and no z-order."""
+    return {**style, "zorder": None, **changes}
 
 
 _HATCH_MAX_SIDE = 32  # beyond this, cells are too small for a hatch to read
@@ -106,7 +113,7 @@ def draw_path(ax: Axes, path: Any, gid: str = "best-path", **style: Any) -> None
         ax.plot(xy[:, 0], xy[:, 1], gid=gid, **{**_PATH_STYLE, **style})
 
 
-def draw_endpoints(ax: Axes, start: tuple[int, int], goal: tuple[int, int],
+def draw_endpoints(ax: Axes, start: tuple[float, float], goal: tuple[float, float],
                    scale: float = 1.0) -> None:  # fmt: skip
     """Start as a green circle, goal as a gold star (black edges: shapes tell them apart in
     greyscale); ``scale`` multiplies the marker sizes.
@@ -214,12 +221,13 @@ def path_figure(
         title = _title(result.variant, result)
     ax.set_title(title or "")
     name = display_name(result.variant) if isinstance(result, Result) else None
-    handles = [mpl.lines.Line2D([], [], **{**_PATH_STYLE, "zorder": None},
-                                label=f"best path ({name})" if name else "path")]  # fmt: skip
+    path_label = f"best path ({name})" if name else "path"
+    handles: list[Artist] = [mpl.lines.Line2D([], [], **_legend_style(_PATH_STYLE),
+                                              label=path_label)]  # fmt: skip
     if shown:
         when = (f" of iteration {walks.iteration + 1}" if isinstance(walks, WalkRecorder)
                 else "")  # fmt: skip
-        handles.append(mpl.lines.Line2D([], [], **{**_WALK_STYLE, "zorder": None, "alpha": 0.6},
+        handles.append(mpl.lines.Line2D([], [], **_legend_style(_WALK_STYLE, alpha=0.6),
                                         label=f"ants' walks{when}"))  # fmt: skip
     handles += ax.get_legend_handles_labels()[0]  # start, goal
     handles.append(_obstacle_handle())
@@ -304,9 +312,10 @@ def robot_map_image(grid: Grid) -> np.ndarray:
     return palette[classes]
 
 
-def _world_view(ax: Axes, grid: Grid, margin: float) -> None:
-    """Limits in metres: the cells of known occupancy, ``margin`` metres around them."""
-    res, (ox, oy) = grid.frame.resolution, grid.frame.origin
+def _world_view(ax: Axes, grid: Grid, frame: Frame, margin: float) -> None:
+    """Limits in metres: the cells of known occupancy, ``margin`` metres around them
+    (``frame`` is ``grid.frame``, checked present by the caller)."""
+    res, (ox, oy) = frame.resolution, frame.origin
     known = ~grid.unknown if grid.unknown is not None else np.ones_like(grid.free)
     rows, cols = np.nonzero(known)
     if rows.size == 0:
@@ -373,7 +382,7 @@ def robot_map_figure(
     for ax, shown in zip(axes, (grid, planned, planned), strict=True):
         ax.imshow(robot_map_image(shown), extent=extent, origin="upper",
                   interpolation="nearest", gid="robot-map", zorder=1)  # fmt: skip
-        _world_view(ax, grid, margin)
+        _world_view(ax, grid, grid.frame, margin)
     for ax in axes[1:]:
         ax.set_ylabel("")
         ax.tick_params(labelleft=False)
@@ -390,15 +399,15 @@ def robot_map_figure(
     axes[0].set_title(f"(a) {grid.name} as read\n{res:g} m per cell")
     axes[1].set_title(f"(b) planned on: inflated by {inflate:g} m\nunknown cells {unknown}")
     axes[2].set_title(_robot_title(result))
-    shown = {"unknown": grid.unknown is not None, "inflated": planned.inflated is not None}
-    names = [n for n in ROBOT_MAP_COLOURS if shown.get(n, True)]
-    handles = [Patch(facecolor=ROBOT_MAP_COLOURS[n], edgecolor="#808080", linewidth=0.4, label=n)
-               for n in names]  # fmt: skip
+    present = {"unknown": grid.unknown is not None, "inflated": planned.inflated is not None}
+    names = [n for n in ROBOT_MAP_COLOURS if present.get(n, True)]
+    handles: list[Artist] = [Patch(facecolor=ROBOT_MAP_COLOURS[n], edgecolor="#808080",
+                                   linewidth=0.4, label=n) for n in names]  # fmt: skip
     handles += axes[2].get_legend_handles_labels()[0]
     if optimal:
         handles.append(mpl.lines.Line2D([], [], color="black", linewidth=0.8,
                                         linestyle=(0, (3, 1.5)), label="optimum (A*)"))  # fmt: skip
-    handles.append(mpl.lines.Line2D([], [], **{**_PATH_STYLE, "zorder": None},
+    handles.append(mpl.lines.Line2D([], [], **_legend_style(_PATH_STYLE),
                                     label=display_name(result.variant)))  # fmt: skip
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles))
     return fig

@@ -14,6 +14,7 @@ from typing import Any
 import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.typing import RcKeyType
 
 from acokit.errors import ConfigError
 from acokit.outputs import replace_output
@@ -30,7 +31,7 @@ UNIFORM_CMAPS = ("viridis", "cividis", "plasma", "inferno", "magma")
 
 
 #: Font sizes (pt) and line widths of every figure: readable when printed at `SIZES`.
-STYLE = {
+STYLE: dict[RcKeyType, Any] = {
     "font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "figure.titlesize": 8,
     "xtick.labelsize": 7, "ytick.labelsize": 7, "legend.fontsize": 7,
     "axes.linewidth": 0.6, "lines.linewidth": 1.2, "patch.linewidth": 0.6,
@@ -40,7 +41,7 @@ STYLE = {
 }  # fmt: skip
 
 
-TEXT_OUTPUT = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none"}
+TEXT_OUTPUT: dict[RcKeyType, Any] = {"pdf.fonttype": 42, "ps.fonttype": 42, "svg.fonttype": "none"}
 """How text is written into a file, applied by [save][acokit.figures.style.save]: TrueType (Type
 42) fonts embedded in PDF and PostScript (publishers' checks, IEEE PDF eXpress among them,
 reject the Type 3 fonts matplotlib embeds by default) and SVG text kept as text, not paths."""

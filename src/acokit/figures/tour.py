@@ -15,6 +15,8 @@ from acokit.paper import display_name
 from acokit.solving import Result
 from acokit.tsp import load_problem, read_tour
 
+_TOUR_STYLE: dict[str, Any] = {**_PATH_STYLE, "linewidth": 1.1}
+
 
 @_styled
 def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
@@ -49,7 +51,7 @@ def tour_figure(problem: Any, result: Result | Any, optimal: Any = None,
     if route.size:
         closed = np.r_[route, route[:1]]
         ax.plot(coords[closed, 0], coords[closed, 1], gid="best-path", label="tour",
-                **{**_PATH_STYLE, "linewidth": 1.1})  # fmt: skip
+                **_TOUR_STYLE)  # fmt: skip
     ax.scatter(coords[:, 0], coords[:, 1], s=6, color="#222222", zorder=6, gid="cities")
     ax.plot([coords[0, 0]], [coords[0, 1]], "o", color="#009E73", markersize=6,
             markeredgecolor="k", markeredgewidth=0.6, gid="start", zorder=7,

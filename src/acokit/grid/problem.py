@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 from collections import OrderedDict
 from itertools import accumulate
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,7 +29,7 @@ from acokit.sampling import rng_pointers
 from acokit.walks import Walks
 
 if TYPE_CHECKING:
-    from acokit.colony import Colony
+    from acokit.problem import ColonyView
 
 #: Diagonal rules: "strict" needs both orthogonal side cells free (Moving AI), "one-side"
 #: at least one, "any" none.
@@ -154,7 +154,7 @@ class GridProblem:
         GridProblem._warm = True
 
     def construct(
-        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
+        self, colony: ColonyView, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
         """All ``colony.n_ants`` walks of one iteration: the grid's walk kernel composed
         with the step functions of ``parts`` (the construction rule's first).
@@ -391,9 +391,9 @@ class GridProblem:
         return np.hypot(xy[:, 0] - point[0], xy[:, 1] - point[1])
 
 
-def _point(what: str, value: object) -> tuple[int, int]:
+def _point(what: str, value: Any) -> tuple[int, int]:
     try:
-        x, y = value  # type: ignore[misc]
+        x, y = value
         if int(x) != x or int(y) != y:
             raise ValueError
         return int(x), int(y)

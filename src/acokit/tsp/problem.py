@@ -34,8 +34,8 @@ from acokit.tsp.tsplib import EDGE_WEIGHT_TYPES, Instance, read_tsp, tour_length
 from acokit.walks import Walks
 
 if TYPE_CHECKING:
-    from acokit.colony import Colony
     from acokit.construction import WalkPart
+    from acokit.problem import ColonyView
 
 DEFAULT_CANDIDATES = 20
 
@@ -114,7 +114,7 @@ class TSPProblem:
         return cls(Instance("coords", edge_weight_type, coords), **kwargs)
 
     def construct(
-        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
+        self, colony: ColonyView, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
         """All ``colony.n_ants`` tours of one iteration: the tour kernel composed with the
         step functions of ``parts``; ``turn`` factors do not apply (tours have no heading).
