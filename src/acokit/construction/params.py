@@ -30,12 +30,6 @@ def _fields(name: str) -> tuple[str, ...]:
     return tuple(fields)
 
 
-def params_class(fields: tuple[str, ...]) -> type:
-    """The named-tuple class of ``P`` for these fields (one class per field tuple)."""
-    name = class_name(fields)
-    return globals().get(name) or __getattr__(name)
-
-
 def __getattr__(name: str) -> Any:
     if not name.startswith(_PREFIX):
         raise AttributeError(name)
