@@ -19,6 +19,7 @@ import numpy as np
 import acokit
 from acokit.ranges import Float
 from acokit.validators import one_of, positive
+from acokit_plugins import parameters
 
 
 def _targets(p) -> np.ndarray:
@@ -66,8 +67,7 @@ class InverseDistanceInit(acokit.Plugin):
     summary = "tau0 / d(j, goal): inverse goal distance of the move's target (Fig. 3b)"
     source = "PFACO paper, Fig. 3(b) (formula read from its description)"
 
-    tau0: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.01, 10.0, log=True)})
+    tau0: float = parameters.initial_tau0()
     min_distance: float = attrs.field(default=0.5, validator=positive)
 
     @acokit.hookimpl
@@ -95,8 +95,7 @@ class MsaacoInit(acokit.Plugin):
     summary = "APPROXIMATION of MsAACO's init: MAACO ratio tau0*d(S,E)/(d(S,i)+d(i,E)) (Fig. 3e)"
     source = "approximation: MAACO rule (Wu et al. 2023) via rps/aco/maaco.py; MsAACO's is unknown"
 
-    tau0: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.01, 10.0, log=True)})
+    tau0: float = parameters.initial_tau0()
     mapping: str = attrs.field(default="tail", validator=one_of("tail", "head"))
 
     @acokit.hookimpl
@@ -125,8 +124,7 @@ class NcaacoInit(acokit.Plugin):
     )
     source = "approximation (NCAACO, Luo et al. 2020, unread): sharpened MAACO ratio rule"
 
-    tau0: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.01, 10.0, log=True)})
+    tau0: float = parameters.initial_tau0()
     focus: float = attrs.field(default=2.0, validator=positive,
         metadata={"range": Float(0.5, 8.0, log=True)})
 
@@ -151,8 +149,7 @@ class IhmacoInit(acokit.Plugin):
     summary = "IHMACO's directional init a_ij*(ratio(i)+ratio(j))*tau0 (code-derived)"
     source = "IHMACO (Liu et al., KBS 271, 2023) as in rps/aco/ihmaco.py [code-derived]"
 
-    tau0: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.01, 10.0, log=True)})
+    tau0: float = parameters.initial_tau0()
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):
@@ -160,7 +157,7 @@ class IhmacoInit(acokit.Plugin):
 
 
 @attrs.define(kw_only=True)
-class IacoSflaInit(acokit.Plugin):
+class IacoSflaInit(IhmacoInit):
     """Fig. 3(d), APPROXIMATION of IACO-SFLA's initial pheromone: IHMACO's directional rule.
 
     Unknown: IACO-SFLA's (Pu et al. 2024) rule; nothing about it could be read. The PFACO
@@ -169,17 +166,8 @@ class IacoSflaInit(acokit.Plugin):
     """
 
     name = "iaco-sfla-init"
-    claims = frozenset({"initial_pheromone"})
-    problems = frozenset({"grid"})
     summary = "APPROXIMATION of IACO-SFLA's init: IHMACO's directional rule (Fig. 3d)"
     source = "approximation (IACO-SFLA, Pu et al. 2024, unread): IHMACO rule, rps/aco/ihmaco.py"
-
-    tau0: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.01, 10.0, log=True)})
-
-    @acokit.hookimpl
-    def acokit_initial_pheromone(self, colony):
-        return ihmaco_directional(colony.problem, self.tau0)
 
 
 #: Plugin names of the paper's Fig. 3 panels (a)-(f), in order.

@@ -4,8 +4,7 @@ import attrs
 import numpy as np
 
 import acokit
-from acokit.ranges import Float
-from acokit.validators import positive
+from acokit_plugins import parameters
 
 
 @attrs.define(kw_only=True)
@@ -20,8 +19,7 @@ class UniformInit(acokit.Plugin):
     summary = "the same initial pheromone tau0 on every move"
     source = "Dorigo et al. 1996 (constant left open; 1 here)"
 
-    tau0: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.01, 10.0, log=True)})
+    tau0: float = parameters.initial_tau0()
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

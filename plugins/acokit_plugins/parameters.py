@@ -17,3 +17,9 @@ def deposit_q():
     """The deposit constant Q of ``Q / L`` (default 2)."""
     return attrs.field(default=2.0, validator=positive,
                        metadata={"range": Float(0.1, 10.0, log=True)})  # fmt: skip
+
+
+def initial_tau0():
+    """The constant ``tau0`` of an initial-pheromone rule (default 1)."""
+    return attrs.field(default=1.0, validator=positive,
+                       metadata={"range": Float(0.01, 10.0, log=True)})  # fmt: skip
