@@ -19,7 +19,7 @@ EPSILON = 1e-12
 
 def worst_edges_off_best(problem, worst_route, best_route) -> np.ndarray:
     """Flat edge indices of ``worst_route`` that are not edges of ``best_route``, sorted and
-    distinct (``np.setdiff1d``'s result; Python sets are 2-3x faster on routes this short)."""
+    distinct (``np.setdiff1d``'s result; Python sets are faster on routes this short)."""
     worst, best = problem.edges_of(worst_route).tolist(), problem.edges_of(best_route).tolist()
     return np.array(sorted(set(worst).difference(best)), dtype=np.int64)
 

@@ -117,8 +117,8 @@ class PhaseHooks:
     pluggy validates a composition and orders its implementations the first time a process
     assembles it; later colonies of the same plugin classes bind their own instances to that
     plan and are called in pluggy's order with pluggy's semantics (``firstresult`` stops at
-    the first non-None result; otherwise the non-None results, as a list). Registering six
-    plugins with pluggy cost about half a millisecond, a seventh of a Table I run.
+    the first non-None result; otherwise the non-None results, as a list): registering the
+    plugins with pluggy again for every run would be a sizeable part of a short run.
     Compositions with wrappers, and plugins that hold hook functions of their own, are
     registered with pluggy every time.
     """

@@ -67,8 +67,8 @@ next_double = draw
 def rng_pointers(rng: np.random.Generator) -> np.ndarray:
     """``(2,)`` uintp array: address of ``rng``'s ``next_double`` and of its state.
 
-    Passing a ``Generator`` object into a numba kernel costs about 30 us per call (its
-    unboxing); these two addresses cost nothing, and [`draw`][acokit.sampling.draw] draws
+    Passing a ``Generator`` object into a numba kernel costs its unboxing on every call;
+    these two addresses cost nothing, and [`draw`][acokit.sampling.draw] draws
     exactly what ``rng.random()`` would. The caller keeps ``rng`` alive while a kernel runs.
 
     Args:

@@ -52,8 +52,8 @@ class Selection:
     then kept solutions (the best so far, elites), each with a weight.
 
     What the hook ``acokit_deposit_selection`` returns when it chooses among the iteration's
-    walks: a walk that only deposits needs no [`Solution`][acokit.Solution] (with one made
-    per selected ant, all-ants' deposit took 70 µs per iteration instead of 43). The engine
+    walks: a walk that only deposits needs no [`Solution`][acokit.Solution] (making one per
+    selected ant would be most of the cost of an all-ants deposit). The engine
     deposits the walks first, in the order given, then the solutions; ``Selection(ants, w)``
     deposits exactly what the list ``[(walks.solution(k), w_k) for k in ants]`` does.
 
@@ -74,7 +74,7 @@ class Selection:
             The weights, one per walk of ``ants``.
         """
         ants = np.asarray(self.ants)
-        if isinstance(self.weights, float | int):  # one for all: a third of broadcast_to's time
+        if isinstance(self.weights, float | int):  # one for all: np.full is cheaper than broadcast_to
             return np.full(ants.shape, float(self.weights))
         return np.broadcast_to(np.asarray(self.weights, dtype=np.float64), ants.shape)
 

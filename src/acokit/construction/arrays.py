@@ -2,8 +2,8 @@
 
 numba counts references to every array it hands around; the counts are atomic operations,
 and its pruning pass leaves many of them in a loop whose inlined step functions store into
-arrays taken from a tuple (a store through ``ctx.last_slot`` in LTOS's step halved the walk's
-speed; one through an unused ``ctx.eta``, 6x). An array whose memory-info pointer is null is
+arrays taken from a tuple (a store through ``ctx.last_slot`` in LTOS's step, or one through
+an unused ``ctx.eta``, slowed the whole walk). An array whose memory-info pointer is null is
 never counted. The kernel's own arrays keep the memory alive for the whole call.
 """
 

@@ -193,11 +193,11 @@ def _source(
 
 def _entry_source(entry: Callable, params: list[tuple[str, ...]]) -> str:
     """``entry``: the kernel's last function, renamed, taking its arguments but Ps and As plus
-    all parameter values in one array (one array costs numba's dispatcher about a
-    microsecond; a tuple of named tuples and record arrays cost it 80 us per call). It
-    builds each P and A first and returns what the kernel returns and ``As``. The kernel
-    itself is the compiled entry: a wrapper calling it would compile and optimise the whole
-    kernel a second time (about half a second of a cold start)."""
+    all parameter values in one array (numba's dispatcher unboxes one array cheaply, a tuple
+    of named tuples and record arrays dearly, on every call). It builds each P and A first and
+    returns what the kernel returns and ``As``. The kernel itself is the compiled entry: a
+    wrapper calling it would compile and optimise the whole kernel a second time, on every
+    cold start."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(entry)))
     kernel = tree.body[0]
     if not isinstance(kernel, ast.FunctionDef):

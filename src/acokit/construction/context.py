@@ -299,8 +299,8 @@ def _resolve(func: ast.AST, py: Any) -> Any:
 def lacking(steps: Any, context: WalkContext) -> tuple[str, ...]:
     """The fields that the step functions of ``steps`` read and ``context`` does not offer,
     sorted. A composition whose values change every iteration (``ihmaco-transition``'s q0) is
-    checked every iteration, with the same ``Steps``: found again by identity first (0.2 us;
-    hashing the ``Steps`` for a cache by value took 1 us)."""
+    checked every iteration, with the same ``Steps``: found again by identity first, which is
+    cheaper than hashing the ``Steps`` for a cache by value."""
     key = (id(steps), id(context))
     hit = _LACKING.get(key)
     if hit is not None and hit[0] is steps and hit[1] is context:

@@ -4,7 +4,7 @@ from its cache in a new process).
 
 A named tuple, not a numpy record: numba passes it by value, so a parameter read inside the
 walk's loop is a loop-invariant value, and a branch on it (``if P.xi > 0.0``) is hoisted out
-of the loop. Read through a record's pointer, the same branch made the walk 6x slower.
+of the loop. Read through a record's pointer, the same branch stays inside the loop.
 """
 
 from __future__ import annotations

@@ -55,7 +55,7 @@ class Steps:
         sequential: ants walk one after another instead of one move each per round (for
             rules whose ant k depends on the finished walks of ants 0..k-1). Rule only.
         python: run the whole walk as plain Python, these functions as they are (for
-            prototyping a rule before compiling it: about 1000x slower, same walks).
+            prototyping a rule before compiling it: the same walks, uncompiled).
         rewrites_routes: the ``moved`` step may rewrite the route (default: whether there is
             a ``moved`` step). The engine then checks every route legal after the walk;
             False where the step only reads the route (ACS's local update), which spares

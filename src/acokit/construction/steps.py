@@ -4,8 +4,8 @@ pseudo-random-proportional rule with its local update, as building blocks for ne
 ``P`` holds ``alpha`` and ``kill`` (1 = end the walk at a dead end, 0 = backtrack), and for
 the pseudo-random rule ``q0``, for the local update ``xi`` and ``tau0_local``; see
 [`acokit.construction.Rule`][acokit.construction.Rule]. Each rule's steps hold only what it
-does: a step that the rule never takes (a local update with ``xi = 0``) would still cost the
-compiled walk a third of its speed.
+does: a step that the rule never takes (a local update with ``xi = 0``) would still run in
+the compiled walk's loop.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from acokit.sampling import local_update, pseudo_random, roulette
 
 # register_jitable, not @njit(inline="always"): compiled steps call it as a numba function,
 # which LLVM inlines (the walks run as fast), and the plain-Python path, which runs the steps as
-# Python, calls it as Python (a call into a numba function from Python, one per slot, made
-# those walks 1.7x slower). Inlined in numba's IR instead (an overload with inline="always"),
-# the composed grid walk returned every ant as failed (numba 0.68).
+# Python, calls it as Python (a call from Python into a numba function, one per slot, would
+# slow those walks). Inlined in numba's IR instead (an overload with inline="always"), the
+# composed grid walk returned every ant as failed (numba 0.68).
 @register_jitable
 def transition(tau_alpha, eta_beta, turn):
     """The standard weight of a move, ``tau^alpha * eta_beta * turn``, multiplied in that
@@ -108,8 +108,7 @@ def live_weight(ctx, P, A, k, node, prev, s):
 @njit(inline="always")
 def live_linear_weight(ctx, P, A, k, node, prev, s):
     """[`live_weight`][acokit.construction.steps.live_weight] for alpha = 1 (a separate step:
-    with the power behind a branch on alpha, the compiler evaluated it for every slot anyway, 3x
-    slower).
+    with the power behind a branch on alpha, the compiler evaluated it for every slot anyway).
 
     Args:
         ctx: the walk's state (the problem's walk context).

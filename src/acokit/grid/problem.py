@@ -141,7 +141,7 @@ class GridProblem:
         once per process; the engine calls this before a run's clock starts, whether or not an
         ant of its throwaway warm-up iteration reaches the goal. The walk kernel is the
         variant's own, which that iteration compiles (compiling the standard walk here as
-        well cost a cold start 3-4 s for every variant that does not run it)."""
+        well would lengthen the cold start of every variant that does not run it)."""
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
@@ -403,7 +403,7 @@ def _point(what: str, value: Any) -> tuple[int, int]:
 
 #: Move tables of recent maps by content (map, corner rule), least recently used dropped
 #: first, up to _TABLE_CELLS cells in all (about 100 bytes of tables each). An experiment
-#: builds a problem per run, and a map's table took 90 µs of a 2.7 ms Table I run.
+#: builds a problem per run, and building a map's table is a sizeable part of a short run.
 _TABLES: OrderedDict[tuple, tuple] = OrderedDict()
 _TABLE_CELLS = 1 << 19
 _TABLES_LOCK = threading.Lock()  # problems may be built in threads (a Dask worker's)

@@ -143,8 +143,8 @@ CONTEXT = WalkContext.declared("grid walk", GridWalk)
 # The grid's walk kernel, as plain Python over the step points of acokit.construction.points.
 # compose.py copies walk into one module per composition, binds the points, and compiles
 # it (numba, cached per machine); the plain-Python path runs the same text. One function:
-# numba inlines a helper by copying its code, which for the walk loop cost a cold start
-# a third of a second.
+# numba inlines a helper by copying its code, and compiling the walk loop twice would
+# lengthen every cold start.
 # Speed without changing a bit of the result:
 # * a move's target is node + offsets[slot], legality a per-node bit mask, and each ant's
 #   tabu row is padded by width + 1 cells on both sides, so the 8 slots are read without
@@ -206,7 +206,7 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
     for s in range(8):
         offsets[s] = dys[s] * width + dxs[s]
     # np.empty of few dtypes, filled here: numba compiles each signature of np.zeros, ones,
-    # full and arange on its own, 30-130 ms of a cold start each.
+    # full and arange on its own, each lengthening the cold start.
     routes = np.empty((n_ants, capacity), dtype=np.int32)  # pages never written stay unmapped
     slots = np.empty((n_ants, capacity), dtype=np.int8)
     dead_ends = np.zeros(n_nodes * 8, dtype=np.int32)
