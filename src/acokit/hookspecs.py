@@ -10,15 +10,15 @@ Two plugin managers use these specs:
   hooks below, each with the colony as a [`ColonyView`][acokit.problem.ColonyView].  Phases run in this order:
 
 ```text
-initialize   acokit_initial_pheromone, acokit_heuristic, acokit_initialize   once per run
+initialize     acokit_initial_pheromone, acokit_heuristic, acokit_initialize   once per run
 for each iteration:
-  transition acokit_construction, acokit_walk_steps,
-             acokit_transition_factors                                  once per iteration
-  (the problem's walk kernel, composed with the plugins' compiled step functions,
-  builds all M walks)
-  post-walk  acokit_post_walk                                           once per iteration
-  deposit    acokit_evaporate, acokit_deposit_selection,
-             acokit_deposit_amount, acokit_after_deposit                once per iteration
+  construction acokit_construction, acokit_walk_steps,
+               acokit_transition_factors                                once per iteration
+               then the problem's walk kernel, composed with the plugins'
+               compiled step functions, builds all M walks
+  post-walk    acokit_post_walk                                         once per iteration
+  deposit      acokit_evaporate, acokit_deposit_selection,
+               acokit_deposit_amount, acokit_after_deposit              once per iteration
 ```
 
 Hooks are called per phase on whole-colony arrays, never per ant or per step. Arrays over
