@@ -16,8 +16,7 @@ import numpy as np
 from numba import njit
 
 from acokit.construction.context import Array, Scalar, WalkContext
-from acokit.construction.points import (  # the kernel's step points; BACKTRACK re-exported
-    BACKTRACK,  # noqa: F401
+from acokit.construction.points import (  # the kernel's step points
     DROPPED,
     KILL,
     U,
