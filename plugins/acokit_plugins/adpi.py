@@ -6,6 +6,7 @@ import numpy as np
 import acokit
 from acokit.ranges import Float
 from acokit.validators import positive
+from acokit_plugins.init_strategies import move_targets, start_goal_ratio
 
 
 @attrs.define(kw_only=True)
@@ -34,14 +35,9 @@ class ADPI(acokit.Plugin):
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):
         p = colony.problem
-        to_start, to_goal = p.euclid_to(p.start_xy), p.euclid_to(p.goal_xy)
-        baseline = to_goal[p.start]
-        target = np.where(p.neighbors >= 0, p.neighbors, 0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = baseline / (to_start[target] + to_goal[target])
-        ratio = np.nan_to_num(ratio, nan=0.0, posinf=0.0)
+        to_goal, target = p.euclid_to(p.goal_xy), move_targets(p)
         a = np.where(to_goal[:, None] > to_goal[target], self.gain, self.base)
-        return np.where(p.neighbors >= 0, a * ratio, 0.0)
+        return np.where(p.neighbors >= 0, a * start_goal_ratio(p)[target], 0.0)
 
 
 PLUGINS = [ADPI]

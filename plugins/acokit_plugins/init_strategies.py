@@ -22,7 +22,7 @@ from acokit.validators import one_of, positive
 from acokit_plugins import parameters
 
 
-def _targets(p) -> np.ndarray:
+def move_targets(p) -> np.ndarray:
     """(N, 8) target node of every move, 0 where the move does not exist (masked later)."""
     return np.where(p.neighbors >= 0, p.neighbors, 0)
 
@@ -38,14 +38,14 @@ def start_goal_ratio(p) -> np.ndarray:
 def node_to_edges(p, values: np.ndarray, mapping: str) -> np.ndarray:
     """(N, 8) edge values from node values: ``tail`` = value of the move's source cell i,
     ``head`` = value of its target cell j; 0 on missing moves."""
-    edge = values[_targets(p)] if mapping == "head" else np.repeat(values[:, None], 8, axis=1)
+    edge = values[move_targets(p)] if mapping == "head" else np.repeat(values[:, None], 8, axis=1)
     return np.where(p.neighbors >= 0, edge, 0.0)
 
 
 def ihmaco_directional(p, tau0: float) -> np.ndarray:
     """(N, 8) ``a_ij * (r(i) + r(j)) * tau0``, ``a_ij = 1`` if the move nears the goal, else 0.5."""
     ratio, to_goal = start_goal_ratio(p), p.euclid_to(p.goal_xy)
-    target = _targets(p)
+    target = move_targets(p)
     a = np.where(to_goal[target] < to_goal[:, None], 1.0, 0.5)
     return np.where(p.neighbors >= 0, a * (ratio[:, None] + ratio[target]) * tau0, 0.0)
 
