@@ -38,7 +38,7 @@ class Float:
     log: bool = False
 
     def __attrs_post_init__(self) -> None:
-        _check_bounds(self, float)
+        _check_bounds(self)
 
     def narrowed(self, value: Any, what: str) -> Float:
         """The range a tune spec gives instead (``ranges = {"pfaco.rho" = [0.1, 0.5]}``).
@@ -78,7 +78,7 @@ class Int:
     log: bool = False
 
     def __attrs_post_init__(self) -> None:
-        _check_bounds(self, int)
+        _check_bounds(self)
 
     def narrowed(self, value: Any, what: str) -> Int:
         """The range a tune spec gives instead, of whole numbers.
@@ -159,7 +159,7 @@ class Choice:
 Range = Float | Int | Choice
 
 
-def _check_bounds(r: Float | Int, kind: type) -> None:
+def _check_bounds(r: Float | Int) -> None:
     name = type(r).__name__
     if not (_finite(r.low) and _finite(r.high)):
         raise ConfigError(f"a {name} range needs finite numbers: {r.low!r}, {r.high!r}")
