@@ -193,13 +193,15 @@ def _source(
 
 def _entry_source(entry: Callable, params: list[tuple[str, ...]]) -> str:
     """``entry``: the kernel's last function, renamed, taking its arguments but Ps and As plus
-    all parameter values in one array (one array costs numba's dispatcher about a
-    microsecond; a tuple of named tuples and record arrays cost it 80 us per call). It
-    builds each P and A first and returns what the kernel returns and ``As``. The kernel
-    itself is the compiled entry: a wrapper calling it would compile and optimise the whole
-    kernel a second time (about half a second of a cold start)."""
+    all parameter values in one array (numba's dispatcher unboxes one array cheaply, a tuple
+    of named tuples and record arrays dearly, on every call). It builds each P and A first and
+    returns what the kernel returns and ``As``. The kernel itself is the compiled entry: a
+    wrapper calling it would compile and optimise the whole kernel a second time, on every
+    cold start."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(entry)))
     kernel = tree.body[0]
+    if not isinstance(kernel, ast.FunctionDef):
+        raise TypeError(f"a walk kernel must be a function: {entry!r}")
     ps, at = [], 0
     for i, fields in enumerate(params):
         n = max(len(fields), 1)
@@ -242,6 +244,8 @@ def _import(name: str, text: str) -> types.ModuleType:
         return sys.modules[name]
     path = _write(name, text)
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:  # a .py path always has a source loader
+        raise ImportError(f"cannot import the composed kernel {name} from {path}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # numba's cache re-imports it by name when it loads
     try:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 from collections import OrderedDict
 from itertools import accumulate
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,7 +29,7 @@ from acokit.sampling import rng_pointers
 from acokit.walks import Walks
 
 if TYPE_CHECKING:
-    from acokit.colony import Colony
+    from acokit.problem import ColonyView
 
 #: Diagonal rules: "strict" needs both orthogonal side cells free (Moving AI), "one-side"
 #: at least one, "any" none.
@@ -141,7 +141,7 @@ class GridProblem:
         once per process; the engine calls this before a run's clock starts, whether or not an
         ant of its throwaway warm-up iteration reaches the goal. The walk kernel is the
         variant's own, which that iteration compiles (compiling the standard walk here as
-        well cost a cold start 3-4 s for every variant that does not run it)."""
+        well would lengthen the cold start of every variant that does not run it)."""
         if GridProblem._warm:
             return
         tau = np.ones((self.n_nodes, self.n_slots))
@@ -154,7 +154,7 @@ class GridProblem:
         GridProblem._warm = True
 
     def construct(
-        self, colony: Colony, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
+        self, colony: ColonyView, parts: list[WalkPart], edge: np.ndarray | None, turn: np.ndarray
     ) -> Walks:
         """All ``colony.n_ants`` walks of one iteration: the grid's walk kernel composed
         with the step functions of ``parts`` (the construction rule's first).
@@ -391,9 +391,9 @@ class GridProblem:
         return np.hypot(xy[:, 0] - point[0], xy[:, 1] - point[1])
 
 
-def _point(what: str, value: object) -> tuple[int, int]:
+def _point(what: str, value: Any) -> tuple[int, int]:
     try:
-        x, y = value  # type: ignore[misc]
+        x, y = value
         if int(x) != x or int(y) != y:
             raise ValueError
         return int(x), int(y)
@@ -403,7 +403,7 @@ def _point(what: str, value: object) -> tuple[int, int]:
 
 #: Move tables of recent maps by content (map, corner rule), least recently used dropped
 #: first, up to _TABLE_CELLS cells in all (about 100 bytes of tables each). An experiment
-#: builds a problem per run, and a map's table took 90 µs of a 2.7 ms Table I run.
+#: builds a problem per run, and building a map's table is a sizeable part of a short run.
 _TABLES: OrderedDict[tuple, tuple] = OrderedDict()
 _TABLE_CELLS = 1 << 19
 _TABLES_LOCK = threading.Lock()  # problems may be built in threads (a Dask worker's)
