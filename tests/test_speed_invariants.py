@@ -26,7 +26,9 @@ import pytest
 
 import acokit
 from acokit.grid.walk import walk_colony
-from acokit.kernels import deposit, next_double, rng_pointers
+from acokit.kernels import deposit
+from acokit.sampling import draw as draw_one
+from acokit.sampling import rng_pointers
 from acokit.testing import TRAP_MAP
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -150,7 +152,7 @@ def test_kernel_draws_are_those_of_rng_random():
     def draw(ptrs, n):
         out = np.empty(n)
         for i in range(n):
-            out[i] = next_double(ptrs)
+            out[i] = draw_one(ptrs)
         return out
 
     a, b = np.random.default_rng(7), np.random.default_rng(7)

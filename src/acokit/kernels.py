@@ -7,7 +7,6 @@ import numpy as np
 from numba import njit
 
 from acokit.errors import ConfigError
-from acokit.sampling import next_double, rng_pointers  # noqa: F401  (their former home)
 
 
 @attrs.frozen

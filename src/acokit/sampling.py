@@ -60,10 +60,6 @@ def draw(rng):
     return _call_next_double(rng[0], rng[1])
 
 
-#: The former name of [`draw`][acokit.sampling.draw].
-next_double = draw
-
-
 def rng_pointers(rng: np.random.Generator) -> np.ndarray:
     """``(2,)`` uintp array: address of ``rng``'s ``next_double`` and of its state.
 
