@@ -69,12 +69,12 @@ ONE_RUN = (
         "`acokit_initialize` (every plugin); once per run",
     )),
     Frame("for each of K iterations (each phase once per iteration):", (
-        Box("transition", (
+        Box("construction: the hooks", (
             "`acokit_construction` (the rule's step functions and P),",
             "`acokit_walk_steps` (other plugins' steps inside the walk),",
             "`acokit_transition_factors` (products of edge / turn factors)",
         )),
-        Box("construction", (
+        Box("construction: the kernel", (
             "`problem.construct`: ONE compiled kernel (the problem's walk",
             "kernel), composed of those step functions, builds all M walks",
             "(tabu, backtracking or kill at dead ends, step limit)",
@@ -95,7 +95,7 @@ ONE_RUN = (
 
 #: docs/architecture.md, "The construction role": what makes and runs the walk kernel.
 CONSTRUCTION = (
-    Frame("per iteration, from the transition phase:", (
+    Frame("per iteration, in the construction phase:", (
         Box("`acokit_construction`", (
             "→ `WalkPart(rule, Steps(weight, choose, dead_end, ...),`",
             "`P, beta, max_steps)`: the rule (the role's one plugin)",
