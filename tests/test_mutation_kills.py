@@ -76,7 +76,7 @@ from acokit_plugins.psprs import PSPRS
 from acokit_plugins.rules import Heterogeneous, _look_ahead_weight, _own_weight
 from acokit_plugins.scale import ProgressHeuristic, _line_is_clear, shortcut_routes
 from acokit_plugins.three_opt import ThreeOpt, _improve_city, three_opt, three_opt_all
-from acokit_plugins.two_opt import TwoOpt, local_search, or_opt, two_opt
+from acokit_plugins.two_opt import TwoOpt, local_search, local_search_all, or_opt, two_opt
 
 #: The grid's slot convention (GridProblem: "slot k is the move DIRS[k]", y grows down).
 DIRS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
@@ -2208,6 +2208,39 @@ def test_two_opt_confirms_the_best_tour_until_a_sweep_finds_nothing():
     plugin.acokit_post_walk(colony, walks)
     assert sorted(walks.routes[0]) == list(range(35))
     assert not _two_opt_moves_left(walks.routes[0].tolist(), dist, nn)
+
+
+def test_two_opt_makes_no_move_of_zero_gain_however_it_rounds():
+    """Five cities on the tour 0 1 2 3 4, d(0, 1) = 29971189.05373848, d(0, 4) =
+    12668438.617114397, every other distance 1e8: no 2-opt move gains (in exact arithmetic
+    each loses or gains 0), so none is made. From city 0, the candidate 4 is followed by 0
+    itself, a move of zero gain that sums to 3.7e-9 in floating point. Kills two_opt.py line
+    88 (``c2 == x or y == c1`` -> ``and``: that candidate tried)."""
+    r, a = 29971189.05373848, 12668438.617114397
+    assert (r + a) - a - r > 1e-9  # the rounding the test is about
+    dist = np.full((5, 5), 1e8)
+    np.fill_diagonal(dist, 0.0)
+    dist[0, 1] = dist[1, 0] = r
+    dist[0, 4] = dist[4, 0] = a
+    tour = np.arange(5, dtype=np.int32)
+    assert two_opt(tour, dist, _nearest_lists(dist, 4)) == 0
+    assert tour.tolist() == [0, 1, 2, 3, 4]
+
+
+def test_local_search_all_counts_the_moves_of_the_tours_it_searches():
+    """`local_search_all` returns the moves `local_search` makes on each named row (counted
+    here on copies), 0 when it names none. Kills two_opt.py line 261 (``moves = 0`` -> 1)."""
+    rng = np.random.default_rng(12)
+    dist = _nint_distances(rng.integers(0, 300, size=(30, 2)))
+    nn = _nearest_lists(dist, 6)
+    routes = np.array([rng.permutation(30) for _ in range(3)], dtype=np.int32)
+    copies = routes.copy()
+    expected = sum(local_search(copies[a], dist, nn, True, False) for a in (0, 2))
+    no_stop = np.zeros(1, dtype=np.uint8)
+    assert local_search_all(routes, np.array([0, 2]), dist, nn, True, False, no_stop) == expected
+    assert routes.tolist() == copies.tolist()
+    assert local_search_all(routes, np.array([], dtype=np.int64), dist, nn, True, False,
+                            no_stop) == 0  # fmt: skip
 
 
 # --- three_opt.py --------------------------------------------------------------------------
