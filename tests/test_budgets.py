@@ -17,9 +17,10 @@ import pytest
 import acokit
 from acokit.errors import ConfigError
 from acokit.experiments import ExperimentSpec, load_results, run_experiment, stats, summarize
+from acokit.experiments.budgets import CPU_BUDGET_ITERATIONS, Budget
 from acokit.experiments.metrics import PAIRED_P, common_random_numbers
 from acokit.experiments.rendering import render
-from acokit.experiments.spec import CPU_BUDGET_ITERATIONS, Budget, run_seed
+from acokit.experiments.spec import run_seed
 from acokit.experiments.store import ADDED_COLUMNS, RUN_COLUMNS, Store
 
 GRID = acokit.Grid.from_ascii("""

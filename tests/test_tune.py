@@ -400,7 +400,7 @@ def test_an_ablation_path_reaches_the_target_one_change_at_a_time():
     a = reg.get_variant("pfaco")
     b = a.with_plugin("goal-heuristic").with_plugin("shortcut").with_params({"adpi.gain": 3.0})
     instances = load_instances([{"path": "10x10", "limit": 6}], "d")
-    path = ablation_path(a, b, instances, acokit.experiments.spec.Budget(10, 5), workers=1)
+    path = ablation_path(a, b, instances, acokit.experiments.Budget(10, 5), workers=1)
     assert [s.tried for s in path] == [1, 3, 2, 1]
     assert sorted(s.change for s in path[1:]) == ["+ shortcut", "adpi.gain: 2 -> 3",
                                                   "heuristic: edge-heuristic -> goal-heuristic"]

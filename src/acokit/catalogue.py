@@ -27,7 +27,7 @@ import pluggy
 
 from acokit.errors import ConfigError, PluginError
 from acokit.plugin import Plugin
-from acokit.variant import PluginSpec, Variant
+from acokit.variant import PluginSpec, Variant, use_as_default_registry
 
 ENTRY_POINT_GROUP = "acokit"
 BUILTINS = "acokit_plugins"
@@ -333,3 +333,5 @@ def catalogue() -> Registry:
         print("acokit: no plugins found; is the acokit package installed?", file=sys.stderr)
     return registry
 
+
+use_as_default_registry(catalogue)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import tomllib
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -85,15 +85,27 @@ class PluginSpec:
         return f"{self.name}({inner})" if inner else self.name
 
 
+#: What gives the registry of a variant that has none of its own: `acokit.catalogue` names
+#: its ``catalogue`` here as it is defined (it builds variants, so this module, beneath it,
+#: cannot import it), and ``acokit`` imports that module before anything can use a variant.
+_default_registry: list[Callable[[], Any]] = []
+
+
+def use_as_default_registry(find: Callable[[], Any]) -> None:
+    """Make ``find()`` the registry of variants made without one (the catalogue's module
+    calls it once, with ``catalogue``).
+
+    Args:
+        find: returns the registry.
+    """
+    _default_registry[:] = [find]
+
+
 def _registry(variant: Variant | None, registry: Any) -> Any:
     """The registry to look plugin names up in: the one given, else the variant's own, else
     the catalogue of installed plugins."""
     found = registry if registry is not None else getattr(variant, "registry", None)
-    if found is not None:
-        return found
-    from acokit.catalogue import catalogue  # the catalogue builds variants: it imports this module
-
-    return catalogue()
+    return found if found is not None else _default_registry[0]()
 
 
 def _hooks(cls: type) -> set[str]:

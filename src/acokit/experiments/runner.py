@@ -35,11 +35,15 @@ import numpy as np
 import pandas as pd
 
 from acokit._version import __version__
+from acokit.catalogue import catalogue
 from acokit.errors import ConfigError
+from acokit.experiments.budgets import NO_POINT, Budget
 from acokit.experiments.datasets import Dataset, Instance
-from acokit.experiments.spec import Budget, ExperimentSpec, VariantRef, run_seed
+from acokit.experiments.spec import ExperimentSpec, VariantRef, run_seed
 from acokit.experiments.store import BUSY, CLAIMED, Store
 from acokit.grid import GridProblem, astar
+from acokit.solving import run, solve
+from acokit.tsp.problem import TSPProblem
 from acokit.variant import Variant
 
 
@@ -128,9 +132,6 @@ def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
             registry: Any = None) -> None:  # fmt: skip
     """Run a variant once on a tiny problem of ``kind`` so that compiling (numba) is not
     timed in a run."""
-    from acokit.solving import run, solve
-    from acokit.tsp.problem import TSPProblem
-
     # a registry travels to a worker with every run: its plugin classes, not its identity
     classes = "" if registry is None else ",".join(
         f"{c.__module__}.{c.__qualname__}" for c in map(registry.plugin_class, definition.names()))
@@ -148,8 +149,6 @@ def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
 def _solve(task: RunTask) -> Any:
     """The run's result: on a grid through `acokit.solve` (an unreachable goal fails at once),
     on a TSP through `acokit.run`."""
-    from acokit.solving import run, solve
-
     budget, case = task.budget, task.case
     if case.kind == "tsp":
         return run(case.problem(), task.definition, budget.ants, budget.max_iterations,
@@ -161,10 +160,6 @@ def _solve(task: RunTask) -> Any:
         time_limit=task.time_limit, optimum=task.optimum, registry=task.registry,
         **budget.limits(),
     )  # fmt: skip
-
-
-#: The start and goal columns of a TSP run (a tour has neither).
-NO_POINT = (-1, -1)
 
 
 def execute(task: RunTask) -> dict[str, Any]:
@@ -317,8 +312,6 @@ class _Pool(_Inline):
     """A local process pool; workers fork from a parent whose plugin catalogue is loaded."""
 
     def __init__(self, workers: int, fn: Callable[[Any], Any] | None = None) -> None:
-        from acokit.catalogue import catalogue
-
         super().__init__(fn)
         catalogue()  # load once here; forked workers inherit it
         methods = multiprocessing.get_all_start_methods()

@@ -21,8 +21,10 @@ from typing import Any
 import attrs
 import numpy as np
 
+from acokit.experiments.budgets import Budget
 from acokit.experiments.datasets import Instance
-from acokit.experiments.spec import Budget, run_seed
+from acokit.experiments.spec import run_seed
+from acokit.experiments.stats import mean_ci
 from acokit.plugin import ROLES
 from acokit.tune.instances import Run, registry_for_runs, run_all
 from acokit.variant import PluginSpec, Variant, _registry
@@ -213,8 +215,6 @@ def path_figure(path: list[AblationStep], title: str = ""):
     """Mean gap at each step of the path (top to bottom), with a 95% percentile-bootstrap CI
     of the mean over instances, each step labelled with the change that led to it."""
     from matplotlib.figure import Figure
-
-    from acokit.experiments.stats import mean_ci
 
     means = np.array([100 * s.mean for s in path])
     cis = np.array([[100 * v for v in mean_ci(s.costs)] for s in path])

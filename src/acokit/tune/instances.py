@@ -15,10 +15,12 @@ from typing import Any
 
 import attrs
 
+from acokit.catalogue import catalogue
 from acokit.errors import ConfigError
+from acokit.experiments.budgets import Budget
 from acokit.experiments.datasets import Instance, load_dataset
-from acokit.experiments.runner import RunTask, execute
-from acokit.experiments.spec import Budget, DatasetRef
+from acokit.experiments.runner import RunTask, execute, executor
+from acokit.experiments.spec import DatasetRef
 from acokit.grid import GridProblem, astar
 from acokit.limits import read_file
 from acokit.variant import PluginSpec, Variant
@@ -164,8 +166,6 @@ def run_all(runs: list[Run], workers: int | None = None, scheduler: str | None =
             local_dask: int | None = None, client: Any = None) -> list[dict[str, Any]]:  # fmt: skip
     """Every run's result, in the order of `runs`, computed where the options say (a local
     process pool by default, this process with 1 worker, or Dask)."""
-    from acokit.experiments.runner import executor
-
     results: list[dict[str, Any] | None] = [None] * len(runs)
     with executor(workers, scheduler, local_dask, client, len(runs), evaluate) as ex:
         pending = list(enumerate(runs))
@@ -181,6 +181,4 @@ def run_all(runs: list[Run], workers: int | None = None, scheduler: str | None =
 
 def registry_for_runs(registry: Any) -> Any:
     """None for the installed catalogue (workers load their own), else the registry itself."""
-    from acokit.catalogue import catalogue
-
     return None if registry is None or registry is catalogue() else registry

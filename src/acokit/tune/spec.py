@@ -52,9 +52,10 @@ from typing import Any
 
 import attrs
 
+from acokit.catalogue import catalogue
 from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.budgets import Budget, is_whole
 from acokit.experiments.datasets import Instance
-from acokit.experiments.spec import Budget
 from acokit.limits import MAX_REPETITIONS
 from acokit.outputs import check_name
 from acokit.tune.instances import budget_of, fingerprint, load_instances
@@ -139,8 +140,6 @@ class TuneSpec:
             ConfigError: an unknown or missing key, or a value out of range (one line naming the
                 key, the rule and the value).
         """
-        from acokit.catalogue import catalogue
-
         registry = registry or catalogue()
         unknown = sorted(set(data) - set(KEYS))
         if unknown:
@@ -306,13 +305,9 @@ def _list(data: Mapping[str, Any], key: str) -> list[Any]:
     return value
 
 
-def _whole(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
 def _count(data: Mapping[str, Any], key: str) -> int | None:
     value = data.get(key)
-    if value is not None and (not _whole(value) or value < 1):
+    if value is not None and (not is_whole(value) or value < 1):
         raise ConfigError(f"tune spec key '{key}' must be a whole number >= 1: {value!r}")
     if key.endswith("_repetitions") and value is not None and value > MAX_REPETITIONS:
         raise ConfigError(f"tune spec key '{key}' must be at most the limit MAX_REPETITIONS = "
@@ -331,6 +326,6 @@ def _number(data: Mapping[str, Any], key: str, default: float | None) -> float |
 
 def _seed(data: Mapping[str, Any]) -> int:
     seed = data.get("seed", 0)
-    if not _whole(seed) or seed < 0:
+    if not is_whole(seed) or seed < 0:
         raise ConfigError(f"tune spec key 'seed' must be a whole number >= 0: {seed!r}")
     return seed
