@@ -424,3 +424,19 @@ def test_reproduce_prints_the_claims_table(tmp_path, monkeypatch, capsys):
     assert "Mann-Whitney U over the runs of one instance" in claims
     assert "reconstruction of its datasets" in claims
     assert results_table(store).endswith(out[out.index("Claims and verdicts"):])
+
+
+def test_the_reference_row_is_a_star_on_a_grid_optimum_on_the_tsp_and_claims_name_it_either_way():
+    from acokit.experiments import summarize
+
+    grid = _frame({"a": (11.0 + np.arange(N))[:, None]})  # every run 1 above its optimum 10 + i
+    tsp = grid.assign(start_x=-1, start_y=-1, goal_x=-1, goal_y=-1)  # tours: no start or goal
+    reference = pd.DataFrame({"dataset": "d", "instance": grid["instance"], "map": "m",
+                              "optimum": 10.0 + np.arange(N), "turns": 3, "time_s": 0.01})
+    assert summarize(grid, reference)["config"].tolist() == ["A*", "a-30-20"]
+    assert summarize(tsp, reference)["config"].tolist() == ["optimum", "a-30-20"]
+    for runs, label in ((grid, "A*"), (tsp, "optimum")):
+        for named in ("A*", "optimum"):
+            v = verdict(runs, Claim("a-30-20", "beats", against=(named,)), reference)
+            assert v.status == REFUTED and f"{label} is significantly better" in v.why
+            assert v.comparisons["other"].tolist() == [label]

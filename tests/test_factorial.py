@@ -105,6 +105,13 @@ def test_a_tsp_ablation_from_the_command_line(tmp_path, monkeypatch, capsys):
     for term, contrast in (("TWO", two), ("THREE", three)):
         row = next(x for x in out.splitlines() if f"| {term} |" in x)
         assert row.split("|")[4].split()[0] == f"{contrast.mean():+.3f}"
+    # the chart draws the store's own factors (an SVG keeps each marker set's gid as its id)
+    code, _, err = run_cli(monkeypatch, capsys, "plot", "ablation", "abl.sqlite", "-q",
+                           "-o", "abl.svg")  # fmt: skip
+    assert code == 0, err
+    svg = (tmp_path / "abl.svg").read_text()
+    assert all(f'id="{s}:{f}"' in svg for s in ("on", "off") for f in ("two", "three"))
+    assert "adpi" not in svg
 
 
 def test_an_ablation_spec_file_runs_and_its_store_keeps_the_factors(tmp_path):

@@ -343,6 +343,26 @@ def test_ablation_chart_shows_the_table(ablation_results):
     assert "PFACO w/o PSPRS" in labels and "AS" in labels
 
 
+def test_the_ablation_chart_draws_the_factors_of_a_design(ablation_results):
+    """A user's own factors, given as a design (variant x factor, True where on), replace
+    PFACO's components: one column of markers per factor, filled where the design says on."""
+    runs = ablation_results[ablation_results["variant"] != "as"]
+    design = pd.DataFrame({"fast": [True, True, False, False], "wide": [True, False, True, False]},
+                          index=["pfaco", "pfaco-no-adpi", "pfaco-no-psprs", "pfaco-no-ltos"])
+    table = ablation.ablation_table(runs, design=design)
+    assert table.attrs["factors"] == ["fast", "wide"] and "adpi" not in table.columns
+    fig = ablation.ablation_figure(runs, design=design)
+    grid_ax = fig.axes[0]
+    assert [t.get_text() for t in grid_ax.get_xticklabels()] == ["FAST", "WIDE"]
+    rows = {v: k for k, v in enumerate(table.index)}
+    for factor in ("fast", "wide"):
+        on = next(c for c in grid_ax.collections if c.get_gid() == f"on:{factor}")
+        want = sorted(rows[v] for v in design.index[design[factor]])
+        assert sorted(on.get_offsets()[:, 1]) == want
+    with pytest.raises(acokit.ConfigError, match="the ablation.s design has no cell as"):
+        ablation.ablation_table(ablation_results, design=design)
+
+
 def test_ablation_components_from_names():
     assert paper.components_of("pfaco-no-adpi-no-ltos") == {
         "adpi": False, "psprs": True, "ltos": False}  # fmt: skip

@@ -15,9 +15,10 @@ from cli_runner import run_cli
 from scipy import stats as sps
 
 from acokit.experiments import (
+    PFACO,
     ablation_variants,
-    ablation_verdicts,
     anytime,
+    factorial,
     friedman_summary,
     instance_matrix,
     render,
@@ -222,7 +223,7 @@ def test_factorial_effects_recover_planted_main_effects_and_interaction():
         on = components_of(v)
         mean = base + a * on["adpi"] + b * on["psprs"] + d * on["adpi"] * on["psprs"]
         lengths[v] = (mean + rng.normal(0, 0.2, size=n))[:, None]
-    verdicts = ablation_verdicts(runs_frame(lengths, base)).set_index("term")
+    verdicts = factorial.verdicts(runs_frame(lengths, base), PFACO).set_index("term")
     expect = {"ADPI": a + d / 2, "PSPRS": b + d / 2, "LTOS": 0.0, "ADPI x PSPRS": d / 2,
               "ADPI x LTOS": 0.0, "PSPRS x LTOS": 0.0}  # fmt: skip
     # the per-instance contrast has SD 0.2 * sqrt(1/2): the mean's SE is 0.018 over 60

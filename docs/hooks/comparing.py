@@ -50,7 +50,7 @@ def tsp_numbers(store: Path) -> dict[str, str]:
 
     runs = load_results(store)
     ablation = Ablation.of(TSP_ABLATION)
-    gaps = summarize(runs).set_index("variant")["Gap(%)"].drop("A*", errors="ignore")
+    gaps = summarize(runs).set_index("variant")["Gap(%)"].drop("optimum", errors="ignore")
     effects = verdicts(runs, ablation).set_index("term")
     optima = runs.drop_duplicates("instance")["optimum"]
     return {
@@ -99,14 +99,15 @@ def figures(store: Path) -> dict:
 def numbers(store: Path) -> dict[str, str]:
     """Every ``{{ c.KEY }}`` of the page, as text."""
     from acokit.experiments import (
-        ablation_verdicts,
+        PFACO,
         friedman_summary,
         instance_matrix,
         load_results,
         summarize,
     )
+    from acokit.experiments.factorial import render_verdicts, verdicts
     from acokit.experiments.ranks import critical_difference, rank_test
-    from acokit.experiments.rendering import render_friedman, render_verdicts
+    from acokit.experiments.rendering import render_friedman
     from acokit.experiments.stats import posthoc
     from acokit.figures import comparison
 
@@ -120,7 +121,7 @@ def numbers(store: Path) -> dict[str, str]:
     nemenyi = rank_test(matrix, "nemenyi", ALPHA)
     dunn = rank_test(matrix, "bonferroni-dunn", ALPHA)
     ranks = nemenyi.ranks.sort_values()
-    effects = ablation_verdicts(runs).set_index("term")["effect"]
+    effects = verdicts(runs, PFACO).set_index("term")["effect"]
     mains = effects[[t for t in effects.index if " x " not in t]].sort_values()
     pair = effects[[t for t in effects.index if " x " in t]].idxmax()
     out = {
@@ -136,7 +137,7 @@ def numbers(store: Path) -> dict[str, str]:
         "example_unpaired_p": f"{example['p (Mann-Whitney, paper)']:.3f}",
         "example_paired_p": _p(example["p (Wilcoxon, Holm)"]),
         "friedman": render_friedman(friedman_summary(runs)).split("\n", 2)[2].strip(),
-        "verdicts": render_verdicts(ablation_verdicts(runs)).split("\n", 2)[2].strip(),
+        "verdicts": render_verdicts(runs, PFACO).split("\n", 2)[2].strip(),
         "holm_groups": _holm_groups(ranks, holm, names),
         "nemenyi_cd": f"{nemenyi.cd:.3f}",
         "k": str(len(ranks)),

@@ -20,6 +20,7 @@ import functools
 import importlib.metadata
 import sys
 import threading
+from collections.abc import Mapping
 from typing import Any
 
 import attrs
@@ -144,13 +145,7 @@ class Registry:
         Raises:
             PluginError: no plugin of that name (the message lists the installed ones).
         """
-        try:
-            return self.plugins[name].cls
-        except KeyError:
-            raise PluginError(
-                f"unknown plugin '{name}'; installed plugins: {', '.join(sorted(self.plugins))}"
-                + self._refusal_notes(name)
-            ) from None
+        return self._lookup(self.plugins, name, "plugin", "installed plugins", PluginError).cls
 
     def get_variant(self, name: str) -> Variant:
         """The variant registered as ``name``.
@@ -164,18 +159,16 @@ class Registry:
         Raises:
             ConfigError: no variant of that name (the message lists the known ones).
         """
-        try:
-            return self.variants[name]
-        except KeyError:
-            raise ConfigError(
-                f"unknown variant '{name}'; known variants: {', '.join(sorted(self.variants))}"
-                + self._refusal_notes(name)
-            ) from None
+        return self._lookup(self.variants, name, "variant", "known variants", ConfigError)
 
-    def _refusal_notes(self, name: str) -> str:
-        """The refused packages that may have held ``name``, for an unknown name's error."""
-        notes = [r.note() for r in self.refused if r.concerns(name)]
-        return "".join(f" {n}" for n in notes)
+    def _lookup(self, table: dict[str, Any], name: str, what: str, listed: str,
+                error: type[Exception]) -> Any:  # fmt: skip
+        """``table[name]``, or ``error`` naming the unknown name, the names there are and the
+        refused packages that may have held it."""
+        if name in table:
+            return table[name]
+        notes = "".join(f" {r.note()}" for r in self.refused if r.concerns(name))
+        raise error(f"unknown {what} '{name}'; {listed}: {', '.join(sorted(table))}{notes}")
 
     def copy(self) -> Registry:
         """A registry with the same plugins and variants, to extend without touching this one
@@ -192,8 +185,8 @@ class Registry:
 
     def __reduce_ex__(self, protocol: Any) -> Any:
         """The catalogue is sent to another process as a call of that process's own
-        `catalogue` (its plugin classes would travel by name anyway): pickled whole, it made
-        each experiment task 13 KB and half a millisecond to send. Other registries (a
+        `catalogue` (its plugin classes would travel by name anyway): pickled whole, every
+        plugin and variant would travel with each experiment task. Other registries (a
         test's copy) are pickled whole.
 
         Args:
@@ -237,7 +230,7 @@ def _manager() -> pluggy.PluginManager:
 
 
 @functools.cache
-def _distributions() -> dict[str, list[str]]:
+def _distributions() -> Mapping[str, list[str]]:
     return importlib.metadata.packages_distributions()  # scans every installed file: once
 
 
@@ -257,10 +250,9 @@ def _one_line(exc: BaseException) -> str:
 
 def _package(ep: importlib.metadata.EntryPoint) -> str:
     dist = ep.dist
-    name = dist.metadata["Name"] if dist is not None else None
-    if not name:
+    if dist is None or not dist.metadata["Name"]:
         return f"entry point '{ep.name} = {ep.value}'"
-    return f"{name} {dist.version}"
+    return f"{dist.metadata['Name']} {dist.version}"
 
 
 def _entry_points() -> list[importlib.metadata.EntryPoint]:
@@ -321,7 +313,8 @@ def catalogue() -> Registry:
         raise PluginError("acokit.catalogue() was called while the catalogue was loading")
     _loading.active = True
     try:
-        registry, owners = Registry(), {}
+        registry = Registry()
+        owners: dict[tuple[str, str], str] = {}
         for ep in _entry_points():
             refusal = _add_package(registry, ep, owners)
             if refusal is not None:

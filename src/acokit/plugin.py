@@ -60,6 +60,9 @@ class Plugin:
     problems: ClassVar[frozenset[str] | None] = None
     summary: ClassVar[str] = ""
     source: ClassVar[str] = ""
+    #: Set by attrs on each plugin class (a plugin is an attrs class: its fields are its
+    #: parameters); declared here for the type checker.
+    __attrs_attrs__: ClassVar[tuple[attrs.Attribute, ...]]
 
     @classmethod
     def parameter_names(cls) -> list[str]:
@@ -68,7 +71,8 @@ class Plugin:
         Returns:
             The names.
         """
-        return list(_init_fields(cls))
+        # mypy takes a class's __hash__ for its instances' (unbound): a class is hashable
+        return list(_init_fields(cls))  # type: ignore[arg-type]
 
     @classmethod
     def defaults(cls) -> dict[str, Any]:

@@ -107,7 +107,7 @@ class Result:
             Plain values by field name; non-finite numbers become None.
         """
 
-        def clean(x: float) -> float | None:
+        def clean(x: float | None) -> float | None:
             return None if x is None or not math.isfinite(x) else float(x)
 
         metres = {} if self.resolution is None else {
@@ -269,9 +269,14 @@ def run(
     )
 
 
+def is_seconds(value: Any) -> bool:
+    """Whether ``value`` is a number of seconds: an int or a float, > 0 and finite (a bool,
+    which Python counts as an int, is not)."""
+    return not isinstance(value, bool) and isinstance(value, int | float) and 0 < value < math.inf
+
+
 def _check_budgets(cpu_s: Any, evaluations: Any, ant_steps: Any) -> None:
-    if cpu_s is not None and (isinstance(cpu_s, bool) or not isinstance(cpu_s, int | float)
-                              or not 0 < cpu_s < math.inf):  # fmt: skip
+    if cpu_s is not None and not is_seconds(cpu_s):
         raise ConfigError(f"'cpu_s' must be a number of CPU seconds > 0: {cpu_s!r}")
     for name, value in (("evaluations", evaluations), ("ant_steps", ant_steps)):
         if value is not None and (isinstance(value, bool) or
@@ -422,7 +427,9 @@ def _place(grid: Grid, start: Any, goal: Any, units: str, inflate: float,
     radius = inflate
     if units == "m":
         start, goal = grid.to_cell(start, "start"), grid.to_cell(goal, "goal")
-        radius = inflate / grid.frame.resolution
+        frame = grid.frame
+        assert frame is not None  # to_cell refuses a grid without one
+        radius = inflate / frame.resolution
     if radius != 0 or unknown is not None:
         grid = grid.for_robot(radius, unknown or "blocked")
     return grid, start, goal

@@ -27,6 +27,13 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
                           f"{exc.reason}") from None  # fmt: skip
 
 
+def read_named_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """`read_toml`, with the key ``name`` set to the file's stem where the file gives none."""
+    data = read_toml(path, what)
+    data.setdefault("name", Path(path).stem)
+    return data
+
+
 def _list(data: Mapping[str, Any], key: str) -> list[Any]:
     value = data.get(key, [])
     if not isinstance(value, list):

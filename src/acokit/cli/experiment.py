@@ -8,7 +8,10 @@ import time
 
 import click
 
+from acokit.catalogue import catalogue
 from acokit.cli.args import path_inputs
+from acokit.cli.plot import _figure_file
+from acokit.outputs import check_folder, check_output, write_output
 
 FORMATS = ("markdown", "latex", "csv")
 
@@ -50,17 +53,18 @@ def _execution_options(func):
 
 def _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=False,
                    claims_note="") -> None:  # fmt: skip
-    from acokit.experiments import full_report, run_experiment
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
+    from acokit.experiments import report, run_experiment
 
     store = store or f"{spec.name}.sqlite"
     t0 = time.perf_counter()
-    new = []
+    new: list[dict] = []
     runs = run_experiment(spec, store=store, workers=workers, scheduler=scheduler,
                           local_dask=local_dask, progress=not quiet,
                           on_result=new.append)  # fmt: skip
     wall = time.perf_counter() - t0
-    click.echo(full_report(runs, None, fmt, spec.layout, paper=paper, ablation=spec.ablation,
-                           claims=spec.claims, claims_note=claims_note), nl=False)  # fmt: skip
+    click.echo(report(runs, None, fmt, spec.layout, paper=paper, ablation=spec.ablation,
+                      claims=spec.claims, claims_note=claims_note), nl=False)  # fmt: skip
     if not quiet:
         click.echo(f"acokit: {len(runs)} runs in {store} ({len(new)} new, "
                    f"{len(runs) - len(new)} already done); {wall:.1f} s", err=True)  # fmt: skip
@@ -80,6 +84,7 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
     Each finished run is committed to the store at once; run the same command again after an
     interruption and only the missing runs are done.
     """
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import ExperimentSpec
 
     spec = ExperimentSpec.from_toml(spec_file)
@@ -112,8 +117,8 @@ def table_cmd(results, store, fmt, layout, output, paper, verdicts, only_claims)
 
     SPEC_OR_STORE is a store, or an experiment spec (TOML) whose store is read: its claims
     are then the spec file's, so claims added after the runs get verdicts without a rerun."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import results_table
-    from acokit.outputs import check_output, write_output
 
     claims, source = None, results
     if results.endswith(".toml"):
@@ -134,6 +139,7 @@ def table_cmd(results, store, fmt, layout, output, paper, verdicts, only_claims)
 def _spec_store(spec_file: str, store: str | None):
     """The claims of a spec file and the path of its store, refused when the store holds
     another spec's runs (claims do not change a spec's hash: adding them keeps the store)."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import ExperimentSpec, Store
     from acokit.experiments.runner import load_datasets, spec_hash
     from acokit.experiments.store import StoreError
@@ -157,9 +163,9 @@ def runs_cmd(results, output):
     ``history_best`` are JSON lists, null where no path was known yet)."""
     import json
 
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import load_results
     from acokit.experiments.store import _jsonable
-    from acokit.outputs import check_output, write_output
 
     if output:
         check_output(output, [results])
@@ -183,9 +189,9 @@ def ioh_cmd(results, output):
     iohinspector's DataManager.add_folder, or zip it for IOHanalyzer. One function per
     dataset; f(x) is the best-so-far gap to the optimum, minimised; evaluations are ant
     walks."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import load_results
     from acokit.experiments.anytime import write_ioh
-    from acokit.outputs import check_folder
 
     check_folder(output)
     files = write_ioh(load_results(results), output, inputs=[results])
@@ -195,6 +201,7 @@ def ioh_cmd(results, output):
 @experiment.command("datasets")
 def datasets_cmd():
     """List the built-in datasets."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import builtin_datasets, load_dataset
 
     for name, path in builtin_datasets().items():
@@ -244,6 +251,7 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
                repetitions, crn):  # fmt: skip
     """Table I: 3 datasets x 100 instances x {AS, EAS, MMAS, NCAACO, IHMACO, PFACO} x
     {15-10, 30-20}, with the A* row, then the paper's claims about it and their verdicts."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import table1
     from acokit.experiments.presets import RECONSTRUCTED
 
@@ -267,6 +275,7 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
 
     Instance 1 is acokit's reconstruction of the paper's map from its text (the map is not
     published): its optimum is 16.83, where the paper's A* reports 19.657."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments import table2
     from acokit.experiments.presets import RECONSTRUCTED
 
@@ -279,7 +288,6 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
 
 
 def _plot_file(ctx, param, value):
-    from acokit.cli.plot import _figure_file
 
     return None if value is None else _figure_file(ctx, param, value)
 
@@ -341,11 +349,10 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
                        time_limit, 0 if seed is None else seed, plot, repetitions, workers,
                        scheduler, local_dask, quiet)  # fmt: skip
         return
-    from acokit.experiments import ablation
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
+    from acokit.experiments import Budget, ablation
 
     factorial = {} if base is None else {"ablation": {"base": base, "factors": list(factors)}}
-    from acokit.experiments import Budget
-
     spec = ablation(time_limit=time_limit, datasets=list(datasets),
                     budgets=[Budget.from_label(b) for b in budgets],
                     repetitions=repetitions, limit=limit, common_random_numbers=crn, **factorial,
@@ -355,6 +362,7 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
             or crn:  # fmt: skip
         import attrs
 
+        # pandas and scipy load here, when the command runs: not at every `acokit` start
         from acokit.experiments.runner import load_datasets, spec_hash
 
         spec = attrs.evolve(spec, name=f"ablation-{spec_hash(spec, load_datasets(spec))[:8]}")
@@ -363,9 +371,8 @@ def ablate(store, workers, scheduler, local_dask, quiet, fmt, limit, time_limit,
 
 def _ablation_path(source, target, datasets, budgets, limit, time_limit, seed, plot, repetitions,
                    workers, scheduler, local_dask, quiet) -> None:  # fmt: skip
-    from acokit.catalogue import catalogue
+    # optuna, pandas, scipy, matplotlib load here, when the command runs: not at every start
     from acokit.figures.style import save
-    from acokit.outputs import check_output
     from acokit.tune import ablation_path
     from acokit.tune.ablation import path_figure, path_markdown
     from acokit.tune.instances import budget_of, load_instances

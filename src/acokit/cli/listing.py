@@ -65,8 +65,8 @@ def complete_plugin(ctx: click.Context, param: click.Parameter, incomplete: str)
 
 def _variant_problems(reg: Registry, names: Iterable[str]) -> list[str] | None:
     """Problem kinds every plugin of the variant works on (None: any problem)."""
-    kinds = [reg.plugin_class(n).problems for n in names]
-    kinds = [set(k) for k in kinds if k is not None]
+    declared = [reg.plugin_class(n).problems for n in names]
+    kinds = [set(k) for k in declared if k is not None]
     return sorted(set.intersection(*kinds)) if kinds else None
 
 
@@ -111,8 +111,10 @@ def variants(verbose, as_json):
 
 
 def _default(field: attrs.Attribute) -> Any:
-    if isinstance(field.default, attrs.Factory) and not field.default.takes_self:
-        return field.default.factory()
+    """A field's default value; of an ``attrs.Factory`` (not taking self), the value it makes."""
+    factory = getattr(field.default, "factory", None)
+    if callable(factory) and not getattr(field.default, "takes_self", True):
+        return factory()
     return field.default
 
 

@@ -26,6 +26,7 @@ from acokit.cli.listing import complete_variant
 from acokit.errors import ConfigError
 from acokit.limits import MAX_ITERATIONS, read_file
 from acokit.outputs import check_output
+from acokit.paper import PAPER_VARIANTS
 from acokit.progress import IterationProgress
 from acokit.tsp import DEFAULT_VARIANT, TSPProblem, solve_tsp
 
@@ -65,6 +66,7 @@ def _budget(func: Callable) -> Callable:
 
 def _figure_file(ctx, param, value: str) -> str:
     """Click callback: refuse an unknown figure format before any solve starts."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures.style import FORMATS
 
     if value.rpartition(".")[2].lower() not in FORMATS or "." not in value:
@@ -78,6 +80,7 @@ def _size(default: str) -> Callable[[Callable], Callable]:
     """--size: a journal width preset (or a width in inches)."""
 
     def parse(ctx, param, value: str) -> str | float:
+        # matplotlib loads here, when the command runs: not at every `acokit` start
         from acokit.figures.style import SIZES
 
         if value in SIZES:
@@ -99,9 +102,17 @@ def _size(default: str) -> Callable[[Callable], Callable]:
 
 def _title(ctx, param, value: str | None) -> str | None:
     """Click callback: a title matplotlib cannot draw is refused before any solve starts."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures.style import check_mathtext
 
     return check_mathtext(value, "--title")
+
+
+def _variants_option(what: str) -> Callable[[Callable], Callable]:
+    """--variant, repeatable, each a name or names joined by commas."""
+    return click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
+                        shell_complete=complete_variant,
+                        help=f"{what} (default: the paper's six that are installed).")
 
 
 def _title_option(func: Callable, text: str = "Figure title, e.g. the map and budget "
@@ -143,6 +154,7 @@ def _cmap(ctx, param, value: str) -> str:
     if value in mpl.colormaps:
         return value
     close = difflib.get_close_matches(value, list(mpl.colormaps), n=3)
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures.style import UNIFORM_CMAPS
 
     hint = f"did you mean {', '.join(close)}?" if close else \
@@ -200,6 +212,7 @@ def _from_results(path: str, figure: Callable[..., Any], **options: Any) -> Any:
 
 
 def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import style
 
     path = style.save(fig, output, dpi=dpi,
@@ -210,8 +223,6 @@ def _write(fig: Any, output: str, quiet: bool, dpi: int = 300) -> None:
 
 def _variants(names: tuple[str, ...]) -> list[str]:
     """The names given (comma lists allowed), or the paper's Fig. 2 variants installed."""
-    from acokit.paper import PAPER_VARIANTS
-
     out = [n for item in names for n in item.split(",") if n]
     if out:
         return out
@@ -234,6 +245,7 @@ def plot() -> None:
 def map_(map_file, start, goal, title, size, output, quiet, dpi):
     """The map: obstacles dark and hatched, free cells white, the cell grid, and the start
     and goal when given: the paper's Fig. 1 (an example map of the dataset)."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import maps
 
     fig = maps.map_figure(acokit.read_map(map_file), start, goal, title=title, size=size)
@@ -252,6 +264,7 @@ def map_(map_file, start, goal, title, size, output, quiet, dpi):
 def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, size, output,
          quiet, dpi):  # fmt: skip
     """The map with the best path of one run, start and goal marked."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import maps
 
     if walks_of is not None and walks_of > iterations:
@@ -273,9 +286,7 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
 @plot.command(short_help="Paths and final pheromone of variants (Fig. 2).")
 @_instance
 @_budget
-@click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
-              shell_complete=complete_variant,
-              help="Variants side by side (default: the paper's six that are installed).")
+@_variants_option("Variants side by side")
 @click.option("--reduce", default="max", show_default=True,
               type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
 @click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
@@ -294,6 +305,7 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
               direction, normalise, colorbar, cmap, size, title, output, quiet, dpi):  # fmt: skip
     """Paths (top) and final pheromone heat maps (bottom) of several variants: the paper's
     Fig. 2."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import pheromone
 
     grid = acokit.read_map(map_file)
@@ -310,9 +322,7 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
 @plot.command(short_help="Length per iteration over runs (Fig. 4).")
 @_instance
 @_budget
-@click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
-              shell_complete=complete_variant,
-              help="Variants to compare (default: the paper's six that are installed).")
+@_variants_option("Variants to compare")
 @click.option("--repetitions", "-r", default=10, show_default=True, type=click.IntRange(min=1),
               help="Runs per variant, seeds seed..seed+r-1.")
 @click.option("--spread", default="minmax", show_default=True,
@@ -325,6 +335,7 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
                 repetitions, spread, size, title, output, quiet, dpi):  # fmt: skip
     """Best-so-far and mean path length per iteration, mean and band over runs, with the
     optimum: the paper's Fig. 4."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import convergence
 
     grid = acokit.read_map(map_file)
@@ -351,6 +362,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
     """A TSP instance's best tour (TSPLIB .tsp file), optionally over the optimal one."""
     from pathlib import Path
 
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import tour
     problem = TSPProblem(tsp_file)
     progress = _progress(quiet)
@@ -381,6 +393,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
 def history(results, budget, instance, spread, relative, title, size, output, quiet, dpi):
     """Best-so-far length (or gap) per iteration of each variant, from RESULTS (an experiment
     store or CSV with a history_best column): mean and spread over its runs."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import convergence
 
     fig = _from_results(results, convergence.convergence_figure, spread=spread, title=title,
@@ -405,6 +418,7 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, cmap, si
           quiet, dpi):  # fmt: skip
     """Initial pheromone of each strategy, normalised to [0, 1]: the paper's Fig. 3, panels
     (a)-(f) in its order, reconstructed strategies marked (approx.)."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import pheromone
 
     names = [n for item in strategies for n in item.split(",") if n] or None
@@ -415,7 +429,7 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, cmap, si
     _write(fig, output, quiet, dpi)
 
 
-@plot.command(short_help="PFACO components on/off vs gap and time.")
+@plot.command(short_help="Ablation factors on/off vs gap and time.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @functools.partial(_title_option, text="Figure title.")
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
@@ -426,17 +440,35 @@ def init_(map_file, start, goal, corner, strategies, reduce, direction, cmap, si
 @_size("page")
 @_output_options
 def ablation(results, title, budget, dataset, confidence, size, output, quiet, dpi):
-    """PFACO components on/off vs mean gap and time with t confidence intervals, from
-    RESULTS (CSV or an experiment store); the title names dataset, budget and n."""
+    """Each factor on/off vs mean gap and time with t confidence intervals, from RESULTS (CSV
+    or an experiment store); the title names dataset, budget and n. The factors are those of
+    the store's factorial ablation (`acokit ablate --factor`, a spec's [ablation]), else
+    PFACO's components (ADPI, PSPRS, LTOS)."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import ablation
 
     fig = _from_results(results, ablation.ablation_figure, title=title, budget=budget,
-                        dataset=dataset, confidence=confidence, size=size)
+                        dataset=dataset, confidence=confidence, size=size,
+                        design=_ablation_design(results))  # fmt: skip
     _write(fig, output, quiet, dpi)
+
+
+def _ablation_design(path: str) -> Any:
+    """The factors on in each cell of the factorial ablation that a store's spec records
+    (variant labels x factors); None for a CSV file or a store of no recorded factors."""
+    if Path(path).suffix.lower() == ".csv":
+        return None
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
+    from acokit.experiments import Ablation, Store
+
+    with Store.read(path) as store:
+        factors = store.spec().get("ablation")
+    return None if factors is None else Ablation.of(factors).design()
 
 
 def _targets(ctx, param, value: str) -> tuple[float, ...]:
     """Click callback: ``"0.1,0.05,0"`` -> target gaps (fractions of the optimum)."""
+    # pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.experiments.anytime import check_targets
 
     try:
@@ -472,6 +504,7 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
     correction (--method holm), or whose mean ranks are less than Nemenyi's critical
     difference apart (nemenyi, CD bar drawn); bonferroni-dunn draws the interval control
     +/- CD."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import comparison
 
     if control is not None and method != "bonferroni-dunn":
@@ -499,6 +532,7 @@ def ecdf(results, targets, dataset, budget, x, title, size, output, quiet, dpi):
     pairs reached per iteration (or evaluation, or CPU second: --over), and the expected
     running time per target in the same unit. Over iterations a larger colony is charged no
     more per iteration than a smaller one; --over evaluations or cpu compares them fairly."""
+    # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import comparison
 
     fig = _from_results(results, comparison.ecdf_figure, targets=targets, dataset=dataset,

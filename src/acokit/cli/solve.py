@@ -173,10 +173,11 @@ def _length(r: acokit.Result) -> str:
 def _gap(r: acokit.Result) -> str:
     if r.gap is None:
         return ""
-    if r.resolution is None:
+    length_m, optimum_m = r.length_m, r.optimum_m
+    if length_m is None or optimum_m is None:  # no resolution: in cells
         return f", optimum {r.optimum:.3f} (gap {100 * r.gap:+.2f}%)"
-    extra = r.length_m - r.optimum_m
-    return f", optimum {r.optimum_m:.3f} m (gap {100 * r.gap:+.2f}%, {extra:+.3f} m)"
+    extra = length_m - optimum_m
+    return f", optimum {optimum_m:.3f} m (gap {100 * r.gap:+.2f}%, {extra:+.3f} m)"
 
 
 COMMANDS = [solve]

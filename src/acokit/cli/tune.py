@@ -46,6 +46,7 @@ def run_cmd(spec, store, best, workers, scheduler, local_dask, quiet):
     """Run (or resume) the tune of SPEC.toml; print its best trials and the test-set
     comparison, and write the best configuration as a variant TOML. As many trials race at
     once as there are workers."""
+    # optuna, pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.tune import TuneSpec, trials_table, tune
 
     parsed = TuneSpec.from_toml(spec)
@@ -72,6 +73,7 @@ def run_cmd(spec, store, best, workers, scheduler, local_dask, quiet):
 def table_cmd(store, top):
     """The tune in FILE: trials complete, pruned and failed, runs, time, its best trials with
     their configurations, and the test-set comparison."""
+    # optuna, pandas and scipy load here, when the command runs: not at every `acokit` start
     from acokit.tune import load_study, trials_table
 
     click.echo(trials_table(load_study(store), top), nl=False)

@@ -24,9 +24,8 @@ from acokit.experiments.claims import (
     verdicts,
 )
 from acokit.experiments.datasets import Dataset, Instance, builtin_datasets, load_dataset
-from acokit.experiments.factorial import PFACO, Ablation, Factor, render_verdicts
+from acokit.experiments.factorial import PFACO, Ablation, Factor
 from acokit.experiments.metrics import (
-    ablation_verdicts,
     friedman_summary,
     instance_matrix,
     summarize,
@@ -108,44 +107,15 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
         return render_claims(claims_frame(runs, claims, ref), fmt, note)
     # a store written before ablations were generic is the PFACO one
     design = (Ablation.of(factors) if factors is not None else PFACO) if ablation else None
-    return full_report(runs, ref, fmt, layout or spec.get("layout", "metrics"), paper, design,
-                       claims, note)  # fmt: skip
-
-
-def full_report(runs, reference=None, fmt: str = "markdown", layout: str = "metrics",
-                paper: bool = False, ablation=None, claims=(), claims_note: str = "") -> str:  # fmt: skip
-    """[`report`][acokit.experiments.metrics.report], with the factorial verdicts of
-    ``ablation`` (an [`Ablation`][acokit.experiments.factorial.Ablation], or None) before the
-    claims.
-
-    Args:
-        runs: one row per run (a store's runs).
-        reference: the reference rows (default: ``runs.attrs["reference"]``).
-        fmt: ``"markdown"``, ``"latex"`` or ``"csv"``.
-        layout: ``"metrics"`` or ``"repetitions"``.
-        paper: add the paper's unpaired p-value.
-        ablation: the factors whose verdicts to add, or None.
-        claims: the claims to judge.
-        claims_note: a line under the claims' verdicts.
-
-    Returns:
-        The text.
-    """
-    parts = [report(runs, reference, fmt, layout, paper)]
-    if fmt == "csv":
-        return parts[0]
-    if ablation is not None and layout != "repetitions":
-        parts.append(render_verdicts(runs, ablation, fmt))
-    if claims:
-        parts.append(render_claims(claims_frame(runs, claims, reference), fmt, claims_note))
-    return "\n".join(parts)
+    return report(runs, ref, fmt, layout or spec.get("layout", "metrics"), paper, design, claims,
+                  note)  # fmt: skip
 
 
 __all__ = [
     "PFACO", "RUN_COLUMNS", "Ablation", "Budget", "Claim", "Dataset", "Factor", "DatasetRef", "ExperimentSpec", "Instance",
     "RunTask", "Store", "StoreError", "VariantRef", "Verdict", "ablation", "ablation_variants",
-    "ablation_verdicts", "builtin_datasets", "claims_frame", "execute", "expand",
-    "friedman_summary", "full_report", "instance_matrix", "load_dataset", "load_results", "render",
+    "builtin_datasets", "claims_frame", "execute", "expand",
+    "friedman_summary", "instance_matrix", "load_dataset", "load_results", "render",
     "render_claims", "report", "results_table", "run_experiment", "run_seed", "summarize",
     "summarize_repetitions", "table1", "table2", "verdict", "verdicts",
 ]

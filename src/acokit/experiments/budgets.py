@@ -1,10 +1,9 @@
 """Run budgets and the plain values beneath the experiment spec, its runner and its tables:
-a module that imports nothing of acokit's above the limits, so every layer of the experiments
-package can use them without reaching up."""
+a module that imports no other module of the experiments package, so each of them can use it
+without reaching up."""
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -14,6 +13,7 @@ import numpy as np
 
 from acokit.errors import ConfigError
 from acokit.limits import MAX_ITERATIONS
+from acokit.solving import is_seconds
 
 _BUDGET = re.compile(r"^\s*(\d+)\s*-\s*(\d+)\s*$")
 #: The start and goal columns of a TSP run (a tour has neither).
@@ -156,13 +156,13 @@ class Budget:
                 f"{', '.join(BUDGET_KEYS[1:])} (e.g. {{ ants = 30, evaluations = 600 }}): "
                 f"{dict(value)!r}"
             )
-        fields = {}
+        fields: dict[str, Any] = {}
         for key in BUDGET_KEYS:
             v = value.get(key)
             if v is None:
                 continue
             if key == "cpu_s":
-                if isinstance(v, bool) or not isinstance(v, int | float) or not 0 < v < math.inf:
+                if not is_seconds(v):
                     raise ConfigError(f"{where}: 'cpu_s' must be a number of CPU seconds > 0: "
                                       f"{v!r}")  # fmt: skip
                 v = float(v)

@@ -62,9 +62,12 @@ from acokit.experiments.metrics import (
     _budget_size,
     _config,
     common_random_numbers,
+    is_reference,
     pairing_keys,
+    reference_label,
 )
 from acokit.experiments.rendering import FORMATS, _fmt, _small_table
+from acokit.experiments.store import Store
 
 CONFIRMED, REFUTED = "confirmed", "refuted"
 NOT_SIGNIFICANT, NOT_TESTABLE = "not significant", "not testable here"
@@ -98,8 +101,9 @@ class Claim:
         measure: one of `MEASURES` (default ``AveragePath``; ``fastest`` means ``Time(s)``,
             ``lowest-sd`` ``SD-P``, the success relations ``SuccessRate(%)``).
         against: the other configurations (``beats``: required; ``best``, ``not-worse``:
-            default every other configuration of the dataset). ``A*`` is the exact planner
-            (``AveragePath``, ``Turning``, ``Time(s)``).
+            default every other configuration of the dataset). ``A*`` or ``optimum`` is the
+            reference row, on either kind of dataset: A*'s paths on a grid, the published
+            optimum of a TSP instance (``AveragePath``, ``Turning``, ``Time(s)``).
         dataset: one dataset, or None for every dataset of the runs.
         budget: the budget of the names without one (``who``, ``against``).
         value: the success rate in percent of the success relations.
@@ -290,7 +294,7 @@ def _check_names(claim: Claim, pairs: list[tuple[str, str]], datasets: list[str]
                           f"{', '.join(dict.fromkeys(b for _, b in pairs))}")  # fmt: skip
     names = _names(pairs, claim)
     for name in (claim.who, *claim.against):
-        if name != "A*" and _resolve(names, name) is None:
+        if not is_reference(name) and _resolve(names, name) is None:
             raise ConfigError(f"experiment spec key '{where}': unknown configuration {name!r}; "
                               f"configurations: {', '.join(sorted(set(names)))}")  # fmt: skip
 
@@ -327,8 +331,6 @@ def _resolve(names: dict[str, tuple], name: str) -> tuple | None:
 
 def _source(source: Any, reference: pd.DataFrame | None) -> tuple[pd.DataFrame, pd.DataFrame]:
     if isinstance(source, str | Path):
-        from acokit.experiments.store import Store
-
         with Store.read(source) as store:
             runs, reference = store.frame(), store.references()
     else:
@@ -435,22 +437,23 @@ class _Context:
 
     def _label(self, config: tuple[str, str | None]) -> str:
         v, b = config
-        return "A*" if v == "A*" else DISPLAY.get(v, v) if b is None else _config(v, b)
+        return v if is_reference(v) else DISPLAY.get(v, v) if b is None else _config(v, b)
 
     def _opponents(self, claim: Claim, names: dict, pairs: list, who: tuple, ds: str):
         if claim.against:
             out = []
             for name in claim.against:
-                if name == "A*":
+                if is_reference(name):
+                    label = reference_label(self.runs[self.runs["dataset"] == ds])
                     if claim.measure not in ("AveragePath", "Turning", "Time(s)"):
-                        return f"A* has no {claim.measure}"
+                        return f"{label} has no {claim.measure}"
                     if not len(self.reference) or not (self.reference["dataset"] == ds).any():
-                        return f"no A* rows for {ds} in these runs"
-                    out.append(("A*", ""))
-                elif _resolve(names, name) is None:
+                        return f"no {label} rows for {ds} in these runs"
+                    out.append((label, ""))
+                elif (found := _resolve(names, name)) is None:
                     return f"no runs of {name} on {ds}"
                 else:
-                    out.append(_resolve(names, name))
+                    out.append(found)
             return out
         if claim.measure == "PathImprove(%)":
             variants = dict.fromkeys(v for v, _ in pairs)
@@ -477,7 +480,7 @@ class _Context:
         if column not in gx.columns or self._cost(x, column, sign).isna().all():
             return _untested(f"{measure} not recorded in these runs (a store made before "
                              f"acokit recorded {column})")  # fmt: skip
-        if other[0] == "A*":
+        if is_reference(other[0]):
             return _paired(self._cost(x, column, sign, by_instance=True),
                            self._astar(ds, measure, sign), "instance")  # fmt: skip
         y = (ds, *other)
@@ -493,8 +496,8 @@ class _Context:
         return pd.Series(-sign * ref[column].to_numpy(float), index=ref["instance"].astype(str))
 
     def _spread(self, measure: str, ds: str, gx: pd.DataFrame, other: tuple) -> dict[str, Any]:
-        if other[0] == "A*":
-            return _untested("A* has no spread over repetitions")
+        if is_reference(other[0]):
+            return _untested(f"{other[0]} has no spread over repetitions")
         gy = self.groups[(ds, *other)]
         column = SPREADS[measure]
         n_inst, reps = self._facts((ds, gx["variant"].iloc[0], gx["budget"].iloc[0]))
@@ -549,6 +552,8 @@ class _Context:
     # ------------------------------------------------------------------ success rates
 
     def _success(self, claim: Claim, datasets: list[str]) -> Verdict:
+        target = claim.value
+        assert target is not None  # a success claim has a rate: Claim refuses one without
         rows = []
         for ds in datasets:
             pairs = [(v, b) for (d, v, b) in self.groups if d == ds]
@@ -557,14 +562,14 @@ class _Context:
                 return Verdict(NOT_TESTABLE, why=f"no runs of {claim.who} on {ds}", test="-")
             g = self.groups[(ds, *who)]
             k, n = int(g["success"].sum()), len(g)
-            p = float(sps.binomtest(k, n, claim.value / 100).pvalue)
+            p = float(sps.binomtest(k, n, target / 100).pvalue)
             rate = 100 * k / n
-            better = (1 if rate > claim.value else -1 if rate < claim.value else 0)
+            better = (1 if rate > target else -1 if rate < target else 0)
             if claim.relation == "success-at-most":
                 better = -better
-            rows.append({"dataset": ds, "other": f"{claim.value:g}%", "p": p,
+            rows.append({"dataset": ds, "other": f"{target:g}%", "p": p,
                          "effect": rate, "n": n, "note": "", "better": better,
-                         "test": f"exact binomial vs {claim.value:g}%",
+                         "test": f"exact binomial vs {target:g}%",
                          "effect_name": "rate %"})  # fmt: skip
         return _decide(claim, pd.DataFrame(rows))
 
@@ -603,6 +608,7 @@ def _paired(x: pd.Series, y: pd.Series, unit: str) -> dict[str, Any]:
     """Wilcoxon signed-rank of the per-key differences of two costs (stats.pvalue), and A12
     as ``who`` doing better: 1 - P(x costs more) (stats.a12 per key, mean over keys)."""
     test = f"Wilcoxon signed-rank, paired by {unit}"
+    d: np.ndarray | None
     if x.index.is_unique and x.index.equals(y.index) and len(x) >= stats.MIN_PAIRS:
         d, n, note = stats.differences(x, y), len(x), ""  # what stats._paired gives, sooner
     else:

@@ -35,6 +35,8 @@ from acokit.errors import ConfigError, MapError
 from acokit.grid import Grid, GridProblem, astar, read_map, read_scenarios
 from acokit.grid.mapfiles import Scenario
 from acokit.grid.rosmap import IMAGE_SUFFIXES, YAML_SUFFIXES
+from acokit.tsp.problem import TSPProblem
+from acokit.tsp.solve import known_optimum
 from acokit.tsp.tsplib import Instance as TSPInstance
 from acokit.tsp.tsplib import read_tsp
 
@@ -93,21 +95,43 @@ class Instance:
         and candidate lists take longer than a short run)."""
         if self.kind == "tsp":
             return _tsp_problem(self)
-        return GridProblem(self.grid, self.start, self.goal, corner=corner)
+        return GridProblem(*self.cells(), corner=corner)
+
+    def cells(self) -> tuple[Grid, tuple[int, int], tuple[int, int]]:
+        """A grid instance's map, start and goal.
+
+        Raises:
+            ValueError: a TSP instance (which has none).
+        """
+        if self.grid is None or self.start is None or self.goal is None:
+            raise ValueError(f"instance {self.id} is a {self.kind} instance: it has no map")
+        return self.grid, self.start, self.goal
+
+    def cities(self) -> TSPInstance:
+        """A TSP instance's TSPLIB cities.
+
+        Raises:
+            ValueError: a grid instance (which has none).
+        """
+        if self.tsp is None:
+            raise ValueError(f"instance {self.id} is a {self.kind} instance: it has no cities")
+        return self.tsp
 
     @property
     def size(self) -> int:
         """Cells of the map, or cities of the tour."""
-        return self.tsp.n if self.kind == "tsp" else int(self.grid.free.size)
+        return self.cities().n if self.kind == "tsp" else int(self.cells()[0].free.size)
 
     def fingerprint(self) -> bytes:
         """What makes two instances the same problem, wherever they were read from (the
         spec hashes take it)."""
         if self.kind == "tsp":
-            coords = np.ascontiguousarray(self.tsp.coords, dtype=np.float64)
-            return f"tsp|{self.tsp.edge_weight_type}|{coords.shape}|".encode() + coords.tobytes()
-        return (f"{self.id}|{self.start}|{self.goal}|".encode() + self.grid.free.tobytes()
-                + str(self.grid.free.shape).encode())  # fmt: skip
+            tsp = self.cities()
+            coords = np.ascontiguousarray(tsp.coords, dtype=np.float64)
+            return f"tsp|{tsp.edge_weight_type}|{coords.shape}|".encode() + coords.tobytes()
+        grid, start, goal = self.cells()
+        return (f"{self.id}|{start}|{goal}|".encode() + grid.free.tobytes()
+                + str(grid.free.shape).encode())  # fmt: skip
 
 
 #: TSP problems built in this process, by instance fingerprint (a worker receives a new copy
@@ -117,13 +141,11 @@ _TSP_PROBLEMS_KEPT = 32
 
 
 def _tsp_problem(instance: Instance) -> Any:
-    from acokit.tsp.problem import TSPProblem
-
     key = instance.fingerprint()
     if key not in _TSP_PROBLEMS:
         if len(_TSP_PROBLEMS) >= _TSP_PROBLEMS_KEPT:
             del _TSP_PROBLEMS[next(iter(_TSP_PROBLEMS))]  # the oldest
-        _TSP_PROBLEMS[key] = TSPProblem(instance.tsp)
+        _TSP_PROBLEMS[key] = TSPProblem(instance.cities())
     return _TSP_PROBLEMS[key]
 
 
@@ -480,9 +502,6 @@ def _check_scenario(scen: Path, sc: Scenario, grid: Grid) -> None:
 def _tsp_dataset(name: str, files: list[Path], limit: int | None, source: str) -> Dataset:
     """TSPLIB instances, each with its known optimum (a ``NAME.opt.tour`` or a
     ``bestSolutions.txt`` line beside it), or None."""
-    from acokit.tsp.problem import TSPProblem
-    from acokit.tsp.solve import known_optimum
-
     instances = []
     for file in files[:limit]:
         tsp = read_tsp(file)
@@ -504,7 +523,7 @@ def _random_dataset(name, maps, per_map, seed, limit, source) -> Dataset:
     grids = [read_map(p) for p in maps]
     rng = np.random.default_rng(seed)
     drawn = draw_instances(grids, per_map * len(grids), rng)
-    instances = []
+    instances: list[Instance] = []
     for index, start, goal, optimum in drawn[:limit]:
         base = grids[index].name
         instances.append(

@@ -36,8 +36,17 @@ import attrs
 import numpy as np
 import pandas as pd
 
+from acokit.catalogue import catalogue
 from acokit.errors import ConfigError
 from acokit.experiments import stats
+from acokit.experiments.metrics import (
+    PAIRED_P,
+    _budget_size,
+    common_random_numbers,
+    is_tour_runs,
+    pairing_keys,
+)
+from acokit.experiments.rendering import _fmt, _small_table
 
 #: A factor's name: it becomes part of variant labels and of the verdicts' terms.
 _NAME = re.compile(r"^[A-Za-z0-9_]+$")
@@ -146,8 +155,6 @@ class Ablation:
         Returns:
             One ``{name, base, remove?, add?}`` table per cell, as a spec's variants are.
         """
-        from acokit.catalogue import catalogue
-
         names = set((registry or catalogue()).get_variant(self.base).names())
         masks = sorted(itertools.product((True, False), repeat=len(self.factors)),
                        key=lambda m: sum(not x for x in m))  # fmt: skip
@@ -192,8 +199,6 @@ class Ablation:
         Returns:
             Variant labels x factors: True where the factor is on.
         """
-        from acokit.catalogue import catalogue
-
         names = set((registry or catalogue()).get_variant(self.base).names())
         masks = list(itertools.product((True, False), repeat=len(self.factors)))
         return pd.DataFrame([list(m) for m in masks], columns=[f.name for f in self.factors],
@@ -239,8 +244,6 @@ def verdicts(runs: pd.DataFrame, ablation: Ablation) -> pd.DataFrame:
     Returns:
         One row per (dataset, budget, term).
     """
-    from acokit.experiments.metrics import _budget_size, common_random_numbers, pairing_keys
-
     design, crn = ablation.design(), common_random_numbers(runs)
     rows = []
     for ds in dict.fromkeys(runs["dataset"]):
@@ -263,12 +266,9 @@ def verdicts(runs: pd.DataFrame, ablation: Ablation) -> pd.DataFrame:
 
 
 def _measure(d: pd.DataFrame) -> np.ndarray:
-    """Path length on a grid; on the TSP (no start cell: `NO_POINT`) the gap in %, failed
-    runs inf either way."""
-    from acokit.experiments.runner import NO_POINT
-
+    """Path length on a grid; on the TSP the gap in %, failed runs inf either way."""
     length = d["length"].to_numpy(float)
-    if not (d["start_x"] == NO_POINT[0]).all():
+    if not is_tour_runs(d):
         return length
     gap = 100 * (length / d["optimum"].to_numpy(float) - 1)
     return np.where(np.isfinite(length), gap, np.inf)
@@ -285,10 +285,6 @@ def render_verdicts(runs: pd.DataFrame, ablation: Ablation, fmt: str = "markdown
     Returns:
         The table, titled with its measure (path length or gap).
     """
-    from acokit.experiments.metrics import PAIRED_P
-    from acokit.experiments.rendering import _fmt, _small_table
-    from acokit.experiments.runner import NO_POINT
-
     shown = ["dataset", "budget", "term", "effect [95% CI]", "p (Wilcoxon, Holm)", "instances"]
 
     def cell(row, col):
@@ -300,7 +296,6 @@ def render_verdicts(runs: pd.DataFrame, ablation: Ablation, fmt: str = "markdown
             return row["note"] or _fmt(row[col], PAIRED_P)
         return str(row[col])
 
-    tsp = (runs["start_x"] == NO_POINT[0]).all()
-    unit = "path length" if not tsp else "gap to the optimum in %"
+    unit = "gap to the optimum in %" if is_tour_runs(runs) else "path length"
     return _small_table(verdicts(runs, ablation), shown, cell, fmt,
                         f"Ablation: main effects and two-way interactions ({unit})")

@@ -53,7 +53,7 @@ from scipy.stats import mannwhitneyu
 
 from acokit.errors import ConfigError
 from acokit.experiments import stats
-from acokit.paper import COMPONENTS, components_of
+from acokit.experiments.budgets import NO_POINT, Budget
 
 PAPER_P = "p (Mann-Whitney, paper)"
 PAIRED_P = "p (Wilcoxon, Holm)"
@@ -79,11 +79,28 @@ REP_BETTER = {"Mean": -1, "Best": -1, "Std.": -1, "Turning": -1, "Time(s)": -1,
 DISPLAY = {"as": "AS", "eas": "EAS", "asrank": "ASrank", "mmas": "MMAS", "acs": "ACS",
            "ncaaco": "NCAACO(approx)", "ihmaco": "IHMACO(RPS)", "bwas": "BWAS", "pfaco": "PFACO"}
 ALPHA = 0.05
+#: The label of a table's reference row, the optimum of each instance: found by A* on a grid,
+#: published for a TSP instance. A claim may name that row by either label.
+REFERENCE_LABELS = {"grid": "A*", "tsp": "optimum"}
 
 
-def _budget(label: str):
-    from acokit.experiments.spec import Budget  # the spec reads claims, which import this module
+def is_tour_runs(runs: pd.DataFrame) -> bool:
+    """Whether the runs are tours: no start cell (`NO_POINT`; a hand-made table of grid runs
+    may have no start column at all)."""
+    return "start_x" in runs.columns and bool((runs["start_x"] == NO_POINT[0]).all())
 
+
+def reference_label(runs: pd.DataFrame) -> str:
+    """The reference row's label for these runs (`REFERENCE_LABELS`)."""
+    return REFERENCE_LABELS["tsp" if is_tour_runs(runs) else "grid"]
+
+
+def is_reference(config: str) -> bool:
+    """Whether a configuration name is the reference row's (either label)."""
+    return config in REFERENCE_LABELS.values()
+
+
+def _budget(label: str) -> Budget | None:
     try:
         return Budget.from_label(label)
     except ConfigError:
@@ -209,18 +226,8 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
         all_rows = ([astar_row] if astar_row else []) + rows
         for row in all_rows:
             row.update(dict.fromkeys(PAIRED_DATA, math.nan), note="")
-        against = [row for row in all_rows if best is not None and row is not best]
-        # A* has one length per instance: against it, the best's per-instance medians
-        results = stats.compare_all([
-            (r["_by_instance"], best["_by_instance"]) if r["config"] == "A*" else
-            (r["_by_run"], best["_by_run"]) for r in against])  # fmt: skip
-        for row, result in zip(against, results, strict=True):
-            x, y = row["_lengths"], best["_lengths"]
-            if len(x) and len(y):
-                row[PAPER_P] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
-            _paired_cells(row, result)
-            row["_family"] = len(family)
-            family.append(row[PAIRED_P])
+        if best is not None:
+            _compare_with_best(best, [row for row in all_rows if row is not best], family)
         family += _unshown_pairs(rows, best)
         for row in all_rows:
             row.pop("_lengths", None)
@@ -235,6 +242,23 @@ def summarize(runs: pd.DataFrame, reference: pd.DataFrame | None = None,
         if "_family" in row:
             row[PAIRED_P] = float(adjusted[row.pop("_family")])
     return pd.DataFrame(out, columns=cols)
+
+
+def _compare_with_best(best: dict[str, Any], against: list[dict[str, Any]],
+                       family: list[float]) -> None:  # fmt: skip
+    """Each row's paired comparison with the best (and the paper's unpaired p), its raw
+    p-value added to ``family``."""
+    # the reference has one length per instance: against it, the best's per-instance medians
+    results = stats.compare_all([
+        (r["_by_instance"], best["_by_instance"]) if is_reference(r["config"]) else
+        (r["_by_run"], best["_by_run"]) for r in against])  # fmt: skip
+    for row, result in zip(against, results, strict=True):
+        x, y = row["_lengths"], best["_lengths"]
+        if len(x) and len(y):
+            row[PAPER_P] = float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+        _paired_cells(row, result)
+        row["_family"] = len(family)
+        family.append(row[PAIRED_P])
 
 
 def _unshown_pairs(rows: list[dict[str, Any]], best: dict[str, Any] | None) -> list[float]:
@@ -277,8 +301,9 @@ def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict
         times = turns = np.array([])
     if not len(lengths):
         return None
+    label = reference_label(d)
     return {
-        "dataset": ds, "config": "A*", "variant": "A*", "budget": "", "runs": len(lengths),
+        "dataset": ds, "config": label, "variant": label, "budget": "", "runs": len(lengths),
         "AveragePath": _mean(lengths), "Time(s)": _mean(times), "Turning": _mean(turns),
         "SD-P": _sd(lengths), "SD-T": _sd(times), "SuccessRate(%)": 100.0,
         "PathImprove(%)": math.nan, PAPER_P: math.nan, "Gap(%)": 0.0, "SD-rep": math.nan,
@@ -308,7 +333,8 @@ def summarize_repetitions(runs: pd.DataFrame, reference: pd.DataFrame | None = N
             ref = reference[(reference["dataset"] == ds) & reference["optimum"].notna()]
             if len(ref):
                 o = ref["optimum"].to_numpy(float)
-                out.append({"dataset": ds, "config": "A*", "variant": "A*", "budget": "",
+                label = reference_label(d)
+                out.append({"dataset": ds, "config": label, "variant": label, "budget": "",
                             "runs": len(o), "Mean": _mean(o), "Best": float(o.min()),
                             "Std.": float(np.std(o, ddof=1)) if len(o) > 1 else 0.0,
                             "Turning": _mean(ref["turns"].to_numpy(float)),
@@ -390,43 +416,5 @@ def friedman_summary(runs: pd.DataFrame) -> pd.DataFrame:
                      "chi2": r.chi2, "F (Iman-Davenport)": r.f, "df": f"{r.df[0]}, {r.df[1]}",
                      "p (Iman-Davenport)": r.p, "note": r.note})  # fmt: skip
     return pd.DataFrame(rows, columns=list(FRIEDMAN_COLUMNS))
-
-
-VERDICT_COLUMNS = ("dataset", "budget", "term", "effect", "CI low", "CI high",
-                   "p (Wilcoxon, Holm)", "instances", "note")  # fmt: skip
-
-
-def ablation_verdicts(runs: pd.DataFrame) -> pd.DataFrame:
-    """Main effects of ADPI, PSPRS, LTOS and their two-way interactions over the 2^3 on/off
-    design, per (dataset, budget), in path length (negative: the component shortens paths):
-    mean per-instance contrast, bootstrap 95% CI, Wilcoxon p Holm-corrected over the table.
-    Which components a variant has comes from
-    [`acokit.paper.components_of`][acokit.paper.components_of].
-
-    Args:
-        runs: one row per run (a store's runs).
-
-    Returns:
-        One row per (dataset, budget, term).
-    """
-    rows = []
-    for ds in dict.fromkeys(runs["dataset"]):
-        for budget in sorted(dict.fromkeys(runs["budget"]), key=_budget_size):
-            d = runs[(runs["dataset"] == ds) & (runs["budget"] == budget)]
-            if not len(d):
-                continue
-            d = d.assign(instance=d["instance"].astype(str))
-            m = d.groupby(["instance", "variant"], sort=False)["length"].median()
-            matrix = m.unstack("variant")[list(dict.fromkeys(d["variant"]))]
-            design = pd.DataFrame([components_of(str(v)) for v in matrix.columns],
-                                  index=matrix.columns)[list(COMPONENTS)]  # fmt: skip
-            for e in stats.factorial_effects(matrix, design):
-                rows.append({"dataset": ds, "budget": budget, "term": e.term,
-                             "effect": e.effect, "CI low": e.ci[0], "CI high": e.ci[1],
-                             "p (Wilcoxon, Holm)": e.p, "instances": e.instances,
-                             "note": e.note})  # fmt: skip
-    table = pd.DataFrame(rows, columns=list(VERDICT_COLUMNS))
-    table["p (Wilcoxon, Holm)"] = stats.holm(table["p (Wilcoxon, Holm)"].to_numpy(float))
-    return table
 
 

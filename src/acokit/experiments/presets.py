@@ -87,21 +87,18 @@ def table1(**overrides: Any) -> ExperimentSpec:
     """Table I: 3 datasets x 100 instances x 6 variants x budgets 15-10 and 30-20, one run each
     (``repetitions`` to run each instance more often), 120 s cut-off per run, with the paper's
     claims."""
-    data = {"name": "table1", "variants": list(TABLE1_VARIANTS),
-            "datasets": ["10x10", "15x15", "20x20"], "budgets": ["15-10", "30-20"],
-            "repetitions": 1, "seed": PRESET_SEED, "time_limit": 120.0,
-            "claims": list(TABLE1_CLAIMS)}  # fmt: skip
-    return ExperimentSpec.from_mapping({**data, **overrides})
+    return _paper_spec({"name": "table1", "variants": list(TABLE1_VARIANTS),
+                        "claims": list(TABLE1_CLAIMS)}, overrides)  # fmt: skip
 
 
 def table2(**overrides: Any) -> ExperimentSpec:
     """Table II: 10 repetitions of AS, EAS, MMAS, IHMACO and PFACO (30-20; the paper does not
     state the budget of this table), plus the A* row, on Instance 1 (acokit's reconstruction
     of the paper's map: optimum 16.83, the paper's A* 19.657)."""
-    data = {"name": "table2", "variants": list(TABLE2_VARIANTS), "datasets": ["instance1"],
-            "budgets": ["30-20"], "repetitions": 10, "seed": PRESET_SEED, "time_limit": 120.0,
-            "layout": "repetitions", "claims": list(TABLE2_CLAIMS)}  # fmt: skip
-    return ExperimentSpec.from_mapping({**data, **overrides})
+    return _paper_spec({"name": "table2", "variants": list(TABLE2_VARIANTS),
+                        "datasets": ["instance1"], "budgets": ["30-20"], "repetitions": 10,
+                        "layout": "repetitions", "claims": list(TABLE2_CLAIMS)},
+                       overrides)  # fmt: skip
 
 
 def ablation_variants() -> list[dict[str, Any]]:
@@ -116,10 +113,16 @@ def ablation_variants() -> list[dict[str, Any]]:
 def ablation(**overrides: Any) -> ExperimentSpec:
     """PFACO ablation: the 8 on/off compositions on the three paper datasets at 15-10 and
     30-20 (a generic [`Ablation`][acokit.experiments.factorial.Ablation]'s preset)."""
-    data = {"name": "ablation", "ablation": PFACO.to_dict(),
-            "datasets": ["10x10", "15x15", "20x20"], "budgets": ["15-10", "30-20"],
-            "repetitions": 1, "seed": PRESET_SEED, "time_limit": 120.0}  # fmt: skip
-    return ExperimentSpec.from_mapping({**data, **overrides})
+    return _paper_spec({"name": "ablation", "ablation": PFACO.to_dict()}, overrides)
+
+
+def _paper_spec(data: dict[str, Any], overrides: dict[str, Any]) -> ExperimentSpec:
+    """The spec of a preset: the paper's three datasets, budgets 15-10 and 30-20, one run per
+    instance, `PRESET_SEED` and a 120 s cut-off, unless ``data`` says otherwise, then the
+    user's ``overrides``."""
+    paper = {"datasets": ["10x10", "15x15", "20x20"], "budgets": ["15-10", "30-20"],
+             "repetitions": 1, "seed": PRESET_SEED, "time_limit": 120.0}  # fmt: skip
+    return ExperimentSpec.from_mapping({**paper, **data, **overrides})
 
 
 PRESETS = {"table1": table1, "table2": table2, "ablation": ablation}

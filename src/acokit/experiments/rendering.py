@@ -25,6 +25,7 @@ from acokit.experiments.metrics import (
     REP_BETTER,
     REP_COLUMNS,
     budget_caption,
+    is_reference,
 )
 
 FORMATS = ("markdown", "latex", "csv")
@@ -62,7 +63,7 @@ def _diff_text(table: pd.DataFrame, i: int) -> str:
 def _bold_cells(table: pd.DataFrame, cols, better) -> set[tuple[int, str]]:
     bold = set()
     for ds in dict.fromkeys(table["dataset"]):
-        idx = [i for i in table.index[table["dataset"] == ds] if table.at[i, "config"] != "A*"]
+        idx = [i for i in table.index[table["dataset"] == ds] if not is_reference(table.at[i, "config"])]
         for col in cols:
             if col not in better and col not in P_COLUMNS:
                 continue
@@ -111,7 +112,7 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
             columns = list(REP_COLUMNS)
     better = {**BETTER, **REP_BETTER}
     if fmt == "csv":
-        raw = []
+        raw: list[str] = []
         for col in columns:  # the paired columns as their numbers, the note beside them
             if col == PAIRED_P:
                 raw += PAIRED_DATA
@@ -181,7 +182,7 @@ def _latex(ds: str, columns, cells, table, idx) -> str:
     ]
     for k, row in enumerate(cells):
         lines.append(" & ".join([e(row[0]), *row[1:]]) + r" \\")
-        if table.at[idx[k], "config"] == "A*":
+        if is_reference(table.at[idx[k], "config"]):
             lines.append(r"\midrule")
     lines += [r"\bottomrule", r"\end{tabular}"]
     return "\n".join(lines)
@@ -201,23 +202,6 @@ def render_friedman(summary: pd.DataFrame, fmt: str = "markdown") -> str:
         return _fmt(v, PAIRED_P) if col.startswith("p ") else str(v)
 
     return _small_table(summary, shown, cell, fmt, "Friedman test over all configurations")
-
-
-def render_verdicts(verdicts: pd.DataFrame, fmt: str = "markdown") -> str:
-    """The ablation verdicts: one row per (dataset, budget, term)."""
-    shown = ["dataset", "budget", "term", "effect [95% CI]", "p (Wilcoxon, Holm)", "instances"]
-
-    def cell(row, col):
-        if col == "effect [95% CI]":
-            if math.isnan(row["effect"]):
-                return "-"
-            return f"{row['effect']:+.3f} [{row['CI low']:+.3f}, {row['CI high']:+.3f}]"
-        if col == "p (Wilcoxon, Holm)":
-            return row["note"] or _fmt(row[col], PAIRED_P)
-        return str(row[col])
-
-    return _small_table(verdicts, shown, cell, fmt,
-                        "Ablation: main effects and two-way interactions (path length)")
 
 
 def _small_table(df: pd.DataFrame, shown, cell, fmt: str, title: str) -> str:

@@ -7,25 +7,21 @@ from __future__ import annotations
 import pandas as pd
 
 from acokit.experiments.claims import claims_frame, render_claims
-from acokit.experiments.metrics import (
-    ablation_verdicts,
-    friedman_summary,
-    summarize,
-    summarize_repetitions,
-)
-from acokit.experiments.rendering import render, render_friedman, render_verdicts
+from acokit.experiments.factorial import Ablation, render_verdicts
+from acokit.experiments.metrics import friedman_summary, summarize, summarize_repetitions
+from acokit.experiments.rendering import render, render_friedman
 
 
 def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str = "markdown",
-           layout: str = "metrics", paper: bool = False, ablation: bool = False,
+           layout: str = "metrics", paper: bool = False, ablation: Ablation | None = None,
            claims=(), claims_note: str = "") -> str:  # fmt: skip
     """Everything a sweep prints: the table (Table I metrics with the paired comparisons, and
     the paper's unpaired p-value when ``paper``; or the Table II layout), then in Markdown and
-    LaTeX the Friedman test per dataset, for an ablation the factorial verdicts, and the
+    LaTeX the Friedman test per dataset, the factorial verdicts of ``ablation``, and the
     verdicts on ``claims`` ([`Claim`][acokit.experiments.claims.Claim]s, with
     ``claims_note`` under them). CSV is the table only (machine-readable; the other tables
     are [`friedman_summary`][acokit.experiments.metrics.friedman_summary],
-    [`ablation_verdicts`][acokit.experiments.metrics.ablation_verdicts] and
+    [`verdicts`][acokit.experiments.factorial.verdicts] and
     [`claims_frame`][acokit.experiments.claims.claims_frame]).
 
     Args:
@@ -34,7 +30,8 @@ def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str =
         fmt: ``"markdown"``, ``"latex"`` or ``"csv"``.
         layout: ``"metrics"`` or ``"repetitions"``.
         paper: add the paper's unpaired p-value.
-        ablation: add the factorial verdicts.
+        ablation: the factors whose verdicts to add (an
+            [`Ablation`][acokit.experiments.factorial.Ablation]), or None.
         claims: the claims to judge.
         claims_note: a line under the claims' verdicts.
 
@@ -47,8 +44,8 @@ def report(runs: pd.DataFrame, reference: pd.DataFrame | None = None, fmt: str =
         parts = [render(summarize(runs, reference, paper=paper), fmt)]
         if fmt != "csv":
             parts.append(render_friedman(friedman_summary(runs), fmt))
-            if ablation:
-                parts.append(render_verdicts(ablation_verdicts(runs), fmt))
+            if ablation is not None:
+                parts.append(render_verdicts(runs, ablation, fmt))
     if claims and fmt != "csv":
         parts.append(render_claims(claims_frame(runs, claims, reference), fmt, claims_note))
     return "\n".join(parts)

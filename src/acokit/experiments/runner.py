@@ -155,7 +155,7 @@ def _solve(task: RunTask) -> Any:
                    task.seed, None, task.time_limit, task.optimum, None, task.registry,
                    **budget.limits())  # fmt: skip
     return solve(
-        case.grid, case.start, case.goal, variant=task.definition, ants=budget.ants,
+        *case.cells(), variant=task.definition, ants=budget.ants,
         iterations=budget.max_iterations, seed=task.seed, corner=task.corner,
         time_limit=task.time_limit, optimum=task.optimum, registry=task.registry,
         **budget.limits(),
@@ -169,7 +169,7 @@ def execute(task: RunTask) -> dict[str, Any]:
     warm_up(task.definition, task.corner, case.kind, task.registry)
     budget = task.budget
     r = _solve(task)
-    start, goal = (case.start, case.goal) if case.kind == "grid" else (NO_POINT, NO_POINT)
+    start, goal = case.cells()[1:] if case.kind == "grid" else (NO_POINT, NO_POINT)
     return {
         "task": task.task, "variant": task.variant, "dataset": task.dataset,
         "instance": task.instance, "map": case.map_name,
@@ -206,7 +206,7 @@ def references(datasets: list[Dataset], corner: str = "strict") -> list[dict[str
                     out.append({"dataset": ds.name, "instance": inst.id, "map": inst.map_name,
                                 "optimum": inst.optimum, "turns": 0, "time_s": None})  # fmt: skip
                 continue
-            problem = GridProblem(inst.grid, inst.start, inst.goal, corner=corner)
+            problem = GridProblem(*inst.cells(), corner=corner)
             t0 = time.perf_counter()
             length, route = astar(problem)
             dt = time.perf_counter() - t0
@@ -279,12 +279,16 @@ def _results(futures: list) -> Iterator[Any]:
 class _Inline:
     """Runs each task in this process when it is submitted."""
 
-    capacity = 1
     #: Most tasks per batch (see `submit_batch`): one, run by run, here.
     max_batch = 1
 
     def __init__(self, fn: Callable[[Any], Any] | None = None) -> None:
         self.fn = fn or execute
+
+    @property
+    def capacity(self) -> int:
+        """How many tasks to keep submitted at once."""
+        return 1
 
     def submit(self, task: Any) -> cf.Future:
         fut: cf.Future = cf.Future()
@@ -319,10 +323,14 @@ class _Pool(_Inline):
         self.pool = cf.ProcessPoolExecutor(
             max_workers=workers, mp_context=ctx, initializer=_init_worker, initargs=(os.getpid(),)
         )
-        self.capacity = 2 * workers  # one running and one queued per worker
+        self.workers = workers
 
-    #: Runs of a few milliseconds cost the pool about as much to send and return as to do.
+    #: A short run costs the pool about as much to send and return as to do.
     max_batch = 16
+
+    @property
+    def capacity(self) -> int:
+        return 2 * self.workers  # one running and one queued per worker
 
     def submit(self, task: Any) -> cf.Future:
         return self.pool.submit(self.fn, task)
@@ -456,7 +464,8 @@ def _shared_runs(
     ours are done, wait until those are finished too (so that the store holds every run on
     return), taking over any whose process died. A run that raised ends it, after the rows
     of every run that finished before it."""
-    pending, others = deque(todo), []
+    pending = deque(todo)
+    others: list[RunTask] = []
     in_flight: dict[Any, list[RunTask]] = {}
     run_s, runs = 0.0, 0  # the runs' own times so far, for the batch size
     try:
@@ -471,7 +480,8 @@ def _shared_runs(
                 finished = [fut for fut in in_flight if fut in done]  # in submission order
                 for fut in finished:
                     del in_flight[fut]
-                rows, error = [], None
+                rows: list[dict[str, Any]] = []
+                error: Exception | None = None
                 try:
                     rows.extend(_results(finished))
                 except Exception as exc:  # after the rows before it: keep those first

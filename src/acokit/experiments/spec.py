@@ -31,7 +31,7 @@ import hashlib
 import json
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -54,8 +54,9 @@ from acokit.experiments.factorial import Ablation
 from acokit.grid import CORNER_POLICIES, Grid, GridProblem
 from acokit.hooks import assemble
 from acokit.limits import MAX_INSTANCES_PER_MAP, MAX_REPETITIONS
+from acokit.problem import Problem
 from acokit.tsp.problem import TSPProblem
-from acokit.variant import Variant, read_toml
+from acokit.variant import Variant, read_named_toml
 
 SPEC_KEYS = ("name", "description", "variants", "datasets", "budgets", "repetitions", "seed",
              "time_limit", "corner", "limit", "layout", "common_random_numbers",
@@ -68,7 +69,7 @@ _FILE_NAME = re.compile(r'[^./\\:*?"<>|\x00-\x1f][^/\\:*?"<>|\x00-\x1f]{0,199}')
 
 #: Problems of each kind on which a variant's composition is assembled (never solved) to
 #: check it: a two-cell grid, four cities on a square.
-_PROBES = {"grid": lambda: GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0)),
+_PROBES: dict[str, Callable[[], Problem]] = {"grid": lambda: GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0)),
            "tsp": lambda: TSPProblem.from_coords(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]))}
 
 
@@ -249,10 +250,7 @@ class ExperimentSpec:
         Raises:
             ConfigError: the file is missing, too large or not valid TOML, or a key is refused.
         """
-        path = Path(path)
-        data = read_toml(path, "experiment spec")
-        data.setdefault("name", path.stem)
-        return cls.from_mapping(data, base=path.parent)
+        return cls.from_mapping(read_named_toml(path, "experiment spec"), base=Path(path).parent)
 
     @classmethod
     def create(cls, **data: Any) -> ExperimentSpec:

@@ -45,6 +45,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import attrs
 import numpy as np
+import numpy.typing as npt
 import pandas as pd
 from scipy import stats
 
@@ -75,7 +76,7 @@ class Paired:
     note: str = ""
 
 
-def a12(x: Sequence[float], y: Sequence[float]) -> float:
+def a12(x: npt.ArrayLike, y: npt.ArrayLike) -> float:
     """Vargha-Delaney A12 = P(X > Y) + P(X = Y) / 2 over all pairs of one x and one y
     (lengths within 1e-9 are equal: the same path summed in another order).
 
@@ -86,12 +87,12 @@ def a12(x: Sequence[float], y: Sequence[float]) -> float:
     Returns:
         A12 in [0, 1]; 0.5: no difference.
     """
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    if not len(x) or not len(y):
+    xs, ys = np.asarray(x, float), np.asarray(y, float)
+    if not len(xs) or not len(ys):
         return math.nan
     with np.errstate(invalid="ignore"):  # inf - inf: both failed, a tie
-        d = _snap(np.nan_to_num(x[:, None] - y[None, :], nan=0.0, posinf=np.inf,
-                                      neginf=-np.inf))  # fmt: skip
+        d = _snap(np.nan_to_num(xs[:, None] - ys[None, :], nan=0.0, posinf=np.inf,
+                                neginf=-np.inf))  # fmt: skip
     return float(((d > 0).sum() + 0.5 * (d == 0).sum()) / d.size)
 
 

@@ -79,7 +79,7 @@ class ReferenceColumns(dict):
 
     pandas deep-copies ``attrs`` into the result of every operation on a frame; these
     columns are never changed after the store is read, so a copy is the table itself (a
-    table-I report deep-copied its 300 reference rows about a thousand times: 1 s).
+    report makes many frames of one runs table, and each would copy every reference row).
     """
 
     def __deepcopy__(self, memo: dict) -> ReferenceColumns:
@@ -375,8 +375,8 @@ class Store:
         rows = self._query(f"SELECT {', '.join(self.columns)} FROM runs ORDER BY task")
         self._check_values("runs", self.columns)  # after: a damaged file is SQLite's error
         try:
-            rows = [dict(zip(self.columns, r, strict=True)) for r in rows]
-            frame = frame_from_rows(rows, sql=True)
+            frame = frame_from_rows([dict(zip(self.columns, r, strict=True)) for r in rows],
+                                    sql=True)  # fmt: skip
         except _BadList as exc:
             raise self._bad_value(f"table 'runs', column '{exc.col}'", exc.value,
                                   _JSON_WHAT[exc.col]) from None  # fmt: skip
@@ -548,7 +548,7 @@ def _to_sql(col: str, value: Any) -> Any:
 def _jsonable(value: Any) -> Any:
     if value is None:
         return []
-    out = []
+    out: list[Any] = []
     for v in value:
         if isinstance(v, list | tuple):
             out.append([int(u) for u in v])

@@ -1,5 +1,6 @@
-"""The ablation chart: each PFACO component on or off against the mean gap and time, with
-Student's t intervals (`ablation_table` holds the numbers drawn).
+"""The ablation chart: each factor of an ablation (PFACO's components by default) on or off
+against the mean gap and time, with Student's t intervals (`ablation_table` holds the numbers
+drawn).
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ CONFIDENCE = 0.95
 
 
 def ablation_table(results: Any, budget: str | None = None, dataset: str | None = None,
-                   confidence: float = CONFIDENCE) -> Any:  # fmt: skip
-    """Per variant: components on/off; mean, SD and confidence interval of the gap (%) and
+                   confidence: float = CONFIDENCE, design: Any = None) -> Any:  # fmt: skip
+    """Per variant: factors on/off; mean, SD and confidence interval of the gap (%) and
     of the time (s); success rate (%).
 
     The interval is Student's t interval of the mean, ``mean -+ t(1 - a/2, n - 1) s / sqrt(n)``
@@ -38,15 +39,20 @@ def ablation_table(results: Any, budget: str | None = None, dataset: str | None 
         budget: keep only the runs of this budget (``"30-20"``: ants-iterations).
         dataset: keep only the runs of this dataset.
         confidence: the intervals' confidence level, in (0, 1).
+        design: which factors are on in each variant, a DataFrame of variant labels x factor
+            names, True where on (what a factorial ablation's
+            [`design`][acokit.experiments.factorial.Ablation.design] returns); by default
+            PFACO's components.
 
     Returns:
         A DataFrame indexed by variant, sorted by mean gap (best first), with columns
             ``gap_mean``, ``gap_sd`` (population SD), ``gap_ci_low``, ``gap_ci_high``,
-            ``gap_n``, the same for ``time``, ``success_rate``, ``runs`` and the components.
+            ``gap_n``, the same for ``time``, ``success_rate``, ``runs`` and the factors
+            (their names in ``attrs["factors"]``).
 
     Raises:
-        ConfigError: ``confidence`` is not in (0, 1), the results lack a needed column, or no
-            run has the ``budget`` or ``dataset`` asked for.
+        ConfigError: ``confidence`` is not in (0, 1), the results lack a needed column, no
+            run has the ``budget`` or ``dataset`` asked for, or ``design`` lacks a variant.
     """
 
     if not 0 < confidence < 1:
@@ -65,12 +71,9 @@ def ablation_table(results: Any, budget: str | None = None, dataset: str | None 
     columns["success_rate"] = grouped["success"].mean() * 100.0
     columns["runs"] = grouped.size()
     table = pd.DataFrame(columns)
-    for c in COMPONENTS:
-        if c in df.columns:
-            table[c] = grouped[c].first().astype(bool)
-        else:
-            table[c] = [components_of(str(v))[c] for v in table.index]
-    table.attrs.update(_ablation_scope(df, confidence))
+    factors = _factors(table.index, grouped, design)
+    table = table.join(factors)
+    table.attrs.update(_ablation_scope(df, confidence), factors=list(factors.columns))
     return table.sort_values(["gap_mean", "time_mean"], na_position="last")
 
 
@@ -90,6 +93,22 @@ def t_interval(mean: Any, sd: Any, n: Any, confidence: float = CONFIDENCE) -> tu
     dof = np.where(n >= 2, n - 1, np.nan)
     half = stats.t.ppf(0.5 + confidence / 2, dof) * np.asarray(sd, dtype=np.float64) / np.sqrt(n)
     return mean - half, mean + half
+
+
+def _factors(variants: pd.Index, grouped: Any, design: Any) -> pd.DataFrame:
+    """Each variant's factors on (True) or off: from ``design``, else PFACO's components
+    (boolean ``adpi``/``psprs``/``ltos`` columns of the runs, or
+    [components_of][acokit.paper.components_of])."""
+    if design is not None:
+        missing = [str(v) for v in variants if v not in design.index]
+        if missing:
+            raise ConfigError(f"the ablation's design has no cell {', '.join(missing)}; "
+                              f"cells: {', '.join(map(str, design.index))}")  # fmt: skip
+        return design.loc[variants].astype(bool)
+    given = grouped.obj.columns
+    return pd.DataFrame({c: grouped[c].first().astype(bool) if c in given else
+                         [components_of(str(v))[c] for v in variants] for c in COMPONENTS},
+                        index=variants)  # fmt: skip
 
 
 def _ablation_runs(df: Any, budget: str | None, dataset: str | None) -> Any:
@@ -127,8 +146,8 @@ def _ablation_scope(df: Any, confidence: float) -> dict[str, str]:
 @_styled
 def ablation_figure(results: Any, title: str | None = None, budget: str | None = None,
                     dataset: str | None = None, confidence: float = CONFIDENCE,
-                    size: str | float = "page") -> Figure:  # fmt: skip
-    """Each PFACO component on/off (left) against the mean gap to the optimum (%) and the
+                    size: str | float = "page", design: Any = None) -> Figure:  # fmt: skip
+    """Each factor on/off (left; PFACO's components by default) against the mean gap to the optimum (%) and the
     mean time per run (s, or ms when every run is short), with confidence intervals of the
     means; rows sorted by gap, best at the top. At a column's width the components' panel is
     left out: each row's name says what it lacks ("PFACO w/o ADPI, LTOS").
@@ -144,11 +163,15 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
         dataset: keep only the runs of this dataset.
         confidence: the intervals' level.
         size: ``"page"`` (7.16 in wide), ``"column"`` (3.5 in) or a width in inches.
+        design: the factors on in each variant, as for
+            [ablation_table][acokit.figures.ablation.ablation_table].
 
     Returns:
         The figure (save it with `save`, or ``fig.savefig``).
     """
-    table = ablation_table(results, budget=budget, dataset=dataset, confidence=confidence)
+    table = ablation_table(results, budget=budget, dataset=dataset, confidence=confidence,
+                           design=design)  # fmt: skip
+    factors = table.attrs["factors"]
     scope = table.attrs
     n = len(table)
     width = figure_width(size)
@@ -163,13 +186,13 @@ def ablation_figure(results: Any, title: str | None = None, budget: str | None =
     else:
         grid_ax, gap_ax, time_ax = fig.subplots(1, 3, sharey=True,
                                                 gridspec_kw={"width_ratios": [1, 2.2, 2.2]})  # fmt: skip
-        for j, comp in enumerate(COMPONENTS):
+        for j, comp in enumerate(factors):
             on = table[comp].to_numpy(bool)
             grid_ax.scatter(np.full(on.sum(), j), y[on], s=22, color="#222222", gid=f"on:{comp}")
             grid_ax.scatter(np.full((~on).sum(), j), y[~on], s=22, facecolor="white",
                             edgecolor="#777777", linewidth=0.6, gid=f"off:{comp}")  # fmt: skip
-        grid_ax.set_xticks(range(len(COMPONENTS)), [c.upper() for c in COMPONENTS])
-        grid_ax.set_xlim(-0.6, len(COMPONENTS) - 0.4)
+        grid_ax.set_xticks(range(len(factors)), [str(c).upper() for c in factors])
+        grid_ax.set_xlim(-0.6, len(factors) - 0.4)
         grid_ax.set_yticks(y, names)
         grid_ax.set_ylim(n - 0.5, -0.5)
         grid_ax.set_title("components (filled: on)")

@@ -34,7 +34,8 @@ from scipy import special
 
 def rank_rows(costs: np.ndarray) -> np.ndarray:
     """Each row's costs ranked among the row (1 = lowest), ties sharing their mean rank.
-    (scipy's rankdata gives the same; this is several times faster on a race's small rows.)"""
+    (scipy's rankdata gives the same, with a per-call cost that dominates a race's small
+    rows.)"""
     costs = np.asarray(costs, dtype=float)
     less = (costs[:, None, :] < costs[:, :, None]).sum(axis=2)
     same = (costs[:, None, :] == costs[:, :, None]).sum(axis=2)
@@ -90,7 +91,7 @@ def signed_rank_p(d: np.ndarray, alternative: str = "two-sided", zero_method: st
                   correction: bool = False, exact: bool | None = None) -> float:  # fmt: skip
     """The p-value of the Wilcoxon signed-rank test of the differences `d` (H1: `d` is
     shifted above 0 for `alternative="greater"`), as scipy's `wilcoxon` computes it, without
-    its per-call overhead (milliseconds; a race tests after every instance). `zero_method`:
+    its per-call overhead (a race tests after every instance). `zero_method`:
     "wilcox" drops zeros, "zsplit" ranks them and splits their ranks between the signs.
     `exact` (None: below 50 differences without zeros or ties) uses the exact null
     distribution; otherwise the normal approximation with the tie correction, and with a
@@ -241,7 +242,8 @@ class Race:
             self.eliminated_at[j] = step
         return out
 
-    def _fold(self, costs: np.ndarray, which: np.ndarray, step: int) -> tuple:
+    def _fold(self, costs: np.ndarray, which: np.ndarray,
+              step: int) -> tuple[np.ndarray, float, float]:  # fmt: skip
         """The survivors' rank sums, sum of squared ranks and tie term over `step` rows."""
         if self._cols is None or not np.array_equal(self._cols, which) or self._rows > step:
             self._cols, self._rows = which, 0

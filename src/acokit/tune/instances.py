@@ -23,6 +23,7 @@ from acokit.experiments.runner import RunTask, execute, executor
 from acokit.experiments.spec import DatasetRef
 from acokit.grid import GridProblem, astar
 from acokit.limits import read_file
+from acokit.solving import is_seconds
 from acokit.variant import PluginSpec, Variant
 
 #: Lengths closer than this to the optimum are optimal. Distinct grid path lengths a + b*sqrt(2)
@@ -71,7 +72,7 @@ def _dataset_instances(ref: DatasetRef, key: str) -> list[Instance]:
             raise ConfigError(f"tune spec key '{key}': {inst.map_name} of dataset '{ref.name}' has "
                               "no known optimum; tuning compares gaps")  # fmt: skip
         if optimum is None:
-            optimum, _ = astar(GridProblem(inst.grid, inst.start, inst.goal))
+            optimum, _ = astar(GridProblem(*inst.cells()))
         if not math.isfinite(optimum):
             continue  # an unreachable goal says nothing about a configuration
         out.append(attrs.evolve(inst, id=f"{ref.name}/{inst.id}", optimum=float(optimum)))
@@ -88,13 +89,22 @@ def _tsp_instance(path: str, key: str) -> Instance:
     return attrs.evolve(inst, id=Path(path).stem, optimum=float(inst.optimum))
 
 
+def _file(instance: Instance) -> Path:
+    """The TSPLIB file a TSP tuning instance was read from (tuning reads every one from a
+    file: its digest takes the file's bytes)."""
+    path = instance.cities().path
+    if path is None:
+        raise ConfigError(f"TSP instance {instance.id} was read from no file")
+    return path
+
+
 def fingerprint(instance: Instance) -> tuple:
     """What makes two tuning instances the same problem, as the tune stores' digests have
     always taken it: a TSP's file bytes, a grid's cells, start and goal."""
     if instance.kind == "tsp":
-        return ("tsp", read_file(instance.tsp.path, "TSPLIB", ConfigError))
-    grid = instance.grid
-    return ("grid", grid.free.tobytes(), grid.free.shape, instance.start, instance.goal)
+        return ("tsp", read_file(_file(instance), "TSPLIB", ConfigError))
+    grid, start, goal = instance.cells()
+    return ("grid", grid.free.tobytes(), grid.free.shape, start, goal)
 
 
 @attrs.frozen(eq=False)
@@ -148,7 +158,7 @@ def budget_of(value: Any, key: str = "budget") -> tuple[Budget, float | None]:
                               f"iterations, cpu_s, evaluations or ant_steps, or "
                               f"{{ ants = N, seconds = S }}: {dict(value)!r}")  # fmt: skip
         seconds = value["seconds"]
-        if isinstance(seconds, bool) or not isinstance(seconds, int | float) or not 0 < seconds < math.inf:
+        if not is_seconds(seconds):
             raise ConfigError(f"tune spec key '{key}.seconds' must be a number > 0: {seconds!r}")
         ants = value["ants"]
         if isinstance(ants, bool) or not isinstance(ants, int) or ants < 1:
@@ -166,7 +176,7 @@ def run_all(runs: list[Run], workers: int | None = None, scheduler: str | None =
             local_dask: int | None = None, client: Any = None) -> list[dict[str, Any]]:  # fmt: skip
     """Every run's result, in the order of `runs`, computed where the options say (a local
     process pool by default, this process with 1 worker, or Dask)."""
-    results: list[dict[str, Any] | None] = [None] * len(runs)
+    results: dict[int, dict[str, Any]] = {}
     with executor(workers, scheduler, local_dask, client, len(runs), evaluate) as ex:
         pending = list(enumerate(runs))
         in_flight: dict[Any, int] = {}
@@ -176,7 +186,7 @@ def run_all(runs: list[Run], workers: int | None = None, scheduler: str | None =
                 in_flight[ex.submit(run)] = i
             for fut in ex.wait_first(list(in_flight)):
                 results[in_flight.pop(fut)] = fut.result()
-    return results
+    return [results[i] for i in range(len(runs))]
 
 
 def registry_for_runs(registry: Any) -> Any:

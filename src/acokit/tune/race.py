@@ -83,7 +83,7 @@ def storage_url(store: str | Path) -> str:
 
 def storage(store: str | Path):
     """optuna's RDB storage on the SQLite file `store`, in WAL mode with `synchronous=NORMAL`:
-    a commit then waits for no disk sync (a report took 15 ms, now under 1 ms), and what was
+    a commit then waits for no disk sync (a race commits after every run), and what was
     committed survives a killed process (only a power cut may lose the last commits)."""
     import sqlalchemy
 

@@ -14,7 +14,7 @@ from acokit.errors import ConfigError
 from acokit.experiments.spec import run_seed
 from acokit.experiments.stats import ALPHA, compare, holm
 from acokit.tune.instances import Run, registry_for_runs, run_all
-from acokit.tune.race import ATTR, runs_done
+from acokit.tune.race import ATTR, read_only_storage, runs_done, study_names
 from acokit.tune.spec import TuneSpec
 from acokit.variant import Variant
 
@@ -94,8 +94,6 @@ def load_study(store: str | Path):
     """The (only) acokit study of a tune store, read-only: reading it changes no byte of the
     file (a study loaded so cannot be written to)."""
     import optuna
-
-    from acokit.tune.race import read_only_storage, study_names
 
     if not Path(store).exists():
         raise ConfigError(f"tune store not found: {store}")

@@ -21,7 +21,7 @@ from typing import Any
 import attrs
 
 from acokit.errors import ConfigError, PluginError
-from acokit.plugin import ROLES
+from acokit.plugin import ROLES, Plugin
 from acokit.ranges import Choice, Float, Int, Range, check_range, check_value, range_of
 from acokit.variant import PluginSpec, Variant
 
@@ -202,7 +202,7 @@ class Space:
         return lines
 
 
-def _supports(cls: type, kind: str, what: str) -> None:
+def _supports(cls: type[Plugin], kind: str, what: str) -> None:
     if cls.problems is not None and kind not in cls.problems:
         raise ConfigError(f"{what}: plugin '{cls.name}' works on {', '.join(sorted(cls.problems))} "
                           f"problems, not on {kind}")  # fmt: skip
@@ -213,7 +213,7 @@ def _candidates(role: str, value: Any, open_roles: list[str], fixed_roles: set[s
     """The plugins an open role may take: claiming it (first among the open roles), on this
     problem, and claiming no fixed role."""
 
-    def fits(cls: type) -> bool:
+    def fits(cls: type[Plugin]) -> bool:
         return (role in cls.claims and not (cls.claims & fixed_roles)
                 and next(r for r in open_roles if r in cls.claims) == role
                 and (cls.problems is None or kind in cls.problems))  # fmt: skip
@@ -266,8 +266,9 @@ class _Fields:
 
     def range(self, key: str, what: str) -> Range:
         """The declared range of a key; of a bare key, the overlap of its plugins' ranges."""
-        ranges = [range_of(a) for _, a in self.targets(key, what)]
-        if any(r is None for r in ranges):
+        declared = [range_of(a) for _, a in self.targets(key, what)]
+        ranges = [r for r in declared if r is not None]
+        if len(ranges) < len(declared):
             raise ConfigError(f"tune spec key '{what}': '{key}' is no tunable parameter (a plugin "
                               "taking it declares no search range); fix it under 'fixed'")  # fmt: skip
         out = ranges[0]
@@ -277,19 +278,26 @@ class _Fields:
 
 
 def _overlap(a: Range, b: Range, key: str) -> Range:
-    if type(a) is not type(b):
-        raise ConfigError(f"tune spec: the plugins taking '{key}' declare ranges of different kinds "
-                          f"({a}, {b}); tune them one by one as PLUGIN.{key}")  # fmt: skip
-    if isinstance(a, Choice):
+    if isinstance(a, Choice) and isinstance(b, Choice):
         both = [v for v in a.options if v in b.options]
         if not both:
             raise ConfigError(f"tune spec: the plugins taking '{key}' share no choice ({a}, {b})")
         return Choice(both)
+    if isinstance(a, Int) and isinstance(b, Int):
+        return Int(*_bounds(a, b, key), a.log and b.log)
+    if isinstance(a, Float) and isinstance(b, Float):
+        return Float(*_bounds(a, b, key), a.log and b.log)
+    raise ConfigError(f"tune spec: the plugins taking '{key}' declare ranges of different kinds "
+                      f"({a}, {b}); tune them one by one as PLUGIN.{key}")  # fmt: skip
+
+
+def _bounds(a: Float | Int, b: Float | Int, key: str) -> tuple[Any, Any]:
+    """The overlap of two ranges of one kind, ``(low, high)``."""
     low, high = max(a.low, b.low), min(a.high, b.high)
     if low > high:
         raise ConfigError(f"tune spec: the ranges of the plugins taking '{key}' do not overlap "
                           f"({a}, {b}); tune them one by one as PLUGIN.{key}")  # fmt: skip
-    return type(a)(low, high, a.log and b.log)
+    return low, high
 
 
 def _narrow(declared: Range, value: Any, targets: list, key: str) -> Range:
@@ -300,8 +308,10 @@ def _narrow(declared: Range, value: Any, targets: list, key: str) -> Range:
             check_range(cls, field, r)
         except PluginError as exc:
             raise ConfigError(f"{what}: {str(exc).split(': ', 2)[-1]}") from None
-    inside = (set(r.options) <= set(declared.options) if isinstance(r, Choice)
-              else declared.low <= r.low and r.high <= declared.high)  # fmt: skip
+    inside = (set(r.options) <= set(declared.options)
+              if isinstance(r, Choice) and isinstance(declared, Choice) else
+              not isinstance(r, Choice) and not isinstance(declared, Choice)
+              and declared.low <= r.low and r.high <= declared.high)  # fmt: skip
     if not inside:
         raise ConfigError(f"{what}: {r} is outside the declared range {declared}")
     return r

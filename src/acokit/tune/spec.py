@@ -45,10 +45,9 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 import attrs
 
@@ -58,9 +57,10 @@ from acokit.experiments.budgets import Budget, is_whole
 from acokit.experiments.datasets import Instance
 from acokit.limits import MAX_REPETITIONS
 from acokit.outputs import check_name
+from acokit.solving import is_seconds
 from acokit.tune.instances import budget_of, fingerprint, load_instances
 from acokit.tune.space import Space
-from acokit.variant import Variant, read_toml
+from acokit.variant import Variant, read_named_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
         "sampler", "train_repetitions", "test_repetitions", "racing", "first_test", "each_test",
@@ -118,10 +118,8 @@ class TuneSpec:
         Raises:
             ConfigError: the file is missing, too large or not valid TOML, or a key is refused.
         """
-        path = Path(path)
-        data = read_toml(path, "tune spec")
-        data.setdefault("name", path.stem)
-        return cls.from_mapping(data, registry, base=path.parent)
+        data = read_named_toml(path, "tune spec")
+        return cls.from_mapping(data, registry, base=Path(path).parent)
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], registry: Any = None,
@@ -315,11 +313,16 @@ def _count(data: Mapping[str, Any], key: str) -> int | None:
     return value
 
 
+@overload
+def _number(data: Mapping[str, Any], key: str, default: float) -> float: ...
+@overload
+def _number(data: Mapping[str, Any], key: str, default: None) -> float | None: ...
 def _number(data: Mapping[str, Any], key: str, default: float | None) -> float | None:
+    """``data[key]``, a number > 0 (``default`` where it is not given)."""
     value = data.get(key, default)
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not (0 < value < math.inf):
+    if not is_seconds(value):
         raise ConfigError(f"tune spec key '{key}' must be a number > 0: {value!r}")
     return float(value)
 
