@@ -45,21 +45,22 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 import attrs
 
+from acokit.catalogue import catalogue
 from acokit.errors import AcokitError, ConfigError
+from acokit.experiments.budgets import Budget, is_whole
 from acokit.experiments.datasets import Instance
-from acokit.experiments.spec import Budget
 from acokit.limits import MAX_REPETITIONS
 from acokit.outputs import check_name
+from acokit.solving import is_seconds
 from acokit.tune.instances import budget_of, fingerprint, load_instances
 from acokit.tune.space import Space
-from acokit.variant import Variant, read_toml
+from acokit.variant import Variant, read_named_toml
 
 KEYS = ("name", "base", "train", "test", "budget", "trials", "runs", "seconds", "seed",
         "sampler", "train_repetitions", "test_repetitions", "racing", "first_test", "each_test",
@@ -117,10 +118,8 @@ class TuneSpec:
         Raises:
             ConfigError: the file is missing, too large or not valid TOML, or a key is refused.
         """
-        path = Path(path)
-        data = read_toml(path, "tune spec")
-        data.setdefault("name", path.stem)
-        return cls.from_mapping(data, registry, base=path.parent)
+        data = read_named_toml(path, "tune spec")
+        return cls.from_mapping(data, registry, base=Path(path).parent)
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], registry: Any = None,
@@ -139,8 +138,6 @@ class TuneSpec:
             ConfigError: an unknown or missing key, or a value out of range (one line naming the
                 key, the rule and the value).
         """
-        from acokit.catalogue import catalogue
-
         registry = registry or catalogue()
         unknown = sorted(set(data) - set(KEYS))
         if unknown:
@@ -306,13 +303,9 @@ def _list(data: Mapping[str, Any], key: str) -> list[Any]:
     return value
 
 
-def _whole(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
 def _count(data: Mapping[str, Any], key: str) -> int | None:
     value = data.get(key)
-    if value is not None and (not _whole(value) or value < 1):
+    if value is not None and (not is_whole(value) or value < 1):
         raise ConfigError(f"tune spec key '{key}' must be a whole number >= 1: {value!r}")
     if key.endswith("_repetitions") and value is not None and value > MAX_REPETITIONS:
         raise ConfigError(f"tune spec key '{key}' must be at most the limit MAX_REPETITIONS = "
@@ -320,17 +313,22 @@ def _count(data: Mapping[str, Any], key: str) -> int | None:
     return value
 
 
+@overload
+def _number(data: Mapping[str, Any], key: str, default: float) -> float: ...
+@overload
+def _number(data: Mapping[str, Any], key: str, default: None) -> float | None: ...
 def _number(data: Mapping[str, Any], key: str, default: float | None) -> float | None:
+    """``data[key]``, a number > 0 (``default`` where it is not given)."""
     value = data.get(key, default)
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not (0 < value < math.inf):
+    if not is_seconds(value):
         raise ConfigError(f"tune spec key '{key}' must be a number > 0: {value!r}")
     return float(value)
 
 
 def _seed(data: Mapping[str, Any]) -> int:
     seed = data.get("seed", 0)
-    if not _whole(seed) or seed < 0:
+    if not is_whole(seed) or seed < 0:
         raise ConfigError(f"tune spec key 'seed' must be a whole number >= 0: {seed!r}")
     return seed
