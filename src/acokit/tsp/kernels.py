@@ -327,6 +327,9 @@ def build_tours(neighbors, reverse, dist, tau, eta_beta, alpha, q0, xi, tau0, n_
     """
     import sys
 
+    # here, not at the top: this module is a walk template, and imported names among its
+    # globals would make the composed kernel's cache key differ between processes (as in
+    # acokit.grid.walk)
     from acokit.construction import compose
     from acokit.construction.parts import WalkPart
     from acokit.construction.steps import standard_steps
