@@ -16,6 +16,8 @@ small enough that sums of them are exact, see `acokit.tsp.tsplib`); distances th
 finite are refused.
 """
 
+from typing import Any
+
 import attrs
 import numpy as np
 from numba import njit
@@ -23,6 +25,7 @@ from numba import njit
 import acokit
 from acokit.ranges import Choice, Int
 from acokit.tsp.kernels import candidate_lists, tour_lengths
+from acokit.tsp.tsplib import EXACT_LIMIT
 from acokit.validators import flag, one_of, positive_int
 
 _GAIN_EPS = 1e-9
@@ -63,7 +66,8 @@ def _two_opt_sweep(tour, pos, dist, nn, dlb):
     """Passes over the cities in tour order, each city's first improving 2-opt move applied,
     until every don't-look bit is set; moves applied.
 
-    One loop, not a function per city: numba runs it about twice as fast.
+    One loop, not a function per city as in Or-opt and 3-opt: this is the search that runs
+    most, and numba compiles the loop with the move inlined into faster code.
     """
     n, k = tour.size, nn.shape[1]
     order = tour.copy()
@@ -165,7 +169,11 @@ def _local_search(tour, dist, nn, kind, confirm):
 
 @njit(cache=True, nogil=True)
 def _or_opt_sweep(tour, pos, dist, nn, dlb):
-    """Visit cities in tour order until every don't-look bit is set; Or-opt moves applied."""
+    """Visit cities in tour order until every don't-look bit is set; Or-opt moves applied.
+
+    three_opt's `_sweep` is this loop with another move. They are not one function taking
+    the move as an argument because numba never caches such a function (it compiles again
+    in every process: a cold start for every solve)."""
     order = tour.copy()
     moves = 0
     improved = True
@@ -285,8 +293,6 @@ class LocalSearch(acokit.Plugin):
 
     @acokit.hookimpl
     def acokit_initialize(self, colony):
-        from acokit.tsp.tsplib import EXACT_LIMIT
-
         dist = colony.problem.dist
         if not (np.isfinite(dist).all() and dist.max() * dist.shape[0] < EXACT_LIMIT):
             raise acokit.ConfigError(  # rounded gains could undo each other and never stop
@@ -349,7 +355,7 @@ _TSP_SOURCE = "Stuetzle & Hoos 2000; Dorigo & Gambardella 1997; ACOTSP (with loc
 #: MMAS: rho = 0.2, u_gb schedule 25-5-3-2-1; ACS: q0 = 0.98, rho = 0.1), every parameter
 #: that must agree between plugins (Q, rho) spelt out.
 _Q = 2.0
-VARIANTS = [
+VARIANTS: list[dict[str, Any]] = [
     {
         "name": "mmas-2opt",
         "plugins": [
