@@ -138,9 +138,14 @@ def longest_scenario(scen: Path) -> acokit.Scenario:
 
 def speed_cases() -> list[tuple[str, Path, tuple, tuple, float]]:
     cases = [("grid20 (20x20)", DATA / "bench" / "grid20.map", (0, 0), (19, 19), 47.31370850)]
-    for name, scen in (("arena (49x49)", "arena.map.scen"), ("den312d (65x81)", "den312d-random-1.scen")):
+    for name, scen in (
+        ("arena (49x49)", "arena.map.scen"),
+        ("den312d (65x81)", "den312d-random-1.scen"),
+    ):
         s = longest_scenario(DATA / "movingai" / "scen" / scen)
-        cases.append((name, DATA / "movingai" / "maps" / s.map_name, s.start, s.goal, s.optimal_length))
+        cases.append(
+            (name, DATA / "movingai" / "maps" / s.map_name, s.start, s.goal, s.optimal_length)
+        )
     cases.append(("rand50 (50x50)", DATA / "bench" / "rand50.map", (0, 0), (49, 49), 79.84062043))
     return cases
 
@@ -200,7 +205,10 @@ def section_compile() -> dict:
     if "first_solve_s" in c and "first_solve_s" in w:
         out["compile_s"] = c["first_solve_s"] - c["warm_solve_s"]
         out["cached_load_s"] = w["first_solve_s"] - w["warm_solve_s"]
-        print(f"  compile: cold {out['compile_s']:.2f} s, cached {out['cached_load_s']:.2f} s", flush=True)
+        print(
+            f"  compile: cold {out['compile_s']:.2f} s, cached {out['cached_load_s']:.2f} s",
+            flush=True,
+        )
     return out
 
 
@@ -240,24 +248,28 @@ def section_peer(peer_python: str, seeds: list[int]) -> dict:
         row["legal"] = bool(acokit.GridProblem(grid, start, goal).is_legal(r.route))
         ours.append(row)
     ratios = [p["time_s"] / o["wall_s"] for p, o in zip(peer["runs"], ours, strict=True)]
-    out.update({
-        "peer": peer,
-        "acokit": ours,
-        "speedup_per_seed": ratios,
-        "speedup_median": statistics.median(ratios),
-        "speedup_cpu_per_seed": [p["cpu_s"] / o["cpu_s"] for p, o in zip(peer["runs"], ours, strict=True)],
-        "acokit_gap_median": statistics.median(o["gap"] for o in ours),
-        "acokit_gap_max": max(o["gap"] for o in ours),
-        "peer_gap_median": statistics.median(
-            (p["length"] / optimum - 1) if p["success"] else math.inf for p in peer["runs"]
-        ),
-        "peer_time_median": statistics.median(p["time_s"] for p in peer["runs"]),
-        "acokit_time_median": statistics.median(o["wall_s"] for o in ours),
-        "speedup_cpu_median": statistics.median(
-            p["cpu_s"] / o["cpu_s"] for p, o in zip(peer["runs"], ours, strict=True)
-        ),
-        "load_end": load(),
-    })
+    out.update(
+        {
+            "peer": peer,
+            "acokit": ours,
+            "speedup_per_seed": ratios,
+            "speedup_median": statistics.median(ratios),
+            "speedup_cpu_per_seed": [
+                p["cpu_s"] / o["cpu_s"] for p, o in zip(peer["runs"], ours, strict=True)
+            ],
+            "acokit_gap_median": statistics.median(o["gap"] for o in ours),
+            "acokit_gap_max": max(o["gap"] for o in ours),
+            "peer_gap_median": statistics.median(
+                (p["length"] / optimum - 1) if p["success"] else math.inf for p in peer["runs"]
+            ),
+            "peer_time_median": statistics.median(p["time_s"] for p in peer["runs"]),
+            "acokit_time_median": statistics.median(o["wall_s"] for o in ours),
+            "speedup_cpu_median": statistics.median(
+                p["cpu_s"] / o["cpu_s"] for p, o in zip(peer["runs"], ours, strict=True)
+            ),
+            "load_end": load(),
+        }
+    )
     print(f"  peer: {out['peer_time_median']:.3f} s vs acokit {out['acokit_time_median'] * 1e3:.1f} ms"
           f" -> {out['speedup_median']:.0f}x; gaps {pct(out['peer_gap_median'], 1)} vs "
           f"{pct(out['acokit_gap_median'])}", flush=True)  # fmt: skip
@@ -284,10 +296,14 @@ def section_scale(variants: list[str], seeds: list[int], limit: float) -> dict:
         for variant in variants:
             rows = []
             for seed in seeds:
-                r, row = timed_solve(grid, start, goal, variant=variant, seed=seed, time_limit=limit)
+                r, row = timed_solve(
+                    grid, start, goal, variant=variant, seed=seed, time_limit=limit
+                )
                 row["gap"] = r.length / optimum - 1 if r.success else None
                 row["within_limit"] = row["wall_s"] <= limit and r.iterations_run == 20
-                row["legal"] = bool(r.success and acokit.GridProblem(grid, start, goal).is_legal(r.route))
+                row["legal"] = bool(
+                    r.success and acokit.GridProblem(grid, start, goal).is_legal(r.route)
+                )
                 rows.append(row)
             ok = [r for r in rows if r["success"] and r["within_limit"]]
             case = {
@@ -346,8 +362,10 @@ def section_memory(points: list[tuple], variant: str) -> dict:
     instead of staying in a heap that grew in an earlier iteration. Numba's own allocations
     (the kernel's routes and visited arrays) are invisible to tracemalloc, hence RSS.
     """
-    method = ("RSS growth during one solve in a fresh process, sampled every 0.5 ms by a thread, "
-              "glibc mmap threshold pinned to 64 KiB (numba's allocations are invisible to tracemalloc)")
+    method = (
+        "RSS growth during one solve in a fresh process, sampled every 0.5 ms by a thread, "
+        "glibc mmap threshold pinned to 64 KiB (numba's allocations are invisible to tracemalloc)"
+    )
     out = {"load_start": load(), "variant": variant, "method": method, "points": []}
     env = dict(os.environ, MALLOC_MMAP_THRESHOLD_="65536")
     for name, grid, path, start, goal, ants in points:
@@ -366,8 +384,11 @@ def section_memory(points: list[tuple], variant: str) -> dict:
                               "bytes_per_free_cell_x_ant": grow / (free * ants),
                               "peak_rss_bytes": m["peak_bytes"], "base_rss_bytes": m["base_bytes"]})  # fmt: skip
         p = out["points"][-1]
-        print(f"  memory {name} M={ants}: +{grow / 2**20:.1f} MiB "
-              f"({p['bytes_per_free_cell_x_ant']:.1f} B per free cell x ant)", flush=True)
+        print(
+            f"  memory {name} M={ants}: +{grow / 2**20:.1f} MiB "
+            f"({p['bytes_per_free_cell_x_ant']:.1f} B per free cell x ant)",
+            flush=True,
+        )
     pts = [p for p in out["points"] if "error" not in p]
     if len(pts) >= 2:
         x = np.log([p["free_cells"] * p["ants"] for p in pts])
@@ -410,8 +431,11 @@ def section_growth(sides: list[int], variants: list[str], seeds: list[int]) -> d
                    "optimum": optimum, **summary(rows),
                    "gap_median": statistics.median(r["length"] / optimum - 1 for r in rows if r["success"])}  # fmt: skip
             out["rows"].append(row)
-            print(f"  growth side {side} {variant}: {row['wall_s_median']:.3f} s, "
-                  f"{row['steps_median'] / 1e6:.2f} M steps, gap {row['gap_median']:+.1%}", flush=True)
+            print(
+                f"  growth side {side} {variant}: {row['wall_s_median']:.3f} s, "
+                f"{row['steps_median'] / 1e6:.2f} M steps, gap {row['gap_median']:+.1%}",
+                flush=True,
+            )
     for variant in variants:
         pts = [(r["side"], r["wall_s_median"]) for r in out["rows"] if r["variant"] == variant]
         x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
@@ -502,8 +526,13 @@ def markdown(res: dict) -> str:
     if "skipped" in p:
         lines.append(f"Skipped: {p['skipped']}")
     else:
-        lines += ["| seed | peer s | peer gap | acokit ms | acokit gap | speed-up |", "|---:|---:|---:|---:|---:|---:|"]
-        for pr, ours, ratio in zip(p["peer"]["runs"], p["acokit"], p["speedup_per_seed"], strict=True):
+        lines += [
+            "| seed | peer s | peer gap | acokit ms | acokit gap | speed-up |",
+            "|---:|---:|---:|---:|---:|---:|",
+        ]
+        for pr, ours, ratio in zip(
+            p["peer"]["runs"], p["acokit"], p["speedup_per_seed"], strict=True
+        ):
             pg = f"{pr['length'] / p['optimum'] - 1:+.1%}" if pr["success"] else "no path"
             lines.append(f"| {pr['seed']} | {pr['time_s']:.3f} | {pg} | {ours['wall_s'] * 1e3:.1f} | "
                          f"{pct(ours['gap'])} | {ratio:.0f}x |")  # fmt: skip
@@ -526,8 +555,12 @@ def markdown(res: dict) -> str:
         lines.append(f"| {c['map']} | {c['free_cells']:,} | {c['variant']} | {c['success_rate']:.0%} | "
                      f"{gm} | {gx} | {c['wall_s_median']:.2f}, {c['wall_s_max']:.2f} | "
                      f"{steps / 1e6:.2f} | {kernel / 1e6:.1f} |")  # fmt: skip
-    lines += ["", "`pfaco` is the paper's algorithm; `pfaco-large` is acokit's own extension (goal-progress "
-              "heuristic + line-of-sight shortcut post-walk; local and geometric information only).", ""]
+    lines += [
+        "",
+        "`pfaco` is the paper's algorithm; `pfaco-large` is acokit's own extension (goal-progress "
+        "heuristic + line-of-sight shortcut post-walk; local and geometric information only).",
+        "",
+    ]
     mem = res["memory"]
     lines += ["## d. Memory: peak RSS growth of one solve", "",
               "| map | free cells | ants | peak growth MiB | bytes per (free cell x ant) |",
@@ -557,7 +590,11 @@ def markdown(res: dict) -> str:
                      f"{r['steps_median'] / 1e6:.2f} | {pct(r['gap_median'], 1)} |")  # fmt: skip
     slopes = ", ".join(f"{k[6:]} {v:.2f}" for k, v in g.items() if k.startswith("slope_"))
     slopes = slopes.replace("from_64_", "sides 64-256 only: ")
-    lines += ["", f"Log-log slope of time vs side: {slopes} (2 = linear in cells). Plot: `cost_growth.png`.", ""]
+    lines += [
+        "",
+        f"Log-log slope of time vs side: {slopes} (2 = linear in cells). Plot: `cost_growth.png`.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -570,11 +607,17 @@ def main() -> int:
     ap.add_argument("--peer-python", default=PEER_PYTHON)
     ap.add_argument("--skip-peer", action="store_true")
     ap.add_argument("--out", default=str(RESULTS))
-    ap.add_argument("--markdown-only", action="store_true",
-                    help="rewrite grid.md from an existing grid.json, run nothing")
-    ap.add_argument("--only", default=",".join(sorted(SECTIONS)),
-                    help="comma-separated sections to run (default: all); the others keep "
-                         "their results in grid.json")
+    ap.add_argument(
+        "--markdown-only",
+        action="store_true",
+        help="rewrite grid.md from an existing grid.json, run nothing",
+    )
+    ap.add_argument(
+        "--only",
+        default=",".join(sorted(SECTIONS)),
+        help="comma-separated sections to run (default: all); the others keep "
+        "their results in grid.json",
+    )
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -587,9 +630,14 @@ def main() -> int:
     res = {
         "command": "python benchmarks/grid.py" + (" --quick" if a.quick else ""),
         "started": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
-        "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-                    "python": platform.python_version(), "numpy": np.__version__,
-                    "numba": numba.__version__, "acokit": acokit.__version__},  # fmt: skip
+        "machine": {
+            "cpu": platform.processor() or platform.machine(),
+            "cores": os.cpu_count(),
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "numba": numba.__version__,
+            "acokit": acokit.__version__,
+        },  # fmt: skip
     }
     try:
         res["machine"]["cpu"] = next(
@@ -611,7 +659,10 @@ def main() -> int:
         )
     if "scale" in only:
         print("c. scale", flush=True)
-        res["scale"] = section_scale(["pfaco", "pfaco-large"], seeds[:2] if a.quick else seeds, 120.0)
+        res["scale"] = section_scale(
+            ["pfaco", "pfaco-large"], seeds[:2] if a.quick else seeds, 120.0
+        )
+
     def point(name, path, start, goal, ants):
         return (name, acokit.read_map(path), path, start, goal, ants)
 

@@ -47,10 +47,14 @@ def main() -> None:
 
     runs = load_results(store)
     print(f"command: {' '.join(cmd)}")
-    print(f"runs: {len(runs)}; wall time of the whole command: {wall:.1f} s "
-          f"({len(runs) / wall:.1f} runs/s); sum of per-run times: {runs['time_s'].sum():.1f} s")
-    print(f"cores: {os.cpu_count()}; load average before: {load_before[0]:.2f}, "
-          f"after: {os.getloadavg()[0]:.2f}")
+    print(
+        f"runs: {len(runs)}; wall time of the whole command: {wall:.1f} s "
+        f"({len(runs) / wall:.1f} runs/s); sum of per-run times: {runs['time_s'].sum():.1f} s"
+    )
+    print(
+        f"cores: {os.cpu_count()}; load average before: {load_before[0]:.2f}, "
+        f"after: {os.getloadavg()[0]:.2f}"
+    )
     m = re.search(r"; ([0-9.]+) s$", proc.stderr.strip())
     if m:
         print(f"sweep time reported by acokit: {m.group(1)} s")

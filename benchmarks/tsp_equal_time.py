@@ -201,7 +201,9 @@ def markdown(res: dict) -> str:
               "| solver | " + " | ".join(f"seed {s}" for s in res["seeds"]) + " |",
               "|---|" + "---|" * len(res["seeds"])]  # fmt: skip
     for name, s in res["solvers"].items():
-        cells = [f"{r['length']:g}, {r['iterations']}, {r['found_at_iteration']}" for r in s["runs"]]
+        cells = [
+            f"{r['length']:g}, {r['iterations']}, {r['found_at_iteration']}" for r in s["runs"]
+        ]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -209,8 +211,12 @@ def markdown(res: dict) -> str:
 def _arguments() -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--instance", type=Path, default=HERE / "data" / "tsplib" / "pr1002.tsp")
-    p.add_argument("--variants", nargs="+", default=["mmas-3opt", "mmas-2opt"],
-                   help="NAME or NAME:param=value,... (JSON values)")
+    p.add_argument(
+        "--variants",
+        nargs="+",
+        default=["mmas-3opt", "mmas-2opt"],
+        help="NAME or NAME:param=value,... (JSON values)",
+    )
     p.add_argument("--ants", type=int, default=25)
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])

@@ -90,7 +90,10 @@ def tsp_files(scratch: Path) -> tuple[list[str], list[str]] | None:
             tar.extract(member, scratch, filter="data")
     bundled = ROOT / "tests" / "data" / "tsplib"
     shutil.copy(bundled / "bestSolutions.txt", scratch)  # TSPLIB's published optima
-    return ([str(bundled / f"{n}.tsp") for n in TSP_TRAIN], [str(scratch / f"{n}.tsp") for n in TSP_TEST])
+    return (
+        [str(bundled / f"{n}.tsp") for n in TSP_TRAIN],
+        [str(scratch / f"{n}.tsp") for n in TSP_TEST],
+    )
 
 
 def study(data: dict, workers: int | None) -> str:

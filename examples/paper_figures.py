@@ -40,8 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--iterations", type=int, default=20)
     parser.add_argument("--repetitions", type=int, default=10, help="runs per variant, Fig. 4")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--variant", action="append", dest="variants", metavar="NAME",
-                        help="variants of Fig. 2 and 4 (repeatable; default: the paper's six)")
+    parser.add_argument(
+        "--variant",
+        action="append",
+        dest="variants",
+        metavar="NAME",
+        help="variants of Fig. 2 and 4 (repeatable; default: the paper's six)",
+    )
     parser.add_argument("--colorbar", choices=("each", "shared"), default="each",
                         help="Fig. 2: a colour bar per panel, or one shared scale")  # fmt: skip
     parser.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")

@@ -638,7 +638,9 @@ def test_shared_parameters_agree_across_a_presets_plugins(name):
         assert all(p.params()[key] == 0.3 for p in overridden if key in p.params())
 
 
-@pytest.mark.parametrize("key, default, bad", [("rho", 0.2, (0.0, 1.0, -0.1)), ("Q", 2.0, (0.0, -1.0))])
+@pytest.mark.parametrize(
+    "key, default, bad", [("rho", 0.2, (0.0, 1.0, -0.1)), ("Q", 2.0, (0.0, -1.0))]
+)
 def test_every_plugin_taking_rho_or_q_defaults_to_the_papers_setting(key, default, bad):
     """The PFACO paper's common settings (Q = 2, rho = 0.2, section IV) are the default of every
     plugin that takes the parameter, and each refuses what the rule forbids (0 < rho < 1,

@@ -92,8 +92,17 @@ def test_a_run_without_budgets_records_cpu_and_evaluations():
     assert d["evaluations"] == 50 and d["cpu_s"] == r.cpu_s
 
 
-@pytest.mark.parametrize("kw", [{"cpu_s": 0}, {"cpu_s": -1.0}, {"cpu_s": math.inf},
-                                {"cpu_s": True}, {"evaluations": 0}, {"ant_steps": 2.5}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"cpu_s": 0},
+        {"cpu_s": -1.0},
+        {"cpu_s": math.inf},
+        {"cpu_s": True},
+        {"evaluations": 0},
+        {"ant_steps": 2.5},
+    ],
+)
 def test_bad_budgets_are_one_config_error(kw):
     with pytest.raises(ConfigError):
         acokit.run(acokit.GridProblem(GRID, START, GOAL), "pfaco", 5, 5, 0, **kw)
@@ -146,14 +155,21 @@ def test_budget_tables_labels_and_words(value, label, words, cap):
 def test_the_old_budget_class_is_unchanged_for_its_own_budgets():
     b = Budget(30, 20)
     assert b == Budget.parse("30-20") == Budget.parse([30, 20]) and b.kind == "iterations"
-    assert (b.ants, b.iterations, b.cpu_s, b.evaluations, b.ant_steps) == (30, 20, None, None,
-                                                                           None)
+    assert (b.ants, b.iterations, b.cpu_s, b.evaluations, b.ant_steps) == (30, 20, None, None, None)
 
 
-@pytest.mark.parametrize("value", [{"ants": 30}, {"iterations": 20}, {"ants": 30, "cpu": 1},
-                                   {"ants": 30, "cpu_s": 0}, {"ants": 0, "evaluations": 10},
-                                   {"ants": 30, "evaluations": 1.5},
-                                   {"ants": 1, "evaluations": 10**12}])
+@pytest.mark.parametrize(
+    "value",
+    [
+        {"ants": 30},
+        {"iterations": 20},
+        {"ants": 30, "cpu": 1},
+        {"ants": 30, "cpu_s": 0},
+        {"ants": 0, "evaluations": 10},
+        {"ants": 30, "evaluations": 1.5},
+        {"ants": 1, "evaluations": 10**12},
+    ],
+)
 def test_bad_budget_tables_are_refused(value):
     with pytest.raises(ConfigError, match="budgets"):
         Budget.parse(value)
@@ -200,8 +216,10 @@ def test_runs_of_every_budget_kind_are_stored_with_cpu_and_evaluations(tmp_path)
     assert table["budget"].tolist()[:5] == ["", "5-3", "5-3", "5-12evals", "5-12evals"]
     text = render(table, "markdown")
     assert "| AS-5-cpu0.002s |" in text
-    assert ("Budgets: 5-3 = 5 ants x 3 iterations; 5-12evals = 5 ants, 12 evaluations; "
-            "5-60steps = 5 ants, 60 ant-steps; 5-cpu0.002s = 5 ants, 0.002 CPU s.") in text
+    assert (
+        "Budgets: 5-3 = 5 ants x 3 iterations; 5-12evals = 5 ants, 12 evaluations; "
+        "5-60steps = 5 ants, 60 ant-steps; 5-cpu0.002s = 5 ants, 0.002 CPU s."
+    ) in text
 
 
 # ----------------------------------------------------------------------------- old stores
@@ -296,8 +314,10 @@ def _planted(crn: bool, delta: float, n: int = 20, reps: int = 4) -> pd.DataFram
 def test_common_random_numbers_sharpen_a_planted_effect():
     with_crn, without = _planted(True, 0.25), _planted(False, 0.25)
     assert common_random_numbers(with_crn) and not common_random_numbers(without)
-    p = {k: summarize(df).set_index("config").loc["b-5-3", PAIRED_P]
-         for k, df in (("crn", with_crn), ("independent", without))}
+    p = {
+        k: summarize(df).set_index("config").loc["b-5-3", PAIRED_P]
+        for k, df in (("crn", with_crn), ("independent", without))
+    }
     assert p["crn"] < 1e-3 and p["independent"] > 0.05  # same effect, same noise
 
 
@@ -307,10 +327,12 @@ def test_common_random_numbers_keep_aa_comparisons_at_alpha():
     for k in range(60):
         df = _planted(True, 0.0, n=10, reps=3)
         df["length"] += np.random.default_rng(k).normal(0, 0.3, len(df))  # fresh own noise
-        x = df[df.variant == "a"].set_index(df[df.variant == "a"].instance + "#"
-                                            + df[df.variant == "a"].repetition.astype(str))
-        y = df[df.variant == "b"].set_index(df[df.variant == "b"].instance + "#"
-                                            + df[df.variant == "b"].repetition.astype(str))
+        x = df[df.variant == "a"].set_index(
+            df[df.variant == "a"].instance + "#" + df[df.variant == "a"].repetition.astype(str)
+        )
+        y = df[df.variant == "b"].set_index(
+            df[df.variant == "b"].instance + "#" + df[df.variant == "b"].repetition.astype(str)
+        )
         hits += stats.compare(x["length"], y["length"]).p < 0.05
     assert hits <= 8  # 5% of 60 is 3; binomial 99.9% bound about 9
 
@@ -367,8 +389,10 @@ def test_anytime_curves_of_an_old_store_over_evaluations_and_cpu():
     old = _anytime_runs().drop(columns=["history_evaluations", "history_cpu_s", "evaluations",
                                         "cpu_s"])  # fmt: skip
     new = _anytime_runs()
-    assert np.array_equal(anytime.hitting_times(old, (0.1,), "evaluations"),
-                          anytime.hitting_times(new, (0.1,), "evaluations"))  # iteration x ants
+    assert np.array_equal(
+        anytime.hitting_times(old, (0.1,), "evaluations"),
+        anytime.hitting_times(new, (0.1,), "evaluations"),
+    )  # iteration x ants
     with pytest.raises(ConfigError, match="no CPU time per iteration"):
         anytime.ecdf(old, (0.1,), "cpu")
     with pytest.raises(ConfigError, match="over one of"):

@@ -104,8 +104,10 @@ def test_a_planted_win_is_confirmed_and_one_flipped_value_set_refutes_it(tmp_pat
     flipped = plant(tmp_path / "flip.sqlite", {"A": base + 0.5, "B": base})
     v = verdict(flipped, claim)
     assert v.status == REFUTED and v.effect == 0.0 and "B-30-20 is significantly better" in v.why
-    aa = plant(tmp_path / "aa.sqlite", {"A": base + RNG.normal(0, 0.3, base.shape),
-                                        "B": base + RNG.normal(0, 0.3, base.shape)})
+    aa = plant(
+        tmp_path / "aa.sqlite",
+        {"A": base + RNG.normal(0, 0.3, base.shape), "B": base + RNG.normal(0, 0.3, base.shape)},
+    )
     v = verdict(aa, claim)
     assert v.status == NOT_SIGNIFICANT and v.p > 0.05 and 0.3 < v.effect < 0.7
 
@@ -146,8 +148,13 @@ def test_aa_stores_are_not_significant_at_about_alpha():
     for k in range(80):
         rng = np.random.default_rng(k)
         base = (10.0 + np.arange(30))[:, None] + rng.uniform(0, 1, (30, 1))
-        frame = pd.DataFrame([_row(i, v, "30-20", i % 30, 0, float(x + rng.normal(0, 0.3)))
-                              for v in ("a", "b") for i, x in enumerate(base[:, 0])])
+        frame = pd.DataFrame(
+            [
+                _row(i, v, "30-20", i % 30, 0, float(x + rng.normal(0, 0.3)))
+                for v in ("a", "b")
+                for i, x in enumerate(base[:, 0])
+            ]
+        )
         wrong += verdict(frame, Claim("a-30-20", "beats", against=("b-30-20",))).status != \
             NOT_SIGNIFICANT  # fmt: skip
     assert wrong <= 10  # 5% of 80 is 4; a binomial 99.9% bound about 11
@@ -171,8 +178,10 @@ def test_the_other_tests_keep_aa_comparisons_at_alpha():
     for k in range(60):
         rng = np.random.default_rng(100 + k)
         one = {v: 17 + rng.normal(0, 0.5, (1, 10)) for v in ("a", "b")}
-        for what, claim in (("one instance", Claim("a-30-20", "best")),
-                            ("spread", Claim("a-30-20", "lowest-sd", measure="Std."))):
+        for what, claim in (
+            ("one instance", Claim("a-30-20", "best")),
+            ("spread", Claim("a-30-20", "lowest-sd", measure="Std.")),
+        ):
             wrong[what] += verdict(_frame(one), claim).status != NOT_SIGNIFICANT
         base = (10.0 + np.arange(30))[:, None]
         runs = _frame({(v, b): base + rng.normal(0, 0.4, (30, 1)) - (b == "30-20") * 0.3
@@ -326,8 +335,11 @@ def test_common_random_numbers_pair_on_instance_and_repetition(tmp_path):
     claim = Claim("B-30-20", "beats", against=("A-30-20",))
     p = {}
     for crn in (True, False):
-        store = plant(tmp_path / f"{crn}.sqlite", {"A": lengths(crn, "A", 0.4),
-                                                   "B": lengths(crn, "B", 0.0)}, crn=crn)
+        store = plant(
+            tmp_path / f"{crn}.sqlite",
+            {"A": lengths(crn, "A", 0.4), "B": lengths(crn, "B", 0.0)},
+            crn=crn,
+        )
         v = verdict(store, claim)
         p[crn] = v.p
         assert v.n == (n * reps if crn else n)
@@ -367,8 +379,14 @@ def test_the_presets_carry_the_paper_s_claims_with_their_sections():
         assert len(spec.claims) == len(claims) >= 5
         for claim in spec.claims:
             assert claim.quote and claim.section.startswith("IV-C")
-    assert {c.relation for c in table1().claims} >= {"best", "beats", "fastest", "lowest-sd",
-                                                     "not-worse", "success-at-most"}
+    assert {c.relation for c in table1().claims} >= {
+        "best",
+        "beats",
+        "fastest",
+        "lowest-sd",
+        "not-worse",
+        "success-at-most",
+    }
     assert table1(limit=3).claims == table1().claims  # the names hold with any limit
     assert table1(repetitions=3).repetitions == 3
 
@@ -418,12 +436,12 @@ def test_reproduce_prints_the_claims_table(tmp_path, monkeypatch, capsys):
     code, out, err = run_cli(monkeypatch, capsys, "reproduce", "table2", "--repetitions", "6",
                              "--store", store, "--workers", "1", "--quiet")  # fmt: skip
     assert code == 0, err
-    claims = out[out.index("Claims and verdicts"):]
+    claims = out[out.index("Claims and verdicts") :]
     assert claims.count("| IV-C") == len(TABLE2_CLAIMS)
     assert "| not testable here | a reading of Fig. 2" in claims
     assert "Mann-Whitney U over the runs of one instance" in claims
     assert "reconstruction of its datasets" in claims
-    assert results_table(store).endswith(out[out.index("Claims and verdicts"):])
+    assert results_table(store).endswith(out[out.index("Claims and verdicts") :])
 
 
 def test_the_reference_row_is_a_star_on_a_grid_optimum_on_the_tsp_and_claims_name_it_either_way():
@@ -431,8 +449,16 @@ def test_the_reference_row_is_a_star_on_a_grid_optimum_on_the_tsp_and_claims_nam
 
     grid = _frame({"a": (11.0 + np.arange(N))[:, None]})  # every run 1 above its optimum 10 + i
     tsp = grid.assign(start_x=-1, start_y=-1, goal_x=-1, goal_y=-1)  # tours: no start or goal
-    reference = pd.DataFrame({"dataset": "d", "instance": grid["instance"], "map": "m",
-                              "optimum": 10.0 + np.arange(N), "turns": 3, "time_s": 0.01})
+    reference = pd.DataFrame(
+        {
+            "dataset": "d",
+            "instance": grid["instance"],
+            "map": "m",
+            "optimum": 10.0 + np.arange(N),
+            "turns": 3,
+            "time_s": 0.01,
+        }
+    )
     assert summarize(grid, reference)["config"].tolist() == ["A*", "a-30-20"]
     assert summarize(tsp, reference)["config"].tolist() == ["optimum", "a-30-20"]
     for runs, label in ((grid, "A*"), (tsp, "optimum")):

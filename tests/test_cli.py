@@ -32,14 +32,18 @@ def test_solve_json_has_the_promised_fields(monkeypatch, capsys, map_file):
 
 
 def test_solve_prints_a_summary(monkeypatch, capsys, map_file):
-    code, out, _ = run_cli(monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2")
+    code, out, _ = run_cli(
+        monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2"
+    )
     assert code == 0 and "length" in out and "optimum" in out
 
 
 def test_unreachable_goal_is_reported_not_raised(monkeypatch, capsys, tmp_path):
     path = tmp_path / "split.map"
     path.write_text(".@.\n.@.\n")
-    code, out, _ = run_cli(monkeypatch, capsys, "solve", path, "--start", "0,0", "--goal", "2,1", "--json")
+    code, out, _ = run_cli(
+        monkeypatch, capsys, "solve", path, "--start", "0,0", "--goal", "2,1", "--json"
+    )
     assert code == 1  # grep's convention: nothing found is 1, an error 2
     data = json.loads(out)
     assert data["success"] is False and "unreachable" in data["reason"]
@@ -53,10 +57,19 @@ def test_unreachable_goal_is_reported_not_raised(monkeypatch, capsys, tmp_path):
         (["--start", "0,0", "--goal", "3,-1"], "goal (3, -1) is outside"),
         (["--start", "a,b", "--goal", "3,2"], "must be X,Y"),
         (["--start", "0,0", "--goal", "3,2", "--variant", "nope"], "known variants: "),
-        (["--start", "0,0", "--goal", "3,2", "--param", "rho=1.5"], "'rho' of plugin 'evaporation' must be in (0, 1): 1.5"),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--param", "rho=1.5"],
+            "'rho' of plugin 'evaporation' must be in (0, 1): 1.5",
+        ),
         (["--start", "0,0", "--goal", "3,2", "--param", "rho=nan"], "must be finite"),
-        (["--start", "0,0", "--goal", "3,2", "--param", "bogus=1"], "no plugin of variant 'pfaco' takes parameter 'bogus'"),
-        (["--start", "0,0", "--goal", "3,2", "--ants", "0"], "'ants' must be a whole number >= 1: 0"),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--param", "bogus=1"],
+            "no plugin of variant 'pfaco' takes parameter 'bogus'",
+        ),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--ants", "0"],
+            "'ants' must be a whole number >= 1: 0",
+        ),
         (["--start", "0,0", "--goal", "3,2", "--iterations", "-2"], "'iterations' must be"),
         (["--start", "0,0", "--goal", "3,2", "--time-limit", "-1"], "'time_limit' must be > 0"),
     ],
@@ -86,7 +99,9 @@ def test_malformed_map_files(monkeypatch, capsys, tmp_path, content, message):
 
 
 def test_missing_map(monkeypatch, capsys, tmp_path):
-    code, _, err = run_cli(monkeypatch, capsys, "solve", tmp_path / "x.map", "--start", "0,0", "--goal", "1,0")
+    code, _, err = run_cli(
+        monkeypatch, capsys, "solve", tmp_path / "x.map", "--start", "0,0", "--goal", "1,0"
+    )
     assert code == 2 and "map file not found" in err
 
 
@@ -98,18 +113,26 @@ def test_conflicting_plugins_in_a_toml_variant(monkeypatch, capsys, map_file, tm
         'plugins = ["adpi", "uniform-init", "edge-heuristic", "random-proportional",'
         ' "psprs", "evaporation", "ltos"]\n'
     )
-    code, _, err = run_cli(monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2", "--variant", bad)
+    code, _, err = run_cli(
+        monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2", "--variant", bad
+    )
     assert code == 2
     assert "plugins 'adpi' and 'uniform-init' both claim role 'initial_pheromone'" in err
-    code, out, _ = run_cli(monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2", "--variant", spec)
+    code, out, _ = run_cli(
+        monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2", "--variant", spec
+    )
     assert code == 0
 
 
 def test_unknown_plugin_in_a_toml_variant_lists_installed(monkeypatch, capsys, map_file, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('base = "pfaco"\nadd = ["no-such-plugin"]\n')
-    code, _, err = run_cli(monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2", "--variant", bad)
-    assert code == 2 and "unknown plugin 'no-such-plugin'; installed plugins:" in err and "adpi" in err
+    code, _, err = run_cli(
+        monkeypatch, capsys, "solve", map_file, "--start", "0,0", "--goal", "3,2", "--variant", bad
+    )
+    assert (
+        code == 2 and "unknown plugin 'no-such-plugin'; installed plugins:" in err and "adpi" in err
+    )
 
 
 def test_variants_and_plugins_listings(monkeypatch, capsys):

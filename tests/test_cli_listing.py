@@ -63,7 +63,9 @@ def starts(line: str, cells: list[str]) -> list[int]:
 def assert_aligned(lines: list[str], rows: list[list[str]]) -> None:
     assert len(lines) == len(rows)
     full = [c for c, r in enumerate(rows[0]) if all(row[c] for row in rows)]  # empty: no start
-    columns = {tuple(starts(line, row)[c] for c in full) for line, row in zip(lines, rows, strict=True)}
+    columns = {
+        tuple(starts(line, row)[c] for c in full) for line, row in zip(lines, rows, strict=True)
+    }
     assert len(columns) == 1, f"column starts differ between rows: {sorted(columns)[:3]}"
     for line, row in zip(lines, rows, strict=True):
         at = starts(line, row)
@@ -107,8 +109,12 @@ def test_plugins_json():
     assert adpi["problems"] == ["grid"] and adpi["origin"].startswith("acokit ")
     assert "pfaco" in adpi["variants"] and adpi["source"]
     evaporation = {p["name"]: p for p in by_name["evaporation"]["parameters"]}
-    assert evaporation["rho"] == {"name": "rho", "default": 0.2, "range": "(0, 1)",
-                                  "search": "[0.01, 0.99]"}
+    assert evaporation["rho"] == {
+        "name": "rho",
+        "default": 0.2,
+        "range": "(0, 1)",
+        "search": "[0.01, 0.99]",
+    }
     assert by_name["line-of-sight"]["origin"].startswith("acokit-example-plugin")
     assert json.loads(invoke("plugins", "ltos", "--json")) == by_name["ltos"]
 
@@ -121,9 +127,13 @@ def test_one_plugin_page():
         assert f"\n  {line}\n" in out
     assert "source:    Liu et al." in out
     params = out.split("TUNED: what acokit tune searches):\n", 1)[1].splitlines()
-    rows = [["NAME", "DEFAULT", "VALID", "TUNED"], ["Q", "2.0", "> 0", "[0.1, 10] log"],
-            ["depth", "2", "whole number >= 1", "[1, 4] whole"],
-            ["turn_weight", "1.0", "> 0", "[0.1, 5] log"], ["reparent", "True", "true or false", "-"]]
+    rows = [
+        ["NAME", "DEFAULT", "VALID", "TUNED"],
+        ["Q", "2.0", "> 0", "[0.1, 10] log"],
+        ["depth", "2", "whole number >= 1", "[1, 4] whole"],
+        ["turn_weight", "1.0", "> 0", "[0.1, 5] log"],
+        ["reparent", "True", "true or false", "-"],
+    ]
     assert_aligned(params, rows)
 
 
@@ -156,8 +166,13 @@ def _probes(rule: str) -> list[tuple[float, bool]]:
         step = 1 if whole else 1e-9
         return [(low, m.group(1) == ">="), (low + step, True), (low - step, False)]
     low, high = float(m.group(4)), float(m.group(5))
-    return [(low, m.group(3) == "["), (high, m.group(6) == "]"), ((low + high) / 2, True),
-            (low - 1e-9, False), (high + 1e-9, False)]
+    return [
+        (low, m.group(3) == "["),
+        (high, m.group(6) == "]"),
+        ((low + high) / 2, True),
+        (low - 1e-9, False),
+        (high + 1e-9, False),
+    ]
 
 
 def _params():
@@ -207,8 +222,11 @@ def test_completion_offers_matching_variant_and_plugin_names():
 def _complete(words: str) -> list[str]:
     """What bash would be offered for the last word, through click's completion protocol."""
     parts = words.split(" ")
-    env = {"_ACOKIT_COMPLETE": "bash_complete", "COMP_WORDS": words,
-           "COMP_CWORD": str(len(parts) - 1)}
+    env = {
+        "_ACOKIT_COMPLETE": "bash_complete",
+        "COMP_WORDS": words,
+        "COMP_CWORD": str(len(parts) - 1),
+    }
     out = CliRunner().invoke(cli, prog_name="acokit", env=env).output
     return [line.split(",", 1)[1] for line in out.splitlines()]
 
@@ -216,7 +234,8 @@ def _complete(words: str) -> list[str]:
 def test_completion_through_the_shell_protocol():
     assert _complete("acokit solve m.map --variant pfaco-no-a") == ["pfaco-no-adpi"]
     assert _complete("acokit plot pheromone m.map --variant as,ea") == [
-        "as," + n for n in sorted(REG.variants) if n.startswith("ea")]
+        "as," + n for n in sorted(REG.variants) if n.startswith("ea")
+    ]
     assert _complete("acokit plugins ltos") == ["ltos", "ltos-post-walk"]
     script = CliRunner().invoke(cli, prog_name="acokit", env={"_ACOKIT_COMPLETE": "bash_source"})
     assert "_acokit_completion" in script.output

@@ -77,7 +77,10 @@ def test_an_experiment_refuses_a_changed_variant_under_the_catalogue_name():
 
 
 def test_an_experiment_accepts_the_catalogue_variant_and_renamed_changes():
-    variants = ["pfaco", {"name": "pf3", "base": "pfaco", "params": {"rho": 0.3}},
-                {"name": "as", "plugins": catalogue().get_variant("as").names()}]
+    variants = [
+        "pfaco",
+        {"name": "pf3", "base": "pfaco", "params": {"rho": 0.3}},
+        {"name": "as", "plugins": catalogue().get_variant("as").names()},
+    ]
     spec = ExperimentSpec.from_mapping({**_spec("pfaco"), "variants": variants})
     assert [v.label for v in spec.variants] == ["pfaco", "pf3", "as"]

@@ -308,8 +308,14 @@ def test_a_composition_is_loaded_from_the_disk_cache_in_a_new_process(tmp_path):
     )
     env = {**__import__("os").environ, "ACOKIT_CACHE_DIR": str(tmp_path)}
     first, second = (
-        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
-                       timeout=300, cwd=__import__("pathlib").Path(__file__).parents[1])  # fmt: skip
+        subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+            cwd=__import__("pathlib").Path(__file__).parents[1],
+        )  # fmt: skip
         for _ in range(2)
     )
     assert first.returncode == 0, first.stderr[-1500:]

@@ -199,7 +199,11 @@ def test_every_internal_link_and_anchor_exists(pages, site):
             target = url.path
             if not file_of(site, target).is_file():
                 broken.append(f"{path} -> {target} (no such file)")
-            elif url.fragment and target in found and unquote(url.fragment) not in found[target]["ids"]:
+            elif (
+                url.fragment
+                and target in found
+                and unquote(url.fragment) not in found[target]["ids"]
+            ):
                 broken.append(f"{path} -> {target}#{url.fragment} (no such anchor)")
     assert not broken, "\n".join(broken)
 
@@ -219,7 +223,7 @@ def test_no_markup_left_as_text(pages):
     for path, report in found.items():
         for match in leftovers.finditer(report["text"]):
             start = max(match.start() - 40, 0)
-            bad.append(f"{path}: ...{report['text'][start:match.end() + 40]}...")
+            bad.append(f"{path}: ...{report['text'][start : match.end() + 40]}...")
         bad += [f"{path}: paragraph {p[:60]!r}" for p in report["paragraphs"] if p.startswith("- ")]
     assert not bad, "\n".join(bad)
 
@@ -248,7 +252,9 @@ def test_the_pipelines_are_diagrams_with_every_phase_hook(site):
 
     one_run, construction = words("one-run"), words("construction")
     where = [one_run.find(hook) for hook in hookspecs.PHASE_HOOKS]
-    assert -1 not in where and where == sorted(where), dict(zip(hookspecs.PHASE_HOOKS, where, strict=True))
+    assert -1 not in where and where == sorted(where), dict(
+        zip(hookspecs.PHASE_HOOKS, where, strict=True)
+    )
     for name in ("acokit_construction", "acokit_walk_steps", "problem.construct", "numba",
                  "compose.kernel", "walks.ant_state[plugin] = A"):  # fmt: skip
         assert name in construction

@@ -285,8 +285,10 @@ def test_a_time_limit_holds_inside_the_first_iteration(problem):
     assert r.time_s < 0.3 + 1.5, r.time_s  # the limit, and what a busy machine adds
 
 
-@pytest.mark.parametrize(("problem", "variant"), [("grid", "pfaco"), ("grid", "acs"),
-                                                  ("tsp", "acs"), ("tsp", "mmas-2opt")])
+@pytest.mark.parametrize(
+    ("problem", "variant"),
+    [("grid", "pfaco"), ("grid", "acs"), ("tsp", "acs"), ("tsp", "mmas-2opt")],
+)
 def test_a_time_limit_that_never_passes_changes_nothing(problem, variant):
     """The timer's flag is read in the kernels' loops: unset, the run is the one without it."""
     if problem == "grid":
@@ -418,7 +420,9 @@ def test_adding_a_plugin_that_replaces_one_with_other_work_warns_and_names_it():
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # removed first: nothing is dropped by surprise
-        acokit.Variant.from_mapping({"base": "pfaco", "remove": ["ltos"], "add": ["inverse-length"]})
+        acokit.Variant.from_mapping(
+            {"base": "pfaco", "remove": ["ltos"], "add": ["inverse-length"]}
+        )
 
 
 # ---- the hook plan: later colonies of a composition are called as pluggy would call them
@@ -474,8 +478,11 @@ def test_a_cached_plan_calls_hooks_in_pluggys_order_with_pluggys_results():
         hooks._call("acokit_initialize", colony=order)
         steps = hooks._call("acokit_walk_steps", colony=[])
         expected_order, expected_steps = _pluggy_calls([cls() for cls in classes])
-        assert (order, steps) == (expected_order, expected_steps) == (["c", "b", "d", "a"],
-                                                                      ["a", "c", "d"])
+        assert (
+            (order, steps)
+            == (expected_order, expected_steps)
+            == (["c", "b", "d", "a"], ["a", "c", "d"])
+        )
         assert [p.log for p in plugins] == [["a"], ["b"], ["c"], ["d"]]  # its own instances
 
 
@@ -534,8 +541,9 @@ def test_a_hook_no_spec_names_is_refused_naming_the_plugin():
         def acokit_no_such_hook(self, colony):
             return None
 
-    with pytest.raises(acokit.PluginError,
-                       match="plugin 'test-misspelt': unknown hook 'acokit_no_such_hook'"):
+    with pytest.raises(
+        acokit.PluginError, match="plugin 'test-misspelt': unknown hook 'acokit_no_such_hook'"
+    ):
         PhaseHooks([Misspelt()])
 
 
@@ -553,8 +561,10 @@ def test_a_selection_of_walks_deposits_exactly_what_the_same_pairs_do(registry):
 
 
 def test_a_selection_of_a_failed_walk_is_refused_with_the_plugins_name(registry):
-    variant = registry.get_variant("as").with_plugin("test-top-pairs").with_params(
-        {"test-top-pairs.mode": "failed-walk", "dead_end": "kill"}
+    variant = (
+        registry.get_variant("as")
+        .with_plugin("test-top-pairs")
+        .with_params({"test-top-pairs.mode": "failed-walk", "dead_end": "kill"})
     )
     grid = Grid.from_ascii(acokit.testing.TRAP_MAP)
     with pytest.raises(acokit.PluginError, match="'test-top-pairs' must return indices of succ"):

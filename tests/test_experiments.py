@@ -99,7 +99,9 @@ def test_load_movingai_sets_scen_files_and_map_directories(shared_data, tmp_path
     rand = load_dataset(tmp_path / "maps", instances_per_map=3, seed=1)
     assert len(rand) == 6
     again = load_dataset(tmp_path / "maps", instances_per_map=3, seed=1)
-    assert [(i.start, i.goal) for i in rand.instances] == [(i.start, i.goal) for i in again.instances]
+    assert [(i.start, i.goal) for i in rand.instances] == [
+        (i.start, i.goal) for i in again.instances
+    ]
     assert all(i.optimum > 0 for i in rand.instances)
 
 
@@ -110,10 +112,14 @@ def test_load_movingai_sets_scen_files_and_map_directories(shared_data, tmp_path
     "patch, words",
     [
         ({"colour": "red"}, ["unknown key 'colour'", "allowed keys", "variants", "budgets"]),
-        ({"variants": ["as", "no-such-aco"]}, ["'variants'", "unknown variant 'no-such-aco'",
-                                               "known variants", "pfaco"]),
-        ({"datasets": ["nowhere-set"]}, ["'datasets'", "unknown dataset 'nowhere-set'",
-                                         "10x10", "15x15"]),
+        (
+            {"variants": ["as", "no-such-aco"]},
+            ["'variants'", "unknown variant 'no-such-aco'", "known variants", "pfaco"],
+        ),
+        (
+            {"datasets": ["nowhere-set"]},
+            ["'datasets'", "unknown dataset 'nowhere-set'", "10x10", "15x15"],
+        ),
         ({"budgets": ["0-10"]}, ["'budgets'", "'0-10'", ">= 1"]),
         ({"budgets": ["30"]}, ["'budgets'", "ANTS-ITERATIONS"]),
         ({"time_limit": -1}, ["'time_limit'", "> 0", "-1"]),
@@ -132,8 +138,10 @@ def test_bad_specs_get_one_clear_error(patch, words):
 
 def test_spec_from_toml_and_cli_error(tmp_path, capsys, monkeypatch):
     good = tmp_path / "good.toml"
-    good.write_text('variants = ["as", {name = "pf3", base = "pfaco", params = {rho = 0.3}}]\n'
-                    'datasets = ["instance1"]\nbudgets = ["15-10", "30-20"]\nseed = 1\n')
+    good.write_text(
+        'variants = ["as", {name = "pf3", base = "pfaco", params = {rho = 0.3}}]\n'
+        'datasets = ["instance1"]\nbudgets = ["15-10", "30-20"]\nseed = 1\n'
+    )
     spec = ExperimentSpec.from_toml(good)
     assert spec.name == "good" and [v.label for v in spec.variants] == ["as", "pf3"]
     assert spec.time_limit == 120.0 and [b.label for b in spec.budgets] == ["15-10", "30-20"]
@@ -222,7 +230,8 @@ def test_table1_metrics_follow_the_paper():
     assert t.loc["AS-15-10", PAPER_P] == pytest.approx(p)
     assert t.loc["A*", "AveragePath"] == pytest.approx(7.5)
     assert t.loc["A*", PAPER_P] == pytest.approx(
-        mannwhitneyu(ref.optimum, best, alternative="two-sided").pvalue)
+        mannwhitneyu(ref.optimum, best, alternative="two-sided").pvalue
+    )
     assert t.loc["AS-15-10", "ConvIter"] == 3.0
     md = render(summarize(runs, ref), "markdown")
     assert "| PFACO-30-20 | **" in md  # best AveragePath in bold
@@ -362,8 +371,10 @@ def test_kill_9_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
 
     spec_file = tmp_path / "k.toml"
     # enough runs that the rest cannot finish between the tenth and the kill (runs of ~1 ms)
-    spec_file.write_text('variants = ["as", "pfaco"]\ndatasets = ["10x10"]\nlimit = 10\n'
-                         'budgets = ["10-5", "20-10"]\nrepetitions = 20\nseed = 11\n')
+    spec_file.write_text(
+        'variants = ["as", "pfaco"]\ndatasets = ["10x10"]\nlimit = 10\n'
+        'budgets = ["10-5", "20-10"]\nrepetitions = 20\nseed = 11\n'
+    )
     spec = ExperimentSpec.from_toml(spec_file)
     total = 2 * 10 * 2 * 20
     store = tmp_path / "k.sqlite"
@@ -402,8 +413,10 @@ def test_ctrl_c_stops_cleanly_and_resumes(tmp_path):
 
     spec_file = tmp_path / "c.toml"
     # enough runs that the rest cannot finish between the fifth and the interrupt
-    spec_file.write_text('variants = ["pfaco"]\ndatasets = ["15x15"]\nlimit = 20\n'
-                         'budgets = ["10-5", "20-10"]\nrepetitions = 15\nseed = 5\n')
+    spec_file.write_text(
+        'variants = ["pfaco"]\ndatasets = ["15x15"]\nlimit = 20\n'
+        'budgets = ["10-5", "20-10"]\nrepetitions = 15\nseed = 5\n'
+    )
     store = tmp_path / "c.sqlite"
     # a terminal delivers SIGINT with the default handler, whatever the test runner inherited
     code = "import signal; signal.signal(signal.SIGINT, signal.default_int_handler); " + _CLI
@@ -457,8 +470,10 @@ def test_spec_paths_are_relative_to_the_spec_file(tmp_path, shared_data, monkeyp
     (tmp_path / "study" / "maps" / "e.map").write_text(src.read_text())
     (tmp_path / "study" / "v.toml").write_text('base = "pfaco"\nparams = { rho = 0.3 }\n')
     spec_file = tmp_path / "study" / "s.toml"
-    spec_file.write_text('variants = ["v.toml", "as"]\nbudgets = ["5-2"]\n'
-                         'datasets = [{ name = "mine", path = "maps", instances = 2 }]\n')
+    spec_file.write_text(
+        'variants = ["v.toml", "as"]\nbudgets = ["5-2"]\n'
+        'datasets = [{ name = "mine", path = "maps", instances = 2 }]\n'
+    )
     monkeypatch.chdir(tmp_path)
     spec = ExperimentSpec.from_toml(spec_file)
     assert [v.label for v in spec.variants] == ["v", "as"]

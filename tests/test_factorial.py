@@ -35,8 +35,10 @@ def test_the_pfaco_preset_is_the_ablation_it_was():
     got = [(v["name"], v.get("remove", []), v.get("add", [])) for v in ablation_variants()]
     assert sorted(got) == sorted(want) and got[0][0] == "pfaco"
     spec = ablation(limit=2)
-    assert spec_hash(spec, load_datasets(spec)) == \
-        "a6bf3a673e363c25128ddf9230dd3b8a449d3ea3ad68dac55a8e6b4a81b72f0e"
+    assert (
+        spec_hash(spec, load_datasets(spec))
+        == "a6bf3a673e363c25128ddf9230dd3b8a449d3ea3ad68dac55a8e6b4a81b72f0e"
+    )
 
 
 def test_cells_of_a_variant_built_from_the_example_package():
@@ -97,11 +99,14 @@ def test_a_tsp_ablation_from_the_command_line(tmp_path, monkeypatch, capsys):
     assert sorted(set(runs["variant"])) == ["mmas-2opt", "mmas-2opt+three", "mmas-2opt-no-two",
                                             "mmas-2opt-no-two+three"]  # fmt: skip
     gap = runs.assign(y=100 * (runs["length"] / 426 - 1)).pivot_table(
-        index="repetition", columns="variant", values="y")
-    two = gap[["mmas-2opt", "mmas-2opt+three"]].mean(axis=1) - \
-        gap[["mmas-2opt-no-two", "mmas-2opt-no-two+three"]].mean(axis=1)
-    three = gap[["mmas-2opt+three", "mmas-2opt-no-two+three"]].mean(axis=1) - \
-        gap[["mmas-2opt", "mmas-2opt-no-two"]].mean(axis=1)
+        index="repetition", columns="variant", values="y"
+    )
+    two = gap[["mmas-2opt", "mmas-2opt+three"]].mean(axis=1) - gap[
+        ["mmas-2opt-no-two", "mmas-2opt-no-two+three"]
+    ].mean(axis=1)
+    three = gap[["mmas-2opt+three", "mmas-2opt-no-two+three"]].mean(axis=1) - gap[
+        ["mmas-2opt", "mmas-2opt-no-two"]
+    ].mean(axis=1)
     for term, contrast in (("TWO", two), ("THREE", three)):
         row = next(x for x in out.splitlines() if f"| {term} |" in x)
         assert row.split("|")[4].split()[0] == f"{contrast.mean():+.3f}"
@@ -118,7 +123,8 @@ def test_an_ablation_spec_file_runs_and_its_store_keeps_the_factors(tmp_path):
     (tmp_path / "abl.toml").write_text(
         'datasets = ["instance1"]\nbudgets = ["4-2"]\nrepetitions = 6\n'
         'common_random_numbers = true\n\n[ablation]\nbase = "pfaco"\n'
-        'factors = { eps = "epsilon-greedy/random-proportional", los = "line-of-sight" }\n')
+        'factors = { eps = "epsilon-greedy/random-proportional", los = "line-of-sight" }\n'
+    )
     spec = ExperimentSpec.from_toml(tmp_path / "abl.toml")
     acokit.experiments.run_experiment(spec, store=tmp_path / "abl.sqlite", workers=1)
     text = acokit.experiments.results_table(tmp_path / "abl.sqlite")

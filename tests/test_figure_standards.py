@@ -85,7 +85,9 @@ def test_offered_colormaps_rise_evenly_in_lightness(name):
 def test_jet_is_not_perceptually_uniform():
     import matplotlib as mpl
 
-    assert not (np.diff(srgb_lightness(mpl.colormaps["jet"](np.linspace(0, 1, 256))[:, :3])) > 0).all()
+    assert not (
+        np.diff(srgb_lightness(mpl.colormaps["jet"](np.linspace(0, 1, 256))[:, :3])) > 0
+    ).all()
 
 
 def test_heat_maps_default_to_viridis(grid, finals):

@@ -264,7 +264,10 @@ def test_axes_carry_their_units(grid, runs, store):
     fig = convergence.convergence_figure(runs)
     assert {ax.get_ylabel() for ax in fig.axes} == {"path length (cells)"}
     assert fig.axes[-1].get_xlabel() == "iteration"
-    assert convergence.convergence_figure(load_results(store)).axes[0].get_ylabel() == "gap to optimum (%)"
+    assert (
+        convergence.convergence_figure(load_results(store)).axes[0].get_ylabel()
+        == "gap to optimum (%)"
+    )
     labels = {ax.get_xlabel() for ax in ablation.ablation_figure(load_results(store)).axes}
     assert any("(%)" in lab for lab in labels) and any("(ms)" in lab or "(s)" in lab
                                                        for lab in labels)  # fmt: skip
@@ -276,7 +279,12 @@ def test_path_figure_has_a_legend(grid):
     fig = maps.path_figure(grid, best, START, GOAL, walks=recorder)
     (legend,) = fig.legends
     assert [t.get_text() for t in legend.get_texts()] == [
-        "best path (PFACO)", "ants' walks of iteration 2", "start", "goal", "obstacle"]
+        "best path (PFACO)",
+        "ants' walks of iteration 2",
+        "start",
+        "goal",
+        "obstacle",
+    ]
     fig = maps.path_figure(grid, best.path, START, GOAL)
     assert [t.get_text() for t in fig.legends[0].get_texts()][0] == "path"
 

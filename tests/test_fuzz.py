@@ -73,8 +73,22 @@ def edited(draw, seed: bytes):
         if op == "replace" and at < len(data):
             data[at] = draw(st.integers(0, 255) | st.sampled_from(b"0123456789 .-@\n"))
         elif op == "insert":
-            data[at:at] = draw(st.binary(max_size=6) | st.sampled_from(
-                [b"\n", b"\t", b"\xef\xbb\xbf", b"-1", b"1e300", b"nan", b"999999999", b'"', b"="]))
+            data[at:at] = draw(
+                st.binary(max_size=6)
+                | st.sampled_from(
+                    [
+                        b"\n",
+                        b"\t",
+                        b"\xef\xbb\xbf",
+                        b"-1",
+                        b"1e300",
+                        b"nan",
+                        b"999999999",
+                        b'"',
+                        b"=",
+                    ]
+                )
+            )
         else:
             del data[at : at + draw(st.integers(1, 12))]
     return bytes(data)
@@ -84,11 +98,16 @@ def any_bytes(*seeds: bytes):
     return st.binary(max_size=300) | st.one_of(*(edited(s) for s in seeds))
 
 
-toml_scalars = (st.booleans() | st.integers(-(2**63), 2**63 - 1) | st.floats()
-                | st.text(max_size=12) | st.sampled_from(["pfaco", "as", "10x10", "5-3", "ltos",
-                                                           "two-opt", "rho", "../x"])
-                | st.sampled_from(["a\x00b", "x" * 300, "/dev/null", ".", "x.toml", "\x00.toml",
-                                   "x" * 300 + ".toml", "/"]))  # paths no system can open
+toml_scalars = (
+    st.booleans()
+    | st.integers(-(2**63), 2**63 - 1)
+    | st.floats()
+    | st.text(max_size=12)
+    | st.sampled_from(["pfaco", "as", "10x10", "5-3", "ltos", "two-opt", "rho", "../x"])
+    | st.sampled_from(
+        ["a\x00b", "x" * 300, "/dev/null", ".", "x.toml", "\x00.toml", "x" * 300 + ".toml", "/"]
+    )
+)  # paths no system can open
 KEYS = st.sampled_from(["name", "base", "path", "limit", "rho", "depth", "instances", "x"])
 toml_values = st.recursive(toml_scalars, lambda inner: st.lists(inner, max_size=4)
                            | st.dictionaries(KEYS, inner, max_size=4), max_leaves=12)  # fmt: skip
@@ -112,7 +131,8 @@ def toml(value) -> str:
 
 def documents(keys):
     return st.dictionaries(st.sampled_from(keys), toml_values, max_size=len(keys)).map(
-        lambda d: "".join(f"{k} = {toml(v)}\n" for k, v in d.items()).encode())
+        lambda d: "".join(f"{k} = {toml(v)}\n" for k, v in d.items()).encode()
+    )
 
 
 @st.composite

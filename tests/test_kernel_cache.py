@@ -28,7 +28,7 @@ from acokit.testing import TRAP_MAP
 ROOT = Path(__file__).resolve().parents[1]
 
 # A construction rule whose weight calls a helper in a second module of its package.
-RULE = '''
+RULE = """
 import attrs
 from numba import njit
 
@@ -47,17 +47,17 @@ class Bias(acokit.Rule):
     name = "bias"
     steps = PROPORTIONAL.replace(weight=biased_weight)
     summary = "AS with a per-slot bias from a helper module"
-'''
-HELPER = '''
+"""
+HELPER = """
 from numba import njit
 
 
 @njit(inline="always")
 def bias(s):
     return 1.0
-'''
+"""
 # Solve with it; print the route, and whether the kernel came from numba's disk cache.
-SOLVE = '''
+SOLVE = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import acokit
@@ -75,7 +75,7 @@ k = next(iter(compose._KERNELS.values()))
 print(json.dumps({"route": [int(v) for v in r.route], "length": r.length,
                   "hits": sum(k.stats.cache_hits.values()),
                   "misses": sum(k.stats.cache_misses.values())}))
-'''
+"""
 
 
 def _solve(cache: Path, pythonpath: Path, which: str = "bias") -> dict:
@@ -219,7 +219,7 @@ def test_acokits_own_compiled_code_is_cached_under_the_cache_folder_not_its_sour
 
 # --- safety: threads, processes, a read-only cache ------------------------------------------
 
-THREADS = '''
+THREADS = """
 import sys, threading
 from acokit.construction import PROPORTIONAL, compose
 from acokit.grid import walk
@@ -234,7 +234,7 @@ threads = [threading.Thread(target=compose_many, args=(i,)) for i in range(6)]
 for t in threads: t.start()
 for t in threads: t.join()
 print(len(errors), len(compose._KERNELS), errors[:3])
-'''
+"""
 
 
 def test_composition_is_safe_from_many_threads(tmp_path):
@@ -378,9 +378,17 @@ def test_acokit_cache_lists_shows_prunes_and_clears(tmp_path, warm):
     env = {**os.environ, "ACOKIT_CACHE_DIR": str(tmp_path)}
     solve = [sys.executable, "-m", "acokit", "solve", "examples/maps/grid20.map", "--start",
              "0,0", "--goal", "19,19", "--variant", "pfaco", "--iterations", "2"]  # fmt: skip
-    assert subprocess.run(solve, cwd=ROOT, env=env, capture_output=True, timeout=600).returncode == 0
-    listing = subprocess.run([sys.executable, "-m", "acokit", "cache", "list", "--json"],
-                             cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert (
+        subprocess.run(solve, cwd=ROOT, env=env, capture_output=True, timeout=600).returncode == 0
+    )
+    listing = subprocess.run(
+        [sys.executable, "-m", "acokit", "cache", "list", "--json"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     rows = json.loads(listing.stdout)["kernels"]
     assert len(rows) == 1 and rows[0]["plugins"] == ["random-proportional", "ltos"]
     assert rows[0]["bytes"] > 0 and any(f.endswith(".nbi") for f in rows[0]["files"])
@@ -391,13 +399,25 @@ def test_acokit_cache_lists_shows_prunes_and_clears(tmp_path, warm):
     bad = subprocess.run([sys.executable, "-m", "acokit", "cache", "show", "zzzz"], cwd=ROOT,
                          env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
     assert bad.returncode == 2 and "no composed kernel match key 'zzzz'" in bad.stderr
-    kept = subprocess.run([sys.executable, "-m", "acokit", "cache", "prune", "--days", "1"],
-                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    kept = subprocess.run(
+        [sys.executable, "-m", "acokit", "cache", "prune", "--days", "1"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert "removed 0 composed kernel(s)" in kept.stdout
     note = tmp_path / "kernels" / f"{rows[0]['name']}.json"
     os.utime(note, (0, 0))  # unused since 1970
-    pruned = subprocess.run([sys.executable, "-m", "acokit", "cache", "prune", "--days", "1"],
-                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    pruned = subprocess.run(
+        [sys.executable, "-m", "acokit", "cache", "prune", "--days", "1"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert "removed 1 composed kernel(s)" in pruned.stdout
     assert not list((tmp_path / "kernels").glob("acokit_walk_*"))
     cleared = subprocess.run([sys.executable, "-m", "acokit", "cache", "clear"], cwd=ROOT,

@@ -132,6 +132,7 @@ def test_the_walk_kernel_refuses_inputs_of_another_shape():
     with pytest.raises(ValueError, match="leaves the grid"):
         walk_colony(bad, tau, tau, np.ones((9, 8)), width=3, **args | {"n_ants": 30})
 
+
 def test_octile_is_the_empty_grid_optimum():
     p = GridProblem(Grid.from_ascii("\n".join(["......"] * 4)), (0, 0), (5, 3))
     assert astar(p)[0] == pytest.approx(octile(5, 3)) == pytest.approx(2 + 3 * SQRT2)

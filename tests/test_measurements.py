@@ -44,7 +44,7 @@ def test_an_unknown_key_fails_with_the_defined_ones_named(measurements):
 
 def test_the_readme_quotes_exactly_the_measured_values(measurements):
     readme = (ROOT / "README.md").read_text()
-    speed = _flat(readme[readme.index("## Speed"):readme.index("## Documentation")])
+    speed = _flat(readme[readme.index("## Speed") : readme.index("## Documentation")])
     missing = {key: measurements.value(key) for key in measurements.README
                if measurements.value(key) not in speed}  # fmt: skip
     assert missing == {}, f"README's Speed section does not say {missing}"

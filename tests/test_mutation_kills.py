@@ -1208,8 +1208,10 @@ def _clear(free, a, b) -> bool:
     the strict corner rule)."""
     (x0, y0), (dx, dy) = a, (b[0] - a[0], b[1] - a[1])
     n = max(abs(dx), abs(dy))
-    cells = [a] + [(x0 + (2 * t * dx + n) // (2 * n), y0 + (2 * t * dy + n) // (2 * n))
-                   for t in range(1, n + 1)]  # Python's // on integers is the exact floor
+    cells = [a] + [
+        (x0 + (2 * t * dx + n) // (2 * n), y0 + (2 * t * dy + n) // (2 * n))
+        for t in range(1, n + 1)
+    ]  # Python's // on integers is the exact floor
     h, w = len(free), len(free[0])
     for (px, py), (qx, qy) in itertools.pairwise(cells):
         if not (0 <= qx < w and 0 <= qy < h and free[qy][qx]):
@@ -1240,8 +1242,10 @@ def _pulled(free, route, window, patience, passes):
             (x0, y0), (x1, y1) = route[i], route[best]
             m = max(abs(x1 - x0), abs(y1 - y0))
             for t in range(1, m + 1):
-                v = (x0 + (2 * t * (x1 - x0) + m) // (2 * m),
-                     y0 + (2 * t * (y1 - y0) + m) // (2 * m))
+                v = (
+                    x0 + (2 * t * (x1 - x0) + m) // (2 * m),
+                    y0 + (2 * t * (y1 - y0) + m) // (2 * m),
+                )
                 if v in out:
                     del out[out.index(v) + 1 :]
                 else:
@@ -1929,8 +1933,10 @@ _MMAS_LS = {
 }
 TSP_PRESETS = {
     "mmas-2opt": {**_MMAS_LS, "two-opt": {"neighbours": 20, "apply_to": "all"}},
-    "mmas-3opt": {**_MMAS_LS, "three-opt": {"neighbours": 20, "apply_to": "all",
-                                            "confirm": False}},  # fmt: skip
+    "mmas-3opt": {
+        **_MMAS_LS,
+        "three-opt": {"neighbours": 20, "apply_to": "all", "confirm": False},
+    },  # fmt: skip
     "acs-2opt": {
         "length-estimate-init": {"form": "n", "Q": 2.0},
         "edge-heuristic": {},
@@ -1962,6 +1968,7 @@ def test_every_number_a_tsp_preset_sets_is_acotsps(name):
         for key, value in params.items():
             got = getattr(colony.plugins[plugin], key)
             assert got == value, (name, plugin, key, got, value)
+
 
 # --- two_opt.py: Or-opt ---------------------------------------------------------------------
 
@@ -2096,6 +2103,7 @@ def test_moves_gaining_no_more_than_the_tolerance_are_not_made(search):
            "three_opt": lambda: three_opt(tour, dist, nn)}[search]  # fmt: skip
     assert run() == 0 and tour.tolist() == [0, 1, 2, 3, 4]
 
+
 @pytest.mark.parametrize("apply_to, searched", [("best", [2]), ("all", [0, 2, 3])])
 def test_local_search_searches_the_tours_apply_to_names(apply_to, searched):
     """Four tours of a square's corners (side 1), the second a failed walk: tour 2 runs round
@@ -2125,6 +2133,7 @@ def test_local_search_with_or_opt_counts_every_move_of_both_searches():
     assert len(parts) >= 3 and local_search(tour, dist, nn, True) == sum(parts)
     assert tour.tolist() == copy.tolist()
 
+
 @pytest.mark.parametrize("search", [TwoOpt, ThreeOpt])
 def test_search_lists_of_a_small_instance_hold_every_other_city_once(search):
     """Five cities and the default 20 neighbours: each list holds the 4 other cities, nearest
@@ -2135,6 +2144,7 @@ def test_search_lists_of_a_small_instance_hold_every_other_city_once(search):
     plugin = search()
     plugin.acokit_initialize(SimpleNamespace(problem=TSPProblem.from_coords(points)))
     assert plugin._nn.tolist() == _nearest_lists(dist, 4).tolist()
+
 
 @pytest.mark.parametrize("search", [TwoOpt, ThreeOpt])
 def test_local_searches_refuse_distances_whose_tour_could_reach_2_to_the_53(search):
@@ -2334,7 +2344,10 @@ def _sequential_moves_left(tour, dist, nn) -> list:
                         if t5 == t3:
                             continue
                         for t6 in {near[0][t5], near[1][t5]} - {t4, t1}:
-                            drop, add = [(t1, t2), (t3, t4), (t5, t6)], [(t2, t3), (t4, t5), (t6, t1)]
+                            drop, add = (
+                                [(t1, t2), (t3, t4), (t5, t6)],
+                                [(t2, t3), (t4, t5), (t6, t1)],
+                            )
                             if g2 + dist[t5, t6] - dist[t6, t1] > 1e-9 and makes_tour(drop, add):
                                 left.append((t1, t2, t3, t4, t5, t6))
     return left

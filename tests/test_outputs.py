@@ -415,8 +415,9 @@ def test_tune_best_overwrites_only_its_own_previous_best(monkeypatch, capsys, tu
     assert code == 0, err
     assert Path("tiny-best.toml").read_text() == own  # its own earlier best: replaced
     # another tune's best, or a hand-written variant, is never overwritten
-    Path("other-best.toml").write_text(own.replace("'tiny'", "'other'").replace('"tiny-best"',
-                                                                                '"other-best"'))
+    Path("other-best.toml").write_text(
+        own.replace("'tiny'", "'other'").replace('"tiny-best"', '"other-best"')
+    )
     for text in (Path("other-best.toml").read_text(), 'name = "tiny-best"\nbase = "pfaco"\n'):
         Path("tiny-best.toml").write_text(text)
         code, _, err = run_cli(monkeypatch, capsys, "tune", "tiny.toml", "-q")

@@ -321,11 +321,25 @@ def ablation_results(grid) -> pd.DataFrame:
     for name, results in recording.run_variants(grid, START, GOAL, names, ants=8, iterations=5,
                                                seed=10, repetitions=3).items():  # fmt: skip
         for rep, r in enumerate(results):
-            rows.append({"variant": name, "dataset": "instance1", "instance": "instance1",
-                         "budget": "8-5", "ants": 8, "iterations": 5, "repetition": rep,
-                         "seed": r.seed, "success": r.success, "length": r.length,
-                         "turns": r.turns, "time_s": r.time_s, "optimum": r.optimum,
-                         "gap": r.gap, "convergence_iteration": r.convergence_iteration})
+            rows.append(
+                {
+                    "variant": name,
+                    "dataset": "instance1",
+                    "instance": "instance1",
+                    "budget": "8-5",
+                    "ants": 8,
+                    "iterations": 5,
+                    "repetition": rep,
+                    "seed": r.seed,
+                    "success": r.success,
+                    "length": r.length,
+                    "turns": r.turns,
+                    "time_s": r.time_s,
+                    "optimum": r.optimum,
+                    "gap": r.gap,
+                    "convergence_iteration": r.convergence_iteration,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -355,8 +369,10 @@ def test_the_ablation_chart_draws_the_factors_of_a_design(ablation_results):
     """A user's own factors, given as a design (variant x factor, True where on), replace
     PFACO's components: one column of markers per factor, filled where the design says on."""
     runs = ablation_results[ablation_results["variant"] != "as"]
-    design = pd.DataFrame({"fast": [True, True, False, False], "wide": [True, False, True, False]},
-                          index=["pfaco", "pfaco-no-adpi", "pfaco-no-psprs", "pfaco-no-ltos"])
+    design = pd.DataFrame(
+        {"fast": [True, True, False, False], "wide": [True, False, True, False]},
+        index=["pfaco", "pfaco-no-adpi", "pfaco-no-psprs", "pfaco-no-ltos"],
+    )
     table = ablation.ablation_table(runs, design=design)
     assert table.attrs["factors"] == ["fast", "wide"] and "adpi" not in table.columns
     fig = ablation.ablation_figure(runs, design=design)
@@ -449,11 +465,24 @@ def test_cli_plots_every_figure(tmp_path, map_file, ablation_results):
         "path.png": ["path", *common, "--walks", "2"],
         "pheromone.svg": ["pheromone", *common, "--variant", "as,pfaco"],
         "convergence.pdf": [
-            "convergence", *common, "--variant", "as", "--variant", "pfaco", "-r", "2"
+            "convergence",
+            *common,
+            "--variant",
+            "as",
+            "--variant",
+            "pfaco",
+            "-r",
+            "2",
         ],
         "init.png": [
-            "init", str(map_file), "--start", "0,0", "--goal", "9,9",
-            "--strategy", "uniform-init,adpi",
+            "init",
+            str(map_file),
+            "--start",
+            "0,0",
+            "--goal",
+            "9,9",
+            "--strategy",
+            "uniform-init,adpi",
         ],
     }
     for name, args in commands.items():

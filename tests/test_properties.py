@@ -47,7 +47,10 @@ def backtracks(variant: str) -> bool:
     specs = reg.get_variant(variant).plugins
     rules = [s for s in specs if "construction" in reg.plugin_class(s.name).claims]
     assert len(rules) == 1, f"{variant} has {len(rules)} construction rules"
-    return all(s.kwargs.get("dead_end", reg.plugin_class(s.name).defaults().get("dead_end")) == "backtrack" for s in rules)
+    return all(
+        s.kwargs.get("dead_end", reg.plugin_class(s.name).defaults().get("dead_end")) == "backtrack"
+        for s in rules
+    )
 
 
 #: Examples of the property test, and how many of them must be real path checks (start !=

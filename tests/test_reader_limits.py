@@ -271,8 +271,10 @@ def test_a_plugin_that_raises_or_exits_is_refused_and_other_commands_work(tmp_pa
     (site / "badplugin_mod.py").write_text(BAD_PLUGINS[kind])
     grid = open_map(tmp_path / "m.map", 4)
     env = {**os.environ, "PYTHONPATH": str(site)}
-    for args, out in ((["variants"], "pfaco"),
-                      (["solve", str(grid), "--start", "0,0", "--goal", "3,3"], "length")):
+    for args, out in (
+        (["variants"], "pfaco"),
+        (["solve", str(grid), "--start", "0,0", "--goal", "3,3"], "length"),
+    ):
         done = subprocess.run([sys.executable, "-m", "acokit", *args], capture_output=True,
                               text=True, env=env, timeout=120)  # fmt: skip
         assert done.returncode == 0, done.stderr
@@ -289,8 +291,10 @@ def test_a_plugin_that_raises_or_exits_is_refused_and_other_commands_work(tmp_pa
 def test_an_explicit_tsplib_file_is_refused_with_an_accurate_message(monkeypatch, capsys,
                                                                      tmp_path, fmt):  # fmt: skip
     path = tmp_path / "ex4.tsp"
-    path.write_text(f"NAME : ex4\nTYPE : TSP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
-                    f"EDGE_WEIGHT_FORMAT : {fmt}\nEDGE_WEIGHT_SECTION\n1 2 3\n4 5\n6\nEOF\n")
+    path.write_text(
+        f"NAME : ex4\nTYPE : TSP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
+        f"EDGE_WEIGHT_FORMAT : {fmt}\nEDGE_WEIGHT_SECTION\n1 2 3\n4 5\n6\nEOF\n"
+    )
     code, _, err = run_cli(monkeypatch, capsys, "solve", path)
     one_line_error(code, err, "EXPLICIT", fmt, "not supported", "EUC_2D")
 
@@ -300,8 +304,10 @@ def test_a_byte_order_mark_is_accepted_in_tsp_and_toml_files(tmp_path):
     (tmp_path / "t.tsp").write_bytes(bom + TSP.encode())
     assert read_tsp(tmp_path / "t.tsp").name == "t"
     (tmp_path / "v.toml").write_bytes(bom + b'base = "as"\n')
-    assert Variant.from_toml(tmp_path / "v.toml").plugins == Variant.from_toml(
-        _write(tmp_path / "plain.toml", 'base = "as"\n')).plugins
+    assert (
+        Variant.from_toml(tmp_path / "v.toml").plugins
+        == Variant.from_toml(_write(tmp_path / "plain.toml", 'base = "as"\n')).plugins
+    )
 
 
 def _write(path: Path, text: str) -> Path:
@@ -313,7 +319,8 @@ def dataset(root: Path, scen_lines: list[str], rows=("....", ".@@.", "....")) ->
     (root / "maps").mkdir(parents=True, exist_ok=True)
     (root / "scen").mkdir(exist_ok=True)
     (root / "maps" / "m.map").write_text(
-        f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows) + "\n")
+        f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows) + "\n"
+    )
     (root / "scen" / "m.scen").write_text("version 1\n" + "".join(f"{s}\n" for s in scen_lines))
     return root
 

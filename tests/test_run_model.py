@@ -66,12 +66,21 @@ def test_each_bundled_optimum_is_the_length_of_the_published_optimal_tour():
         assert sorted(tour) == sorted(coords)  # the published tour visits every city once
         assert inst.kind == "tsp" and inst.optimum == _nint_length(coords, tour)
     assert {i.map_name: i.optimum for i in ds.instances} == {
-        "eil51": 426, "berlin52": 7542, "st70": 675, "kroA100": 21282}  # TSPLIB's list
+        "eil51": 426,
+        "berlin52": 7542,
+        "st70": 675,
+        "kroA100": 21282,
+    }  # TSPLIB's list
 
 
 def test_a_tsp_spec_runs_and_each_row_is_a_tour_of_its_stated_length():
-    spec = ExperimentSpec.create(name="t", variants=["mmas-2opt", "as-2opt"],
-                                 datasets=[str(TSP / "eil51.tsp")], budgets=["3-2"], seed=1)
+    spec = ExperimentSpec.create(
+        name="t",
+        variants=["mmas-2opt", "as-2opt"],
+        datasets=[str(TSP / "eil51.tsp")],
+        budgets=["3-2"],
+        seed=1,
+    )
     runs = run_experiment(spec, workers=1)
     coords = _coords(TSP / "eil51.tsp")
     assert len(runs) == 2 and set(runs["variant"]) == {"mmas-2opt", "as-2opt"}
@@ -83,8 +92,9 @@ def test_a_tsp_spec_runs_and_each_row_is_a_tour_of_its_stated_length():
 
 
 def test_a_variant_is_refused_on_a_kind_of_problem_it_cannot_solve():
-    with pytest.raises(acokit.ConfigError,
-                       match=r"variant 'mmas-2opt': .*'two-opt' works on tsp problems"):
+    with pytest.raises(
+        acokit.ConfigError, match=r"variant 'mmas-2opt': .*'two-opt' works on tsp problems"
+    ):
         ExperimentSpec.create(variants=["mmas-2opt"], datasets=["10x10"], budgets=["3-2"])
     with pytest.raises(acokit.ConfigError, match=r"variant 'pfaco': .*grid"):
         ExperimentSpec.create(variants=["pfaco"], datasets=["tsplib"], budgets=["3-2"])
@@ -96,8 +106,10 @@ def test_grid_spec_hashes_and_run_seeds_are_those_of_the_stores_already_written(
     spec = ExperimentSpec.create(
         name="g", variants=["as", "pfaco"], datasets=[{"path": "10x10", "limit": 3}, "instance1"],
         budgets=["5-3", {"ants": 4, "evaluations": 8}], repetitions=2, seed=7)  # fmt: skip
-    assert spec_hash(spec, load_datasets(spec)) == \
-        "ee292ae4a897d9c255f3c6f6fd7fe7b49f8b4a9cac3d7cdb15255274eff248c9"
+    assert (
+        spec_hash(spec, load_datasets(spec))
+        == "ee292ae4a897d9c255f3c6f6fd7fe7b49f8b4a9cac3d7cdb15255274eff248c9"
+    )
     assert [t.seed for t in expand(spec)][:5] == [
         273300333492601868, 5527397952289022627, 2835200976696959445, 988023087118963737,
         9204232984378170432]  # fmt: skip

@@ -28,7 +28,7 @@ def shown_runs() -> list[tuple[str, str, str]]:
             command = body.replace("\\\n", " ")
             if lang != "bash" or "acokit solve" not in command:
                 continue
-            after = next(((lg, b) for lg, b in blocks[i + 1:] if lg in ("text", "bash")), None)
+            after = next(((lg, b) for lg, b in blocks[i + 1 :] if lg in ("text", "bash")), None)
             if after and after[0] == "text":
                 solve = "acokit solve" + command.rsplit("acokit solve", 1)[1].split("\n")[0]
                 out.append((page, solve, after[1]))

@@ -129,7 +129,9 @@ def _kernel_inputs(case: int, problem: acokit.GridProblem):
 
 
 @pytest.mark.parametrize("case, sha, steps, next_draw", KERNEL_RECORDED)
-def test_walk_kernel_matches_the_results_recorded_before_the_speed_work(case, sha, steps, next_draw):
+def test_walk_kernel_matches_the_results_recorded_before_the_speed_work(
+    case, sha, steps, next_draw
+):
     p = acokit.GridProblem(acokit.Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
     tau, eta_beta, turn, alpha, q0, xi, dead_end, max_steps = _kernel_inputs(case, p)
     rng = np.random.default_rng(case)
@@ -235,6 +237,7 @@ TSP_RECORDED_DEFAULT = [
     ("st70", "mmas-2opt", 10, 30, 0, {}, "c567d33629371028", 676.0, "e017803beed02b92"),
     ("berlin52", "mmas-2opt", 10, 30, 3, {}, "770855efb1bc1ba0", 7542.0, "b917de60e8ed3696"),
 ]  # fmt: skip
+
 
 @pytest.mark.parametrize(
     ("case", "extra"),

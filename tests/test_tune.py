@@ -87,7 +87,9 @@ def test_a_range_outside_the_validator_is_refused_at_registration():
         rho: float = attrs.field(default=0.5, validator=in_range(0, 1),
                                  metadata={"range": Float(0.0, 0.9)})  # fmt: skip
 
-    with pytest.raises(acokit.PluginError, match=r"range \[0, 0.9\] of 'rho'.*must be in \(0, 1\): 0.0"):
+    with pytest.raises(
+        acokit.PluginError, match=r"range \[0, 0.9\] of 'rho'.*must be in \(0, 1\): 0.0"
+    ):
         acokit.Registry().plugin(Bad)
 
 
@@ -98,9 +100,17 @@ def test_space_roles_candidates_and_conditional_parameters():
     space = spec.space
     assert space.roles["heuristic"] == ("edge-heuristic", "goal-heuristic", "progress-heuristic")
     assert "progress-heuristic.kappa" in space.ranges and "adpi.gain" in space.ranges
-    v = space.variant({"heuristic": "edge-heuristic", "construction": "pseudo-random-proportional",
-                       **{k: r.values()[0] for k, r in space.ranges.items()
-                          if not k.startswith(("progress-heuristic.", "random-proportional."))}})
+    v = space.variant(
+        {
+            "heuristic": "edge-heuristic",
+            "construction": "pseudo-random-proportional",
+            **{
+                k: r.values()[0]
+                for k, r in space.ranges.items()
+                if not k.startswith(("progress-heuristic.", "random-proportional."))
+            },
+        }
+    )
     names = v.names()
     assert names[:3] == ["adpi", "edge-heuristic", "pseudo-random-proportional"]  # base order kept
     acokit.solve("examples/maps/grid20.map", (0, 0), (19, 19), variant=v, ants=5, iterations=2)
@@ -365,7 +375,9 @@ def test_outputs_best_toml_table_and_dashboard(tmp_path, monkeypatch, capsys):
         return status[0], json.loads(body)
 
     status, studies = get("/api/studies")
-    assert status.startswith("200") and [s["study_name"] for s in studies["study_summaries"]] == ["resume"]
+    assert status.startswith("200") and [s["study_name"] for s in studies["study_summaries"]] == [
+        "resume"
+    ]
     status, detail = get(f"/api/studies/{studies['study_summaries'][0]['study_id']}")
     assert status.startswith("200") and len(detail["trials"]) == 4
 
@@ -402,8 +414,11 @@ def test_an_ablation_path_reaches_the_target_one_change_at_a_time():
     instances = load_instances([{"path": "10x10", "limit": 6}], "d")
     path = ablation_path(a, b, instances, acokit.experiments.Budget(10, 5), workers=1)
     assert [s.tried for s in path] == [1, 3, 2, 1]
-    assert sorted(s.change for s in path[1:]) == ["+ shortcut", "adpi.gain: 2 -> 3",
-                                                  "heuristic: edge-heuristic -> goal-heuristic"]
+    assert sorted(s.change for s in path[1:]) == [
+        "+ shortcut",
+        "adpi.gain: 2 -> 3",
+        "heuristic: edge-heuristic -> goal-heuristic",
+    ]
     assert sorted(map(str, path[-1].variant.plugins)) == sorted(map(str, b.plugins))
     # the last step's costs are B's own, run through acokit.solve with the same seeds
     from acokit.experiments.spec import run_seed

@@ -79,8 +79,10 @@ def _tsp_answer(effects) -> str:
             f"the tours (Holm p <= {ALPHA:g})" if significant else
             f"no main effect is significant at alpha {ALPHA:g}")  # fmt: skip
     both = e["TWO x THREE"]
-    return (f"{head}; with 3-opt on, 2-opt changes the gap by {e['TWO'] + both:+.2f} points, "
-            f"and with 2-opt on, 3-opt by {e['THREE'] + both:+.2f}")
+    return (
+        f"{head}; with 3-opt on, 2-opt changes the gap by {e['TWO'] + both:+.2f} points, "
+        f"and with 2-opt on, 3-opt by {e['THREE'] + both:+.2f}"
+    )
 
 
 def figures(store: Path) -> dict:
@@ -145,8 +147,13 @@ def numbers(store: Path) -> dict[str, str]:
         "table1_cd": f"{critical_difference(12, len(optima), ALPHA):.3f}",
         "dunn_cd": f"{dunn.cd:.3f}",
         "dunn_band": f"[{ranks[dunn.control] - dunn.cd:.2f}, {ranks[dunn.control] + dunn.cd:.2f}]",
-        "dunn_within": _listed([names[c] for c in ranks.index if c != dunn.control
-                                and abs(ranks[c] - ranks[dunn.control]) < dunn.cd]),  # fmt: skip
+        "dunn_within": _listed(
+            [
+                names[c]
+                for c in ranks.index
+                if c != dunn.control and abs(ranks[c] - ranks[dunn.control]) < dunn.cd
+            ]
+        ),  # fmt: skip
         "mains": ", ".join(f"{t} {-v:.2f}" for t, v in mains.items()),
         "largest": mains.index[0],
         "pair_first": pair.split(" x ")[0],
@@ -175,10 +182,10 @@ def _groups(order: list[str], together) -> list[list[str]]:
     out: list[list[str]] = []
     for i in range(len(order)):
         j = i
-        while j + 1 < len(order) and all(together(a, order[j + 1]) for a in order[i:j + 1]):
+        while j + 1 < len(order) and all(together(a, order[j + 1]) for a in order[i : j + 1]):
             j += 1
         if j > i and not (out and order[j] in out[-1]):
-            out.append(order[i:j + 1])
+            out.append(order[i : j + 1])
     return out
 
 
@@ -206,8 +213,12 @@ def _rank_groups(ranks, cd: float, names) -> str:
         for g in groups
     )
     if alone:
-        text += "; " + _listed([names[c] for c in alone]) + " " + (
-            "stands alone" if len(alone) == 1 else "stand alone")
+        text += (
+            "; "
+            + _listed([names[c] for c in alone])
+            + " "
+            + ("stands alone" if len(alone) == 1 else "stand alone")
+        )
     return text
 
 
@@ -221,6 +232,8 @@ def _disagreement(table, ranks, cd: float, names, matrix) -> str:
     if not found:
         return "In this run the pairwise tests and the rank tests separate the same configurations."
     v = found[0]
-    return (f"Holm's pairwise tests separate `{names[_config(matrix, v)]}` from "
-            f"`{names[best]}` (p = {_p(table.loc[v, 'p (Wilcoxon, Holm)'])} in the table), while "
-            "Nemenyi and Bonferroni-Dunn keep it within CD.")
+    return (
+        f"Holm's pairwise tests separate `{names[_config(matrix, v)]}` from "
+        f"`{names[best]}` (p = {_p(table.loc[v, 'p (Wilcoxon, Holm)'])} in the table), while "
+        "Nemenyi and Bonferroni-Dunn keep it within CD."
+    )

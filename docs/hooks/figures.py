@@ -120,8 +120,11 @@ def inputs_key() -> str:
     for ep in sorted(metadata.entry_points(group="acokit"), key=lambda e: (e.name, e.value)):
         version = ep.dist.version if ep.dist else "?"
         digest.update(f"plugin {ep.name} {ep.value} {version}\n".encode())
-    trees = (ROOT / "src" / "acokit", ROOT / "plugins" / "acokit_plugins",
-             ROOT / "examples" / "acokit-example-plugin" / "src")
+    trees = (
+        ROOT / "src" / "acokit",
+        ROOT / "plugins" / "acokit_plugins",
+        ROOT / "examples" / "acokit-example-plugin" / "src",
+    )
     files = [p for tree in trees for p in sorted(tree.rglob("*")) if _counts(p)]
     hooks = sorted(Path(__file__).resolve().parent.glob("*.py"))  # comparing.py among them
     for path in [*files, *hooks, *DATA]:
@@ -132,8 +135,12 @@ def inputs_key() -> str:
 
 def _counts(path: Path) -> bool:
     """Source and data files, not bytecode nor pip's install records (rewritten on install)."""
-    return (path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"
-            and not any(part.endswith(".egg-info") for part in path.parts))
+    return (
+        path.is_file()
+        and "__pycache__" not in path.parts
+        and path.suffix != ".pyc"
+        and not any(part.endswith(".egg-info") for part in path.parts)
+    )
 
 
 def _store(cache: Path, folder: Path, contents: dict[str, bytes]) -> None:
@@ -284,8 +291,9 @@ def _plugin_inits():
     if "corridor-init" not in acokit.catalogue().plugins:
         raise RuntimeError("the docs build draws the example plugin package's corridor-init: "
                            "pip install -e examples/acokit-example-plugin")  # fmt: skip
-    return pheromone.initial_pheromone_figure(MAP, START, GOAL,
-                                             ["uniform-init", "corridor-init", "adpi"])
+    return pheromone.initial_pheromone_figure(
+        MAP, START, GOAL, ["uniform-init", "corridor-init", "adpi"]
+    )
 
 
 def draw_comparing() -> tuple[dict, dict[str, str]]:

@@ -127,15 +127,19 @@ SATURATED_10 = ("saturated", "10")
 
 def _racing_table() -> str:
     """racing.md's rows side by side per rule, as the Tuning page shows them."""
-    lines = ["| costs | instances | equal ones eliminated: wilcoxon | f-race | planted better "
-             "kept: wilcoxon | f-race | planted worse eliminated: wilcoxon | f-race | runs per "
-             "equal one: wilcoxon | f-race |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        "| costs | instances | equal ones eliminated: wilcoxon | f-race | planted better "
+        "kept: wilcoxon | f-race | planted worse eliminated: wilcoxon | f-race | runs per "
+        "equal one: wilcoxon | f-race |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     rows = _rows("racing")
     for r in (r for r in rows if r["rule"] == "wilcoxon"):
         f = next(x for x in rows if x["rule"] == "f-race" and x["shape"] == r["shape"]
                  and x["instances"] == r["instances"])  # fmt: skip
         cells = [r["shape"], r["instances"]] + [
-            row[c].split(" (")[0] for c in (EQUAL, KEPT, WORSE, RUNS) for row in (r, f)]
+            row[c].split(" (")[0] for c in (EQUAL, KEPT, WORSE, RUNS) for row in (r, f)
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -183,8 +187,11 @@ NUMBERS: dict[str, Callable[[], str]] = {
     "ltos_gap_20x20": lambda: _ltos("20x20", "AS + ltos") + "%",
     "ltos_pfaco_gap_20x20": lambda: _ltos("20x20", "PFACO") + "%",
     "ltos_share_20x20": lambda: _ltos("20x20", "AS + ltos's share of PFACO's gain over AS"),
-    "ltos_share_range": lambda: _span([float(r["AS + ltos's share of PFACO's gain over AS"]
-                                             .rstrip("%")) for r in _rows("ltos")], 0, "%"),
+    "ltos_share_range": lambda: _span(
+        [float(r["AS + ltos's share of PFACO's gain over AS"].rstrip("%")) for r in _rows("ltos")],
+        0,
+        "%",
+    ),
     "ltos_p_10x10": lambda: _ltos_p("10x10"),
     "ltos_p_15x15": lambda: _ltos_p("15x15"),
     # benchmarks/results/racing.md (python benchmarks/racing_aa.py)
@@ -197,10 +204,14 @@ NUMBERS: dict[str, Callable[[], str]] = {
     "frace_selectivity": lambda: _span(_selectivity("f-race"), 1),
     "wilcoxon_selectivity": lambda: _span(_selectivity("wilcoxon"), 1),
     "selectivity_saturated_10": lambda: " and ".join(
-        f"{_selectivity(rule, only=SATURATED_10)[0]:.1f}" for rule in ("f-race", "wilcoxon")),
+        f"{_selectivity(rule, only=SATURATED_10)[0]:.1f}" for rule in ("f-race", "wilcoxon")
+    ),
     "wilcoxon_equal_continuous_small": lambda: _span(
-        _racing("wilcoxon", EQUAL, "continuous", "10") + _racing("wilcoxon", EQUAL, "continuous",
-                                                                  "40"), 0, "%"),  # fmt: skip
+        _racing("wilcoxon", EQUAL, "continuous", "10")
+        + _racing("wilcoxon", EQUAL, "continuous", "40"),
+        0,
+        "%",
+    ),  # fmt: skip
     "frace_equal_10": lambda: f"{_racing('f-race', EQUAL, 'continuous', '10')[0]:.0f}%",
     "frace_equal_200": lambda: f"{_racing('f-race', EQUAL, 'continuous', '200')[0]:.0f}%",
     "frace_runs": lambda: _span(_racing("f-race", RUNS), 0, "%"),
@@ -246,10 +257,12 @@ NUMBERS: dict[str, Callable[[], str]] = {
     "compiled_msteps": lambda: _row("construction", "random-proportional (AS")["M ant-steps/s"],
     "epsilon_msteps": lambda: _row("construction", "epsilon-greedy")["M ant-steps/s"],
     "epsilon_vs_default": lambda: _row("construction", "epsilon-greedy")["vs default"],
-    "compile_cold": lambda: _span([float(r["compile cold (s)"]) for r in _rows("construction")],
-                                  0, " s"),  # fmt: skip
-    "compile_cached": lambda: _span([float(r["cached (s)"]) for r in _rows("construction")],
-                                    1, " s"),  # fmt: skip
+    "compile_cold": lambda: _span(
+        [float(r["compile cold (s)"]) for r in _rows("construction")], 0, " s"
+    ),  # fmt: skip
+    "compile_cached": lambda: _span(
+        [float(r["cached (s)"]) for r in _rows("construction")], 1, " s"
+    ),  # fmt: skip
     # benchmarks/results/tsp_acotsp_main.json, tsp_equal_time.json (benchmarks/tsp_*.py)
     "acotsp_time_ratio": lambda: _span(_acotsp_ratios(), 2, "x"),
     "pr1002_acokit_gap": lambda: _equal_time("acokit mmas-3opt"),

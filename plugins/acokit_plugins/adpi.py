@@ -27,10 +27,12 @@ class ADPI(acokit.Plugin):
     summary = "PFACO's adaptive distance pheromone initialization"
     source = "Liu et al., PFACO, section III-A, eq. (5)-(6)"
 
-    gain: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.5, 8.0, log=True)})
-    base: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.1, 10.0, log=True)})
+    gain: float = attrs.field(
+        default=2.0, validator=positive, metadata={"range": Float(0.5, 8.0, log=True)}
+    )
+    base: float = attrs.field(
+        default=1.0, validator=positive, metadata={"range": Float(0.1, 10.0, log=True)}
+    )
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

@@ -51,8 +51,9 @@ class BestWorst(acokit.Plugin):
     restart_distance: float = attrs.field(
         default=0.05, validator=in_range(0, 1, low_open=False, high_open=False)
     )
-    mutation_rate: float = attrs.field(default=0.3, validator=non_negative,
-        metadata={"range": Float(0.0, 1.0)})
+    mutation_rate: float = attrs.field(
+        default=0.3, validator=non_negative, metadata={"range": Float(0.0, 1.0)}
+    )
     mutate_before_restart: bool = attrs.field(default=False, validator=flag)
     restarts: list = attrs.field(init=False, factory=list)
     _initial: np.ndarray = attrs.field(init=False, factory=lambda: np.empty((0, 0)))

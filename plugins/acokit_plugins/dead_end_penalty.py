@@ -55,8 +55,9 @@ class DeadEndPenalty(acokit.Plugin):
     summary = "penalise: multiply tau by (1 - penalty) on moves into dead ends"
     source = "dead-end punishment attributed to NCAACO (Luo et al. 2020) [recollection]; form ours"
 
-    penalty: float = attrs.field(default=0.5, validator=in_range(0, 1, high_open=False),
-        metadata={"range": Float(0.05, 1.0)})
+    penalty: float = attrs.field(
+        default=0.5, validator=in_range(0, 1, high_open=False), metadata={"range": Float(0.05, 1.0)}
+    )
 
     @acokit.hookimpl
     def acokit_after_deposit(self, colony, walks):

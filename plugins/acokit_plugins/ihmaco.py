@@ -112,8 +112,9 @@ class IhmacoTransition(acokit.Rule):
     q0_base: float = attrs.field(default=0.1, validator=non_negative)
     q0_gain: float = attrs.field(default=2.0, validator=non_negative)
     q0_center: float = attrs.field(default=0.45, validator=non_negative)
-    epsilon_q: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False),
-        metadata={"range": Float(0.01, 1.0)})
+    epsilon_q: float = attrs.field(
+        default=0.1, validator=in_range(0, 1, high_open=False), metadata={"range": Float(0.01, 1.0)}
+    )
 
     def q0(self, colony) -> float:
         """This iteration's exploitation probability before any shrink (may exceed 1:
@@ -207,8 +208,9 @@ class IhmacoFitness(acokit.Plugin):
 
     Q: float = parameters.deposit_q()
     w1: float = attrs.field(default=0.5, validator=positive, metadata={"range": Float(0.1, 2.0)})
-    w2: float = attrs.field(default=1.0, validator=non_negative,
-        metadata={"range": Float(0.0, 2.0)})
+    w2: float = attrs.field(
+        default=1.0, validator=non_negative, metadata={"range": Float(0.0, 2.0)}
+    )
 
     @acokit.hookimpl
     def acokit_deposit_amount(self, colony, lengths, turns):
@@ -226,8 +228,9 @@ class IhmacoEvaporation(acokit.Plugin):
     source = "IHMACO (Liu et al., KBS 2023) via rps/aco/ihmaco.py global_update [code-derived]"
 
     rho: float = parameters.rho()
-    growth: float = attrs.field(default=0.2, validator=non_negative,
-        metadata={"range": Float(0.0, 1.0)})
+    growth: float = attrs.field(
+        default=0.2, validator=non_negative, metadata={"range": Float(0.0, 1.0)}
+    )
 
     def rate(self, colony) -> float:
         t = colony.iteration + 1

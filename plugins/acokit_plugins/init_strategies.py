@@ -125,8 +125,9 @@ class NcaacoInit(acokit.Plugin):
     source = "approximation (NCAACO, Luo et al. 2020, unread): sharpened MAACO ratio rule"
 
     tau0: float = parameters.initial_tau0()
-    focus: float = attrs.field(default=2.0, validator=positive,
-        metadata={"range": Float(0.5, 8.0, log=True)})
+    focus: float = attrs.field(
+        default=2.0, validator=positive, metadata={"range": Float(0.5, 8.0, log=True)}
+    )
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

@@ -110,8 +110,9 @@ class _Ltos(acokit.Plugin):
 
     Q: float = parameters.deposit_q()
     depth: int = attrs.field(default=2, validator=positive_int, metadata={"range": Int(1, 4)})
-    turn_weight: float = attrs.field(default=1.0, validator=positive,
-        metadata={"range": Float(0.1, 5.0, log=True)})
+    turn_weight: float = attrs.field(
+        default=1.0, validator=positive, metadata={"range": Float(0.1, 5.0, log=True)}
+    )
 
     @acokit.hookimpl
     def acokit_deposit_amount(self, colony, lengths, turns):
@@ -167,8 +168,10 @@ class LTOSPostWalk(_Ltos):
 
     name = "ltos-post-walk"
     summary = "LTOS re-parenting of the finished walks (post-walk) and Q/(L+Turn) deposit"
-    source = ("Liu et al., PFACO, section III-C, eq. (7); acokit's re-parenting rule, "
-              "moved after the walk")
+    source = (
+        "Liu et al., PFACO, section III-C, eq. (7); acokit's re-parenting rule, "
+        "moved after the walk"
+    )
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):

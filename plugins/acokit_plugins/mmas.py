@@ -49,9 +49,7 @@ def options_along(neighbors: np.ndarray, route: np.ndarray) -> float:
     return float(((targets >= 0) & later).sum(axis=1).mean())
 
 
-def branching_factor(
-    tau: np.ndarray, existing: np.ndarray, lam: float, per_node: int = 1
-) -> float:
+def branching_factor(tau: np.ndarray, existing: np.ndarray, lam: float, per_node: int = 1) -> float:
     """Mean lambda-branching factor over nodes whose moves carry different pheromone.
 
     Per node: the number of moves with ``tau > min + lam (max - min)``, over ``per_node``,
@@ -156,14 +154,18 @@ class MMASBounds(acokit.Plugin):
 
     Q: float = parameters.deposit_q()
     rho: float = parameters.rho(log=True)
-    p_best: float = attrs.field(default=0.05, validator=in_range(0, 1),
-        metadata={"range": Float(0.001, 0.5, log=True)})
+    p_best: float = attrs.field(
+        default=0.05, validator=in_range(0, 1), metadata={"range": Float(0.001, 0.5, log=True)}
+    )
     avg: float | None = attrs.field(default=None, validator=optional(positive))
     tau_min_ratio: float | None = attrs.field(
         default=None, validator=optional(in_range(0, 1, high_open=False))
     )
-    restart: str = attrs.field(default="reinit", validator=one_of("reinit", "smooth", "off"),
-        metadata={"range": Choice(("reinit", "smooth", "off"))})
+    restart: str = attrs.field(
+        default="reinit",
+        validator=one_of("reinit", "smooth", "off"),
+        metadata={"range": Choice(("reinit", "smooth", "off"))},
+    )
     check_every: int = attrs.field(default=100, validator=positive_int)
     branching_limit: float = attrs.field(default=1.00001, validator=non_negative)
     stagnation: int = attrs.field(default=250, validator=non_negative)

@@ -38,10 +38,14 @@ class PseudoRandomProportional(acokit.Rule):
     summary = "ACS rule: exploit argmax with prob. q0, else AS rule; local update xi"
     source = "Dorigo & Gambardella 1997, IEEE TEC 1(1); ACOTSP"
 
-    q0: float = attrs.field(default=0.9, validator=in_range(0, 1, low_open=False, high_open=False),
-        metadata={"range": Float(0.0, 1.0)})
-    xi: float = attrs.field(default=0.1, validator=in_range(0, 1, low_open=False),
-        metadata={"range": Float(0.0, 0.5)})
+    q0: float = attrs.field(
+        default=0.9,
+        validator=in_range(0, 1, low_open=False, high_open=False),
+        metadata={"range": Float(0.0, 1.0)},
+    )
+    xi: float = attrs.field(
+        default=0.1, validator=in_range(0, 1, low_open=False), metadata={"range": Float(0.0, 0.5)}
+    )
     tau0_local: float | None = attrs.field(default=None, validator=optional(non_negative))
     _target: float = attrs.field(init=False, default=0.0)
 

@@ -26,10 +26,12 @@ class PSPRS(acokit.Plugin):
     summary = "PFACO's elite reinforcement: top half + 5 x global elites deposit"
     source = "Liu et al., PFACO, section III-B and Algorithm 1"
 
-    elite_fraction: float = attrs.field(default=0.1, validator=in_range(0, 1, high_open=False),
-        metadata={"range": Float(0.02, 0.5)})
-    top_fraction: float = attrs.field(default=0.5, validator=in_range(0, 1, high_open=False),
-        metadata={"range": Float(0.1, 1.0)})
+    elite_fraction: float = attrs.field(
+        default=0.1, validator=in_range(0, 1, high_open=False), metadata={"range": Float(0.02, 0.5)}
+    )
+    top_fraction: float = attrs.field(
+        default=0.5, validator=in_range(0, 1, high_open=False), metadata={"range": Float(0.1, 1.0)}
+    )
     copies: int = attrs.field(default=5, validator=positive_int, metadata={"range": Int(1, 10)})
     elites: list = attrs.field(init=False, factory=list)
     _ranks: list = attrs.field(init=False, factory=list, repr=False)  # per elite: (key, route)

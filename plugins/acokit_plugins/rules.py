@@ -49,7 +49,9 @@ class LookAhead(acokit.Rule):
     name = "look-ahead"
     problems = frozenset({"grid"})
     steps = LOOK_AHEAD
-    summary = "AS rule times the best legal continuation from the move's target (one-step look-ahead)"
+    summary = (
+        "AS rule times the best legal continuation from the move's target (one-step look-ahead)"
+    )
     source = SOURCE
 
     depth_weight: float = attrs.field(default=1.0, validator=non_negative)

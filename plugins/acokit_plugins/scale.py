@@ -182,8 +182,9 @@ class ProgressHeuristic(acokit.Plugin):
     summary = "eta = exp(kappa * progress to goal) / d_ij (acokit extension)"
     source = SOURCE
 
-    kappa: float = attrs.field(default=1.0, validator=non_negative,
-        metadata={"range": Float(0.0, 5.0)})
+    kappa: float = attrs.field(
+        default=1.0, validator=non_negative, metadata={"range": Float(0.0, 5.0)}
+    )
 
     @acokit.hookimpl
     def acokit_heuristic(self, colony):
@@ -203,7 +204,12 @@ VARIANTS = [
     dict(
         name="pfaco-large",
         plugins=[
-            "adpi", "progress-heuristic", "random-proportional", "ltos", "shortcut", "psprs",
+            "adpi",
+            "progress-heuristic",
+            "random-proportional",
+            "ltos",
+            "shortcut",
+            "psprs",
             "evaporation",
         ],
         description="acokit extension for large maps: PFACO + goal-progress heuristic "

@@ -263,8 +263,9 @@ class ThreeOpt(LocalSearch):
     summary = "3-opt local search (2-opt, Or-opt, pure 3-opt) with neighbour lists, don't-look bits"
     source = "Lin 1965; Lin & Kernighan 1973 (gain criterion); Bentley 1992; ACOTSP three_opt_first"
 
-    confirm: bool = attrs.field(default=True, validator=flag,
-        metadata={"range": Choice((False, True))})
+    confirm: bool = attrs.field(
+        default=True, validator=flag, metadata={"range": Choice((False, True))}
+    )
 
     @acokit.hookimpl
     def acokit_post_walk(self, colony, walks):
@@ -275,6 +276,7 @@ class ThreeOpt(LocalSearch):
 
 
 PLUGINS = [ThreeOpt]
+
 
 def _mmas_3opt() -> dict:
     """``mmas-2opt`` (ACOTSP's MMAS settings with local search) with this search instead,

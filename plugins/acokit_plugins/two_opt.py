@@ -285,8 +285,9 @@ class LocalSearch(acokit.Plugin):
 
     problems = frozenset({"tsp"})
 
-    neighbours: int = attrs.field(default=20, validator=positive_int,
-        metadata={"range": Int(5, 40)})
+    neighbours: int = attrs.field(
+        default=20, validator=positive_int, metadata={"range": Int(5, 40)}
+    )
     apply_to: str = attrs.field(default="all", validator=one_of("all", "best"))
     moves: int = attrs.field(default=0, init=False)
     _nn: np.ndarray = attrs.field(factory=lambda: np.empty((0, 0), dtype=np.int32), init=False)
@@ -332,8 +333,9 @@ class TwoOpt(LocalSearch):
         "Croes 1958; Or 1976; Bentley 1992 (neighbour lists, don't-look bits); ACOTSP two_opt_first"
     )
 
-    or_opt: bool = attrs.field(default=False, validator=flag,
-        metadata={"range": Choice((False, True))})
+    or_opt: bool = attrs.field(
+        default=False, validator=flag, metadata={"range": Choice((False, True))}
+    )
     confirm: str = attrs.field(default="best", validator=one_of("best", "all", "none"))
 
     @acokit.hookimpl

@@ -423,4 +423,3 @@ class RunTrace:
         if best is not None:
             self.best[iteration] = best.length
         self.iterations_run = iteration + 1
-

@@ -180,7 +180,9 @@ class PhaseHooks:
         shape = (colony.problem.n_nodes, colony.problem.n_slots)
         array = self._call(hook, colony=colony)
         if not isinstance(array, np.ndarray) or array.shape != shape:
-            raise self._wrong(role, hook, f"an array of shape {shape}", getattr(array, "shape", array))
+            raise self._wrong(
+                role, hook, f"an array of shape {shape}", getattr(array, "shape", array)
+            )
         array = np.ascontiguousarray(array, dtype=np.float64)
         if not np.isfinite(array).all() or (array < 0).any():
             raise self._wrong(role, hook, "finite values >= 0", "negative or non-finite values")
@@ -205,11 +207,15 @@ class PhaseHooks:
         parts = [p for p in self._call("acokit_walk_steps", colony=colony) if p is not None]
         for part in parts:
             if not isinstance(part, WalkPart):
-                raise PluginError(f"acokit_walk_steps must return acokit.WalkPart or None: {part!r}")
+                raise PluginError(
+                    f"acokit_walk_steps must return acokit.WalkPart or None: {part!r}"
+                )
         return parts
 
     def transition_factors(self, colony: ColonyView) -> list[TransitionFactors]:
-        factors = [f for f in self._call("acokit_transition_factors", colony=colony) if f is not None]
+        factors = [
+            f for f in self._call("acokit_transition_factors", colony=colony) if f is not None
+        ]
         for f in factors:
             if not isinstance(f, TransitionFactors):
                 raise PluginError(
@@ -239,9 +245,7 @@ class PhaseHooks:
         else:
             ants, weights, kept = _NO_ANTS, _NO_WEIGHTS, list(selection or ())
         for item in kept:
-            if not (
-                isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Solution)
-            ):
+            if not (isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], Solution)):
                 raise self._wrong("deposit_selection", hook,
                                   "a Selection or a list of (Solution, weight) pairs", item)  # fmt: skip
         listed = ants.tolist()  # min and max of a short list: faster in Python than numpy
@@ -251,7 +255,9 @@ class PhaseHooks:
             raise self._wrong("deposit_selection", hook, "indices of successful walks", ants)
         return Selection(ants, weights, kept)
 
-    def deposit_amount(self, colony: ColonyView, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
+    def deposit_amount(
+        self, colony: ColonyView, lengths: np.ndarray, turns: np.ndarray
+    ) -> np.ndarray:
         hook = "acokit_deposit_amount"
         amounts = self._call(hook, colony=colony, lengths=lengths, turns=turns)
         amounts = np.asarray(amounts, dtype=np.float64) if amounts is not None else None
@@ -296,6 +302,8 @@ def assemble(variant: Variant, problem: Problem, registry: Registry | None = Non
         offers = {
             r: sorted(n for n, i in registry.plugins.items() if r in i.cls.claims) for r in missing
         }
-        text = "; ".join(f"'{r}' (e.g. {', '.join(offers[r]) or 'none installed'})" for r in missing)
+        text = "; ".join(
+            f"'{r}' (e.g. {', '.join(offers[r]) or 'none installed'})" for r in missing
+        )
         raise ConfigError(f"variant '{variant.name}' has no plugin for role {text}")
     return plugins

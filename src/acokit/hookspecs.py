@@ -162,9 +162,7 @@ def acokit_deposit_selection(
 
 
 @hookspec(firstresult=True)
-def acokit_deposit_amount(
-    colony: ColonyView, lengths: np.ndarray, turns: np.ndarray
-) -> np.ndarray:
+def acokit_deposit_amount(colony: ColonyView, lengths: np.ndarray, turns: np.ndarray) -> np.ndarray:
     """Role ``deposit_amount``: pheromone laid per edge by each selected solution.
 
     Called once per iteration with the selected solutions' lengths ``(n,)`` float64 and

@@ -154,6 +154,7 @@ def replace_output(output: str | Path, write: Callable[[Path], None],
 def write_output(output: str | Path, text: str, inputs: Iterable[str | Path] = (),
                  may_replace: Callable[[Path], None] | None = None) -> Path:  # fmt: skip
     """Write `text` (UTF-8) to `output` by `replace_output`'s rule."""
+
     def write(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8")
 

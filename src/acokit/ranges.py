@@ -95,7 +95,9 @@ class Int:
         """
         low, high, log = _bounds_of(value, what, self.log)
         if not all(isinstance(v, int) and not isinstance(v, bool) for v in (low, high)):
-            raise ConfigError(f"{what}: an integer parameter's range needs whole numbers: {value!r}")
+            raise ConfigError(
+                f"{what}: an integer parameter's range needs whole numbers: {value!r}"
+            )
         return Int(low, high, log)
 
     def values(self) -> tuple[Any, ...]:
@@ -173,7 +175,11 @@ def _bounds_of(value: Any, what: str, log: bool) -> tuple[Any, Any, bool]:
     """`[low, high]` or `{low, high, log}` from a spec."""
     if isinstance(value, Sequence) and not isinstance(value, str) and len(value) == 2:
         low, high = value
-    elif isinstance(value, dict) and set(value) <= {"low", "high", "log"} and {"low", "high"} <= set(value):
+    elif (
+        isinstance(value, dict)
+        and set(value) <= {"low", "high", "log"}
+        and {"low", "high"} <= set(value)
+    ):
         low, high, log = value["low"], value["high"], value.get("log", log)
     else:
         raise ConfigError(f"{what}: a numeric range is [LOW, HIGH] or {{ low = .., high = .. }}: "

@@ -199,4 +199,3 @@ def local_update(tau, node, slot, xi, tau0):
         tau0: the value pheromone decays towards.
     """
     tau[node, slot] = (1.0 - xi) * tau[node, slot] + xi * tau0
-

@@ -279,8 +279,9 @@ def _check_budgets(cpu_s: Any, evaluations: Any, ant_steps: Any) -> None:
     if cpu_s is not None and not is_seconds(cpu_s):
         raise ConfigError(f"'cpu_s' must be a number of CPU seconds > 0: {cpu_s!r}")
     for name, value in (("evaluations", evaluations), ("ant_steps", ant_steps)):
-        if value is not None and (isinstance(value, bool) or
-                                  not isinstance(value, int | np.integer) or value < 1):
+        if value is not None and (
+            isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1
+        ):
             raise ConfigError(f"'{name}' must be a whole number >= 1: {value!r}")
 
 
@@ -420,8 +421,10 @@ def _place(grid: Grid, start: Any, goal: Any, units: str, inflate: float,
     """The grid to plan on and the start and goal cells, from points in ``units``."""
     if units not in UNITS:
         raise ConfigError(f"'units' must be one of {', '.join(UNITS)}: {units!r}")
-    if isinstance(inflate, bool) or not isinstance(inflate, int | float) or not (
-        math.isfinite(inflate) and inflate >= 0
+    if (
+        isinstance(inflate, bool)
+        or not isinstance(inflate, int | float)
+        or not (math.isfinite(inflate) and inflate >= 0)
     ):
         raise ConfigError(f"'inflate' must be a finite distance >= 0: {inflate!r}")
     radius = inflate

@@ -116,7 +116,9 @@ def _registry(variant: Variant | None, registry: Any) -> Any:
 
 
 def _hooks(cls: type) -> set[str]:
-    return {n for n in dir(cls) if n.startswith("acokit_") and hasattr(getattr(cls, n), "acokit_impl")}
+    return {
+        n for n in dir(cls) if n.startswith("acokit_") and hasattr(getattr(cls, n), "acokit_impl")
+    }
 
 
 def _approximate(registry: Any, spec: PluginSpec) -> bool:
@@ -248,8 +250,9 @@ class Variant:
             raise ConfigError("variant spec takes 'base' or 'plugins', not both")
         if "base" in data:
             base = _registry(None, registry).get_variant(data["base"])
-            variant = attrs.evolve(base, name=name, registry=registry or base.registry,
-                                   base=base.base or base)
+            variant = attrs.evolve(
+                base, name=name, registry=registry or base.registry, base=base.base or base
+            )
         elif "plugins" in data:
             variant = cls.compose(_list(data, "plugins"), name, registry)
         else:
@@ -334,8 +337,12 @@ class Variant:
                 kept.append(p)
         if not placed:
             kept.append(spec)
-        return self._changed(f"+ {spec}", plugins=tuple(kept), registry=registry,
-                             approximation=self.approximation or _approximate(registry, spec))
+        return self._changed(
+            f"+ {spec}",
+            plugins=tuple(kept),
+            registry=registry,
+            approximation=self.approximation or _approximate(registry, spec),
+        )
 
     def with_params(self, overrides: Mapping[str, Any], registry: Any = None) -> Variant:
         """Override parameters: ``"plugin.param"`` targets one plugin, a bare ``"param"``
@@ -365,7 +372,9 @@ class Variant:
             ]
             if not hits:
                 known = sorted(
-                    f"{p.name}.{n}" for p in specs for n in registry.plugin_class(p.name).parameter_names()
+                    f"{p.name}.{n}"
+                    for p in specs
+                    for n in registry.plugin_class(p.name).parameter_names()
                 )
                 raise ConfigError(
                     f"no plugin of variant '{self.name}' takes parameter '{key}'; "

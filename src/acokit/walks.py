@@ -74,7 +74,9 @@ class Selection:
             The weights, one per walk of ``ants``.
         """
         ants = np.asarray(self.ants)
-        if isinstance(self.weights, float | int):  # one for all: np.full is cheaper than broadcast_to
+        if isinstance(
+            self.weights, float | int
+        ):  # one for all: np.full is cheaper than broadcast_to
             return np.full(ants.shape, float(self.weights))
         return np.broadcast_to(np.asarray(self.weights, dtype=np.float64), ants.shape)
 

@@ -19,12 +19,25 @@ FORMATS = ("markdown", "latex", "csv")
 def where_options(func):
     """--workers, --scheduler / --local-dask: where runs go (experiments, ablations, tunes)."""
 
-    @click.option("--workers", type=click.IntRange(min=1), default=None,
-                  help="Local worker processes [default: all cores].")
-    @click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                  help="Run on this Dask distributed scheduler.")
-    @click.option("--local-dask", type=click.IntRange(min=1), default=None, metavar="N",
-                  help="Run on a local Dask cluster of N worker processes.")
+    @click.option(
+        "--workers",
+        type=click.IntRange(min=1),
+        default=None,
+        help="Local worker processes [default: all cores].",
+    )
+    @click.option(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        default=None,
+        help="Run on this Dask distributed scheduler.",
+    )
+    @click.option(
+        "--local-dask",
+        type=click.IntRange(min=1),
+        default=None,
+        metavar="N",
+        help="Run on a local Dask cluster of N worker processes.",
+    )
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         if kwargs.get("scheduler") is not None and kwargs.get("local_dask") is not None:
@@ -37,13 +50,23 @@ def where_options(func):
 def _execution_options(func):
     """--store, --workers, --scheduler / --local-dask, --quiet, --format."""
 
-    @click.option("--store", type=click.Path(dir_okay=False), default=None,
-                  help="SQLite results file; finished runs in it are skipped "
-                       "[default: NAME.sqlite in the current directory].")
+    @click.option(
+        "--store",
+        type=click.Path(dir_okay=False),
+        default=None,
+        help="SQLite results file; finished runs in it are skipped "
+        "[default: NAME.sqlite in the current directory].",
+    )
     @where_options
     @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
-    @click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
-                  show_default=True, help="Format of the table printed at the end.")
+    @click.option(
+        "--format",
+        "fmt",
+        type=click.Choice(FORMATS),
+        default="markdown",
+        show_default=True,
+        help="Format of the table printed at the end.",
+    )
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         return func(*args, **kwargs)
@@ -96,20 +119,39 @@ def run_cmd(spec_file, store, workers, scheduler, local_dask, quiet, fmt):
 @click.option("--store", type=click.Path(dir_okay=False), default=None,
               help="With a SPEC: its results store [default: NAME.sqlite in the current "
                    "directory].")  # fmt: skip
-@click.option("--format", "fmt", type=click.Choice(FORMATS), default="markdown",
-              show_default=True, help="Table format.")
-@click.option("--layout", type=click.Choice(("metrics", "repetitions")), default=None,
-              help="Table I metrics or Table II repetitions [default: the spec's].")
-@click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
-              help="Write to this file instead of stdout.")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(FORMATS),
+    default="markdown",
+    show_default=True,
+    help="Table format.",
+)
+@click.option(
+    "--layout",
+    type=click.Choice(("metrics", "repetitions")),
+    default=None,
+    help="Table I metrics or Table II repetitions [default: the spec's].",
+)
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write to this file instead of stdout.",
+)
 @click.option("--paper/--no-paper", default=None,
               help="Add the paper's unpaired Mann-Whitney p-value [default: for the reproduce "
                    "stores].")  # fmt: skip
 @click.option("--verdicts/--no-verdicts", default=None,
               help="Add the ablation's main effects and interactions [default: for ablate "
                    "stores].")  # fmt: skip
-@click.option("--claims", "only_claims", is_flag=True,
-              help="Print only the claims and their verdicts (any format, CSV too).")
+@click.option(
+    "--claims",
+    "only_claims",
+    is_flag=True,
+    help="Print only the claims and their verdicts (any format, CSV too).",
+)
 def table_cmd(results, store, fmt, layout, output, paper, verdicts, only_claims):
     """Render the table of a results store (Markdown, LaTeX or CSV): the metrics, paired
     comparisons against the best configuration, the Friedman test, and the verdict on each
@@ -156,8 +198,13 @@ def _spec_store(spec_file: str, store: str | None):
 
 @experiment.command("runs", short_help="Export every run of a store as CSV.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
-@click.option("--output", "-o", type=click.Path(dir_okay=False), default=None,
-              help="Write the CSV to this file instead of stdout.")
+@click.option(
+    "--output",
+    "-o",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the CSV to this file instead of stdout.",
+)
 def runs_cmd(results, output):
     """Export every run of a results store as CSV (one row per run; ``path`` and
     ``history_best`` are JSON lists, null where no path was known yet)."""
@@ -181,8 +228,13 @@ def runs_cmd(results, output):
 
 @experiment.command("ioh", short_help="Export histories for IOHanalyzer and iohinspector.")
 @click.argument("results", metavar="RESULTS", type=click.Path(dir_okay=False))
-@click.option("--output", "-o", required=True, type=click.Path(),
-              help="Folder to write (one sub-folder per configuration).")
+@click.option(
+    "--output",
+    "-o",
+    required=True,
+    type=click.Path(),
+    help="Folder to write (one sub-folder per configuration).",
+)
 def ioh_cmd(results, output):
     """Export the best-so-far histories of a results store in IOHexperimenter's format (JSON
     metadata and .dat files, as ioh's Analyzer logger writes them): load the folder with
@@ -219,13 +271,22 @@ def reproduce():
 
 
 def _limit_option(func):
-    return click.option("--limit", type=click.IntRange(min=1), default=None,
-                        help="Only the first N instances of each dataset.")(func)
+    return click.option(
+        "--limit",
+        type=click.IntRange(min=1),
+        default=None,
+        help="Only the first N instances of each dataset.",
+    )(func)
 
 
 def _time_limit_option(func):
-    return click.option("--time-limit", type=float, default=120.0, show_default=True,
-                        help="Seconds per run; a run with no path by then fails.")(func)
+    return click.option(
+        "--time-limit",
+        type=float,
+        default=120.0,
+        show_default=True,
+        help="Seconds per run; a run with no path by then fails.",
+    )(func)
 
 
 def _t_suffix(time_limit: float) -> str:
@@ -255,8 +316,13 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
     from acokit.experiments import table1
     from acokit.experiments.presets import RECONSTRUCTED
 
-    name = ("table1" + (f"-limit{limit}" if limit else "") + _t_suffix(time_limit)
-            + (f"-r{repetitions}" if repetitions != 1 else "") + ("-crn" if crn else ""))
+    name = (
+        "table1"
+        + (f"-limit{limit}" if limit else "")
+        + _t_suffix(time_limit)
+        + (f"-r{repetitions}" if repetitions != 1 else "")
+        + ("-crn" if crn else "")
+    )
     spec = table1(time_limit=time_limit, name=name, repetitions=repetitions,
                   common_random_numbers=crn, **({"limit": limit} if limit else {}))  # fmt: skip
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True,
@@ -266,8 +332,13 @@ def table1_cmd(store, workers, scheduler, local_dask, quiet, fmt, limit, time_li
 @reproduce.command("table2", short_help="Table II: Instance 1 (reconstructed), 10 repetitions.")
 @_execution_options
 @_time_limit_option
-@click.option("--repetitions", type=click.IntRange(min=1), default=10, show_default=True,
-              help="Runs of each algorithm on Instance 1 (a reconstruction).")
+@click.option(
+    "--repetitions",
+    type=click.IntRange(min=1),
+    default=10,
+    show_default=True,
+    help="Runs of each algorithm on Instance 1 (a reconstruction).",
+)
 @_crn_option
 def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, repetitions, crn):
     """Table II: 10 repetitions of AS, EAS, MMAS, IHMACO, PFACO, with A*, on Instance 1, then
@@ -279,8 +350,12 @@ def table2_cmd(store, workers, scheduler, local_dask, quiet, fmt, time_limit, re
     from acokit.experiments import table2
     from acokit.experiments.presets import RECONSTRUCTED
 
-    name = ("table2" + (f"-r{repetitions}" if repetitions != 10 else "") + _t_suffix(time_limit)
-            + ("-crn" if crn else ""))
+    name = (
+        "table2"
+        + (f"-r{repetitions}" if repetitions != 10 else "")
+        + _t_suffix(time_limit)
+        + ("-crn" if crn else "")
+    )
     spec = table2(time_limit=time_limit, repetitions=repetitions, name=name,
                   common_random_numbers=crn)  # fmt: skip
     _run_and_print(spec, store, workers, scheduler, local_dask, quiet, fmt, paper=True,
@@ -296,25 +371,55 @@ def _plot_file(ctx, param, value):
 @_execution_options
 @_limit_option
 @_time_limit_option
-@click.option("--dataset", "datasets", multiple=True, default=("10x10", "15x15", "20x20"),
-              show_default=True, help="Dataset name or path (repeatable).")
+@click.option(
+    "--dataset",
+    "datasets",
+    multiple=True,
+    default=("10x10", "15x15", "20x20"),
+    show_default=True,
+    help="Dataset name or path (repeatable).",
+)
 @click.option("--budget", "budgets", multiple=True, default=("15-10", "30-20"),
               show_default=True,
               help="ANTS-ITERATIONS, or a budget label such as 10-cpu0.2s or 10-200evals "
                    "(repeatable).")  # fmt: skip
-@click.option("--repetitions", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Runs of each variant on each instance and budget.")
-@click.option("--from", "source", metavar="VARIANT", default=None,
-              help="Ablation path: the source configuration (a variant name or TOML file).")
-@click.option("--to", "target", metavar="VARIANT", default=None,
-              help="Ablation path: the target configuration (a variant name or TOML file).")
-@click.option("--plot", type=click.Path(dir_okay=False), default=None, callback=_plot_file,
-              help="Ablation path: also draw the path to this PNG, SVG or PDF file.")
+@click.option(
+    "--repetitions",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="Runs of each variant on each instance and budget.",
+)
+@click.option(
+    "--from",
+    "source",
+    metavar="VARIANT",
+    default=None,
+    help="Ablation path: the source configuration (a variant name or TOML file).",
+)
+@click.option(
+    "--to",
+    "target",
+    metavar="VARIANT",
+    default=None,
+    help="Ablation path: the target configuration (a variant name or TOML file).",
+)
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    default=None,
+    callback=_plot_file,
+    help="Ablation path: also draw the path to this PNG, SVG or PDF file.",
+)
 @click.option("--seed", type=click.IntRange(min=0), default=None,
               help="The master seed of the runs [default: 0 for a path, 2025 for a factorial "
                    "ablation].")  # fmt: skip
-@click.option("--base", metavar="VARIANT", default=None,
-              help="Factorial ablation of this variant (with --factor) [default: PFACO's].")
+@click.option(
+    "--base",
+    metavar="VARIANT",
+    default=None,
+    help="Factorial ablation of this variant (with --factor) [default: PFACO's].",
+)
 @click.option("--factor", "factors", multiple=True, metavar="NAME=ON/OFF",
               help="A factor of --base: plugin ON when on, OFF in its place when off "
                    "(NAME=ON alone adds or removes ON). Repeatable.")  # fmt: skip

@@ -130,19 +130,29 @@ def _plugin_dict(reg: Registry, name: str) -> dict[str, Any]:
     params = [{"name": a.name, "default": _default(a), "range": rule_of(a.validator) or None,
                "search": None if range_of(a) is None else str(range_of(a))}
               for a in attrs.fields(cls) if a.init]  # fmt: skip
-    return {"name": name, "roles": sorted(cls.claims),
-            "problems": None if cls.problems is None else sorted(cls.problems),
-            "hooks": _hooks(cls), "parameters": params, "summary": cls.summary,
-            "source": cls.source, "origin": info.origin,
-            "variants": sorted(v for v, var in reg.variants.items() if name in var.names())}
+    return {
+        "name": name,
+        "roles": sorted(cls.claims),
+        "problems": None if cls.problems is None else sorted(cls.problems),
+        "hooks": _hooks(cls),
+        "parameters": params,
+        "summary": cls.summary,
+        "source": cls.source,
+        "origin": info.origin,
+        "variants": sorted(v for v, var in reg.variants.items() if name in var.names()),
+    }
 
 
 def _plugin_page(data: dict[str, Any]) -> list[str]:
     """One plugin, as ``acokit plugins NAME`` prints it."""
-    fields = [("roles", ", ".join(data["roles"]) or "- (adds work; fills no role)"),
-              ("problems", ", ".join(data["problems"] or ["any"])),
-              ("hooks", ", ".join(data["hooks"])), ("source", data["source"] or "-"),
-              ("origin", data["origin"]), ("variants", ", ".join(data["variants"]) or "-")]
+    fields = [
+        ("roles", ", ".join(data["roles"]) or "- (adds work; fills no role)"),
+        ("problems", ", ".join(data["problems"] or ["any"])),
+        ("hooks", ", ".join(data["hooks"])),
+        ("source", data["source"] or "-"),
+        ("origin", data["origin"]),
+        ("variants", ", ".join(data["variants"]) or "-"),
+    ]
     lines = [f"{data['name']}: {data['summary']}" if data["summary"] else data["name"]]
     lines += [f"  {line}" for line in table((f"{k}:", v) for k, v in fields)]
     if not data["parameters"]:

@@ -70,9 +70,7 @@ def _figure_file(ctx, param, value: str) -> str:
     from acokit.figures.style import FORMATS
 
     if value.rpartition(".")[2].lower() not in FORMATS or "." not in value:
-        raise click.BadParameter(
-            f"must end in {', '.join('.' + f for f in FORMATS)}: {value!r}"
-        )
+        raise click.BadParameter(f"must end in {', '.join('.' + f for f in FORMATS)}: {value!r}")
     return value
 
 
@@ -110,9 +108,14 @@ def _title(ctx, param, value: str | None) -> str | None:
 
 def _variants_option(what: str) -> Callable[[Callable], Callable]:
     """--variant, repeatable, each a name or names joined by commas."""
-    return click.option("--variant", "variant_names", multiple=True, metavar="NAME[,NAME...]",
-                        shell_complete=complete_variant,
-                        help=f"{what} (default: the paper's six that are installed).")
+    return click.option(
+        "--variant",
+        "variant_names",
+        multiple=True,
+        metavar="NAME[,NAME...]",
+        shell_complete=complete_variant,
+        help=f"{what} (default: the paper's six that are installed).",
+    )
 
 
 def _title_option(func: Callable, text: str = "Figure title, e.g. the map and budget "
@@ -255,10 +258,21 @@ def map_(map_file, start, goal, title, size, output, quiet, dpi):
 @plot.command(short_help="The best path of one run on its map.")
 @_instance
 @_budget
-@click.option("--variant", default="pfaco", show_default=True, shell_complete=complete_variant,
-              help="Variant name or TOML file.")
-@click.option("--walks", "walks_of", type=click.IntRange(min=1), default=None, metavar="K",
-              help="Also draw every ant's walk of iteration K (1 = first).")
+@click.option(
+    "--variant",
+    default="pfaco",
+    show_default=True,
+    shell_complete=complete_variant,
+    help="Variant name or TOML file.",
+)
+@click.option(
+    "--walks",
+    "walks_of",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="K",
+    help="Also draw every ant's walk of iteration K (1 = first).",
+)
 @_size("column")
 @_output_options
 def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_of, size, output,
@@ -287,10 +301,20 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
 @_instance
 @_budget
 @_variants_option("Variants side by side")
-@click.option("--reduce", default="max", show_default=True,
-              type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
-@click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
-              help="Reduce over moves into the cell or out of it.")
+@click.option(
+    "--reduce",
+    default="max",
+    show_default=True,
+    type=click.Choice(["max", "sum", "mean"]),
+    help="Edge pheromone -> cell value.",
+)
+@click.option(
+    "--direction",
+    default="in",
+    show_default=True,
+    type=click.Choice(["in", "out"]),
+    help="Reduce over moves into the cell or out of it.",
+)
 @click.option("--normalise", is_flag=True, help="Divide each panel by its maximum.")
 @click.option("--colorbar", default="shared", show_default=True,
               type=click.Choice(["shared", "each"]),
@@ -323,11 +347,21 @@ def pheromone(map_file, start, goal, corner, ants, iterations, seed, variant_nam
 @_instance
 @_budget
 @_variants_option("Variants to compare")
-@click.option("--repetitions", "-r", default=10, show_default=True, type=click.IntRange(min=1),
-              help="Runs per variant, seeds seed..seed+r-1.")
-@click.option("--spread", default="minmax", show_default=True,
-              type=click.Choice(["minmax", "std"]),
-              help="Band over repetitions: min-max, or mean +- 1 SD (clipped at 0).")
+@click.option(
+    "--repetitions",
+    "-r",
+    default=10,
+    show_default=True,
+    type=click.IntRange(min=1),
+    help="Runs per variant, seeds seed..seed+r-1.",
+)
+@click.option(
+    "--spread",
+    default="minmax",
+    show_default=True,
+    type=click.Choice(["minmax", "std"]),
+    help="Band over repetitions: min-max, or mean +- 1 SD (clipped at 0).",
+)
 @_size("column")
 @_title_option
 @_output_options
@@ -347,12 +381,21 @@ def convergence(map_file, start, goal, corner, ants, iterations, seed, variant_n
 
 @plot.command(short_help="A TSP instance's best tour.")
 @click.argument("tsp_file", metavar="FILE.tsp", type=click.Path(dir_okay=False, exists=True))
-@click.option("--variant", default=None, shell_complete=complete_variant,
-              help="Variant name or TOML file [default: the TSP's].")
+@click.option(
+    "--variant",
+    default=None,
+    shell_complete=complete_variant,
+    help="Variant name or TOML file [default: the TSP's].",
+)
 @click.option("--ants", default=30, show_default=True, type=int, help="Ants (M).")
 @click.option("--iterations", default=100, show_default=True, type=int, help="Iterations (K).")
-@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
-              help="Seed of the run's random numbers.")
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0),
+    help="Seed of the run's random numbers.",
+)
 @click.option("--optimal-tour", type=click.Path(dir_okay=False, exists=True), default=None,
               help="Draw this .opt.tour dashed beneath [default: NAME.opt.tour beside the "
                    "file, if any].")  # fmt: skip
@@ -364,6 +407,7 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
 
     # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import tour
+
     problem = TSPProblem(tsp_file)
     progress = _progress(quiet)
     name = variant or DEFAULT_VARIANT
@@ -381,9 +425,13 @@ def tour(tsp_file, variant, ants, iterations, seed, optimal_tour, size, output, 
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
 @click.option("--budget", default=None, help="Only the runs of this budget, e.g. 30-20.")
 @click.option("--instance", default=None, help="Only the runs of this instance.")
-@click.option("--spread", default="minmax", show_default=True,
-              type=click.Choice(["minmax", "std"]),
-              help="Band over runs: min-max, or mean +- 1 SD (clipped at 0).")
+@click.option(
+    "--spread",
+    default="minmax",
+    show_default=True,
+    type=click.Choice(["minmax", "std"]),
+    help="Band over runs: min-max, or mean +- 1 SD (clipped at 0).",
+)
 @click.option("--relative/--absolute", default=None,
               help="Gap to each instance's optimum (%) or raw length [default: gap when the "
                    "runs span several instances].")  # fmt: skip
@@ -396,8 +444,16 @@ def history(results, budget, instance, spread, relative, title, size, output, qu
     # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import convergence
 
-    fig = _from_results(results, convergence.convergence_figure, spread=spread, title=title,
-                        budget=budget, instance=instance, relative=relative, size=size)
+    fig = _from_results(
+        results,
+        convergence.convergence_figure,
+        spread=spread,
+        title=title,
+        budget=budget,
+        instance=instance,
+        relative=relative,
+        size=size,
+    )
     _write(fig, output, quiet, dpi)
 
 
@@ -406,10 +462,20 @@ def history(results, budget, instance, spread, relative, title, size, output, qu
 @click.option("--strategy", "strategies", multiple=True, metavar="NAME[,NAME...]",
               help="Initial-pheromone plugins or variants (default: the paper's six, "
                    "uniform-init ... adpi, those installed).")  # fmt: skip
-@click.option("--reduce", default="max", show_default=True,
-              type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value.")
-@click.option("--direction", default="in", show_default=True, type=click.Choice(["in", "out"]),
-              help="Reduce over moves into the cell or out of it.")
+@click.option(
+    "--reduce",
+    default="max",
+    show_default=True,
+    type=click.Choice(["max", "sum", "mean"]),
+    help="Edge pheromone -> cell value.",
+)
+@click.option(
+    "--direction",
+    default="in",
+    show_default=True,
+    type=click.Choice(["in", "out"]),
+    help="Reduce over moves into the cell or out of it.",
+)
 @_cmap_option
 @_size("column")
 @_title_option
@@ -509,15 +575,29 @@ def cd(results, dataset, budget, alpha, method, control, title, size, output, qu
 
     if control is not None and method != "bonferroni-dunn":
         raise click.BadParameter("only with --method bonferroni-dunn", param_hint="--control")
-    fig = _from_results(results, comparison.cd_figure, dataset=dataset, budget=budget,
-                        alpha=alpha, title=title, size=size, method=method, control=control)
+    fig = _from_results(
+        results,
+        comparison.cd_figure,
+        dataset=dataset,
+        budget=budget,
+        alpha=alpha,
+        title=title,
+        size=size,
+        method=method,
+        control=control,
+    )
     _write(fig, output, quiet, dpi)
 
 
 @plot.command(short_help="Anytime performance (ECDF) from a store.")
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
-@click.option("--targets", default="0.2,0.1,0.05,0.02,0.01,0", show_default=True,
-              callback=_targets, help="Target gaps to the optimum (0.01 = 1%).")
+@click.option(
+    "--targets",
+    default="0.2,0.1,0.05,0.02,0.01,0",
+    show_default=True,
+    callback=_targets,
+    help="Target gaps to the optimum (0.01 = 1%).",
+)
 @click.option("--dataset", default=None, help="Only this dataset.")
 @click.option("--budget", default=None, help="Only this budget, e.g. 30-20.")
 @click.option("--over", "x", type=click.Choice(("iterations", "evaluations", "cpu")),
@@ -535,8 +615,16 @@ def ecdf(results, targets, dataset, budget, x, title, size, output, quiet, dpi):
     # matplotlib loads here, when the command runs: not at every `acokit` start
     from acokit.figures import comparison
 
-    fig = _from_results(results, comparison.ecdf_figure, targets=targets, dataset=dataset,
-                        budget=budget, title=title, size=size, x=x)
+    fig = _from_results(
+        results,
+        comparison.ecdf_figure,
+        targets=targets,
+        dataset=dataset,
+        budget=budget,
+        title=title,
+        size=size,
+        x=x,
+    )
     _write(fig, output, quiet, dpi)
 
 

@@ -54,34 +54,84 @@ def _params(ctx, param, value):
 
 @click.command(short_help="Plan a path on a grid map, or a TSP tour.")
 @click.argument("map_file", metavar="MAP", type=click.Path(dir_okay=False))
-@click.option("--start", callback=_point,
-              help="Start X,Y: metres in the map frame on a map with a resolution (ROS YAML), "
-                   "else the cell column,row; grid maps only.")
+@click.option(
+    "--start",
+    callback=_point,
+    help="Start X,Y: metres in the map frame on a map with a resolution (ROS YAML), "
+    "else the cell column,row; grid maps only.",
+)
 @click.option("--goal", callback=_point, help="Goal X,Y, as --start.")
-@click.option("--cells", is_flag=True,
-              help="--start, --goal and --inflate in cells (column,row from the image's top) "
-                   "on a map with a resolution too.")
-@click.option("--inflate", type=float, default=0.0, metavar="R",
-              help="Robot radius: block every cell within R of an obstacle (metres on a map "
-                   "with a resolution, else cells).")
-@click.option("--unknown", type=click.Choice(acokit.grid.UNKNOWN_POLICIES), default="blocked",
-              show_default=True, help="Cells of unknown occupancy (a SLAM map's grey).")
-@click.option("--threshold", callback=_threshold, metavar="OCC[,FREE]",
-              help="Plain PGM/PNG image: occupancy thresholds [default: 0.65,0.196].")
-@click.option("--variant", default=None, shell_complete=complete_variant,
-              help="Variant name or TOML file [default: pfaco; mmas-2opt for a .tsp file].")
+@click.option(
+    "--cells",
+    is_flag=True,
+    help="--start, --goal and --inflate in cells (column,row from the image's top) "
+    "on a map with a resolution too.",
+)
+@click.option(
+    "--inflate",
+    type=float,
+    default=0.0,
+    metavar="R",
+    help="Robot radius: block every cell within R of an obstacle (metres on a map "
+    "with a resolution, else cells).",
+)
+@click.option(
+    "--unknown",
+    type=click.Choice(acokit.grid.UNKNOWN_POLICIES),
+    default="blocked",
+    show_default=True,
+    help="Cells of unknown occupancy (a SLAM map's grey).",
+)
+@click.option(
+    "--threshold",
+    callback=_threshold,
+    metavar="OCC[,FREE]",
+    help="Plain PGM/PNG image: occupancy thresholds [default: 0.65,0.196].",
+)
+@click.option(
+    "--variant",
+    default=None,
+    shell_complete=complete_variant,
+    help="Variant name or TOML file [default: pfaco; mmas-2opt for a .tsp file].",
+)
 @click.option("--ants", default=30, show_default=True, type=int, help="Ants per iteration (M).")
-@click.option("--iterations", default=20, show_default=True, type=int, callback=_iterations,
-              help=f"Iterations (K), at most {MAX_ITERATIONS}.")
-@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
-              help="Seed of the run's random numbers.")
-@click.option("--param", "params", multiple=True, callback=_params, metavar="KEY=VALUE",
-              help="Override a parameter: 'rho=0.3' (every plugin that has it), 'ltos.depth=1'.")
-@click.option("--corner", default="strict", show_default=True,
-              type=click.Choice(acokit.grid.CORNER_POLICIES), help="Diagonal move rule.")
+@click.option(
+    "--iterations",
+    default=20,
+    show_default=True,
+    type=int,
+    callback=_iterations,
+    help=f"Iterations (K), at most {MAX_ITERATIONS}.",
+)
+@click.option(
+    "--seed",
+    default=0,
+    show_default=True,
+    type=click.IntRange(min=0),
+    help="Seed of the run's random numbers.",
+)
+@click.option(
+    "--param",
+    "params",
+    multiple=True,
+    callback=_params,
+    metavar="KEY=VALUE",
+    help="Override a parameter: 'rho=0.3' (every plugin that has it), 'ltos.depth=1'.",
+)
+@click.option(
+    "--corner",
+    default="strict",
+    show_default=True,
+    type=click.Choice(acokit.grid.CORNER_POLICIES),
+    help="Diagonal move rule.",
+)
 @click.option("--time-limit", type=float, default=None, help="Seconds before the run stops.")
-@click.option("--optimum", type=float, default=None,
-              help="Known optimal tour length of a .tsp file (default: FILE.opt.tour beside it).")
+@click.option(
+    "--optimum",
+    type=float,
+    default=None,
+    help="Known optimal tour length of a .tsp file (default: FILE.opt.tour beside it).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr during long runs.")
 def solve(map_file, start, goal, cells, inflate, unknown, threshold, variant, ants, iterations,

@@ -68,8 +68,13 @@ def run_cmd(spec, store, best, workers, scheduler, local_dask, quiet):
 
 @tune.command("table", short_help="Show a tune store's trials and test comparison.")
 @click.argument("store", metavar="FILE", type=click.Path(dir_okay=False))
-@click.option("--top", type=click.IntRange(min=1), default=10, show_default=True,
-              help="How many of the best completed trials to list.")
+@click.option(
+    "--top",
+    type=click.IntRange(min=1),
+    default=10,
+    show_default=True,
+    help="How many of the best completed trials to list.",
+)
 def table_cmd(store, top):
     """The tune in FILE: trials complete, pruned and failed, runs, time, its best trials with
     their configurations, and the test-set comparison."""

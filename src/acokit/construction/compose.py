@@ -73,8 +73,11 @@ def bindings(key: str) -> dict[str, Any]:
 
 
 def kernel(
-    template: types.ModuleType, parts: list[Steps], params: list[tuple[str, ...]],
-    python: bool = False, plugins: tuple[str, ...] = (),
+    template: types.ModuleType,
+    parts: list[Steps],
+    params: list[tuple[str, ...]],
+    python: bool = False,
+    plugins: tuple[str, ...] = (),
 ) -> Callable:
     """The walk kernel of ``template`` (the last function of its ``KERNEL``) composed with
     ``parts`` (the rule's first), whose ``P`` have the fields ``params``.

@@ -41,6 +41,7 @@ BACKTRACK, KILL = 0, 1
 #: (a dead end), which frees it again, so that no way on is lost to a shortcut.
 DROPPED = 2
 
+
 def borrowed(array):
     """An array as the walk's ``ctx`` holds it: itself on the plain-Python path; compiled,
     a view numba does not reference-count (`acokit.construction.arrays`).

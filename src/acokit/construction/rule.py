@@ -34,12 +34,17 @@ class Rule(Plugin):
     claims: ClassVar[frozenset[str]] = frozenset({"construction"})
     steps: ClassVar[Steps] = PROPORTIONAL
 
-    alpha: float = attrs.field(default=1.0, validator=non_negative,
-        metadata={"range": Float(0.0, 5.0)})
-    beta: float = attrs.field(default=3.0, validator=non_negative,
-        metadata={"range": Float(0.0, 10.0)})
-    dead_end: str = attrs.field(default="backtrack", validator=one_of("backtrack", "kill"),
-        metadata={"range": Choice(("backtrack", "kill"))})
+    alpha: float = attrs.field(
+        default=1.0, validator=non_negative, metadata={"range": Float(0.0, 5.0)}
+    )
+    beta: float = attrs.field(
+        default=3.0, validator=non_negative, metadata={"range": Float(0.0, 10.0)}
+    )
+    dead_end: str = attrs.field(
+        default="backtrack",
+        validator=one_of("backtrack", "kill"),
+        metadata={"range": Choice(("backtrack", "kill"))},
+    )
     max_steps: int | None = attrs.field(default=None, validator=optional(positive_int))
     _part: WalkPart | None = attrs.field(default=None, init=False, repr=False, eq=False)
 

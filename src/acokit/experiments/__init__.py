@@ -97,7 +97,9 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
     name = str(spec.get("name", ""))
     paper = name.startswith(("table1", "table2")) if paper is None else paper
     factors = spec.get("ablation")
-    ablation = (factors is not None or name.startswith("ablation")) if ablation is None else ablation
+    ablation = (
+        (factors is not None or name.startswith("ablation")) if ablation is None else ablation
+    )
     if claims is None:
         claims = parse_claims(spec.get("claims") or preset_claims(name))
     note = RECONSTRUCTED if preset_claims(name) else ""
@@ -112,10 +114,41 @@ def results_table(path, fmt: str = "markdown", layout: str | None = None,
 
 
 __all__ = [
-    "PFACO", "RUN_COLUMNS", "Ablation", "Budget", "Claim", "Dataset", "Factor", "DatasetRef", "ExperimentSpec", "Instance",
-    "RunTask", "Store", "StoreError", "VariantRef", "Verdict", "ablation", "ablation_variants",
-    "builtin_datasets", "claims_frame", "execute", "expand",
-    "friedman_summary", "instance_matrix", "load_dataset", "load_results", "render",
-    "render_claims", "report", "results_table", "run_experiment", "run_seed", "summarize",
-    "summarize_repetitions", "table1", "table2", "verdict", "verdicts",
+    "PFACO",
+    "RUN_COLUMNS",
+    "Ablation",
+    "Budget",
+    "Claim",
+    "Dataset",
+    "Factor",
+    "DatasetRef",
+    "ExperimentSpec",
+    "Instance",
+    "RunTask",
+    "Store",
+    "StoreError",
+    "VariantRef",
+    "Verdict",
+    "ablation",
+    "ablation_variants",
+    "builtin_datasets",
+    "claims_frame",
+    "execute",
+    "expand",
+    "friedman_summary",
+    "instance_matrix",
+    "load_dataset",
+    "load_results",
+    "render",
+    "render_claims",
+    "report",
+    "results_table",
+    "run_experiment",
+    "run_seed",
+    "summarize",
+    "summarize_repetitions",
+    "table1",
+    "table2",
+    "verdict",
+    "verdicts",
 ]

@@ -126,8 +126,10 @@ def x_histories(runs: pd.DataFrame, x: str = "iterations") -> list[np.ndarray]:
         if len(h) < n and x == "evaluations":
             h = np.arange(1.0, n + 1) * float(ants)
         elif len(h) < n:
-            raise ConfigError("these runs have no CPU time per iteration (a store made before "
-                              "acokit recorded it): draw them over iterations or evaluations")
+            raise ConfigError(
+                "these runs have no CPU time per iteration (a store made before "
+                "acokit recorded it): draw them over iterations or evaluations"
+            )
         out.append(h[:n])
     return out
 

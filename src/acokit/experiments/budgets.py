@@ -136,7 +136,11 @@ class Budget:
                     f"{{ ants = 30, cpu_s = 0.5 }}"
                 )
             ants, iterations = int(m.group(1)), int(m.group(2))
-        if not (isinstance(ants, int) and isinstance(iterations, int)) or ants < 1 or iterations < 1:
+        if (
+            not (isinstance(ants, int) and isinstance(iterations, int))
+            or ants < 1
+            or iterations < 1
+        ):
             raise ConfigError(
                 f"experiment spec key 'budgets': budget {value!r} needs ants >= 1 and "
                 f"iterations >= 1 (e.g. '15-10' or '30-20')"

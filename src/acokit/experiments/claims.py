@@ -116,8 +116,11 @@ class Claim:
 
     who: str
     relation: str
-    measure: str = attrs.field(default=attrs.Factory(
-        lambda self: _DEFAULT_MEASURE.get(self.relation, "AveragePath"), takes_self=True))
+    measure: str = attrs.field(
+        default=attrs.Factory(
+            lambda self: _DEFAULT_MEASURE.get(self.relation, "AveragePath"), takes_self=True
+        )
+    )
     against: tuple[str, ...] = attrs.field(default=(), converter=tuple)
     dataset: str | None = None
     budget: str | None = None
@@ -158,8 +161,10 @@ class Claim:
                               f"{', '.join(CLAIM_KEYS)}: {data!r}")  # fmt: skip
         unknown = sorted(set(data) - set(CLAIM_KEYS))
         if unknown:
-            raise ConfigError(f"experiment spec key '{where}': unknown key "
-                              f"{', '.join(map(repr, unknown))}; allowed: {', '.join(CLAIM_KEYS)}")
+            raise ConfigError(
+                f"experiment spec key '{where}': unknown key "
+                f"{', '.join(map(repr, unknown))}; allowed: {', '.join(CLAIM_KEYS)}"
+            )
         for key in ("who", "relation"):
             if not isinstance(data.get(key), str) or not data.get(key):
                 raise ConfigError(f"experiment spec key '{where}': a claim needs '{key}': "
@@ -183,9 +188,15 @@ class Claim:
                               f"(the configurations beaten): {dict(data)!r}")  # fmt: skip
         value = data.get("value")
         if relation.startswith("success"):
-            if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value <= 100:
-                raise ConfigError(f"experiment spec key '{where}.value': a '{relation}' claim "
-                                  f"needs a success rate in percent, 0 to 100: {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not 0 <= value <= 100
+            ):
+                raise ConfigError(
+                    f"experiment spec key '{where}.value': a '{relation}' claim "
+                    f"needs a success rate in percent, 0 to 100: {value!r}"
+                )
             if measure != "SuccessRate(%)":
                 raise ConfigError(f"experiment spec key '{where}.measure': a '{relation}' "
                                   f"claim is about SuccessRate(%): {measure!r}")  # fmt: skip
@@ -232,8 +243,13 @@ class Claim:
         if self.relation.startswith("success"):
             side = "at least" if self.relation.endswith("least") else "at most"
             return f"{self.who} succeeds in {side} {self.value:g}% of runs {where}"
-        verb = {"beats": f"beats {others} in", "best": "has the best", "fastest": "has the best",
-                "lowest-sd": "has the lowest", "not-worse": f"is not worse than {others} in"}
+        verb = {
+            "beats": f"beats {others} in",
+            "best": "has the best",
+            "fastest": "has the best",
+            "lowest-sd": "has the lowest",
+            "not-worse": f"is not worse than {others} in",
+        }
         return f"{self.who} {verb[self.relation]} {self.measure} {where}"
 
 
@@ -399,6 +415,7 @@ class _Context:
 
     def _facts(self, group: tuple) -> tuple[int, int]:
         """Instances of a group and the fewest repetitions any of them has."""
+
         def make() -> tuple[int, int]:
             g = self.groups[group]
             reps = g.groupby("instance")["repetition"].nunique().min() if "repetition" in \
@@ -502,9 +519,11 @@ class _Context:
         column = SPREADS[measure]
         n_inst, reps = self._facts((ds, gx["variant"].iloc[0], gx["budget"].iloc[0]))
         if reps < 2:
-            return _untested(f"{measure} over instances is one number per configuration, "
-                             f"mostly the instances' own spread; with 1 run per instance there "
-                             f"is no run-to-run spread to test (run with --repetitions R, R >= 2)")
+            return _untested(
+                f"{measure} over instances is one number per configuration, "
+                f"mostly the instances' own spread; with 1 run per instance there "
+                f"is no run-to-run spread to test (run with --repetitions R, R >= 2)"
+            )
         every = column == "time_s"  # a path's spread is over the successful runs only
         if n_inst == 1:
             x = gx[column][gx["success"] | every].to_numpy(float)
@@ -564,7 +583,7 @@ class _Context:
             k, n = int(g["success"].sum()), len(g)
             p = float(sps.binomtest(k, n, target / 100).pvalue)
             rate = 100 * k / n
-            better = (1 if rate > target else -1 if rate < target else 0)
+            better = 1 if rate > target else -1 if rate < target else 0
             if claim.relation == "success-at-most":
                 better = -better
             rows.append({"dataset": ds, "other": f"{target:g}%", "p": p,
@@ -679,14 +698,23 @@ def _decide(claim: Claim, comps: pd.DataFrame) -> Verdict:
     if claim.relation == "not-worse":  # decided by the comparison nearest a disadvantage
         near = comps[tested & (comps["better"] <= 0)]  # who did not do better
         row = near.sort_values("p_holm").iloc[0] if len(near) else None
-        return made(CONFIRMED, row, f"no significant disadvantage in {int(tested.sum())} "
-                    f"comparisons (absence of evidence, not a test of equivalence)" +
-                    (f"; untested: {_listing(comps[untestable])}" if untestable.any() else ""))
+        return made(
+            CONFIRMED,
+            row,
+            f"no significant disadvantage in {int(tested.sum())} "
+            f"comparisons (absence of evidence, not a test of equivalence)"
+            + (f"; untested: {_listing(comps[untestable])}" if untestable.any() else ""),
+        )
     if better.all():
         row = comps.sort_values("p_holm").iloc[-1]
         where = f"{row['other']} on {row['dataset']}"
-        return made(CONFIRMED, row, f"significant in all {len(comps)} comparisons; the weakest: "
-                    f"{where}" if len(comps) > 1 else f"significant against {where}")
+        return made(
+            CONFIRMED,
+            row,
+            f"significant in all {len(comps)} comparisons; the weakest: {where}"
+            if len(comps) > 1
+            else f"significant against {where}",
+        )
     weak = comps[~better].sort_values("p_holm", ascending=False, na_position="last")
     row = weak[weak["p_holm"].notna()].sort_values("p_holm").iloc[-1] if weak["p_holm"].notna(
     ).any() else None  # fmt: skip

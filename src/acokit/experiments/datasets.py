@@ -215,7 +215,10 @@ def _l_shapes(b: np.ndarray, rng: np.random.Generator) -> None:
         trial = np.zeros_like(b)
         _l_shape(trial, int(rng.integers(1, n - 1)), int(rng.integers(1, n - 1)), a,
                  int(rng.integers(4)))  # fmt: skip
-        if trial.sum() < 2 * a - 1 or (_ndimage().binary_dilation(trial, np.ones((3, 3))) & b).any():
+        if (
+            trial.sum() < 2 * a - 1
+            or (_ndimage().binary_dilation(trial, np.ones((3, 3))) & b).any()
+        ):
             continue
         b |= trial
         placed += 1

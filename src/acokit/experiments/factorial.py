@@ -297,5 +297,10 @@ def render_verdicts(runs: pd.DataFrame, ablation: Ablation, fmt: str = "markdown
         return str(row[col])
 
     unit = "gap to the optimum in %" if is_tour_runs(runs) else "path length"
-    return _small_table(verdicts(runs, ablation), shown, cell, fmt,
-                        f"Ablation: main effects and two-way interactions ({unit})")
+    return _small_table(
+        verdicts(runs, ablation),
+        shown,
+        cell,
+        fmt,
+        f"Ablation: main effects and two-way interactions ({unit})",
+    )

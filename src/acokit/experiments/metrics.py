@@ -70,14 +70,33 @@ METRICS = ("AveragePath", "Time(s)", "Turning", "SD-P", "SD-rep", "SD-T", "Succe
 PAPER_COLUMNS = (*METRICS[:8], PAPER_P, *METRICS[8:])
 COLUMNS = (*METRICS, *PAIRED_SHOWN)
 #: For the bold "best ACO value": +1 bigger is better, -1 smaller is better.
-BETTER = {"AveragePath": -1, "Time(s)": -1, "Turning": -1, "SD-P": -1, "SD-T": -1,
-          "SuccessRate(%)": 1, "PathImprove(%)": -1, "Gap(%)": -1, "SD-rep": -1, "ConvIter": -1}
+BETTER = {
+    "AveragePath": -1,
+    "Time(s)": -1,
+    "Turning": -1,
+    "SD-P": -1,
+    "SD-T": -1,
+    "SuccessRate(%)": 1,
+    "PathImprove(%)": -1,
+    "Gap(%)": -1,
+    "SD-rep": -1,
+    "ConvIter": -1,
+}
 P_COLUMNS = (PAPER_P, PAIRED_P)
 REP_COLUMNS = ("Mean", "Best", "Std.", "Turning", "Time(s)", "SuccessRate(%)", "Gap(%)")
 REP_BETTER = {"Mean": -1, "Best": -1, "Std.": -1, "Turning": -1, "Time(s)": -1,
               "SuccessRate(%)": 1, "Gap(%)": -1}  # fmt: skip
-DISPLAY = {"as": "AS", "eas": "EAS", "asrank": "ASrank", "mmas": "MMAS", "acs": "ACS",
-           "ncaaco": "NCAACO(approx)", "ihmaco": "IHMACO(RPS)", "bwas": "BWAS", "pfaco": "PFACO"}
+DISPLAY = {
+    "as": "AS",
+    "eas": "EAS",
+    "asrank": "ASrank",
+    "mmas": "MMAS",
+    "acs": "ACS",
+    "ncaaco": "NCAACO(approx)",
+    "ihmaco": "IHMACO(RPS)",
+    "bwas": "BWAS",
+    "pfaco": "PFACO",
+}
 ALPHA = 0.05
 #: The label of a table's reference row, the optimum of each instance: found by A* on a grid,
 #: published for a TSP instance. A claim may name that row by either label.
@@ -312,7 +331,9 @@ def _astar_row(ds: str, reference: pd.DataFrame | None, d: pd.DataFrame) -> dict
     }  # fmt: skip
 
 
-def summarize_repetitions(runs: pd.DataFrame, reference: pd.DataFrame | None = None) -> pd.DataFrame:
+def summarize_repetitions(
+    runs: pd.DataFrame, reference: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """Table II layout: per (dataset, configuration), path length Mean / Best / Std. over the
     repetitions (and instances), mean Turning and Time(s), SuccessRate(%) and Gap(%).
 
@@ -416,5 +437,3 @@ def friedman_summary(runs: pd.DataFrame) -> pd.DataFrame:
                      "chi2": r.chi2, "F (Iman-Davenport)": r.f, "df": f"{r.df[0]}, {r.df[1]}",
                      "p (Iman-Davenport)": r.p, "note": r.note})  # fmt: skip
     return pd.DataFrame(rows, columns=list(FRIEDMAN_COLUMNS))
-
-

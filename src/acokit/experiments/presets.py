@@ -79,8 +79,10 @@ TABLE2_CLAIMS = (
               "or near-optimal solutions"},
 )  # fmt: skip
 #: Printed under the claims of the presets.
-RECONSTRUCTED = ("The paper's maps are not published: every verdict is on acokit's "
-                 "reconstruction of its datasets and of Instance 1 (docs/experiments.md).")
+RECONSTRUCTED = (
+    "The paper's maps are not published: every verdict is on acokit's "
+    "reconstruction of its datasets and of Instance 1 (docs/experiments.md)."
+)
 
 
 def table1(**overrides: Any) -> ExperimentSpec:

@@ -63,7 +63,11 @@ def _diff_text(table: pd.DataFrame, i: int) -> str:
 def _bold_cells(table: pd.DataFrame, cols, better) -> set[tuple[int, str]]:
     bold = set()
     for ds in dict.fromkeys(table["dataset"]):
-        idx = [i for i in table.index[table["dataset"] == ds] if not is_reference(table.at[i, "config"])]
+        idx = [
+            i
+            for i in table.index[table["dataset"] == ds]
+            if not is_reference(table.at[i, "config"])
+        ]
         for col in cols:
             if col not in better and col not in P_COLUMNS:
                 continue
@@ -119,7 +123,8 @@ def render(table: pd.DataFrame, fmt: str = "markdown", columns=None) -> str:
             elif col not in ("A12", DIFF):
                 raw.append(col)
         return table[["dataset", "config", "variant", "budget", "runs", *raw]].to_csv(
-            index=False, float_format="%.6g")
+            index=False, float_format="%.6g"
+        )
     bold = _bold_cells(table, columns, better)
     blocks = []
     for ds in dict.fromkeys(table["dataset"]):

@@ -133,8 +133,14 @@ def warm_up(definition: Variant, corner: str = "strict", kind: str = "grid",
     """Run a variant once on a tiny problem of ``kind`` so that compiling (numba) is not
     timed in a run."""
     # a registry travels to a worker with every run: its plugin classes, not its identity
-    classes = "" if registry is None else ",".join(
-        f"{c.__module__}.{c.__qualname__}" for c in map(registry.plugin_class, definition.names()))
+    classes = (
+        ""
+        if registry is None
+        else ",".join(
+            f"{c.__module__}.{c.__qualname__}"
+            for c in map(registry.plugin_class, definition.names())
+        )
+    )
     key = f"{definition.describe()}|{corner}|{kind}|{classes}"
     if key in _WARM:
         return

@@ -69,8 +69,10 @@ _FILE_NAME = re.compile(r'[^./\\:*?"<>|\x00-\x1f][^/\\:*?"<>|\x00-\x1f]{0,199}')
 
 #: Problems of each kind on which a variant's composition is assembled (never solved) to
 #: check it: a two-cell grid, four cities on a square.
-_PROBES: dict[str, Callable[[], Problem]] = {"grid": lambda: GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0)),
-           "tsp": lambda: TSPProblem.from_coords(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]))}
+_PROBES: dict[str, Callable[[], Problem]] = {
+    "grid": lambda: GridProblem(Grid.from_ascii(".."), (0, 0), (1, 0)),
+    "tsp": lambda: TSPProblem.from_coords(np.array([[0, 0], [1, 0], [1, 1], [0, 1]])),
+}
 
 
 @attrs.frozen
@@ -100,7 +102,8 @@ class VariantRef:
         the tables as that (published) variant: refuse it."""
         named = catalogue().variants.get(self.label)
         same = named is not None and sorted(map(str, named.plugins)) == sorted(
-            map(str, self.variant.plugins))  # the same plugins and parameters, in any order
+            map(str, self.variant.plugins)
+        )  # the same plugins and parameters, in any order
         if named is not None and not same:
             what = self.variant.description or self.variant.describe()
             raise ConfigError(
@@ -266,7 +269,9 @@ class ExperimentSpec:
         return cls.from_mapping(data)
 
     @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], base: str | Path | None = None) -> ExperimentSpec:
+    def from_mapping(
+        cls, data: Mapping[str, Any], base: str | Path | None = None
+    ) -> ExperimentSpec:
         """From a mapping of the TOML keys; relative paths (datasets, variant files) are
         looked up under ``base`` (the spec file's folder) first, then the current folder.
 
@@ -325,7 +330,12 @@ class ExperimentSpec:
             raise ConfigError(f"experiment spec key 'seed' must be a whole number >= 0: {seed!r}")
         tl = data.get("time_limit", 120.0)
         if tl is not None:
-            if isinstance(tl, bool) or not isinstance(tl, int | float) or not (tl > 0) or math.isinf(tl):
+            if (
+                isinstance(tl, bool)
+                or not isinstance(tl, int | float)
+                or not (tl > 0)
+                or math.isinf(tl)
+            ):
                 raise ConfigError(
                     f"experiment spec key 'time_limit' must be a number of seconds > 0 "
                     f"(the paper uses 120; leave it out for the default): {tl!r}"

@@ -254,8 +254,10 @@ class Store:
         """
         marks = ", ".join("?" for _ in RUN_COLUMNS)
         with _immediate(self.conn):
-            self.conn.executemany(f"INSERT OR REPLACE INTO runs VALUES ({marks})",
-                                  [[_to_sql(c, r.get(c)) for c in RUN_COLUMNS] for r in rows])
+            self.conn.executemany(
+                f"INSERT OR REPLACE INTO runs VALUES ({marks})",
+                [[_to_sql(c, r.get(c)) for c in RUN_COLUMNS] for r in rows],
+            )
             self.conn.executemany(f"DELETE FROM claims WHERE {_WHERE_KEY}",
                                   [[_to_sql(c, r.get(c)) for c in _KEY] for r in rows])  # fmt: skip
 

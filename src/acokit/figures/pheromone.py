@@ -155,9 +155,9 @@ def pheromone_figure(
     _check_cmap(cmap)
     grid = load_grid(grid)
     problem = GridProblem(grid, start, goal, corner=corner)
-    items = list(results.items()) if isinstance(results, Mapping) else [
-        (r.variant, r) for r in results
-    ]
+    items = (
+        list(results.items()) if isinstance(results, Mapping) else [(r.variant, r) for r in results]
+    )
     if not items:
         raise ConfigError("pheromone_figure needs at least one result")
     width = figure_width(size)
@@ -261,8 +261,10 @@ def _coinciding_note(panels: Sequence[np.ndarray], names: Sequence[str], narrow:
               for pair in same for k in pair[:2]}  # fmt: skip
     pairs = ";\n".join(f"{letter[i]} and {letter[j]}, at most {100 * d:.1f}% apart"
                        for i, j, d in same)  # fmt: skip
-    return (f"Coinciding on this map (largest difference, of the maximum):"
-            f"{chr(10) if narrow else ' '}{pairs}")
+    return (
+        f"Coinciding on this map (largest difference, of the maximum):"
+        f"{chr(10) if narrow else ' '}{pairs}"
+    )
 
 
 @_styled

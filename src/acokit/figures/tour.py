@@ -1,5 +1,4 @@
-"""A TSP tour drawn over its cities.
-"""
+"""A TSP tour drawn over its cities."""
 
 from __future__ import annotations
 

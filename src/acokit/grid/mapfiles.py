@@ -106,7 +106,9 @@ def read_scenarios(path: str | Path) -> list[Scenario]:
             continue
         fields = line.split("\t")
         if len(fields) != 9:
-            raise MapError(f"scenario file {path} line {number} has {len(fields)} fields, expected 9")
+            raise MapError(
+                f"scenario file {path} line {number} has {len(fields)} fields, expected 9"
+            )
         try:
             b, w, h, sx, sy, gx, gy = (int(f) for f in fields[:1] + fields[2:8])
             opt = float(fields[8])

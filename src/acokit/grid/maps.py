@@ -41,8 +41,10 @@ class Frame:
 
     def __attrs_post_init__(self) -> None:
         res = self.resolution
-        if isinstance(res, bool) or not isinstance(res, int | float) or not (
-            math.isfinite(res) and res > 0
+        if (
+            isinstance(res, bool)
+            or not isinstance(res, int | float)
+            or not (math.isfinite(res) and res > 0)
         ):
             raise MapError(f"'resolution' must be a number of metres per cell > 0: {res!r}")
         ox, oy = self.origin
@@ -205,8 +207,10 @@ class Grid:
         if unknown not in UNKNOWN_POLICIES:
             raise ConfigError(f"'unknown' must be one of {', '.join(UNKNOWN_POLICIES)}: "
                               f"{unknown!r}")  # fmt: skip
-        if isinstance(radius, bool) or not isinstance(radius, int | float) or not (
-            math.isfinite(radius) and radius >= 0
+        if (
+            isinstance(radius, bool)
+            or not isinstance(radius, int | float)
+            or not (math.isfinite(radius) and radius >= 0)
         ):
             raise ConfigError(f"'inflate' must be a finite distance >= 0: {radius!r}")
         occupied = self.occupied()

@@ -46,7 +46,6 @@ for _k, (_dx, _dy) in enumerate(DIRS):
     SLOT_OF[_dy + 1, _dx + 1] = _k
 
 
-
 def move_bits(neighbors: np.ndarray, width: int) -> np.ndarray:
     """The walk kernel's map input: bit k of ``bits[node]`` is set when slot k is legal there.
 
@@ -304,7 +303,9 @@ def walk(moves, neighbors, tau, eta, eta_beta, turn, mirror, start, goal, n_ants
                     choice = uniform(free, legal, ctx.rng)
                 t = node + offsets[U(choice)]
                 if t < 0 or t >= n_nodes:  # only moves that are not this width's grid get here
-                    raise ValueError("a move leaves the grid: moves are not move_bits of this width")
+                    raise ValueError(
+                        "a move leaves the grid: moves are not move_bits of this width"
+                    )
                 routes[k, top + U(1)] = t
                 slots[k, top + U(1)] = choice
                 sizes[k] = top + U(2)
@@ -383,7 +384,13 @@ def walk_colony(
                                ("turn", turn, (9, 8))):  # fmt: skip
         if array.shape != shape:
             raise ValueError(f"{name} must have shape {shape}: {array.shape}")
-    params = {"alpha": alpha, "q0": q0, "xi": xi, "tau0_local": tau0, "kill": float(dead_end == KILL)}
+    params = {
+        "alpha": alpha,
+        "q0": q0,
+        "xi": xi,
+        "tau0_local": tau0,
+        "kill": float(dead_end == KILL),
+    }
     part = WalkPart("walk_colony", standard_steps(q0, xi, alpha), params)
     node = np.arange(n)[:, None]
     targets = node + DIRS[:, 1] * width + DIRS[:, 0]

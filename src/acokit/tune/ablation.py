@@ -97,7 +97,9 @@ def ablation_path(source: Variant, target: Variant, instances: list[Instance], b
         results = costs(candidates)
         best = min(range(len(changes)), key=lambda i: (float(np.mean(results[i])), i))
         current = candidates[best]
-        path.append(AblationStep(len(path), changes[best].label, current, results[best], len(changes)))
+        path.append(
+            AblationStep(len(path), changes[best].label, current, results[best], len(changes))
+        )
         if progress is not None:
             progress(f"ablation step {len(path) - 1}: {changes[best].label} "
                      f"(mean gap {100 * path[-1].mean:.2f}%, of {len(changes)} tried)")  # fmt: skip
@@ -166,7 +168,9 @@ def _evolve(variant: Variant, plugins: list[PluginSpec]) -> Variant:
     return attrs.evolve(variant, name="ablation", plugins=tuple(plugins), description="")
 
 
-def _replace(unit: frozenset[str], new: list[PluginSpec], registry: Any) -> Callable[[Variant], Variant]:
+def _replace(
+    unit: frozenset[str], new: list[PluginSpec], registry: Any
+) -> Callable[[Variant], Variant]:
     def apply(v: Variant) -> Variant:
         out: list[PluginSpec] = []
         for p in v.plugins:
@@ -192,7 +196,9 @@ def _set(names: list[str], param: str, value: Any) -> Callable[[Variant], Varian
                                  for p in v.plugins])  # fmt: skip
 
 
-def path_markdown(path: list[AblationStep], instances: int, budget: str, repetitions: int = 1) -> str:
+def path_markdown(
+    path: list[AblationStep], instances: int, budget: str, repetitions: int = 1
+) -> str:
     """The path as a Markdown table: each step's change and mean gap, with the paired
     Wilcoxon p-value of the step against the configuration before it."""
     from scipy import stats
@@ -207,7 +213,9 @@ def path_markdown(path: list[AblationStep], instances: int, budget: str, repetit
         if prev is not None:
             d = step.costs - prev.costs
             p = "n/a" if not np.any(d) else f"{stats.wilcoxon(d, zero_method='pratt').pvalue:.2g}"
-        lines.append(f"| {step.step} | {step.change} | {100 * step.mean:.2f}% | {step.tried} | {p} |")
+        lines.append(
+            f"| {step.step} | {step.change} | {100 * step.mean:.2f}% | {step.tried} | {p} |"
+        )
     return "\n".join(lines) + "\n"
 
 

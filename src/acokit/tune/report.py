@@ -117,10 +117,14 @@ def trials_table(study: Any, top: int = 10) -> str:
              f"{count[states.PRUNED]} pruned by the racing test, {count[states.FAIL]} failed, "
              f"{count[states.RUNNING]} running), {runs} runs, {elapsed:.1f} s.", "",
              "| trial | mean gap | instances | configuration |", "|---|---|---|---|"]  # fmt: skip
-    complete = sorted((t for t in trials if t.state == states.COMPLETE), key=lambda t: (t.value, t.number))
+    complete = sorted(
+        (t for t in trials if t.state == states.COMPLETE), key=lambda t: (t.value, t.number)
+    )
     for t in complete[:top]:
         config = " + ".join(t.user_attrs.get(f"{ATTR}.variant", []))
-        lines.append(f"| {t.number} | {100 * t.value:.2f}% | {len(t.intermediate_values)} | {config} |")
+        lines.append(
+            f"| {t.number} | {100 * t.value:.2f}% | {len(t.intermediate_values)} | {config} |"
+        )
     test = study.user_attrs.get(f"{ATTR}.test")
     if test:
         lines += ["", test]

@@ -64,7 +64,12 @@ class Space:
             ConfigError: an unknown role, plugin or parameter, a plugin listed twice, or a
                 parameter both fixed and ranged.
         """
-        roles, extras, ranges, fixed = dict(roles or {}), list(extras or []), dict(ranges or {}), dict(fixed or {})
+        roles, extras, ranges, fixed = (
+            dict(roles or {}),
+            list(extras or []),
+            dict(ranges or {}),
+            dict(fixed or {}),
+        )
         plugin_class = registry.plugin_class
         for name in base.names():
             _supports(plugin_class(name), kind, f"base variant '{base.name}'")
@@ -236,7 +241,9 @@ def _candidates(role: str, value: Any, open_roles: list[str], fixed_roles: set[s
         raise ConfigError(f"tune spec key 'roles.{role}' must be \"open\", \"fixed\" or a "
                           f"non-empty list of plugin names: {value!r}")  # fmt: skip
     if not names:
-        raise ConfigError(f"tune spec key 'roles.{role}': no installed plugin can fill it on {kind}")
+        raise ConfigError(
+            f"tune spec key 'roles.{role}': no installed plugin can fill it on {kind}"
+        )
     return names
 
 
