@@ -76,9 +76,8 @@ def _try_three(tour, pos, t, direction, scratch):
     off, slot, ends = scratch[0], scratch[1], scratch[2]
     for q in range(6):  # places in the direction's order, t2 at 0, t1 at n-1
         off[q] = ((pos[t[q]] - base) * direction) % n
+    # distinct: t5 t6 is never the edge t3 t4 (t5 == t3 is skipped, t5 == t4 cannot be)
     lo1, lo2 = min(off[2], off[3]), min(off[4], off[5])
-    if lo1 == lo2:
-        return False
     i, j = min(lo1, lo2), max(lo1, lo2)
     # end slots: 0 A's start (t2) .. 5 C's end (t1); the removed edge at i joins slots 1, 2
     slot[0], slot[1] = 5, 0
@@ -127,10 +126,8 @@ def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
         for h in range(k):
             t3 = nn[t2, h]
             g1 = d12 - nd[t2, h]
-            if g1 <= _GAIN_EPS:
+            if g1 <= _GAIN_EPS:  # also ends the list at t3 == t1, whose g1 is 0
                 break
-            if t3 == t1:
-                continue
             t[2] = t3
             for side in (-1, 1):  # t4 before t3 (closes as 2-opt), then after it
                 t4 = _neighbour(tour, pos, t3, side * direction)
@@ -163,19 +160,12 @@ def _improve_city(tour, pos, dist, nn, nd, t1, dlb, t, scratch):
                         t6 = _neighbour(tour, pos, t5, step * direction)
                         if t6 == t4 or t6 == t1 or g2 + dist[t5, t6] - dist[t6, t1] <= _GAIN_EPS:
                             continue
-                        if _same_edge(t5, t6, t1, t2) or _same_edge(t5, t6, t3, t4):
-                            continue
                         t[5] = t6
                         if _try_three(tour, pos, t, direction, scratch):
                             for q in range(6):
                                 dlb[t[q]] = False
                             return True
     return False
-
-
-@njit(cache=True, nogil=True)
-def _same_edge(a, b, c, d):
-    return (a == c and b == d) or (a == d and b == c)
 
 
 @njit(cache=True, nogil=True)
