@@ -2571,3 +2571,23 @@ def test_three_opt_refuses_a_tolerance_move_however_its_gain_is_summed():
     tour = np.arange(6, dtype=np.int32)
     assert three_opt(tour, dist, _nearest_lists(dist, 5)) == 0
     assert tour.tolist() == list(range(6))
+
+
+_ACOTSP_RULE_POINTS = [[173, 52], [159, 94], [129, 152], [179, 121], [127, 86], [10, 38], [23, 156], [21, 37], [45, 144], [62, 99], [136, 110], [96, 76], [188, 40], [158, 33], [95, 128], [58, 55], [34, 2], [52, 38], [130, 184], [5, 142], [80, 116], [192, 80], [23, 163], [177, 52], [116, 126], [25, 2], [4, 129], [123, 194]]  # fmt: skip
+_ACOTSP_RULE_START = [16, 19, 9, 17, 4, 23, 1, 26, 2, 5, 7, 15, 24, 12, 27, 22, 8, 0, 6, 25, 13, 14, 3, 21, 20, 10, 18, 11]  # fmt: skip
+
+
+def test_three_opt_without_confirm_stops_when_every_bit_is_set():
+    """ACOTSP's rule (``confirm`` off): a city whose search found nothing is skipped until one
+    of its tour edges changes, and the search ends once every bit is set, which can leave a
+    move of the neighbourhood unfound: here (28 cities, lists of 2, found by a search over
+    random instances) it does, and ``confirm`` finds it (both checked by trying every move).
+    Kills three_opt.py line 246 (``dlb[c1] = True`` -> ``False``: every city searched again
+    on every pass, which is ``confirm``)."""
+    dist = _nint_distances(_ACOTSP_RULE_POINTS)
+    nn = _nearest_lists(dist, 2)
+    acotsp, confirmed = (np.array(_ACOTSP_RULE_START, dtype=np.int32) for _ in range(2))
+    three_opt(acotsp, dist, nn, False)
+    three_opt(confirmed, dist, nn, True)
+    assert _sequential_moves_left(acotsp, dist, nn)
+    assert not _sequential_moves_left(confirmed, dist, nn)
