@@ -64,6 +64,19 @@ def _budget(func: Callable) -> Callable:
     return func
 
 
+def _reduction(func: Callable) -> Callable:
+    """--reduce, --direction: how a cell's value is made of its edges' pheromone."""
+    for deco in reversed([
+        click.option("--reduce", default="max", show_default=True,
+                     type=click.Choice(["max", "sum", "mean"]), help="Edge pheromone -> cell value."),
+        click.option("--direction", default="in", show_default=True,
+                     type=click.Choice(["in", "out"]),
+                     help="Reduce over moves into the cell or out of it."),
+    ]):  # fmt: skip
+        func = deco(func)
+    return func
+
+
 def _figure_file(ctx, param, value: str) -> str:
     """Click callback: refuse an unknown figure format before any solve starts."""
     # matplotlib loads here, when the command runs: not at every `acokit` start
@@ -301,20 +314,7 @@ def path(map_file, start, goal, corner, ants, iterations, seed, variant, walks_o
 @_instance
 @_budget
 @_variants_option("Variants side by side")
-@click.option(
-    "--reduce",
-    default="max",
-    show_default=True,
-    type=click.Choice(["max", "sum", "mean"]),
-    help="Edge pheromone -> cell value.",
-)
-@click.option(
-    "--direction",
-    default="in",
-    show_default=True,
-    type=click.Choice(["in", "out"]),
-    help="Reduce over moves into the cell or out of it.",
-)
+@_reduction
 @click.option("--normalise", is_flag=True, help="Divide each panel by its maximum.")
 @click.option("--colorbar", default="shared", show_default=True,
               type=click.Choice(["shared", "each"]),
@@ -462,20 +462,7 @@ def history(results, budget, instance, spread, relative, title, size, output, qu
 @click.option("--strategy", "strategies", multiple=True, metavar="NAME[,NAME...]",
               help="Initial-pheromone plugins or variants (default: the paper's six, "
                    "uniform-init ... adpi, those installed).")  # fmt: skip
-@click.option(
-    "--reduce",
-    default="max",
-    show_default=True,
-    type=click.Choice(["max", "sum", "mean"]),
-    help="Edge pheromone -> cell value.",
-)
-@click.option(
-    "--direction",
-    default="in",
-    show_default=True,
-    type=click.Choice(["in", "out"]),
-    help="Reduce over moves into the cell or out of it.",
-)
+@_reduction
 @_cmap_option
 @_size("column")
 @_title_option
