@@ -69,12 +69,12 @@ ONE_RUN = (
         "`acokit_initialize` (every plugin); once per run",
     )),
     Frame("for each of K iterations (each phase once per iteration):", (
-        Box("construction: the hooks", (
+        Box("construction", (
             "`acokit_construction` (the rule's step functions and P),",
             "`acokit_walk_steps` (other plugins' steps inside the walk),",
             "`acokit_transition_factors` (products of edge / turn factors)",
         )),
-        Box("construction: the kernel", (
+        Box("the walk kernel", (
             "`problem.construct`: ONE compiled kernel (the problem's walk",
             "kernel), composed of those step functions, builds all M walks",
             "(tabu, backtracking or kill at dead ends, step limit)",
