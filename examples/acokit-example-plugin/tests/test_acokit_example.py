@@ -39,15 +39,14 @@ def test_shortcuts_keep_routes_legal_and_never_longer():
     walks = colony.step()  # the variant has no post-walk: these are the walks as built
     before = walks.lengths.copy()
     originals = [walks.routes[k, : walks.sizes[k]].copy() for k in range(20)]
-    taken = shortcut_routes(
-        walks.routes, walks.sizes, walks.success, problem.neighbors, problem.width, 12
-    )
+    taken = shortcut_routes(walks.routes, walks.sizes, walks.success, problem.neighbors,
+                            problem.width, 12)
     problem.measure(walks)
     assert taken > 0
     optimum = astar(problem)[0]
     for k in range(20):
         route = walks.routes[k, : walks.sizes[k]]
-        assert (walks.routes[k, walks.sizes[k] :] == -1).all()
+        assert (walks.routes[k, walks.sizes[k]:] == -1).all()
         if walks.success[k]:
             assert problem.is_legal(route)
             assert len(set(route.tolist())) == route.size  # no cell twice

@@ -118,10 +118,8 @@ def first_move_counts(epsilon, n_ants=20_000, seed=4):
     problem = GridProblem(Grid.from_ascii(OPEN_MAP), START, GOAL)
     legal = problem.neighbors[problem.start]
     assert sorted(legal[legal >= 0]) == sorted(problem.node(xy) for xy in FIRST_MOVES)
-    variant = (
-        acokit.catalogue()
-        .get_variant("as")
-        .with_plugin(("epsilon-greedy", {"epsilon": epsilon, "max_steps": 1}))
+    variant = acokit.catalogue().get_variant("as").with_plugin(
+        ("epsilon-greedy", {"epsilon": epsilon, "max_steps": 1})
     )
     colony = acokit.Colony.build(problem, variant, n_ants, 1, seed=seed)
     colony.initialize()
@@ -198,8 +196,8 @@ def first_walks(problem, variant, python, seed=11):
 
 def test_the_plain_python_path_walks_as_the_compiled_one():
     problem = GridProblem(Grid.from_ascii(TRAP_MAP), (0, 0), (11, 9))
-    variant = (
-        acokit.catalogue().get_variant("pfaco").with_plugin(("epsilon-greedy", {"epsilon": 0.3}))
+    variant = acokit.catalogue().get_variant("pfaco").with_plugin(
+        ("epsilon-greedy", {"epsilon": 0.3})
     )
     compiled, plain = first_walks(problem, variant, False), first_walks(problem, variant, True)
     for a, b in zip(compiled, plain, strict=True):

@@ -19,15 +19,8 @@ def acokit_register(registry: "acokit.Registry") -> None:
     registry.plugin(EpsilonGreedy)
     registry.variant(
         "pfaco-los",
-        plugins=[
-            "adpi",
-            "edge-heuristic",
-            "random-proportional",
-            "ltos",
-            "line-of-sight",
-            "psprs",
-            "evaporation",
-        ],
+        plugins=["adpi", "edge-heuristic", "random-proportional", "ltos",
+                 "line-of-sight", "psprs", "evaporation"],
         description="PFACO + line-of-sight shortcuts after LTOS (an example)",
         source="acokit-example-plugin (not a published algorithm)",
     )

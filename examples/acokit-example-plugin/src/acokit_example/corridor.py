@@ -33,12 +33,10 @@ class CorridorInit(acokit.Plugin):
     source = "acokit-example-plugin"
 
     tau0: float = attrs.field(default=1.0, validator=positive)
-    sigma: float = attrs.field(
-        default=2.0, validator=positive, metadata={"range": Float(0.5, 8.0, log=True)}
-    )
-    floor: float = attrs.field(
-        default=0.1, validator=non_negative, metadata={"range": Float(0.0, 1.0)}
-    )
+    sigma: float = attrs.field(default=2.0, validator=positive,
+        metadata={"range": Float(0.5, 8.0, log=True)})
+    floor: float = attrs.field(default=0.1, validator=non_negative,
+        metadata={"range": Float(0.0, 1.0)})
 
     @acokit.hookimpl
     def acokit_initial_pheromone(self, colony):

@@ -31,7 +31,9 @@ def epsilon_weight(ctx, P, A, k, node, prev, s):
 
 
 #: Ant System's steps (table, roulette, dead-end policy), the weight replaced.
-EPSILON_GREEDY_STEPS = acokit.PROPORTIONAL.replace(weight=epsilon_weight, ant_fields=("explore",))
+EPSILON_GREEDY_STEPS = acokit.PROPORTIONAL.replace(
+    weight=epsilon_weight, ant_fields=("explore",)
+)
 
 
 @attrs.define(kw_only=True)
